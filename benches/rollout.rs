@@ -1,0 +1,2 @@
+//! Rollout benchmarks.
+fn main() {}

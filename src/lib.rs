@@ -1,0 +1,8 @@
+//! task2morph: task-inspired robot morphology.
+//!
+//! A differentiable articulated rigid-body simulator with penalty contact ([`sim`]),
+//! cage-based finger morphology, bounded L-BFGS-B co-design and the Task2Morph
+//! task-to-morphology mapping.
+#![warn(missing_docs)]
+
+pub mod sim;

@@ -1,0 +1,4 @@
+//! The `task2morph` command-line program.
+fn main() -> anyhow::Result<()> {
+    Ok(())
+}

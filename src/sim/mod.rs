@@ -1,0 +1,1 @@
+//! Differentiable articulated rigid-body simulation with penalty contact.
