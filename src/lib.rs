@@ -5,4 +5,5 @@
 //! task-to-morphology mapping.
 #![warn(missing_docs)]
 
+pub mod optim;
 pub mod sim;

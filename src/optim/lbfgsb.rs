@@ -1,0 +1,408 @@
+//! The bounded L-BFGS-B driver: runs `basin`'s L-BFGS-B one iteration at a time.
+
+use std::cell::{Cell, RefCell};
+use std::ops::ControlFlow;
+use std::rc::Rc;
+
+use basin::{
+    BoxBounds, ConstraintDescription, ConstraintSet, ConstraintSolveError, Constraints,
+    ConvergenceTest, CostFunction, Executor, FirstOrderState, Gradient, GradientState, Lbfgsb,
+    MoreThuente, NumericalFailure, State, StepOutcome, Termination,
+};
+
+use super::bounds::{project, projected_gradient_norm, validate};
+use super::error::OptimError;
+use super::options::LbfgsbOptions;
+use super::stop::StopReason;
+
+/// What the per-iteration callback of [`minimize_bounded`] sees after each iteration.
+#[derive(Clone, Copy, Debug)]
+pub struct IterationInfo<'a> {
+    /// Number of completed iterations, starting at 1 for the first callback.
+    pub iteration: usize,
+    /// The accepted iterate.
+    pub x: &'a [f64],
+    /// The objective value at `x`.
+    pub f: f64,
+    /// The gradient at `x`.
+    pub grad: &'a [f64],
+    /// Infinity norm of the projected gradient at `x` (the quantity compared with `pgtol`).
+    pub projected_gradient_norm: f64,
+    /// Objective evaluations so far, including those of line searches.
+    pub evaluations: usize,
+}
+
+/// The outcome of a bounded L-BFGS-B run that was not aborted.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LbfgsbResult {
+    /// The last accepted iterate (inside the bounds).
+    pub x: Vec<f64>,
+    /// The objective value at `x`.
+    pub f: f64,
+    /// The gradient at `x`.
+    pub grad: Vec<f64>,
+    /// Number of completed iterations.
+    pub iterations: usize,
+    /// Number of objective evaluations, including those of line searches.
+    pub evaluations: usize,
+    /// Why the run stopped.
+    pub stop: StopReason,
+}
+
+/// Why an evaluation was refused or failed inside the solver; mapped back by the driver.
+enum Abort<E> {
+    /// The objective returned an error.
+    Objective { evaluation: usize, source: E },
+    /// The objective returned a gradient of the wrong length.
+    GradientLength { evaluation: usize, found: usize },
+    /// The objective returned a non-finite value or gradient.
+    NonFinite,
+    /// The evaluation budget is spent.
+    Budget,
+}
+
+/// One evaluation of the objective: point, value, gradient.
+#[derive(Clone)]
+struct Evaluation {
+    x: Vec<f64>,
+    f: f64,
+    grad: Vec<f64>,
+}
+
+/// The user's objective seen as a `basin` problem with box bounds, counting and caching calls.
+struct Adapter<F> {
+    objective: RefCell<F>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    max_evals: usize,
+    evaluations: Rc<Cell<usize>>,
+    last: Rc<RefCell<Option<Evaluation>>>,
+}
+
+impl<F, E> Adapter<F>
+where
+    F: FnMut(&[f64]) -> Result<(f64, Vec<f64>), E>,
+{
+    // Value and gradient at x, reusing the previous evaluation when x is unchanged.
+    fn evaluate(&self, x: &[f64]) -> Result<(f64, Vec<f64>), Abort<E>> {
+        if let Some(last) = self.last.borrow().as_ref()
+            && last.x == x
+            && last.f.is_finite()
+        {
+            return Ok((last.f, last.grad.clone()));
+        }
+        let evaluation = self.evaluations.get();
+        if evaluation >= self.max_evals {
+            return Err(Abort::Budget);
+        }
+        let evaluation = evaluation + 1;
+        self.evaluations.set(evaluation);
+        let (f, grad) = (self.objective.borrow_mut())(x)
+            .map_err(|source| Abort::Objective { evaluation, source })?;
+        if grad.len() != x.len() {
+            return Err(Abort::GradientLength {
+                evaluation,
+                found: grad.len(),
+            });
+        }
+        let finite = f.is_finite() && grad.iter().all(|g| g.is_finite());
+        *self.last.borrow_mut() = Some(Evaluation {
+            x: x.to_vec(),
+            f,
+            grad: grad.clone(),
+        });
+        if finite {
+            Ok((f, grad))
+        } else {
+            Err(Abort::NonFinite)
+        }
+    }
+}
+
+impl<F> Constraints for Adapter<F> {
+    type Set = ConstraintSet<BoxBounds<Vec<f64>>>;
+
+    // The box [lower, upper] in basin's constraint description.
+    fn constraints(&self) -> <Self::Set as ConstraintDescription>::Borrowed<'_> {
+        ConstraintSet::new().with_bounds(BoxBounds::new(Some(&self.lower), Some(&self.upper)))
+    }
+}
+
+impl<F, E> CostFunction for Adapter<F>
+where
+    F: FnMut(&[f64]) -> Result<(f64, Vec<f64>), E>,
+{
+    type Param = Vec<f64>;
+    type Output = f64;
+    type Error = Abort<E>;
+
+    // Objective value at x.
+    fn cost(&self, x: &Vec<f64>) -> Result<f64, Self::Error> {
+        self.evaluate(x).map(|(f, _)| f)
+    }
+}
+
+impl<F, E> Gradient for Adapter<F>
+where
+    F: FnMut(&[f64]) -> Result<(f64, Vec<f64>), E>,
+{
+    type Gradient = Vec<f64>;
+
+    // Objective gradient at x.
+    fn gradient(&self, x: &Vec<f64>) -> Result<Vec<f64>, Self::Error> {
+        self.evaluate(x).map(|(_, g)| g)
+    }
+
+    // Objective value and gradient at x from one call of the objective.
+    fn cost_and_gradient(&self, x: &Vec<f64>) -> Result<(f64, Vec<f64>), Self::Error> {
+        self.evaluate(x)
+    }
+}
+
+/// Minimises `objective` over the box `lower <= x <= upper` with L-BFGS-B.
+///
+/// `objective(x)` returns the value and the gradient at `x`, or an error that aborts the run
+/// ([`OptimError::Objective`]). `x0` is projected onto the bounds before the first evaluation;
+/// infinite bounds mean "unbounded on that side". After every completed iteration `callback`
+/// gets an [`IterationInfo`]; returning [`ControlFlow::Break`] stops the run with
+/// [`StopReason::Callback`].
+///
+/// Stop tests after each iteration, in this order: the callback; the projected-gradient test
+/// (`pgtol`); the relative-reduction test (`ftol`); `max_iter`; `max_evals`. A non-finite
+/// objective value or gradient stops the run with [`StopReason::NonFiniteObjective`] and the
+/// last finite iterate.
+///
+/// # Errors
+///
+/// Bounds of the wrong length, NaN or empty bounds, `lower > upper`, a non-finite or empty `x0`,
+/// invalid options, an objective error, or a gradient of the wrong length.
+pub fn minimize_bounded<E, F>(
+    objective: F,
+    x0: &[f64],
+    lower: &[f64],
+    upper: &[f64],
+    options: &LbfgsbOptions,
+    mut callback: impl FnMut(&IterationInfo<'_>) -> ControlFlow<()>,
+) -> Result<LbfgsbResult, OptimError<E>>
+where
+    F: FnMut(&[f64]) -> Result<(f64, Vec<f64>), E>,
+{
+    validate(x0, lower, upper)?;
+    validate_options(options)?;
+    let n = x0.len();
+    let start = project(x0, lower, upper);
+    let evaluations = Rc::new(Cell::new(0_usize));
+    let last = Rc::new(RefCell::new(None));
+    let adapter = Adapter {
+        objective: RefCell::new(objective),
+        lower: lower.to_vec(),
+        upper: upper.to_vec(),
+        max_evals: options.max_evals,
+        evaluations: Rc::clone(&evaluations),
+        last: Rc::clone(&last),
+    };
+    let line_search =
+        MoreThuente::new().maxfev(u32::try_from(options.max_line_search).unwrap_or(u32::MAX));
+    let solver = Lbfgsb::<Vec<f64>>::with_line_search(line_search)
+        .with_m_capacity(options.memory)
+        .with_absolute_projected_gradient_tolerance(options.pgtol)
+        .with_relative_cost_reduction_tolerance(options.ftol);
+    let executor =
+        Executor::new(adapter, solver, FirstOrderState::new(start.clone())).max_iter(u64::MAX);
+
+    // The result at `current` with the given stop reason.
+    let finish = |current: Evaluation, iterations: usize, stop: StopReason| LbfgsbResult {
+        x: current.x,
+        f: current.f,
+        grad: current.grad,
+        iterations,
+        evaluations: evaluations.get(),
+        stop,
+    };
+
+    let mut stepper = match executor.into_stepper() {
+        Ok(stepper) => stepper,
+        Err(error) => {
+            let stop = abort_stop(error, n)?;
+            // Nothing was accepted: report the (possibly non-finite) evaluation at the start.
+            let current = last.borrow_mut().take().unwrap_or(Evaluation {
+                x: start,
+                f: f64::NAN,
+                grad: vec![f64::NAN; n],
+            });
+            return Ok(finish(current, 0, stop));
+        }
+    };
+
+    let mut current = snapshot(stepper.state());
+    let mut previous_f: Option<f64> = None;
+    let mut iterations = 0_usize;
+    let stop = loop {
+        if let Some(stop) = limit_stop(
+            &current,
+            previous_f,
+            iterations,
+            evaluations.get(),
+            lower,
+            upper,
+            options,
+        ) {
+            break stop;
+        }
+        let outcome = match stepper.step() {
+            Ok(outcome) => outcome,
+            Err(error) => break abort_stop(error, n)?,
+        };
+        let state = stepper.state();
+        let completed = usize::try_from(state.iter()).unwrap_or(usize::MAX);
+        if completed > iterations {
+            iterations = completed;
+            previous_f = Some(current.f);
+            current = snapshot(state);
+            let info = IterationInfo {
+                iteration: iterations,
+                x: &current.x,
+                f: current.f,
+                grad: &current.grad,
+                projected_gradient_norm: projected_gradient_norm(
+                    &current.x,
+                    &current.grad,
+                    lower,
+                    upper,
+                ),
+                evaluations: evaluations.get(),
+            };
+            if callback(&info).is_break() {
+                break StopReason::Callback;
+            }
+        }
+        if let StepOutcome::Stopped(report) = outcome {
+            break termination_stop(&report.termination);
+        }
+    };
+    Ok(finish(current, iterations, stop))
+}
+
+// Rejects options the solver cannot run with, naming the field.
+fn validate_options<E>(options: &LbfgsbOptions) -> Result<(), OptimError<E>> {
+    let invalid = |name: &'static str, reason: &str| {
+        Err(OptimError::InvalidOption {
+            name,
+            reason: reason.to_owned(),
+        })
+    };
+    if options.memory == 0 {
+        return invalid("memory", "must be at least 1");
+    }
+    if options.max_line_search == 0 {
+        return invalid("max_line_search", "must be at least 1");
+    }
+    if !(options.pgtol.is_finite() && options.pgtol >= 0.0) {
+        return invalid(
+            "pgtol",
+            &format!("must be finite and >= 0, got {}", options.pgtol),
+        );
+    }
+    if !(options.ftol.is_finite() && options.ftol >= 0.0) {
+        return invalid(
+            "ftol",
+            &format!("must be finite and >= 0, got {}", options.ftol),
+        );
+    }
+    Ok(())
+}
+
+// Copies the accepted iterate, its value and gradient out of basin's state.
+fn snapshot(state: &FirstOrderState<Vec<f64>>) -> Evaluation {
+    Evaluation {
+        x: state.param().clone(),
+        f: state.cost(),
+        grad: state
+            .gradient()
+            .expect("an initialised L-BFGS-B state has a gradient")
+            .clone(),
+    }
+}
+
+// The stop reason at an iteration boundary where max_iter or max_evals is reached, if any;
+// convergence tests take precedence over the limits, as in scipy.
+fn limit_stop(
+    current: &Evaluation,
+    previous_f: Option<f64>,
+    iterations: usize,
+    evaluations: usize,
+    lower: &[f64],
+    upper: &[f64],
+    options: &LbfgsbOptions,
+) -> Option<StopReason> {
+    let at_limit = iterations >= options.max_iter || evaluations >= options.max_evals;
+    if !at_limit {
+        return None;
+    }
+    if projected_gradient_norm(&current.x, &current.grad, lower, upper) <= options.pgtol {
+        return Some(StopReason::ProjectedGradient);
+    }
+    if let Some(previous) = previous_f {
+        let scale = previous.abs().max(current.f.abs()).max(1.0);
+        if previous - current.f <= options.ftol * scale {
+            return Some(StopReason::RelativeReduction);
+        }
+    }
+    Some(if iterations >= options.max_iter {
+        StopReason::MaxIterations
+    } else {
+        StopReason::MaxEvaluations
+    })
+}
+
+// Maps an evaluation abort to a stop reason, or to the error that ends the run.
+fn abort_stop<E>(
+    error: ConstraintSolveError<Abort<E>>,
+    n: usize,
+) -> Result<StopReason, OptimError<E>> {
+    match error {
+        ConstraintSolveError::Evaluation(abort) => match abort {
+            Abort::Objective { evaluation, source } => {
+                Err(OptimError::Objective { evaluation, source })
+            }
+            Abort::GradientLength { evaluation, found } => Err(OptimError::GradientLength {
+                evaluation,
+                expected: n,
+                found,
+            }),
+            Abort::NonFinite => Ok(StopReason::NonFiniteObjective),
+            Abort::Budget => Ok(StopReason::MaxEvaluations),
+        },
+        ConstraintSolveError::InvalidConstraints(error) => {
+            Err(OptimError::Solver(error.to_string()))
+        }
+    }
+}
+
+// Maps basin's termination report to our stop reason.
+fn termination_stop(termination: &Termination) -> StopReason {
+    match termination {
+        Termination::Converged(convergence) => {
+            let passed =
+                |test: ConvergenceTest| convergence.criteria().iter().any(|c| c.test == test);
+            if !passed(ConvergenceTest::BoundClippedGradient)
+                && passed(ConvergenceTest::RelativeCostReduction)
+            {
+                StopReason::RelativeReduction
+            } else {
+                StopReason::ProjectedGradient
+            }
+        }
+        Termination::Limit(_) => StopReason::MaxIterations,
+        Termination::Failed(NumericalFailure::Solver { message, .. }) => {
+            if message.contains("line search") {
+                StopReason::LineSearchFailure
+            } else if message.contains("finite") {
+                StopReason::NonFiniteObjective
+            } else {
+                StopReason::ModelFailure
+            }
+        }
+        _ => StopReason::LineSearchFailure,
+    }
+}

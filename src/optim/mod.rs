@@ -1,0 +1,64 @@
+//! Bounded optimisation: L-BFGS-B with the settings of scipy's `L-BFGS-B`.
+//!
+//! [`minimize_bounded`] minimises a smooth objective `f(x)` with an analytic gradient over a box
+//! `lower <= x <= upper`. It is the optimiser of the co-design runs (controls in `[-1, 1]`,
+//! morphology parameters in their ranges), so its defaults ([`LbfgsbOptions::default`]) are the
+//! scipy defaults the reference relies on: memory 10, `ftol` 2.22e-9, `pgtol` 1e-5 on the
+//! infinity norm of the projected gradient, 15000 evaluations, 20 evaluations per line search.
+//!
+//! # Algorithm: the `basin` crate
+//!
+//! The numerics are those of `basin` 3.2.0's `Lbfgsb`, a pure-Rust port of Nocedal and Zhu's
+//! L-BFGS-B v3.0 Fortran code (the code scipy wraps): generalized Cauchy point, subspace
+//! minimisation with the v3.0 bound backtracking, and the Moré–Thuente line search (`dcsrch`,
+//! strong Wolfe conditions with `ftol` 1e-3 and `gtol` 0.9, as in `lnsrlb`), with the same
+//! restart of the limited-memory model when a line search or a factorisation fails. Its own test
+//! suite checks iteration-wise parity with the Fortran reference.
+//!
+//! We use it rather than writing L-BFGS-B because everything this module needs is reachable
+//! through its public API: box bounds, memory size, the projected-gradient and relative-
+//! reduction tests with our tolerances, the line-search evaluation cap, and a `Stepper` that
+//! runs one iteration at a time and reports why it stopped. This module adds what `basin`
+//! leaves to the caller:
+//!
+//! - one call of the user's objective per point (value and gradient together), counted by us;
+//! - a hard evaluation cap: the objective is never called more than `max_evals` times (scipy
+//!   only checks `maxfun` between iterations);
+//! - a per-iteration callback that may stop the run;
+//! - abort on an objective error, and a clean stop on a non-finite value or gradient;
+//! - a plain [`StopReason`] instead of `basin`'s detailed termination report;
+//! - input validation with messages that name the offending index.
+//!
+//! # Example
+//!
+//! ```
+//! use std::convert::Infallible;
+//! use std::ops::ControlFlow;
+//! use task2morph::optim::{minimize_bounded, LbfgsbOptions, StopReason};
+//!
+//! // f(x) = (x0 - 2)^2 + (x1 + 1)^2 on [0, 1]^2: the solution is (1, 0).
+//! let objective = |x: &[f64]| -> Result<(f64, Vec<f64>), Infallible> {
+//!     let f = (x[0] - 2.0).powi(2) + (x[1] + 1.0).powi(2);
+//!     Ok((f, vec![2.0 * (x[0] - 2.0), 2.0 * (x[1] + 1.0)]))
+//! };
+//! let options = LbfgsbOptions::default();
+//! let result = minimize_bounded(objective, &[0.5, 0.5], &[0.0; 2], &[1.0; 2], &options, |_| {
+//!     ControlFlow::Continue(())
+//! })
+//! .unwrap();
+//! assert_eq!(result.x, vec![1.0, 0.0]);
+//! assert_eq!(result.stop, StopReason::ProjectedGradient);
+//! ```
+
+mod bounds;
+mod error;
+mod lbfgsb;
+mod options;
+mod stop;
+#[cfg(test)]
+mod tests;
+
+pub use error::OptimError;
+pub use lbfgsb::{IterationInfo, LbfgsbResult, minimize_bounded};
+pub use options::LbfgsbOptions;
+pub use stop::StopReason;
