@@ -376,6 +376,9 @@ fn abort_stop<E>(
         ConstraintSolveError::InvalidConstraints(error) => {
             Err(OptimError::Solver(error.to_string()))
         }
+        _ => Err(OptimError::Solver(
+            "unrecognised error from basin".to_owned(),
+        )),
     }
 }
 
