@@ -256,9 +256,16 @@ where
         let state = stepper.state();
         let completed = usize::try_from(state.iter()).unwrap_or(usize::MAX);
         if completed > iterations {
+            let next = snapshot(state);
+            if next.x == current.x {
+                // basin accepted a line-search warning with a step too small to move x; the
+                // Fortran code would have exhausted maxls here: a failed line search, not an
+                // iteration.
+                break StopReason::LineSearchFailure;
+            }
             iterations = completed;
             previous_f = Some(current.f);
-            current = snapshot(state);
+            current = next;
             let info = IterationInfo {
                 iteration: iterations,
                 x: &current.x,

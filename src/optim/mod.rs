@@ -27,7 +27,25 @@
 //! - a per-iteration callback that may stop the run;
 //! - abort on an objective error, and a clean stop on a non-finite value or gradient;
 //! - a plain [`StopReason`] instead of `basin`'s detailed termination report;
-//! - input validation with messages that name the offending index.
+//! - input validation with messages that name the offending index;
+//! - an iteration whose accepted step leaves `x` bit-for-bit unchanged (basin accepts some
+//!   Moré–Thuente rounding warnings with a vanishing step, where the Fortran code would go on
+//!   to exhaust `maxls`) is reported as [`StopReason::LineSearchFailure`], not as an iteration
+//!   that then passes the `ftol` test.
+//!
+//! A test checks, on bounded and unbounded Rosenbrock problems, that iteration counts,
+//! evaluation counts, stop reasons and the solution agree with scipy's L-BFGS-B.
+//!
+//! # Semantics
+//!
+//! - Iterations are accepted line-search steps (scipy `nit`); evaluations are calls of the
+//!   objective (scipy `nfev`), each giving value and gradient.
+//! - After each iteration the stop tests run in this order: the callback, the projected-gradient
+//!   test, the relative-reduction test, `max_iter`, `max_evals`.
+//! - On every stop the result holds the last accepted iterate with its value and gradient.
+//! - An objective error aborts the run with [`OptimError::Objective`]; a non-finite value or
+//!   gradient ends it with [`StopReason::NonFiniteObjective`] (a line search does not back off
+//!   from it: keep the objective finite on the whole box).
 //!
 //! # Example
 //!

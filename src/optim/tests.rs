@@ -525,3 +525,144 @@ fn optim_stop_reason_display_is_a_sentence() {
     assert!(!StopReason::Callback.is_converged());
     assert!(StopReason::RelativeReduction.is_converged());
 }
+
+#[test]
+fn optim_matches_scipy_iteration_and_evaluation_counts() {
+    // Reference figures from scipy 1.17.1 `minimize(method="L-BFGS-B", jac=True)` with default
+    // options (maxiter 100) on `scipy.optimize.rosen`: (nit, nfev, stop, f, x[0]).
+    let opt = LbfgsbOptions::default();
+    let x0b: Vec<f64> = (0..10).map(|i| 0.3 * f64::from(i) - 1.0).collect();
+    let cases: [(
+        &str,
+        Vec<f64>,
+        Vec<f64>,
+        Vec<f64>,
+        usize,
+        usize,
+        StopReason,
+        f64,
+        f64,
+    ); 5] = [
+        (
+            "rosen2",
+            vec![-1.2, 1.0],
+            vec![-INF; 2],
+            vec![INF; 2],
+            36,
+            44,
+            StopReason::RelativeReduction,
+            2.807649848771e-12,
+            0.999998945349282,
+        ),
+        (
+            "rosen2 x0<=0.5",
+            vec![-1.2, 1.0],
+            vec![-INF; 2],
+            vec![0.5, INF],
+            20,
+            29,
+            StopReason::ProjectedGradient,
+            0.25,
+            0.5,
+        ),
+        (
+            "rosen10",
+            vec![0.0; 10],
+            vec![-INF; 10],
+            vec![INF; 10],
+            58,
+            77,
+            StopReason::RelativeReduction,
+            1.291175142528e-10,
+            0.9999998638218976,
+        ),
+        (
+            "rosen10 boxed",
+            x0b,
+            vec![-0.5; 10],
+            vec![0.8; 10],
+            25,
+            30,
+            StopReason::RelativeReduction,
+            6.001016395882,
+            0.8,
+        ),
+        (
+            "rosen2 maxiter 5",
+            vec![-1.2, 1.0],
+            vec![-INF; 2],
+            vec![INF; 2],
+            5,
+            7,
+            StopReason::MaxIterations,
+            4.087545016268825,
+            -1.021385160033696,
+        ),
+    ];
+    for (name, x0, lower, upper, nit, nfev, stop, f, x_first) in cases {
+        let options = LbfgsbOptions {
+            max_iter: if name.ends_with("maxiter 5") {
+                5
+            } else {
+                opt.max_iter
+            },
+            ..opt.clone()
+        };
+        let r = minimize_bounded(rosenbrock, &x0, &lower, &upper, &options, keep_going).unwrap();
+        assert_eq!(
+            (r.iterations, r.evaluations, r.stop),
+            (nit, nfev, stop),
+            "{name}"
+        );
+        assert!(
+            (r.f - f).abs() <= 1e-9 * f.abs().max(1e-3),
+            "{name}: f = {:e}",
+            r.f
+        );
+        assert!(
+            (r.x[0] - x_first).abs() <= 1e-9,
+            "{name}: x[0] = {}",
+            r.x[0]
+        );
+    }
+}
+
+#[test]
+fn optim_wrong_gradient_gives_line_search_failure() {
+    // The gradient has the wrong sign, so no step along -g decreases f.
+    let objective = |x: &[f64]| -> Result<(f64, Vec<f64>), Infallible> {
+        Ok((x[0] * x[0] + x[1] * x[1], vec![-2.0 * x[0], -2.0 * x[1]]))
+    };
+    for (max_line_search, evaluations) in [(1, 2), (20, 17)] {
+        let options = LbfgsbOptions {
+            max_line_search,
+            ..tight()
+        };
+        let r = minimize_bounded(
+            objective,
+            &[1.0, 2.0],
+            &[-INF; 2],
+            &[INF; 2],
+            &options,
+            keep_going,
+        )
+        .unwrap();
+        assert_eq!(
+            r.stop,
+            StopReason::LineSearchFailure,
+            "maxls {max_line_search}"
+        );
+        assert_eq!((r.iterations, r.evaluations), (0, evaluations));
+        assert_eq!(r.x, vec![1.0, 2.0]);
+    }
+}
+
+#[test]
+fn optim_non_finite_first_evaluation_is_reported() {
+    let objective = |_: &[f64]| -> Result<(f64, Vec<f64>), Infallible> { Ok((INF, vec![0.0])) };
+    let r = minimize_bounded(objective, &[3.0], &[0.0], &[2.0], &tight(), keep_going).unwrap();
+    assert_eq!(r.stop, StopReason::NonFiniteObjective);
+    assert_eq!((r.iterations, r.evaluations), (0, 1));
+    assert_eq!(r.x, vec![2.0]);
+    assert_eq!(r.f, INF);
+}
