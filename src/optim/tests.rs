@@ -526,101 +526,121 @@ fn optim_stop_reason_display_is_a_sentence() {
     assert!(StopReason::RelativeReduction.is_converged());
 }
 
+/// One scipy L-BFGS-B run on `scipy.optimize.rosen` and what it reported.
+struct ScipyCase {
+    name: &'static str,
+    x0: Vec<f64>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    max_iter: usize,
+    nit: usize,
+    nfev: usize,
+    stop: StopReason,
+    f: f64,
+    x_first: f64,
+}
+
 #[test]
 fn optim_matches_scipy_iteration_and_evaluation_counts() {
     // Reference figures from scipy 1.17.1 `minimize(method="L-BFGS-B", jac=True)` with default
-    // options (maxiter 100) on `scipy.optimize.rosen`: (nit, nfev, stop, f, x[0]).
-    let opt = LbfgsbOptions::default();
+    // options on `scipy.optimize.rosen` (its nit, nfev, message, fun and x[0]).
+    let case = |name, x0, lower, upper, max_iter, nit, nfev, stop, f, x_first| ScipyCase {
+        name,
+        x0,
+        lower,
+        upper,
+        max_iter,
+        nit,
+        nfev,
+        stop,
+        f,
+        x_first,
+    };
+    use StopReason::{MaxIterations, ProjectedGradient, RelativeReduction};
     let x0b: Vec<f64> = (0..10).map(|i| 0.3 * f64::from(i) - 1.0).collect();
-    let cases: [(
-        &str,
-        Vec<f64>,
-        Vec<f64>,
-        Vec<f64>,
-        usize,
-        usize,
-        StopReason,
-        f64,
-        f64,
-    ); 5] = [
-        (
+    let (two, ten) = (vec![-1.2, 1.0], vec![0.0; 10]);
+    let cases = [
+        case(
             "rosen2",
-            vec![-1.2, 1.0],
+            two.clone(),
             vec![-INF; 2],
             vec![INF; 2],
+            100,
             36,
             44,
-            StopReason::RelativeReduction,
+            RelativeReduction,
             2.807649848771e-12,
             0.999998945349282,
         ),
-        (
+        case(
             "rosen2 x0<=0.5",
-            vec![-1.2, 1.0],
+            two.clone(),
             vec![-INF; 2],
             vec![0.5, INF],
+            100,
             20,
             29,
-            StopReason::ProjectedGradient,
+            ProjectedGradient,
             0.25,
             0.5,
         ),
-        (
+        case(
             "rosen10",
-            vec![0.0; 10],
+            ten,
             vec![-INF; 10],
             vec![INF; 10],
+            100,
             58,
             77,
-            StopReason::RelativeReduction,
+            RelativeReduction,
             1.291175142528e-10,
             0.9999998638218976,
         ),
-        (
+        case(
             "rosen10 boxed",
             x0b,
             vec![-0.5; 10],
             vec![0.8; 10],
+            100,
             25,
             30,
-            StopReason::RelativeReduction,
+            RelativeReduction,
             6.001016395882,
             0.8,
         ),
-        (
+        case(
             "rosen2 maxiter 5",
-            vec![-1.2, 1.0],
+            two,
             vec![-INF; 2],
             vec![INF; 2],
             5,
+            5,
             7,
-            StopReason::MaxIterations,
+            MaxIterations,
             4.087545016268825,
             -1.021385160033696,
         ),
     ];
-    for (name, x0, lower, upper, nit, nfev, stop, f, x_first) in cases {
+    for c in cases {
         let options = LbfgsbOptions {
-            max_iter: if name.ends_with("maxiter 5") {
-                5
-            } else {
-                opt.max_iter
-            },
-            ..opt.clone()
+            max_iter: c.max_iter,
+            ..LbfgsbOptions::default()
         };
-        let r = minimize_bounded(rosenbrock, &x0, &lower, &upper, &options, keep_going).unwrap();
+        let r =
+            minimize_bounded(rosenbrock, &c.x0, &c.lower, &c.upper, &options, keep_going).unwrap();
+        let name = c.name;
         assert_eq!(
             (r.iterations, r.evaluations, r.stop),
-            (nit, nfev, stop),
+            (c.nit, c.nfev, c.stop),
             "{name}"
         );
         assert!(
-            (r.f - f).abs() <= 1e-9 * f.abs().max(1e-3),
+            (r.f - c.f).abs() <= 1e-9 * c.f.abs().max(1e-3),
             "{name}: f = {:e}",
             r.f
         );
         assert!(
-            (r.x[0] - x_first).abs() <= 1e-9,
+            (r.x[0] - c.x_first).abs() <= 1e-9,
             "{name}: x[0] = {}",
             r.x[0]
         );
