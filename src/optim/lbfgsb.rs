@@ -301,6 +301,9 @@ fn validate_options<E>(options: &LbfgsbOptions) -> Result<(), OptimError<E>> {
     if options.memory == 0 {
         return invalid("memory", "must be at least 1");
     }
+    if options.max_evals == 0 {
+        return invalid("max_evals", "must be at least 1");
+    }
     if options.max_line_search == 0 {
         return invalid("max_line_search", "must be at least 1");
     }

@@ -452,6 +452,21 @@ fn optim_invalid_options_are_rejected() {
         err.to_string(),
         "option memory is invalid: must be at least 1"
     );
+    let options = LbfgsbOptions {
+        max_evals: 0,
+        ..tight()
+    };
+    let err = minimize_bounded(
+        rosenbrock, &[0.0; 2], &[-1.0; 2], &[1.0; 2], &options, keep_going,
+    )
+    .unwrap_err();
+    assert!(matches!(
+        err,
+        OptimError::InvalidOption {
+            name: "max_evals",
+            ..
+        }
+    ));
 }
 
 #[test]
