@@ -1,1 +1,28 @@
 //! Differentiable articulated rigid-body simulation with penalty contact.
+//!
+//! Reduced coordinates (RedMax, Wang et al. 2019), implicit BDF1/BDF2 integration with an
+//! SDIRK2 start, Newton with the exact Jacobian, and an adjoint backward pass giving exact
+//! gradients with respect to controls, the initial state and the simulation parameters.
+
+pub mod adjoint;
+pub mod builder;
+pub mod contact;
+pub mod design;
+pub mod dynamics;
+pub mod error;
+pub mod integrator;
+pub mod joint;
+pub mod model;
+pub mod newton;
+pub mod rollout;
+pub mod scalar;
+pub mod spatial;
+pub mod testbeds;
+
+pub use builder::{BodySpec, LinkSpec, ModelBuilder};
+pub use design::{DesignKind, DesignParams};
+pub use error::SimError;
+pub use joint::JointKind;
+pub use model::{ContactParams, Integrator, Model, NewtonOptions, SimOptions};
+pub use adjoint::{Gradients, LossPartials};
+pub use rollout::{RecordOptions, Rollout, StepState, simulate, simulate_with_design};

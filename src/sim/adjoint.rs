@@ -1,0 +1,161 @@
+//! The adjoint (backward) pass: exact total derivatives of a loss
+//! `L = Σ_t l_t(q_t, qd_t, u_t, var_t)` with respect to every step's inputs, the initial state
+//! and the design directions (simulator notes §4, derived from the stage table).
+//!
+//! For a stage producing point `p` with `r(q_p; q_j, qd_j, u, P) = 0`, after adding the explicit
+//! velocity formula's adjoint (`q̄_p += q̇̄_p/(βh)`, `q̄_j -= γ_j q̇̄_p/(βh)`):
+//! `λ = H^-T q̄_p`, then `q̄_j += a_j/(c h²) M λ + γ_j/(βh) (∂r/∂qd)^T λ`,
+//! `q̇̄_j += h b_j/(c h²) M λ`, `ū += B^T λ`, `P̄ -= (∂r/∂P)^T λ`.
+
+use nalgebra::DVector;
+
+use super::error::SimError;
+use super::rollout::Rollout;
+
+/// Partial derivatives of the loss, indexed like the rollout: states `0..=T`, controls `0..T`.
+/// An empty outer vector means all zeros.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LossPartials {
+    /// `∂L/∂q_t`, `T + 1` rows of `n`.
+    pub dq: Vec<Vec<f64>>,
+    /// `∂L/∂qd_t`, `T + 1` rows of `n`.
+    pub dqd: Vec<Vec<f64>>,
+    /// `∂L/∂u_t`, `T` rows of `nu` (explicit dependence, e.g. an effort term).
+    pub du: Vec<Vec<f64>>,
+    /// `∂L/∂var_t`, `T + 1` rows of `nvar` points.
+    pub dvar: Vec<Vec<[f64; 3]>>,
+}
+
+/// Total derivatives of the loss.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Gradients<const K: usize> {
+    /// `dL/du_t`, `T` rows of `nu`.
+    pub du: Vec<Vec<f64>>,
+    /// `dL/dq0`.
+    pub dq0: Vec<f64>,
+    /// `dL/dqd0`.
+    pub dqd0: Vec<f64>,
+    /// `dL/dP` along the `K` design directions of the rollout.
+    pub ddesign: [f64; K],
+}
+
+/// Checks the shape of a partials block.
+fn check_rows<T>(what: &str, rows: &[Vec<T>], count: usize, width: usize) -> Result<(), SimError> {
+    if rows.is_empty() {
+        return Ok(());
+    }
+    if rows.len() != count {
+        return Err(SimError::BadPartials(format!("{what} has {} rows, expected {count}", rows.len())));
+    }
+    if let Some((t, r)) = rows.iter().enumerate().find(|(_, r)| r.len() != width) {
+        return Err(SimError::BadPartials(format!(
+            "{what}[{t}] has length {}, expected {width}",
+            r.len()
+        )));
+    }
+    Ok(())
+}
+
+impl<const K: usize> Rollout<K> {
+    /// Computes the total derivatives of the loss whose partials are `partials`.
+    pub fn backward(&self, partials: &LossPartials) -> Result<Gradients<K>, SimError> {
+        if !self.has_tape {
+            return Err(SimError::BadPartials(
+                "the rollout was run without a tape (RecordOptions::tape = false)".into(),
+            ));
+        }
+        let (n, nu, nv) = (self.ndof, self.nu, self.nvar);
+        let steps = self.steps();
+        check_rows("dq", &partials.dq, steps + 1, n)?;
+        check_rows("dqd", &partials.dqd, steps + 1, n)?;
+        check_rows("du", &partials.du, steps, nu)?;
+        check_rows("dvar", &partials.dvar, steps + 1, nv)?;
+        for (what, rows) in [("dq", &partials.dq), ("dqd", &partials.dqd), ("du", &partials.du)] {
+            for (t, r) in rows.iter().enumerate() {
+                super::error::check_finite(&format!("loss partials {what}[{t}]"), r)?;
+            }
+        }
+        let mut qbar = vec![DVector::<f64>::zeros(n); self.npoints];
+        let mut qdbar = vec![DVector::<f64>::zeros(n); self.npoints];
+        let mut pbar = [0.0; K];
+        let mut ubar = vec![vec![0.0; nu]; steps];
+        for t in 0..=steps {
+            let p = self.step_point[t];
+            if let Some(r) = partials.dq.get(t) {
+                qbar[p] += DVector::from_column_slice(r);
+            }
+            if let Some(r) = partials.dqd.get(t) {
+                qdbar[p] += DVector::from_column_slice(r);
+            }
+            if let Some(vb) = partials.dvar.get(t) {
+                let tape = &self.var_tape[t];
+                for (k, g) in vb.iter().enumerate() {
+                    for c in 0..3 {
+                        let row = 3 * k + c;
+                        if g[c] == 0.0 {
+                            continue;
+                        }
+                        for i in 0..n {
+                            qbar[p][i] += tape.dq[row * n + i] * g[c];
+                        }
+                        for (d, pb) in pbar.iter_mut().enumerate() {
+                            *pb += tape.dp[row][d] * g[c];
+                        }
+                    }
+                }
+            }
+        }
+        for (t, r) in partials.du.iter().enumerate() {
+            ubar[t].copy_from_slice(r);
+        }
+        let h = self.h;
+        for st in self.stages.iter().rev() {
+            let p = st.point;
+            let tb = &st.table;
+            let bh = tb.beta * h;
+            let ch2 = tb.c * h * h;
+            // Explicit velocity formula qd_p = (q_p - Σ γ_j q_j)/(βh).
+            let w = &qdbar[p] / bh;
+            qbar[p] += &w;
+            for &(j, g) in &tb.gamma {
+                qbar[j] -= &w * g;
+            }
+            // Implicit position: λ = H^-T q̄_p.
+            let lam = st
+                .lu_t
+                .solve(&qbar[p])
+                .ok_or(SimError::Singular { step: st.control + 1 })?;
+            let m_lam = st.mass.tr_mul(&lam);
+            let rqd_lam = st.r_qd.tr_mul(&lam);
+            for &(j, a) in &tb.a {
+                qbar[j] += &m_lam * (a / ch2);
+            }
+            for &(j, g) in &tb.gamma {
+                qbar[j] += &rqd_lam * (g / bh);
+            }
+            for &(j, b) in &tb.b {
+                qdbar[j] += &m_lam * (h * b / ch2);
+            }
+            let u = &self.controls[st.control];
+            for (k, ub) in ubar[st.control].iter_mut().enumerate() {
+                if u[k].abs() > 1.0 {
+                    continue;
+                }
+                for i in 0..n {
+                    *ub += self.motor_b[i * nu + k] * lam[i];
+                }
+            }
+            for i in 0..n {
+                for (d, pb) in pbar.iter_mut().enumerate() {
+                    *pb -= st.r_p[i][d] * lam[i];
+                }
+            }
+        }
+        Ok(Gradients {
+            du: ubar,
+            dq0: qbar[0].iter().copied().collect(),
+            dqd0: qdbar[0].iter().copied().collect(),
+            ddesign: pbar,
+        })
+    }
+}

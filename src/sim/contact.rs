@@ -1,0 +1,168 @@
+//! Penalty contact: link point sets against the ground plane and against cuboids.
+//!
+//! Model (see [`super::model::ContactParams`]): with signed distance `d` (negative inside),
+//! penetration `pen = -d`, outward unit normal `n` and relative point velocity `v`,
+//! `λ = max(0, pen (kn - kd n·v))`, `a = v - n (n·v)`,
+//! `f = λ n - μ λ tanh(kt |a| / (μ λ)) a / |a|` on the point body, the opposite on the obstacle.
+//! Activity is decided on values (`d < 0`, `λ > 0`); inside the active set everything is smooth,
+//! so dual-number evaluation gives its exact derivatives.
+
+use nalgebra::Vector3;
+
+use super::dynamics::{Prepared, Workspace};
+use super::model::{ContactParams, Model};
+use super::scalar::Real;
+use super::spatial::Force;
+
+/// One active contact force, for display and recording.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactForce {
+    /// The link holding the contact point.
+    pub link: usize,
+    /// The obstacle link, `None` for the ground.
+    pub other: Option<usize>,
+    /// World position of the contact point.
+    pub point: [f64; 3],
+    /// World force on the point's link.
+    pub force: [f64; 3],
+}
+
+/// Computes the smooth friction force `-kt a φ(s)`, `φ(s) = tanh(s)/s`, `s = kt |a| / (μ λ)`,
+/// using the series `φ = 1 - s²/3 + 2 s⁴/15` for tiny `s` (smooth at `a = 0`).
+fn friction<T: Real>(a: &Vector3<T>, lam: T, kt: T, mu: f64) -> Vector3<T> {
+    if mu <= 0.0 || kt.re() <= 0.0 {
+        return Vector3::zeros();
+    }
+    let cap = lam * T::cst(mu);
+    let s2 = (kt * kt) * a.norm_squared() / (cap * cap);
+    let phi = if s2.re() < 1e-8 {
+        T::one() - s2 / T::cst(3.0) + s2 * s2 * T::cst(2.0 / 15.0)
+    } else {
+        let s = s2.sqrt();
+        s.tanh() / s
+    };
+    -(a * (kt * phi))
+}
+
+/// Computes the contact force on the point body: normal `λ n` plus friction; `None` if `λ ≤ 0`.
+fn contact_force<T: Real>(
+    pen: T,
+    n: &Vector3<T>,
+    rel_vel: &Vector3<T>,
+    kn: T,
+    kt: T,
+    p: &ContactParams,
+) -> Option<Vector3<T>> {
+    let vn = n.dot(rel_vel);
+    let lam = pen * (kn - vn * T::cst(p.kd));
+    if lam.re() <= 0.0 {
+        return None;
+    }
+    let a = rel_vel - n * vn;
+    Some(n * lam + friction(&a, lam, kt, p.mu))
+}
+
+/// Adds every active contact wrench to `ws.external` (body coordinates); optionally reports them.
+pub fn apply_contacts<T: Real>(
+    model: &Model,
+    prep: &Prepared<T>,
+    ws: &mut Workspace<T>,
+    mut report: Option<&mut Vec<ContactForce>>,
+) {
+    if let Some(ground) = &model.ground {
+        let n_re = ground.normal;
+        let o_re = ground.origin;
+        let n = n_re.map(T::cst);
+        let o = o_re.map(T::cst);
+        for gc in &model.ground_contacts {
+            let i = gc.link;
+            let w_re = ws.world_from_body_re[i];
+            let (c, r) = prep.bounds[i];
+            if n_re.dot(&(w_re.apply(&c) - o_re)) > r {
+                continue;
+            }
+            let w = ws.world_from_body[i];
+            let vel = ws.velocity[i];
+            let kn = T::cst(gc.params.kn);
+            let kt = T::cst(gc.params.kt);
+            for (j, x_re) in prep.contact_points_re[i].iter().enumerate() {
+                if n_re.dot(&(w_re.apply(x_re) - o_re)) >= 0.0 {
+                    continue;
+                }
+                let x = &prep.contact_points[i][j];
+                let xw = w.apply(x);
+                let pen = -n.dot(&(xw - o));
+                let vw = w.rot * vel.point_velocity(x);
+                if let Some(f) = contact_force(pen, &n, &vw, kn, kt, &gc.params) {
+                    let fb = w.rot.tr_mul(&f);
+                    ws.external[i] = ws.external[i].add(&Force::at_point(x, &fb));
+                    if let Some(rep) = report.as_deref_mut() {
+                        rep.push(ContactForce {
+                            link: i,
+                            other: None,
+                            point: xw.map(|e| e.re()).into(),
+                            force: f.map(|e| e.re()).into(),
+                        });
+                    }
+                }
+            }
+        }
+    }
+    for cc in &model.cuboid_contacts {
+        let (a, b) = (cc.point_link, cc.box_link);
+        let size = model.links[b].cuboid.unwrap_or([0.0; 3]);
+        let half = Vector3::new(size[0] * 0.5, size[1] * 0.5, size[2] * 0.5);
+        let wa_re = ws.world_from_body_re[a];
+        let wb_re = ws.world_from_body_re[b];
+        let (c, r) = prep.bounds[a];
+        let cb = wb_re.apply_inverse(&wa_re.apply(&c));
+        let slab = (0..3)
+            .map(|k| cb[k].abs() - half[k])
+            .fold(f64::NEG_INFINITY, f64::max);
+        if slab > r {
+            continue;
+        }
+        let wa = ws.world_from_body[a];
+        let wb = ws.world_from_body[b];
+        let (va, vb) = (ws.velocity[a], ws.velocity[b]);
+        let scale = prep.contact_scale[a];
+        let kn = scale * T::cst(cc.params.kn);
+        let kt = scale * T::cst(cc.params.kt);
+        for (j, x_re) in prep.contact_points_re[a].iter().enumerate() {
+            let xb_re = wb_re.apply_inverse(&wa_re.apply(x_re));
+            let mut axis = 0;
+            let mut d_re = f64::NEG_INFINITY;
+            for k in 0..3 {
+                let dk = xb_re[k].abs() - half[k];
+                if dk > d_re {
+                    d_re = dk;
+                    axis = k;
+                }
+            }
+            if d_re >= 0.0 {
+                continue;
+            }
+            let sign = if xb_re[axis] >= 0.0 { 1.0 } else { -1.0 };
+            let x = &prep.contact_points[a][j];
+            let xw = wa.apply(x);
+            let xb = wb.apply_inverse(&xw);
+            let pen = T::cst(half[axis]) - xb[axis] * T::cst(sign);
+            let n = wb.rot.column(axis).into_owned() * T::cst(sign);
+            let rel = wa.rot * va.point_velocity(x) - wb.rot * vb.point_velocity(&xb);
+            if let Some(f) = contact_force(pen, &n, &rel, kn, kt, &cc.params) {
+                let fa = wa.rot.tr_mul(&f);
+                let fb = -wb.rot.tr_mul(&f);
+                ws.external[a] = ws.external[a].add(&Force::at_point(x, &fa));
+                ws.external[b] = ws.external[b].add(&Force::at_point(&xb, &fb));
+                if let Some(rep) = report.as_deref_mut() {
+                    rep.push(ContactForce {
+                        link: a,
+                        other: Some(b),
+                        point: xw.map(|e| e.re()).into(),
+                        force: f.map(|e| e.re()).into(),
+                    });
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,210 @@
+//! Simulation (design) parameters `S`: everything a morphology changes.
+//!
+//! `S` holds, per link: the joint rest transform in the parent joint frame (translation and a
+//! rotation vector, `E_pj0 = (exp(r^), t)`), the body frame in the joint frame (same
+//! parameterisation, `E_ji`), the mass, the principal inertia at the centre of mass, the contact
+//! points in body coordinates and the finger–object contact stiffness scale; and per variable,
+//! the point in its link's joint frame. Rotation vectors keep every rotation orthonormal, unlike
+//! nine raw matrix entries.
+//!
+//! Gradients: a rollout takes `S` as [`DesignParams`] over a dual number with `K` directions (the
+//! tangents `dS/dP` of `K` morphology parameters, or random directions in `S` for checks) and
+//! returns `dL/dP` for those directions; the per-step design Jacobian is only `n × K`.
+
+use nalgebra::Vector3;
+use super::scalar::{Dual, Real, with_tangent};
+
+/// The simulation parameters of a model, generic over the scalar.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DesignParams<T: Real> {
+    /// Per link: translation of the joint rest frame in the parent joint frame (or world).
+    pub joint_translation: Vec<Vector3<T>>,
+    /// Per link: rotation vector of the joint rest frame in the parent joint frame.
+    pub joint_rotation: Vec<Vector3<T>>,
+    /// Per link: translation of the body frame (centre of mass) in the joint frame.
+    pub body_translation: Vec<Vector3<T>>,
+    /// Per link: rotation vector of the body frame (principal axes) in the joint frame.
+    pub body_rotation: Vec<Vector3<T>>,
+    /// Per link: mass.
+    pub mass: Vec<T>,
+    /// Per link: principal moments of inertia at the centre of mass.
+    pub inertia: Vec<Vector3<T>>,
+    /// Per link: contact points in body coordinates.
+    pub contact_points: Vec<Vec<Vector3<T>>>,
+    /// Per link: scale of kn and kt in point-vs-cuboid contacts where this link holds the points.
+    pub contact_scale: Vec<T>,
+    /// Per variable: the point in its link's joint frame.
+    pub variable_points: Vec<Vector3<T>>,
+}
+
+/// The kinds of entries in `S`, in the order of the flat layout.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum DesignKind {
+    /// Joint rest translations.
+    JointTranslation,
+    /// Joint rest rotation vectors.
+    JointRotation,
+    /// Body frame translations.
+    BodyTranslation,
+    /// Body frame rotation vectors.
+    BodyRotation,
+    /// Masses.
+    Mass,
+    /// Principal inertias.
+    Inertia,
+    /// Contact points.
+    ContactPoint,
+    /// Contact stiffness scales.
+    ContactScale,
+    /// Variable points.
+    VariablePoint,
+}
+
+impl DesignKind {
+    /// Every kind, in flat-layout order.
+    pub const ALL: [DesignKind; 9] = [
+        DesignKind::JointTranslation,
+        DesignKind::JointRotation,
+        DesignKind::BodyTranslation,
+        DesignKind::BodyRotation,
+        DesignKind::Mass,
+        DesignKind::Inertia,
+        DesignKind::ContactPoint,
+        DesignKind::ContactScale,
+        DesignKind::VariablePoint,
+    ];
+}
+
+impl<T: Real> DesignParams<T> {
+    /// Applies `f` to every entry, keeping the structure.
+    pub fn map<U: Real>(&self, f: impl Fn(&T) -> U) -> DesignParams<U> {
+        let v3 = |v: &Vec<Vector3<T>>| v.iter().map(|x| x.map(|e| f(&e))).collect();
+        DesignParams {
+            joint_translation: v3(&self.joint_translation),
+            joint_rotation: v3(&self.joint_rotation),
+            body_translation: v3(&self.body_translation),
+            body_rotation: v3(&self.body_rotation),
+            mass: self.mass.iter().map(&f).collect(),
+            inertia: v3(&self.inertia),
+            contact_points: self.contact_points.iter().map(v3).collect(),
+            contact_scale: self.contact_scale.iter().map(&f).collect(),
+            variable_points: v3(&self.variable_points),
+        }
+    }
+
+    /// The `f64` values (derivatives dropped).
+    pub fn values(&self) -> DesignParams<f64> {
+        self.map(|x| x.re())
+    }
+
+    /// Visits every entry in flat-layout order with its kind.
+    pub fn for_each(&self, mut f: impl FnMut(DesignKind, &T)) {
+        let v3 = |k, v: &Vec<Vector3<T>>, f: &mut dyn FnMut(DesignKind, &T)| {
+            for x in v {
+                for e in x.iter() {
+                    f(k, e);
+                }
+            }
+        };
+        v3(DesignKind::JointTranslation, &self.joint_translation, &mut f);
+        v3(DesignKind::JointRotation, &self.joint_rotation, &mut f);
+        v3(DesignKind::BodyTranslation, &self.body_translation, &mut f);
+        v3(DesignKind::BodyRotation, &self.body_rotation, &mut f);
+        for m in &self.mass {
+            f(DesignKind::Mass, m);
+        }
+        v3(DesignKind::Inertia, &self.inertia, &mut f);
+        for pts in &self.contact_points {
+            v3(DesignKind::ContactPoint, pts, &mut f);
+        }
+        for s in &self.contact_scale {
+            f(DesignKind::ContactScale, s);
+        }
+        v3(DesignKind::VariablePoint, &self.variable_points, &mut f);
+    }
+
+    /// The number of scalar entries of `S`.
+    pub fn len(&self) -> usize {
+        let mut n = 0;
+        self.for_each(|_, _| n += 1);
+        n
+    }
+
+    /// Whether `S` has no entries.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The kind of every flat entry.
+    pub fn kinds(&self) -> Vec<DesignKind> {
+        let mut out = Vec::new();
+        self.for_each(|k, _| out.push(k));
+        out
+    }
+
+    /// Rebuilds the parameters from a flat vector (the layout of [`DesignParams::for_each`]);
+    /// missing entries are zero.
+    pub fn from_flat_like<U: Real>(&self, flat: &[U]) -> DesignParams<U> {
+        let mut pos = 0;
+        let mut next = || {
+            let x = flat.get(pos).copied().unwrap_or_else(U::zero);
+            pos += 1;
+            x
+        };
+        let v3 = |count: usize, next: &mut dyn FnMut() -> U| -> Vec<Vector3<U>> {
+            (0..count)
+                .map(|_| {
+                    let (a, b, c) = (next(), next(), next());
+                    Vector3::new(a, b, c)
+                })
+                .collect()
+        };
+        let joint_translation = v3(self.joint_translation.len(), &mut next);
+        let joint_rotation = v3(self.joint_rotation.len(), &mut next);
+        let body_translation = v3(self.body_translation.len(), &mut next);
+        let body_rotation = v3(self.body_rotation.len(), &mut next);
+        let mass = (0..self.mass.len()).map(|_| next()).collect();
+        let inertia = v3(self.inertia.len(), &mut next);
+        let contact_points = self
+            .contact_points
+            .iter()
+            .map(|p| v3(p.len(), &mut next))
+            .collect();
+        let contact_scale = (0..self.contact_scale.len()).map(|_| next()).collect();
+        let variable_points = v3(self.variable_points.len(), &mut next);
+        DesignParams {
+            joint_translation,
+            joint_rotation,
+            body_translation,
+            body_rotation,
+            mass,
+            inertia,
+            contact_points,
+            contact_scale,
+            variable_points,
+        }
+    }
+}
+
+impl DesignParams<f64> {
+    /// The flat vector of all entries.
+    pub fn to_flat(&self) -> Vec<f64> {
+        let mut out = Vec::with_capacity(self.len());
+        self.for_each(|_, x| out.push(*x));
+        out
+    }
+
+    /// Seeds every entry with `K` tangent directions: entry `i` gets derivative `tangents[i]`.
+    pub fn with_tangents<const K: usize>(&self, tangents: &[[f64; K]]) -> DesignParams<Dual<K>> {
+        let flat = self.to_flat();
+        let duals: Vec<Dual<K>> = flat
+            .iter()
+            .enumerate()
+            .map(|(i, &x)| match tangents.get(i) {
+                Some(t) => with_tangent(x, t),
+                None => Dual::<K>::from(x),
+            })
+            .collect();
+        self.from_flat_like(&duals)
+    }
+}

@@ -1,0 +1,213 @@
+//! Newton's method for one implicit stage, with the exact Jacobian from dual numbers and an
+//! Armijo backtracking line search on `½ |r|²`.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::dynamics::{EvalFlags, Prepared, Workspace, residual};
+use super::error::SimError;
+use super::model::Model;
+use super::scalar::{Dual, seeded, tangent};
+
+/// The stage being solved: history sums and coefficients.
+pub struct StageProblem<'a> {
+    /// `Σ a_j q_j + h Σ b_j qd_j`.
+    pub s1: &'a [f64],
+    /// `Σ γ_j q_j`.
+    pub s2: &'a [f64],
+    /// `β h`.
+    pub beta_h: f64,
+    /// `c h²`.
+    pub ch2: f64,
+    /// Generalized motor forces.
+    pub tau_motor: &'a [f64],
+    /// 1-based step, for messages.
+    pub step: usize,
+    /// Stage name, for messages.
+    pub name: &'static str,
+}
+
+/// A converged stage.
+pub struct Solved {
+    /// Positions.
+    pub q: Vec<f64>,
+    /// Velocities.
+    pub qd: Vec<f64>,
+    /// Total derivative of the residual with respect to `q` (the Newton matrix `H`).
+    pub h_mat: DMatrix<f64>,
+    /// Partial derivative of the residual with respect to `qd`.
+    pub r_qd: DMatrix<f64>,
+    /// Newton iterations taken.
+    pub iterations: usize,
+}
+
+impl StageProblem<'_> {
+    /// Computes `(qd, acc)` of positions `x` in any scalar.
+    fn velocity_and_acceleration<T: super::scalar::Real>(&self, x: &[T]) -> (Vec<T>, Vec<T>) {
+        let ibh = T::cst(1.0 / self.beta_h);
+        let ich2 = T::cst(1.0 / self.ch2);
+        let qd = x
+            .iter()
+            .zip(self.s2)
+            .map(|(&q, &s)| (q - T::cst(s)) * ibh)
+            .collect();
+        let acc = x
+            .iter()
+            .zip(self.s1)
+            .map(|(&q, &s)| (q - T::cst(s)) * ich2)
+            .collect();
+        (qd, acc)
+    }
+
+    /// Computes the residual at `x` in `f64`; returns `(r, scale)`.
+    pub fn eval_f64(
+        &self,
+        model: &Model,
+        prep: &Prepared<f64>,
+        ws: &mut Workspace<f64>,
+        x: &[f64],
+    ) -> (Vec<f64>, f64) {
+        let (qd, acc) = self.velocity_and_acceleration(x);
+        let mut r = vec![0.0; x.len()];
+        let scale = residual(model, prep, x, &qd, &acc, self.tau_motor, EvalFlags::ALL, ws, &mut r, None);
+        (r, scale)
+    }
+
+    /// Computes the residual at `x` with derivatives: `(r, H = dr/dq total, dr/dqd, scale)`.
+    /// Dual directions `0..n` seed `q`, `n..2n` seed `qd` as an independent input.
+    pub fn eval_dual<const N: usize>(
+        &self,
+        model: &Model,
+        prep: &Prepared<Dual<N>>,
+        ws: &mut Workspace<Dual<N>>,
+        x: &[f64],
+    ) -> (Vec<f64>, DMatrix<f64>, DMatrix<f64>, f64) {
+        let n = x.len();
+        let q: Vec<Dual<N>> = (0..n).map(|i| seeded(x[i], i)).collect();
+        let (mut qd, acc) = self.velocity_and_acceleration(&q);
+        for (i, v) in qd.iter_mut().enumerate() {
+            *v += seeded::<N>(0.0, n + i);
+        }
+        let mut out = vec![Dual::<N>::from(0.0); n];
+        let scale = residual(model, prep, &q, &qd, &acc, self.tau_motor, EvalFlags::ALL, ws, &mut out, None);
+        let mut h = DMatrix::zeros(n, n);
+        let mut rqd = DMatrix::zeros(n, n);
+        let mut r = vec![0.0; n];
+        for i in 0..n {
+            r[i] = out[i].re;
+            let t = tangent(&out[i]);
+            for k in 0..n {
+                h[(i, k)] = t[k];
+                rqd[(i, k)] = t[n + k];
+            }
+        }
+        (r, h, rqd, scale)
+    }
+}
+
+/// Computes the Euclidean norm.
+fn norm(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+/// Solves one stage by Newton's method from the guess `x0`.
+#[allow(clippy::too_many_arguments)]
+pub fn solve<const N: usize>(
+    model: &Model,
+    prob: &StageProblem,
+    prep_f: &Prepared<f64>,
+    prep_n: &Prepared<Dual<N>>,
+    ws_f: &mut Workspace<f64>,
+    ws_n: &mut Workspace<Dual<N>>,
+    x0: Vec<f64>,
+) -> Result<Solved, SimError> {
+    let opts = model.options.newton;
+    let n = x0.len();
+    let mut x = x0;
+    let (mut r, mut h, mut rqd, mut scale) = prob.eval_dual(model, prep_n, ws_n, &x);
+    let tol = |scale: f64| opts.rtol * scale;
+    let mut iterations = 0;
+    loop {
+        let rn = norm(&r);
+        if !rn.is_finite() {
+            return Err(SimError::NewtonFailed {
+                step: prob.step,
+                stage: prob.name,
+                iterations,
+                residual: rn,
+                tolerance: tol(scale),
+            });
+        }
+        if rn <= tol(scale) {
+            break;
+        }
+        if iterations >= opts.max_iter {
+            return Err(SimError::NewtonFailed {
+                step: prob.step,
+                stage: prob.name,
+                iterations,
+                residual: rn,
+                tolerance: tol(scale),
+            });
+        }
+        iterations += 1;
+        let lu = h.clone().lu();
+        let dx = lu
+            .solve(&DVector::from_column_slice(&r))
+            .ok_or(SimError::Singular { step: prob.step })?;
+        let mut s = 1.0;
+        let mut accepted = false;
+        let mut xt = vec![0.0; n];
+        for ls in 0..=opts.max_line_search {
+            for i in 0..n {
+                xt[i] = x[i] - s * dx[i];
+            }
+            let rt_norm = if ls == 0 {
+                let e = prob.eval_dual(model, prep_n, ws_n, &xt);
+                let nn = norm(&e.0);
+                (r, h, rqd, scale) = (e.0, e.1, e.2, e.3);
+                nn
+            } else {
+                let (rt, sc) = prob.eval_f64(model, prep_f, ws_f, &xt);
+                scale = sc;
+                norm(&rt)
+            };
+            if rt_norm * rt_norm <= (1.0 - 2e-4 * s) * rn * rn {
+                accepted = true;
+                break;
+            }
+            s *= 0.5;
+        }
+        let step_inf = dx.iter().map(|d| (s * d).abs()).fold(0.0, f64::max);
+        let x_inf = x.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        if !accepted {
+            // No decrease along the Newton direction: accept only at the round-off floor.
+            let (r0, h0, rqd0, sc0) = prob.eval_dual(model, prep_n, ws_n, &x);
+            (r, h, rqd, scale) = (r0, h0, rqd0, sc0);
+            if norm(&r) <= opts.rtol.sqrt() * scale.max(f64::MIN_POSITIVE) {
+                break;
+            }
+            return Err(SimError::NewtonFailed {
+                step: prob.step,
+                stage: prob.name,
+                iterations,
+                residual: norm(&r),
+                tolerance: tol(scale),
+            });
+        }
+        x.copy_from_slice(&xt);
+        if s < 1.0 {
+            (r, h, rqd, scale) = prob.eval_dual(model, prep_n, ws_n, &x);
+        }
+        if step_inf <= 1e-15 * (1.0 + x_inf) {
+            break;
+        }
+    }
+    let (qd, _) = prob.velocity_and_acceleration(&x);
+    Ok(Solved {
+        q: x,
+        qd,
+        h_mat: h,
+        r_qd: rqd,
+        iterations,
+    })
+}

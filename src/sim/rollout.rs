@@ -1,0 +1,349 @@
+//! Forward simulation: integrate a control sequence, record states and variables, and keep the
+//! tape (per stage: `LU(H^T)`, `M`, `dr/dqd`, `dr/dP`) the adjoint pass needs.
+
+use nalgebra::{DMatrix, Dyn, LU, Vector3};
+
+use super::contact::ContactForce;
+use super::design::DesignParams;
+use super::dynamics::{EvalFlags, Prepared, Workspace, mass_matrix, residual, variables};
+use super::error::{SimError, check_finite};
+use super::integrator::StageTable;
+use super::model::{Integrator, Model};
+use super::newton::{StageProblem, solve};
+use super::scalar::{Dual, seeded, tangent};
+
+/// The state after one step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepState {
+    /// Positions.
+    pub q: Vec<f64>,
+    /// Velocities.
+    pub qd: Vec<f64>,
+    /// World positions of the model's variables.
+    pub variables: Vec<[f64; 3]>,
+}
+
+/// One recorded stage of the tape.
+pub(crate) struct StageTape<const K: usize> {
+    pub table: StageTable,
+    /// 0-based index of the control row used.
+    pub control: usize,
+    /// Point index produced.
+    pub point: usize,
+    pub lu_t: LU<f64, Dyn, Dyn>,
+    pub mass: DMatrix<f64>,
+    pub r_qd: DMatrix<f64>,
+    /// `dr/dP`, `n` rows of `K`.
+    pub r_p: Vec<[f64; K]>,
+}
+
+/// Per-step derivatives of the variables, for the adjoint.
+pub(crate) struct VariableTape<const K: usize> {
+    /// `d var / d q`: `3 nvar × n` (row-major).
+    pub dq: Vec<f64>,
+    /// `d var / d P`: `3 nvar` rows of `K`.
+    pub dp: Vec<[f64; K]>,
+}
+
+/// Statistics of a rollout.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RolloutStats {
+    /// Newton iterations over all stages.
+    pub newton_iterations: usize,
+    /// Largest iteration count of one stage.
+    pub max_newton_iterations: usize,
+    /// Stages solved.
+    pub stages: usize,
+}
+
+/// A finished rollout: states `0..=T` and (when recorded) the tape for [`Rollout::backward`].
+pub struct Rollout<const K: usize> {
+    /// States at steps `0..=T` (index 0 = the initial state).
+    pub states: Vec<StepState>,
+    /// Newton statistics.
+    pub stats: RolloutStats,
+    /// Active contact forces at the end of every step (when requested).
+    pub contacts: Vec<Vec<ContactForce>>,
+    pub(crate) h: f64,
+    pub(crate) ndof: usize,
+    pub(crate) nu: usize,
+    pub(crate) nvar: usize,
+    pub(crate) controls: Vec<Vec<f64>>,
+    pub(crate) stages: Vec<StageTape<K>>,
+    pub(crate) step_point: Vec<usize>,
+    pub(crate) var_tape: Vec<VariableTape<K>>,
+    pub(crate) motor_b: Vec<f64>,
+    pub(crate) npoints: usize,
+    pub(crate) has_tape: bool,
+}
+
+/// What a rollout records.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RecordOptions {
+    /// Keep the tape for gradients.
+    pub tape: bool,
+    /// Record active contact forces at the end of every step.
+    pub contacts: bool,
+}
+
+/// Simulates `controls.len()` steps from `(q0, qd0)` with the model's own design; no design
+/// gradient (use [`simulate_with_design`] for that).
+pub fn simulate(
+    model: &Model,
+    q0: &[f64],
+    qd0: &[f64],
+    controls: &[Vec<f64>],
+    record: RecordOptions,
+) -> Result<Rollout<1>, SimError> {
+    simulate_dispatch::<1>(model, q0, qd0, controls, None, record)
+}
+
+/// Simulates with the design `design` (values and `K` tangent directions) and keeps the tape,
+/// so that [`Rollout::backward`] returns `dL/dP` along those directions.
+pub fn simulate_with_design<const K: usize>(
+    model: &Model,
+    design: &DesignParams<Dual<K>>,
+    q0: &[f64],
+    qd0: &[f64],
+    controls: &[Vec<f64>],
+    record: RecordOptions,
+) -> Result<Rollout<K>, SimError> {
+    simulate_dispatch::<K>(model, q0, qd0, controls, Some(design), record)
+}
+
+/// Chooses the dual width for the Newton Jacobian (`2 n` directions).
+fn simulate_dispatch<const K: usize>(
+    model: &Model,
+    q0: &[f64],
+    qd0: &[f64],
+    controls: &[Vec<f64>],
+    design: Option<&DesignParams<Dual<K>>>,
+    record: RecordOptions,
+) -> Result<Rollout<K>, SimError> {
+    match 2 * model.ndof {
+        0..=4 => simulate_impl::<4, K>(model, q0, qd0, controls, design, record),
+        5..=8 => simulate_impl::<8, K>(model, q0, qd0, controls, design, record),
+        9..=16 => simulate_impl::<16, K>(model, q0, qd0, controls, design, record),
+        17..=32 => simulate_impl::<32, K>(model, q0, qd0, controls, design, record),
+        _ => Err(SimError::TooManyDofs(model.ndof)),
+    }
+}
+
+/// Validates the inputs of a rollout.
+fn validate_inputs(model: &Model, q0: &[f64], qd0: &[f64], controls: &[Vec<f64>]) -> Result<(), SimError> {
+    let n = model.ndof;
+    for (what, v) in [("q0", q0), ("qd0", qd0)] {
+        if v.len() != n {
+            return Err(SimError::WrongLength {
+                what: what.into(),
+                got: v.len(),
+                expected: n,
+            });
+        }
+        check_finite(what, v)?;
+    }
+    for (t, u) in controls.iter().enumerate() {
+        if u.len() != model.nu {
+            return Err(SimError::WrongLength {
+                what: format!("controls of step {}", t + 1),
+                got: u.len(),
+                expected: model.nu,
+            });
+        }
+        check_finite(&format!("controls of step {}", t + 1), u)?;
+    }
+    Ok(())
+}
+
+/// Computes the variables and their derivative tapes at `q` (from the last dual evaluations).
+fn record_variables<const N: usize, const K: usize>(
+    model: &Model,
+    prep_n: &Prepared<Dual<N>>,
+    ws_n: &Workspace<Dual<N>>,
+    design_vars: Option<Vec<Vector3<Dual<K>>>>,
+) -> (Vec<[f64; 3]>, VariableTape<K>) {
+    let n = model.ndof;
+    let vars = variables(model, prep_n, ws_n);
+    let mut values = Vec::with_capacity(vars.len());
+    let mut dq = vec![0.0; 3 * vars.len() * n];
+    for (k, v) in vars.iter().enumerate() {
+        values.push([v.x.re, v.y.re, v.z.re]);
+        for c in 0..3 {
+            let t = tangent(&v[c]);
+            dq[(3 * k + c) * n..(3 * k + c + 1) * n].copy_from_slice(&t[..n]);
+        }
+    }
+    let dp = match design_vars {
+        Some(dv) => dv
+            .iter()
+            .flat_map(|v| [tangent(&v.x), tangent(&v.y), tangent(&v.z)])
+            .collect(),
+        None => vec![[0.0; K]; 3 * vars.len()],
+    };
+    (values, VariableTape { dq, dp })
+}
+
+/// The rollout proper, with `N` dual directions for the Newton Jacobian.
+fn simulate_impl<const N: usize, const K: usize>(
+    model: &Model,
+    q0: &[f64],
+    qd0: &[f64],
+    controls: &[Vec<f64>],
+    design: Option<&DesignParams<Dual<K>>>,
+    record: RecordOptions,
+) -> Result<Rollout<K>, SimError> {
+    validate_inputs(model, q0, qd0, controls)?;
+    let n = model.ndof;
+    let h = model.options.h;
+    let design_f = match design {
+        Some(d) => {
+            let v = d.values();
+            model.validate_design(&v)?;
+            v
+        }
+        None => model.design.clone(),
+    };
+    let prep_f = Prepared::new(model, &design_f);
+    let prep_n: Prepared<Dual<N>> = Prepared::new(model, &design_f.map(|&x| Dual::<N>::from(x)));
+    let prep_k: Option<Prepared<Dual<K>>> = design.map(|d| Prepared::new(model, d));
+    let mut ws_f = Workspace::default();
+    let mut ws_n = Workspace::default();
+    let mut ws_k = Workspace::default();
+    let (_, motor_b) = model.motor_map();
+
+    let mut pq: Vec<Vec<f64>> = vec![q0.to_vec()];
+    let mut pqd: Vec<Vec<f64>> = vec![qd0.to_vec()];
+    let mut step_point = vec![0usize];
+    let mut stages: Vec<StageTape<K>> = Vec::new();
+    let mut var_tape = Vec::new();
+    let mut stats = RolloutStats::default();
+    let mut contacts = Vec::new();
+
+    // Variables of the initial state.
+    let q0d: Vec<Dual<N>> = (0..n).map(|i| seeded(q0[i], i)).collect();
+    let qd0d: Vec<Dual<N>> = qd0.iter().map(|&v| Dual::<N>::from(v)).collect();
+    super::dynamics::kinematics(model, &prep_n, &q0d, &qd0d, &mut ws_n);
+    let dvars0 = prep_k.as_ref().map(|pk| {
+        let qk: Vec<Dual<K>> = q0.iter().map(|&v| Dual::<K>::from(v)).collect();
+        let qdk: Vec<Dual<K>> = qd0.iter().map(|&v| Dual::<K>::from(v)).collect();
+        super::dynamics::kinematics(model, pk, &qk, &qdk, &mut ws_k);
+        variables(model, pk, &ws_k)
+    });
+    let (v0, vt0) = record_variables::<N, K>(model, &prep_n, &ws_n, dvars0);
+    let mut states = vec![StepState {
+        q: q0.to_vec(),
+        qd: qd0.to_vec(),
+        variables: v0,
+    }];
+    var_tape.push(vt0);
+    if record.contacts {
+        contacts.push(Vec::new());
+    }
+
+    for (t, u) in controls.iter().enumerate() {
+        let step = t + 1;
+        let tau_motor = model.motor_forces(u);
+        let tables: Vec<StageTable> = match model.options.integrator {
+            Integrator::Bdf1 => vec![StageTable::bdf1(pq.len() - 1)],
+            Integrator::Bdf2 if t == 0 => vec![StageTable::sdirk_a(0), StageTable::sdirk_1(0, 1)],
+            Integrator::Bdf2 => vec![StageTable::bdf2(step_point[t], step_point[t - 1])],
+        };
+        let last_stage = tables.len() - 1;
+        for (si, table) in tables.into_iter().enumerate() {
+            let (s1, s2) = table.history(h, &pq, &pqd);
+            let last = pq.len() - 1;
+            let x0: Vec<f64> = (0..n)
+                .map(|i| pq[last][i] + table.step(h) * pqd[last][i])
+                .collect();
+            let prob = StageProblem {
+                s1: &s1,
+                s2: &s2,
+                beta_h: table.beta * h,
+                ch2: table.c * h * h,
+                tau_motor: &tau_motor,
+                step,
+                name: table.name,
+            };
+            let solved = solve::<N>(model, &prob, &prep_f, &prep_n, &mut ws_f, &mut ws_n, x0)?;
+            stats.newton_iterations += solved.iterations;
+            stats.max_newton_iterations = stats.max_newton_iterations.max(solved.iterations);
+            stats.stages += 1;
+            let point = pq.len();
+            let is_step_end = si == last_stage;
+            // Variables from the dual workspace of the converged evaluation.
+            let mut dvars = None;
+            if record.tape {
+                let mass = mass_matrix(model, &prep_f, &solved.q, &mut ws_f);
+                let mut r_p = vec![[0.0; K]; n];
+                if let Some(pk) = &prep_k {
+                    let qk: Vec<Dual<K>> = solved.q.iter().map(|&v| Dual::<K>::from(v)).collect();
+                    let qdk: Vec<Dual<K>> = solved.qd.iter().map(|&v| Dual::<K>::from(v)).collect();
+                    let acck: Vec<Dual<K>> = (0..n)
+                        .map(|i| Dual::<K>::from((solved.q[i] - s1[i]) / prob.ch2))
+                        .collect();
+                    let mut out = vec![Dual::<K>::from(0.0); n];
+                    residual(model, pk, &qk, &qdk, &acck, &tau_motor, EvalFlags::ALL, &mut ws_k, &mut out, None);
+                    for i in 0..n {
+                        r_p[i] = tangent(&out[i]);
+                    }
+                    if is_step_end {
+                        dvars = Some(variables(model, pk, &ws_k));
+                    }
+                }
+                stages.push(StageTape {
+                    table: table.clone(),
+                    control: t,
+                    point,
+                    lu_t: solved.h_mat.transpose().lu(),
+                    mass: DMatrix::from_row_slice(n, n, &mass),
+                    r_qd: solved.r_qd.clone(),
+                    r_p,
+                });
+            }
+            if is_step_end {
+                let (vals, vt) = record_variables::<N, K>(model, &prep_n, &ws_n, dvars);
+                states.push(StepState {
+                    q: solved.q.clone(),
+                    qd: solved.qd.clone(),
+                    variables: vals,
+                });
+                if record.tape {
+                    var_tape.push(vt);
+                }
+                if record.contacts {
+                    let mut rep = Vec::new();
+                    let acc: Vec<f64> = (0..n).map(|i| (solved.q[i] - s1[i]) / prob.ch2).collect();
+                    let mut out = vec![0.0; n];
+                    residual(model, &prep_f, &solved.q, &solved.qd, &acc, &tau_motor, EvalFlags::ALL, &mut ws_f, &mut out, Some(&mut rep));
+                    contacts.push(rep);
+                }
+                step_point.push(point);
+            }
+            pq.push(solved.q);
+            pqd.push(solved.qd);
+        }
+    }
+    Ok(Rollout {
+        states,
+        stats,
+        contacts,
+        h,
+        ndof: n,
+        nu: model.nu,
+        nvar: model.variables.len(),
+        controls: controls.to_vec(),
+        stages,
+        step_point,
+        var_tape,
+        motor_b,
+        npoints: pq.len(),
+        has_tape: record.tape,
+    })
+}
+
+impl<const K: usize> Rollout<K> {
+    /// The number of steps simulated.
+    pub fn steps(&self) -> usize {
+        self.states.len() - 1
+    }
+}

@@ -1,0 +1,149 @@
+//! Shared helpers of the integration tests: a generic smooth loss and finite-difference checks.
+#![allow(dead_code)]
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use task2morph::sim::{
+    DesignKind, LossPartials, Model, RecordOptions, Rollout, simulate, simulate_with_design,
+};
+
+/// A smooth loss touching every partial: `Σ_t c·sin(q_t) + ½ |qd_t|² w + (var_t · d) + ½ |var_t|² + ½ |u_t|²`.
+pub fn loss<const K: usize>(r: &Rollout<K>, controls: &[Vec<f64>]) -> (f64, LossPartials) {
+    let mut l = 0.0;
+    let mut p = LossPartials::default();
+    for (t, s) in r.states.iter().enumerate() {
+        let w = 0.01 * (1.0 + t as f64 / r.states.len() as f64);
+        let mut dq = vec![0.0; s.q.len()];
+        let mut dqd = vec![0.0; s.q.len()];
+        for i in 0..s.q.len() {
+            let c = 0.3 + 0.1 * i as f64;
+            l += c * s.q[i].sin() + 0.5 * w * s.qd[i] * s.qd[i];
+            dq[i] = c * s.q[i].cos();
+            dqd[i] = w * s.qd[i];
+        }
+        let mut dv = Vec::new();
+        for v in &s.variables {
+            let d = [0.2, -0.1, 0.3];
+            let mut g = [0.0; 3];
+            for c in 0..3 {
+                l += d[c] * v[c] + 0.05 * v[c] * v[c];
+                g[c] = d[c] + 0.1 * v[c];
+            }
+            dv.push(g);
+        }
+        p.dq.push(dq);
+        p.dqd.push(dqd);
+        p.dvar.push(dv);
+    }
+    for u in controls {
+        l += 0.5 * u.iter().map(|x| x * x).sum::<f64>();
+        p.du.push(u.clone());
+    }
+    (l, p)
+}
+
+/// Seeded random controls in `[-amp, amp]`.
+pub fn random_controls(steps: usize, nu: usize, amp: f64, seed: u64) -> Vec<Vec<f64>> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..steps)
+        .map(|_| (0..nu).map(|_| rng.random_range(-amp..amp)).collect())
+        .collect()
+}
+
+/// A seeded random unit vector.
+pub fn random_direction(n: usize, seed: u64) -> Vec<f64> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let v: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    v.into_iter().map(|x| x / norm).collect()
+}
+
+/// The loss of a plain rollout.
+pub fn loss_value(model: &Model, q0: &[f64], qd0: &[f64], controls: &[Vec<f64>]) -> f64 {
+    let r = simulate(model, q0, qd0, controls, RecordOptions::default()).expect("rollout");
+    loss(&r, controls).0
+}
+
+/// Relative error `|a - b| / max(|a|, |b|, floor)`.
+pub fn rel_err(a: f64, b: f64, floor: f64) -> f64 {
+    (a - b).abs() / a.abs().max(b.abs()).max(floor)
+}
+
+/// Asserts the adjoint gradient matches central differences for controls, q0, qd0 and every
+/// design kind present in the model; returns the worst relative error.
+pub fn check_all_gradients(model: &Model, q0: &[f64], qd0: &[f64], controls: &[Vec<f64>], eps: f64, tol: f64) -> f64 {
+    let n = model.ndof;
+    let tape = RecordOptions { tape: true, contacts: false };
+    let r = simulate(model, q0, qd0, controls, tape).expect("rollout");
+    let (_, partials) = loss(&r, controls);
+    let g = r.backward(&partials).expect("backward");
+    let mut worst: f64 = 0.0;
+    let mut report = |what: &str, an: f64, fd: f64| {
+        let e = rel_err(an, fd, 1e-8);
+        eprintln!("{what}: adjoint {an:.12e} fd {fd:.12e} rel {e:.2e}");
+        assert!(e <= tol, "{what}: adjoint {an} vs finite differences {fd} (relative error {e:.3e} > {tol:e})");
+        worst = worst.max(e);
+    };
+    // Controls.
+    let nu = model.nu;
+    if nu > 0 {
+        let dir = random_direction(controls.len() * nu, 11);
+        let shifted = |s: f64| -> Vec<Vec<f64>> {
+            controls
+                .iter()
+                .enumerate()
+                .map(|(t, u)| u.iter().enumerate().map(|(k, x)| x + s * dir[t * nu + k]).collect())
+                .collect()
+        };
+        let fd = (loss_value(model, q0, qd0, &shifted(eps)) - loss_value(model, q0, qd0, &shifted(-eps))) / (2.0 * eps);
+        let an: f64 = (0..controls.len())
+            .flat_map(|t| (0..nu).map(move |k| (t, k)))
+            .map(|(t, k)| g.du[t][k] * dir[t * nu + k])
+            .sum();
+        report("dL/du", an, fd);
+    }
+    // Initial state.
+    for (what, grad, seed) in [("dL/dq0", &g.dq0, 12u64), ("dL/dqd0", &g.dqd0, 13)] {
+        let dir = random_direction(n, seed);
+        let at = |s: f64| {
+            let mut q = q0.to_vec();
+            let mut qd = qd0.to_vec();
+            let target = if what == "dL/dq0" { &mut q } else { &mut qd };
+            for i in 0..n {
+                target[i] += s * dir[i];
+            }
+            loss_value(model, &q, &qd, controls)
+        };
+        let fd = (at(eps) - at(-eps)) / (2.0 * eps);
+        let an: f64 = grad.iter().zip(&dir).map(|(a, b)| a * b).sum();
+        report(what, an, fd);
+    }
+    // Design, one random direction per kind.
+    let kinds = model.design.kinds();
+    let flat = model.design.to_flat();
+    for (ki, kind) in DesignKind::ALL.iter().enumerate() {
+        let idx: Vec<usize> = (0..flat.len()).filter(|&i| kinds[i] == *kind).collect();
+        if idx.is_empty() {
+            continue;
+        }
+        let d = random_direction(idx.len(), 100 + ki as u64);
+        // Scale each direction to the size of its entries so that FD steps stay meaningful.
+        let mut dir = vec![0.0; flat.len()];
+        for (j, &i) in idx.iter().enumerate() {
+            dir[i] = d[j];
+        }
+        let tangents: Vec<[f64; 1]> = dir.iter().map(|&x| [x]).collect();
+        let design = model.design.with_tangents::<1>(&tangents);
+        let rd = simulate_with_design::<1>(model, &design, q0, qd0, controls, tape).expect("rollout");
+        let (_, pd) = loss(&rd, controls);
+        let gd = rd.backward(&pd).expect("backward");
+        let at = |s: f64| {
+            let f: Vec<f64> = flat.iter().zip(&dir).map(|(x, v)| x + s * v).collect();
+            let m = model.with_design(model.design.from_flat_like(&f)).expect("design");
+            loss_value(&m, q0, qd0, controls)
+        };
+        let fd = (at(eps) - at(-eps)) / (2.0 * eps);
+        report(&format!("dL/dS ({kind:?})"), gd.ddesign[0], fd);
+    }
+    worst
+}
