@@ -45,7 +45,10 @@ fn check_rows<T>(what: &str, rows: &[Vec<T>], count: usize, width: usize) -> Res
         return Ok(());
     }
     if rows.len() != count {
-        return Err(SimError::BadPartials(format!("{what} has {} rows, expected {count}", rows.len())));
+        return Err(SimError::BadPartials(format!(
+            "{what} has {} rows, expected {count}",
+            rows.len()
+        )));
     }
     if let Some((t, r)) = rows.iter().enumerate().find(|(_, r)| r.len() != width) {
         return Err(SimError::BadPartials(format!(
@@ -70,7 +73,11 @@ impl<const K: usize> Rollout<K> {
         check_rows("dqd", &partials.dqd, steps + 1, n)?;
         check_rows("du", &partials.du, steps, nu)?;
         check_rows("dvar", &partials.dvar, steps + 1, nv)?;
-        for (what, rows) in [("dq", &partials.dq), ("dqd", &partials.dqd), ("du", &partials.du)] {
+        for (what, rows) in [
+            ("dq", &partials.dq),
+            ("dqd", &partials.dqd),
+            ("du", &partials.du),
+        ] {
             for (t, r) in rows.iter().enumerate() {
                 super::error::check_finite(&format!("loss partials {what}[{t}]"), r)?;
             }
@@ -121,10 +128,9 @@ impl<const K: usize> Rollout<K> {
                 qbar[j] -= &w * g;
             }
             // Implicit position: λ = H^-T q̄_p.
-            let lam = st
-                .lu_t
-                .solve(&qbar[p])
-                .ok_or(SimError::Singular { step: st.control + 1 })?;
+            let lam = st.lu_t.solve(&qbar[p]).ok_or(SimError::Singular {
+                step: st.control + 1,
+            })?;
             let m_lam = st.mass.tr_mul(&lam);
             let rqd_lam = st.r_qd.tr_mul(&lam);
             for &(j, a) in &tb.a {

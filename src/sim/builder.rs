@@ -251,7 +251,11 @@ impl ModelBuilder {
         }
         let v3 = |a: &[f64; 3]| Vector3::new(a[0], a[1], a[2]);
         let design = DesignParams {
-            joint_translation: self.links.iter().map(|s| v3(&s.joint_translation)).collect(),
+            joint_translation: self
+                .links
+                .iter()
+                .map(|s| v3(&s.joint_translation))
+                .collect(),
             joint_rotation: self.links.iter().map(|s| v3(&s.joint_rotation)).collect(),
             body_translation: self.links.iter().map(|s| v3(&s.body.translation)).collect(),
             body_rotation: self.links.iter().map(|s| v3(&s.body.rotation)).collect(),
@@ -295,7 +299,10 @@ impl ModelBuilder {
             check_finite("ground plane", &[o[0], o[1], o[2], n[0], n[1], n[2]])?;
             let n = v3(&n);
             if (n.norm() - 1.0).abs() > 1e-9 {
-                return bad(format!("the ground normal {:?} is not a unit vector", n.as_slice()));
+                return bad(format!(
+                    "the ground normal {:?} is not a unit vector",
+                    n.as_slice()
+                ));
             }
             ground = Some(Ground {
                 origin: v3(&o),
@@ -315,7 +322,9 @@ impl ModelBuilder {
         for &(l, p) in &self.ground_contacts {
             check_link("a ground contact", l)?;
             if ground.is_none() {
-                return bad(format!("link {l} has a ground contact but no ground plane is set"));
+                return bad(format!(
+                    "link {l} has a ground contact but no ground plane is set"
+                ));
             }
             check_contact(&p, &format!("ground contact of link {l}"))?;
             ground_contacts.push(GroundContact { link: l, params: p });

@@ -2,7 +2,7 @@
 //!
 //! Model (see [`super::model::ContactParams`]): with signed distance `d` (negative inside),
 //! penetration `pen = -d`, outward unit normal `n` and relative point velocity `v`,
-//! `λ = max(0, pen (kn - kd n·v))`, `a = v - n (n·v)`,
+//! `λ = max(0, kn ψ(pen) (1 - (kd/kn) n·v))` (ψ: onset profile), `a = v - n (n·v)`,
 //! `f = λ n - μ λ tanh(kt |a| / (μ λ)) a / |a|` on the point body, the opposite on the obstacle.
 //! Activity is decided on values (`d < 0`, `λ > 0`); inside the active set everything is smooth,
 //! so dual-number evaluation gives its exact derivatives.
@@ -37,6 +37,9 @@ fn friction<T: Real>(a: &Vector3<T>, lam: T, kt: T, mu: f64) -> Vector3<T> {
     let s2 = (kt * kt) * a.norm_squared() / (cap * cap);
     let phi = if s2.re() < 1e-8 {
         T::one() - s2 / T::cst(3.0) + s2 * s2 * T::cst(2.0 / 15.0)
+    } else if s2.re() > 400.0 {
+        // tanh(s) = 1 to double precision for s > 20 (and dual tanh overflows for huge s).
+        T::one() / s2.sqrt()
     } else {
         let s = s2.sqrt();
         s.tanh() / s
@@ -54,7 +57,12 @@ fn contact_force<T: Real>(
     p: &ContactParams,
 ) -> Option<Vector3<T>> {
     let vn = n.dot(rel_vel);
-    let lam = pen * (kn - vn * T::cst(p.kd));
+    let elastic = if p.onset > 0.0 && pen.re() < p.onset {
+        pen * pen / T::cst(2.0 * p.onset)
+    } else {
+        pen - T::cst(0.5 * p.onset)
+    };
+    let lam = elastic * (kn - vn * T::cst(p.kd));
     if lam.re() <= 0.0 {
         return None;
     }

@@ -11,8 +11,8 @@
 //! tangents `dS/dP` of `K` morphology parameters, or random directions in `S` for checks) and
 //! returns `dL/dP` for those directions; the per-step design Jacobian is only `n × K`.
 
-use nalgebra::Vector3;
 use super::scalar::{Dual, Real, with_tangent};
+use nalgebra::Vector3;
 
 /// The simulation parameters of a model, generic over the scalar.
 #[derive(Clone, Debug, PartialEq)]
@@ -106,7 +106,11 @@ impl<T: Real> DesignParams<T> {
                 }
             }
         };
-        v3(DesignKind::JointTranslation, &self.joint_translation, &mut f);
+        v3(
+            DesignKind::JointTranslation,
+            &self.joint_translation,
+            &mut f,
+        );
         v3(DesignKind::JointRotation, &self.joint_rotation, &mut f);
         v3(DesignKind::BodyTranslation, &self.body_translation, &mut f);
         v3(DesignKind::BodyRotation, &self.body_rotation, &mut f);

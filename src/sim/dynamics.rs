@@ -46,7 +46,9 @@ impl<T: Real> Prepared<T> {
     pub fn new(model: &Model, d: &DesignParams<T>) -> Self {
         let nl = model.links.len();
         let pj: Vec<Transform<T>> = (0..nl)
-            .map(|i| Transform::from_rotvec_translation(&d.joint_rotation[i], d.joint_translation[i]))
+            .map(|i| {
+                Transform::from_rotvec_translation(&d.joint_rotation[i], d.joint_translation[i])
+            })
             .collect();
         let jb: Vec<Transform<T>> = (0..nl)
             .map(|i| Transform::from_rotvec_translation(&d.body_rotation[i], d.body_translation[i]))
@@ -154,7 +156,13 @@ impl<T: Real> Default for Workspace<T> {
 
 /// Computes joint and body poses, body twists and joint subspaces for `(q, qd)` (RBDA eq. 5.14
 /// forward pass): `X_i = E_{pb,j0} Q_i E_ji`, `V_i = Ad(X_i^-1) V_p + S_i qd_i`.
-pub fn kinematics<T: Real>(model: &Model, prep: &Prepared<T>, q: &[T], qd: &[T], ws: &mut Workspace<T>) {
+pub fn kinematics<T: Real>(
+    model: &Model,
+    prep: &Prepared<T>,
+    q: &[T],
+    qd: &[T],
+    ws: &mut Workspace<T>,
+) {
     let nl = model.links.len();
     ws.world_from_joint.resize(nl, Transform::identity());
     ws.world_from_body.resize(nl, Transform::identity());
@@ -171,7 +179,10 @@ pub fn kinematics<T: Real>(model: &Model, prep: &Prepared<T>, q: &[T], qd: &[T],
         let jb = &prep.joint_from_body[i];
         let joint_local = prep.parent_joint_from_joint_rest[i].compose(&jm.transform);
         let (wj, vp) = match link.parent {
-            Some(p) => (ws.world_from_joint[p].compose(&joint_local), Some(ws.velocity[p])),
+            Some(p) => (
+                ws.world_from_joint[p].compose(&joint_local),
+                Some(ws.velocity[p]),
+            ),
             None => (joint_local, None),
         };
         ws.world_from_joint[i] = wj;
@@ -239,7 +250,9 @@ pub fn residual<T: Real>(
             a = a.add(&ws.subspace[i][k].scale(acc[o + k]));
         }
         let v = ws.velocity[i];
-        a = a.add(&ws.bias[i]).add(&v.cross_motion(&ws.joint_velocity[i]));
+        a = a
+            .add(&ws.bias[i])
+            .add(&v.cross_motion(&ws.joint_velocity[i]));
         let inertia = &prep.inertia[i];
         let m = prep.mass[i];
         let iv = Force {
@@ -296,7 +309,12 @@ pub fn variables<T: Real>(model: &Model, prep: &Prepared<T>, ws: &Workspace<T>) 
 
 /// Computes the mass matrix `M(q)` column by column as `ID(q, 0, e_k)` without external or
 /// passive forces (row-major `n × n`).
-pub fn mass_matrix(model: &Model, prep: &Prepared<f64>, q: &[f64], ws: &mut Workspace<f64>) -> Vec<f64> {
+pub fn mass_matrix(
+    model: &Model,
+    prep: &Prepared<f64>,
+    q: &[f64],
+    ws: &mut Workspace<f64>,
+) -> Vec<f64> {
     let n = model.ndof;
     let zero = vec![0.0; n];
     let mut e = vec![0.0; n];
@@ -305,7 +323,18 @@ pub fn mass_matrix(model: &Model, prep: &Prepared<f64>, q: &[f64], ws: &mut Work
     for k in 0..n {
         e.fill(0.0);
         e[k] = 1.0;
-        residual(model, prep, q, &zero, &e, &[], EvalFlags::INERTIAL, ws, &mut col, None);
+        residual(
+            model,
+            prep,
+            q,
+            &zero,
+            &e,
+            &[],
+            EvalFlags::INERTIAL,
+            ws,
+            &mut col,
+            None,
+        );
         for i in 0..n {
             m[i * n + k] = col[i];
         }
@@ -320,7 +349,8 @@ pub fn kinetic_energy(model: &Model, prep: &Prepared<f64>, q: &[f64], qd: &[f64]
     (0..model.links.len())
         .map(|i| {
             let v = &ws.velocity[i];
-            0.5 * (prep.inertia[i].component_mul(&v.w).dot(&v.w) + prep.mass[i] * v.v.norm_squared())
+            0.5 * (prep.inertia[i].component_mul(&v.w).dot(&v.w)
+                + prep.mass[i] * v.v.norm_squared())
         })
         .sum()
 }

@@ -19,10 +19,10 @@ pub mod scalar;
 pub mod spatial;
 pub mod testbeds;
 
+pub use adjoint::{Gradients, LossPartials};
 pub use builder::{BodySpec, LinkSpec, ModelBuilder};
 pub use design::{DesignKind, DesignParams};
 pub use error::SimError;
 pub use joint::JointKind;
 pub use model::{ContactParams, Integrator, Model, NewtonOptions, SimOptions};
-pub use adjoint::{Gradients, LossPartials};
 pub use rollout::{RecordOptions, Rollout, StepState, simulate, simulate_with_design};

@@ -38,8 +38,11 @@ impl Link {
 
 /// Penalty contact parameters.
 ///
-/// Normal force magnitude `λ = max(0, pen (kn - kd ḋ))` with penetration `pen = -d ≥ 0` and
-/// normal separation rate `ḋ` (Hunt–Crossley: continuous at touch-down, never attractive).
+/// Normal force magnitude `λ = max(0, ψ(pen) (kn - kd ḋ))` with penetration
+/// `pen = -d ≥ 0`, normal separation rate `ḋ` and the onset profile `ψ(pen) = pen` (sharp,
+/// `onset = 0`: the Hunt–Crossley law `pen (kn - kd ḋ)`) or, with `onset = δ > 0`,
+/// `ψ = pen²/(2δ)` below `δ` and `pen - δ/2` above (C1 at touch-down). Continuous at
+/// touch-down and never attractive.
 /// Friction is the smooth Coulomb law `f_t = -μ λ tanh(kt |a| / (μ λ)) a/|a|` on the tangential
 /// relative velocity `a`: viscous `-kt a` for small slip, capped at `μ λ`; its gradient is exact.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -52,6 +55,9 @@ pub struct ContactParams {
     pub mu: f64,
     /// Depth-scaled normal damping.
     pub kd: f64,
+    /// Onset smoothing depth `δ` (0 = sharp onset).
+    #[serde(default)]
+    pub onset: f64,
 }
 
 /// A motor: one input per joint dof, `u ∈ [-1, 1]` mapped to `[lo, hi]`.
@@ -210,7 +216,11 @@ impl Model {
         len("inertia", d.inertia.len(), nl)?;
         len("contact_points", d.contact_points.len(), nl)?;
         len("contact_scale", d.contact_scale.len(), nl)?;
-        len("variable_points", d.variable_points.len(), self.variables.len())?;
+        len(
+            "variable_points",
+            d.variable_points.len(),
+            self.variables.len(),
+        )?;
         check_finite("design parameters", &d.to_flat())?;
         for (i, link) in self.links.iter().enumerate() {
             if d.mass[i] <= 0.0 {
@@ -242,6 +252,16 @@ impl Model {
         let mut m = self.clone();
         m.design = design;
         Ok(m)
+    }
+
+    /// Sets the onset smoothing depth of every contact (see [`ContactParams::onset`]).
+    pub fn set_contact_onset(&mut self, onset: f64) {
+        for c in &mut self.ground_contacts {
+            c.params.onset = onset;
+        }
+        for c in &mut self.cuboid_contacts {
+            c.params.onset = onset;
+        }
     }
 
     /// The index of the link named `name`.

@@ -68,7 +68,18 @@ impl StageProblem<'_> {
     ) -> (Vec<f64>, f64) {
         let (qd, acc) = self.velocity_and_acceleration(x);
         let mut r = vec![0.0; x.len()];
-        let scale = residual(model, prep, x, &qd, &acc, self.tau_motor, EvalFlags::ALL, ws, &mut r, None);
+        let scale = residual(
+            model,
+            prep,
+            x,
+            &qd,
+            &acc,
+            self.tau_motor,
+            EvalFlags::ALL,
+            ws,
+            &mut r,
+            None,
+        );
         (r, scale)
     }
 
@@ -88,7 +99,18 @@ impl StageProblem<'_> {
             *v += seeded::<N>(0.0, n + i);
         }
         let mut out = vec![Dual::<N>::from(0.0); n];
-        let scale = residual(model, prep, &q, &qd, &acc, self.tau_motor, EvalFlags::ALL, ws, &mut out, None);
+        let scale = residual(
+            model,
+            prep,
+            &q,
+            &qd,
+            &acc,
+            self.tau_motor,
+            EvalFlags::ALL,
+            ws,
+            &mut out,
+            None,
+        );
         let mut h = DMatrix::zeros(n, n);
         let mut rqd = DMatrix::zeros(n, n);
         let mut r = vec![0.0; n];
@@ -126,6 +148,7 @@ pub fn solve<const N: usize>(
     let (mut r, mut h, mut rqd, mut scale) = prob.eval_dual(model, prep_n, ws_n, &x);
     let tol = |scale: f64| opts.rtol * scale;
     let mut iterations = 0;
+    let mut failures = 0;
     loop {
         let rn = norm(&r);
         if !rn.is_finite() {
@@ -154,9 +177,17 @@ pub fn solve<const N: usize>(
         let dx = lu
             .solve(&DVector::from_column_slice(&r))
             .ok_or(SimError::Singular { step: prob.step })?;
+        // Step-size test: the Newton step estimates the remaining error of x; below 1e-13
+        // relative, x is a root to working precision (|r| may sit on the round-off floor).
+        let dx_inf = dx.iter().map(|d| d.abs()).fold(0.0, f64::max);
+        let x_norm = x.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        if dx_inf <= 1e-13 * (1.0 + x_norm) {
+            break;
+        }
         let mut s = 1.0;
         let mut accepted = false;
         let mut xt = vec![0.0; n];
+        let mut best = (f64::INFINITY, 1.0);
         for ls in 0..=opts.max_line_search {
             for i in 0..n {
                 xt[i] = x[i] - s * dx[i];
@@ -167,38 +198,47 @@ pub fn solve<const N: usize>(
                 (r, h, rqd, scale) = (e.0, e.1, e.2, e.3);
                 nn
             } else {
-                let (rt, sc) = prob.eval_f64(model, prep_f, ws_f, &xt);
-                scale = sc;
-                norm(&rt)
+                norm(&prob.eval_f64(model, prep_f, ws_f, &xt).0)
             };
+            if rt_norm < best.0 {
+                best = (rt_norm, s);
+            }
             if rt_norm * rt_norm <= (1.0 - 2e-4 * s) * rn * rn {
                 accepted = true;
                 break;
             }
             s *= 0.5;
         }
+        if accepted {
+            failures = 0;
+        } else {
+            // The residual is only piecewise smooth (contacts switch inside the solve): take
+            // the best trial step and keep iterating; give up after repeated failures.
+            failures += 1;
+            s = best.1;
+            if failures > 10 || !best.0.is_finite() {
+                let (r0, _, _, sc0) = prob.eval_dual(model, prep_n, ws_n, &x);
+                return Err(SimError::NewtonFailed {
+                    step: prob.step,
+                    stage: prob.name,
+                    iterations,
+                    residual: norm(&r0),
+                    tolerance: tol(sc0),
+                });
+            }
+            for i in 0..n {
+                xt[i] = x[i] - s * dx[i];
+            }
+        }
         let step_inf = dx.iter().map(|d| (s * d).abs()).fold(0.0, f64::max);
         let x_inf = x.iter().map(|v| v.abs()).fold(0.0, f64::max);
-        if !accepted {
-            // No decrease along the Newton direction: accept only at the round-off floor.
-            let (r0, h0, rqd0, sc0) = prob.eval_dual(model, prep_n, ws_n, &x);
-            (r, h, rqd, scale) = (r0, h0, rqd0, sc0);
-            if norm(&r) <= opts.rtol.sqrt() * scale.max(f64::MIN_POSITIVE) {
-                break;
-            }
-            return Err(SimError::NewtonFailed {
-                step: prob.step,
-                stage: prob.name,
-                iterations,
-                residual: norm(&r),
-                tolerance: tol(scale),
-            });
-        }
         x.copy_from_slice(&xt);
         if s < 1.0 {
             (r, h, rqd, scale) = prob.eval_dual(model, prep_n, ws_n, &x);
         }
-        if step_inf <= 1e-15 * (1.0 + x_inf) {
+        // A full-precision Newton step that moves x by round-off only: x is the root to
+        // machine precision even if |r| sits above rtol·scale at the round-off floor.
+        if accepted && step_inf <= 4.0 * f64::EPSILON * (1.0 + x_inf) {
             break;
         }
     }

@@ -130,7 +130,12 @@ fn simulate_dispatch<const K: usize>(
 }
 
 /// Validates the inputs of a rollout.
-fn validate_inputs(model: &Model, q0: &[f64], qd0: &[f64], controls: &[Vec<f64>]) -> Result<(), SimError> {
+fn validate_inputs(
+    model: &Model,
+    q0: &[f64],
+    qd0: &[f64],
+    controls: &[Vec<f64>],
+) -> Result<(), SimError> {
     let n = model.ndof;
     for (what, v) in [("q0", q0), ("qd0", qd0)] {
         if v.len() != n {
@@ -282,7 +287,18 @@ fn simulate_impl<const N: usize, const K: usize>(
                         .map(|i| Dual::<K>::from((solved.q[i] - s1[i]) / prob.ch2))
                         .collect();
                     let mut out = vec![Dual::<K>::from(0.0); n];
-                    residual(model, pk, &qk, &qdk, &acck, &tau_motor, EvalFlags::ALL, &mut ws_k, &mut out, None);
+                    residual(
+                        model,
+                        pk,
+                        &qk,
+                        &qdk,
+                        &acck,
+                        &tau_motor,
+                        EvalFlags::ALL,
+                        &mut ws_k,
+                        &mut out,
+                        None,
+                    );
                     for i in 0..n {
                         r_p[i] = tangent(&out[i]);
                     }
@@ -314,7 +330,18 @@ fn simulate_impl<const N: usize, const K: usize>(
                     let mut rep = Vec::new();
                     let acc: Vec<f64> = (0..n).map(|i| (solved.q[i] - s1[i]) / prob.ch2).collect();
                     let mut out = vec![0.0; n];
-                    residual(model, &prep_f, &solved.q, &solved.qd, &acc, &tau_motor, EvalFlags::ALL, &mut ws_f, &mut out, Some(&mut rep));
+                    residual(
+                        model,
+                        &prep_f,
+                        &solved.q,
+                        &solved.qd,
+                        &acc,
+                        &tau_motor,
+                        EvalFlags::ALL,
+                        &mut ws_f,
+                        &mut out,
+                        Some(&mut rep),
+                    );
                     contacts.push(rep);
                 }
                 step_point.push(point);

@@ -203,7 +203,10 @@ impl<T: Real> Force<T> {
     /// The wrench about the frame origin of a force `f` applied at point `x` (same frame).
     #[inline]
     pub fn at_point(x: &Vector3<T>, f: &Vector3<T>) -> Self {
-        Self { n: x.cross(f), f: *f }
+        Self {
+            n: x.cross(f),
+            f: *f,
+        }
     }
 
     /// Computes `self + other`.
@@ -346,7 +349,10 @@ mod tests {
 
     #[test]
     fn right_jacobian_matches_finite_differences() {
-        for r in [Vector3::new(0.4, -1.2, 0.8), Vector3::new(1e-3, 2e-3, -1e-3)] {
+        for r in [
+            Vector3::new(0.4, -1.2, 0.8),
+            Vector3::new(1e-3, 2e-3, -1e-3),
+        ] {
             let rd = Vector3::new(0.3, 0.5, -0.7);
             let eps = 1e-6;
             let rm = exp_so3(&r);

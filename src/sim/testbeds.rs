@@ -10,7 +10,14 @@ use super::joint::JointKind;
 use super::model::{ContactParams, Integrator, Model, SimOptions};
 
 /// A revolute pendulum about world y: a point mass `m` at distance `l` along x, gravity `-g z`.
-pub fn pendulum(m: f64, l: f64, inertia: f64, damping: f64, integrator: Integrator, h: f64) -> Result<Model, SimError> {
+pub fn pendulum(
+    m: f64,
+    l: f64,
+    inertia: f64,
+    damping: f64,
+    integrator: Integrator,
+    h: f64,
+) -> Result<Model, SimError> {
     let mut b = ModelBuilder::new();
     b.options(SimOptions {
         h,
@@ -20,8 +27,16 @@ pub fn pendulum(m: f64, l: f64, inertia: f64, damping: f64, integrator: Integrat
     });
     let body = BodySpec::point(m, inertia).at([l, 0.0, 0.0]);
     let link = b.add_link(
-        LinkSpec::new("pendulum", None, JointKind::Revolute { axis: [0.0, 1.0, 0.0] }, [0.0; 3], body)
-            .damping(damping),
+        LinkSpec::new(
+            "pendulum",
+            None,
+            JointKind::Revolute {
+                axis: [0.0, 1.0, 0.0],
+            },
+            [0.0; 3],
+            body,
+        )
+        .damping(damping),
     );
     b.add_motor(link, -1.0, 1.0);
     b.add_variable("bob", link, [l, 0.0, 0.0]);
@@ -52,7 +67,9 @@ pub fn double_pendulum(
         ..SimOptions::default()
     });
     // Rotation about -y so that positive θ lifts the x axis towards +z.
-    let axis = JointKind::Revolute { axis: [0.0, -1.0, 0.0] };
+    let axis = JointKind::Revolute {
+        axis: [0.0, -1.0, 0.0],
+    };
     let body1 = BodySpec {
         inertia: [i1, i1, i1],
         ..BodySpec::point(m1, i1).at([c1, 0.0, 0.0])
@@ -62,7 +79,13 @@ pub fn double_pendulum(
         ..BodySpec::point(m2, i2).at([c2, 0.0, 0.0])
     };
     let l1_idx = b.add_link(LinkSpec::new("upper", None, axis.clone(), [0.0; 3], body1));
-    b.add_link(LinkSpec::new("lower", Some(l1_idx), axis, [l1, 0.0, 0.0], body2));
+    b.add_link(LinkSpec::new(
+        "lower",
+        Some(l1_idx),
+        axis,
+        [l1, 0.0, 0.0],
+        body2,
+    ));
     b.build()
 }
 
@@ -104,7 +127,13 @@ pub fn box_surface_points(size: [f64; 3], centre: [f64; 3], count: usize) -> Vec
 /// A four-joint finger chain hanging from a fixed root at height 0 above the ground at
 /// `z = -ground_depth`: revolute joints about y with damping `damping`, box links of length 2
 /// with `points_per_link` contact points each, motors of range `±torque`.
-pub fn finger_chain(points_per_link: usize, damping: f64, torque: f64, ground_depth: f64, integrator: Integrator) -> Result<Model, SimError> {
+pub fn finger_chain(
+    points_per_link: usize,
+    damping: f64,
+    torque: f64,
+    ground_depth: f64,
+    integrator: Integrator,
+) -> Result<Model, SimError> {
     let mut b = ModelBuilder::new();
     b.options(SimOptions {
         h: 5e-3,
@@ -118,6 +147,7 @@ pub fn finger_chain(points_per_link: usize, damping: f64, torque: f64, ground_de
         kt: 5e3,
         mu: 1.5,
         kd: 30.0,
+        onset: 0.0,
     };
     let mut parent = None;
     for k in 0..4 {
@@ -126,10 +156,16 @@ pub fn finger_chain(points_per_link: usize, damping: f64, torque: f64, ground_de
             contact_points: box_surface_points(size, [0.0; 3], points_per_link),
             ..BodySpec::cuboid(size, 1.0).at([1.0, 0.0, 0.0])
         };
-        let body = BodySpec { cuboid: None, ..body };
-        let axis = JointKind::Revolute { axis: [0.0, 1.0, 0.0] };
+        let body = BodySpec {
+            cuboid: None,
+            ..body
+        };
+        let axis = JointKind::Revolute {
+            axis: [0.0, 1.0, 0.0],
+        };
         let off = if k == 0 { [0.0; 3] } else { [2.0, 0.0, 0.0] };
-        let link = b.add_link(LinkSpec::new(&format!("link{k}"), parent, axis, off, body).damping(damping));
+        let link = b
+            .add_link(LinkSpec::new(&format!("link{k}"), parent, axis, off, body).damping(damping));
         b.add_motor(link, -torque, torque);
         b.add_ground_contact(link, contact);
         parent = Some(link);
@@ -146,7 +182,12 @@ pub const FINGER_POINT_COUNTS: [usize; 13] = [4, 6, 8, 8, 32, 57, 8, 32, 57, 8, 
 /// scenarios §2.2), `points_scale` × the reference contact point counts sampled on the link
 /// boxes, the ground at z = -10 and a box `(a, b, c)` hinged about its near bottom edge at
 /// `(x, y, -10)`. Inputs: 7 (root 3, four joints).
-pub fn flip_box(box_x: f64, box_y: f64, size: [f64; 3], points_scale: f64) -> Result<Model, SimError> {
+pub fn flip_box(
+    box_x: f64,
+    box_y: f64,
+    size: [f64; 3],
+    points_scale: f64,
+) -> Result<Model, SimError> {
     let mut b = ModelBuilder::new();
     b.options(SimOptions {
         h: 5e-3,
@@ -155,29 +196,114 @@ pub fn flip_box(box_x: f64, box_y: f64, size: [f64; 3], points_scale: f64) -> Re
         ..SimOptions::default()
     });
     b.ground([0.0, 0.0, -10.0], [0.0, 0.0, 1.0]);
-    let finger_ground = ContactParams { kn: 1e6, kt: 5e3, mu: 1.5, kd: 30.0 };
-    let finger_box = ContactParams { kn: 5e5, kt: 2.5e3, mu: 1.5, kd: 300.0 };
-    let box_ground = ContactParams { kn: 5e6, kt: 5e3, mu: 0.8, kd: 300.0 };
+    let finger_ground = ContactParams {
+        kn: 1e6,
+        kt: 5e3,
+        mu: 1.5,
+        kd: 30.0,
+        onset: 0.0,
+    };
+    let finger_box = ContactParams {
+        kn: 5e5,
+        kt: 2.5e3,
+        mu: 1.5,
+        kd: 300.0,
+        onset: 0.0,
+    };
+    let box_ground = ContactParams {
+        kn: 5e6,
+        kt: 5e3,
+        mu: 0.8,
+        kd: 300.0,
+        onset: 0.0,
+    };
     // (name, joint, joint offset, body offset, mass, inertia, box length, width, height)
-    let rev_y = JointKind::Revolute { axis: [0.0, 1.0, 0.0] };
-    let rev_z = JointKind::Revolute { axis: [0.0, 0.0, 1.0] };
+    let rev_y = JointKind::Revolute {
+        axis: [0.0, 1.0, 0.0],
+    };
+    let rev_z = JointKind::Revolute {
+        axis: [0.0, 0.0, 1.0],
+    };
     let fixed = JointKind::Fixed;
     let jp = (13.9256, [15.690, 12.769, 12.769]);
     let ph = (15.8184, [17.822, 16.129, 16.129]);
     let spec: [(&str, JointKind, f64, f64, (f64, [f64; 3]), [f64; 3]); 13] = [
-        ("palm", JointKind::Free2d, 0.0, 0.35, (3.6288, [3.949, 3.323, 0.922]), [0.7, 1.6, 3.24]),
-        ("knuckle_parent", fixed.clone(), 0.7, 0.575, (16.863, [18.179, 22.609, 16.824]), [1.15, 1.6, 3.24]),
-        ("knuckle_child", rev_z, 1.15, 0.8, (16.863, [18.179, 22.609, 16.824]), [1.6, 2.6, 2.6]),
-        ("joint_parent0", fixed.clone(), 1.6, 0.54, jp, [1.08, 2.6, 2.6]),
-        ("joint_child0", rev_y.clone(), 1.08, 0.49, jp, [0.98, 2.6, 2.6]),
+        (
+            "palm",
+            JointKind::Free2d,
+            0.0,
+            0.35,
+            (3.6288, [3.949, 3.323, 0.922]),
+            [0.7, 1.6, 3.24],
+        ),
+        (
+            "knuckle_parent",
+            fixed.clone(),
+            0.7,
+            0.575,
+            (16.863, [18.179, 22.609, 16.824]),
+            [1.15, 1.6, 3.24],
+        ),
+        (
+            "knuckle_child",
+            rev_z,
+            1.15,
+            0.8,
+            (16.863, [18.179, 22.609, 16.824]),
+            [1.6, 2.6, 2.6],
+        ),
+        (
+            "joint_parent0",
+            fixed.clone(),
+            1.6,
+            0.54,
+            jp,
+            [1.08, 2.6, 2.6],
+        ),
+        (
+            "joint_child0",
+            rev_y.clone(),
+            1.08,
+            0.49,
+            jp,
+            [0.98, 2.6, 2.6],
+        ),
         ("phalanx0", fixed.clone(), 0.98, 1.17, ph, [2.34, 2.6, 2.6]),
-        ("joint_parent1", fixed.clone(), 2.34, 0.54, jp, [1.08, 2.6, 2.6]),
-        ("joint_child1", rev_y.clone(), 1.08, 0.49, jp, [0.98, 2.6, 2.6]),
+        (
+            "joint_parent1",
+            fixed.clone(),
+            2.34,
+            0.54,
+            jp,
+            [1.08, 2.6, 2.6],
+        ),
+        (
+            "joint_child1",
+            rev_y.clone(),
+            1.08,
+            0.49,
+            jp,
+            [0.98, 2.6, 2.6],
+        ),
         ("phalanx1", fixed.clone(), 0.98, 1.17, ph, [2.34, 2.6, 2.6]),
-        ("joint_parent2", fixed.clone(), 2.34, 0.54, jp, [1.08, 2.6, 2.6]),
+        (
+            "joint_parent2",
+            fixed.clone(),
+            2.34,
+            0.54,
+            jp,
+            [1.08, 2.6, 2.6],
+        ),
         ("joint_child2", rev_y, 1.08, 0.49, jp, [0.98, 2.6, 2.6]),
         ("phalanx2", fixed.clone(), 0.98, 1.17, ph, [2.34, 2.6, 2.6]),
-        ("tip", fixed, 2.34, 1.105, (14.9396, [16.832, 14.497, 14.497]), [2.21, 2.6, 2.6]),
+        (
+            "tip",
+            fixed,
+            2.34,
+            1.105,
+            (14.9396, [16.832, 14.497, 14.497]),
+            [2.21, 2.6, 2.6],
+        ),
     ];
     let mut parent = None;
     let mut finger = Vec::new();
@@ -210,7 +336,9 @@ pub fn flip_box(box_x: f64, box_y: f64, size: [f64; 3], points_scale: f64) -> Re
         LinkSpec::new(
             "box",
             None,
-            JointKind::Revolute { axis: [0.0, -1.0, 0.0] },
+            JointKind::Revolute {
+                axis: [0.0, -1.0, 0.0],
+            },
             [box_x, box_y, -10.0],
             BodySpec::cuboid(size, 1.0).at([a / 2.0, 0.0, c / 2.0]),
         )

@@ -121,7 +121,9 @@ mod tests {
         let s = 1.0 / 3f64.sqrt();
         vec![
             JointKind::Revolute { axis: [s, -s, s] },
-            JointKind::Prismatic { axis: [0.0, 0.6, 0.8] },
+            JointKind::Prismatic {
+                axis: [0.0, 0.6, 0.8],
+            },
             JointKind::Planar {
                 axis0: [1.0, 0.0, 0.0],
                 axis1: [0.0, 0.0, 1.0],

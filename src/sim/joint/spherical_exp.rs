@@ -31,9 +31,6 @@ pub(super) fn motion<T: Real>(q: &[T], qd: &[T]) -> JointMotion<T> {
             pos: zero,
         },
         subspace: [col(0), col(1), col(2)],
-        bias: Motion {
-            w: bias_w,
-            v: zero,
-        },
+        bias: Motion { w: bias_w, v: zero },
     }
 }
