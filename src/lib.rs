@@ -5,4 +5,6 @@
 //! task-to-morphology mapping.
 #![warn(missing_docs)]
 
+pub mod cli;
+pub mod morph;
 pub mod sim;

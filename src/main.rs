@@ -1,4 +1,6 @@
 //! The `task2morph` command-line program.
+use clap::Parser as _;
+
 fn main() -> anyhow::Result<()> {
-    Ok(())
+    task2morph::cli::run(task2morph::cli::Cli::parse())
 }

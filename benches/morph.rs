@@ -1,0 +1,2 @@
+//! Morphology benchmarks.
+fn main() {}
