@@ -474,6 +474,13 @@ impl BodyGeometry {
         self.mesh.translated(self.centre.map(|v| -v))
     }
 
+    // enclosed volume of the deformed mesh (requires a closed, consistently oriented mesh).
+    /// Volume enclosed by the deformed mesh; an error naming the component when the mesh is not
+    /// closed and consistently oriented. (S uses §4.3's box formulas, not this volume.)
+    pub fn volume(&self) -> Result<f64, MorphError> {
+        self.mesh.volume(self.spec.component)
+    }
+
     // cage handles in the finger (joint0) frame at q = 0.
     /// The deformed cage handles in the finger (joint0) frame, all joints at q = 0.
     pub fn cage_in_finger_frame(&self) -> [[f64; 3]; NUM_HANDLES] {
@@ -699,6 +706,9 @@ mod tests {
                     assert!((c[k] - q[k]).abs() < 1e-12);
                 }
             }
+        }
+        for body in &g.bodies {
+            assert!(body.volume().unwrap() > 0.0);
         }
         // The tip's end handle sits at the end-effector (rotate convention).
         let tip = &g.bodies[12];
