@@ -37,6 +37,16 @@ fn bench_design(c: &mut Criterion) {
         })
     });
     let p = [1.2, 0.9, 1.1, 0.8, 1.3, 1.0, 1.5, 2.0, 1.3];
+    if let Ok(mut g) = finger_geometry(&p, lib, &bounds) {
+        c.bench_function("morph/new_p_in_place_meshes_s_jacobian", |b| {
+            b.iter(|| {
+                let p = next_p();
+                let u = g.update(black_box(&p), lib, &bounds);
+                let s = sim_params_with_jacobian(black_box(&p), lib, &bounds);
+                black_box((u.is_ok(), s.is_ok()))
+            })
+        });
+    }
     c.bench_function("morph/deformed_meshes", |b| {
         b.iter(|| black_box(finger_geometry(black_box(&p), lib, &bounds).is_ok()))
     });

@@ -248,6 +248,21 @@ fn frame_x<T: Scalar>(b: &BodySpec, d: &CageDims<T>) -> T {
     }
 }
 
+// x offset of body bi's joint frame in the previous joint frame: within a hinged cage the hinge;
+// across cages the rest of the previous cage plus the new frame's offset from its cage start.
+fn joint_offset<T: Scalar>(bi: usize, dims: &[CageDims<T>; 9]) -> T {
+    if bi == 0 {
+        return c(0.0);
+    }
+    let (b, pb) = (&BODIES[bi], &BODIES[bi - 1]);
+    let (d, pd) = (&dims[b.structure], &dims[pb.structure]);
+    if pb.structure == b.structure {
+        frame_x(b, d) - frame_x(pb, pd)
+    } else {
+        pd.x0 + pd.l - frame_x(pb, pd) + (d.x0 - frame_x(b, d))
+    }
+}
+
 /// Simulation parameters of the 13 finger bodies, generic over the scalar (f64 or a dual number).
 #[derive(Clone, Debug, PartialEq)]
 pub struct FingerSimParams<T> {
@@ -384,19 +399,8 @@ pub fn finger_sim_params<T: Scalar>(
     for (bi, b) in BODIES.iter().enumerate() {
         let d = &dims[b.structure];
         let fx = frame_x(b, d);
-        // Joint translation: from the previous joint frame to this one, along x.
-        let jt = if bi == 0 {
-            zero
-        } else {
-            let pb = &BODIES[bi - 1];
-            let pd = &dims[pb.structure];
-            if pb.structure == b.structure {
-                fx - frame_x(pb, pd)
-            } else {
-                pd.x0 + pd.l - frame_x(pb, pd) + (d.x0 - fx)
-            }
-        };
-        s.joint_translation.push([jt, zero, zero]);
+        s.joint_translation
+            .push([joint_offset(bi, &dims), zero, zero]);
         let centre = d.x0 + d.l * 0.5;
         s.body_translation.push([centre - fx, zero, zero]);
         let (hb, wb, l) = (d.mean_height(), d.mean_width(), d.l);
@@ -510,38 +514,61 @@ pub fn finger_geometry(
     lib: &ComponentLibrary,
     bounds: &DesignBounds,
 ) -> Result<FingerGeometry, MorphError> {
-    bounds.check(p)?;
-    let dims = structure_dims(p);
-    let mut bodies = Vec::with_capacity(NUM_BODIES);
-    let mut joint_world = 0.0;
-    for (bi, b) in BODIES.iter().enumerate() {
-        let d = &dims[b.structure];
-        let fx = frame_x(b, d);
-        if bi > 0 {
-            let pb = &BODIES[bi - 1];
-            let pd = &dims[pb.structure];
-            joint_world += if pb.structure == b.structure {
-                fx - frame_x(pb, pd)
-            } else {
-                pd.x0 + pd.l - frame_x(pb, pd) + (d.x0 - fx)
-            };
+    let mut g = FingerGeometry {
+        p: *p,
+        bodies: Vec::with_capacity(NUM_BODIES),
+    };
+    g.update(p, lib, bounds)?;
+    Ok(g)
+}
+
+impl FingerGeometry {
+    // redeform in place for a new design, reusing the vertex buffers (for interactive use).
+    /// Re-deforms every body for a new design `p`, reusing the existing vertex buffers (no
+    /// allocation after the first call). On error `self` is left unchanged.
+    pub fn update(
+        &mut self,
+        p: &[f64; NUM_PARAMS],
+        lib: &ComponentLibrary,
+        bounds: &DesignBounds,
+    ) -> Result<(), MorphError> {
+        bounds.check(p)?;
+        let comps = BODIES
+            .iter()
+            .map(|b| lib.get(b.component))
+            .collect::<Result<Vec<_>, _>>()?;
+        if self.bodies.len() != NUM_BODIES {
+            self.bodies = BODIES
+                .iter()
+                .zip(&comps)
+                .map(|(b, comp)| BodyGeometry {
+                    spec: *b,
+                    mesh: comp.mesh.clone(),
+                    cage: comp.cage.handles,
+                    origin: [0.0; 3],
+                    centre: [0.0; 3],
+                })
+                .collect();
         }
-        let comp = lib.get(b.component)?;
-        let cage = d.handles();
-        let mut positions = Vec::new();
-        comp.weights.deform_into(&cage, &mut positions);
-        bodies.push(BodyGeometry {
-            spec: *b,
-            mesh: TriMesh {
-                positions,
-                triangles: comp.mesh.triangles.clone(),
-            },
-            cage,
-            origin: [joint_world - fx, 0.0, 0.0],
-            centre: [d.x0 + 0.5 * d.l, 0.0, 0.0],
-        });
+        let dims = structure_dims(p);
+        let mut joint_world = 0.0;
+        for (bi, (b, comp)) in BODIES.iter().zip(&comps).enumerate() {
+            let d = &dims[b.structure];
+            joint_world += joint_offset(bi, &dims);
+            let body = &mut self.bodies[bi];
+            if body.mesh.triangles.len() != comp.mesh.triangles.len() {
+                body.mesh.triangles.clone_from(&comp.mesh.triangles);
+            }
+            body.spec = *b;
+            body.cage = d.handles();
+            comp.weights
+                .deform_into(&body.cage, &mut body.mesh.positions);
+            body.origin = [joint_world - frame_x(b, d), 0.0, 0.0];
+            body.centre = [d.x0 + 0.5 * d.l, 0.0, 0.0];
+        }
+        self.p = *p;
+        Ok(())
     }
-    Ok(FingerGeometry { p: *p, bodies })
 }
 
 #[cfg(test)]
@@ -652,9 +679,11 @@ mod tests {
             let fm = finger_sim_params(&pm, &lib, &bounds).unwrap().to_flat();
             for i in 0..f.len() {
                 let fd = (fp[i] - fm[i]) / (2.0 * h);
-                let scale = 1.0 + jac[i][k].abs().max(f[i].abs());
+                // Relative error where the derivative is not ~0, absolute 1e-9 otherwise.
+                let scale = jac[i][k].abs().max(fd.abs());
+                let err = (fd - jac[i][k]).abs();
                 assert!(
-                    (fd - jac[i][k]).abs() <= 1e-6 * scale,
+                    err <= 1e-6 * scale || err <= 1e-9,
                     "scalar {i}, P{k}: dual {} vs fd {fd}",
                     jac[i][k]
                 );
@@ -710,6 +739,12 @@ mod tests {
         for body in &g.bodies {
             assert!(body.volume().unwrap() > 0.0);
         }
+        // In-place update equals a fresh evaluation.
+        let mut g2 = finger_geometry(&[1.0; 9], &lib, &b).unwrap();
+        g2.update(&p, &lib, &b).unwrap();
+        assert_eq!(g2, g);
+        assert!(g2.update(&[f64::INFINITY; 9], &lib, &b).is_err());
+        assert_eq!(g2, g);
         // The tip's end handle sits at the end-effector (rotate convention).
         let tip = &g.bodies[12];
         assert!(close(tip.cage[9][0], s.end_effector_tip_end[0], 1e-12));

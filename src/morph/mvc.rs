@@ -3,6 +3,7 @@
 //! weight matrix that deforms a mesh with its cage.
 
 use super::MorphError;
+use super::cage::NUM_HANDLES;
 use super::mesh::{cross, dot, norm, sub};
 use super::scalar::{Scalar, c};
 
@@ -157,6 +158,22 @@ impl CageWeights {
         debug_assert_eq!(handles.len(), self.n_handles);
         out.clear();
         out.reserve(self.n_points());
+        if let Ok(h) = <&[[f64; 3]; NUM_HANDLES]>::try_from(handles) {
+            // Box cages: fixed-size rows let the compiler unroll and vectorize.
+            let hx: [f64; NUM_HANDLES] = std::array::from_fn(|j| h[j][0]);
+            let hy: [f64; NUM_HANDLES] = std::array::from_fn(|j| h[j][1]);
+            let hz: [f64; NUM_HANDLES] = std::array::from_fn(|j| h[j][2]);
+            for row in self.w.chunks_exact(NUM_HANDLES) {
+                let (mut x, mut y, mut z) = (0.0, 0.0, 0.0);
+                for j in 0..NUM_HANDLES {
+                    x += row[j] * hx[j];
+                    y += row[j] * hy[j];
+                    z += row[j] * hz[j];
+                }
+                out.push([x, y, z]);
+            }
+            return;
+        }
         let hx: Vec<f64> = handles.iter().map(|h| h[0]).collect();
         let hy: Vec<f64> = handles.iter().map(|h| h[1]).collect();
         let hz: Vec<f64> = handles.iter().map(|h| h[2]).collect();
