@@ -103,7 +103,7 @@ fn spow(v: f64, e: f64) -> f64 {
 /// Generates the closed, outward-oriented tube mesh of `spec` inside the cage `dims`.
 pub fn tube_mesh(spec: &TubeSpec, dims: &CageDims<f64>) -> TriMesh {
     let [xs, xe] = spec.x_range;
-    let (n, m) = (spec.rings, spec.segments);
+    let (n, m) = (spec.rings.max(2), spec.segments.max(3));
     let mut positions = Vec::with_capacity(n * m + 2);
     let mut triangles = Vec::with_capacity(2 * n * m);
     positions.push([xs, 0.0, 0.0]);

@@ -142,6 +142,7 @@ pub struct DesignBounds {
 }
 
 impl Default for DesignBounds {
+    // the default bounds [0.5, 3] of scenarios.md §4.2 / §12.8 (T2M training).
     fn default() -> Self {
         Self::uniform(0.5, 3.0)
     }

@@ -33,7 +33,15 @@ pub fn mean_value_coordinates(
     w: &mut [f64],
 ) -> Result<(), MorphError> {
     let n = vertices.len();
-    debug_assert_eq!(w.len(), n);
+    if n < 4 || w.len() != n {
+        return Err(MorphError::InvalidMesh {
+            name: "cage".into(),
+            reason: format!(
+                "a closed cage needs at least 4 vertices and one weight per vertex (got {n} vertices, {} weights)",
+                w.len()
+            ),
+        });
+    }
     w.iter_mut().for_each(|v| *v = 0.0);
     let size = vertices
         .iter()
@@ -154,8 +162,9 @@ impl CageWeights {
 
     // dense product v' = W H' for f64 handles, written into `out`.
     /// Deforms all points: `out[i] = Σⱼ Wᵢⱼ handles[j]` (a dense `n × 14` by `14 × 3` product).
+    /// `handles` must hold one position per cage vertex (extra ones are ignored, missing ones
+    /// count as zero).
     pub fn deform_into(&self, handles: &[[f64; 3]], out: &mut Vec<[f64; 3]>) {
-        debug_assert_eq!(handles.len(), self.n_handles);
         out.clear();
         out.reserve(self.n_points());
         if let Ok(h) = <&[[f64; 3]; NUM_HANDLES]>::try_from(handles) {
@@ -174,17 +183,14 @@ impl CageWeights {
             }
             return;
         }
-        let hx: Vec<f64> = handles.iter().map(|h| h[0]).collect();
-        let hy: Vec<f64> = handles.iter().map(|h| h[1]).collect();
-        let hz: Vec<f64> = handles.iter().map(|h| h[2]).collect();
-        for row in self.w.chunks_exact(self.n_handles) {
-            let (mut x, mut y, mut z) = (0.0, 0.0, 0.0);
-            for j in 0..row.len() {
-                x += row[j] * hx[j];
-                y += row[j] * hy[j];
-                z += row[j] * hz[j];
+        for row in self.w.chunks_exact(self.n_handles.max(1)) {
+            let mut p = [0.0; 3];
+            for (wj, h) in row.iter().zip(handles) {
+                for k in 0..3 {
+                    p[k] += wj * h[k];
+                }
             }
-            out.push([x, y, z]);
+            out.push(p);
         }
     }
 
