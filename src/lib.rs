@@ -5,5 +5,7 @@
 //! task-to-morphology mapping.
 #![warn(missing_docs)]
 
+pub mod cli;
+pub mod morph;
 pub mod optim;
 pub mod sim;
