@@ -13,7 +13,13 @@ fn message(e: SimError) -> String {
 #[test]
 fn joint_without_a_parent_is_rejected() {
     let mut b = ModelBuilder::new();
-    b.add_link(LinkSpec::new("orphan", Some(3), JointKind::Fixed, [0.0; 3], BodySpec::point(1.0, 1.0)));
+    b.add_link(LinkSpec::new(
+        "orphan",
+        Some(3),
+        JointKind::Fixed,
+        [0.0; 3],
+        BodySpec::point(1.0, 1.0),
+    ));
     let msg = message(b.build().unwrap_err());
     assert!(msg.contains("orphan") && msg.contains("parent 3"), "{msg}");
 }
@@ -21,17 +27,39 @@ fn joint_without_a_parent_is_rejected() {
 #[test]
 fn non_positive_mass_is_rejected() {
     let mut b = ModelBuilder::new();
-    b.add_link(LinkSpec::new("light", None, JointKind::Revolute { axis: [0.0, 0.0, 1.0] }, [0.0; 3], BodySpec::point(0.0, 1.0)));
+    b.add_link(LinkSpec::new(
+        "light",
+        None,
+        JointKind::Revolute {
+            axis: [0.0, 0.0, 1.0],
+        },
+        [0.0; 3],
+        BodySpec::point(0.0, 1.0),
+    ));
     let msg = message(b.build().unwrap_err());
-    assert!(msg.contains("non-positive mass") && msg.contains("light"), "{msg}");
+    assert!(
+        msg.contains("non-positive mass") && msg.contains("light"),
+        "{msg}"
+    );
 }
 
 #[test]
 fn non_unit_axis_is_rejected() {
     let mut b = ModelBuilder::new();
-    b.add_link(LinkSpec::new("bent", None, JointKind::Revolute { axis: [0.0, 0.5, 0.0] }, [0.0; 3], BodySpec::point(1.0, 1.0)));
+    b.add_link(LinkSpec::new(
+        "bent",
+        None,
+        JointKind::Revolute {
+            axis: [0.0, 0.5, 0.0],
+        },
+        [0.0; 3],
+        BodySpec::point(1.0, 1.0),
+    ));
     let msg = message(b.build().unwrap_err());
-    assert!(msg.contains("non-unit axis") && msg.contains("bent"), "{msg}");
+    assert!(
+        msg.contains("non-unit axis") && msg.contains("bent"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -40,17 +68,61 @@ fn nan_parameters_states_and_inputs_are_rejected() {
     let mut d = m.design.clone();
     d.mass[0] = f64::NAN;
     let msg = message(m.with_design(d).unwrap_err());
-    assert!(msg.contains("non-finite") && msg.contains("design"), "{msg}");
-    let msg = message(simulate(&m, &[f64::NAN], &[0.0], &[vec![0.0]], RecordOptions::default()).err().unwrap());
+    assert!(
+        msg.contains("non-finite") && msg.contains("design"),
+        "{msg}"
+    );
+    let msg = message(
+        simulate(
+            &m,
+            &[f64::NAN],
+            &[0.0],
+            &[vec![0.0]],
+            RecordOptions::default(),
+        )
+        .err()
+        .unwrap(),
+    );
     assert!(msg.contains("q0"), "{msg}");
-    let msg = message(simulate(&m, &[0.0], &[0.0], &[vec![0.0], vec![f64::INFINITY]], RecordOptions::default()).err().unwrap());
+    let msg = message(
+        simulate(
+            &m,
+            &[0.0],
+            &[0.0],
+            &[vec![0.0], vec![f64::INFINITY]],
+            RecordOptions::default(),
+        )
+        .err()
+        .unwrap(),
+    );
     assert!(msg.contains("controls of step 2"), "{msg}");
-    let msg = message(simulate(&m, &[0.0, 1.0], &[0.0], &[vec![0.0]], RecordOptions::default()).err().unwrap());
+    let msg = message(
+        simulate(
+            &m,
+            &[0.0, 1.0],
+            &[0.0],
+            &[vec![0.0]],
+            RecordOptions::default(),
+        )
+        .err()
+        .unwrap(),
+    );
     assert!(msg.contains("q0 has length 2, expected 1"), "{msg}");
     let mut b = ModelBuilder::new();
-    b.add_link(LinkSpec::new("p", None, JointKind::Revolute { axis: [0.0, f64::NAN, 0.0] }, [0.0; 3], BodySpec::point(1.0, 1.0)));
+    b.add_link(LinkSpec::new(
+        "p",
+        None,
+        JointKind::Revolute {
+            axis: [0.0, f64::NAN, 0.0],
+        },
+        [0.0; 3],
+        BodySpec::point(1.0, 1.0),
+    ));
     let msg = message(b.build().unwrap_err());
-    assert!(msg.contains("non-finite") && msg.contains("axis of joint 0"), "{msg}");
+    assert!(
+        msg.contains("non-finite") && msg.contains("axis of joint 0"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -58,10 +130,24 @@ fn newton_failure_names_the_step() {
     let mut m = pendulum(1.0, 1.0, 1e-3, 0.0, Integrator::Bdf2, 5e-2).unwrap();
     m.options.newton.max_iter = 1;
     m.options.newton.rtol = 1e-16;
-    let err = simulate(&m, &[1.5], &[3.0], &vec![vec![0.0]; 5], RecordOptions::default()).err().unwrap();
+    let err = simulate(
+        &m,
+        &[1.5],
+        &[3.0],
+        &vec![vec![0.0]; 5],
+        RecordOptions::default(),
+    )
+    .err()
+    .unwrap();
     let msg = message(err.clone());
-    assert!(matches!(err, SimError::NewtonFailed { step: 1, .. }), "{msg}");
-    assert!(msg.contains("step 1") && msg.contains("did not converge"), "{msg}");
+    assert!(
+        matches!(err, SimError::NewtonFailed { step: 1, .. }),
+        "{msg}"
+    );
+    assert!(
+        msg.contains("step 1") && msg.contains("did not converge"),
+        "{msg}"
+    );
 }
 
 #[test]

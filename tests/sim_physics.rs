@@ -16,10 +16,19 @@ fn undamped_pendulum_keeps_energy_under_bdf2() {
     let m = pendulum(1.0, 1.0, 1e-3, 0.0, Integrator::Bdf2, 5e-3).unwrap();
     let prep = Prepared::new(&m, &m.design);
     let steps = (2.0 / 5e-3) as usize;
-    let r = simulate(&m, &[1.0], &[0.0], &vec![vec![0.0]; steps], RecordOptions::default()).unwrap();
+    let r = simulate(
+        &m,
+        &[1.0],
+        &[0.0],
+        &vec![vec![0.0]; steps],
+        RecordOptions::default(),
+    )
+    .unwrap();
     // Energy above the lowest configuration, so that "relative" means relative to the swing.
     let floor = -9.81 * 1.0;
-    let energy = |q: &[f64], qd: &[f64]| kinetic_energy(&m, &prep, q, qd) + potential_energy(&m, &prep, q) - floor;
+    let energy = |q: &[f64], qd: &[f64]| {
+        kinetic_energy(&m, &prep, q, qd) + potential_energy(&m, &prep, q) - floor
+    };
     let e0 = energy(&r.states[0].q, &r.states[0].qd);
     let worst = r
         .states
@@ -30,10 +39,20 @@ fn undamped_pendulum_keeps_energy_under_bdf2() {
     assert!(worst < 1e-3, "relative energy drift {worst:.3e} ≥ 1e-3");
     // BDF1 dissipates much more: the test can tell the integrators apart.
     let m1 = pendulum(1.0, 1.0, 1e-3, 0.0, Integrator::Bdf1, 5e-3).unwrap();
-    let r1 = simulate(&m1, &[1.0], &[0.0], &vec![vec![0.0]; steps], RecordOptions::default()).unwrap();
+    let r1 = simulate(
+        &m1,
+        &[1.0],
+        &[0.0],
+        &vec![vec![0.0]; steps],
+        RecordOptions::default(),
+    )
+    .unwrap();
     let s = r1.states.last().unwrap();
     let drift1 = ((energy(&s.q, &s.qd) - e0) / e0).abs();
-    assert!(drift1 > 10.0 * worst, "BDF1 drift {drift1:.3e} should exceed BDF2's {worst:.3e}");
+    assert!(
+        drift1 > 10.0 * worst,
+        "BDF1 drift {drift1:.3e} should exceed BDF2's {worst:.3e}"
+    );
 }
 
 // The analytic double pendulum of the simulator notes §6.5 (θ1 from x, θ2 relative).
@@ -55,8 +74,11 @@ impl Analytic {
         let m12 = self.i2 + self.m2 * (self.c2 * self.c2 + self.l1 * self.c2 * c);
         [
             [
-                self.i1 + self.i2 + self.m1 * self.c1 * self.c1
-                    + self.m2 * (self.l1 * self.l1 + self.c2 * self.c2 + 2.0 * self.l1 * self.c2 * c),
+                self.i1
+                    + self.i2
+                    + self.m1 * self.c1 * self.c1
+                    + self.m2
+                        * (self.l1 * self.l1 + self.c2 * self.c2 + 2.0 * self.l1 * self.c2 * c),
                 m12,
             ],
             [m12, self.i2 + self.m2 * self.c2 * self.c2],
@@ -89,24 +111,70 @@ impl Analytic {
 
 #[test]
 fn double_pendulum_matches_analytic_equations() {
-    let a = Analytic { m1: 1.2, m2: 0.8, l1: 1.1, c1: 0.5, c2: 0.45, i1: 0.07, i2: 0.04, g: 9.81 };
-    let model = double_pendulum(a.m1, a.m2, a.l1, a.c1, a.c2, a.i1, a.i2, a.g, Integrator::Bdf2, 1e-3).unwrap();
+    let a = Analytic {
+        m1: 1.2,
+        m2: 0.8,
+        l1: 1.1,
+        c1: 0.5,
+        c2: 0.45,
+        i1: 0.07,
+        i2: 0.04,
+        g: 9.81,
+    };
+    let model = double_pendulum(
+        a.m1,
+        a.m2,
+        a.l1,
+        a.c1,
+        a.c2,
+        a.i1,
+        a.i2,
+        a.g,
+        Integrator::Bdf2,
+        1e-3,
+    )
+    .unwrap();
     let prep = Prepared::new(&model, &model.design);
     let mut ws = Workspace::default();
-    for (th, thd) in [([0.3, -0.7], [1.1, -0.4]), ([-1.2, 2.1], [-0.3, 2.0]), ([2.5, 0.2], [0.0, 0.0])] {
+    for (th, thd) in [
+        ([0.3, -0.7], [1.1, -0.4]),
+        ([-1.2, 2.1], [-0.3, 2.0]),
+        ([2.5, 0.2], [0.0, 0.0]),
+    ] {
         let m = mass_matrix(&model, &prep, &th, &mut ws);
         let ma = a.mass(&th);
         for i in 0..2 {
             for j in 0..2 {
-                assert!((m[i * 2 + j] - ma[i][j]).abs() < 1e-12, "M[{i}][{j}] {} vs {}", m[i * 2 + j], ma[i][j]);
+                assert!(
+                    (m[i * 2 + j] - ma[i][j]).abs() < 1e-12,
+                    "M[{i}][{j}] {} vs {}",
+                    m[i * 2 + j],
+                    ma[i][j]
+                );
             }
         }
         // ID(q, qd, 0) with gravity = -(f_qvv + f_g).
         let mut out = [0.0; 2];
-        residual(&model, &prep, &th, &thd, &[0.0, 0.0], &[0.0, 0.0], EvalFlags::ALL, &mut ws, &mut out, None);
+        residual(
+            &model,
+            &prep,
+            &th,
+            &thd,
+            &[0.0, 0.0],
+            &[0.0, 0.0],
+            EvalFlags::ALL,
+            &mut ws,
+            &mut out,
+            None,
+        );
         let f = a.force(&th, &thd);
         for i in 0..2 {
-            assert!((out[i] + f[i]).abs() < 1e-12, "bias force {i}: {} vs {}", -out[i], f[i]);
+            assert!(
+                (out[i] + f[i]).abs() < 1e-12,
+                "bias force {i}: {} vs {}",
+                -out[i],
+                f[i]
+            );
         }
     }
     // A 0.5 s trajectory against RK4 with a tiny step.
@@ -124,7 +192,14 @@ fn double_pendulum_matches_analytic_equations() {
             thd[i] += h_ref / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i]);
         }
     }
-    let r = simulate(&model, &[0.6, -0.4], &[0.0, 0.5], &vec![vec![]; 500], RecordOptions::default()).unwrap();
+    let r = simulate(
+        &model,
+        &[0.6, -0.4],
+        &[0.0, 0.5],
+        &vec![vec![]; 500],
+        RecordOptions::default(),
+    )
+    .unwrap();
     let end = r.states.last().unwrap();
     let err = ((end.q[0] - th[0]).powi(2) + (end.q[1] - th[1]).powi(2)).sqrt();
     eprintln!("double pendulum, BDF2 h=1e-3 vs RK4 after 0.5 s: {err:.3e}");
@@ -136,7 +211,14 @@ fn bdf2_converges_with_order_two() {
     let final_q = |h: f64| {
         let m = pendulum(1.0, 1.0, 1e-3, 0.0, Integrator::Bdf2, h).unwrap();
         let steps = (1.0 / h).round() as usize;
-        let r = simulate(&m, &[1.0], &[0.0], &vec![vec![0.0]; steps], RecordOptions::default()).unwrap();
+        let r = simulate(
+            &m,
+            &[1.0],
+            &[0.0],
+            &vec![vec![0.0]; steps],
+            RecordOptions::default(),
+        )
+        .unwrap();
         r.states.last().unwrap().q[0]
     };
     let (a, b, c) = (final_q(4e-3), final_q(2e-3), final_q(1e-3));
@@ -146,7 +228,14 @@ fn bdf2_converges_with_order_two() {
     let final_q1 = |h: f64| {
         let m = pendulum(1.0, 1.0, 1e-3, 0.0, Integrator::Bdf1, h).unwrap();
         let steps = (1.0 / h).round() as usize;
-        let r = simulate(&m, &[1.0], &[0.0], &vec![vec![0.0]; steps], RecordOptions::default()).unwrap();
+        let r = simulate(
+            &m,
+            &[1.0],
+            &[0.0],
+            &vec![vec![0.0]; steps],
+            RecordOptions::default(),
+        )
+        .unwrap();
         r.states.last().unwrap().q[0]
     };
     let (a, b, c) = (final_q1(4e-3), final_q1(2e-3), final_q1(1e-3));
@@ -159,18 +248,51 @@ fn bdf2_converges_with_order_two() {
 fn box_resting_on_ground_sinks_mg_over_n_kn() {
     let (size, kn) = ([6.0, 6.0, 6.0], 5e6);
     let mut b = ModelBuilder::new();
-    b.options(SimOptions { h: 5e-3, integrator: Integrator::Bdf2, gravity: [0.0, 0.0, -980.0], ..SimOptions::default() });
+    b.options(SimOptions {
+        h: 5e-3,
+        integrator: Integrator::Bdf2,
+        gravity: [0.0, 0.0, -980.0],
+        ..SimOptions::default()
+    });
     b.ground([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]);
     let body = BodySpec::cuboid(size, 1.0);
     let mass = body.mass;
     let link = b.add_link(
-        LinkSpec::new("box", None, JointKind::Prismatic { axis: [0.0, 0.0, 1.0] }, [0.0, 0.0, 3.0], body).damping(2e4),
+        LinkSpec::new(
+            "box",
+            None,
+            JointKind::Prismatic {
+                axis: [0.0, 0.0, 1.0],
+            },
+            [0.0, 0.0, 3.0],
+            body,
+        )
+        .damping(2e4),
     );
-    b.add_ground_contact(link, ContactParams { kn, kt: 5e3, mu: 0.8, kd: 300.0, onset: 0.0 });
+    b.add_ground_contact(
+        link,
+        ContactParams {
+            kn,
+            kt: 5e3,
+            mu: 0.8,
+            kd: 300.0,
+            onset: 0.0,
+        },
+    );
     let m = b.build().unwrap();
-    let r = simulate(&m, &[0.0], &[0.0], &vec![vec![]; 600], RecordOptions::default()).unwrap();
+    let r = simulate(
+        &m,
+        &[0.0],
+        &[0.0],
+        &vec![vec![]; 600],
+        RecordOptions::default(),
+    )
+    .unwrap();
     let sink = -r.states.last().unwrap().q[0];
     let expected = mass * 980.0 / (4.0 * kn);
     eprintln!("resting depth {sink:.6e}, m g / (N kn) = {expected:.6e}");
-    assert!(((sink - expected) / expected).abs() < 0.01, "sink {sink} vs {expected}");
+    assert!(
+        ((sink - expected) / expected).abs() < 0.01,
+        "sink {sink} vs {expected}"
+    );
 }

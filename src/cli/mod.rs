@@ -2,6 +2,7 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod bench;
 pub mod export;
 pub mod gen_assets;
 
@@ -17,6 +18,8 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Commands {
+    /// Time the simulator benchmarks (Flip Box and reach episodes).
+    Bench(bench::BenchArgs),
     /// Generate the finger component library (OBJ meshes, cages, contacts).
     GenAssets(gen_assets::GenAssetsArgs),
     /// Export a designed finger as OBJ meshes plus a URDF.
@@ -27,6 +30,7 @@ pub enum Commands {
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
+        Commands::Bench(args) => bench::run(&args),
         Commands::GenAssets(args) => gen_assets::run(&args),
         Commands::Export(args) => export::run(&args),
     }

@@ -12,7 +12,7 @@ use nalgebra::Vector3;
 use super::dynamics::{Prepared, Workspace};
 use super::model::{ContactParams, Model};
 use super::scalar::Real;
-use super::spatial::Force;
+use super::spatial::{Force, dot, mtv, mv, scale3, sub3};
 
 /// One active contact force, for display and recording.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -34,7 +34,7 @@ fn friction<T: Real>(a: &Vector3<T>, lam: T, kt: T, mu: f64) -> Vector3<T> {
         return Vector3::zeros();
     }
     let cap = lam * T::cst(mu);
-    let s2 = (kt * kt) * a.norm_squared() / (cap * cap);
+    let s2 = (kt * kt) * dot(a, a) / (cap * cap);
     let phi = if s2.re() < 1e-8 {
         T::one() - s2 / T::cst(3.0) + s2 * s2 * T::cst(2.0 / 15.0)
     } else if s2.re() > 400.0 {
@@ -44,7 +44,7 @@ fn friction<T: Real>(a: &Vector3<T>, lam: T, kt: T, mu: f64) -> Vector3<T> {
         let s = s2.sqrt();
         s.tanh() / s
     };
-    -(a * (kt * phi))
+    -scale3(a, kt * phi)
 }
 
 /// Computes the contact force on the point body: normal `λ n` plus friction; `None` if `λ ≤ 0`.
@@ -56,7 +56,7 @@ fn contact_force<T: Real>(
     kt: T,
     p: &ContactParams,
 ) -> Option<Vector3<T>> {
-    let vn = n.dot(rel_vel);
+    let vn = dot(n, rel_vel);
     let elastic = if p.onset > 0.0 && pen.re() < p.onset {
         pen * pen / T::cst(2.0 * p.onset)
     } else {
@@ -66,8 +66,13 @@ fn contact_force<T: Real>(
     if lam.re() <= 0.0 {
         return None;
     }
-    let a = rel_vel - n * vn;
-    Some(n * lam + friction(&a, lam, kt, p.mu))
+    let a = sub3(rel_vel, &scale3(n, vn));
+    let ft = friction(&a, lam, kt, p.mu);
+    Some(Vector3::new(
+        n[0] * lam + ft[0],
+        n[1] * lam + ft[1],
+        n[2] * lam + ft[2],
+    ))
 }
 
 /// Adds every active contact wrench to `ws.external` (body coordinates); optionally reports them.
@@ -94,15 +99,15 @@ pub fn apply_contacts<T: Real>(
             let kn = T::cst(gc.params.kn);
             let kt = T::cst(gc.params.kt);
             for (j, x_re) in prep.contact_points_re[i].iter().enumerate() {
-                if n_re.dot(&(w_re.apply(x_re) - o_re)) >= 0.0 {
+                if dot(&n_re, &sub3(&w_re.apply(x_re), &o_re)) >= 0.0 {
                     continue;
                 }
                 let x = &prep.contact_points[i][j];
                 let xw = w.apply(x);
-                let pen = -n.dot(&(xw - o));
-                let vw = w.rot * vel.point_velocity(x);
+                let pen = -dot(&n, &sub3(&xw, &o));
+                let vw = mv(&w.rot, &vel.point_velocity(x));
                 if let Some(f) = contact_force(pen, &n, &vw, kn, kt, &gc.params) {
-                    let fb = w.rot.tr_mul(&f);
+                    let fb = mtv(&w.rot, &f);
                     ws.external[i] = ws.external[i].add(&Force::at_point(x, &fb));
                     if let Some(rep) = report.as_deref_mut() {
                         rep.push(ContactForce {
@@ -156,10 +161,13 @@ pub fn apply_contacts<T: Real>(
             let xb = wb.apply_inverse(&xw);
             let pen = T::cst(half[axis]) - xb[axis] * T::cst(sign);
             let n = wb.rot.column(axis).into_owned() * T::cst(sign);
-            let rel = wa.rot * va.point_velocity(x) - wb.rot * vb.point_velocity(&xb);
+            let rel = sub3(
+                &mv(&wa.rot, &va.point_velocity(x)),
+                &mv(&wb.rot, &vb.point_velocity(&xb)),
+            );
             if let Some(f) = contact_force(pen, &n, &rel, kn, kt, &cc.params) {
-                let fa = wa.rot.tr_mul(&f);
-                let fb = -wb.rot.tr_mul(&f);
+                let fa = mtv(&wa.rot, &f);
+                let fb = -mtv(&wb.rot, &f);
                 ws.external[a] = ws.external[a].add(&Force::at_point(x, &fa));
                 ws.external[b] = ws.external[b].add(&Force::at_point(&xb, &fb));
                 if let Some(rep) = report.as_deref_mut() {

@@ -13,7 +13,7 @@ use super::contact::{self, ContactForce};
 use super::design::DesignParams;
 use super::model::Model;
 use super::scalar::Real;
-use super::spatial::{Force, Motion, Transform};
+use super::spatial::{Force, Motion, Transform, add3, mtv, scale3, sub3};
 
 /// Per-link geometry and inertia prepared from a design, in scalar `T`.
 #[derive(Clone, Debug)]
@@ -25,6 +25,10 @@ pub struct Prepared<T: Real> {
     pub parent_joint_from_joint_rest: Vec<Transform<T>>,
     /// Per link: the body frame in the joint frame, `E_ji`.
     pub joint_from_body: Vec<Transform<T>>,
+    /// Per link: the joint frame in the body frame, `E_ji^-1`.
+    pub body_from_joint: Vec<Transform<T>>,
+    /// Per link: `E_{pb,j0} E_ji`, the constant parent-body-from-body transform of fixed joints.
+    pub parent_body_from_body_rest: Vec<Transform<T>>,
     /// Per link: mass.
     pub mass: Vec<T>,
     /// Per link: principal inertia.
@@ -53,7 +57,7 @@ impl<T: Real> Prepared<T> {
         let jb: Vec<Transform<T>> = (0..nl)
             .map(|i| Transform::from_rotvec_translation(&d.body_rotation[i], d.body_translation[i]))
             .collect();
-        let pbj = (0..nl)
+        let pbj: Vec<Transform<T>> = (0..nl)
             .map(|i| match model.links[i].parent {
                 Some(p) => jb[p].inverse().compose(&pj[i]),
                 None => pj[i],
@@ -75,7 +79,15 @@ impl<T: Real> Prepared<T> {
                 (c, r)
             })
             .collect();
+        let body_from_joint = jb.iter().map(|t| t.inverse()).collect();
+        let parent_body_from_body_rest = pbj
+            .iter()
+            .zip(&jb)
+            .map(|(a, b): (&Transform<T>, &Transform<T>)| a.compose(b))
+            .collect();
         Self {
+            body_from_joint,
+            parent_body_from_body_rest,
             parent_body_from_joint_rest: pbj,
             parent_joint_from_joint_rest: pj,
             joint_from_body: jb,
@@ -115,8 +127,6 @@ impl EvalFlags {
 /// Scratch buffers of one evaluation, reused between evaluations.
 #[derive(Clone, Debug)]
 pub struct Workspace<T: Real> {
-    /// Per link: world pose of the joint frame.
-    pub world_from_joint: Vec<Transform<T>>,
     /// Per link: world pose of the body frame.
     pub world_from_body: Vec<Transform<T>>,
     /// Per link: world pose of the body frame, values only.
@@ -135,12 +145,13 @@ pub struct Workspace<T: Real> {
     pub external: Vec<Force<T>>,
     /// Per link: body wrench transmitted by the joint.
     pub force: Vec<Force<T>>,
+    /// Per link: body acceleration.
+    pub accel: Vec<Motion<T>>,
 }
 
 impl<T: Real> Default for Workspace<T> {
     fn default() -> Self {
         Self {
-            world_from_joint: Vec::new(),
             world_from_body: Vec::new(),
             world_from_body_re: Vec::new(),
             parent_from_body: Vec::new(),
@@ -150,6 +161,7 @@ impl<T: Real> Default for Workspace<T> {
             bias: Vec::new(),
             external: Vec::new(),
             force: Vec::new(),
+            accel: Vec::new(),
         }
     }
 }
@@ -164,7 +176,6 @@ pub fn kinematics<T: Real>(
     ws: &mut Workspace<T>,
 ) {
     let nl = model.links.len();
-    ws.world_from_joint.resize(nl, Transform::identity());
     ws.world_from_body.resize(nl, Transform::identity());
     ws.world_from_body_re.resize(nl, Transform::identity());
     ws.parent_from_body.resize(nl, Transform::identity());
@@ -175,36 +186,44 @@ pub fn kinematics<T: Real>(
     for (i, link) in model.links.iter().enumerate() {
         let nd = link.ndof();
         let o = link.dof_offset;
-        let jm = link.joint.motion(&q[o..o + nd], &qd[o..o + nd]);
         let jb = &prep.joint_from_body[i];
-        let joint_local = prep.parent_joint_from_joint_rest[i].compose(&jm.transform);
-        let (wj, vp) = match link.parent {
-            Some(p) => (
-                ws.world_from_joint[p].compose(&joint_local),
-                Some(ws.velocity[p]),
-            ),
-            None => (joint_local, None),
+        // parent_from_body X_i: constant for fixed joints, E_{pb,j0} Q E_ji otherwise.
+        let x = if nd == 0 {
+            ws.subspace[i] = [Motion::zero(); 3];
+            ws.joint_velocity[i] = Motion::zero();
+            ws.bias[i] = Motion::zero();
+            prep.parent_body_from_body_rest[i]
+        } else {
+            let jm = link.joint.motion(&q[o..o + nd], &qd[o..o + nd]);
+            let mut vj = Motion::zero();
+            for k in 0..nd {
+                let s = jm.subspace[k].to_child(jb);
+                ws.subspace[i][k] = s;
+                vj = vj.add(&s.scale(qd[o + k]));
+            }
+            ws.joint_velocity[i] = vj;
+            ws.bias[i] = jm.bias.to_child(jb);
+            prep.parent_body_from_joint_rest[i]
+                .compose(&jm.transform)
+                .compose(jb)
         };
-        ws.world_from_joint[i] = wj;
-        ws.world_from_body[i] = wj.compose(jb);
-        ws.world_from_body_re[i] = ws.world_from_body[i].re();
-        let x = prep.parent_body_from_joint_rest[i]
-            .compose(&jm.transform)
-            .compose(jb);
         ws.parent_from_body[i] = x;
-        let mut vj = Motion::zero();
-        for k in 0..nd {
-            let s = jm.subspace[k].to_child(jb);
-            ws.subspace[i][k] = s;
-            vj = vj.add(&s.scale(qd[o + k]));
-        }
-        ws.joint_velocity[i] = vj;
-        ws.bias[i] = jm.bias.to_child(jb);
-        ws.velocity[i] = match vp {
-            Some(v) => v.to_child(&x).add(&vj),
-            None => vj,
+        let (wb, v) = match link.parent {
+            Some(p) => (
+                ws.world_from_body[p].compose(&x),
+                ws.velocity[p].to_child(&x).add(&ws.joint_velocity[i]),
+            ),
+            None => (x, ws.joint_velocity[i]),
         };
+        ws.world_from_body[i] = wb;
+        ws.world_from_body_re[i] = wb.re();
+        ws.velocity[i] = v;
     }
+}
+
+/// Computes the world pose of link `i`'s joint frame from the last kinematics pass.
+pub fn world_from_joint<T: Real>(prep: &Prepared<T>, ws: &Workspace<T>, i: usize) -> Transform<T> {
+    ws.world_from_body[i].compose(&prep.body_from_joint[i])
 }
 
 /// Computes the residual `out = ID(q, qd, acc) - tau_passive - tau_motor` (`tau_motor`: the
@@ -230,20 +249,20 @@ pub fn residual<T: Real>(
     if flags.external {
         let g = Vector3::from(model.options.gravity).map(T::cst);
         for i in 0..nl {
-            let gb = ws.world_from_body[i].rot.tr_mul(&g) * prep.mass[i];
-            ws.external[i].f += gb;
+            let gb = scale3(&mtv(&ws.world_from_body[i].rot, &g), prep.mass[i]);
+            ws.external[i].f = add3(&ws.external[i].f, &gb);
         }
         contact::apply_contacts(model, prep, ws, report);
     }
     // Forward pass: accelerations and body wrenches (RBDA eq. 5.7–5.9).
     ws.force.clear();
     ws.force.resize(nl, Force::zero());
-    let mut accel: Vec<Motion<T>> = Vec::with_capacity(nl);
+    ws.accel.clear();
     for (i, link) in model.links.iter().enumerate() {
         let o = link.dof_offset;
         let x = &ws.parent_from_body[i];
         let mut a = match link.parent {
-            Some(p) => accel[p].to_child(x),
+            Some(p) => ws.accel[p].to_child(x),
             None => Motion::zero(),
         };
         for k in 0..link.ndof() {
@@ -257,19 +276,19 @@ pub fn residual<T: Real>(
         let m = prep.mass[i];
         let iv = Force {
             n: inertia.component_mul(&v.w),
-            f: v.v * m,
+            f: scale3(&v.v, m),
         };
         let ia = Force {
             n: inertia.component_mul(&a.w),
-            f: a.v * m,
+            f: scale3(&a.v, m),
         };
         let e = &ws.external[i];
         let gyro = v.cross_force(&iv);
         ws.force[i] = Force {
-            n: ia.n + gyro.n - e.n,
-            f: ia.f + gyro.f - e.f,
+            n: sub3(&add3(&ia.n, &gyro.n), &e.n),
+            f: sub3(&add3(&ia.f, &gyro.f), &e.f),
         };
-        accel.push(a);
+        ws.accel.push(a);
     }
     // Backward pass: joint forces and wrench propagation to parents.
     let mut scale = 0.0;
@@ -303,7 +322,7 @@ pub fn variables<T: Real>(model: &Model, prep: &Prepared<T>, ws: &Workspace<T>) 
         .variables
         .iter()
         .enumerate()
-        .map(|(k, v)| ws.world_from_joint[v.link].apply(&prep.variable_points[k]))
+        .map(|(k, v)| world_from_joint(prep, ws, v.link).apply(&prep.variable_points[k]))
         .collect()
 }
 

@@ -4,10 +4,15 @@
 //! SDIRK2 start, Newton with the exact Jacobian, and an adjoint backward pass giving exact
 //! gradients with respect to controls, the initial state and the simulation parameters.
 
+// Index loops over dofs, dual directions and xyz mirror the equations they implement.
+#![allow(clippy::needless_range_loop)]
+
 pub mod adjoint;
+pub mod benchmarks;
 pub mod builder;
 pub mod contact;
 pub mod design;
+pub mod dual;
 pub mod dynamics;
 pub mod error;
 pub mod integrator;

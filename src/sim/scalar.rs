@@ -1,58 +1,110 @@
 //! The scalar abstraction: every kinematic, dynamic and contact routine is generic over it,
 //! so the same code runs on `f64` and on forward-mode dual numbers (exact derivatives).
 
-use nalgebra::RealField;
-use num_dual::DualSVec64;
+use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
 
-/// A real scalar: `f64` or a `num_dual` vector dual number with `f64` parts.
-pub trait Real: RealField + Copy + From<f64> {
+pub use super::dual::Dual;
+
+/// A real scalar: `f64` or a [`Dual`] number with `f64` parts.
+pub trait Real:
+    Copy
+    + std::fmt::Debug
+    + PartialEq
+    + 'static
+    + From<f64>
+    + num_traits::Zero
+    + num_traits::One
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + AddAssign
+    + SubAssign
+    + MulAssign
+    + DivAssign
+{
     /// The real (value) part.
     fn re(&self) -> f64;
     /// A constant (zero derivative) from an `f64`.
-    #[inline]
+    #[inline(always)]
     fn cst(x: f64) -> Self {
         Self::from(x)
     }
+    /// Square root.
+    fn sqrt(self) -> Self;
+    /// Sine and cosine.
+    fn sin_cos(self) -> (Self, Self);
+    /// Hyperbolic tangent.
+    fn tanh(self) -> Self;
 }
 
 impl Real for f64 {
-    #[inline]
+    #[inline(always)]
     fn re(&self) -> f64 {
         *self
     }
-}
-
-impl<const N: usize> Real for DualSVec64<N> {
-    #[inline]
-    fn re(&self) -> f64 {
-        self.re
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        f64::sin_cos(self)
+    }
+    #[inline(always)]
+    fn tanh(self) -> Self {
+        f64::tanh(self)
     }
 }
 
-/// The dual number type with `N` derivative directions.
-pub type Dual<const N: usize> = DualSVec64<N>;
+impl<const N: usize> Real for Dual<N> {
+    #[inline(always)]
+    fn re(&self) -> f64 {
+        self.re
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        let s = self.re.sqrt();
+        self.chain(s, 0.5 / s)
+    }
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        let (s, c) = self.re.sin_cos();
+        (self.chain(s, c), self.chain(c, -s))
+    }
+    #[inline(always)]
+    fn tanh(self) -> Self {
+        let t = self.re.tanh();
+        self.chain(t, 1.0 - t * t)
+    }
+}
 
 /// A dual number with value `re` whose derivative is the unit vector of direction `index`.
 #[inline]
 pub fn seeded<const N: usize>(re: f64, index: usize) -> Dual<N> {
-    Dual::<N>::from_re(re).derivative(index)
+    let mut eps = [0.0; N];
+    eps[index] = 1.0;
+    Dual::new(re, eps)
 }
 
 /// A dual number with value `re` and derivative vector `eps`.
 #[inline]
 pub fn with_tangent<const N: usize>(re: f64, eps: &[f64; N]) -> Dual<N> {
-    Dual::<N>::new(
-        re,
-        num_dual::Derivative::some(nalgebra::SVector::<f64, N>::from_column_slice(eps)),
-    )
+    Dual::new(re, *eps)
 }
 
-/// The derivative vector of a dual number (zeros when it carries none).
+/// The derivative vector of a dual number.
 #[inline]
 pub fn tangent<const N: usize>(x: &Dual<N>) -> [f64; N] {
-    let mut out = [0.0; N];
+    x.eps
+}
+
+/// Converts a `num_dual` vector dual (as produced by the morphology Jacobian) to a [`Dual`].
+pub fn from_num_dual<const N: usize>(x: &num_dual::DualSVec64<N>) -> Dual<N> {
+    let mut eps = [0.0; N];
     if let Some(e) = &x.eps.0 {
-        out.copy_from_slice(e.as_slice());
+        eps.copy_from_slice(e.as_slice());
     }
-    out
+    Dual::new(x.re, eps)
 }

@@ -66,8 +66,8 @@ impl<T: Real> Transform<T> {
     #[inline]
     pub fn compose(&self, other: &Self) -> Self {
         Self {
-            rot: self.rot * other.rot,
-            pos: self.rot * other.pos + self.pos,
+            rot: mm(&self.rot, &other.rot),
+            pos: add3(&mv(&self.rot, &other.pos), &self.pos),
         }
     }
 
@@ -76,7 +76,7 @@ impl<T: Real> Transform<T> {
     pub fn inverse(&self) -> Self {
         let rt = self.rot.transpose();
         Self {
-            pos: -(rt * self.pos),
+            pos: -mv(&rt, &self.pos),
             rot: rt,
         }
     }
@@ -84,13 +84,13 @@ impl<T: Real> Transform<T> {
     /// Maps a point from child to parent coordinates: `R x + p`.
     #[inline]
     pub fn apply(&self, x: &Vector3<T>) -> Vector3<T> {
-        self.rot * x + self.pos
+        add3(&mv(&self.rot, x), &self.pos)
     }
 
     /// Maps a point from parent to child coordinates: `R^T (x - p)`.
     #[inline]
     pub fn apply_inverse(&self, x: &Vector3<T>) -> Vector3<T> {
-        self.rot.tr_mul(&(x - self.pos))
+        mtv(&self.rot, &sub3(x, &self.pos))
     }
 
     /// Converts every entry to `f64` (drops derivatives).
@@ -116,17 +116,17 @@ impl<T: Real> Motion<T> {
     #[inline]
     pub fn to_child(&self, x: &Transform<T>) -> Self {
         Self {
-            w: x.rot.tr_mul(&self.w),
-            v: x.rot.tr_mul(&(self.v - x.pos.cross(&self.w))),
+            w: mtv(&x.rot, &self.w),
+            v: mtv(&x.rot, &sub3(&self.v, &cross(&x.pos, &self.w))),
         }
     }
 
     /// Computes `Ad(X) m`: the child-frame twist `m` expressed in the parent frame.
     #[inline]
     pub fn to_parent(&self, x: &Transform<T>) -> Self {
-        let w = x.rot * self.w;
+        let w = mv(&x.rot, &self.w);
         Self {
-            v: x.rot * self.v + x.pos.cross(&w),
+            v: add3(&mv(&x.rot, &self.v), &cross(&x.pos, &w)),
             w,
         }
     }
@@ -135,8 +135,8 @@ impl<T: Real> Motion<T> {
     #[inline]
     pub fn cross_motion(&self, m: &Motion<T>) -> Self {
         Self {
-            w: self.w.cross(&m.w),
-            v: self.v.cross(&m.w) + self.w.cross(&m.v),
+            w: cross(&self.w, &m.w),
+            v: add3(&cross(&self.v, &m.w), &cross(&self.w, &m.v)),
         }
     }
 
@@ -144,23 +144,23 @@ impl<T: Real> Motion<T> {
     #[inline]
     pub fn cross_force(&self, f: &Force<T>) -> Force<T> {
         Force {
-            n: self.w.cross(&f.n) + self.v.cross(&f.f),
-            f: self.w.cross(&f.f),
+            n: add3(&cross(&self.w, &f.n), &cross(&self.v, &f.f)),
+            f: cross(&self.w, &f.f),
         }
     }
 
     /// Computes the velocity of the body-fixed point `x` (same frame): `v + w × x`.
     #[inline]
     pub fn point_velocity(&self, x: &Vector3<T>) -> Vector3<T> {
-        self.v + self.w.cross(x)
+        add3(&self.v, &cross(&self.w, x))
     }
 
     /// Computes `self + other`.
     #[inline]
     pub fn add(&self, other: &Self) -> Self {
         Self {
-            w: self.w + other.w,
-            v: self.v + other.v,
+            w: add3(&self.w, &other.w),
+            v: add3(&self.v, &other.v),
         }
     }
 
@@ -168,15 +168,15 @@ impl<T: Real> Motion<T> {
     #[inline]
     pub fn scale(&self, s: T) -> Self {
         Self {
-            w: self.w * s,
-            v: self.v * s,
+            w: scale3(&self.w, s),
+            v: scale3(&self.v, s),
         }
     }
 
     /// Computes the scalar `self · f` (power of a wrench on a twist, `S^T f`).
     #[inline]
     pub fn dot_force(&self, f: &Force<T>) -> T {
-        self.w.dot(&f.n) + self.v.dot(&f.f)
+        dot(&self.w, &f.n) + dot(&self.v, &f.f)
     }
 }
 
@@ -193,9 +193,9 @@ impl<T: Real> Force<T> {
     /// `X = parent_from_child`: `f' = R f`, `n' = R n + p × (R f)`.
     #[inline]
     pub fn to_parent(&self, x: &Transform<T>) -> Self {
-        let f = x.rot * self.f;
+        let f = mv(&x.rot, &self.f);
         Self {
-            n: x.rot * self.n + x.pos.cross(&f),
+            n: add3(&mv(&x.rot, &self.n), &cross(&x.pos, &f)),
             f,
         }
     }
@@ -204,7 +204,7 @@ impl<T: Real> Force<T> {
     #[inline]
     pub fn at_point(x: &Vector3<T>, f: &Vector3<T>) -> Self {
         Self {
-            n: x.cross(f),
+            n: cross(x, f),
             f: *f,
         }
     }
@@ -213,10 +213,82 @@ impl<T: Real> Force<T> {
     #[inline]
     pub fn add(&self, other: &Self) -> Self {
         Self {
-            n: self.n + other.n,
-            f: self.f + other.f,
+            n: add3(&self.n, &other.n),
+            f: add3(&self.f, &other.f),
         }
     }
+}
+
+/// Computes `m v` (hand-unrolled: nalgebra's generic product is slow on dual scalars).
+#[inline(always)]
+pub fn mv<T: Real>(m: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
+    Vector3::new(
+        m[(0, 0)] * v[0] + m[(0, 1)] * v[1] + m[(0, 2)] * v[2],
+        m[(1, 0)] * v[0] + m[(1, 1)] * v[1] + m[(1, 2)] * v[2],
+        m[(2, 0)] * v[0] + m[(2, 1)] * v[1] + m[(2, 2)] * v[2],
+    )
+}
+
+/// Computes `m^T v`.
+#[inline(always)]
+pub fn mtv<T: Real>(m: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
+    Vector3::new(
+        m[(0, 0)] * v[0] + m[(1, 0)] * v[1] + m[(2, 0)] * v[2],
+        m[(0, 1)] * v[0] + m[(1, 1)] * v[1] + m[(2, 1)] * v[2],
+        m[(0, 2)] * v[0] + m[(1, 2)] * v[1] + m[(2, 2)] * v[2],
+    )
+}
+
+/// Computes `a b` for 3×3 matrices.
+#[inline(always)]
+pub fn mm<T: Real>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
+    let c0 = mv(a, &Vector3::new(b[(0, 0)], b[(1, 0)], b[(2, 0)]));
+    let c1 = mv(a, &Vector3::new(b[(0, 1)], b[(1, 1)], b[(2, 1)]));
+    let c2 = mv(a, &Vector3::new(b[(0, 2)], b[(1, 2)], b[(2, 2)]));
+    Matrix3::from_columns(&[c0, c1, c2])
+}
+
+/// Computes `a^T b` for 3×3 matrices.
+#[inline(always)]
+pub fn mtm<T: Real>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
+    let c0 = mtv(a, &Vector3::new(b[(0, 0)], b[(1, 0)], b[(2, 0)]));
+    let c1 = mtv(a, &Vector3::new(b[(0, 1)], b[(1, 1)], b[(2, 1)]));
+    let c2 = mtv(a, &Vector3::new(b[(0, 2)], b[(1, 2)], b[(2, 2)]));
+    Matrix3::from_columns(&[c0, c1, c2])
+}
+
+/// Computes the cross product `a × b`.
+#[inline(always)]
+pub fn cross<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
+    Vector3::new(
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    )
+}
+
+/// Computes the dot product `a · b`.
+#[inline(always)]
+pub fn dot<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> T {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Computes `a + b`.
+#[inline(always)]
+pub fn add3<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
+    Vector3::new(a[0] + b[0], a[1] + b[1], a[2] + b[2])
+}
+
+/// Computes `a - b`.
+#[inline(always)]
+pub fn sub3<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
+    Vector3::new(a[0] - b[0], a[1] - b[1], a[2] - b[2])
+}
+
+/// Computes `a s`.
+#[inline(always)]
+pub fn scale3<T: Real>(a: &Vector3<T>, s: T) -> Vector3<T> {
+    Vector3::new(a[0] * s, a[1] * s, a[2] * s)
 }
 
 /// Computes the skew matrix `a^` with `a^ b = a × b`.
@@ -229,7 +301,7 @@ pub fn skew<T: Real>(a: &Vector3<T>) -> Matrix3<T> {
 /// Computes the rotation `exp(r^)` by Rodrigues' formula `I + A r^ + B r^2`, with
 /// `A = sin θ / θ`, `B = (1 - cos θ) / θ²` and Taylor series below θ² = 1e-6 (smooth in duals).
 pub fn exp_so3<T: Real>(r: &Vector3<T>) -> Matrix3<T> {
-    let th2 = r.norm_squared();
+    let th2 = r.dot(r);
     let (a, b) = if th2.re() < 1e-6 {
         let c = T::cst;
         (
@@ -242,13 +314,20 @@ pub fn exp_so3<T: Real>(r: &Vector3<T>) -> Matrix3<T> {
         (s / th, (T::one() - co) / th2)
     };
     let k = skew(r);
-    Matrix3::identity() + k * a + k * k * b
+    let k2 = mm(&k, &k);
+    let mut out = Matrix3::identity();
+    for i in 0..3 {
+        for j in 0..3 {
+            out[(i, j)] += k[(i, j)] * a + k2[(i, j)] * b;
+        }
+    }
+    out
 }
 
 /// Computes the right Jacobian of SO(3), `Jr(r) = I - a r^ + b r^2` with
 /// `a = (1 - cos θ)/θ²`, `b = (θ - sin θ)/θ³`, so that `R^T dR/dt = (Jr(r) dr/dt)^` for `R = exp(r^)`.
 pub fn right_jacobian_so3<T: Real>(r: &Vector3<T>) -> Matrix3<T> {
-    let (a, b, _, _) = right_jacobian_coeffs(r.norm_squared());
+    let (a, b, _, _) = right_jacobian_coeffs(r.dot(r));
     let k = skew(r);
     Matrix3::identity() - k * a + k * k * b
 }

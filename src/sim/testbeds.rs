@@ -196,28 +196,65 @@ pub fn flip_box(
         ..SimOptions::default()
     });
     b.ground([0.0, 0.0, -10.0], [0.0, 0.0, 1.0]);
-    let finger_ground = ContactParams {
-        kn: 1e6,
-        kt: 5e3,
-        mu: 1.5,
-        kd: 30.0,
+    let params = |kn, kt, mu, kd| ContactParams {
+        kn,
+        kt,
+        mu,
+        kd,
         onset: 0.0,
     };
-    let finger_box = ContactParams {
-        kn: 5e5,
-        kt: 2.5e3,
-        mu: 1.5,
-        kd: 300.0,
-        onset: 0.0,
-    };
-    let box_ground = ContactParams {
-        kn: 5e6,
-        kt: 5e3,
-        mu: 0.8,
-        kd: 300.0,
-        onset: 0.0,
-    };
-    // (name, joint, joint offset, body offset, mass, inertia, box length, width, height)
+    let finger_ground = params(1e6, 5e3, 1.5, 30.0);
+    let finger_box = params(5e5, 2.5e3, 1.5, 300.0);
+    let box_ground = params(5e6, 5e3, 0.8, 300.0);
+    let finger = add_finger(&mut b, JointKind::Free2d, [PI, 0.0, 0.0], points_scale, 1e6);
+    let [a, _, c] = size;
+    let boxl = b.add_link(
+        LinkSpec::new(
+            "box",
+            None,
+            JointKind::Revolute {
+                axis: [0.0, -1.0, 0.0],
+            },
+            [box_x, box_y, -10.0],
+            BodySpec::cuboid(size, 1.0).at([a / 2.0, 0.0, c / 2.0]),
+        )
+        .damping(1e4),
+    );
+    for &l in &finger {
+        b.add_ground_contact(l, finger_ground);
+        b.add_cuboid_contact(l, boxl, finger_box);
+    }
+    b.add_ground_contact(boxl, box_ground);
+    b.add_variable("fingertip", finger[12], [1.105, 0.0, 1.3]);
+    b.add_variable("box_point", boxl, [a, 0.0, 2.0 * c / 3.0]);
+    b.build()
+}
+
+/// The Finger Reach finger at P = 1: a fixed root, four actuated joints (±6e5), no gravity,
+/// no contact; the fingertip is the variable.
+pub fn finger_reach() -> Result<Model, SimError> {
+    let mut b = ModelBuilder::new();
+    b.options(SimOptions {
+        h: 5e-3,
+        integrator: Integrator::Bdf2,
+        gravity: [0.0; 3],
+        ..SimOptions::default()
+    });
+    let finger = add_finger(&mut b, JointKind::Fixed, [0.0; 3], 1.0, 6e5);
+    b.add_variable("fingertip", finger[12], [1.105, 0.0, 1.3]);
+    b.build()
+}
+
+/// Adds the 13-link finger (masses of scenarios §2.2, box-shaped contact point sets of
+/// `points_scale` × the reference counts) with the given root joint and rest rotation, and
+/// motors of range `±torque` on every moving joint. Returns the link indices.
+fn add_finger(
+    b: &mut ModelBuilder,
+    root: JointKind,
+    root_rotation: [f64; 3],
+    points_scale: f64,
+    torque: f64,
+) -> Vec<usize> {
     let rev_y = JointKind::Revolute {
         axis: [0.0, 1.0, 0.0],
     };
@@ -227,10 +264,12 @@ pub fn flip_box(
     let fixed = JointKind::Fixed;
     let jp = (13.9256, [15.690, 12.769, 12.769]);
     let ph = (15.8184, [17.822, 16.129, 16.129]);
-    let spec: [(&str, JointKind, f64, f64, (f64, [f64; 3]), [f64; 3]); 13] = [
+    // (name, joint, joint offset, body offset, (mass, inertia), box dimensions)
+    type Row = (&'static str, JointKind, f64, f64, (f64, [f64; 3]), [f64; 3]);
+    let spec: [Row; 13] = [
         (
             "palm",
-            JointKind::Free2d,
+            root.clone(),
             0.0,
             0.35,
             (3.6288, [3.949, 3.323, 0.922]),
@@ -306,7 +345,7 @@ pub fn flip_box(
         ),
     ];
     let mut parent = None;
-    let mut finger = Vec::new();
+    let mut links = Vec::new();
     for (k, (name, joint, joff, boff, (mass, inertia), dims)) in spec.into_iter().enumerate() {
         let count = ((FINGER_POINT_COUNTS[k] as f64 * points_scale).round() as usize).max(1);
         let body = BodySpec {
@@ -318,39 +357,22 @@ pub fn flip_box(
             contact_scale: 1.0,
             cuboid: None,
         };
-        let mut link = LinkSpec::new(name, parent, joint.clone(), [joff, 0.0, 0.0], body);
+        let moving = joint.ndof() > 0;
+        let mut link = LinkSpec::new(name, parent, joint, [joff, 0.0, 0.0], body);
         if k == 0 {
-            link = link.rotated([PI, 0.0, 0.0]).damping(1e4);
-        } else if joint != JointKind::Fixed {
+            link = link.rotated(root_rotation);
+            if moving {
+                link = link.damping(1e4);
+            }
+        } else if moving {
             link = link.damping(1e5);
         }
         let idx = b.add_link(link);
-        if joint != JointKind::Fixed {
-            b.add_motor(idx, -1e6, 1e6);
+        if moving {
+            b.add_motor(idx, -torque, torque);
         }
-        finger.push(idx);
+        links.push(idx);
         parent = Some(idx);
     }
-    let [a, bb, c] = size;
-    let boxl = b.add_link(
-        LinkSpec::new(
-            "box",
-            None,
-            JointKind::Revolute {
-                axis: [0.0, -1.0, 0.0],
-            },
-            [box_x, box_y, -10.0],
-            BodySpec::cuboid(size, 1.0).at([a / 2.0, 0.0, c / 2.0]),
-        )
-        .damping(1e4),
-    );
-    let _ = bb;
-    for &l in &finger {
-        b.add_ground_contact(l, finger_ground);
-        b.add_cuboid_contact(l, boxl, finger_box);
-    }
-    b.add_ground_contact(boxl, box_ground);
-    b.add_variable("fingertip", finger[12], [1.105, 0.0, 1.3]);
-    b.add_variable("box_point", boxl, [a, 0.0, 2.0 * c / 3.0]);
-    b.build()
+    links
 }

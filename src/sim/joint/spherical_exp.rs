@@ -13,7 +13,7 @@ use crate::sim::spatial::{Motion, Transform, exp_so3, right_jacobian_coeffs, ske
 pub(super) fn motion<T: Real>(q: &[T], qd: &[T]) -> JointMotion<T> {
     let r = Vector3::new(q[0], q[1], q[2]);
     let rd = Vector3::new(qd[0], qd[1], qd[2]);
-    let (a, b, da, db) = right_jacobian_coeffs(r.norm_squared());
+    let (a, b, da, db) = right_jacobian_coeffs(r.dot(&r));
     let k = skew(&r);
     let jr = nalgebra::Matrix3::identity() - k * a + k * k * b;
     let zero = Vector3::zeros();
