@@ -34,7 +34,7 @@ pub struct Solved {
     pub qd: Vec<f64>,
     /// Total derivative of the residual with respect to `q` (the Newton matrix `H`).
     pub h_mat: DMatrix<f64>,
-    /// Partial derivative of the residual with respect to `qd`.
+    /// Partial derivative of the residual with respect to `qd` (zero unless requested).
     pub r_qd: DMatrix<f64>,
     /// Newton iterations taken.
     pub iterations: usize,
@@ -83,21 +83,18 @@ impl StageProblem<'_> {
         (r, scale)
     }
 
-    /// Computes the residual at `x` with derivatives: `(r, H = dr/dq total, dr/dqd, scale)`.
-    /// Dual directions `0..n` seed `q`, `n..2n` seed `qd` as an independent input.
+    /// Computes the residual at `x` and its total derivative `H = dr/dq` (positions seeded,
+    /// velocities and accelerations follow from them); returns `(r, H, scale)`.
     pub fn eval_dual<const N: usize>(
         &self,
         model: &Model,
         prep: &Prepared<Dual<N>>,
         ws: &mut Workspace<Dual<N>>,
         x: &[f64],
-    ) -> (Vec<f64>, DMatrix<f64>, DMatrix<f64>, f64) {
+    ) -> (Vec<f64>, DMatrix<f64>, f64) {
         let n = x.len();
         let q: Vec<Dual<N>> = (0..n).map(|i| seeded(x[i], i)).collect();
-        let (mut qd, acc) = self.velocity_and_acceleration(&q);
-        for (i, v) in qd.iter_mut().enumerate() {
-            *v += seeded::<N>(0.0, n + i);
-        }
+        let (qd, acc) = self.velocity_and_acceleration(&q);
         let mut out = vec![Dual::<N>::from(0.0); n];
         let scale = residual(
             model,
@@ -112,17 +109,50 @@ impl StageProblem<'_> {
             None,
         );
         let mut h = DMatrix::zeros(n, n);
-        let mut rqd = DMatrix::zeros(n, n);
         let mut r = vec![0.0; n];
         for i in 0..n {
             r[i] = out[i].re;
             let t = tangent(&out[i]);
             for k in 0..n {
                 h[(i, k)] = t[k];
-                rqd[(i, k)] = t[n + k];
             }
         }
-        (r, h, rqd, scale)
+        (r, h, scale)
+    }
+
+    /// Computes the partial derivative `∂r/∂qd` at `x` (velocities seeded as independent inputs).
+    pub fn eval_velocity_partial<const N: usize>(
+        &self,
+        model: &Model,
+        prep: &Prepared<Dual<N>>,
+        ws: &mut Workspace<Dual<N>>,
+        x: &[f64],
+    ) -> DMatrix<f64> {
+        let n = x.len();
+        let q: Vec<Dual<N>> = x.iter().map(|&v| Dual::<N>::from(v)).collect();
+        let (qd_re, acc) = self.velocity_and_acceleration(&q);
+        let qd: Vec<Dual<N>> = (0..n).map(|i| seeded(qd_re[i].re, i)).collect();
+        let mut out = vec![Dual::<N>::from(0.0); n];
+        residual(
+            model,
+            prep,
+            &q,
+            &qd,
+            &acc,
+            self.tau_motor,
+            EvalFlags::ALL,
+            ws,
+            &mut out,
+            None,
+        );
+        let mut rqd = DMatrix::zeros(n, n);
+        for i in 0..n {
+            let t = tangent(&out[i]);
+            for k in 0..n {
+                rqd[(i, k)] = t[k];
+            }
+        }
+        rqd
     }
 }
 
@@ -131,7 +161,9 @@ fn norm(v: &[f64]) -> f64 {
     v.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
 
-/// Solves one stage by Newton's method from the guess `x0`.
+/// Solves one stage by Newton's method from the guess `x0`; with `ws_partial`, also computes
+/// `∂r/∂qd` at the root (for the adjoint), in that separate workspace so `ws_n` keeps the
+/// kinematics of the last `H` evaluation.
 #[allow(clippy::too_many_arguments)]
 pub fn solve<const N: usize>(
     model: &Model,
@@ -140,12 +172,13 @@ pub fn solve<const N: usize>(
     prep_n: &Prepared<Dual<N>>,
     ws_f: &mut Workspace<f64>,
     ws_n: &mut Workspace<Dual<N>>,
+    ws_partial: Option<&mut Workspace<Dual<N>>>,
     x0: Vec<f64>,
 ) -> Result<Solved, SimError> {
     let opts = model.options.newton;
     let n = x0.len();
     let mut x = x0;
-    let (mut r, mut h, mut rqd, mut scale) = prob.eval_dual(model, prep_n, ws_n, &x);
+    let (mut r, mut h, mut scale) = prob.eval_dual(model, prep_n, ws_n, &x);
     let tol = |scale: f64| opts.rtol * scale;
     let mut iterations = 0;
     let mut failures = 0;
@@ -159,6 +192,13 @@ pub fn solve<const N: usize>(
                 residual: rn,
                 tolerance: tol(scale),
             });
+        }
+        if std::env::var_os("T2M_NEWTON_TRACE").is_some() {
+            eprintln!(
+                "newton step {} it {iterations} |r| {rn:.3e} tol {:.3e}",
+                prob.step,
+                tol(scale)
+            );
         }
         if rn <= tol(scale) {
             break;
@@ -195,7 +235,7 @@ pub fn solve<const N: usize>(
             let rt_norm = if ls == 0 {
                 let e = prob.eval_dual(model, prep_n, ws_n, &xt);
                 let nn = norm(&e.0);
-                (r, h, rqd, scale) = (e.0, e.1, e.2, e.3);
+                (r, h, scale) = (e.0, e.1, e.2);
                 nn
             } else {
                 norm(&prob.eval_f64(model, prep_f, ws_f, &xt).0)
@@ -217,7 +257,7 @@ pub fn solve<const N: usize>(
             failures += 1;
             s = best.1;
             if failures > 10 || !best.0.is_finite() {
-                let (r0, _, _, sc0) = prob.eval_dual(model, prep_n, ws_n, &x);
+                let (r0, _, sc0) = prob.eval_dual(model, prep_n, ws_n, &x);
                 return Err(SimError::NewtonFailed {
                     step: prob.step,
                     stage: prob.name,
@@ -234,7 +274,7 @@ pub fn solve<const N: usize>(
         let x_inf = x.iter().map(|v| v.abs()).fold(0.0, f64::max);
         x.copy_from_slice(&xt);
         if s < 1.0 {
-            (r, h, rqd, scale) = prob.eval_dual(model, prep_n, ws_n, &x);
+            (r, h, scale) = prob.eval_dual(model, prep_n, ws_n, &x);
         }
         // A full-precision Newton step that moves x by round-off only: x is the root to
         // machine precision even if |r| sits above rtol·scale at the round-off floor.
@@ -243,11 +283,15 @@ pub fn solve<const N: usize>(
         }
     }
     let (qd, _) = prob.velocity_and_acceleration(&x);
+    let r_qd = match ws_partial {
+        Some(ws) => prob.eval_velocity_partial(model, prep_n, ws, &x),
+        None => DMatrix::zeros(n, n),
+    };
     Ok(Solved {
         q: x,
         qd,
         h_mat: h,
-        r_qd: rqd,
+        r_qd,
         iterations,
     })
 }

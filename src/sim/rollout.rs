@@ -111,7 +111,7 @@ pub fn simulate_with_design<const K: usize>(
     simulate_dispatch::<K>(model, q0, qd0, controls, Some(design), record)
 }
 
-/// Chooses the dual width for the Newton Jacobian (`2 n` directions).
+/// Chooses the dual width for the Newton Jacobian (at least `n` directions).
 fn simulate_dispatch<const K: usize>(
     model: &Model,
     q0: &[f64],
@@ -120,11 +120,10 @@ fn simulate_dispatch<const K: usize>(
     design: Option<&DesignParams<Dual<K>>>,
     record: RecordOptions,
 ) -> Result<Rollout<K>, SimError> {
-    match 2 * model.ndof {
+    match model.ndof {
         0..=4 => simulate_impl::<4, K>(model, q0, qd0, controls, design, record),
         5..=8 => simulate_impl::<8, K>(model, q0, qd0, controls, design, record),
         9..=16 => simulate_impl::<16, K>(model, q0, qd0, controls, design, record),
-        17..=32 => simulate_impl::<32, K>(model, q0, qd0, controls, design, record),
         _ => Err(SimError::TooManyDofs(model.ndof)),
     }
 }
@@ -213,6 +212,7 @@ fn simulate_impl<const N: usize, const K: usize>(
     let prep_k: Option<Prepared<Dual<K>>> = design.map(|d| Prepared::new(model, d));
     let mut ws_f = Workspace::default();
     let mut ws_n = Workspace::default();
+    let mut ws_partial = Workspace::default();
     let mut ws_k = Workspace::default();
     let (_, motor_b) = model.motor_map();
 
@@ -254,12 +254,24 @@ fn simulate_impl<const N: usize, const K: usize>(
             Integrator::Bdf2 => vec![StageTable::bdf2(step_point[t], step_point[t - 1])],
         };
         let last_stage = tables.len() - 1;
+        let tables_len = tables.len();
         for (si, table) in tables.into_iter().enumerate() {
             let (s1, s2) = table.history(h, &pq, &pqd);
             let last = pq.len() - 1;
-            let x0: Vec<f64> = (0..n)
-                .map(|i| pq[last][i] + table.step(h) * pqd[last][i])
-                .collect();
+            // Predictor: quadratic extrapolation through the last three step points once they
+            // exist (error O(h³)), else a velocity step.
+            let x0: Vec<f64> = if t >= 3 && tables_len == 1 {
+                let (a, b, c) = (
+                    &pq[step_point[t]],
+                    &pq[step_point[t - 1]],
+                    &pq[step_point[t - 2]],
+                );
+                (0..n).map(|i| 3.0 * a[i] - 3.0 * b[i] + c[i]).collect()
+            } else {
+                (0..n)
+                    .map(|i| pq[last][i] + table.step(h) * pqd[last][i])
+                    .collect()
+            };
             let prob = StageProblem {
                 s1: &s1,
                 s2: &s2,
@@ -269,7 +281,14 @@ fn simulate_impl<const N: usize, const K: usize>(
                 step,
                 name: table.name,
             };
-            let solved = solve::<N>(model, &prob, &prep_f, &prep_n, &mut ws_f, &mut ws_n, x0)?;
+            let partial = if record.tape {
+                Some(&mut ws_partial)
+            } else {
+                None
+            };
+            let solved = solve::<N>(
+                model, &prob, &prep_f, &prep_n, &mut ws_f, &mut ws_n, partial, x0,
+            )?;
             stats.newton_iterations += solved.iterations;
             stats.max_newton_iterations = stats.max_newton_iterations.max(solved.iterations);
             stats.stages += 1;

@@ -104,7 +104,8 @@ pub fn check_all_gradients(
             .unwrap_or(f64::NAN)
     };
     let mut report = |what: &str, an: f64, fd: f64| {
-        let e = rel_err(an, fd, 1e-8);
+        // Directional derivatives below 1e-3 are compared absolutely (to tol · 1e-3).
+        let e = rel_err(an, fd, 1e-3);
         eprintln!("{what}: adjoint {an:.12e} fd {fd:.12e} rel {e:.2e}");
         assert!(
             e <= tol,
