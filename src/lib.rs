@@ -9,3 +9,4 @@ pub mod cli;
 pub mod morph;
 pub mod optim;
 pub mod sim;
+pub mod task;

@@ -1,0 +1,82 @@
+//! Control parameterisation (scenarios.md §5): pre-tanh values a ∈ [−1, 1], one per actuated
+//! input per control step, u = tanh(a) held for `sub_steps` simulation steps.
+
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::error::TaskError;
+
+/// How to initialise the control vector a.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ControlInit {
+    /// All zeros.
+    Zeros,
+    /// Uniform in [−0.5, 0.5] from a ChaCha8 generator with this seed.
+    Uniform(u64),
+    /// A JSON array of numbers (the `controls` of `eval --json`).
+    File(PathBuf),
+}
+
+impl FromStr for ControlInit {
+    type Err = TaskError;
+    // "zeros" | "uniform:SEED" | a file path.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        if s == "zeros" {
+            return Ok(ControlInit::Zeros);
+        }
+        if let Some(seed) = s.strip_prefix("uniform:") {
+            return seed.parse().map(ControlInit::Uniform).map_err(|_| {
+                TaskError::Controls(format!("uniform:SEED needs an integer seed, got {seed:?}"))
+            });
+        }
+        Ok(ControlInit::File(PathBuf::from(s)))
+    }
+}
+
+impl ControlInit {
+    /// The control vector of length `n`.
+    pub fn generate(&self, n: usize) -> Result<Vec<f64>, TaskError> {
+        match self {
+            ControlInit::Zeros => Ok(vec![0.0; n]),
+            ControlInit::Uniform(seed) => {
+                let mut rng = ChaCha8Rng::seed_from_u64(*seed);
+                Ok((0..n).map(|_| rng.random_range(-0.5..0.5)).collect())
+            }
+            ControlInit::File(path) => read_controls(path, n),
+        }
+    }
+}
+
+/// Reads a JSON array of `n` finite numbers in [−1, 1].
+pub fn read_controls(path: &Path, n: usize) -> Result<Vec<f64>, TaskError> {
+    let text = std::fs::read_to_string(path).map_err(|source| TaskError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let a: Vec<f64> = serde_json::from_str(&text).map_err(|e| {
+        TaskError::Controls(format!(
+            "{} (line {}, column {}): expected a JSON array of numbers: {e}",
+            path.display(),
+            e.line(),
+            e.column()
+        ))
+    })?;
+    check_controls(&a, n).map_err(|e| TaskError::Controls(format!("{}: {e}", path.display())))?;
+    Ok(a)
+}
+
+/// Checks length, finiteness and the [−1, 1] bounds.
+pub fn check_controls(a: &[f64], n: usize) -> Result<(), String> {
+    if a.len() != n {
+        return Err(format!("expected {n} control values, got {}", a.len()));
+    }
+    for (i, &x) in a.iter().enumerate() {
+        if !x.is_finite() || x.abs() > 1.0 {
+            return Err(format!("control a[{i}] = {x} is not a number in [-1, 1]"));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,26 @@
+//! Tasks: the scenario table (Finger Reach, Flip Box, Rotate Plank), scene description files,
+//! control parameterisation, episodes (loss and exact gradients) and co-design runs.
+//!
+//! ```no_run
+//! use task2morph::task::{GradientMode, Scenario, Task};
+//! let task = Task::new(Scenario::FlipBox, &[15.0, 0.0, 5.0, 5.0, 5.0]).unwrap();
+//! let a = vec![0.0; task.control_dim()];
+//! let ep = task.episode(&a, &[1.0; 9], GradientMode::Full).unwrap();
+//! println!("loss {} dL/dP {:?}", ep.loss, ep.dl_dp);
+//! ```
+
+pub mod codesign;
+pub mod controls;
+pub mod episode;
+pub mod error;
+pub mod scenario;
+pub mod scene;
+
+pub use codesign::{
+    CodesignOptions, CodesignResult, EpisodeObserver, EpisodeRecord, Method, NoObserver, codesign,
+};
+pub use controls::ControlInit;
+pub use episode::{Episode, GradientMode};
+pub use error::TaskError;
+pub use scenario::{Feature, LossTerm, Scenario, Task};
+pub use scene::Scene;
