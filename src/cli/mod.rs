@@ -2,8 +2,11 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod design;
+pub mod eval;
 pub mod export;
 pub mod gen_assets;
+pub mod scenarios;
 
 /// Task-inspired robot morphology: simulator, finger morphology and co-design.
 #[derive(Debug, Parser)]
@@ -21,6 +24,12 @@ pub enum Commands {
     GenAssets(gen_assets::GenAssetsArgs),
     /// Export a designed finger as OBJ meshes plus a URDF.
     Export(export::ExportArgs),
+    /// One episode: the loss and its exact gradient for a task, controls and morphology.
+    Eval(eval::EvalArgs),
+    /// A co-design run (diffhand or diffhand-f) written to a JSON file.
+    Design(design::DesignArgs),
+    /// List the scenarios, their task features and loss terms.
+    Scenarios(scenarios::ScenariosArgs),
 }
 
 // dispatch a parsed command line.
@@ -29,5 +38,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Commands::GenAssets(args) => gen_assets::run(&args),
         Commands::Export(args) => export::run(&args),
+        Commands::Eval(args) => eval::run(&args),
+        Commands::Design(args) => design::run(&args),
+        Commands::Scenarios(args) => scenarios::run(&args),
     }
 }

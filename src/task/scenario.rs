@@ -501,7 +501,12 @@ fn build_model(
     let bounds = DesignBounds::uniform(scene.morph_bounds.0, scene.morph_bounds.1);
     let f = finger_sim_params(&[1.0; 9], lib, &bounds)?;
     let mut b = ModelBuilder::new();
+    let mut newton = crate::sim::NewtonOptions::default();
+    if let Some(n) = scene.newton_max_iter {
+        newton.max_iter = n;
+    }
     b.options(SimOptions {
+        newton,
         h: scene.h,
         integrator: match scene.integrator {
             super::scene::IntegratorSpec::Bdf1 => Integrator::Bdf1,

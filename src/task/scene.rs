@@ -210,6 +210,9 @@ pub struct Scene {
     pub horizon: usize,
     /// Simulation steps per control step.
     pub sub_steps: usize,
+    /// Newton iteration cap per implicit solve (default: the simulator's).
+    #[serde(default)]
+    pub newton_max_iter: Option<usize>,
     /// Bounds `[lo, hi]` of all 9 morphology parameters.
     pub morph_bounds: (f64, f64),
     /// Ground plane, if any.

@@ -1,0 +1,133 @@
+//! `task2morph design`: a co-design run (diffhand / diffhand-f) written to a JSON file.
+
+use std::path::PathBuf;
+
+use anyhow::Context as _;
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+
+use super::eval::{load_task, parse_morph};
+use crate::task::{
+    CodesignOptions, ControlInit, EpisodeObserver, EpisodeRecord, Method, Task, codesign,
+};
+
+/// Arguments of `design`.
+#[derive(Debug, Args)]
+pub struct DesignArgs {
+    /// Scenario: finger-reach, flip-box or rotate-plank.
+    #[arg(long)]
+    pub scenario: String,
+    /// Task features, comma separated; default: the fixed test task.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub task: Option<Vec<f64>>,
+    /// diffhand (optimise controls and morphology) or diffhand-f (morphology frozen).
+    #[arg(long, default_value = "diffhand")]
+    pub method: String,
+    /// Initial (diffhand) or frozen (diffhand-f) morphology, 9 values; default all ones.
+    #[arg(long, value_delimiter = ',')]
+    pub init_morph: Option<Vec<f64>>,
+    /// Maximum L-BFGS-B iterations.
+    #[arg(long, default_value_t = 100)]
+    pub max_iter: usize,
+    /// Control initialisation seed: 0 = zeros, otherwise uniform in [-0.5, 0.5].
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Controls a (overrides --seed): zeros, uniform:SEED or a JSON file.
+    #[arg(long)]
+    pub controls: Option<String>,
+    /// A scene file replacing the embedded one.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// Output JSON file (written atomically).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+// the progress bar observer.
+struct Progress {
+    bar: ProgressBar,
+    best: f64,
+}
+
+impl EpisodeObserver for Progress {
+    fn on_episode(&mut self, _task: &Task, ep: &EpisodeRecord<'_>) {
+        self.best = self.best.min(ep.loss);
+        self.bar.set_message(format!(
+            "episode {} loss {:.4} best {:.4}",
+            ep.index + 1,
+            ep.loss,
+            self.best
+        ));
+    }
+    fn on_iteration(&mut self, iteration: usize, _loss: f64, _episodes: usize) {
+        self.bar.set_position(iteration as u64);
+    }
+}
+
+/// Runs `design`.
+pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
+    let task = load_task(&args.scenario, &args.task, &args.scene)?;
+    let method: Method = args.method.parse()?;
+    let mut options = CodesignOptions::new(method);
+    options.init_morph = args.init_morph.as_deref().map(parse_morph).transpose()?;
+    options.lbfgsb.max_iter = args.max_iter;
+    options.controls = match &args.controls {
+        Some(c) => c.parse()?,
+        None if args.seed == 0 => ControlInit::Zeros,
+        None => ControlInit::Uniform(args.seed),
+    };
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(args.max_iter as u64)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} it {msg}")
+            .context("progress bar template")?
+            .progress_chars("=> "),
+    );
+    let mut progress = Progress {
+        bar,
+        best: f64::INFINITY,
+    };
+    let result = codesign(&task, &options, &mut progress)?;
+    progress.bar.finish_and_clear();
+    let text = serde_json::to_string_pretty(&result)?;
+    write_atomic(&args.out, text.as_bytes())?;
+    eprintln!(
+        "{} {}: loss {:.4} -> {:.4} ({:.1}% lower), {} episodes, {} iterations, {} ({:.2} s); wrote {}",
+        result.scenario,
+        result.method,
+        result.initial_loss,
+        result.loss,
+        100.0 * result.reduction(),
+        result.episodes,
+        result.iterations,
+        result.stop_message,
+        result.wall_time_s,
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
+pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> anyhow::Result<()> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
+    let name = path
+        .file_name()
+        .ok_or_else(|| anyhow::anyhow!("{} is not a file path", path.display()))?;
+    let tmp = dir.join(format!(
+        ".{}.tmp{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("renaming to {}", path.display()))?;
+    Ok(())
+}

@@ -1,0 +1,86 @@
+//! `task2morph eval`: one episode's loss and exact gradient.
+
+use std::path::PathBuf;
+
+use anyhow::Context as _;
+use clap::Args;
+use serde_json::json;
+
+use crate::task::{ControlInit, GradientMode, Scenario, Task};
+
+/// Arguments of `eval`.
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    /// Scenario: finger-reach, flip-box or rotate-plank.
+    #[arg(long)]
+    pub scenario: String,
+    /// Task features, comma separated (see `task2morph scenarios`); default: the fixed test task.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub task: Option<Vec<f64>>,
+    /// The 9 morphology parameters P, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "1,1,1,1,1,1,1,1,1")]
+    pub morph: Vec<f64>,
+    /// Controls a: zeros, uniform:SEED or a JSON file holding an array of numbers.
+    #[arg(long, default_value = "zeros")]
+    pub controls: String,
+    /// A scene file replacing the embedded one.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// Print JSON (loss, terms, controls, dl_dmorph, dl_dcontrols).
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Parses `--morph`.
+pub fn parse_morph(v: &[f64]) -> anyhow::Result<[f64; 9]> {
+    v.try_into()
+        .map_err(|_| anyhow::anyhow!("--morph needs 9 values, got {}", v.len()))
+}
+
+/// Builds the task of `--scenario`, `--task` and `--scene`.
+pub fn load_task(
+    scenario: &str,
+    task: &Option<Vec<f64>>,
+    scene: &Option<PathBuf>,
+) -> anyhow::Result<Task> {
+    let s = Scenario::from_name(scenario)?;
+    let features = task.clone().unwrap_or_else(|| s.default_task());
+    let scene = match scene {
+        Some(p) => s.load_scene(p)?,
+        None => s.scene()?,
+    };
+    Ok(Task::with_scene(s, scene, &features)?)
+}
+
+/// Runs `eval`.
+pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
+    let task = load_task(&args.scenario, &args.task, &args.scene)?;
+    let p = parse_morph(&args.morph)?;
+    let init: ControlInit = args.controls.parse()?;
+    let a = init
+        .generate(task.control_dim())
+        .context("initialising the controls")?;
+    let ep = task.episode(&a, &p, GradientMode::Full)?;
+    if args.json {
+        let terms: serde_json::Map<String, serde_json::Value> =
+            ep.terms.iter().map(|(n, v)| (n.to_string(), json!(v))).collect();
+        let out = json!({
+            "loss": ep.loss,
+            "terms": terms,
+            "controls": a,
+            "dl_dmorph": ep.dl_dp,
+            "dl_dcontrols": ep.dl_da,
+        });
+        println!("{}", serde_json::to_string(&out)?);
+    } else {
+        println!("scenario {} task {:?}", task.scenario, task.features);
+        println!("loss {:.6}", ep.loss);
+        for (n, v) in &ep.terms {
+            println!("  {n} = {v:.6}");
+        }
+        println!("dL/dP {:?}", ep.dl_dp);
+        let gn = ep.dl_da.iter().map(|x| x * x).sum::<f64>().sqrt();
+        println!("|dL/da| {gn:.6e} ({} controls)", ep.dl_da.len());
+    }
+    Ok(())
+}

@@ -1,0 +1,65 @@
+//! `task2morph scenarios`: the scenario table.
+
+use clap::Args;
+use serde_json::json;
+
+use crate::task::Scenario;
+
+/// Arguments of `scenarios`.
+#[derive(Debug, Args)]
+pub struct ScenariosArgs {
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `scenarios`.
+pub fn run(args: &ScenariosArgs) -> anyhow::Result<()> {
+    let mut all = Vec::new();
+    for s in Scenario::ALL {
+        let scene = s.scene()?;
+        if args.json {
+            all.push(json!({
+                "name": s.name(),
+                "scene": s.scene_file(),
+                "features": s.features().iter().map(|f| json!({
+                    "name": f.name, "unit": f.unit, "description": f.description,
+                    "range": [f.range.0, f.range.1],
+                })).collect::<Vec<_>>(),
+                "loss_terms": s.loss_terms().iter().map(|t| json!({
+                    "name": t.name, "weight": t.weight, "description": t.description,
+                })).collect::<Vec<_>>(),
+                "default_task": s.default_task(),
+                "horizon": scene.horizon,
+                "sub_steps": scene.sub_steps,
+                "morph_bounds": [scene.morph_bounds.0, scene.morph_bounds.1],
+            }));
+            continue;
+        }
+        println!(
+            "{} (assets/scenes/{}; {} steps, sub_steps {}, P in [{}, {}])",
+            s.name(),
+            s.scene_file(),
+            scene.horizon,
+            scene.sub_steps,
+            scene.morph_bounds.0,
+            scene.morph_bounds.1
+        );
+        for f in s.features() {
+            println!(
+                "  {:<4} {:<18} [{}, {}] {}",
+                f.name, f.description, f.range.0, f.range.1, f.unit
+            );
+        }
+        let terms: Vec<String> = s
+            .loss_terms()
+            .iter()
+            .map(|t| format!("{}·{}", t.weight, t.name))
+            .collect();
+        println!("  loss = {}", terms.join(" + "));
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&all)?);
+    }
+    Ok(())
+}

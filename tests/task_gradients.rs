@@ -1,0 +1,96 @@
+//! Full-pipeline gradients (P → S → simulation → loss and a → u → simulation → loss) against
+//! central finite differences, for all three scenarios.
+
+mod common;
+
+use common::{central_difference, random_direction, rel_err};
+use task2morph::task::{ControlInit, GradientMode, Scenario, Task};
+
+fn check(scenario: Scenario, features: &[f64], bias: &[f64], horizon: Option<usize>) {
+    let mut scene = scenario.scene().expect("scene");
+    if let Some(h) = horizon {
+        scene.horizon = h;
+    }
+    let task = Task::with_scene(scenario, scene, features).expect("task");
+    // Seeded uniform controls plus a per-input bias (to drive the finger into contact).
+    let a: Vec<f64> = ControlInit::Uniform(7)
+        .generate(task.control_dim())
+        .expect("controls")
+        .iter()
+        .enumerate()
+        .map(|(i, x)| {
+            let scale = if bias.is_empty() { 1.0 } else { 0.2 };
+            bias.get(i % task.nu()).copied().unwrap_or(0.0) + scale * x
+        })
+        .collect();
+    let p = [1.2, 0.9, 1.1, 1.3, 0.8, 1.05, 1.4, 0.95, 1.15];
+    let ep = task.episode(&a, &p, GradientMode::Full).expect("episode");
+    if task.model.cuboid_contacts.is_empty() {
+        assert!(task.model.ground_contacts.is_empty());
+    } else {
+        let r = task.rollout(&a, &p).expect("rollout");
+        let active: usize = r.contacts.iter().map(|c| c.len()).sum();
+        eprintln!("{scenario}: {active} active contact-steps");
+        assert!(active > 0, "the check should exercise contacts");
+    }
+    let loss = |a: &[f64], p: &[f64; 9]| task.episode(a, p, GradientMode::None).unwrap().loss;
+    let eps = [3e-6, 1e-6, 3e-7];
+    let best = |an: f64, f: &dyn Fn(f64) -> f64| -> f64 {
+        eps.iter()
+            .map(|&e| central_difference(f, e))
+            .min_by(|x, y| (x - an).abs().total_cmp(&(y - an).abs()))
+            .unwrap()
+    };
+    // Controls: a random direction.
+    let da = random_direction(a.len(), 21);
+    let an: f64 = ep.dl_da.iter().zip(&da).map(|(g, d)| g * d).sum();
+    let fd = best(an, &|s| {
+        let x: Vec<f64> = a.iter().zip(&da).map(|(x, d)| x + s * d).collect();
+        loss(&x, &p)
+    });
+    let e = rel_err(an, fd, 1e-8);
+    eprintln!("{scenario} dL/da: adjoint {an:.12e} fd {fd:.12e} rel {e:.2e}");
+    assert!(e <= 1e-6, "{scenario} dL/da: {an} vs {fd} (rel {e:.3e})");
+    // Morphology: two random directions.
+    for seed in [31, 32] {
+        let dp = random_direction(9, seed);
+        let an: f64 = ep.dl_dp.iter().zip(&dp).map(|(g, d)| g * d).sum();
+        let fd = best(an, &|s| {
+            let mut q = p;
+            for i in 0..9 {
+                q[i] += s * dp[i];
+            }
+            loss(&a, &q)
+        });
+        let e = rel_err(an, fd, 1e-8);
+        eprintln!("{scenario} dL/dP: adjoint {an:.12e} fd {fd:.12e} rel {e:.2e}");
+        assert!(e <= 1e-6, "{scenario} dL/dP: {an} vs {fd} (rel {e:.3e})");
+    }
+    // The controls-only mode gives the same dL/da.
+    let ec = task.episode(&a, &p, GradientMode::Controls).unwrap();
+    for (x, y) in ec.dl_da.iter().zip(&ep.dl_da) {
+        assert!(rel_err(*x, *y, 1e-8) < 1e-9, "{x} vs {y}");
+    }
+    assert!(rel_err(ec.loss, ep.loss, 1e-12) < 1e-12);
+}
+
+#[test]
+fn reach_gradient_matches_finite_differences() {
+    check(Scenario::FingerReach, &Scenario::FingerReach.default_task(), &[], Some(300));
+}
+
+#[test]
+fn flip_gradient_matches_finite_differences() {
+    check(Scenario::FlipBox, &Scenario::FlipBox.default_task(), &[], None);
+}
+
+#[test]
+fn rotate_gradient_matches_finite_differences() {
+    // the stake in front of the finger, flexion biased downwards: the tip hits the plank.
+    check(
+        Scenario::RotatePlank,
+        &[12.0, 0.0],
+        &[0.0, 0.0, 0.0, -0.5, -0.5, -0.5],
+        None,
+    );
+}
