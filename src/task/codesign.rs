@@ -65,6 +65,9 @@ pub struct CodesignOptions {
     pub controls: ControlInit,
     /// L-BFGS-B settings (`max_iter` 100 by default).
     pub lbfgsb: LbfgsbOptions,
+    /// Stop (reason `Callback`) after the first iteration whose loss is at most this fraction
+    /// of the first episode's loss (`None`: run to the optimiser's own stop).
+    pub stop_at_fraction: Option<f64>,
 }
 
 impl CodesignOptions {
@@ -75,6 +78,7 @@ impl CodesignOptions {
             init_morph: None,
             controls: ControlInit::Zeros,
             lbfgsb: LbfgsbOptions::default(),
+            stop_at_fraction: None,
         }
     }
 }
@@ -134,6 +138,14 @@ pub struct CodesignResult {
     pub terms: BTreeMap<String, f64>,
     /// Loss of the first episode.
     pub initial_loss: f64,
+    /// The lowest loss of any episode (line-search trial points included).
+    pub best_loss: f64,
+    /// Index of that episode.
+    pub best_episode: usize,
+    /// Its morphology.
+    pub best_morph: [f64; 9],
+    /// Its controls.
+    pub best_controls: Vec<f64>,
     /// Loss of every episode, in order.
     pub episode_losses: Vec<f64>,
     /// Number of episodes (forward + backward simulations).
@@ -159,6 +171,8 @@ struct RunState<'o> {
     observer: &'o mut dyn EpisodeObserver,
     losses: Vec<f64>,
     best: f64,
+    best_index: usize,
+    best_x: Vec<f64>,
     // (x, terms) of every episode, to report the terms at the final iterate.
     history: Vec<(Vec<f64>, Vec<(&'static str, f64)>)>,
 }
@@ -196,6 +210,8 @@ pub fn codesign(
         observer,
         losses: Vec::new(),
         best: f64::INFINITY,
+        best_index: 0,
+        best_x: x0.clone(),
         history: Vec::new(),
     });
     let split = |x: &[f64]| -> [f64; 9] {
@@ -241,16 +257,21 @@ pub fn codesign(
         st.observer.on_episode(task, &rec);
         if ep.loss < st.best {
             st.best = ep.loss;
+            st.best_index = index;
+            st.best_x = x.to_vec();
             st.observer.on_best(task, &rec);
         }
         Ok((ep.loss, grad))
     };
     let callback = |info: &crate::optim::IterationInfo<'_>| {
-        state
-            .borrow_mut()
-            .observer
+        let mut st = state.borrow_mut();
+        st.observer
             .on_iteration(info.iteration, info.f, info.evaluations);
-        ControlFlow::Continue(())
+        let first = st.losses.first().copied().unwrap_or(f64::INFINITY);
+        match options.stop_at_fraction {
+            Some(frac) if info.f <= frac * first => ControlFlow::Break(()),
+            _ => ControlFlow::Continue(()),
+        }
     };
     let res = minimize_bounded(objective, &x0, &lower, &upper, &options.lbfgsb, callback)
         .map_err(|e| match e {
@@ -275,6 +296,10 @@ pub fn codesign(
         loss: res.f,
         terms,
         initial_loss: st.losses.first().copied().unwrap_or(f64::NAN),
+        best_loss: st.best,
+        best_episode: st.best_index,
+        best_morph: split(&st.best_x),
+        best_controls: st.best_x[..nc].to_vec(),
         episodes: st.losses.len(),
         episode_losses: st.losses,
         iterations: res.iterations,
