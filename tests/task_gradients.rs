@@ -76,12 +76,22 @@ fn check(scenario: Scenario, features: &[f64], bias: &[f64], horizon: Option<usi
 
 #[test]
 fn reach_gradient_matches_finite_differences() {
-    check(Scenario::FingerReach, &Scenario::FingerReach.default_task(), &[], Some(300));
+    check(
+        Scenario::FingerReach,
+        &Scenario::FingerReach.default_task(),
+        &[],
+        Some(300),
+    );
 }
 
 #[test]
 fn flip_gradient_matches_finite_differences() {
-    check(Scenario::FlipBox, &Scenario::FlipBox.default_task(), &[], None);
+    check(
+        Scenario::FlipBox,
+        &Scenario::FlipBox.default_task(),
+        &[],
+        None,
+    );
 }
 
 #[test]

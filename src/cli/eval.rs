@@ -62,8 +62,11 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
         .context("initialising the controls")?;
     let ep = task.episode(&a, &p, GradientMode::Full)?;
     if args.json {
-        let terms: serde_json::Map<String, serde_json::Value> =
-            ep.terms.iter().map(|(n, v)| (n.to_string(), json!(v))).collect();
+        let terms: serde_json::Map<String, serde_json::Value> = ep
+            .terms
+            .iter()
+            .map(|(n, v)| (n.to_string(), json!(v)))
+            .collect();
         let out = json!({
             "loss": ep.loss,
             "terms": terms,

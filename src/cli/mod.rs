@@ -2,6 +2,7 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod bench;
 pub mod design;
 pub mod eval;
 pub mod export;
@@ -30,6 +31,8 @@ pub enum Commands {
     Design(design::DesignArgs),
     /// List the scenarios, their task features and loss terms.
     Scenarios(scenarios::ScenariosArgs),
+    /// Per-episode timings of the scenarios and one flip co-design run.
+    Bench(bench::BenchArgs),
 }
 
 // dispatch a parsed command line.
@@ -41,5 +44,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Commands::Eval(args) => eval::run(&args),
         Commands::Design(args) => design::run(&args),
         Commands::Scenarios(args) => scenarios::run(&args),
+        Commands::Bench(args) => bench::run(&args),
     }
 }

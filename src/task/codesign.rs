@@ -188,7 +188,9 @@ pub fn codesign(
     let frozen = options.method.freezes_morphology();
     let mut p0 = options.init_morph.unwrap_or([1.0; 9]);
     if p0.iter().any(|v| !v.is_finite()) {
-        return Err(TaskError::Invalid(format!("initial morphology {p0:?} is not finite")));
+        return Err(TaskError::Invalid(format!(
+            "initial morphology {p0:?} is not finite"
+        )));
     }
     if frozen {
         task.bounds.check(&p0)?;
@@ -273,11 +275,12 @@ pub fn codesign(
             _ => ControlFlow::Continue(()),
         }
     };
-    let res = minimize_bounded(objective, &x0, &lower, &upper, &options.lbfgsb, callback)
-        .map_err(|e| match e {
+    let res = minimize_bounded(objective, &x0, &lower, &upper, &options.lbfgsb, callback).map_err(
+        |e| match e {
             OptimError::Objective { source, .. } => source,
             other => TaskError::Invalid(format!("optimiser: {other}")),
-        })?;
+        },
+    )?;
     let st = state.into_inner();
     let terms = st
         .history

@@ -39,7 +39,10 @@ impl Task {
     /// The per-simulation-step inputs u = tanh(a), each control step held for `sub_steps`.
     pub fn expand_controls(&self, a: &[f64]) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
         let nu = self.nu();
-        let per_step: Vec<Vec<f64>> = a.chunks(nu.max(1)).map(|c| c.iter().map(|x| x.tanh()).collect()).collect();
+        let per_step: Vec<Vec<f64>> = a
+            .chunks(nu.max(1))
+            .map(|c| c.iter().map(|x| x.tanh()).collect())
+            .collect();
         let mut sim = Vec::with_capacity(self.scene.horizon);
         for u in &per_step {
             for _ in 0..self.scene.sub_steps {
@@ -69,7 +72,8 @@ impl Task {
                 let fsp = sim_params_with_jacobian(p, self.lib, &self.bounds)?;
                 let base: DesignParams<Dual<9>> = self.model.design.map(|&x| Dual::<9>::from(x));
                 let design = self.design_from_finger(&base, &fsp);
-                let r = simulate_with_design::<9>(&self.model, &design, &zeros, &zeros, &u_sim, tape)?;
+                let r =
+                    simulate_with_design::<9>(&self.model, &design, &zeros, &zeros, &u_sim, tape)?;
                 self.finish(&r, &u, mode)
             }
             _ => {
@@ -129,8 +133,8 @@ impl Task {
         let mut da = Vec::with_capacity(self.control_dim());
         for (i, ui) in u.iter().enumerate() {
             for k in 0..nu {
-                let sum: f64 = (0..ss).map(|s| g.du[i * ss + s][k]).sum::<f64>()
-                    + le.du_explicit[i][k];
+                let sum: f64 =
+                    (0..ss).map(|s| g.du[i * ss + s][k]).sum::<f64>() + le.du_explicit[i][k];
                 da.push((1.0 - ui[k] * ui[k]) * sum);
             }
         }

@@ -28,12 +28,7 @@ pub struct Feature {
     pub range: (f64, f64),
 }
 
-const fn feat(
-    name: &'static str,
-    description: &'static str,
-    lo: f64,
-    hi: f64,
-) -> Feature {
+const fn feat(name: &'static str, description: &'static str, lo: f64, hi: f64) -> Feature {
     Feature {
         name,
         unit: "cm",
@@ -592,7 +587,8 @@ fn build_model(
                 o.name
             )));
         }
-        let body = BodySpec::cuboid(size, o.cuboid.density).at(eval3(&o.cuboid.at, &names, features)?);
+        let body =
+            BodySpec::cuboid(size, o.cuboid.density).at(eval3(&o.cuboid.at, &names, features)?);
         let t = eval3(&o.translation, &names, features)?;
         let joint = joint_kind(&o.joint);
         let has_dof = joint.ndof() > 0;

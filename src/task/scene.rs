@@ -299,7 +299,10 @@ impl Scene {
         };
         for o in &self.objects {
             if names.contains(&o.name.as_str()) {
-                return Err(err(&o.name, format!("object {:?} is defined twice", o.name)));
+                return Err(err(
+                    &o.name,
+                    format!("object {:?} is defined twice", o.name),
+                ));
             }
             if !known(&o.parent, &names) {
                 return Err(err(
@@ -333,7 +336,10 @@ impl Scene {
                 }
             }
             if surf.is_none() && self.ground.is_none() {
-                return Err(err("Ground", "a ground contact needs a ground plane".into()));
+                return Err(err(
+                    "Ground",
+                    "a ground contact needs a ground plane".into(),
+                ));
             }
         }
         for v in &self.variables {
@@ -498,7 +504,11 @@ mod tests {
         assert_eq!(ev("1e-1*a"), 0.6000000000000001);
         assert!(LinExpr::parse("a*b", &f).is_err());
         assert!(LinExpr::parse("1/a", &f).is_err());
-        assert!(LinExpr::parse("d", &f).unwrap_err().contains("unknown name"));
+        assert!(
+            LinExpr::parse("d", &f)
+                .unwrap_err()
+                .contains("unknown name")
+        );
         assert!(LinExpr::parse("a+", &f).is_err());
     }
 }

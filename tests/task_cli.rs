@@ -1,0 +1,129 @@
+//! The `eval`, `design` and `scenarios` commands.
+
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_task2morph"))
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("t2m_cli_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+#[test]
+fn eval_json_has_loss_terms_and_gradients() {
+    let out = bin()
+        .args([
+            "eval",
+            "--scenario",
+            "flip-box",
+            "--task",
+            "15,0,5,5,5",
+            "--morph",
+            "1,1,1,1,1,1,1,1,1",
+            "--controls",
+            "uniform:3",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["loss"].as_f64().unwrap() > 0.0);
+    for t in ["f_u", "f_touch", "f_flip"] {
+        assert!(v["terms"][t].is_number(), "{v}");
+    }
+    assert_eq!(v["dl_dmorph"].as_array().unwrap().len(), 9);
+    let controls = v["controls"].as_array().unwrap();
+    assert_eq!(controls.len(), 210);
+    assert_eq!(v["dl_dcontrols"].as_array().unwrap().len(), 210);
+    // --controls FILE reads the echoed controls back and gives the same loss.
+    let path = tmp("controls.json");
+    std::fs::write(&path, serde_json::to_string(&v["controls"]).unwrap()).unwrap();
+    let out2 = bin()
+        .args(["eval", "--scenario", "flip-box", "--controls"])
+        .arg(&path)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(
+        out2.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out2.stderr)
+    );
+    let v2: serde_json::Value = serde_json::from_slice(&out2.stdout).unwrap();
+    assert_eq!(v2["loss"], v["loss"]);
+}
+
+#[test]
+fn eval_rejects_bad_features() {
+    let out = bin()
+        .args(["eval", "--scenario", "flip-box", "--task", "15,0,5,5,NaN"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("feature c"), "{err}");
+}
+
+#[test]
+fn design_is_reproducible() {
+    let run = |out: &std::path::Path| {
+        let o = bin()
+            .args([
+                "design",
+                "--scenario",
+                "finger-reach",
+                "--method",
+                "diffhand",
+                "--max-iter",
+                "2",
+                "--seed",
+                "5",
+                "--quiet",
+                "--out",
+            ])
+            .arg(out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let mut v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out).unwrap()).unwrap();
+        assert!(v["wall_time_s"].as_f64().unwrap() > 0.0);
+        v.as_object_mut().unwrap().remove("wall_time_s");
+        v
+    };
+    let a = run(&tmp("a.json"));
+    let b = run(&tmp("b.json"));
+    assert_eq!(a, b);
+    assert_eq!(a["morph"].as_array().unwrap().len(), 9);
+    assert_eq!(a["controls"].as_array().unwrap().len(), 120);
+    assert_eq!(
+        a["episodes"].as_u64().unwrap() as usize,
+        a["episode_losses"].as_array().unwrap().len()
+    );
+    assert!(a["stop_reason"].is_string());
+}
+
+#[test]
+fn scenarios_lists_names_and_features() {
+    let out = bin().args(["scenarios"]).output().unwrap();
+    assert!(out.status.success());
+    let s = String::from_utf8_lossy(&out.stdout);
+    for name in [
+        "finger-reach",
+        "flip-box",
+        "rotate-plank",
+        "t3z",
+        "stake x",
+        "box height",
+    ] {
+        assert!(s.contains(name), "{name} missing from\n{s}");
+    }
+}

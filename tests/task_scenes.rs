@@ -1,0 +1,122 @@
+//! Scene files and feature validation: clear errors naming the file, line or feature.
+
+use task2morph::task::{Scenario, Task, TaskError};
+
+#[test]
+fn embedded_scenes_load_and_have_the_reference_sizes() {
+    // (scenario, ndof, nu, variables)
+    for (s, ndof, nu, nvar) in [
+        (Scenario::FingerReach, 4, 4, 1),
+        (Scenario::FlipBox, 8, 7, 2),
+        (Scenario::RotatePlank, 7, 6, 2),
+    ] {
+        let t = Task::new(s, &s.default_task()).unwrap();
+        assert_eq!(t.model.ndof, ndof, "{s}");
+        assert_eq!(t.model.nu, nu, "{s}");
+        assert_eq!(t.model.variables.len(), nvar, "{s}");
+        assert_eq!(t.control_dim(), t.control_steps() * nu);
+    }
+    let flip = Task::new(Scenario::FlipBox, &Scenario::FlipBox.default_task()).unwrap();
+    assert_eq!(flip.control_dim(), 210);
+    let points: usize = flip
+        .model
+        .design
+        .contact_points
+        .iter()
+        .take(13)
+        .map(Vec::len)
+        .sum();
+    assert_eq!(points, 363);
+}
+
+#[test]
+fn unknown_field_names_file_and_line() {
+    let s = Scenario::FlipBox;
+    let text = s
+        .scene_text()
+        .replace("    sub_steps: 5,", "    sub_steps: 5,\n    substeps: 5,");
+    let line = text.lines().position(|l| l.contains("substeps")).unwrap() + 1;
+    let err =
+        task2morph::task::Scene::parse(&text, "my_scene.ron", &s.feature_names()).unwrap_err();
+    let msg = err.to_string();
+    assert!(msg.contains("my_scene.ron"), "{msg}");
+    assert!(msg.contains(&format!("line {line}")), "{msg}");
+    assert!(msg.contains("substeps"), "{msg}");
+}
+
+#[test]
+fn syntax_error_and_bad_expression_are_reported() {
+    let s = Scenario::FlipBox;
+    let text = s.scene_text().replace("horizon: 150,", "horizon: 150");
+    let msg = task2morph::task::Scene::parse(&text, "x.ron", &s.feature_names())
+        .unwrap_err()
+        .to_string();
+    assert!(msg.contains("x.ron") && msg.contains("line"), "{msg}");
+    let text = s.scene_text().replace("\"a/2\"", "\"q/2\"");
+    let msg = task2morph::task::Scene::parse(&text, "x.ron", &s.feature_names())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("unknown name \\\"q\\\"") || msg.contains("\"q\""),
+        "{msg}"
+    );
+    assert!(!msg.contains("line 0"), "{msg}");
+}
+
+#[test]
+fn scene_file_from_disk() {
+    let dir = std::env::temp_dir().join(format!("t2m_scene_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("flip.ron");
+    std::fs::write(&path, Scenario::FlipBox.scene_text()).unwrap();
+    let scene = Scenario::FlipBox.load_scene(&path).unwrap();
+    assert_eq!(scene, Scenario::FlipBox.scene().unwrap());
+    let missing = Scenario::FlipBox
+        .load_scene(&dir.join("nope.ron"))
+        .unwrap_err();
+    assert!(matches!(missing, TaskError::Io { .. }));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_features_name_the_feature() {
+    let s = Scenario::FlipBox;
+    let err = Task::new(s, &[15.0, 0.0, f64::NAN, 5.0, 5.0]).unwrap_err();
+    assert!(err.to_string().contains("feature a"), "{err}");
+    let err = Task::new(s, &[30.0, 0.0, 5.0, 5.0, 5.0]).unwrap_err();
+    assert!(
+        err.to_string().contains("feature x") && err.to_string().contains("[-25, 25]"),
+        "{err}"
+    );
+    let err = Task::new(s, &[1.0, 2.0]).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            TaskError::FeatureCount {
+                expected: 5,
+                found: 2,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    let err = Task::new(Scenario::RotatePlank, &[0.0, -11.0]).unwrap_err();
+    assert!(err.to_string().contains("feature y"), "{err}");
+    assert!(Scenario::from_name("flip_box").is_ok());
+    assert!(Scenario::from_name("juggle").is_err());
+}
+
+#[test]
+fn features_move_the_scene() {
+    let s = Scenario::FlipBox;
+    let t = Task::new(s, &[-4.0, 2.0, 4.0, 5.0, 6.0]).unwrap();
+    let b = t.model.link_index("box").unwrap();
+    let jt = t.model.design.joint_translation[b];
+    assert_eq!([jt.x, jt.y, jt.z], [-4.0, 2.0, -10.0]);
+    let bt = t.model.design.body_translation[b];
+    assert_eq!([bt.x, bt.y, bt.z], [2.0, 0.0, 3.0]);
+    assert_eq!(t.model.links[b].cuboid, Some([4.0, 5.0, 6.0]));
+    let v = t.model.design.variable_points[1];
+    assert_eq!([v.x, v.y, v.z], [4.0, 0.0, 4.0]);
+    assert!((t.model.design.mass[b] - 120.0).abs() < 1e-12);
+}
