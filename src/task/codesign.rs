@@ -167,6 +167,9 @@ impl CodesignResult {
     }
 }
 
+// (x, terms) of every episode.
+type History = Vec<(Vec<f64>, Vec<(&'static str, f64)>)>;
+
 struct RunState<'o> {
     observer: &'o mut dyn EpisodeObserver,
     losses: Vec<f64>,
@@ -174,7 +177,7 @@ struct RunState<'o> {
     best_index: usize,
     best_x: Vec<f64>,
     // (x, terms) of every episode, to report the terms at the final iterate.
-    history: Vec<(Vec<f64>, Vec<(&'static str, f64)>)>,
+    history: History,
 }
 
 /// Runs a co-design optimisation on `task`.

@@ -132,10 +132,10 @@ impl Task {
         let ss = self.scene.sub_steps;
         let mut da = Vec::with_capacity(self.control_dim());
         for (i, ui) in u.iter().enumerate() {
-            for k in 0..nu {
+            for (k, uk) in ui.iter().enumerate().take(nu) {
                 let sum: f64 =
                     (0..ss).map(|s| g.du[i * ss + s][k]).sum::<f64>() + le.du_explicit[i][k];
-                da.push((1.0 - ui[k] * ui[k]) * sum);
+                da.push((1.0 - uk * uk) * sum);
             }
         }
         ep.dl_da = da;

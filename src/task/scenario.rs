@@ -508,7 +508,6 @@ fn build_model(
             super::scene::IntegratorSpec::Bdf2 => Integrator::Bdf2,
         },
         gravity: v3(scene.gravity),
-        ..SimOptions::default()
     });
     if let Some(g) = &scene.ground {
         b.ground(v3(g.origin), v3(g.normal));
@@ -525,7 +524,7 @@ fn build_model(
                 (j, m, fs.root_damping)
             }
             MorphJoint::Fixed => (JointKind::Fixed, None, 0.0),
-            MorphJoint::Revolute(ax) if ax == [0, 0, 1] => match fs.abduction_motor {
+            MorphJoint::Revolute([0, 0, 1]) => match fs.abduction_motor {
                 Some(r) => (rev([0.0, 0.0, 1.0]), Some(r), fs.joint_damping),
                 None => (JointKind::Fixed, None, 0.0),
             },
