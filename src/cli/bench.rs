@@ -1,10 +1,16 @@
-//! `task2morph bench`: per-episode timings of the simulator benchmarks.
+//! `task2morph bench`: per-episode timings of the simulator benchmarks, of the three scenarios'
+//! episodes, and of one Flip Box co-design run.
+
+use std::time::Instant;
 
 use anyhow::Context as _;
 use clap::Args;
-use serde::Serialize;
+use serde_json::json;
 
 use crate::sim::benchmarks::{flip_episode, forward, forward_backward, median_ms, reach_episode};
+use crate::task::{
+    CodesignOptions, ControlInit, GradientMode, Method, NoObserver, Scenario, Task, codesign,
+};
 
 /// Options of `task2morph bench`.
 #[derive(Debug, Args)]
@@ -13,30 +19,20 @@ pub struct BenchArgs {
     #[arg(long)]
     pub json: bool,
     /// Timed repetitions per figure (the median is reported).
-    #[arg(long, default_value_t = 15)]
+    #[arg(long, default_value_t = 9)]
     pub reps: usize,
-}
-
-/// The measured figures, in milliseconds per episode.
-#[derive(Debug, Serialize)]
-pub struct BenchReport {
-    /// Flip Box rollout (150 BDF2 steps, 363 contact points), forward only.
-    pub flip_forward_ms: f64,
-    /// Flip Box rollout, forward + backward with dL/dS along 9 design directions.
-    pub flip_forward_backward_ms: f64,
-    /// Contact-free 600-step reach rollout, forward only.
-    pub reach_forward_ms: f64,
-    /// Contact-free 600-step reach rollout, forward + backward.
-    pub reach_forward_backward_ms: f64,
-    /// Newton iterations per stage in the Flip Box rollout.
-    pub flip_newton_iterations_per_stage: f64,
+    /// Skip the flip co-design run.
+    #[arg(long)]
+    pub skip_codesign: bool,
+    /// Maximum L-BFGS-B iterations of the flip co-design run.
+    #[arg(long, default_value_t = 100)]
+    pub max_iter: usize,
 }
 
 /// Runs the benchmarks and prints the figures.
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
-    let flip = flip_episode().context("building the Flip Box benchmark")?;
-    let reach = reach_episode().context("building the reach benchmark")?;
-    let bar = indicatif::ProgressBar::new(4);
+    let reps = args.reps.max(1);
+    let bar = indicatif::ProgressBar::new(4 + 3 * Scenario::ALL.len() as u64 + 1);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
@@ -44,6 +40,9 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     if args.json {
         bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
+    // Simulator benchmarks (issue: Flip Box rollout, 600-step reach rollout).
+    let flip = flip_episode().context("building the Flip Box benchmark")?;
+    let reach = reach_episode().context("building the reach benchmark")?;
     let n = flip.model.ndof;
     let stats = crate::sim::simulate(
         &flip.model,
@@ -56,45 +55,81 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let time = |name: &str, f: &mut dyn FnMut() -> anyhow::Result<()>| -> anyhow::Result<f64> {
         bar.set_message(name.to_string());
         f()?;
-        let ms = median_ms(args.reps, || f().is_ok());
+        let ms = median_ms(reps, || f().is_ok());
         bar.inc(1);
         Ok(ms)
     };
-    let report = BenchReport {
-        flip_forward_ms: time("flip forward", &mut || Ok(forward(&flip).map(|_| ())?))?,
-        flip_forward_backward_ms: time("flip forward+backward", &mut || {
-            Ok(forward_backward(&flip).map(|_| ())?)
-        })?,
-        reach_forward_ms: time("reach forward", &mut || Ok(forward(&reach).map(|_| ())?))?,
-        reach_forward_backward_ms: time("reach forward+backward", &mut || {
-            Ok(forward_backward(&reach).map(|_| ())?)
-        })?,
-        flip_newton_iterations_per_stage: stats.newton_iterations as f64 / stats.stages as f64,
-    };
+    let sim = json!({
+        "flip_forward_ms": time("flip forward", &mut || Ok(forward(&flip).map(|_| ())?))?,
+        "flip_forward_backward_ms": time("flip forward+backward", &mut || Ok(forward_backward(&flip).map(|_| ())?))?,
+        "reach_forward_ms": time("reach forward", &mut || Ok(forward(&reach).map(|_| ())?))?,
+        "reach_forward_backward_ms": time("reach forward+backward", &mut || Ok(forward_backward(&reach).map(|_| ())?))?,
+        "flip_newton_iterations_per_stage": stats.newton_iterations as f64 / stats.stages as f64,
+    });
+    // Scenario episodes (loss + dL/da + dL/dP through the morphology).
+    let mut rows = Vec::new();
+    for s in Scenario::ALL {
+        let task = Task::new(s, &s.default_task())?;
+        let a = ControlInit::Uniform(1).generate(task.control_dim())?;
+        let p = [1.0; 9];
+        let t = |mode: GradientMode, label: &str| -> anyhow::Result<f64> {
+            bar.set_message(format!("{s} {label}"));
+            let ms = median_ms(reps, || task.episode(&a, &p, mode).is_ok());
+            bar.inc(1);
+            Ok(ms)
+        };
+        let forward = t(GradientMode::None, "forward")?;
+        let controls = t(GradientMode::Controls, "forward+backward (dL/da)")?;
+        let full = t(GradientMode::Full, "forward+backward (dL/da, dL/dP)")?;
+        rows.push(json!({
+            "scenario": s.name(),
+            "forward_ms": forward,
+            "forward_backward_controls_ms": controls,
+            "forward_backward_ms": full,
+        }));
+    }
+    let mut flip_codesign = serde_json::Value::Null;
+    if !args.skip_codesign {
+        bar.set_message("flip co-design");
+        let task = Task::new(Scenario::FlipBox, &Scenario::FlipBox.default_task())?;
+        let mut options = CodesignOptions::new(Method::DiffHand);
+        options.lbfgsb.max_iter = args.max_iter;
+        let start = Instant::now();
+        let r = codesign(&task, &options, &mut NoObserver)?;
+        flip_codesign = json!({
+            "wall_time_s": start.elapsed().as_secs_f64(),
+            "episodes": r.episodes,
+            "iterations": r.iterations,
+            "initial_loss": r.initial_loss,
+            "loss": r.loss,
+            "stop": r.stop_reason,
+        });
+    }
+    bar.inc(1);
     bar.finish_and_clear();
+    let report = json!({ "simulator": sim, "episodes": rows, "flip_codesign": flip_codesign });
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        println!(
-            "flip box   forward            {:8.2} ms",
-            report.flip_forward_ms
-        );
-        println!(
-            "flip box   forward+backward   {:8.2} ms   (bar 6 ms; DiffHand 600-670 ms)",
-            report.flip_forward_backward_ms
-        );
-        println!(
-            "reach      forward            {:8.2} ms",
-            report.reach_forward_ms
-        );
-        println!(
-            "reach      forward+backward   {:8.2} ms   (bar 10 ms)",
-            report.reach_forward_backward_ms
-        );
-        println!(
-            "flip Newton iterations/stage  {:8.2}",
-            report.flip_newton_iterations_per_stage
-        );
+        println!("simulator (ms per episode; bars: flip fwd+bwd 6, reach fwd+bwd 10):");
+        for (k, v) in sim.as_object().into_iter().flatten() {
+            println!("  {k:34} {:10.2}", v.as_f64().unwrap_or(f64::NAN));
+        }
+        println!("scenario episodes (ms):");
+        for r in &rows {
+            println!(
+                "  {:14} forward {:8.2}   +backward dL/da {:8.2}   +dL/dP {:8.2}",
+                r["scenario"].as_str().unwrap_or("?"),
+                r["forward_ms"].as_f64().unwrap_or(f64::NAN),
+                r["forward_backward_controls_ms"]
+                    .as_f64()
+                    .unwrap_or(f64::NAN),
+                r["forward_backward_ms"].as_f64().unwrap_or(f64::NAN)
+            );
+        }
+        if !flip_codesign.is_null() {
+            println!("flip co-design (diffhand): {flip_codesign}");
+        }
     }
     Ok(())
 }

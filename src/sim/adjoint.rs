@@ -61,6 +61,7 @@ fn check_rows<T>(what: &str, rows: &[Vec<T>], count: usize, width: usize) -> Res
 
 impl<const K: usize> Rollout<K> {
     /// Computes the total derivatives of the loss whose partials are `partials`.
+    #[allow(clippy::needless_range_loop)]
     pub fn backward(&self, partials: &LossPartials) -> Result<Gradients<K>, SimError> {
         if !self.has_tape {
             return Err(SimError::BadPartials(
@@ -119,6 +120,7 @@ impl<const K: usize> Rollout<K> {
         for st in self.stages.iter().rev() {
             let p = st.point;
             let tb = &st.table;
+            let h = h * tb.h_scale;
             let bh = tb.beta * h;
             let ch2 = tb.c * h * h;
             // Explicit velocity formula qd_p = (q_p - Σ γ_j q_j)/(βh).

@@ -4,6 +4,8 @@
 //! penetration `pen = -d`, outward unit normal `n` and relative point velocity `v`,
 //! `λ = max(0, kn ψ(pen) (1 - (kd/kn) n·v))` (ψ: onset profile), `a = v - n (n·v)`,
 //! `f = λ n - μ λ tanh(kt |a| / (μ λ)) a / |a|` on the point body, the opposite on the obstacle.
+//! The cuboid distance is the log-sum-exp of the six face distances (smoothing length 10% of the
+//! smallest half extent), so forces stay continuous where the nearest face changes.
 //! Activity is decided on values (`d < 0`, `λ > 0`); inside the active set everything is smooth,
 //! so dual-number evaluation gives its exact derivatives.
 
@@ -141,26 +143,52 @@ pub fn apply_contacts<T: Real>(
         let scale = prep.contact_scale[a];
         let kn = scale * T::cst(cc.params.kn);
         let kt = scale * T::cst(cc.params.kt);
+        // Smooth box distance: d = τ log Σ_faces exp(d_face / τ) (log-sum-exp of the six face
+        // distances), so the normal blends continuously across edges instead of jumping.
+        let tau = 0.1 * half.min();
         for (j, x_re) in prep.contact_points_re[a].iter().enumerate() {
             let xb_re = wb_re.apply_inverse(&wa_re.apply(x_re));
-            let mut axis = 0;
-            let mut d_re = f64::NEG_INFINITY;
+            let mut faces_re = [0.0; 6];
             for k in 0..3 {
-                let dk = xb_re[k].abs() - half[k];
-                if dk > d_re {
-                    d_re = dk;
-                    axis = k;
-                }
+                faces_re[2 * k] = xb_re[k] - half[k];
+                faces_re[2 * k + 1] = -xb_re[k] - half[k];
             }
-            if d_re >= 0.0 {
+            let m = faces_re.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            if m >= 0.0 {
                 continue;
             }
-            let sign = if xb_re[axis] >= 0.0 { 1.0 } else { -1.0 };
+            let lse_re = m + tau
+                * faces_re
+                    .iter()
+                    .map(|f| ((f - m) / tau).exp())
+                    .sum::<f64>()
+                    .ln();
+            if lse_re >= 0.0 {
+                continue;
+            }
             let x = &prep.contact_points[a][j];
             let xw = wa.apply(x);
             let xb = wb.apply_inverse(&xw);
-            let pen = T::cst(half[axis]) - xb[axis] * T::cst(sign);
-            let n = wb.rot.column(axis).into_owned() * T::cst(sign);
+            let itau = T::cst(1.0 / tau);
+            let mut weights = [T::zero(); 6];
+            let mut total = T::zero();
+            for k in 0..3 {
+                let hk = T::cst(half[k]);
+                for (slot, face) in [(2 * k, xb[k] - hk), (2 * k + 1, -xb[k] - hk)] {
+                    let w = ((face - T::cst(m)) * itau).exp();
+                    weights[slot] = w;
+                    total += w;
+                }
+            }
+            let pen = -(T::cst(m) + T::cst(tau) * total.ln());
+            // Normal in the box frame: the gradient of d, Σ_faces softmax weight × face normal.
+            let gb = Vector3::new(
+                (weights[0] - weights[1]) / total,
+                (weights[2] - weights[3]) / total,
+                (weights[4] - weights[5]) / total,
+            );
+            let gnorm = dot(&gb, &gb).sqrt();
+            let n = mv(&wb.rot, &scale3(&gb, T::one() / gnorm));
             let rel = sub3(
                 &mv(&wa.rot, &va.point_velocity(x)),
                 &mv(&wb.rot, &vb.point_velocity(&xb)),

@@ -18,6 +18,8 @@ pub struct StageTable {
     pub beta: f64,
     /// `c`: the force term is `c h² f`.
     pub c: f64,
+    /// The stage's step as a fraction of the model's `h` (1, or `1/2^k` for fallback substeps).
+    pub h_scale: f64,
 }
 
 /// The SDIRK2 coefficient `α = 1 - 1/√2`.
@@ -33,6 +35,17 @@ impl StageTable {
             gamma: vec![(prev, 1.0)],
             beta: 1.0,
             c: 1.0,
+            h_scale: 1.0,
+        }
+    }
+
+    /// A backward-Euler substep of `h_scale · h` from point `prev`: the fallback when a stage's
+    /// Newton solve fails (the step is redone as `1/h_scale` such substeps).
+    pub fn bdf1_substep(prev: usize, h_scale: f64) -> Self {
+        Self {
+            name: "BDF1 substep",
+            h_scale,
+            ..Self::bdf1(prev)
         }
     }
 
@@ -46,6 +59,7 @@ impl StageTable {
             gamma: vec![(p0, 1.0)],
             beta: al,
             c: al * al,
+            h_scale: 1.0,
         }
     }
 
@@ -60,6 +74,7 @@ impl StageTable {
             gamma: vec![(p0, -(1.0 / al - 2.0)), (pa, (1.0 - al) / al)],
             beta: al,
             c: al * al,
+            h_scale: 1.0,
         }
     }
 
@@ -73,11 +88,13 @@ impl StageTable {
             gamma: vec![(p1, 4.0 / 3.0), (p0, -1.0 / 3.0)],
             beta: 2.0 / 3.0,
             c: 4.0 / 9.0,
+            h_scale: 1.0,
         }
     }
 
     /// Computes `s1 = Σ a_j q_j + h Σ b_j qd_j` and `s2 = Σ γ_j q_j` from the point history.
     pub fn history(&self, h: f64, q: &[Vec<f64>], qd: &[Vec<f64>]) -> (Vec<f64>, Vec<f64>) {
+        let h = h * self.h_scale;
         let n = q[0].len();
         let mut s1 = vec![0.0; n];
         let mut s2 = vec![0.0; n];
@@ -101,6 +118,6 @@ impl StageTable {
 
     /// The effective step of this stage, `β h` (used for the predictor).
     pub fn step(&self, h: f64) -> f64 {
-        self.beta * h
+        self.beta * h * self.h_scale
     }
 }

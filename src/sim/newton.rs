@@ -193,13 +193,6 @@ pub fn solve<const N: usize>(
                 tolerance: tol(scale),
             });
         }
-        if std::env::var_os("T2M_NEWTON_TRACE").is_some() {
-            eprintln!(
-                "newton step {} it {iterations} |r| {rn:.3e} tol {:.3e}",
-                prob.step,
-                tol(scale)
-            );
-        }
         if rn <= tol(scale) {
             break;
         }

@@ -54,6 +54,8 @@ pub struct RolloutStats {
     pub max_newton_iterations: usize,
     /// Stages solved.
     pub stages: usize,
+    /// Steps redone as backward-Euler substeps after a failed Newton solve.
+    pub fallback_substeps: usize,
 }
 
 /// A finished rollout: states `0..=T` and (when recorded) the tape for [`Rollout::backward`].
@@ -253,120 +255,155 @@ fn simulate_impl<const N: usize, const K: usize>(
             Integrator::Bdf2 if t == 0 => vec![StageTable::sdirk_a(0), StageTable::sdirk_1(0, 1)],
             Integrator::Bdf2 => vec![StageTable::bdf2(step_point[t], step_point[t - 1])],
         };
-        let last_stage = tables.len() - 1;
-        let tables_len = tables.len();
-        for (si, table) in tables.into_iter().enumerate() {
-            let (s1, s2) = table.history(h, &pq, &pqd);
-            let last = pq.len() - 1;
-            // Predictor: quadratic extrapolation through the last three step points once they
-            // exist (error O(h³)), else a velocity step.
-            let x0: Vec<f64> = if t >= 3 && tables_len == 1 {
-                let (a, b, c) = (
-                    &pq[step_point[t]],
-                    &pq[step_point[t - 1]],
-                    &pq[step_point[t - 2]],
-                );
-                (0..n).map(|i| 3.0 * a[i] - 3.0 * b[i] + c[i]).collect()
-            } else {
-                (0..n)
-                    .map(|i| pq[last][i] + table.step(h) * pqd[last][i])
-                    .collect()
-            };
-            let prob = StageProblem {
-                s1: &s1,
-                s2: &s2,
-                beta_h: table.beta * h,
-                ch2: table.c * h * h,
-                tau_motor: &tau_motor,
-                step,
-                name: table.name,
-            };
-            let partial = if record.tape {
-                Some(&mut ws_partial)
-            } else {
-                None
-            };
-            let solved = solve::<N>(
-                model, &prob, &prep_f, &prep_n, &mut ws_f, &mut ws_n, partial, x0,
-            )?;
-            stats.newton_iterations += solved.iterations;
-            stats.max_newton_iterations = stats.max_newton_iterations.max(solved.iterations);
-            stats.stages += 1;
-            let point = pq.len();
-            let is_step_end = si == last_stage;
-            // Variables from the dual workspace of the converged evaluation.
-            let mut dvars = None;
-            if record.tape {
-                let mass = mass_matrix(model, &prep_f, &solved.q, &mut ws_f);
-                let mut r_p = vec![[0.0; K]; n];
-                if let Some(pk) = &prep_k {
-                    let qk: Vec<Dual<K>> = solved.q.iter().map(|&v| Dual::<K>::from(v)).collect();
-                    let qdk: Vec<Dual<K>> = solved.qd.iter().map(|&v| Dual::<K>::from(v)).collect();
-                    let acck: Vec<Dual<K>> = (0..n)
-                        .map(|i| Dual::<K>::from((solved.q[i] - s1[i]) / prob.ch2))
-                        .collect();
-                    let mut out = vec![Dual::<K>::from(0.0); n];
-                    residual(
-                        model,
-                        pk,
-                        &qk,
-                        &qdk,
-                        &acck,
-                        &tau_motor,
-                        EvalFlags::ALL,
-                        &mut ws_k,
-                        &mut out,
-                        None,
+        // Solve the step's stages; if a Newton solve fails, redo the step as 2, 4, then 8
+        // backward-Euler substeps (the tape records whatever stages were used).
+        let base_points = pq.len();
+        let base_stages = stages.len();
+        let mut tables = tables;
+        let mut attempt = 0u32;
+        loop {
+            let mut failure = None;
+            let last_stage = tables.len() - 1;
+            let tables_len = tables.len();
+            for (si, table) in tables.iter().cloned().enumerate() {
+                let (s1, s2) = table.history(h, &pq, &pqd);
+                let last = pq.len() - 1;
+                // Predictor: quadratic extrapolation through the last three step points once they
+                // exist (error O(h³)), else a velocity step.
+                let x0: Vec<f64> = if t >= 3 && tables_len == 1 {
+                    let (a, b, c) = (
+                        &pq[step_point[t]],
+                        &pq[step_point[t - 1]],
+                        &pq[step_point[t - 2]],
                     );
-                    for i in 0..n {
-                        r_p[i] = tangent(&out[i]);
+                    (0..n).map(|i| 3.0 * a[i] - 3.0 * b[i] + c[i]).collect()
+                } else {
+                    (0..n)
+                        .map(|i| pq[last][i] + table.step(h) * pqd[last][i])
+                        .collect()
+                };
+                let prob = StageProblem {
+                    s1: &s1,
+                    s2: &s2,
+                    beta_h: table.beta * h * table.h_scale,
+                    ch2: table.c * (h * table.h_scale).powi(2),
+                    tau_motor: &tau_motor,
+                    step,
+                    name: table.name,
+                };
+                let partial = if record.tape {
+                    Some(&mut ws_partial)
+                } else {
+                    None
+                };
+                let solved = match solve::<N>(
+                    model, &prob, &prep_f, &prep_n, &mut ws_f, &mut ws_n, partial, x0,
+                ) {
+                    Ok(s) => s,
+                    Err(e) => {
+                        failure = Some(e);
+                        break;
                     }
-                    if is_step_end {
-                        dvars = Some(variables(model, pk, &ws_k));
-                    }
-                }
-                stages.push(StageTape {
-                    table: table.clone(),
-                    control: t,
-                    point,
-                    lu_t: solved.h_mat.transpose().lu(),
-                    mass: DMatrix::from_row_slice(n, n, &mass),
-                    r_qd: solved.r_qd.clone(),
-                    r_p,
-                });
-            }
-            if is_step_end {
-                let (vals, vt) = record_variables::<N, K>(model, &prep_n, &ws_n, dvars);
-                states.push(StepState {
-                    q: solved.q.clone(),
-                    qd: solved.qd.clone(),
-                    variables: vals,
-                });
+                };
+                stats.newton_iterations += solved.iterations;
+                stats.max_newton_iterations = stats.max_newton_iterations.max(solved.iterations);
+                stats.stages += 1;
+                let point = pq.len();
+                let is_step_end = si == last_stage;
+                // Variables from the dual workspace of the converged evaluation.
+                let mut dvars = None;
                 if record.tape {
-                    var_tape.push(vt);
+                    let mass = mass_matrix(model, &prep_f, &solved.q, &mut ws_f);
+                    let mut r_p = vec![[0.0; K]; n];
+                    if let Some(pk) = &prep_k {
+                        let qk: Vec<Dual<K>> =
+                            solved.q.iter().map(|&v| Dual::<K>::from(v)).collect();
+                        let qdk: Vec<Dual<K>> =
+                            solved.qd.iter().map(|&v| Dual::<K>::from(v)).collect();
+                        let acck: Vec<Dual<K>> = (0..n)
+                            .map(|i| Dual::<K>::from((solved.q[i] - s1[i]) / prob.ch2))
+                            .collect();
+                        let mut out = vec![Dual::<K>::from(0.0); n];
+                        residual(
+                            model,
+                            pk,
+                            &qk,
+                            &qdk,
+                            &acck,
+                            &tau_motor,
+                            EvalFlags::ALL,
+                            &mut ws_k,
+                            &mut out,
+                            None,
+                        );
+                        for i in 0..n {
+                            r_p[i] = tangent(&out[i]);
+                        }
+                        if is_step_end {
+                            dvars = Some(variables(model, pk, &ws_k));
+                        }
+                    }
+                    stages.push(StageTape {
+                        table: table.clone(),
+                        control: t,
+                        point,
+                        lu_t: solved.h_mat.transpose().lu(),
+                        mass: DMatrix::from_row_slice(n, n, &mass),
+                        r_qd: solved.r_qd.clone(),
+                        r_p,
+                    });
                 }
-                if record.contacts {
-                    let mut rep = Vec::new();
-                    let acc: Vec<f64> = (0..n).map(|i| (solved.q[i] - s1[i]) / prob.ch2).collect();
-                    let mut out = vec![0.0; n];
-                    residual(
-                        model,
-                        &prep_f,
-                        &solved.q,
-                        &solved.qd,
-                        &acc,
-                        &tau_motor,
-                        EvalFlags::ALL,
-                        &mut ws_f,
-                        &mut out,
-                        Some(&mut rep),
-                    );
-                    contacts.push(rep);
+                if is_step_end {
+                    let (vals, vt) = record_variables::<N, K>(model, &prep_n, &ws_n, dvars);
+                    states.push(StepState {
+                        q: solved.q.clone(),
+                        qd: solved.qd.clone(),
+                        variables: vals,
+                    });
+                    if record.tape {
+                        var_tape.push(vt);
+                    }
+                    if record.contacts {
+                        let mut rep = Vec::new();
+                        let acc: Vec<f64> =
+                            (0..n).map(|i| (solved.q[i] - s1[i]) / prob.ch2).collect();
+                        let mut out = vec![0.0; n];
+                        residual(
+                            model,
+                            &prep_f,
+                            &solved.q,
+                            &solved.qd,
+                            &acc,
+                            &tau_motor,
+                            EvalFlags::ALL,
+                            &mut ws_f,
+                            &mut out,
+                            Some(&mut rep),
+                        );
+                        contacts.push(rep);
+                    }
+                    step_point.push(point);
                 }
-                step_point.push(point);
+                pq.push(solved.q);
+                pqd.push(solved.qd);
             }
-            pq.push(solved.q);
-            pqd.push(solved.qd);
+            match failure {
+                None => break,
+                Some(e) => {
+                    if attempt == 3 {
+                        return Err(e);
+                    }
+                    attempt += 1;
+                    pq.truncate(base_points);
+                    pqd.truncate(base_points);
+                    stages.truncate(base_stages);
+                    stats.fallback_substeps += 1;
+                    let m = 1usize << attempt;
+                    tables = (0..m)
+                        .map(|k| StageTable::bdf1_substep(base_points - 1 + k, 1.0 / m as f64))
+                        .collect();
+                }
+            }
         }
     }
     Ok(Rollout {

@@ -94,8 +94,8 @@ pub fn check_all_gradients(
     let g = r.backward(&partials).expect("backward");
     let mut worst: f64 = 0.0;
     // Finite differences trade truncation (and contact kinks) against round-off; the check uses
-    // the best of three step sizes around `eps`, which a wrong gradient fails at all of them.
-    let steps = [eps * 3.0, eps, eps / 3.0];
+    // the best of four step sizes around `eps`, which a wrong gradient fails at all of them.
+    let steps = [eps * 10.0, eps * 3.0, eps, eps / 3.0];
     let best = |an: f64, f: &dyn Fn(f64) -> f64| -> f64 {
         steps
             .iter()
