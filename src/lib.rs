@@ -8,4 +8,5 @@
 pub mod cli;
 pub mod morph;
 pub mod optim;
+pub mod record;
 pub mod sim;

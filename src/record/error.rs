@@ -1,0 +1,33 @@
+//! Errors of the recording module.
+
+use thiserror::Error;
+
+/// An error while creating, writing or flushing a recording.
+#[derive(Debug, Error)]
+pub enum RecordError {
+    /// Rerun could not create the stream or log data.
+    #[error("rerun: {0}")]
+    Stream(#[from] rerun::RecordingStreamError),
+    /// Flushing the stream to its sink failed.
+    #[error("rerun flush: {0}")]
+    Flush(String),
+    /// Encoding a blueprint file failed.
+    #[error("encoding {path}: {message}")]
+    Encode {
+        /// The file being written.
+        path: String,
+        /// What went wrong.
+        message: String,
+    },
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file involved.
+        path: String,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// The data handed to the recorder is inconsistent.
+    #[error("invalid record: {0}")]
+    Invalid(String),
+}

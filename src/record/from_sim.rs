@@ -1,0 +1,143 @@
+//! Builds a [`RolloutRecord`] from a simulator [`Model`] and [`Rollout`].
+
+use crate::morph::FingerGeometry;
+use crate::sim::dynamics::{Prepared, Workspace, kinematics};
+use crate::sim::spatial::Transform;
+use crate::sim::{Model, Rollout};
+
+use super::{ContactSample, LinkVisual, ObjectBox, Pose, RecordError, RolloutRecord};
+
+/// Length (scene units) of the arrow drawn for the largest contact force of a rollout.
+pub const DEFAULT_MAX_ARROW: f64 = 5.0;
+
+/// Converts a simulator transform to a [`Pose`].
+pub fn pose_of(t: &Transform<f64>) -> Pose {
+    let r = &t.rot;
+    Pose::new(
+        [t.pos.x, t.pos.y, t.pos.z],
+        [0, 1, 2].map(|i| [r[(i, 0)], r[(i, 1)], r[(i, 2)]]),
+    )
+}
+
+/// World poses of every link body frame at each state of `rollout` (`sim::dynamics::kinematics`).
+pub fn link_poses<const K: usize>(model: &Model, rollout: &Rollout<K>) -> Vec<Vec<Pose>> {
+    let prep = Prepared::<f64>::new(model, &model.design);
+    let mut ws = Workspace::<f64>::default();
+    rollout
+        .states
+        .iter()
+        .map(|s| {
+            kinematics(model, &prep, &s.q, &s.qd, &mut ws);
+            ws.world_from_body_re.iter().map(pose_of).collect()
+        })
+        .collect()
+}
+
+/// Index of the fingertip variable: the one named `fingertip` or `tip`, else the first.
+pub fn fingertip_variable(model: &Model) -> Option<usize> {
+    model
+        .variables
+        .iter()
+        .position(|v| v.name == "fingertip" || v.name == "tip")
+        .or(if model.variables.is_empty() {
+            None
+        } else {
+            Some(0)
+        })
+}
+
+/// Converts a rollout into a [`RolloutRecord`]: links that are the cuboid of a cuboid contact
+/// become [`ObjectBox`]es, all other links are drawn by their cuboid (if any) and contact points;
+/// contacts come from `rollout.contacts` (record with `RecordOptions { contacts: true }`), the
+/// fingertip from the `fingertip` variable, and `targets` are passed through.
+pub fn rollout_record_from_sim<const K: usize>(
+    model: &Model,
+    rollout: &Rollout<K>,
+    targets: &[[f64; 3]],
+) -> Result<RolloutRecord, RecordError> {
+    if rollout.states.is_empty() {
+        return Err(RecordError::Invalid("the rollout has no states".into()));
+    }
+    let poses = link_poses(model, rollout);
+    let prep = Prepared::<f64>::new(model, &model.design);
+    let is_object: Vec<bool> = (0..model.links.len())
+        .map(|i| {
+            model.links[i].cuboid.is_some() && model.cuboid_contacts.iter().any(|c| c.box_link == i)
+        })
+        .collect();
+    let mut links = Vec::new();
+    let mut objects = Vec::new();
+    let mut link_index = Vec::new();
+    for (i, link) in model.links.iter().enumerate() {
+        if is_object[i] {
+            objects.push(ObjectBox {
+                name: link.name.clone(),
+                size: link.cuboid.unwrap_or([1.0; 3]),
+                poses: poses.iter().map(|p| p[i]).collect(),
+            });
+        } else {
+            link_index.push(i);
+            links.push(LinkVisual {
+                name: link.name.clone(),
+                mesh: None,
+                box_size: link.cuboid,
+                points: prep.contact_points_re[i]
+                    .iter()
+                    .map(|v| [v.x, v.y, v.z])
+                    .collect(),
+            });
+        }
+    }
+    let link_poses = poses
+        .iter()
+        .map(|p| link_index.iter().map(|&i| p[i]).collect())
+        .collect();
+    let contacts: Vec<Vec<ContactSample>> = rollout
+        .contacts
+        .iter()
+        .map(|step| {
+            step.iter()
+                .map(|c| ContactSample {
+                    point: c.point,
+                    force: c.force,
+                })
+                .collect()
+        })
+        .collect();
+    let fingertip = match fingertip_variable(model) {
+        Some(v) => rollout
+            .states
+            .iter()
+            .filter_map(|s| s.variables.get(v).copied())
+            .collect(),
+        None => Vec::new(),
+    };
+    let force_scale = RolloutRecord::auto_force_scale(&contacts, DEFAULT_MAX_ARROW);
+    let ground = model.ground.as_ref().map(|g| {
+        (
+            [g.origin.x, g.origin.y, g.origin.z],
+            [g.normal.x, g.normal.y, g.normal.z],
+        )
+    });
+    Ok(RolloutRecord {
+        h: model.options.h,
+        links,
+        link_poses,
+        objects,
+        contacts,
+        fingertip,
+        targets: targets.to_vec(),
+        force_scale,
+        ground,
+    })
+}
+
+/// Draws the first finger links with the deformed meshes of `geometry` (body frames), in order:
+/// link `k` of the record gets body `k`'s mesh. Returns how many links received a mesh.
+pub fn attach_finger_meshes(record: &mut RolloutRecord, geometry: &FingerGeometry) -> usize {
+    let n = record.links.len().min(geometry.bodies.len());
+    for (link, body) in record.links.iter_mut().zip(&geometry.bodies) {
+        link.mesh = Some(body.mesh_in_body_frame());
+    }
+    n
+}

@@ -1,0 +1,99 @@
+//! Entity paths and timeline names of task2morph recordings.
+//!
+//! Everything 3D lives under [`WORLD`]: the design view of the finger (in the finger frame) under
+//! [`FINGER`] and the simulated scene under [`SCENE`]. Time series live under [`LOSS`],
+//! [`LOSS_TERMS`] and [`MORPH_PARAMS`].
+
+/// Timeline counting co-design episodes (one forward + backward simulation each).
+pub const EPISODE_TIMELINE: &str = "episode";
+/// Timeline of simulated time in seconds within a rollout.
+pub const SIM_TIME_TIMELINE: &str = "sim_time";
+
+/// Root of all 3D content.
+pub const WORLD: &str = "world";
+/// The finger design view (finger frame), updated every episode.
+pub const FINGER: &str = "world/finger";
+/// Deformed component meshes, one child entity per body.
+pub const FINGER_MESHES: &str = "world/finger/mesh";
+/// Deformed cage wireframes, one child entity per body.
+pub const CAGES: &str = "world/finger/cage";
+/// All cage handles of all bodies as points.
+pub const CAGE_HANDLES: &str = "world/finger/cage_handles";
+
+/// The simulated scene of the best rollout so far (world frame).
+pub const SCENE: &str = "world/scene";
+/// Posed finger links, one child entity per link (a `Transform3D` per step).
+pub const LINKS: &str = "world/scene/links";
+/// Objects (box, plank), one child entity per object (a `Transform3D` per step).
+pub const OBJECTS: &str = "world/scene/objects";
+/// Active contact points of a step.
+pub const CONTACTS: &str = "world/scene/contacts";
+/// Contact force vectors of a step, drawn at the contact points.
+pub const CONTACT_FORCES: &str = "world/scene/contact_forces";
+/// The fingertip trail up to the current step.
+pub const TIP_TRAIL: &str = "world/scene/tip_trail";
+/// The fingertip at the current step.
+pub const TIP: &str = "world/scene/tip";
+/// Task targets.
+pub const TARGETS: &str = "world/scene/targets";
+/// The ground plane outline.
+pub const GROUND: &str = "world/scene/ground";
+
+/// Total loss per episode.
+pub const LOSS: &str = "loss/total";
+/// Parent of the per-term loss series, one child entity per named term.
+pub const LOSS_TERMS: &str = "loss/terms";
+/// Parent of the morphology parameter series `p1..p9`.
+pub const MORPH_PARAMS: &str = "morph/p";
+/// The episode whose rollout is currently shown (logged when the best rollout changes).
+pub const BEST_EPISODE: &str = "loss/best_episode";
+
+/// Build a child entity path `parent/child`.
+pub fn child(parent: &str, child: &str) -> String {
+    format!("{parent}/{}", sanitize(child))
+}
+
+/// Make a name safe as one entity path part (letters, digits, `_`, `-`).
+pub fn sanitize(name: &str) -> String {
+    let s: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '_' || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if s.is_empty() { "_".to_string() } else { s }
+}
+
+/// Entity path of the `i`-th finger body mesh, e.g. `world/finger/mesh/03_joint_parent0`.
+pub fn finger_mesh(i: usize, name: &str) -> String {
+    child(FINGER_MESHES, &format!("{i:02}_{name}"))
+}
+
+/// Entity path of the `i`-th finger body cage.
+pub fn cage(i: usize, name: &str) -> String {
+    child(CAGES, &format!("{i:02}_{name}"))
+}
+
+/// Entity path of the `i`-th simulated link.
+pub fn link(i: usize, name: &str) -> String {
+    child(LINKS, &format!("{i:02}_{name}"))
+}
+
+/// Entity path of the `i`-th object.
+pub fn object(i: usize, name: &str) -> String {
+    child(OBJECTS, &format!("{i:02}_{name}"))
+}
+
+/// Entity path of one loss term series.
+pub fn loss_term(name: &str) -> String {
+    child(LOSS_TERMS, name)
+}
+
+/// Entity path of morphology parameter `k` (0-based), named `p{k+1}`.
+pub fn morph_param(k: usize) -> String {
+    child(MORPH_PARAMS, &format!("p{}", k + 1))
+}

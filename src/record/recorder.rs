@@ -1,0 +1,291 @@
+//! [`Recorder`]: a Rerun recording stream that knows how to log task2morph episodes and rollouts.
+
+use std::collections::HashSet;
+use std::path::Path;
+
+use rerun::RecordingStream;
+
+use super::convert::{box_strips, cage_strips, f32x3, mesh3d, points_f32, rotation_columns};
+use super::paths::{self, EPISODE_TIMELINE, SIM_TIME_TIMELINE};
+use super::{APP_ID, EpisodeRecord, Pose, RecordError, RolloutRecord, layout};
+
+/// Colour of the finger meshes.
+const FINGER_RGB: [u8; 3] = [200, 160, 110];
+/// Colour of object boxes.
+const OBJECT_RGB: [u8; 3] = [90, 140, 220];
+/// Maximum number of fingertip trail updates per rollout (bounds the logged data).
+const MAX_TRAIL_UPDATES: usize = 200;
+/// Half side length of the drawn ground square.
+const GROUND_HALF: f64 = 40.0;
+
+/// A Rerun recording of one design run.
+pub struct Recorder {
+    /// The underlying stream.
+    rec: RecordingStream,
+    /// Loss terms whose series name has been logged.
+    named_terms: HashSet<String>,
+    /// Number of morphology parameters whose series names have been logged.
+    named_params: usize,
+}
+
+impl Recorder {
+    /// Saves the recording to an `.rrd` file at `path` (with the default layout embedded).
+    pub fn save(path: impl AsRef<Path>) -> Result<Self, RecordError> {
+        let rec = rerun::RecordingStreamBuilder::new(APP_ID).save(path.as_ref())?;
+        Self::with_layout(rec)
+    }
+
+    /// Spawns a Rerun viewer (the `rerun` binary on PATH) and streams to it.
+    pub fn spawn() -> Result<Self, RecordError> {
+        let rec = rerun::RecordingStreamBuilder::new(APP_ID).spawn()?;
+        Self::with_layout(rec)
+    }
+
+    /// Streams to a running viewer at `addr`: a full `rerun+http://host:port/proxy` URL, or
+    /// `host:port` (default viewer port 9876).
+    pub fn connect(addr: &str) -> Result<Self, RecordError> {
+        let rec = rerun::RecordingStreamBuilder::new(APP_ID).connect_grpc_opts(grpc_url(addr))?;
+        Self::with_layout(rec)
+    }
+
+    /// Wraps an existing stream and sends it the default layout.
+    pub fn with_layout(rec: RecordingStream) -> Result<Self, RecordError> {
+        layout::default_blueprint().send(&rec, layout::activation())?;
+        Ok(Self::from_stream(rec))
+    }
+
+    /// Wraps an existing stream as is (no layout sent).
+    pub fn from_stream(rec: RecordingStream) -> Self {
+        Self {
+            rec,
+            named_terms: HashSet::new(),
+            named_params: 0,
+        }
+    }
+
+    /// The underlying Rerun stream.
+    pub fn stream(&self) -> &RecordingStream {
+        &self.rec
+    }
+
+    /// Blocks until everything logged so far has reached the sink.
+    pub fn flush(&self) -> Result<(), RecordError> {
+        self.rec
+            .flush_blocking()
+            .map_err(|e| RecordError::Flush(e.to_string()))
+    }
+
+    /// Logs one episode at `episode`: loss, loss terms and morphology as time series, and the
+    /// deformed finger meshes and cages (finger frame).
+    pub fn log_episode(&mut self, episode: u64, ep: &EpisodeRecord<'_>) -> Result<(), RecordError> {
+        let rec = &self.rec;
+        rec.disable_timeline(SIM_TIME_TIMELINE);
+        rec.set_time_sequence(EPISODE_TIMELINE, episode as i64);
+        if self.named_terms.insert(paths::LOSS.to_string()) {
+            rec.log_static(
+                paths::LOSS,
+                &rerun::SeriesLines::new().with_names(["loss"]),
+            )?;
+        }
+        rec.log(paths::LOSS, &rerun::Scalars::new([ep.loss]))?;
+        for (name, value) in ep.terms {
+            let path = paths::loss_term(name);
+            if self.named_terms.insert(path.clone()) {
+                rec.log_static(
+                    path.as_str(),
+                    &rerun::SeriesLines::new().with_names([name.as_str()]),
+                )?;
+            }
+            rec.log(path.as_str(), &rerun::Scalars::new([*value]))?;
+        }
+        for (k, value) in ep.morph.iter().enumerate() {
+            let path = paths::morph_param(k);
+            if k >= self.named_params {
+                rec.log_static(
+                    path.as_str(),
+                    &rerun::SeriesLines::new().with_names([format!("p{}", k + 1)]),
+                )?;
+                self.named_params = k + 1;
+            }
+            rec.log(path.as_str(), &rerun::Scalars::new([*value]))?;
+        }
+        if let Some(geometry) = ep.geometry {
+            let mut handles = Vec::new();
+            for (i, body) in geometry.bodies.iter().enumerate() {
+                let name = body.spec.component;
+                let mesh = body.mesh_in_finger_frame();
+                rec.log(paths::finger_mesh(i, name), &mesh3d(&mesh, FINGER_RGB))?;
+                let cage = body.cage_in_finger_frame();
+                rec.log(
+                    paths::cage(i, name),
+                    &rerun::LineStrips3D::new(cage_strips(&cage))
+                        .with_radii([0.03])
+                        .with_colors([rerun::Color::from_rgb(120, 120, 120)]),
+                )?;
+                handles.extend(cage.iter().map(|h| f32x3(*h)));
+            }
+            rec.log(
+                paths::CAGE_HANDLES,
+                &rerun::Points3D::new(handles)
+                    .with_radii([0.12])
+                    .with_colors([rerun::Color::from_rgb(230, 80, 60)]),
+            )?;
+        }
+        Ok(())
+    }
+
+    /// Logs the best rollout so far at `episode` over the `sim_time` timeline: link and object
+    /// poses, contact points with force arrows, the fingertip trail, targets and the ground.
+    pub fn log_best_rollout(
+        &mut self,
+        episode: u64,
+        rollout: &RolloutRecord,
+    ) -> Result<(), RecordError> {
+        rollout.validate()?;
+        let rec = &self.rec;
+        rec.set_time_sequence(EPISODE_TIMELINE, episode as i64);
+        rec.set_duration_secs(SIM_TIME_TIMELINE, 0.0);
+        self.log_scene_shapes(rollout)?;
+        let n = rollout.num_states();
+        let stride = n.div_ceil(MAX_TRAIL_UPDATES).max(1);
+        for t in 0..n {
+            rec.set_duration_secs(SIM_TIME_TIMELINE, t as f64 * rollout.h);
+            for (i, (link, pose)) in rollout.links.iter().zip(&rollout.link_poses[t]).enumerate() {
+                rec.log(paths::link(i, &link.name), &transform(pose))?;
+            }
+            for (i, obj) in rollout.objects.iter().enumerate() {
+                rec.log(paths::object(i, &obj.name), &transform(&obj.poses[t]))?;
+            }
+            if !rollout.contacts.is_empty() {
+                let step = rollout.contacts.get(t).map(Vec::as_slice).unwrap_or(&[]);
+                let points: Vec<[f32; 3]> = step.iter().map(|c| f32x3(c.point)).collect();
+                let vectors: Vec<[f32; 3]> = step
+                    .iter()
+                    .map(|c| f32x3(c.force.map(|f| f * rollout.force_scale)))
+                    .collect();
+                rec.log(
+                    paths::CONTACTS,
+                    &rerun::Points3D::new(points.clone())
+                        .with_radii([0.15])
+                        .with_colors([rerun::Color::from_rgb(255, 200, 0)]),
+                )?;
+                rec.log(
+                    paths::CONTACT_FORCES,
+                    &rerun::Arrows3D::from_vectors(vectors)
+                        .with_origins(points)
+                        .with_colors([rerun::Color::from_rgb(255, 90, 0)]),
+                )?;
+            }
+            if let Some(tip) = rollout.fingertip.get(t) {
+                rec.log(
+                    paths::TIP,
+                    &rerun::Points3D::new([f32x3(*tip)])
+                        .with_radii([0.3])
+                        .with_colors([rerun::Color::from_rgb(40, 200, 80)]),
+                )?;
+                if t % stride == 0 || t + 1 == rollout.fingertip.len() {
+                    rec.log(
+                        paths::TIP_TRAIL,
+                        &rerun::LineStrips3D::new([points_f32(&rollout.fingertip[..=t])])
+                            .with_radii([0.08])
+                            .with_colors([rerun::Color::from_rgb(40, 200, 80)]),
+                    )?;
+                }
+            }
+        }
+        rec.disable_timeline(SIM_TIME_TIMELINE);
+        Ok(())
+    }
+
+    /// Logs the per-rollout shapes at the current time: link and object visuals, targets, ground.
+    fn log_scene_shapes(&self, rollout: &RolloutRecord) -> Result<(), RecordError> {
+        let rec = &self.rec;
+        for (i, link) in rollout.links.iter().enumerate() {
+            let base = paths::link(i, &link.name);
+            if let Some(mesh) = &link.mesh {
+                rec.log(format!("{base}/mesh"), &mesh3d(mesh, FINGER_RGB))?;
+            } else if let Some(size) = link.box_size {
+                rec.log(
+                    format!("{base}/box"),
+                    &rerun::LineStrips3D::new(box_strips(size)).with_radii([0.04]),
+                )?;
+            }
+            if !link.points.is_empty() {
+                rec.log(
+                    format!("{base}/points"),
+                    &rerun::Points3D::new(points_f32(&link.points)).with_radii([0.06]),
+                )?;
+            }
+        }
+        for (i, obj) in rollout.objects.iter().enumerate() {
+            let s = obj.size.map(|x| x as f32);
+            rec.log(
+                format!("{}/box", paths::object(i, &obj.name)),
+                &rerun::Boxes3D::from_sizes([s])
+                    .with_colors([rerun::Color::from_rgb(
+                        OBJECT_RGB[0],
+                        OBJECT_RGB[1],
+                        OBJECT_RGB[2],
+                    )])
+                    .with_fill_mode(rerun::FillMode::Solid),
+            )?;
+        }
+        rec.log(
+            paths::TARGETS,
+            &rerun::Points3D::new(points_f32(&rollout.targets))
+                .with_radii([0.5])
+                .with_colors([rerun::Color::from_rgb(220, 30, 200)]),
+        )?;
+        if let Some((origin, normal)) = rollout.ground {
+            rec.log(
+                paths::GROUND,
+                &rerun::LineStrips3D::new([ground_square(origin, normal)])
+                    .with_colors([rerun::Color::from_rgb(150, 150, 150)]),
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// Normalises a viewer address to a gRPC proxy URL.
+pub fn grpc_url(addr: &str) -> String {
+    if addr.contains("://") {
+        addr.to_string()
+    } else {
+        format!("rerun+http://{addr}/proxy")
+    }
+}
+
+/// A Rerun transform from a [`Pose`].
+fn transform(p: &Pose) -> rerun::Transform3D {
+    rerun::Transform3D::from_translation_mat3x3(f32x3(p.translation), rotation_columns(&p.rotation))
+}
+
+/// A closed square of half side [`GROUND_HALF`] in the plane through `origin` with `normal`.
+fn ground_square(origin: [f64; 3], normal: [f64; 3]) -> Vec<[f32; 3]> {
+    let n = normal;
+    let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt().max(1e-12);
+    let n = n.map(|x| x / len);
+    let a = if n[0].abs() < 0.9 {
+        [1.0, 0.0, 0.0]
+    } else {
+        [0.0, 1.0, 0.0]
+    };
+    let cross = |u: [f64; 3], v: [f64; 3]| {
+        [
+            u[1] * v[2] - u[2] * v[1],
+            u[2] * v[0] - u[0] * v[2],
+            u[0] * v[1] - u[1] * v[0],
+        ]
+    };
+    let u = cross(n, a);
+    let ul = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
+    let u = u.map(|x| x / ul);
+    let v = cross(n, u);
+    [(-1., -1.), (1., -1.), (1., 1.), (-1., 1.), (-1., -1.)]
+        .iter()
+        .map(|(s, r)| {
+            f32x3([0, 1, 2].map(|k| origin[k] + GROUND_HALF * (s * u[k] + r * v[k])))
+        })
+        .collect()
+}

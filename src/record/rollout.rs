@@ -1,0 +1,145 @@
+//! The rollout data a [`crate::record::Recorder`] logs over sim time, independent of the simulator.
+
+use crate::morph::TriMesh;
+
+/// A rigid pose: `world_point = rotation * body_point + translation`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose {
+    /// Translation (the body origin in world coordinates).
+    pub translation: [f64; 3],
+    /// Rotation matrix, row-major (`rotation[i][j] = R_ij`).
+    pub rotation: [[f64; 3]; 3],
+}
+
+impl Pose {
+    /// The identity pose.
+    pub const IDENTITY: Pose = Pose {
+        translation: [0.0; 3],
+        rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+    };
+
+    /// Builds a pose from a translation and a row-major rotation.
+    pub fn new(translation: [f64; 3], rotation: [[f64; 3]; 3]) -> Self {
+        Self {
+            translation,
+            rotation,
+        }
+    }
+
+    /// Applies the pose to a body-frame point.
+    pub fn apply(&self, p: [f64; 3]) -> [f64; 3] {
+        let r = &self.rotation;
+        let t = &self.translation;
+        [0, 1, 2].map(|i| r[i][0] * p[0] + r[i][1] * p[1] + r[i][2] * p[2] + t[i])
+    }
+}
+
+/// How a finger link is drawn, in its body frame.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LinkVisual {
+    /// Link name (becomes part of the entity path).
+    pub name: String,
+    /// A mesh in the body frame (e.g. [`crate::morph::design::BodyGeometry::mesh_in_body_frame`]).
+    pub mesh: Option<TriMesh>,
+    /// A box of these side lengths centred at the body origin, drawn when there is no mesh.
+    pub box_size: Option<[f64; 3]>,
+    /// Contact points in the body frame, drawn as small points.
+    pub points: Vec<[f64; 3]>,
+}
+
+/// A box-shaped object (the flipped box, the plank) with its pose at every step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObjectBox {
+    /// Object name (becomes part of the entity path).
+    pub name: String,
+    /// Full side lengths, centred at the body origin.
+    pub size: [f64; 3],
+    /// Pose at every step `0..=T`.
+    pub poses: Vec<Pose>,
+}
+
+/// One contact point with the force on the point's link.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactSample {
+    /// World position of the contact point.
+    pub point: [f64; 3],
+    /// World force.
+    pub force: [f64; 3],
+}
+
+/// A rollout to show over the `sim_time` timeline: step `t` is at time `t * h`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RolloutRecord {
+    /// Time step in seconds.
+    pub h: f64,
+    /// How each finger link is drawn (index = link).
+    pub links: Vec<LinkVisual>,
+    /// Link poses per step: `link_poses[t][link]`, steps `0..=T`.
+    pub link_poses: Vec<Vec<Pose>>,
+    /// Objects with their poses per step.
+    pub objects: Vec<ObjectBox>,
+    /// Active contacts per step (may be empty or shorter than the steps).
+    pub contacts: Vec<Vec<ContactSample>>,
+    /// Fingertip position per step (may be empty).
+    pub fingertip: Vec<[f64; 3]>,
+    /// Task targets (world frame).
+    pub targets: Vec<[f64; 3]>,
+    /// Length of a drawn force arrow per unit force.
+    pub force_scale: f64,
+    /// The ground plane `(origin, normal)`, drawn as a square outline.
+    pub ground: Option<([f64; 3], [f64; 3])>,
+}
+
+impl RolloutRecord {
+    /// The number of recorded states (`T + 1`).
+    pub fn num_states(&self) -> usize {
+        self.link_poses.len()
+    }
+
+    /// Checks that per-step arrays agree with the number of states and links.
+    pub fn validate(&self) -> Result<(), super::RecordError> {
+        let n = self.num_states();
+        let bad = |m: String| Err(super::RecordError::Invalid(m));
+        if !(self.h.is_finite() && self.h > 0.0) {
+            return bad(format!("time step h = {} must be positive", self.h));
+        }
+        if let Some(t) = self
+            .link_poses
+            .iter()
+            .position(|p| p.len() != self.links.len())
+        {
+            return bad(format!(
+                "step {t} has {} link poses for {} links",
+                self.link_poses[t].len(),
+                self.links.len()
+            ));
+        }
+        for o in &self.objects {
+            if o.poses.len() != n {
+                return bad(format!(
+                    "object {} has {} poses for {n} states",
+                    o.name,
+                    o.poses.len()
+                ));
+            }
+        }
+        if self.contacts.len() > n || self.fingertip.len() > n {
+            return bad(format!(
+                "{} contact steps / {} fingertip points for {n} states",
+                self.contacts.len(),
+                self.fingertip.len()
+            ));
+        }
+        Ok(())
+    }
+
+    /// A force scale that draws the largest contact force `length` long (1 if there is none).
+    pub fn auto_force_scale(contacts: &[Vec<ContactSample>], length: f64) -> f64 {
+        let max = contacts
+            .iter()
+            .flatten()
+            .map(|c| c.force.iter().map(|f| f * f).sum::<f64>().sqrt())
+            .fold(0.0f64, f64::max);
+        if max > 0.0 { length / max } else { 1.0 }
+    }
+}

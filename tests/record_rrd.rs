@@ -1,0 +1,184 @@
+//! Writes a short synthetic design run to an `.rrd` file and reads it back with Rerun's own
+//! decoder: the entity paths are present and there is one loss point per episode.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::io::BufReader;
+
+use rerun::StoreKind;
+use rerun::log::{Chunk, LogMsg};
+use task2morph::morph::{ComponentLibrary, DesignBounds, finger_geometry};
+use task2morph::record::from_sim::attach_finger_meshes;
+use task2morph::record::{EpisodeRecord, Recorder, paths, rollout_record_from_sim};
+use task2morph::sim::{RecordOptions, simulate, testbeds::flip_box};
+
+const EPISODES: u64 = 4;
+const STEPS: usize = 25;
+
+/// Per entity path: (rows with the episode timeline, rows with the sim_time timeline, static rows).
+type Counts = BTreeMap<String, (usize, usize, usize)>;
+
+// Decode every recording-store chunk of an .rrd file and count its rows per entity path.
+fn read_counts(path: &std::path::Path) -> (Counts, usize) {
+    let file = std::fs::File::open(path).expect("open rrd");
+    let mut counts = Counts::new();
+    let mut blueprint_chunks = 0;
+    for msg in re_log_encoding::DecoderApp::decode_lazy(BufReader::new(file)) {
+        let msg = msg.expect("decode message");
+        if let LogMsg::ArrowMsg(store, arrow) = &msg {
+            let chunk = Chunk::from_arrow_msg(arrow).expect("chunk from arrow");
+            if store.kind() == StoreKind::Blueprint {
+                blueprint_chunks += 1;
+                continue;
+            }
+            let e = counts
+                .entry(chunk.entity_path().to_string().trim_start_matches('/').to_string())
+                .or_default();
+            let has = |name: &str| chunk.timelines().keys().any(|k| k.as_str() == name);
+            if chunk.is_static() {
+                e.2 += chunk.num_rows();
+            } else {
+                if has(paths::EPISODE_TIMELINE) {
+                    e.0 += chunk.num_rows();
+                }
+                if has(paths::SIM_TIME_TIMELINE) {
+                    e.1 += chunk.num_rows();
+                }
+            }
+        }
+    }
+    (counts, blueprint_chunks)
+}
+
+#[test]
+fn design_run_round_trips_through_rrd() {
+    let dir = std::env::temp_dir().join(format!("task2morph_record_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("run.rrd");
+
+    let lib = ComponentLibrary::default_library().unwrap();
+    let bounds = DesignBounds::default();
+    let terms_of = |e: u64| {
+        vec![
+            ("distance".to_string(), 1.0 / (1.0 + e as f64)),
+            ("control".to_string(), 0.1 * e as f64),
+        ]
+    };
+
+    let model = flip_box(19.5, 0.0, [4.0, 4.0, 9.0], 0.25).unwrap();
+    let n = model.ndof;
+    let controls: Vec<Vec<f64>> = (0..STEPS).map(|_| vec![0.3, 0.0, 0.0, 0.2, 0.2, 0.2, 0.2]).collect();
+    let rollout = simulate(
+        &model,
+        &vec![0.0; n],
+        &vec![0.0; n],
+        &controls,
+        RecordOptions {
+            tape: false,
+            contacts: true,
+        },
+    )
+    .unwrap();
+
+    let num_bodies;
+    {
+        let mut rec = Recorder::save(&path).unwrap();
+        let mut last = None;
+        for e in 0..EPISODES {
+            let p = [1.0 + 0.05 * e as f64; 9];
+            let geometry = finger_geometry(&p, lib, &bounds).unwrap();
+            let terms = terms_of(e);
+            let loss = terms.iter().map(|t| t.1).sum();
+            rec.log_episode(
+                e,
+                &EpisodeRecord {
+                    loss,
+                    terms: &terms,
+                    morph: &p,
+                    geometry: Some(&geometry),
+                },
+            )
+            .unwrap();
+            last = Some(geometry);
+        }
+        let geometry = last.unwrap();
+        num_bodies = geometry.bodies.len();
+        let mut record = rollout_record_from_sim(&model, &rollout, &[[15.0, 0.0, 5.0]]).unwrap();
+        assert_eq!(record.num_states(), STEPS + 1);
+        assert_eq!(record.objects.len(), 1, "the box is an object");
+        assert_eq!(attach_finger_meshes(&mut record, &geometry), num_bodies);
+        rec.log_best_rollout(EPISODES - 1, &record).unwrap();
+        rec.flush().unwrap();
+    }
+
+    let (counts, blueprint_chunks) = read_counts(&path);
+    assert!(blueprint_chunks > 0, "the layout is embedded in the recording");
+    let get = |p: &str| {
+        *counts
+            .get(p)
+            .unwrap_or_else(|| panic!("entity {p} missing; have {:?}", counts.keys().collect::<Vec<_>>()))
+    };
+
+    // One loss point per episode, one series-name row.
+    assert_eq!(get(paths::LOSS).0, EPISODES as usize);
+    assert_eq!(get(paths::LOSS).2, 1);
+    for name in ["distance", "control"] {
+        assert_eq!(get(&paths::loss_term(name)).0, EPISODES as usize);
+    }
+    for k in 0..9 {
+        assert_eq!(get(&paths::morph_param(k)).0, EPISODES as usize);
+    }
+    // The loss is not stamped with sim_time.
+    assert_eq!(get(paths::LOSS).1, 0);
+
+    // Finger design: a mesh and a cage per body per episode.
+    let lib_names: BTreeSet<String> = counts
+        .keys()
+        .filter(|k| k.starts_with(&format!("{}/", paths::FINGER_MESHES)))
+        .cloned()
+        .collect();
+    assert_eq!(lib_names.len(), num_bodies);
+    for k in &lib_names {
+        assert_eq!(get(k).0, EPISODES as usize);
+    }
+    let cages = counts
+        .keys()
+        .filter(|k| k.starts_with(&format!("{}/", paths::CAGES)))
+        .count();
+    assert_eq!(cages, num_bodies);
+    assert_eq!(get(paths::CAGE_HANDLES).0, EPISODES as usize);
+
+    // Rollout over sim_time: one transform per step per link and object.
+    let states = STEPS + 1;
+    let link0 = paths::link(0, &model.links[0].name);
+    assert_eq!(get(&link0).1, states);
+    assert!(counts.contains_key(&format!("{link0}/mesh")));
+    let object = counts
+        .keys()
+        .find(|k| k.starts_with(&format!("{}/", paths::OBJECTS)) && !k.ends_with("/box"))
+        .expect("object entity")
+        .clone();
+    assert_eq!(get(&object).1, states);
+    assert!(counts.contains_key(&format!("{object}/box")));
+    assert_eq!(get(paths::TIP).1, states);
+    assert!(get(paths::TIP_TRAIL).1 > 0);
+    assert_eq!(get(paths::CONTACTS).1, states);
+    assert_eq!(get(paths::CONTACT_FORCES).1, states);
+    assert_eq!(get(paths::TARGETS).1, 1);
+    assert_eq!(get(paths::GROUND).1, 1);
+
+    // The layout file encodes and decodes as a blueprint store.
+    let rbl = dir.join("layout.rbl");
+    task2morph::record::write_layout(&rbl).unwrap();
+    let file = std::fs::File::open(&rbl).unwrap();
+    let mut kinds = BTreeSet::new();
+    let mut msgs = 0;
+    for msg in re_log_encoding::DecoderApp::decode_lazy(BufReader::new(file)) {
+        let msg = msg.unwrap();
+        kinds.insert(format!("{:?}", msg.store_id().kind()));
+        msgs += 1;
+    }
+    assert!(msgs > 2);
+    assert_eq!(kinds.into_iter().collect::<Vec<_>>(), vec!["Blueprint"]);
+
+    std::fs::remove_dir_all(&dir).ok();
+}
