@@ -31,7 +31,13 @@ fn read_counts(path: &std::path::Path) -> (Counts, usize) {
                 continue;
             }
             let e = counts
-                .entry(chunk.entity_path().to_string().trim_start_matches('/').to_string())
+                .entry(
+                    chunk
+                        .entity_path()
+                        .to_string()
+                        .trim_start_matches('/')
+                        .to_string(),
+                )
                 .or_default();
             let has = |name: &str| chunk.timelines().keys().any(|k| k.as_str() == name);
             if chunk.is_static() {
@@ -66,7 +72,9 @@ fn design_run_round_trips_through_rrd() {
 
     let model = flip_box(19.5, 0.0, [4.0, 4.0, 9.0], 0.25).unwrap();
     let n = model.ndof;
-    let controls: Vec<Vec<f64>> = (0..STEPS).map(|_| vec![0.3, 0.0, 0.0, 0.2, 0.2, 0.2, 0.2]).collect();
+    let controls: Vec<Vec<f64>> = (0..STEPS)
+        .map(|_| vec![0.3, 0.0, 0.0, 0.2, 0.2, 0.2, 0.2])
+        .collect();
     let rollout = simulate(
         &model,
         &vec![0.0; n],
@@ -111,11 +119,17 @@ fn design_run_round_trips_through_rrd() {
     }
 
     let (counts, blueprint_chunks) = read_counts(&path);
-    assert!(blueprint_chunks > 0, "the layout is embedded in the recording");
+    assert!(
+        blueprint_chunks > 0,
+        "the layout is embedded in the recording"
+    );
     let get = |p: &str| {
-        *counts
-            .get(p)
-            .unwrap_or_else(|| panic!("entity {p} missing; have {:?}", counts.keys().collect::<Vec<_>>()))
+        *counts.get(p).unwrap_or_else(|| {
+            panic!(
+                "entity {p} missing; have {:?}",
+                counts.keys().collect::<Vec<_>>()
+            )
+        })
     };
 
     // One loss point per episode, one series-name row.

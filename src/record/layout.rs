@@ -72,7 +72,7 @@ pub fn blueprint_bytes(blueprint: &Blueprint) -> Result<Vec<u8>, RecordError> {
             _ => None,
         })
         .ok_or_else(|| enc_err(&"the blueprint produced no activation command"))?;
-    let mut encoder = Encoder::local().map_err(|e| enc_err(&e))?;
+    let mut encoder = Encoder::<Vec<u8>>::local().map_err(|e| enc_err(&e))?;
     // Like the Python SDK's `Blueprint.save`: the blueprint store, then its activation command.
     for m in msgs.iter().filter(|m| m.store_id() == &blueprint_id) {
         encoder.append(m).map_err(|e| enc_err(&e))?;

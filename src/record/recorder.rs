@@ -82,10 +82,7 @@ impl Recorder {
         rec.disable_timeline(SIM_TIME_TIMELINE);
         rec.set_time_sequence(EPISODE_TIMELINE, episode as i64);
         if self.named_terms.insert(paths::LOSS.to_string()) {
-            rec.log_static(
-                paths::LOSS,
-                &rerun::SeriesLines::new().with_names(["loss"]),
-            )?;
+            rec.log_static(paths::LOSS, &rerun::SeriesLines::new().with_names(["loss"]))?;
         }
         rec.log(paths::LOSS, &rerun::Scalars::new([ep.loss]))?;
         for (name, value) in ep.terms {
@@ -284,8 +281,6 @@ fn ground_square(origin: [f64; 3], normal: [f64; 3]) -> Vec<[f32; 3]> {
     let v = cross(n, u);
     [(-1., -1.), (1., -1.), (1., 1.), (-1., 1.), (-1., -1.)]
         .iter()
-        .map(|(s, r)| {
-            f32x3([0, 1, 2].map(|k| origin[k] + GROUND_HALF * (s * u[k] + r * v[k])))
-        })
+        .map(|(s, r)| f32x3([0, 1, 2].map(|k| origin[k] + GROUND_HALF * (s * u[k] + r * v[k]))))
         .collect()
 }
