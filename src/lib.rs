@@ -8,5 +8,6 @@
 pub mod cli;
 pub mod morph;
 pub mod optim;
+pub mod record;
 pub mod sim;
 pub mod task;

@@ -44,6 +44,38 @@ pub struct DesignArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Save a Rerun recording of the run to this `.rrd` file.
+    #[arg(long, conflicts_with_all = ["spawn", "connect"])]
+    pub save: Option<PathBuf>,
+    /// Stream the run to a newly spawned Rerun viewer (`rerun` on PATH).
+    #[arg(long, conflicts_with = "connect")]
+    pub spawn: bool,
+    /// Stream the run to a running Rerun viewer at ADDR (`host:port` or a `rerun+http://` URL).
+    #[arg(long, value_name = "ADDR")]
+    pub connect: Option<String>,
+}
+
+// both observers of a run: the progress bar and, optionally, the Rerun recorder.
+struct Observers {
+    progress: Progress,
+    recorder: Option<crate::record::RunRecorder>,
+}
+
+impl EpisodeObserver for Observers {
+    fn on_episode(&mut self, task: &Task, ep: &EpisodeRecord<'_>) {
+        self.progress.on_episode(task, ep);
+        if let Some(r) = &mut self.recorder {
+            r.on_episode(task, ep);
+        }
+    }
+    fn on_best(&mut self, task: &Task, ep: &EpisodeRecord<'_>) {
+        if let Some(r) = &mut self.recorder {
+            r.on_best(task, ep);
+        }
+    }
+    fn on_iteration(&mut self, iteration: usize, loss: f64, episodes: usize) {
+        self.progress.on_iteration(iteration, loss, episodes);
+    }
 }
 
 // the progress bar observer.
@@ -89,12 +121,36 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
             .context("progress bar template")?
             .progress_chars("=> "),
     );
-    let mut progress = Progress {
-        bar,
-        best: f64::INFINITY,
+    let recorder = if let Some(path) = &args.save {
+        Some(
+            crate::record::Recorder::save(path)
+                .with_context(|| format!("opening {}", path.display()))?,
+        )
+    } else if args.spawn {
+        Some(
+            crate::record::Recorder::spawn()
+                .context("spawning a Rerun viewer (is `rerun` on PATH?)")?,
+        )
+    } else if let Some(addr) = &args.connect {
+        Some(
+            crate::record::Recorder::connect(addr)
+                .with_context(|| format!("connecting to a Rerun viewer at {addr}"))?,
+        )
+    } else {
+        None
     };
-    let result = codesign(&task, &options, &mut progress)?;
-    progress.bar.finish_and_clear();
+    let mut observers = Observers {
+        progress: Progress {
+            bar,
+            best: f64::INFINITY,
+        },
+        recorder: recorder.map(crate::record::RunRecorder::new),
+    };
+    let result = codesign(&task, &options, &mut observers)?;
+    observers.progress.bar.finish_and_clear();
+    if let Some(r) = observers.recorder.take() {
+        r.finish(&task).context("writing the Rerun recording")?;
+    }
     let text = serde_json::to_string_pretty(&result)?;
     write_atomic(&args.out, text.as_bytes())?;
     eprintln!(

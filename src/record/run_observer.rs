@@ -1,0 +1,110 @@
+//! Records a co-design run as it happens: an [`EpisodeObserver`] that logs every episode and,
+//! when the loss improves, the best rollout so far.
+
+use crate::morph::finger_geometry;
+use crate::task::{EpisodeObserver, EpisodeRecord as TaskEpisode, Scenario, Task};
+
+use super::episode::EpisodeRecord;
+use super::error::RecordError;
+use super::from_sim::{attach_finger_meshes, rollout_record_from_sim};
+use super::recorder::Recorder;
+
+/// Streams a co-design run to a [`Recorder`]; the first error is kept (see [`RunRecorder::finish`]).
+pub struct RunRecorder {
+    recorder: Recorder,
+    /// Log the best rollout at most once per this many episodes (0 = on every improvement).
+    pub best_interval: usize,
+    last_best: Option<usize>,
+    pending_best: Option<(usize, Vec<f64>, [f64; 9])>,
+    error: Option<RecordError>,
+}
+
+impl RunRecorder {
+    /// Wraps a recorder.
+    pub fn new(recorder: Recorder) -> Self {
+        Self {
+            recorder,
+            best_interval: 10,
+            last_best: None,
+            pending_best: None,
+            error: None,
+        }
+    }
+
+    /// Keeps the first error.
+    fn keep(&mut self, r: Result<(), RecordError>) {
+        if let (Err(e), None) = (r, &self.error) {
+            self.error = Some(e);
+        }
+    }
+
+    /// Logs the best rollout of episode `index` with controls `a` and morphology `p`.
+    fn log_best(
+        &mut self,
+        task: &Task,
+        index: usize,
+        a: &[f64],
+        p: &[f64; 9],
+    ) -> Result<(), RecordError> {
+        let invalid = |e: &dyn std::fmt::Display| RecordError::Invalid(e.to_string());
+        let rollout = task.rollout(a, p).map_err(|e| invalid(&e))?;
+        let design = task.design_f64(p).map_err(|e| invalid(&e))?;
+        let model = task.model.with_design(design).map_err(|e| invalid(&e))?;
+        let targets: Vec<[f64; 3]> = if task.scenario == Scenario::FingerReach {
+            task.features
+                .chunks(3)
+                .map(|c| [c[0], c[1], c[2]])
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let mut record = rollout_record_from_sim(&model, &rollout, &targets)?;
+        let geometry = finger_geometry(p, task.lib, &task.bounds).map_err(|e| invalid(&e))?;
+        attach_finger_meshes(&mut record, &geometry);
+        self.recorder.log_best_rollout(index as u64, &record)
+    }
+
+    /// Logs a best episode still pending, flushes, and returns the first error of the run.
+    pub fn finish(mut self, task: &Task) -> Result<(), RecordError> {
+        if let Some((index, a, p)) = self.pending_best.take() {
+            let r = self.log_best(task, index, &a, &p);
+            self.keep(r);
+        }
+        let r = self.recorder.flush();
+        self.keep(r);
+        match self.error {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+}
+
+impl EpisodeObserver for RunRecorder {
+    fn on_episode(&mut self, task: &Task, ep: &TaskEpisode<'_>) {
+        let geometry = finger_geometry(ep.morph, task.lib, &task.bounds).ok();
+        let terms: Vec<(String, f64)> = ep.terms.iter().map(|(k, v)| (k.to_string(), *v)).collect();
+        let record = EpisodeRecord {
+            loss: ep.loss,
+            terms: &terms,
+            morph: ep.morph,
+            geometry: geometry.as_ref(),
+        };
+        let r = self.recorder.log_episode(ep.index as u64, &record);
+        self.keep(r);
+    }
+
+    fn on_best(&mut self, task: &Task, ep: &TaskEpisode<'_>) {
+        let due = match self.last_best {
+            None => true,
+            Some(last) => ep.index >= last + self.best_interval,
+        };
+        if due {
+            self.last_best = Some(ep.index);
+            self.pending_best = None;
+            let r = self.log_best(task, ep.index, ep.controls, ep.morph);
+            self.keep(r);
+        } else {
+            self.pending_best = Some((ep.index, ep.controls.to_vec(), *ep.morph));
+        }
+    }
+}
