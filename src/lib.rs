@@ -2,10 +2,11 @@
 //!
 //! A differentiable articulated rigid-body simulator with penalty contact ([`sim`]),
 //! cage-based finger morphology, bounded L-BFGS-B co-design and the Task2Morph
-//! task-to-morphology mapping.
+//! task-to-morphology mapping, and the design [`studio`] (egui).
 #![warn(missing_docs)]
 
 pub mod cli;
 pub mod morph;
 pub mod optim;
 pub mod sim;
+pub mod studio;

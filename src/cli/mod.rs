@@ -4,14 +4,15 @@ use clap::{Parser, Subcommand};
 
 pub mod export;
 pub mod gen_assets;
+pub mod studio;
 
 /// Task-inspired robot morphology: simulator, finger morphology and co-design.
 #[derive(Debug, Parser)]
 #[command(name = "task2morph", version, about)]
 pub struct Cli {
-    /// The subcommand to run.
+    /// The subcommand to run; none opens the studio.
     #[command(subcommand)]
-    pub command: Commands,
+    pub command: Option<Commands>,
 }
 
 /// The subcommands.
@@ -21,13 +22,17 @@ pub enum Commands {
     GenAssets(gen_assets::GenAssetsArgs),
     /// Export a designed finger as OBJ meshes plus a URDF.
     Export(export::ExportArgs),
+    /// Open the design studio (the default when no subcommand is given).
+    Studio(studio::StudioArgs),
 }
 
 // dispatch a parsed command line.
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        Commands::GenAssets(args) => gen_assets::run(&args),
-        Commands::Export(args) => export::run(&args),
+        Some(Commands::GenAssets(args)) => gen_assets::run(&args),
+        Some(Commands::Export(args)) => export::run(&args),
+        Some(Commands::Studio(args)) => studio::run(&args),
+        None => studio::run(&studio::StudioArgs::default()),
     }
 }

@@ -1,0 +1,14 @@
+//! Errors of the studio.
+
+use crate::morph::MorphError;
+
+/// Why the studio could not start or update.
+#[derive(Debug, thiserror::Error)]
+pub enum StudioError {
+    /// The finger library or a design could not be built.
+    #[error("morphology: {0}")]
+    Morph(#[from] MorphError),
+    /// The native window could not be opened.
+    #[error("cannot open the studio window: {0}")]
+    Window(String),
+}

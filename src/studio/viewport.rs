@@ -1,0 +1,415 @@
+//! The 3D viewport: the deformed finger meshes, shaded and depth-sorted for egui's painter, with
+//! the cages as wireframes and handle dots on top.
+//!
+//! Everything is drawn with plain egui shapes, so it needs no GPU: vertices are projected by the
+//! [`OrbitCamera`], back faces are culled in screen space, vertices are lit (Lambert, a headlight
+//! plus a fixed key light), and the front faces are sorted far to near (painter's algorithm) into
+//! one [`egui::Mesh`]. That mesh is cached and rebuilt only when the design or the camera changes.
+
+use std::sync::Arc;
+
+use egui::{Color32, Pos2, Rect, Sense, Shape, Stroke, epaint::Vertex};
+
+use super::camera::{OrbitCamera, Projected, cross, dot, normalize};
+use crate::morph::FingerGeometry;
+use crate::morph::cage::{CAGE_FACES, NUM_HANDLES};
+
+/// Label of the button that restores the initial camera.
+pub const RESET_VIEW: &str = "Reset view";
+
+/// Ambient light level.
+const AMBIENT: f32 = 0.22;
+/// Weight of the headlight (light from the eye).
+const HEADLIGHT: f32 = 0.55;
+/// Weight of the fixed key light.
+const KEY_LIGHT: f32 = 0.35;
+/// Direction towards the key light (world, z up), not normalised.
+const KEY_DIR: [f32; 3] = [0.3, -0.6, 0.9];
+/// Viewport background.
+const BACKGROUND: Color32 = Color32::from_rgb(28, 31, 38);
+/// Cage wireframe colour.
+const CAGE_EDGE: Color32 = Color32::from_rgba_premultiplied(120, 200, 255, 170);
+/// Corner handle colour.
+const CORNER_HANDLE: Color32 = Color32::from_rgb(255, 210, 80);
+/// Face-centre handle colour.
+const FACE_HANDLE: Color32 = Color32::from_rgb(90, 230, 200);
+
+/// What the viewport drew in its last frame (for tests and diagnostics).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FrameStats {
+    /// Triangles in the scene.
+    pub triangles_total: usize,
+    /// Front-facing triangles drawn.
+    pub triangles_drawn: usize,
+    /// Screen positions (points) of the cage handles, 14 per cage in handle order, one cage per
+    /// finger structure (palm, knuckle, joint 0, phalanx 0, ..., tip); `[NaN, NaN]` for a handle
+    /// behind the eye.
+    pub handles: Vec<[f32; 2]>,
+    /// Screen position of the centroid of all mesh vertices, if in front of the eye.
+    pub mesh_centroid: Option<[f32; 2]>,
+    /// Screen bounding box `[min x, min y, max x, max y]` of the drawn triangles.
+    pub mesh_bounds: Option<[f32; 4]>,
+    /// The viewport rectangle.
+    pub rect: [f32; 4],
+    /// Times the shaded mesh has been rebuilt (not counting frames served from the cache).
+    pub rebuilds: u64,
+}
+
+/// The deformed finger in world (finger-frame) coordinates, in `f32`, ready to project.
+#[derive(Clone, Debug, Default)]
+struct Scene {
+    /// All vertices of all bodies.
+    positions: Vec<[f32; 3]>,
+    /// Unit vertex normals (area weighted).
+    normals: Vec<[f32; 3]>,
+    /// Base colour of each vertex (per body).
+    colours: Vec<[f32; 3]>,
+    /// All triangles, indexing `positions`.
+    triangles: Vec<[u32; 3]>,
+    /// Cage handles, 14 per structure.
+    handles: Vec<[f32; 3]>,
+    /// Centroid of `positions`.
+    centroid: [f32; 3],
+}
+
+/// The cached shaded frame and the key it was built for.
+#[derive(Clone, Debug)]
+struct CachedFrame {
+    /// Design revision, camera and rectangle the mesh was built for.
+    key: (u64, OrbitCamera, Rect),
+    /// The depth-sorted shaded mesh.
+    mesh: Arc<egui::Mesh>,
+    /// Screen positions of the handles (NaN when behind the eye).
+    handles: Vec<Pos2>,
+}
+
+/// The 3D viewport: camera, scene cache and what was drawn last.
+#[derive(Clone, Debug)]
+pub struct Viewport {
+    camera: OrbitCamera,
+    home: OrbitCamera,
+    scene: Scene,
+    scene_rev: Option<u64>,
+    cache: Option<CachedFrame>,
+    stats: FrameStats,
+    projected: Vec<Option<Projected>>,
+    order: Vec<(f32, u32)>,
+}
+
+impl Viewport {
+    // a viewport whose home camera frames the given geometry.
+    /// A viewport whose home camera frames `geometry`.
+    pub fn new(geometry: &FingerGeometry) -> Self {
+        let mut scene = Scene::default();
+        scene.rebuild(geometry);
+        let (lo, hi) = bounds(&scene.positions);
+        let centre = [
+            0.5 * (lo[0] + hi[0]),
+            0.5 * (lo[1] + hi[1]),
+            0.5 * (lo[2] + hi[2]),
+        ];
+        let radius = 0.5 * dot(sub(hi, lo), sub(hi, lo)).sqrt();
+        let home = OrbitCamera::framing(centre, radius);
+        Self {
+            camera: home,
+            home,
+            scene,
+            scene_rev: None,
+            cache: None,
+            stats: FrameStats::default(),
+            projected: Vec::new(),
+            order: Vec::new(),
+        }
+    }
+
+    /// The current camera.
+    pub fn camera(&self) -> &OrbitCamera {
+        &self.camera
+    }
+
+    /// The current camera, to move it programmatically.
+    pub fn camera_mut(&mut self) -> &mut OrbitCamera {
+        &mut self.camera
+    }
+
+    // restore the camera the viewport started with.
+    /// Restores the initial camera.
+    pub fn reset_view(&mut self) {
+        self.camera = self.home;
+    }
+
+    /// What the last frame drew.
+    pub fn stats(&self) -> &FrameStats {
+        &self.stats
+    }
+
+    // allocate the rest of `ui`, handle orbit/zoom/reset and paint the finger of design revision `rev`.
+    /// Shows the viewport in the remaining space of `ui`: drag to orbit, scroll to zoom, a
+    /// "Reset view" button. `rev` must change whenever `geometry` does.
+    pub fn ui(&mut self, ui: &mut egui::Ui, geometry: &FingerGeometry, rev: u64) {
+        let (rect, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
+        if response.dragged() {
+            let d = response.drag_delta();
+            self.camera.orbit(d.x, d.y);
+        }
+        if response.hovered() {
+            let (scroll, pinch) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
+            if scroll != 0.0 {
+                self.camera.zoom(scroll);
+            }
+            if pinch != 1.0 && pinch > 0.0 {
+                self.camera.zoom(pinch.ln() / 0.004);
+            }
+        }
+        let button_rect =
+            Rect::from_min_size(rect.min + egui::vec2(8.0, 8.0), egui::vec2(92.0, 24.0));
+        if ui.put(button_rect, egui::Button::new(RESET_VIEW)).clicked() {
+            self.reset_view();
+        }
+        if self.scene_rev != Some(rev) {
+            self.scene.rebuild(geometry);
+            self.scene_rev = Some(rev);
+        }
+        let key = (rev, self.camera, rect);
+        if self.cache.as_ref().is_none_or(|c| c.key != key) {
+            self.rebuild_frame(key);
+        }
+        self.paint(ui, rect);
+    }
+
+    // project, cull, light and depth-sort the scene into a new cached mesh and refresh the stats.
+    fn rebuild_frame(&mut self, key: (u64, OrbitCamera, Rect)) {
+        let rect = key.2;
+        let proj = self.camera.projector(rect);
+        let scene = &self.scene;
+        self.projected.clear();
+        self.projected
+            .extend(scene.positions.iter().map(|&p| proj.project(p)));
+        let key_dir = normalize(KEY_DIR);
+        let mut mesh = egui::Mesh::default();
+        mesh.vertices.reserve(scene.positions.len());
+        for (i, pr) in self.projected.iter().enumerate() {
+            let p = scene.positions[i];
+            let n = scene.normals[i];
+            let light = AMBIENT
+                + HEADLIGHT * dot(n, proj.to_eye(p)).max(0.0)
+                + KEY_LIGHT * dot(n, key_dir).max(0.0);
+            let c = scene.colours[i].map(|v| (v * light).clamp(0.0, 1.0) * 255.0);
+            mesh.vertices.push(Vertex {
+                pos: pr.map_or(rect.center(), |q| q.pos),
+                uv: egui::epaint::WHITE_UV,
+                color: Color32::from_rgb(c[0] as u8, c[1] as u8, c[2] as u8),
+            });
+        }
+        self.order.clear();
+        let mut lo = [f32::INFINITY; 2];
+        let mut hi = [f32::NEG_INFINITY; 2];
+        for (t, tri) in scene.triangles.iter().enumerate() {
+            let [Some(a), Some(b), Some(c)] = tri.map(|i| self.projected[i as usize]) else {
+                continue;
+            };
+            let (ab, ac) = (b.pos - a.pos, c.pos - a.pos);
+            // counter-clockwise from outside is clockwise on the y-down screen: area < 0 faces us.
+            if ab.x * ac.y - ab.y * ac.x >= 0.0 {
+                continue;
+            }
+            for q in [a, b, c] {
+                lo = [lo[0].min(q.pos.x), lo[1].min(q.pos.y)];
+                hi = [hi[0].max(q.pos.x), hi[1].max(q.pos.y)];
+            }
+            self.order.push((a.depth + b.depth + c.depth, t as u32));
+        }
+        self.order.sort_unstable_by(|a, b| b.0.total_cmp(&a.0));
+        mesh.indices.reserve(3 * self.order.len());
+        for &(_, t) in &self.order {
+            mesh.indices.extend_from_slice(&scene.triangles[t as usize]);
+        }
+        let handles: Vec<Pos2> = scene
+            .handles
+            .iter()
+            .map(|&h| {
+                proj.project(h)
+                    .map_or(Pos2::new(f32::NAN, f32::NAN), |q| q.pos)
+            })
+            .collect();
+        self.stats = FrameStats {
+            triangles_total: scene.triangles.len(),
+            triangles_drawn: self.order.len(),
+            handles: handles.iter().map(|p| [p.x, p.y]).collect(),
+            mesh_centroid: proj.project(scene.centroid).map(|q| [q.pos.x, q.pos.y]),
+            mesh_bounds: (!self.order.is_empty()).then_some([lo[0], lo[1], hi[0], hi[1]]),
+            rect: [rect.min.x, rect.min.y, rect.max.x, rect.max.y],
+            rebuilds: self.stats.rebuilds + 1,
+        };
+        self.cache = Some(CachedFrame {
+            key,
+            mesh: Arc::new(mesh),
+            handles,
+        });
+    }
+
+    // paint the background, the cached mesh, the cage edges and the handle dots.
+    fn paint(&self, ui: &egui::Ui, rect: Rect) {
+        let painter = ui.painter_at(rect);
+        painter.rect_filled(rect, 0.0, BACKGROUND);
+        let Some(cache) = &self.cache else {
+            return;
+        };
+        painter.add(Shape::Mesh(Arc::clone(&cache.mesh)));
+        let stroke = Stroke::new(1.0, CAGE_EDGE);
+        let edges = cage_edges();
+        for cage in cache.handles.chunks_exact(NUM_HANDLES) {
+            for [a, b] in edges {
+                let (pa, pb) = (cage[a], cage[b]);
+                if pa.is_finite() && pb.is_finite() {
+                    painter.line_segment([pa, pb], stroke);
+                }
+            }
+            for (i, &h) in cage.iter().enumerate() {
+                if h.is_finite() {
+                    let colour = if i < 8 { CORNER_HANDLE } else { FACE_HANDLE };
+                    painter.circle_filled(h, 3.0, colour);
+                }
+            }
+        }
+        painter.text(
+            rect.left_bottom() + egui::vec2(8.0, -8.0),
+            egui::Align2::LEFT_BOTTOM,
+            "drag: orbit · wheel: zoom",
+            egui::FontId::proportional(12.0),
+            Color32::from_gray(150),
+        );
+    }
+}
+
+impl Scene {
+    // copy the deformed meshes (finger frame, q = 0) and one cage per structure into f32 buffers.
+    fn rebuild(&mut self, g: &FingerGeometry) {
+        self.positions.clear();
+        self.colours.clear();
+        self.triangles.clear();
+        self.handles.clear();
+        let mut last_structure = None;
+        for body in &g.bodies {
+            let base = self.positions.len() as u32;
+            let o = body.origin;
+            self.positions.extend(body.mesh.positions.iter().map(|p| {
+                [
+                    (p[0] + o[0]) as f32,
+                    (p[1] + o[1]) as f32,
+                    (p[2] + o[2]) as f32,
+                ]
+            }));
+            let colour = body_colour(body.spec.component);
+            self.colours
+                .extend(std::iter::repeat_n(colour, body.mesh.positions.len()));
+            let n = body.mesh.positions.len() as u32;
+            self.triangles.extend(
+                body.mesh
+                    .triangles
+                    .iter()
+                    .filter(|t| t.iter().all(|&i| i < n))
+                    .map(|t| t.map(|i| i + base)),
+            );
+            if last_structure != Some(body.spec.structure) {
+                last_structure = Some(body.spec.structure);
+                self.handles.extend(
+                    body.cage_in_finger_frame()
+                        .iter()
+                        .map(|h| h.map(|v| v as f32)),
+                );
+            }
+        }
+        self.normals.clear();
+        self.normals.resize(self.positions.len(), [0.0; 3]);
+        for t in &self.triangles {
+            let [a, b, c] = t.map(|i| self.positions[i as usize]);
+            let n = cross(sub(b, a), sub(c, a));
+            for &i in t {
+                let m = &mut self.normals[i as usize];
+                *m = [m[0] + n[0], m[1] + n[1], m[2] + n[2]];
+            }
+        }
+        for n in &mut self.normals {
+            *n = normalize(*n);
+        }
+        let count = self.positions.len().max(1) as f32;
+        let sum = self
+            .positions
+            .iter()
+            .fold([0.0f32; 3], |s, p| [s[0] + p[0], s[1] + p[1], s[2] + p[2]]);
+        self.centroid = sum.map(|v| v / count);
+    }
+}
+
+// base colour (linear 0..1) of a component's bodies.
+fn body_colour(component: &str) -> [f32; 3] {
+    match component {
+        "palm" => [0.62, 0.66, 0.74],
+        c if c.starts_with("knuckle") => [0.55, 0.62, 0.85],
+        c if c.starts_with("joint") => [0.45, 0.55, 0.80],
+        "tip" => [0.95, 0.62, 0.38],
+        _ => [0.85, 0.82, 0.76],
+    }
+}
+
+// the 12 box edges of a cage as handle-index pairs (the quad perimeters of CAGE_FACES, deduplicated).
+fn cage_edges() -> Vec<[usize; 2]> {
+    let mut edges: Vec<[usize; 2]> = Vec::with_capacity(12);
+    for (quad, _) in CAGE_FACES {
+        for k in 0..4 {
+            let (a, b) = (quad[k] as usize, quad[(k + 1) % 4] as usize);
+            let e = [a.min(b), a.max(b)];
+            if !edges.contains(&e) {
+                edges.push(e);
+            }
+        }
+    }
+    edges
+}
+
+// a - b.
+fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+// axis-aligned bounds of points (a unit box for no points).
+fn bounds(points: &[[f32; 3]]) -> ([f32; 3], [f32; 3]) {
+    if points.is_empty() {
+        return ([-1.0; 3], [1.0; 3]);
+    }
+    points.iter().fold(
+        ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]),
+        |(lo, hi), p| {
+            (
+                [lo[0].min(p[0]), lo[1].min(p[1]), lo[2].min(p[2])],
+                [hi[0].max(p[0]), hi[1].max(p[1]), hi[2].max(p[2])],
+            )
+        },
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cage_has_twelve_edges() {
+        assert_eq!(cage_edges().len(), 12);
+    }
+
+    #[test]
+    fn front_face_test_matches_winding() {
+        // a triangle counter-clockwise seen from the eye must have negative screen area.
+        let cam = OrbitCamera::framing([0.0; 3], 1.0);
+        let rect = Rect::from_min_size(Pos2::ZERO, egui::vec2(400.0, 300.0));
+        let proj = cam.projector(rect);
+        let f = proj.forward();
+        let right = normalize(cross(f, [0.0, 0.0, 1.0]));
+        let up = cross(right, f);
+        // seen from the eye (looking along f), right then up is counter-clockwise.
+        let pts = [[0.0; 3], right, up].map(|p| proj.project(p).unwrap().pos);
+        let (ab, ac) = (pts[1] - pts[0], pts[2] - pts[0]);
+        assert!(ab.x * ac.y - ab.y * ac.x < 0.0);
+    }
+}

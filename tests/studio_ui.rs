@@ -1,0 +1,227 @@
+//! Headless UI tests of the studio with egui_kittest (no GPU, no window): sliders found by their
+//! accessibility labels move the cages and meshes the viewport draws; reset buttons restore them.
+
+use egui::accesskit::Role;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
+use task2morph::morph::cage::NUM_HANDLES;
+use task2morph::morph::design::PARAM_NAMES;
+use task2morph::studio::StudioApp;
+
+/// Index of the tip cage among the 9 drawn cages (palm, knuckle, j0, p0, j1, p1, j2, p2, tip).
+const TIP: usize = 8;
+/// Index of the palm cage.
+const PALM: usize = 0;
+
+// a 1200 x 800 studio at P = 1, after its first frames.
+fn harness() -> Harness<'static, StudioApp> {
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1200.0, 800.0))
+        .build_eframe(|_cc| StudioApp::new().expect("the built-in finger library loads"));
+    h.run();
+    h
+}
+
+// the 14 drawn handles of cage `k`.
+fn cage(handles: &[[f32; 2]], k: usize) -> &[[f32; 2]] {
+    &handles[k * NUM_HANDLES..(k + 1) * NUM_HANDLES]
+}
+
+// largest screen distance between corresponding handles.
+fn max_shift(a: &[[f32; 2]], b: &[[f32; 2]]) -> f32 {
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt())
+        .fold(0.0, f32::max)
+}
+
+// mean of the handles of one cage.
+fn mean(h: &[[f32; 2]]) -> [f32; 2] {
+    let n = h.len() as f32;
+    let s = h.iter().fold([0.0; 2], |s, p| [s[0] + p[0], s[1] + p[1]]);
+    [s[0] / n, s[1] / n]
+}
+
+// the screen direction (unit) of the finger's +x axis under the app's current camera.
+fn screen_x_axis(app: &StudioApp) -> [f32; 2] {
+    let r = app.last_frame_stats().rect;
+    let rect = egui::Rect::from_min_max(egui::pos2(r[0], r[1]), egui::pos2(r[2], r[3]));
+    let cam = app.viewport().camera();
+    let t = cam.target;
+    let a = cam.project(t, rect).expect("target visible").pos;
+    let b = cam
+        .project([t[0] + 1.0, t[1], t[2]], rect)
+        .expect("visible")
+        .pos;
+    let d = b - a;
+    let n = d.length();
+    [d.x / n, d.y / n]
+}
+
+#[test]
+fn all_nine_sliders_are_labelled_and_the_finger_is_drawn() {
+    let h = harness();
+    for name in PARAM_NAMES {
+        let _ = h.get_by_role_and_label(Role::Slider, name);
+    }
+    let _ = h.get_by_label("Reset design");
+    let _ = h.get_by_label("Reset view");
+    let st = h.state().last_frame_stats();
+    assert_eq!(st.handles.len(), 9 * NUM_HANDLES);
+    assert!(
+        st.handles
+            .iter()
+            .all(|p| p[0].is_finite() && p[1].is_finite())
+    );
+    assert!(
+        st.triangles_total > 10_000,
+        "{} triangles",
+        st.triangles_total
+    );
+    // a closed mesh seen from outside shows roughly half its triangles.
+    let frac = st.triangles_drawn as f64 / st.triangles_total as f64;
+    assert!((0.3..0.7).contains(&frac), "drawn fraction {frac}");
+    // the whole finger is inside the viewport.
+    let b = st.mesh_bounds.expect("mesh drawn");
+    assert!(
+        b[0] >= st.rect[0] && b[2] <= st.rect[2],
+        "{b:?} vs {:?}",
+        st.rect
+    );
+    assert!(
+        b[1] >= st.rect[1] && b[3] <= st.rect[3],
+        "{b:?} vs {:?}",
+        st.rect
+    );
+}
+
+#[test]
+fn phalanx_2_length_moves_the_tip_along_the_finger_and_not_the_palm() {
+    let mut h = harness();
+    let before = h.state().last_frame_stats().clone();
+    h.get_by_role_and_label(Role::Slider, "phalanx 2 length")
+        .set_value_accesskit(2.0);
+    h.run();
+    let app = h.state();
+    assert!((app.design()[8] - 2.0).abs() < 1e-9, "{:?}", app.design());
+    let after = app.last_frame_stats();
+    // the palm cage stays where it was.
+    assert!(max_shift(cage(&before.handles, PALM), cage(&after.handles, PALM)) < 1e-3);
+    // the tip cage moves, along the screen image of the finger's +x axis.
+    let (m0, m1) = (
+        mean(cage(&before.handles, TIP)),
+        mean(cage(&after.handles, TIP)),
+    );
+    let d = [m1[0] - m0[0], m1[1] - m0[1]];
+    let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
+    assert!(len > 10.0, "tip moved only {len} points");
+    let x = screen_x_axis(app);
+    let cos = (d[0] * x[0] + d[1] * x[1]) / len;
+    assert!(cos > 0.95, "tip moved along {d:?}, +x is {x:?}");
+    // the drawn mesh grows towards the tip and its centroid moves.
+    assert_ne!(before.mesh_bounds, after.mesh_bounds);
+    let (c0, c1) = (before.mesh_centroid.unwrap(), after.mesh_centroid.unwrap());
+    assert!((c1[0] - c0[0]).abs() + (c1[1] - c0[1]).abs() > 1.0);
+}
+
+#[test]
+fn reset_design_restores_the_drawn_handles() {
+    let mut h = harness();
+    let before = h.state().drawn_handles();
+    h.get_by_role_and_label(Role::Slider, "tip end width")
+        .set_value_accesskit(2.5);
+    h.run();
+    let moved = h.state().drawn_handles();
+    assert!(max_shift(cage(&before, TIP), cage(&moved, TIP)) > 5.0);
+    h.get_by_label("Reset design").click();
+    h.run();
+    assert_eq!(h.state().design(), &[1.0; 9]);
+    assert_eq!(h.state().drawn_handles(), before);
+}
+
+#[test]
+fn keyboard_moves_a_slider_and_its_cage() {
+    let mut h = harness();
+    let before = h.state().drawn_handles();
+    h.get_by_role_and_label(Role::Slider, "joint 1 width")
+        .focus();
+    h.run();
+    for _ in 0..5 {
+        h.key_press(egui::Key::ArrowRight);
+        h.run();
+    }
+    let p = h.state().design()[0];
+    assert!(p > 1.0, "joint 1 width is {p}");
+    assert!(max_shift(&before, &h.state().drawn_handles()) > 0.5);
+}
+
+#[test]
+fn sliders_stay_within_the_design_bounds() {
+    let mut h = harness();
+    h.get_by_role_and_label(Role::Slider, "phalanx 0 length")
+        .set_value_accesskit(100.0);
+    h.run();
+    let p = h.state().design()[6];
+    assert!(p <= 3.0 + 1e-12, "phalanx 0 length {p}");
+    let mut app = StudioApp::new().unwrap();
+    assert!(app.set_design([f64::NAN; 9]).is_err());
+    assert!(app.set_design([5.0; 9]).is_err());
+    assert_eq!(app.design(), &[1.0; 9]);
+}
+
+#[test]
+fn dragging_orbits_and_reset_view_restores_the_camera() {
+    let mut h = harness();
+    let before = h.state().drawn_handles();
+    let cam0 = *h.state().viewport().camera();
+    let r = h.state().last_frame_stats().rect;
+    let c = egui::pos2(0.5 * (r[0] + r[2]), 0.5 * (r[1] + r[3]));
+    h.hover_at(c);
+    h.run();
+    h.drag_at(c);
+    h.run();
+    for k in 1..=5 {
+        h.hover_at(c + egui::vec2(20.0 * k as f32, 5.0 * k as f32));
+        h.run();
+    }
+    h.drop_at(c + egui::vec2(100.0, 25.0));
+    h.run();
+    let cam1 = *h.state().viewport().camera();
+    assert!(cam1.yaw < cam0.yaw, "yaw {} -> {}", cam0.yaw, cam1.yaw);
+    assert!(cam1.pitch > cam0.pitch);
+    assert!(max_shift(cage(&before, PALM), cage(&h.state().drawn_handles(), PALM)) > 5.0);
+    h.get_by_label("Reset view").click();
+    h.run();
+    assert_eq!(*h.state().viewport().camera(), cam0);
+    assert_eq!(h.state().drawn_handles(), before);
+}
+
+#[test]
+fn scroll_wheel_zooms_in() {
+    let mut h = harness();
+    let d0 = h.state().viewport().camera().distance;
+    let r = h.state().last_frame_stats().rect;
+    h.hover_at(egui::pos2(0.5 * (r[0] + r[2]), 0.5 * (r[1] + r[3])));
+    h.run();
+    h.event(egui::Event::MouseWheel {
+        unit: egui::MouseWheelUnit::Point,
+        delta: egui::vec2(0.0, 120.0),
+        phase: egui::TouchPhase::Move,
+        source: egui::MouseWheelSource::Unknown,
+        modifiers: egui::Modifiers::NONE,
+    });
+    h.run();
+    let d1 = h.state().viewport().camera().distance;
+    assert!(d1 < 0.9 * d0, "distance {d0} -> {d1}");
+}
+
+#[test]
+fn idle_frames_reuse_the_shaded_mesh() {
+    let mut h = harness();
+    let n = h.state().last_frame_stats().rebuilds;
+    h.run_steps(3);
+    assert_eq!(h.state().last_frame_stats().rebuilds, n);
+    h.state_mut().set_design([1.2; 9]).unwrap();
+    h.step();
+    assert_eq!(h.state().last_frame_stats().rebuilds, n + 1);
+}
