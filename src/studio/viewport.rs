@@ -259,7 +259,7 @@ impl Viewport {
         let stroke = Stroke::new(1.0, CAGE_EDGE);
         let edges = cage_edges();
         for cage in cache.handles.chunks_exact(NUM_HANDLES) {
-            for [a, b] in edges {
+            for &[a, b] in &edges {
                 let (pa, pb) = (cage[a], cage[b]);
                 if pa.is_finite() && pb.is_finite() {
                     painter.line_segment([pa, pb], stroke);
