@@ -61,6 +61,7 @@ fn check_rows<T>(what: &str, rows: &[Vec<T>], count: usize, width: usize) -> Res
 
 impl<const K: usize> Rollout<K> {
     /// Computes the total derivatives of the loss whose partials are `partials`.
+    #[allow(clippy::needless_range_loop)]
     pub fn backward(&self, partials: &LossPartials) -> Result<Gradients<K>, SimError> {
         if !self.has_tape {
             return Err(SimError::BadPartials(

@@ -227,7 +227,9 @@ pub fn flip_box(
     let fixed = JointKind::Fixed;
     let jp = (13.9256, [15.690, 12.769, 12.769]);
     let ph = (15.8184, [17.822, 16.129, 16.129]);
-    let spec: [(&str, JointKind, f64, f64, (f64, [f64; 3]), [f64; 3]); 13] = [
+    // (name, joint, joint offset, body offset, (mass, inertia), box dimensions)
+    type Row = (&'static str, JointKind, f64, f64, (f64, [f64; 3]), [f64; 3]);
+    let spec: [Row; 13] = [
         (
             "palm",
             JointKind::Free2d,

@@ -135,10 +135,11 @@ impl StudioApp {
             .inner;
         if out.reset {
             self.reset_design();
-        } else if out.changed && p != self.p {
-            if let Err(e) = self.set_design(p) {
-                self.error = Some(e.to_string());
-            }
+        } else if out.changed
+            && p != self.p
+            && let Err(e) = self.set_design(p)
+        {
+            self.error = Some(e.to_string());
         }
         egui::CentralPanel::no_frame().show(ui, |ui| {
             self.viewport.ui(ui, &self.geometry, self.revision);
