@@ -161,11 +161,6 @@ impl Viewport {
                 self.camera.zoom(pinch.ln() / 0.004);
             }
         }
-        let button_rect =
-            Rect::from_min_size(rect.min + egui::vec2(8.0, 8.0), egui::vec2(92.0, 24.0));
-        if ui.put(button_rect, egui::Button::new(RESET_VIEW)).clicked() {
-            self.reset_view();
-        }
         if self.scene_rev != Some(rev) {
             self.scene.rebuild(geometry);
             self.scene_rev = Some(rev);
@@ -175,6 +170,13 @@ impl Viewport {
             self.rebuild_frame(key);
         }
         self.paint(ui, rect);
+        // the button goes on top of the painted scene; a reset shows from the next frame on.
+        let button_rect =
+            Rect::from_min_size(rect.min + egui::vec2(8.0, 8.0), egui::vec2(92.0, 24.0));
+        if ui.put(button_rect, egui::Button::new(RESET_VIEW)).clicked() {
+            self.reset_view();
+            ui.ctx().request_repaint();
+        }
     }
 
     // project, cull, light and depth-sort the scene into a new cached mesh and refresh the stats.
