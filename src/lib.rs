@@ -2,7 +2,7 @@
 //!
 //! A differentiable articulated rigid-body simulator with penalty contact ([`sim`]),
 //! cage-based finger morphology, bounded L-BFGS-B co-design and the Task2Morph
-//! task-to-morphology mapping.
+//! task-to-morphology mapping, and the design [`studio`] (egui).
 #![warn(missing_docs)]
 
 pub mod cli;
@@ -10,4 +10,5 @@ pub mod morph;
 pub mod optim;
 pub mod record;
 pub mod sim;
+pub mod studio;
 pub mod task;

@@ -8,14 +8,15 @@ pub mod eval;
 pub mod export;
 pub mod gen_assets;
 pub mod scenarios;
+pub mod studio;
 
 /// Task-inspired robot morphology: simulator, finger morphology and co-design.
 #[derive(Debug, Parser)]
 #[command(name = "task2morph", version, about)]
 pub struct Cli {
-    /// The subcommand to run.
+    /// The subcommand to run; none opens the studio.
     #[command(subcommand)]
-    pub command: Commands,
+    pub command: Option<Commands>,
 }
 
 /// The subcommands.
@@ -33,17 +34,21 @@ pub enum Commands {
     Design(design::DesignArgs),
     /// List the scenarios, their task features and loss terms.
     Scenarios(scenarios::ScenariosArgs),
+    /// Open the design studio (the default when no subcommand is given).
+    Studio(studio::StudioArgs),
 }
 
 // dispatch a parsed command line.
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        Commands::GenAssets(args) => gen_assets::run(&args),
-        Commands::Export(args) => export::run(&args),
-        Commands::Eval(args) => eval::run(&args),
-        Commands::Design(args) => design::run(&args),
-        Commands::Scenarios(args) => scenarios::run(&args),
-        Commands::Bench(args) => bench::run(&args),
+        Some(Commands::GenAssets(args)) => gen_assets::run(&args),
+        Some(Commands::Export(args)) => export::run(&args),
+        Some(Commands::Eval(args)) => eval::run(&args),
+        Some(Commands::Design(args)) => design::run(&args),
+        Some(Commands::Scenarios(args)) => scenarios::run(&args),
+        Some(Commands::Bench(args)) => bench::run(&args),
+        Some(Commands::Studio(args)) => studio::run(&args),
+        None => studio::run(&studio::StudioArgs::default()),
     }
 }
