@@ -206,40 +206,26 @@ fn double_pendulum_matches_analytic_equations() {
     assert!(err < 2e-4, "trajectory error {err:.3e}");
 }
 
-#[test]
-fn bdf2_converges_with_order_two() {
+// Computes the self-convergence order of an integrator on the undamped pendulum over 1 s:
+// log2 of the ratio of successive differences of the final angle at h, h/2, h/4.
+fn self_convergence_order(integrator: Integrator) -> f64 {
     let final_q = |h: f64| {
-        let m = pendulum(1.0, 1.0, 1e-3, 0.0, Integrator::Bdf2, h).unwrap();
+        let m = pendulum(1.0, 1.0, 1e-3, 0.0, integrator, h).unwrap();
         let steps = (1.0 / h).round() as usize;
-        let r = simulate(
-            &m,
-            &[1.0],
-            &[0.0],
-            &vec![vec![0.0]; steps],
-            RecordOptions::default(),
-        )
-        .unwrap();
+        let controls = vec![vec![0.0]; steps];
+        let r = simulate(&m, &[1.0], &[0.0], &controls, RecordOptions::default()).unwrap();
         r.states.last().unwrap().q[0]
     };
     let (a, b, c) = (final_q(4e-3), final_q(2e-3), final_q(1e-3));
-    let order = ((a - b) / (b - c)).abs().log2();
+    ((a - b) / (b - c)).abs().log2()
+}
+
+#[test]
+fn bdf2_converges_with_order_two() {
+    let order = self_convergence_order(Integrator::Bdf2);
     eprintln!("BDF2 self-convergence order: {order:.3}");
     assert!((1.8..2.2).contains(&order), "observed order {order}");
-    let final_q1 = |h: f64| {
-        let m = pendulum(1.0, 1.0, 1e-3, 0.0, Integrator::Bdf1, h).unwrap();
-        let steps = (1.0 / h).round() as usize;
-        let r = simulate(
-            &m,
-            &[1.0],
-            &[0.0],
-            &vec![vec![0.0]; steps],
-            RecordOptions::default(),
-        )
-        .unwrap();
-        r.states.last().unwrap().q[0]
-    };
-    let (a, b, c) = (final_q1(4e-3), final_q1(2e-3), final_q1(1e-3));
-    let order1 = ((a - b) / (b - c)).abs().log2();
+    let order1 = self_convergence_order(Integrator::Bdf1);
     eprintln!("BDF1 self-convergence order: {order1:.3}");
     assert!((0.8..1.2).contains(&order1), "BDF1 observed order {order1}");
 }
