@@ -58,6 +58,32 @@ impl StageProblem<'_> {
         (qd, acc)
     }
 
+    /// Computes `residual(q, qd, acc)` of this stage in any scalar; returns `(r, scale)`.
+    fn eval<T: super::scalar::Real>(
+        &self,
+        model: &Model,
+        prep: &Prepared<T>,
+        ws: &mut Workspace<T>,
+        q: &[T],
+        qd: &[T],
+        acc: &[T],
+    ) -> (Vec<T>, f64) {
+        let mut out = vec![T::zero(); q.len()];
+        let scale = residual(
+            model,
+            prep,
+            q,
+            qd,
+            acc,
+            self.tau_motor,
+            EvalFlags::ALL,
+            ws,
+            &mut out,
+            None,
+        );
+        (out, scale)
+    }
+
     /// Computes the residual at `x` in `f64`; returns `(r, scale)`.
     pub fn eval_f64(
         &self,
@@ -67,20 +93,7 @@ impl StageProblem<'_> {
         x: &[f64],
     ) -> (Vec<f64>, f64) {
         let (qd, acc) = self.velocity_and_acceleration(x);
-        let mut r = vec![0.0; x.len()];
-        let scale = residual(
-            model,
-            prep,
-            x,
-            &qd,
-            &acc,
-            self.tau_motor,
-            EvalFlags::ALL,
-            ws,
-            &mut r,
-            None,
-        );
-        (r, scale)
+        self.eval(model, prep, ws, x, &qd, &acc)
     }
 
     /// Computes the residual at `x` and its total derivative `H = dr/dq` (positions seeded,
@@ -92,32 +105,10 @@ impl StageProblem<'_> {
         ws: &mut Workspace<Dual<N>>,
         x: &[f64],
     ) -> (Vec<f64>, DMatrix<f64>, f64) {
-        let n = x.len();
-        let q: Vec<Dual<N>> = (0..n).map(|i| seeded(x[i], i)).collect();
+        let q: Vec<Dual<N>> = (0..x.len()).map(|i| seeded(x[i], i)).collect();
         let (qd, acc) = self.velocity_and_acceleration(&q);
-        let mut out = vec![Dual::<N>::from(0.0); n];
-        let scale = residual(
-            model,
-            prep,
-            &q,
-            &qd,
-            &acc,
-            self.tau_motor,
-            EvalFlags::ALL,
-            ws,
-            &mut out,
-            None,
-        );
-        let mut h = DMatrix::zeros(n, n);
-        let mut r = vec![0.0; n];
-        for i in 0..n {
-            r[i] = out[i].re;
-            let t = tangent(&out[i]);
-            for k in 0..n {
-                h[(i, k)] = t[k];
-            }
-        }
-        (r, h, scale)
+        let (out, scale) = self.eval(model, prep, ws, &q, &qd, &acc);
+        (out.iter().map(|v| v.re).collect(), jacobian(&out), scale)
     }
 
     /// Computes the partial derivative `∂r/∂qd` at `x` (velocities seeded as independent inputs).
@@ -128,32 +119,17 @@ impl StageProblem<'_> {
         ws: &mut Workspace<Dual<N>>,
         x: &[f64],
     ) -> DMatrix<f64> {
-        let n = x.len();
         let q: Vec<Dual<N>> = x.iter().map(|&v| Dual::<N>::from(v)).collect();
         let (qd_re, acc) = self.velocity_and_acceleration(&q);
-        let qd: Vec<Dual<N>> = (0..n).map(|i| seeded(qd_re[i].re, i)).collect();
-        let mut out = vec![Dual::<N>::from(0.0); n];
-        residual(
-            model,
-            prep,
-            &q,
-            &qd,
-            &acc,
-            self.tau_motor,
-            EvalFlags::ALL,
-            ws,
-            &mut out,
-            None,
-        );
-        let mut rqd = DMatrix::zeros(n, n);
-        for i in 0..n {
-            let t = tangent(&out[i]);
-            for k in 0..n {
-                rqd[(i, k)] = t[k];
-            }
-        }
-        rqd
+        let qd: Vec<Dual<N>> = (0..x.len()).map(|i| seeded(qd_re[i].re, i)).collect();
+        jacobian(&self.eval(model, prep, ws, &q, &qd, &acc).0)
     }
+}
+
+/// The `n × n` matrix of the first `n` derivative directions of `n` dual outputs.
+fn jacobian<const N: usize>(out: &[Dual<N>]) -> DMatrix<f64> {
+    let n = out.len();
+    DMatrix::from_fn(n, n, |i, k| tangent(&out[i])[k])
 }
 
 /// Computes the Euclidean norm.
