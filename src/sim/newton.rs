@@ -1,7 +1,10 @@
-//! Newton's method for one implicit stage, with the exact Jacobian from dual numbers and an
-//! Armijo backtracking line search on `½ |r|²`.
+//! Newton's method for one implicit stage: a chord phase that reuses the Newton matrix of the
+//! previous stage (only `f64` residuals), falling back to exact Newton steps (Jacobian from dual
+//! numbers) with an Armijo backtracking line search on `½ |r|²` when the chord iteration stops
+//! contracting. Converged stages hand their exact Jacobian (computed for the adjoint tape) to the
+//! next stage, so a smooth step costs one dual evaluation and a few `f64` residuals.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Dyn, LU};
 
 use super::dynamics::{EvalFlags, Prepared, Workspace, residual};
 use super::error::SimError;
@@ -32,12 +35,44 @@ pub struct Solved {
     pub q: Vec<f64>,
     /// Velocities.
     pub qd: Vec<f64>,
-    /// Total derivative of the residual with respect to `q` (the Newton matrix `H`).
-    pub h_mat: DMatrix<f64>,
-    /// Partial derivative of the residual with respect to `qd` (zero unless requested).
-    pub r_qd: DMatrix<f64>,
     /// Newton iterations taken.
     pub iterations: usize,
+    /// Exact Jacobian evaluations taken (dual-number residuals).
+    pub jacobians: usize,
+}
+
+/// The exact derivatives of a stage residual at a root, for the adjoint tape.
+pub struct StageJacobian {
+    /// Total derivative `H = dr/dq` (velocities and accelerations follow `q`).
+    pub h_mat: DMatrix<f64>,
+    /// Partial derivative `∂r/∂qd`.
+    pub r_qd: DMatrix<f64>,
+}
+
+/// A factorised Newton matrix kept between stages (the chord matrix), with the stage
+/// coefficients it was built for.
+pub struct NewtonMatrix {
+    lu: LU<f64, Dyn, Dyn>,
+    n: usize,
+    beta_h: f64,
+    ch2: f64,
+}
+
+impl NewtonMatrix {
+    /// Factorises `h_mat`, the Newton matrix of a stage with coefficients `beta_h`, `ch2`.
+    pub fn new(h_mat: DMatrix<f64>, beta_h: f64, ch2: f64) -> Self {
+        Self {
+            n: h_mat.nrows(),
+            lu: h_mat.lu(),
+            beta_h,
+            ch2,
+        }
+    }
+
+    /// Whether this matrix was built for a stage with the same coefficients as `prob`.
+    fn fits(&self, prob: &StageProblem) -> bool {
+        self.beta_h == prob.beta_h && self.ch2 == prob.ch2 && self.n == prob.s1.len()
+    }
 }
 
 impl StageProblem<'_> {
@@ -111,18 +146,26 @@ impl StageProblem<'_> {
         (out.iter().map(|v| v.re).collect(), jacobian(&out), scale)
     }
 
-    /// Computes the partial derivative `∂r/∂qd` at `x` (velocities seeded as independent inputs).
-    pub fn eval_velocity_partial<const N: usize>(
+    /// Computes the residual's exact derivatives at `x` in one pass of `M ≥ 2n` dual directions:
+    /// positions seeded in directions `0..n` (accelerations follow them), velocities seeded as
+    /// independent inputs in `n..2n`; then `H = (∂r/∂q + M/(c h²)) + (∂r/∂qd)/(βh)`. Also returns
+    /// the dual residual, whose directions beyond `2n` carry whatever tangents `prep` holds.
+    pub fn eval_partials<const M: usize>(
         &self,
         model: &Model,
-        prep: &Prepared<Dual<N>>,
-        ws: &mut Workspace<Dual<N>>,
+        prep: &Prepared<Dual<M>>,
+        ws: &mut Workspace<Dual<M>>,
         x: &[f64],
-    ) -> DMatrix<f64> {
-        let q: Vec<Dual<N>> = x.iter().map(|&v| Dual::<N>::from(v)).collect();
-        let (qd_re, acc) = self.velocity_and_acceleration(&q);
-        let qd: Vec<Dual<N>> = (0..x.len()).map(|i| seeded(qd_re[i].re, i)).collect();
-        jacobian(&self.eval(model, prep, ws, &q, &qd, &acc).0)
+    ) -> (StageJacobian, Vec<Dual<M>>) {
+        let n = x.len();
+        let q: Vec<Dual<M>> = (0..n).map(|i| seeded(x[i], i)).collect();
+        let (qd_chained, acc) = self.velocity_and_acceleration(&q);
+        let qd: Vec<Dual<M>> = (0..n).map(|i| seeded(qd_chained[i].re, n + i)).collect();
+        let (out, _) = self.eval(model, prep, ws, &q, &qd, &acc);
+        let ibh = 1.0 / self.beta_h;
+        let r_qd = DMatrix::from_fn(n, n, |i, k| out[i].eps[n + k]);
+        let h_mat = DMatrix::from_fn(n, n, |i, k| out[i].eps[k] + out[i].eps[n + k] * ibh);
+        (StageJacobian { h_mat, r_qd }, out)
     }
 }
 
@@ -137,9 +180,18 @@ fn norm(v: &[f64]) -> f64 {
     v.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
 
-/// Solves one stage by Newton's method from the guess `x0`; with `ws_partial`, also computes
-/// `∂r/∂qd` at the root (for the adjoint), in that separate workspace so `ws_n` keeps the
-/// kinematics of the last `H` evaluation.
+/// Computes the largest absolute entry.
+fn norm_inf(v: &[f64]) -> f64 {
+    v.iter().map(|d| d.abs()).fold(0.0, f64::max)
+}
+
+/// A chord step is kept when it shrinks `|r|` at least by this factor; otherwise the Jacobian
+/// is re-evaluated at the current iterate and the solve continues with exact Newton steps.
+const CHORD_CONTRACTION: f64 = 0.5;
+
+/// Solves one stage from the guess `x0`. `chord` holds the Newton matrix carried over from the
+/// previous stage (used while it contracts, replaced by exact Jacobians when it does not) and on
+/// return the last matrix used, for the next stage.
 #[allow(clippy::too_many_arguments)]
 pub fn solve<const N: usize>(
     model: &Model,
@@ -148,119 +200,147 @@ pub fn solve<const N: usize>(
     prep_n: &Prepared<Dual<N>>,
     ws_f: &mut Workspace<f64>,
     ws_n: &mut Workspace<Dual<N>>,
-    ws_partial: Option<&mut Workspace<Dual<N>>>,
+    chord: &mut Option<NewtonMatrix>,
     x0: Vec<f64>,
 ) -> Result<Solved, SimError> {
     let opts = model.options.newton;
     let n = x0.len();
     let mut x = x0;
-    let (mut r, mut h, mut scale) = prob.eval_dual(model, prep_n, ws_n, &x);
     let tol = |scale: f64| opts.rtol * scale;
+    let mut jacobians = 0;
+    let (mut r, mut scale);
+    // `exact`: the matrix in `chord` is the Jacobian at the current `x`.
+    let mut exact;
+    match chord.take() {
+        Some(m) if m.fits(prob) => {
+            (r, scale) = prob.eval_f64(model, prep_f, ws_f, &x);
+            *chord = Some(m);
+            exact = false;
+        }
+        _ => {
+            let (r0, h0, s0) = prob.eval_dual(model, prep_n, ws_n, &x);
+            (r, scale) = (r0, s0);
+            *chord = Some(NewtonMatrix::new(h0, prob.beta_h, prob.ch2));
+            jacobians += 1;
+            exact = true;
+        }
+    }
+    let fail = |iterations: usize, rn: f64, scale: f64| SimError::NewtonFailed {
+        step: prob.step,
+        stage: prob.name,
+        iterations,
+        residual: rn,
+        tolerance: tol(scale),
+    };
     let mut iterations = 0;
     let mut failures = 0;
+    let mut xt = vec![0.0; n];
     loop {
         let rn = norm(&r);
         if !rn.is_finite() {
-            return Err(SimError::NewtonFailed {
-                step: prob.step,
-                stage: prob.name,
-                iterations,
-                residual: rn,
-                tolerance: tol(scale),
-            });
+            return Err(fail(iterations, rn, scale));
         }
         if rn <= tol(scale) {
             break;
         }
         if iterations >= opts.max_iter {
-            return Err(SimError::NewtonFailed {
-                step: prob.step,
-                stage: prob.name,
-                iterations,
-                residual: rn,
-                tolerance: tol(scale),
-            });
+            return Err(fail(iterations, rn, scale));
         }
         iterations += 1;
-        let lu = h.clone().lu();
+        let lu = &chord.as_ref().expect("a Newton matrix is set above").lu;
         let dx = lu
             .solve(&DVector::from_column_slice(&r))
             .ok_or(SimError::Singular { step: prob.step })?;
         // Step-size test: the Newton step estimates the remaining error of x; below 1e-13
         // relative, x is a root to working precision (|r| may sit on the round-off floor).
-        let dx_inf = dx.iter().map(|d| d.abs()).fold(0.0, f64::max);
-        let x_norm = x.iter().map(|v| v.abs()).fold(0.0, f64::max);
-        if dx_inf <= 1e-13 * (1.0 + x_norm) {
+        let x_inf = norm_inf(&x);
+        if exact && norm_inf(dx.as_slice()) <= 1e-13 * (1.0 + x_inf) {
             break;
         }
+        if !exact {
+            // Chord step: keep it if it contracts, else refresh the Jacobian at x.
+            for i in 0..n {
+                xt[i] = x[i] - dx[i];
+            }
+            let (rt, st) = prob.eval_f64(model, prep_f, ws_f, &xt);
+            let rtn = norm(&rt);
+            if rtn.is_finite() && rtn <= CHORD_CONTRACTION * rn {
+                x.copy_from_slice(&xt);
+                (r, scale) = (rt, st);
+                if norm_inf(dx.as_slice()) <= 4.0 * f64::EPSILON * (1.0 + x_inf) {
+                    break;
+                }
+            } else {
+                let (r0, h0, s0) = prob.eval_dual(model, prep_n, ws_n, &x);
+                (r, scale) = (r0, s0);
+                *chord = Some(NewtonMatrix::new(h0, prob.beta_h, prob.ch2));
+                jacobians += 1;
+                exact = true;
+            }
+            continue;
+        }
+        // Exact Newton step with an Armijo backtracking line search.
         let mut s = 1.0;
-        let mut accepted = false;
-        let mut xt = vec![0.0; n];
+        let mut accepted = None;
         let mut best = (f64::INFINITY, 1.0);
-        for ls in 0..=opts.max_line_search {
+        for _ in 0..=opts.max_line_search {
             for i in 0..n {
                 xt[i] = x[i] - s * dx[i];
             }
-            let rt_norm = if ls == 0 {
-                let e = prob.eval_dual(model, prep_n, ws_n, &xt);
-                let nn = norm(&e.0);
-                (r, h, scale) = (e.0, e.1, e.2);
-                nn
-            } else {
-                norm(&prob.eval_f64(model, prep_f, ws_f, &xt).0)
-            };
+            let (rt, st) = prob.eval_f64(model, prep_f, ws_f, &xt);
+            let rt_norm = norm(&rt);
             if rt_norm < best.0 {
                 best = (rt_norm, s);
             }
             if rt_norm * rt_norm <= (1.0 - 2e-4 * s) * rn * rn {
-                accepted = true;
+                accepted = Some((rt, st));
                 break;
             }
             s *= 0.5;
         }
-        if accepted {
-            failures = 0;
-        } else {
-            // The residual is only piecewise smooth (contacts switch inside the solve): take
-            // the best trial step and keep iterating; give up after repeated failures.
-            failures += 1;
-            s = best.1;
-            if failures > 10 || !best.0.is_finite() {
-                let (r0, _, sc0) = prob.eval_dual(model, prep_n, ws_n, &x);
-                return Err(SimError::NewtonFailed {
-                    step: prob.step,
-                    stage: prob.name,
-                    iterations,
-                    residual: norm(&r0),
-                    tolerance: tol(sc0),
-                });
+        match accepted {
+            Some((rt, st)) => {
+                failures = 0;
+                (r, scale) = (rt, st);
             }
-            for i in 0..n {
-                xt[i] = x[i] - s * dx[i];
+            None => {
+                // The residual is only piecewise smooth (contacts switch inside the solve): take
+                // the best trial step and keep iterating; give up after repeated failures.
+                failures += 1;
+                s = best.1;
+                if failures > 10 || !best.0.is_finite() {
+                    let (r0, s0) = prob.eval_f64(model, prep_f, ws_f, &x);
+                    return Err(fail(iterations, norm(&r0), s0));
+                }
+                for i in 0..n {
+                    xt[i] = x[i] - s * dx[i];
+                }
+                (r, scale) = prob.eval_f64(model, prep_f, ws_f, &xt);
             }
         }
-        let step_inf = dx.iter().map(|d| (s * d).abs()).fold(0.0, f64::max);
-        let x_inf = x.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        let step_inf = s * norm_inf(dx.as_slice());
         x.copy_from_slice(&xt);
         if s < 1.0 {
-            (r, h, scale) = prob.eval_dual(model, prep_n, ws_n, &x);
+            // A damped step: the next step needs the Jacobian at the new iterate.
+            let (r0, h0, s0) = prob.eval_dual(model, prep_n, ws_n, &x);
+            (r, scale) = (r0, s0);
+            *chord = Some(NewtonMatrix::new(h0, prob.beta_h, prob.ch2));
+            jacobians += 1;
+        } else {
+            // A full step: carry on with this matrix as a chord.
+            exact = false;
         }
         // A full-precision Newton step that moves x by round-off only: x is the root to
         // machine precision even if |r| sits above rtol·scale at the round-off floor.
-        if accepted && step_inf <= 4.0 * f64::EPSILON * (1.0 + x_inf) {
+        if failures == 0 && step_inf <= 4.0 * f64::EPSILON * (1.0 + x_inf) {
             break;
         }
     }
     let (qd, _) = prob.velocity_and_acceleration(&x);
-    let r_qd = match ws_partial {
-        Some(ws) => prob.eval_velocity_partial(model, prep_n, ws, &x),
-        None => DMatrix::zeros(n, n),
-    };
     Ok(Solved {
         q: x,
         qd,
-        h_mat: h,
-        r_qd,
         iterations,
+        jacobians,
     })
 }

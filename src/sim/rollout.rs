@@ -1,7 +1,7 @@
 //! Forward simulation: integrate a control sequence, record states and variables, and keep the
 //! tape (per stage: `LU(H^T)`, `M`, `dr/dqd`, `dr/dP`) the adjoint pass needs.
 
-use nalgebra::{DMatrix, Dyn, LU, Vector3};
+use nalgebra::{DMatrix, Dyn, LU};
 
 use super::contact::ContactForce;
 use super::design::DesignParams;
@@ -9,8 +9,8 @@ use super::dynamics::{EvalFlags, Prepared, Workspace, mass_matrix, residual, var
 use super::error::{SimError, check_finite};
 use super::integrator::StageTable;
 use super::model::{Integrator, Model};
-use super::newton::{StageProblem, solve};
-use super::scalar::{Dual, seeded, tangent};
+use super::newton::{NewtonMatrix, StageProblem, solve};
+use super::scalar::{Dual, seeded};
 
 /// The state after one step.
 #[derive(Clone, Debug, PartialEq)]
@@ -54,6 +54,8 @@ pub struct RolloutStats {
     pub max_newton_iterations: usize,
     /// Stages solved.
     pub stages: usize,
+    /// Exact Jacobian evaluations inside the Newton solves (the adjoint tape's are not counted).
+    pub newton_jacobians: usize,
     /// Steps redone as backward-Euler substeps after a failed Newton solve.
     pub fallback_substeps: usize,
 }
@@ -113,7 +115,8 @@ pub fn simulate_with_design<const K: usize>(
     simulate_dispatch::<K>(model, q0, qd0, controls, Some(design), record)
 }
 
-/// Chooses the dual width for the Newton Jacobian (at least `n` directions).
+/// Chooses the dual widths: `N ≥ n` directions for Newton Jacobians and `W ≥ 2n (+ K)` for the
+/// tape's one pass over position, velocity (and design) partials.
 fn simulate_dispatch<const K: usize>(
     model: &Model,
     q0: &[f64],
@@ -122,10 +125,27 @@ fn simulate_dispatch<const K: usize>(
     design: Option<&DesignParams<Dual<K>>>,
     record: RecordOptions,
 ) -> Result<Rollout<K>, SimError> {
-    match model.ndof {
-        0..=4 => simulate_impl::<4, K>(model, q0, qd0, controls, design, record),
-        5..=8 => simulate_impl::<8, K>(model, q0, qd0, controls, design, record),
-        9..=16 => simulate_impl::<16, K>(model, q0, qd0, controls, design, record),
+    let n = model.ndof;
+    let need = 2 * n + if design.is_some() { K } else { 0 };
+    macro_rules! run {
+        ($n:literal, $w:literal) => {
+            simulate_impl::<$n, $w, K>(model, q0, qd0, controls, design, record)
+        };
+    }
+    match (n, need) {
+        (0..=4, 0..=8) => run!(4, 8),
+        (0..=4, 9..=12) => run!(4, 12),
+        (0..=4, 13..=16) => run!(4, 16),
+        (0..=4, 17..=20) => run!(4, 20),
+        (0..=4, 21..=24) => run!(4, 24),
+        (5..=8, 0..=16) => run!(8, 16),
+        (5..=8, 17..=20) => run!(8, 20),
+        (5..=8, 21..=24) => run!(8, 24),
+        (5..=8, 25..=28) => run!(8, 28),
+        (5..=8, 29..=32) => run!(8, 32),
+        (9..=16, 0..=32) => run!(16, 32),
+        (9..=16, 33..=40) => run!(16, 40),
+        (9..=16, 41..=48) => run!(16, 48),
         _ => Err(SimError::TooManyDofs(model.ndof)),
     }
 }
@@ -161,36 +181,56 @@ fn validate_inputs(
     Ok(())
 }
 
-/// Computes the variables and their derivative tapes at `q` (from the last dual evaluations).
-fn record_variables<const N: usize, const K: usize>(
+/// Computes the variables and their derivative tapes from the last evaluation in `ws`, whose
+/// positions were seeded in dual directions `0..n` and design tangents in `2n..2n + K`.
+fn record_variables<const W: usize, const K: usize>(
     model: &Model,
-    prep_n: &Prepared<Dual<N>>,
-    ws_n: &Workspace<Dual<N>>,
-    design_vars: Option<Vec<Vector3<Dual<K>>>>,
+    prep: &Prepared<Dual<W>>,
+    ws: &Workspace<Dual<W>>,
+    has_design: bool,
 ) -> (Vec<[f64; 3]>, VariableTape<K>) {
     let n = model.ndof;
-    let vars = variables(model, prep_n, ws_n);
+    let vars = variables(model, prep, ws);
     let mut values = Vec::with_capacity(vars.len());
     let mut dq = vec![0.0; 3 * vars.len() * n];
+    let mut dp = vec![[0.0; K]; 3 * vars.len()];
     for (k, v) in vars.iter().enumerate() {
         values.push([v.x.re, v.y.re, v.z.re]);
         for c in 0..3 {
-            let t = tangent(&v[c]);
-            dq[(3 * k + c) * n..(3 * k + c + 1) * n].copy_from_slice(&t[..n]);
+            let row = 3 * k + c;
+            dq[row * n..(row + 1) * n].copy_from_slice(&v[c].eps[..n]);
+            if has_design {
+                dp[row].copy_from_slice(&v[c].eps[2 * n..2 * n + K]);
+            }
         }
     }
-    let dp = match design_vars {
-        Some(dv) => dv
-            .iter()
-            .flat_map(|v| [tangent(&v.x), tangent(&v.y), tangent(&v.z)])
-            .collect(),
-        None => vec![[0.0; K]; 3 * vars.len()],
-    };
     (values, VariableTape { dq, dp })
 }
 
-/// The rollout proper, with `N` dual directions for the Newton Jacobian.
-fn simulate_impl<const N: usize, const K: usize>(
+/// Lifts a design tangent `x` (K directions) into directions `offset..offset + K` of `W`.
+fn lift<const K: usize, const W: usize>(x: &Dual<K>, offset: usize) -> Dual<W> {
+    let mut eps = [0.0; W];
+    eps[offset..offset + K].copy_from_slice(&x.eps);
+    Dual::new(x.re, eps)
+}
+
+/// Computes the variables at `q` in `f64` (no derivatives).
+fn variable_values(
+    model: &Model,
+    prep: &Prepared<f64>,
+    ws: &mut Workspace<f64>,
+    q: &[f64],
+) -> Vec<[f64; 3]> {
+    let zero = vec![0.0; q.len()];
+    super::dynamics::kinematics(model, prep, q, &zero, ws);
+    variables(model, prep, ws)
+        .iter()
+        .map(|v| [v.x, v.y, v.z])
+        .collect()
+}
+
+/// The rollout proper, with `N` dual directions for Newton Jacobians and `W` for the tape.
+fn simulate_impl<const N: usize, const W: usize, const K: usize>(
     model: &Model,
     q0: &[f64],
     qd0: &[f64],
@@ -211,11 +251,16 @@ fn simulate_impl<const N: usize, const K: usize>(
     };
     let prep_f = Prepared::new(model, &design_f);
     let prep_n: Prepared<Dual<N>> = Prepared::new(model, &design_f.map(|&x| Dual::<N>::from(x)));
-    let prep_k: Option<Prepared<Dual<K>>> = design.map(|d| Prepared::new(model, d));
+    // The tape's scalar: positions in directions 0..n, velocities n..2n, design 2n..2n+K.
+    let prep_w: Prepared<Dual<W>> = match design {
+        Some(d) => Prepared::new(model, &d.map(|x| lift::<K, W>(x, 2 * n))),
+        None => Prepared::new(model, &design_f.map(|&x| Dual::<W>::from(x))),
+    };
+    let has_design = design.is_some();
     let mut ws_f = Workspace::default();
     let mut ws_n = Workspace::default();
-    let mut ws_partial = Workspace::default();
-    let mut ws_k = Workspace::default();
+    let mut ws_w = Workspace::default();
+    let mut chord: Option<NewtonMatrix> = None;
     let (_, motor_b) = model.motor_map();
 
     let mut pq: Vec<Vec<f64>> = vec![q0.to_vec()];
@@ -227,16 +272,10 @@ fn simulate_impl<const N: usize, const K: usize>(
     let mut contacts = Vec::new();
 
     // Variables of the initial state.
-    let q0d: Vec<Dual<N>> = (0..n).map(|i| seeded(q0[i], i)).collect();
-    let qd0d: Vec<Dual<N>> = qd0.iter().map(|&v| Dual::<N>::from(v)).collect();
-    super::dynamics::kinematics(model, &prep_n, &q0d, &qd0d, &mut ws_n);
-    let dvars0 = prep_k.as_ref().map(|pk| {
-        let qk: Vec<Dual<K>> = q0.iter().map(|&v| Dual::<K>::from(v)).collect();
-        let qdk: Vec<Dual<K>> = qd0.iter().map(|&v| Dual::<K>::from(v)).collect();
-        super::dynamics::kinematics(model, pk, &qk, &qdk, &mut ws_k);
-        variables(model, pk, &ws_k)
-    });
-    let (v0, vt0) = record_variables::<N, K>(model, &prep_n, &ws_n, dvars0);
+    let q0d: Vec<Dual<W>> = (0..n).map(|i| seeded(q0[i], i)).collect();
+    let qd0d: Vec<Dual<W>> = qd0.iter().map(|&v| Dual::<W>::from(v)).collect();
+    super::dynamics::kinematics(model, &prep_w, &q0d, &qd0d, &mut ws_w);
+    let (v0, vt0) = record_variables::<W, K>(model, &prep_w, &ws_w, has_design);
     let mut states = vec![StepState {
         q: q0.to_vec(),
         qd: qd0.to_vec(),
@@ -291,13 +330,8 @@ fn simulate_impl<const N: usize, const K: usize>(
                     step,
                     name: table.name,
                 };
-                let partial = if record.tape {
-                    Some(&mut ws_partial)
-                } else {
-                    None
-                };
                 let solved = match solve::<N>(
-                    model, &prob, &prep_f, &prep_n, &mut ws_f, &mut ws_n, partial, x0,
+                    model, &prob, &prep_f, &prep_n, &mut ws_f, &mut ws_n, &mut chord, x0,
                 ) {
                     Ok(s) => s,
                     Err(e) => {
@@ -308,61 +342,50 @@ fn simulate_impl<const N: usize, const K: usize>(
                 stats.newton_iterations += solved.iterations;
                 stats.max_newton_iterations = stats.max_newton_iterations.max(solved.iterations);
                 stats.stages += 1;
+                stats.newton_jacobians += solved.jacobians;
                 let point = pq.len();
                 let is_step_end = si == last_stage;
-                // Variables from the dual workspace of the converged evaluation.
-                let mut dvars = None;
                 if record.tape {
+                    // Exact partials at the root in one dual pass; H also becomes the next
+                    // stage's chord matrix.
+                    let (jac, out) = prob.eval_partials::<W>(model, &prep_w, &mut ws_w, &solved.q);
+                    let lu_t = jac.h_mat.transpose().lu();
+                    chord = Some(NewtonMatrix::new(jac.h_mat, prob.beta_h, prob.ch2));
                     let mass = mass_matrix(model, &prep_f, &solved.q, &mut ws_f);
-                    let mut r_p = vec![[0.0; K]; n];
-                    if let Some(pk) = &prep_k {
-                        let qk: Vec<Dual<K>> =
-                            solved.q.iter().map(|&v| Dual::<K>::from(v)).collect();
-                        let qdk: Vec<Dual<K>> =
-                            solved.qd.iter().map(|&v| Dual::<K>::from(v)).collect();
-                        let acck: Vec<Dual<K>> = (0..n)
-                            .map(|i| Dual::<K>::from((solved.q[i] - s1[i]) / prob.ch2))
-                            .collect();
-                        let mut out = vec![Dual::<K>::from(0.0); n];
-                        residual(
-                            model,
-                            pk,
-                            &qk,
-                            &qdk,
-                            &acck,
-                            &tau_motor,
-                            EvalFlags::ALL,
-                            &mut ws_k,
-                            &mut out,
-                            None,
-                        );
-                        for i in 0..n {
-                            r_p[i] = tangent(&out[i]);
-                        }
-                        if is_step_end {
-                            dvars = Some(variables(model, pk, &ws_k));
-                        }
-                    }
+                    let r_p = out
+                        .iter()
+                        .map(|o| {
+                            let mut row = [0.0; K];
+                            if has_design {
+                                row.copy_from_slice(&o.eps[2 * n..2 * n + K]);
+                            }
+                            row
+                        })
+                        .collect();
                     stages.push(StageTape {
                         table: table.clone(),
                         control: t,
                         point,
-                        lu_t: solved.h_mat.transpose().lu(),
+                        lu_t,
                         mass: DMatrix::from_row_slice(n, n, &mass),
-                        r_qd: solved.r_qd.clone(),
+                        r_qd: jac.r_qd,
                         r_p,
                     });
                 }
                 if is_step_end {
-                    let (vals, vt) = record_variables::<N, K>(model, &prep_n, &ws_n, dvars);
+                    let vals = if record.tape {
+                        let (vals, vt) =
+                            record_variables::<W, K>(model, &prep_w, &ws_w, has_design);
+                        var_tape.push(vt);
+                        vals
+                    } else {
+                        variable_values(model, &prep_f, &mut ws_f, &solved.q)
+                    };
                     states.push(StepState {
                         q: solved.q.clone(),
                         qd: solved.qd.clone(),
                         variables: vals,
                     });
-                    if record.tape {
-                        var_tape.push(vt);
-                    }
                     if record.contacts {
                         let mut rep = Vec::new();
                         let acc: Vec<f64> =
