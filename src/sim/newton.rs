@@ -4,7 +4,7 @@
 //! contracting. Converged stages hand their exact Jacobian (computed for the adjoint tape) to the
 //! next stage, so a smooth step costs one dual evaluation and a few `f64` residuals.
 
-use nalgebra::{DMatrix, DVector, Dyn, LU};
+use nalgebra::{DMatrix, DVector};
 
 use super::dynamics::{EvalFlags, Prepared, Workspace, residual};
 use super::error::SimError;
@@ -49,24 +49,40 @@ pub struct StageJacobian {
     pub r_qd: DMatrix<f64>,
 }
 
-/// A factorised Newton matrix kept between stages (the chord matrix), with the stage
-/// coefficients it was built for.
+/// The inverse of a Newton matrix kept between stages (the chord matrix, refined by Broyden
+/// updates), with the stage coefficients it was built for.
 pub struct NewtonMatrix {
-    lu: LU<f64, Dyn, Dyn>,
+    inv: DMatrix<f64>,
     n: usize,
     beta_h: f64,
     ch2: f64,
 }
 
 impl NewtonMatrix {
-    /// Factorises `h_mat`, the Newton matrix of a stage with coefficients `beta_h`, `ch2`.
-    pub fn new(h_mat: DMatrix<f64>, beta_h: f64, ch2: f64) -> Self {
-        Self {
-            n: h_mat.nrows(),
-            lu: h_mat.lu(),
+    /// Inverts `h_mat`, the Newton matrix of a stage with coefficients `beta_h`, `ch2`; `None`
+    /// if it is singular.
+    pub fn new(h_mat: DMatrix<f64>, beta_h: f64, ch2: f64) -> Option<Self> {
+        let n = h_mat.nrows();
+        let inv = h_mat.lu().try_inverse()?;
+        inv.iter().all(|v| v.is_finite()).then_some(Self {
+            inv,
+            n,
             beta_h,
             ch2,
+        })
+    }
+
+    /// Applies Broyden's ("good") rank-one update of the inverse for the step `s` that changed
+    /// the residual by `y`: `B⁻¹ += (s - B⁻¹y) sᵀB⁻¹ / (sᵀB⁻¹y)` (Sherman–Morrison).
+    fn broyden_update(&mut self, s: &DVector<f64>, y: &DVector<f64>) {
+        let biy = &self.inv * y;
+        let stbi = self.inv.tr_mul(s);
+        let denom = s.dot(&biy);
+        if denom.abs() <= 1e-14 * s.norm() * biy.norm() || !denom.is_finite() {
+            return;
         }
+        let u = (s - &biy) / denom;
+        self.inv.ger(1.0, &u, &stbi, 1.0);
     }
 
     /// Whether this matrix was built for a stage with the same coefficients as `prob`.
@@ -220,7 +236,10 @@ pub fn solve<const N: usize>(
         _ => {
             let (r0, h0, s0) = prob.eval_dual(model, prep_n, ws_n, &x);
             (r, scale) = (r0, s0);
-            *chord = Some(NewtonMatrix::new(h0, prob.beta_h, prob.ch2));
+            *chord = Some(
+                NewtonMatrix::new(h0, prob.beta_h, prob.ch2)
+                    .ok_or(SimError::Singular { step: prob.step })?,
+            );
             jacobians += 1;
             exact = true;
         }
@@ -247,10 +266,8 @@ pub fn solve<const N: usize>(
             return Err(fail(iterations, rn, scale));
         }
         iterations += 1;
-        let lu = &chord.as_ref().expect("a Newton matrix is set above").lu;
-        let dx = lu
-            .solve(&DVector::from_column_slice(&r))
-            .ok_or(SimError::Singular { step: prob.step })?;
+        let r_vec = DVector::from_column_slice(&r);
+        let dx = &chord.as_ref().expect("a Newton matrix is set above").inv * &r_vec;
         // Step-size test: the Newton step estimates the remaining error of x; below 1e-13
         // relative, x is a root to working precision (|r| may sit on the round-off floor).
         let x_inf = norm_inf(&x);
@@ -265,6 +282,10 @@ pub fn solve<const N: usize>(
             let (rt, st) = prob.eval_f64(model, prep_f, ws_f, &xt);
             let rtn = norm(&rt);
             if rtn.is_finite() && rtn <= CHORD_CONTRACTION * rn {
+                let y = DVector::from_column_slice(&rt) - &r_vec;
+                if let Some(m) = chord.as_mut() {
+                    m.broyden_update(&(-&dx), &y);
+                }
                 x.copy_from_slice(&xt);
                 (r, scale) = (rt, st);
                 if norm_inf(dx.as_slice()) <= 4.0 * f64::EPSILON * (1.0 + x_inf) {
@@ -273,7 +294,10 @@ pub fn solve<const N: usize>(
             } else {
                 let (r0, h0, s0) = prob.eval_dual(model, prep_n, ws_n, &x);
                 (r, scale) = (r0, s0);
-                *chord = Some(NewtonMatrix::new(h0, prob.beta_h, prob.ch2));
+                *chord = Some(
+                    NewtonMatrix::new(h0, prob.beta_h, prob.ch2)
+                        .ok_or(SimError::Singular { step: prob.step })?,
+                );
                 jacobians += 1;
                 exact = true;
             }
@@ -324,7 +348,10 @@ pub fn solve<const N: usize>(
             // A damped step: the next step needs the Jacobian at the new iterate.
             let (r0, h0, s0) = prob.eval_dual(model, prep_n, ws_n, &x);
             (r, scale) = (r0, s0);
-            *chord = Some(NewtonMatrix::new(h0, prob.beta_h, prob.ch2));
+            *chord = Some(
+                NewtonMatrix::new(h0, prob.beta_h, prob.ch2)
+                    .ok_or(SimError::Singular { step: prob.step })?,
+            );
             jacobians += 1;
         } else {
             // A full step: carry on with this matrix as a chord.

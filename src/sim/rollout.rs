@@ -350,7 +350,7 @@ fn simulate_impl<const N: usize, const W: usize, const K: usize>(
                     // stage's chord matrix.
                     let (jac, out) = prob.eval_partials::<W>(model, &prep_w, &mut ws_w, &solved.q);
                     let lu_t = jac.h_mat.transpose().lu();
-                    chord = Some(NewtonMatrix::new(jac.h_mat, prob.beta_h, prob.ch2));
+                    chord = NewtonMatrix::new(jac.h_mat, prob.beta_h, prob.ch2);
                     let mass = mass_matrix(model, &prep_f, &solved.q, &mut ws_f);
                     let r_p = out
                         .iter()
