@@ -1,7 +1,7 @@
 //! Builds a [`RolloutRecord`] from a simulator [`Model`] and [`Rollout`].
 
 use crate::morph::FingerGeometry;
-use crate::sim::dynamics::{Prepared, Workspace, kinematics};
+use crate::sim::dynamics::{self, Prepared, Workspace, kinematics};
 use crate::sim::spatial::Transform;
 use crate::sim::{Model, Rollout};
 
@@ -28,7 +28,10 @@ pub fn link_poses<const K: usize>(model: &Model, rollout: &Rollout<K>) -> Vec<Ve
         .iter()
         .map(|s| {
             kinematics(model, &prep, &s.q, &s.qd, &mut ws);
-            ws.world_from_body_re.iter().map(pose_of).collect()
+            dynamics::link_poses(&prep, &ws)
+                .iter()
+                .map(pose_of)
+                .collect()
         })
         .collect()
 }
@@ -59,7 +62,6 @@ pub fn rollout_record_from_sim<const K: usize>(
         return Err(RecordError::Invalid("the rollout has no states".into()));
     }
     let poses = link_poses(model, rollout);
-    let prep = Prepared::<f64>::new(model, &model.design);
     let is_object: Vec<bool> = (0..model.links.len())
         .map(|i| {
             model.links[i].cuboid.is_some() && model.cuboid_contacts.iter().any(|c| c.box_link == i)
@@ -81,7 +83,7 @@ pub fn rollout_record_from_sim<const K: usize>(
                 name: link.name.clone(),
                 mesh: None,
                 box_size: link.cuboid,
-                points: prep.contact_points_re[i]
+                points: model.design.contact_points[i]
                     .iter()
                     .map(|v| [v.x, v.y, v.z])
                     .collect(),

@@ -77,13 +77,21 @@ fn contact_force<T: Real>(
     ))
 }
 
-/// Adds every active contact wrench to `ws.external` (body coordinates); optionally reports them.
+/// Adds every active contact wrench to `ws.external` (group coordinates: each wrench goes to the
+/// group of the link holding the point, resp. the cuboid); optionally reports them.
 pub fn apply_contacts<T: Real>(
     model: &Model,
     prep: &Prepared<T>,
     ws: &mut Workspace<T>,
     mut report: Option<&mut Vec<ContactForce>>,
 ) {
+    let Workspace {
+        world_from_group,
+        world_from_group_re,
+        velocity,
+        external,
+        ..
+    } = ws;
     if let Some(ground) = &model.ground {
         let n_re = ground.normal;
         let o_re = ground.origin;
@@ -91,26 +99,27 @@ pub fn apply_contacts<T: Real>(
         let o = o_re.map(T::cst);
         for gc in &model.ground_contacts {
             let i = gc.link;
-            let w_re = ws.world_from_body_re[i];
+            let g = prep.link_group[i];
+            let w_re = &world_from_group_re[g];
             let (c, r) = prep.bounds[i];
             if n_re.dot(&(w_re.apply(&c) - o_re)) > r {
                 continue;
             }
-            let w = ws.world_from_body[i];
-            let vel = ws.velocity[i];
+            let w = &world_from_group[g];
+            let vel = &velocity[g];
             let kn = T::cst(gc.params.kn);
             let kt = T::cst(gc.params.kt);
-            for (j, x_re) in prep.contact_points_re[i].iter().enumerate() {
+            for (j, x_re) in prep.group_contact_points_re[i].iter().enumerate() {
                 if dot(&n_re, &sub3(&w_re.apply(x_re), &o_re)) >= 0.0 {
                     continue;
                 }
-                let x = &prep.contact_points[i][j];
+                let x = &prep.group_contact_points[i][j];
                 let xw = w.apply(x);
                 let pen = -dot(&n, &sub3(&xw, &o));
                 let vw = mv(&w.rot, &vel.point_velocity(x));
                 if let Some(f) = contact_force(pen, &n, &vw, kn, kt, &gc.params) {
                     let fb = mtv(&w.rot, &f);
-                    ws.external[i] = ws.external[i].add(&Force::at_point(x, &fb));
+                    external[g] = external[g].add(&Force::at_point(x, &fb));
                     if let Some(rep) = report.as_deref_mut() {
                         rep.push(ContactForce {
                             link: i,
@@ -125,10 +134,19 @@ pub fn apply_contacts<T: Real>(
     }
     for cc in &model.cuboid_contacts {
         let (a, b) = (cc.point_link, cc.box_link);
+        let (ga, gb) = (prep.link_group[a], prep.link_group[b]);
+        // The cuboid lives in b's body frame, `W_gb G_b`; G_b is the identity for group roots.
+        let box_is_root = prep.group_root[gb] == b;
         let size = model.links[b].cuboid.unwrap_or([0.0; 3]);
         let half = Vector3::new(size[0] * 0.5, size[1] * 0.5, size[2] * 0.5);
-        let wa_re = ws.world_from_body_re[a];
-        let wb_re = ws.world_from_body_re[b];
+        let wa_re = &world_from_group_re[ga];
+        let wb_re_composed;
+        let wb_re = if box_is_root {
+            &world_from_group_re[gb]
+        } else {
+            wb_re_composed = world_from_group_re[gb].compose(&prep.group_from_body[b].re());
+            &wb_re_composed
+        };
         let (c, r) = prep.bounds[a];
         let cb = wb_re.apply_inverse(&wa_re.apply(&c));
         let slab = (0..3)
@@ -137,16 +155,23 @@ pub fn apply_contacts<T: Real>(
         if slab > r {
             continue;
         }
-        let wa = ws.world_from_body[a];
-        let wb = ws.world_from_body[b];
-        let (va, vb) = (ws.velocity[a], ws.velocity[b]);
+        let wa = &world_from_group[ga];
+        let wg = &world_from_group[gb];
+        let wb_composed;
+        let wb = if box_is_root {
+            wg
+        } else {
+            wb_composed = wg.compose(&prep.group_from_body[b]);
+            &wb_composed
+        };
+        let (va, vb) = (&velocity[ga], &velocity[gb]);
         let scale = prep.contact_scale[a];
         let kn = scale * T::cst(cc.params.kn);
         let kt = scale * T::cst(cc.params.kt);
         // Smooth box distance: d = τ log Σ_faces exp(d_face / τ) (log-sum-exp of the six face
         // distances), so the normal blends continuously across edges instead of jumping.
         let tau = 0.1 * half.min();
-        for (j, x_re) in prep.contact_points_re[a].iter().enumerate() {
+        for (j, x_re) in prep.group_contact_points_re[a].iter().enumerate() {
             let xb_re = wb_re.apply_inverse(&wa_re.apply(x_re));
             let mut faces_re = [0.0; 6];
             for k in 0..3 {
@@ -166,7 +191,7 @@ pub fn apply_contacts<T: Real>(
             if lse_re >= 0.0 {
                 continue;
             }
-            let x = &prep.contact_points[a][j];
+            let x = &prep.group_contact_points[a][j];
             let xw = wa.apply(x);
             let xb = wb.apply_inverse(&xw);
             let itau = T::cst(1.0 / tau);
@@ -182,22 +207,30 @@ pub fn apply_contacts<T: Real>(
             }
             let pen = -(T::cst(m) + T::cst(tau) * total.ln());
             // Normal in the box frame: the gradient of d, Σ_faces softmax weight × face normal.
-            let gb = Vector3::new(
+            let gn = Vector3::new(
                 (weights[0] - weights[1]) / total,
                 (weights[2] - weights[3]) / total,
                 (weights[4] - weights[5]) / total,
             );
-            let gnorm = dot(&gb, &gb).sqrt();
-            let n = mv(&wb.rot, &scale3(&gb, T::one() / gnorm));
+            let gnorm = dot(&gn, &gn).sqrt();
+            let n = mv(&wb.rot, &scale3(&gn, T::one() / gnorm));
+            // The box point in group gb coordinates (velocity and reaction wrench live there).
+            let xg_composed;
+            let xg = if box_is_root {
+                &xb
+            } else {
+                xg_composed = prep.group_from_body[b].apply(&xb);
+                &xg_composed
+            };
             let rel = sub3(
                 &mv(&wa.rot, &va.point_velocity(x)),
-                &mv(&wb.rot, &vb.point_velocity(&xb)),
+                &mv(&wg.rot, &vb.point_velocity(xg)),
             );
             if let Some(f) = contact_force(pen, &n, &rel, kn, kt, &cc.params) {
                 let fa = mtv(&wa.rot, &f);
-                let fb = -mtv(&wb.rot, &f);
-                ws.external[a] = ws.external[a].add(&Force::at_point(x, &fa));
-                ws.external[b] = ws.external[b].add(&Force::at_point(&xb, &fb));
+                let fb = -mtv(&wg.rot, &f);
+                external[ga] = external[ga].add(&Force::at_point(x, &fa));
+                external[gb] = external[gb].add(&Force::at_point(xg, &fb));
                 if let Some(rep) = report.as_deref_mut() {
                     rep.push(ContactForce {
                         link: a,

@@ -6,16 +6,30 @@
 //! An implicit step solves `residual(q, qd(q), Δ(q)/(c h²)) = 0`, which equals the RedMax form
 //! `M Δ - c h² f = 0` divided by `c h²`. Evaluated on dual numbers this gives the exact Newton
 //! matrix (including `dM/dq Δ`) and every partial the adjoint needs.
+//!
+//! # Composite bodies
+//!
+//! Links welded to their parent by a [`JointKind::Fixed`](super::joint::JointKind::Fixed) joint
+//! move rigidly with it, so RNEA runs over *groups* instead of links. A group root is a link
+//! with dofs or without a parent (a fixed root welded to the world is its own group with a
+//! constant pose); every other link joins its parent's group. The group frame is the body frame
+//! of its root. [`Prepared::new`] computes, in the design scalar (so design derivatives flow
+//! through it), each link's constant pose in its group frame, each group's joint rest frame in
+//! its parent group's frame, and each group's composite spatial inertia about its frame origin
+//! (mass `m`, first moment `h = Σ m_k p_k`, rotational inertia `I_O`, RBDA eq. 2.62–2.63).
+//! Contact points and variable points are pre-transformed into group frames, so kinematics,
+//! contact and both RNEA passes touch groups only (the Flip Box finger: 14 links, 6 groups).
+//! Per-link world poses are [`link_pose`] / [`link_poses`].
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 use super::contact::{self, ContactForce};
 use super::design::DesignParams;
 use super::model::Model;
 use super::scalar::Real;
-use super::spatial::{Force, Motion, Transform, add3, mtv, scale3, sub3};
+use super::spatial::{Force, Motion, Transform, add3, cross, dot, mtv, mv, scale3, sub3};
 
-/// Per-link geometry and inertia prepared from a design, in scalar `T`.
+/// Per-link geometry and per-group composite inertia prepared from a design, in scalar `T`.
 #[derive(Clone, Debug)]
 pub struct Prepared<T: Real> {
     /// Per link: the joint rest frame in the parent *body* frame (world for roots),
@@ -33,20 +47,74 @@ pub struct Prepared<T: Real> {
     pub mass: Vec<T>,
     /// Per link: principal inertia.
     pub inertia: Vec<Vector3<T>>,
-    /// Per link: contact points (body coordinates).
-    pub contact_points: Vec<Vec<Vector3<T>>>,
-    /// Per link: contact points, values only (for activity tests).
-    pub contact_points_re: Vec<Vec<Vector3<f64>>>,
-    /// Per link: bounding sphere (centre in body coordinates, radius) of the contact points.
+    /// Per link: the index of its group.
+    pub link_group: Vec<usize>,
+    /// Per link: its body frame in its group frame (identity for group roots),
+    /// `G_i = G_p E_{pb,j0,i} E_ji` for a fixed child `i` of `p`.
+    pub group_from_body: Vec<Transform<T>>,
+    /// Per group: its root link.
+    pub group_root: Vec<usize>,
+    /// Per group: its parent group, `None` for roots attached to the world.
+    pub group_parent: Vec<Option<usize>>,
+    /// Per group: the root joint's rest frame in the parent group frame (world for roots),
+    /// `G_p E_{pb,j0}` with `p` the root link's parent.
+    pub group_parent_from_joint_rest: Vec<Transform<T>>,
+    /// Per group: the rest pose of the group frame in the parent group frame, used as the
+    /// constant pose of a group without dofs (a fixed root welded to the world).
+    pub group_parent_from_group_rest: Vec<Transform<T>>,
+    /// Per group: composite mass `m = Σ_k m_k`.
+    pub group_mass: Vec<T>,
+    /// Per group: first mass moment `h = Σ_k m_k p_k` about the group frame origin (`m` times the
+    /// centre of mass), group coordinates.
+    pub group_first_moment: Vec<Vector3<T>>,
+    /// Per group: rotational inertia about the group frame origin (symmetric),
+    /// `I_O = Σ_k R_k diag(I_k) R_k^T + m_k (|p_k|² 1 - p_k p_k^T)` (RBDA eq. 2.63).
+    pub group_inertia: Vec<Matrix3<T>>,
+    /// Per link: contact points in its *group* coordinates.
+    pub group_contact_points: Vec<Vec<Vector3<T>>>,
+    /// Per link: contact points in its group coordinates, values only (for activity tests).
+    pub group_contact_points_re: Vec<Vec<Vector3<f64>>>,
+    /// Per link: bounding sphere (centre in group coordinates, radius) of its contact points.
     pub bounds: Vec<(Vector3<f64>, f64)>,
     /// Per link: contact stiffness scale.
     pub contact_scale: Vec<T>,
-    /// Per variable: point in its link's joint frame.
-    pub variable_points: Vec<Vector3<T>>,
+    /// Per variable: its point in the group frame of its link.
+    pub group_variable_points: Vec<Vector3<T>>,
+}
+
+/// Computes the composite inertia `(m, h, I_O)` of bodies `(m_k, diag I_k)` at poses `(R_k, p_k)`
+/// in a common frame (RBDA eq. 2.62–2.63: parallel-axis theorem, `I_O = Σ R_k I_k R_k^T +
+/// m_k (|p_k|² 1 - p_k p_k^T)`).
+fn composite_inertia<'a, T: Real>(
+    bodies: impl Iterator<Item = (T, &'a Vector3<T>, &'a Transform<T>)>,
+) -> (T, Vector3<T>, Matrix3<T>) {
+    let mut m = T::zero();
+    let mut h = Vector3::zeros();
+    let mut io = Matrix3::zeros();
+    for (mk, ik, x) in bodies {
+        let (r, p) = (&x.rot, &x.pos);
+        m += mk;
+        h = add3(&h, &scale3(p, mk));
+        let pp = dot(p, p);
+        for a in 0..3 {
+            for b in 0..3 {
+                let mut e = r[(a, 0)] * r[(b, 0)] * ik[0]
+                    + r[(a, 1)] * r[(b, 1)] * ik[1]
+                    + r[(a, 2)] * r[(b, 2)] * ik[2]
+                    - mk * p[a] * p[b];
+                if a == b {
+                    e += mk * pp;
+                }
+                io[(a, b)] += e;
+            }
+        }
+    }
+    (m, h, io)
 }
 
 impl<T: Real> Prepared<T> {
-    /// Computes the transforms and bounds of a design for `model`'s link tree.
+    /// Computes the transforms, the link groups, their composite inertias and the contact
+    /// bounds of a design for `model`'s link tree.
     pub fn new(model: &Model, d: &DesignParams<T>) -> Self {
         let nl = model.links.len();
         let pj: Vec<Transform<T>> = (0..nl)
@@ -63,12 +131,73 @@ impl<T: Real> Prepared<T> {
                 None => pj[i],
             })
             .collect();
-        let contact_points_re: Vec<Vec<Vector3<f64>>> = d
+        let body_from_joint: Vec<Transform<T>> = jb.iter().map(|t| t.inverse()).collect();
+        let parent_body_from_body_rest: Vec<Transform<T>> = pbj
+            .iter()
+            .zip(&jb)
+            .map(|(a, b): (&Transform<T>, &Transform<T>)| a.compose(b))
+            .collect();
+
+        // Groups: roots are links with dofs or without a parent; fixed children join the group
+        // of their parent with the constant pose G_i = G_p E_{pb,b,i}.
+        let mut link_group = vec![0; nl];
+        let mut group_from_body: Vec<Transform<T>> = Vec::with_capacity(nl);
+        let mut group_root = Vec::new();
+        for (i, link) in model.links.iter().enumerate() {
+            match link.parent {
+                Some(p) if link.ndof() == 0 => {
+                    link_group[i] = link_group[p];
+                    let g = group_from_body[p].compose(&parent_body_from_body_rest[i]);
+                    group_from_body.push(g);
+                }
+                _ => {
+                    link_group[i] = group_root.len();
+                    group_root.push(i);
+                    group_from_body.push(Transform::identity());
+                }
+            }
+        }
+        let ng = group_root.len();
+        let group_parent: Vec<Option<usize>> = group_root
+            .iter()
+            .map(|&r| model.links[r].parent.map(|p| link_group[p]))
+            .collect();
+        let group_parent_from_joint_rest: Vec<Transform<T>> = group_root
+            .iter()
+            .map(|&r| match model.links[r].parent {
+                Some(p) => group_from_body[p].compose(&pbj[r]),
+                None => pbj[r],
+            })
+            .collect();
+        let group_parent_from_group_rest = group_root
+            .iter()
+            .zip(&group_parent_from_joint_rest)
+            .map(|(&r, x)| x.compose(&jb[r]))
+            .collect();
+        let mut group_mass = Vec::with_capacity(ng);
+        let mut group_first_moment = Vec::with_capacity(ng);
+        let mut group_inertia = Vec::with_capacity(ng);
+        for g in 0..ng {
+            let members = (0..nl)
+                .filter(|&i| link_group[i] == g)
+                .map(|i| (d.mass[i], &d.inertia[i], &group_from_body[i]));
+            let (m, h, io) = composite_inertia(members);
+            group_mass.push(m);
+            group_first_moment.push(h);
+            group_inertia.push(io);
+        }
+
+        let group_contact_points: Vec<Vec<Vector3<T>>> = d
             .contact_points
+            .iter()
+            .zip(&group_from_body)
+            .map(|(pts, x)| pts.iter().map(|p| x.apply(p)).collect())
+            .collect();
+        let group_contact_points_re: Vec<Vec<Vector3<f64>>> = group_contact_points
             .iter()
             .map(|pts| pts.iter().map(|x| x.map(|e| e.re())).collect())
             .collect();
-        let bounds = contact_points_re
+        let bounds = group_contact_points_re
             .iter()
             .map(|pts| {
                 if pts.is_empty() {
@@ -79,11 +208,15 @@ impl<T: Real> Prepared<T> {
                 (c, r)
             })
             .collect();
-        let body_from_joint = jb.iter().map(|t| t.inverse()).collect();
-        let parent_body_from_body_rest = pbj
+        let group_variable_points = model
+            .variables
             .iter()
-            .zip(&jb)
-            .map(|(a, b): (&Transform<T>, &Transform<T>)| a.compose(b))
+            .zip(&d.variable_points)
+            .map(|(v, p)| {
+                group_from_body[v.link]
+                    .compose(&body_from_joint[v.link])
+                    .apply(p)
+            })
             .collect();
         Self {
             body_from_joint,
@@ -93,11 +226,36 @@ impl<T: Real> Prepared<T> {
             joint_from_body: jb,
             mass: d.mass.clone(),
             inertia: d.inertia.clone(),
-            contact_points: d.contact_points.clone(),
-            contact_points_re,
+            link_group,
+            group_from_body,
+            group_root,
+            group_parent,
+            group_parent_from_joint_rest,
+            group_parent_from_group_rest,
+            group_mass,
+            group_first_moment,
+            group_inertia,
+            group_contact_points,
+            group_contact_points_re,
             bounds,
             contact_scale: d.contact_scale.clone(),
-            variable_points: d.variable_points.clone(),
+            group_variable_points,
+        }
+    }
+
+    /// The number of groups (composite bodies) RNEA runs over.
+    pub fn ngroups(&self) -> usize {
+        self.group_root.len()
+    }
+
+    /// Computes `I V = (I_O w + h × v, m v - h × w)` for the spatial inertia of group `g`
+    /// (RBDA eq. 2.62, motion `(w, v)`, force `(n, f)`).
+    #[inline]
+    pub fn inertia_times(&self, g: usize, m: &Motion<T>) -> Force<T> {
+        let h = &self.group_first_moment[g];
+        Force {
+            n: add3(&mv(&self.group_inertia[g], &m.w), &cross(h, &m.v)),
+            f: sub3(&scale3(&m.v, self.group_mass[g]), &cross(h, &m.w)),
         }
     }
 }
@@ -124,37 +282,38 @@ impl EvalFlags {
     };
 }
 
-/// Scratch buffers of one evaluation, reused between evaluations.
+/// Scratch buffers of one evaluation, reused between evaluations. Every array is per group
+/// (see the module doc); per-link poses come from [`link_pose`].
 #[derive(Clone, Debug)]
 pub struct Workspace<T: Real> {
-    /// Per link: world pose of the body frame.
-    pub world_from_body: Vec<Transform<T>>,
-    /// Per link: world pose of the body frame, values only.
-    pub world_from_body_re: Vec<Transform<f64>>,
-    /// Per link: the body frame in the parent body frame.
-    pub parent_from_body: Vec<Transform<T>>,
-    /// Per link: body twist (body coordinates).
+    /// Per group: world pose of the group frame.
+    pub world_from_group: Vec<Transform<T>>,
+    /// Per group: world pose of the group frame, values only.
+    pub world_from_group_re: Vec<Transform<f64>>,
+    /// Per group: the group frame in the parent group frame.
+    pub parent_from_group: Vec<Transform<T>>,
+    /// Per group: group twist (group coordinates).
     pub velocity: Vec<Motion<T>>,
-    /// Per link: joint subspace columns in body coordinates.
+    /// Per group: joint subspace columns in group coordinates.
     pub subspace: Vec<[Motion<T>; 3]>,
-    /// Per link: joint twist `S qd` (body coordinates).
+    /// Per group: joint twist `S qd` (group coordinates).
     pub joint_velocity: Vec<Motion<T>>,
-    /// Per link: `dS/dt qd` in body coordinates.
+    /// Per group: `dS/dt qd` in group coordinates.
     pub bias: Vec<Motion<T>>,
-    /// Per link: external wrench (body coordinates).
+    /// Per group: external wrench (group coordinates).
     pub external: Vec<Force<T>>,
-    /// Per link: body wrench transmitted by the joint.
+    /// Per group: wrench transmitted by the group's joint.
     pub force: Vec<Force<T>>,
-    /// Per link: body acceleration.
+    /// Per group: group acceleration.
     pub accel: Vec<Motion<T>>,
 }
 
 impl<T: Real> Default for Workspace<T> {
     fn default() -> Self {
         Self {
-            world_from_body: Vec::new(),
-            world_from_body_re: Vec::new(),
-            parent_from_body: Vec::new(),
+            world_from_group: Vec::new(),
+            world_from_group_re: Vec::new(),
+            parent_from_group: Vec::new(),
             velocity: Vec::new(),
             subspace: Vec::new(),
             joint_velocity: Vec::new(),
@@ -166,8 +325,16 @@ impl<T: Real> Default for Workspace<T> {
     }
 }
 
-/// Computes joint and body poses, body twists and joint subspaces for `(q, qd)` (RBDA eq. 5.14
-/// forward pass): `X_i = E_{pb,j0} Q_i E_ji`, `V_i = Ad(X_i^-1) V_p + S_i qd_i`.
+/// Resizes `v` to `n` entries only when its length differs (contents are overwritten anyway).
+#[inline]
+fn fit<X: Clone>(v: &mut Vec<X>, n: usize, x: impl FnOnce() -> X) {
+    if v.len() != n {
+        v.resize(n, x());
+    }
+}
+
+/// Computes group poses, group twists and joint subspaces for `(q, qd)` (RBDA eq. 5.14 forward
+/// pass over groups): `X_g = G_p E_{pb,j0} Q_g E_jb`, `V_g = Ad(X_g^-1) V_p + S_g qd_g`.
 pub fn kinematics<T: Real>(
     model: &Model,
     prep: &Prepared<T>,
@@ -175,60 +342,83 @@ pub fn kinematics<T: Real>(
     qd: &[T],
     ws: &mut Workspace<T>,
 ) {
-    let nl = model.links.len();
-    ws.world_from_body.resize(nl, Transform::identity());
-    ws.world_from_body_re.resize(nl, Transform::identity());
-    ws.parent_from_body.resize(nl, Transform::identity());
-    ws.velocity.resize(nl, Motion::zero());
-    ws.subspace.resize(nl, [Motion::zero(); 3]);
-    ws.joint_velocity.resize(nl, Motion::zero());
-    ws.bias.resize(nl, Motion::zero());
-    for (i, link) in model.links.iter().enumerate() {
+    let ng = prep.ngroups();
+    fit(&mut ws.world_from_group, ng, Transform::identity);
+    fit(&mut ws.world_from_group_re, ng, Transform::identity);
+    fit(&mut ws.parent_from_group, ng, Transform::identity);
+    fit(&mut ws.velocity, ng, Motion::zero);
+    fit(&mut ws.subspace, ng, || [Motion::zero(); 3]);
+    fit(&mut ws.joint_velocity, ng, Motion::zero);
+    fit(&mut ws.bias, ng, Motion::zero);
+    for g in 0..ng {
+        let root = prep.group_root[g];
+        let link = &model.links[root];
         let nd = link.ndof();
         let o = link.dof_offset;
-        let jb = &prep.joint_from_body[i];
-        // parent_from_body X_i: constant for fixed joints, E_{pb,j0} Q E_ji otherwise.
-        let x = if nd == 0 {
-            ws.subspace[i] = [Motion::zero(); 3];
-            ws.joint_velocity[i] = Motion::zero();
-            ws.bias[i] = Motion::zero();
-            prep.parent_body_from_body_rest[i]
+        // parent_from_group X_g: constant without dofs, G_p E_{pb,j0} Q E_jb otherwise.
+        if nd == 0 {
+            ws.subspace[g] = [Motion::zero(); 3];
+            ws.joint_velocity[g] = Motion::zero();
+            ws.bias[g] = Motion::zero();
+            ws.parent_from_group[g] = prep.group_parent_from_group_rest[g];
         } else {
+            let jb = &prep.joint_from_body[root];
             let jm = link.joint.motion(&q[o..o + nd], &qd[o..o + nd]);
             let mut vj = Motion::zero();
             for k in 0..nd {
                 let s = jm.subspace[k].to_child(jb);
-                ws.subspace[i][k] = s;
                 vj = vj.add(&s.scale(qd[o + k]));
+                ws.subspace[g][k] = s;
             }
-            ws.joint_velocity[i] = vj;
-            ws.bias[i] = jm.bias.to_child(jb);
-            prep.parent_body_from_joint_rest[i]
+            ws.joint_velocity[g] = vj;
+            ws.bias[g] = jm.bias.to_child(jb);
+            ws.parent_from_group[g] = prep.group_parent_from_joint_rest[g]
                 .compose(&jm.transform)
-                .compose(jb)
-        };
-        ws.parent_from_body[i] = x;
-        let (wb, v) = match link.parent {
-            Some(p) => (
-                ws.world_from_body[p].compose(&x),
-                ws.velocity[p].to_child(&x).add(&ws.joint_velocity[i]),
-            ),
-            None => (x, ws.joint_velocity[i]),
-        };
-        ws.world_from_body[i] = wb;
-        ws.world_from_body_re[i] = wb.re();
-        ws.velocity[i] = v;
+                .compose(jb);
+        }
+        let x = &ws.parent_from_group[g];
+        match prep.group_parent[g] {
+            Some(p) => {
+                ws.world_from_group[g] = ws.world_from_group[p].compose(x);
+                ws.velocity[g] = ws.velocity[p].to_child(x).add(&ws.joint_velocity[g]);
+            }
+            None => {
+                ws.world_from_group[g] = *x;
+                ws.velocity[g] = ws.joint_velocity[g];
+            }
+        }
+        ws.world_from_group_re[g] = ws.world_from_group[g].re();
     }
 }
 
-/// Computes the world pose of link `i`'s joint frame from the last kinematics pass.
+/// Computes the world pose of link `i`'s body frame from the last kinematics pass,
+/// `W_g G_i` (group pose times the link's constant pose in its group).
+pub fn link_pose<T: Real>(prep: &Prepared<T>, ws: &Workspace<T>, i: usize) -> Transform<T> {
+    let g = prep.link_group[i];
+    if prep.group_root[g] == i {
+        ws.world_from_group[g]
+    } else {
+        ws.world_from_group[g].compose(&prep.group_from_body[i])
+    }
+}
+
+/// Computes the world poses of every link's body frame (values) from the last kinematics pass.
+pub fn link_poses(prep: &Prepared<f64>, ws: &Workspace<f64>) -> Vec<Transform<f64>> {
+    (0..prep.link_group.len())
+        .map(|i| link_pose(prep, ws, i))
+        .collect()
+}
+
+/// Computes the world pose of link `i`'s joint frame from the last kinematics pass,
+/// `W_g G_i E_ji^-1`.
 pub fn world_from_joint<T: Real>(prep: &Prepared<T>, ws: &Workspace<T>, i: usize) -> Transform<T> {
-    ws.world_from_body[i].compose(&prep.body_from_joint[i])
+    link_pose(prep, ws, i).compose(&prep.body_from_joint[i])
 }
 
 /// Computes the residual `out = ID(q, qd, acc) - tau_passive - tau_motor` (`tau_motor`: the
-/// generalized motor forces of the step, see [`Model::motor_forces`]) and returns the
-/// force scale `Σ_j |ID_j| + |tau_passive_j + tau_motor_j|` used by the relative Newton test.
+/// generalized motor forces of the step, see [`Model::motor_forces`]) by RNEA over groups
+/// (RBDA eq. 5.7–5.12 with the composite inertias of eq. 2.62) and returns the force scale
+/// `Σ_j |ID_j| + |tau_passive_j + tau_motor_j|` used by the relative Newton test.
 #[allow(clippy::too_many_arguments)]
 pub fn residual<T: Real>(
     model: &Model,
@@ -242,63 +432,68 @@ pub fn residual<T: Real>(
     out: &mut [T],
     report: Option<&mut Vec<ContactForce>>,
 ) -> f64 {
-    let nl = model.links.len();
+    let ng = prep.ngroups();
     kinematics(model, prep, q, qd, ws);
-    ws.external.clear();
-    ws.external.resize(nl, Force::zero());
+    fit(&mut ws.external, ng, Force::zero);
     if flags.external {
+        // Gravity on a composite body in group coordinates: f = m g_b, n = h × g_b.
         let g = Vector3::from(model.options.gravity).map(T::cst);
-        for i in 0..nl {
-            let gb = scale3(&mtv(&ws.world_from_body[i].rot, &g), prep.mass[i]);
-            ws.external[i].f = add3(&ws.external[i].f, &gb);
+        for i in 0..ng {
+            let gb = mtv(&ws.world_from_group[i].rot, &g);
+            ws.external[i] = Force {
+                n: cross(&prep.group_first_moment[i], &gb),
+                f: scale3(&gb, prep.group_mass[i]),
+            };
         }
         contact::apply_contacts(model, prep, ws, report);
+    } else {
+        ws.external.fill(Force::zero());
     }
-    // Forward pass: accelerations and body wrenches (RBDA eq. 5.7–5.9).
-    ws.force.clear();
-    ws.force.resize(nl, Force::zero());
-    ws.accel.clear();
-    for (i, link) in model.links.iter().enumerate() {
+    // Forward pass: accelerations and group wrenches f = I a + v ×* I v - f_ext (RBDA eq. 5.7–5.9).
+    fit(&mut ws.force, ng, Force::zero);
+    fit(&mut ws.accel, ng, Motion::zero);
+    for g in 0..ng {
+        let link = &model.links[prep.group_root[g]];
+        let nd = link.ndof();
+        let parent = prep.group_parent[g];
+        if nd == 0 && parent.is_none() {
+            // Welded to the world: no acceleration, and its wrench reaches no dof.
+            ws.accel[g] = Motion::zero();
+            ws.force[g] = Force::zero();
+            continue;
+        }
         let o = link.dof_offset;
-        let x = &ws.parent_from_body[i];
-        let mut a = match link.parent {
-            Some(p) => ws.accel[p].to_child(x),
+        let mut a = match parent {
+            Some(p) => ws.accel[p].to_child(&ws.parent_from_group[g]),
             None => Motion::zero(),
         };
-        for k in 0..link.ndof() {
-            a = a.add(&ws.subspace[i][k].scale(acc[o + k]));
+        for k in 0..nd {
+            a = a.add(&ws.subspace[g][k].scale(acc[o + k]));
         }
-        let v = ws.velocity[i];
+        let v = &ws.velocity[g];
         a = a
-            .add(&ws.bias[i])
-            .add(&v.cross_motion(&ws.joint_velocity[i]));
-        let inertia = &prep.inertia[i];
-        let m = prep.mass[i];
-        let iv = Force {
-            n: inertia.component_mul(&v.w),
-            f: scale3(&v.v, m),
-        };
-        let ia = Force {
-            n: inertia.component_mul(&a.w),
-            f: scale3(&a.v, m),
-        };
-        let e = &ws.external[i];
+            .add(&ws.bias[g])
+            .add(&v.cross_motion(&ws.joint_velocity[g]));
+        let iv = prep.inertia_times(g, v);
+        let ia = prep.inertia_times(g, &a);
+        let e = &ws.external[g];
         let gyro = v.cross_force(&iv);
-        ws.force[i] = Force {
+        ws.force[g] = Force {
             n: sub3(&add3(&ia.n, &gyro.n), &e.n),
             f: sub3(&add3(&ia.f, &gyro.f), &e.f),
         };
-        ws.accel.push(a);
+        ws.accel[g] = a;
     }
-    // Backward pass: joint forces and wrench propagation to parents.
+    // Backward pass: joint forces and wrench propagation to parent groups (RBDA eq. 5.10–5.12).
     let mut scale = 0.0;
-    for i in (0..nl).rev() {
-        let link = &model.links[i];
+    for g in (0..ng).rev() {
+        let link = &model.links[prep.group_root[g]];
         let o = link.dof_offset;
-        let f = ws.force[i];
+        let (head, tail) = ws.force.split_at_mut(g);
+        let f = &tail[0];
         for k in 0..link.ndof() {
             let dof = o + k;
-            let id = ws.subspace[i][k].dot_force(&f);
+            let id = ws.subspace[g][k].dot_force(f);
             let mut passive = T::zero();
             if flags.passive {
                 passive = -(q[dof] - T::cst(link.rest[k])) * T::cst(link.stiffness)
@@ -308,21 +503,22 @@ pub fn residual<T: Real>(
             scale += id.re().abs() + passive.re().abs();
             out[dof] = id - passive;
         }
-        if let Some(p) = link.parent {
-            let fp = f.to_parent(&ws.parent_from_body[i]);
-            ws.force[p] = ws.force[p].add(&fp);
+        if let Some(p) = prep.group_parent[g] {
+            let fp = f.to_parent(&ws.parent_from_group[g]);
+            head[p] = head[p].add(&fp);
         }
     }
     scale
 }
 
-/// Computes the world positions of all variables from the joint poses of the last evaluation.
+/// Computes the world positions of all variables from the group poses of the last evaluation
+/// (`W_g x`, with `x` pre-transformed into the group frame).
 pub fn variables<T: Real>(model: &Model, prep: &Prepared<T>, ws: &Workspace<T>) -> Vec<Vector3<T>> {
     model
         .variables
         .iter()
-        .enumerate()
-        .map(|(k, v)| world_from_joint(prep, ws, v.link).apply(&prep.variable_points[k]))
+        .zip(&prep.group_variable_points)
+        .map(|(v, x)| ws.world_from_group[prep.link_group[v.link]].apply(x))
         .collect()
 }
 
@@ -361,26 +557,28 @@ pub fn mass_matrix(
     m
 }
 
-/// Computes the kinetic energy `½ Σ_i V_i^T Mm_i V_i` of the state `(q, qd)`.
+/// Computes the kinetic energy `½ Σ_g V_g^T I_g V_g` of the state `(q, qd)` (composite spatial
+/// inertias, RBDA eq. 2.62).
 pub fn kinetic_energy(model: &Model, prep: &Prepared<f64>, q: &[f64], qd: &[f64]) -> f64 {
     let mut ws = Workspace::default();
     kinematics(model, prep, q, qd, &mut ws);
-    (0..model.links.len())
-        .map(|i| {
-            let v = &ws.velocity[i];
-            0.5 * (prep.inertia[i].component_mul(&v.w).dot(&v.w)
-                + prep.mass[i] * v.v.norm_squared())
-        })
+    (0..prep.ngroups())
+        .map(|g| 0.5 * ws.velocity[g].dot_force(&prep.inertia_times(g, &ws.velocity[g])))
         .sum()
 }
 
-/// Computes the gravitational potential energy `-Σ_i m_i g · p_i` of the configuration `q`.
+/// Computes the gravitational potential energy `-Σ_g g · (m_g p_g + R_g h_g)` of the
+/// configuration `q` (`m_g p_g + R_g h_g`: mass times world centre of mass of group `g`).
 pub fn potential_energy(model: &Model, prep: &Prepared<f64>, q: &[f64]) -> f64 {
     let mut ws = Workspace::default();
     let zero = vec![0.0; q.len()];
     kinematics(model, prep, q, &zero, &mut ws);
     let g = Vector3::from(model.options.gravity);
-    (0..model.links.len())
-        .map(|i| -prep.mass[i] * g.dot(&ws.world_from_body[i].pos))
+    (0..prep.ngroups())
+        .map(|k| {
+            let w = &ws.world_from_group[k];
+            let moment = w.pos * prep.group_mass[k] + w.rot * prep.group_first_moment[k];
+            -g.dot(&moment)
+        })
         .sum()
 }
