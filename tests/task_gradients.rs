@@ -34,7 +34,7 @@ fn check(scenario: Scenario, features: &[f64], bias: &[f64], horizon: Option<usi
         assert!(active > 0, "the check should exercise contacts");
     }
     let loss = |a: &[f64], p: &[f64; 9]| task.episode(a, p, GradientMode::None).unwrap().loss;
-    let eps = [3e-6, 1e-6, 3e-7];
+    let eps = [3e-5, 1e-5, 3e-6, 1e-6, 3e-7];
     let best = |an: f64, f: &dyn Fn(f64) -> f64| -> f64 {
         eps.iter()
             .map(|&e| central_difference(f, e))

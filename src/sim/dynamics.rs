@@ -432,8 +432,26 @@ pub fn residual<T: Real>(
     out: &mut [T],
     report: Option<&mut Vec<ContactForce>>,
 ) -> f64 {
-    let ng = prep.ngroups();
     kinematics(model, prep, q, qd, ws);
+    residual_from_kinematics(model, prep, q, qd, acc, tau_motor, flags, ws, out, report)
+}
+
+/// Computes the residual like [`residual`] from the kinematics of `(q, qd)` already in `ws`
+/// (RNEA forward and backward passes only, RBDA eq. 5.7–5.12).
+#[allow(clippy::too_many_arguments)]
+fn residual_from_kinematics<T: Real>(
+    model: &Model,
+    prep: &Prepared<T>,
+    q: &[T],
+    qd: &[T],
+    acc: &[T],
+    tau_motor: &[f64],
+    flags: EvalFlags,
+    ws: &mut Workspace<T>,
+    out: &mut [T],
+    report: Option<&mut Vec<ContactForce>>,
+) -> f64 {
+    let ng = prep.ngroups();
     fit(&mut ws.external, ng, Force::zero);
     if flags.external {
         // Gravity on a composite body in group coordinates: f = m g_b, n = h × g_b.
@@ -523,7 +541,7 @@ pub fn variables<T: Real>(model: &Model, prep: &Prepared<T>, ws: &Workspace<T>) 
 }
 
 /// Computes the mass matrix `M(q)` column by column as `ID(q, 0, e_k)` without external or
-/// passive forces (row-major `n × n`).
+/// passive forces (row-major `n × n`); the kinematics of `(q, 0)` are computed once.
 pub fn mass_matrix(
     model: &Model,
     prep: &Prepared<f64>,
@@ -535,10 +553,11 @@ pub fn mass_matrix(
     let mut e = vec![0.0; n];
     let mut col = vec![0.0; n];
     let mut m = vec![0.0; n * n];
+    kinematics(model, prep, q, &zero, ws);
     for k in 0..n {
         e.fill(0.0);
         e[k] = 1.0;
-        residual(
+        residual_from_kinematics(
             model,
             prep,
             q,

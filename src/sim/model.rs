@@ -118,7 +118,7 @@ pub struct NewtonOptions {
 impl Default for NewtonOptions {
     fn default() -> Self {
         Self {
-            rtol: 1e-9,
+            rtol: 1e-12,
             max_iter: 50,
             max_line_search: 20,
         }

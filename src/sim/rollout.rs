@@ -1,7 +1,7 @@
 //! Forward simulation: integrate a control sequence, record states and variables, and keep the
 //! tape (per stage: `LU(H^T)`, `M`, `dr/dqd`, `dr/dP`) the adjoint pass needs.
 
-use nalgebra::{DMatrix, Dyn, LU};
+use nalgebra::{DMatrix, Dyn, LU, Vector3};
 
 use super::contact::ContactForce;
 use super::design::DesignParams;
@@ -115,8 +115,10 @@ pub fn simulate_with_design<const K: usize>(
     simulate_dispatch::<K>(model, q0, qd0, controls, Some(design), record)
 }
 
-/// Chooses the dual widths: `N ≥ n` directions for Newton Jacobians and `W ≥ 2n (+ K)` for the
-/// tape's one pass over position, velocity (and design) partials.
+/// Chooses the dual widths: `N ≥ n` directions for Newton Jacobians and `2N` for the tape's
+/// position and velocity partials (the design pass has its own `K`). Wide duals cost more than
+/// proportionally (measured: 28 directions ≈ 2.3 × the time of 16), so the tape uses two narrow
+/// passes rather than one of `2n + K` directions.
 fn simulate_dispatch<const K: usize>(
     model: &Model,
     q0: &[f64],
@@ -125,27 +127,10 @@ fn simulate_dispatch<const K: usize>(
     design: Option<&DesignParams<Dual<K>>>,
     record: RecordOptions,
 ) -> Result<Rollout<K>, SimError> {
-    let n = model.ndof;
-    let need = 2 * n + if design.is_some() { K } else { 0 };
-    macro_rules! run {
-        ($n:literal, $w:literal) => {
-            simulate_impl::<$n, $w, K>(model, q0, qd0, controls, design, record)
-        };
-    }
-    match (n, need) {
-        (0..=4, 0..=8) => run!(4, 8),
-        (0..=4, 9..=12) => run!(4, 12),
-        (0..=4, 13..=16) => run!(4, 16),
-        (0..=4, 17..=20) => run!(4, 20),
-        (0..=4, 21..=24) => run!(4, 24),
-        (5..=8, 0..=16) => run!(8, 16),
-        (5..=8, 17..=20) => run!(8, 20),
-        (5..=8, 21..=24) => run!(8, 24),
-        (5..=8, 25..=28) => run!(8, 28),
-        (5..=8, 29..=32) => run!(8, 32),
-        (9..=16, 0..=32) => run!(16, 32),
-        (9..=16, 33..=40) => run!(16, 40),
-        (9..=16, 41..=48) => run!(16, 48),
+    match model.ndof {
+        0..=4 => simulate_impl::<4, 8, K>(model, q0, qd0, controls, design, record),
+        5..=8 => simulate_impl::<8, 16, K>(model, q0, qd0, controls, design, record),
+        9..=16 => simulate_impl::<16, 32, K>(model, q0, qd0, controls, design, record),
         _ => Err(SimError::TooManyDofs(model.ndof)),
     }
 }
@@ -182,36 +167,68 @@ fn validate_inputs(
 }
 
 /// Computes the variables and their derivative tapes from the last evaluation in `ws`, whose
-/// positions were seeded in dual directions `0..n` and design tangents in `2n..2n + K`.
+/// positions were seeded in dual directions `0..n`; `design_vars` are the variables evaluated
+/// on the design tangents (none: no design directions).
 fn record_variables<const W: usize, const K: usize>(
     model: &Model,
     prep: &Prepared<Dual<W>>,
     ws: &Workspace<Dual<W>>,
-    has_design: bool,
+    design_vars: Option<Vec<Vector3<Dual<K>>>>,
 ) -> (Vec<[f64; 3]>, VariableTape<K>) {
     let n = model.ndof;
     let vars = variables(model, prep, ws);
     let mut values = Vec::with_capacity(vars.len());
     let mut dq = vec![0.0; 3 * vars.len() * n];
-    let mut dp = vec![[0.0; K]; 3 * vars.len()];
     for (k, v) in vars.iter().enumerate() {
         values.push([v.x.re, v.y.re, v.z.re]);
         for c in 0..3 {
             let row = 3 * k + c;
             dq[row * n..(row + 1) * n].copy_from_slice(&v[c].eps[..n]);
-            if has_design {
-                dp[row].copy_from_slice(&v[c].eps[2 * n..2 * n + K]);
-            }
         }
     }
+    let dp = match design_vars {
+        Some(dv) => dv
+            .iter()
+            .flat_map(|v| [v.x.eps, v.y.eps, v.z.eps])
+            .collect(),
+        None => vec![[0.0; K]; 3 * vars.len()],
+    };
     (values, VariableTape { dq, dp })
 }
 
-/// Lifts a design tangent `x` (K directions) into directions `offset..offset + K` of `W`.
-fn lift<const K: usize, const W: usize>(x: &Dual<K>, offset: usize) -> Dual<W> {
-    let mut eps = [0.0; W];
-    eps[offset..offset + K].copy_from_slice(&x.eps);
-    Dual::new(x.re, eps)
+/// Computes the design partials `dr/dS` (rows of `K`) of a stage at its root `(q, qd, acc)`, and
+/// the variables on the design tangents when `with_vars` (the kinematics of that pass).
+#[allow(clippy::too_many_arguments)]
+fn design_partials<const K: usize>(
+    model: &Model,
+    prep: &Prepared<Dual<K>>,
+    ws: &mut Workspace<Dual<K>>,
+    q: &[f64],
+    qd: &[f64],
+    acc: &[f64],
+    tau_motor: &[f64],
+    with_vars: bool,
+) -> (Vec<[f64; K]>, Option<Vec<Vector3<Dual<K>>>>) {
+    let mut out = vec![Dual::<K>::from(0.0); q.len()];
+    residual(
+        model,
+        prep,
+        &constants(q),
+        &constants(qd),
+        &constants(acc),
+        tau_motor,
+        EvalFlags::ALL,
+        ws,
+        &mut out,
+        None,
+    );
+    let vars = with_vars.then(|| variables(model, prep, ws));
+    (out.iter().map(|o| o.eps).collect(), vars)
+}
+
+/// Lifts `f64` values to dual constants.
+fn constants<const K: usize>(v: &[f64]) -> Vec<Dual<K>> {
+    v.iter().map(|&x| Dual::<K>::from(x)).collect()
 }
 
 /// Computes the variables at `q` in `f64` (no derivatives).
@@ -251,15 +268,14 @@ fn simulate_impl<const N: usize, const W: usize, const K: usize>(
     };
     let prep_f = Prepared::new(model, &design_f);
     let prep_n: Prepared<Dual<N>> = Prepared::new(model, &design_f.map(|&x| Dual::<N>::from(x)));
-    // The tape's scalar: positions in directions 0..n, velocities n..2n, design 2n..2n+K.
-    let prep_w: Prepared<Dual<W>> = match design {
-        Some(d) => Prepared::new(model, &d.map(|x| lift::<K, W>(x, 2 * n))),
-        None => Prepared::new(model, &design_f.map(|&x| Dual::<W>::from(x))),
-    };
-    let has_design = design.is_some();
+    // The tape's scalars: positions in directions 0..n and velocities in n..2n of `W`; the
+    // design tangents in `K`.
+    let prep_w: Prepared<Dual<W>> = Prepared::new(model, &design_f.map(|&x| Dual::<W>::from(x)));
+    let prep_k: Option<Prepared<Dual<K>>> = design.map(|d| Prepared::new(model, d));
     let mut ws_f = Workspace::default();
     let mut ws_n = Workspace::default();
     let mut ws_w = Workspace::default();
+    let mut ws_k = Workspace::default();
     let mut chord: Option<NewtonMatrix> = None;
     let (_, motor_b) = model.motor_map();
 
@@ -275,7 +291,11 @@ fn simulate_impl<const N: usize, const W: usize, const K: usize>(
     let q0d: Vec<Dual<W>> = (0..n).map(|i| seeded(q0[i], i)).collect();
     let qd0d: Vec<Dual<W>> = qd0.iter().map(|&v| Dual::<W>::from(v)).collect();
     super::dynamics::kinematics(model, &prep_w, &q0d, &qd0d, &mut ws_w);
-    let (v0, vt0) = record_variables::<W, K>(model, &prep_w, &ws_w, has_design);
+    let dvars0 = prep_k.as_ref().map(|pk| {
+        super::dynamics::kinematics(model, pk, &constants(q0), &constants(qd0), &mut ws_k);
+        variables(model, pk, &ws_k)
+    });
+    let (v0, vt0) = record_variables::<W, K>(model, &prep_w, &ws_w, dvars0);
     let mut states = vec![StepState {
         q: q0.to_vec(),
         qd: qd0.to_vec(),
@@ -345,23 +365,33 @@ fn simulate_impl<const N: usize, const W: usize, const K: usize>(
                 stats.newton_jacobians += solved.jacobians;
                 let point = pq.len();
                 let is_step_end = si == last_stage;
+                let mut dvars = None;
                 if record.tape {
-                    // Exact partials at the root in one dual pass; H also becomes the next
-                    // stage's chord matrix.
-                    let (jac, out) = prob.eval_partials::<W>(model, &prep_w, &mut ws_w, &solved.q);
+                    // Exact partials at the root (positions and velocities in one pass); H also
+                    // becomes the next stage's chord matrix.
+                    let (jac, _) = prob.eval_partials::<W>(model, &prep_w, &mut ws_w, &solved.q);
                     let lu_t = jac.h_mat.transpose().lu();
                     chord = NewtonMatrix::new(jac.h_mat, prob.beta_h, prob.ch2);
                     let mass = mass_matrix(model, &prep_f, &solved.q, &mut ws_f);
-                    let r_p = out
-                        .iter()
-                        .map(|o| {
-                            let mut row = [0.0; K];
-                            if has_design {
-                                row.copy_from_slice(&o.eps[2 * n..2 * n + K]);
-                            }
-                            row
-                        })
-                        .collect();
+                    let r_p = match &prep_k {
+                        Some(pk) => {
+                            let acc: Vec<f64> =
+                                (0..n).map(|i| (solved.q[i] - s1[i]) / prob.ch2).collect();
+                            let (rows, vars) = design_partials(
+                                model,
+                                pk,
+                                &mut ws_k,
+                                &solved.q,
+                                &solved.qd,
+                                &acc,
+                                &tau_motor,
+                                is_step_end,
+                            );
+                            dvars = vars;
+                            rows
+                        }
+                        None => vec![[0.0; K]; n],
+                    };
                     stages.push(StageTape {
                         table: table.clone(),
                         control: t,
@@ -374,8 +404,7 @@ fn simulate_impl<const N: usize, const W: usize, const K: usize>(
                 }
                 if is_step_end {
                     let vals = if record.tape {
-                        let (vals, vt) =
-                            record_variables::<W, K>(model, &prep_w, &ws_w, has_design);
+                        let (vals, vt) = record_variables::<W, K>(model, &prep_w, &ws_w, dvars);
                         var_tape.push(vt);
                         vals
                     } else {
