@@ -81,8 +81,8 @@ fn design_run_round_trips_through_rrd() {
         &vec![0.0; n],
         &controls,
         RecordOptions {
-            tape: false,
             contacts: true,
+            ..Default::default()
         },
     )
     .unwrap();

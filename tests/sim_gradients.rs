@@ -39,8 +39,8 @@ fn finger_chain_striking_ground_gradients() {
             &[0.0; 4],
             &controls,
             task2morph::sim::RecordOptions {
-                tape: false,
                 contacts: true,
+                ..Default::default()
             },
         )
         .unwrap();
@@ -73,8 +73,8 @@ fn finger_pushing_hinged_box_gradients() {
             &vec![0.0; n],
             &controls,
             task2morph::sim::RecordOptions {
-                tape: false,
                 contacts: true,
+                ..Default::default()
             },
         )
         .unwrap();

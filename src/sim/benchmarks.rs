@@ -136,7 +136,7 @@ pub fn forward_backward(e: &Episode) -> Result<(f64, Gradients<9>), SimError> {
     let n = e.model.ndof;
     let tape = RecordOptions {
         tape: true,
-        contacts: false,
+        ..RecordOptions::default()
     };
     let r = simulate_with_design::<9>(
         &e.model,

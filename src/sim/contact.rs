@@ -109,8 +109,11 @@ pub fn apply_contacts<T: Real>(
             let vel = &velocity[g];
             let kn = T::cst(gc.params.kn);
             let kt = T::cst(gc.params.kt);
+            // Height above the ground of a group point x: (R^T n)·x + n·(p - o).
+            let n_group = mtv(&w_re.rot, &n_re);
+            let h0 = dot(&n_re, &sub3(&w_re.pos, &o_re));
             for (j, x_re) in prep.group_contact_points_re[i].iter().enumerate() {
-                if dot(&n_re, &sub3(&w_re.apply(x_re), &o_re)) >= 0.0 {
+                if dot(&n_group, x_re) + h0 >= 0.0 {
                     continue;
                 }
                 let x = &prep.group_contact_points[i][j];
@@ -171,8 +174,14 @@ pub fn apply_contacts<T: Real>(
         // Smooth box distance: d = τ log Σ_faces exp(d_face / τ) (log-sum-exp of the six face
         // distances), so the normal blends continuously across edges instead of jumping.
         let tau = 0.1 * half.min();
+        // Box-from-point-group transform, once per pair; points outside a face slab are skipped
+        // before any further work.
+        let box_from_a = wb_re.inverse().compose(wa_re);
         for (j, x_re) in prep.group_contact_points_re[a].iter().enumerate() {
-            let xb_re = wb_re.apply_inverse(&wa_re.apply(x_re));
+            let xb_re = box_from_a.apply(x_re);
+            if (0..3).any(|k| xb_re[k].abs() >= half[k]) {
+                continue;
+            }
             let mut faces_re = [0.0; 6];
             for k in 0..3 {
                 faces_re[2 * k] = xb_re[k] - half[k];

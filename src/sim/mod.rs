@@ -22,6 +22,7 @@ pub mod newton;
 pub mod rollout;
 pub mod scalar;
 pub mod spatial;
+mod tape;
 pub mod testbeds;
 
 pub use adjoint::{Gradients, LossPartials};

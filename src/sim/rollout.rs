@@ -1,16 +1,17 @@
 //! Forward simulation: integrate a control sequence, record states and variables, and keep the
 //! tape (per stage: `LU(H^T)`, `M`, `dr/dqd`, `dr/dP`) the adjoint pass needs.
 
-use nalgebra::{DMatrix, Dyn, LU, Vector3};
+use nalgebra::{DMatrix, Dyn, LU};
 
 use super::contact::ContactForce;
 use super::design::DesignParams;
-use super::dynamics::{EvalFlags, Prepared, Workspace, mass_matrix, residual, variables};
+use super::dynamics::{EvalFlags, Prepared, Workspace, residual, variables};
 use super::error::{SimError, check_finite};
 use super::integrator::StageTable;
 use super::model::{Integrator, Model};
 use super::newton::{NewtonMatrix, StageProblem, solve};
 use super::scalar::{Dual, seeded};
+use super::tape::{TapeContext, TapeJob, constants, variable_tape, with_tape};
 
 /// The state after one step.
 #[derive(Clone, Debug, PartialEq)]
@@ -82,12 +83,25 @@ pub struct Rollout<const K: usize> {
 }
 
 /// What a rollout records.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RecordOptions {
     /// Keep the tape for gradients.
     pub tape: bool,
     /// Record active contact forces at the end of every step.
     pub contacts: bool,
+    /// Compute the tape on a second thread while the forward pass runs (default `true`; the
+    /// results are identical, set `false` when the caller already keeps every core busy).
+    pub tape_worker: bool,
+}
+
+impl Default for RecordOptions {
+    fn default() -> Self {
+        Self {
+            tape: false,
+            contacts: false,
+            tape_worker: true,
+        }
+    }
 }
 
 /// Simulates `controls.len()` steps from `(q0, qd0)` with the model's own design; no design
@@ -166,71 +180,6 @@ fn validate_inputs(
     Ok(())
 }
 
-/// Computes the variables and their derivative tapes from the last evaluation in `ws`, whose
-/// positions were seeded in dual directions `0..n`; `design_vars` are the variables evaluated
-/// on the design tangents (none: no design directions).
-fn record_variables<const W: usize, const K: usize>(
-    model: &Model,
-    prep: &Prepared<Dual<W>>,
-    ws: &Workspace<Dual<W>>,
-    design_vars: Option<Vec<Vector3<Dual<K>>>>,
-) -> (Vec<[f64; 3]>, VariableTape<K>) {
-    let n = model.ndof;
-    let vars = variables(model, prep, ws);
-    let mut values = Vec::with_capacity(vars.len());
-    let mut dq = vec![0.0; 3 * vars.len() * n];
-    for (k, v) in vars.iter().enumerate() {
-        values.push([v.x.re, v.y.re, v.z.re]);
-        for c in 0..3 {
-            let row = 3 * k + c;
-            dq[row * n..(row + 1) * n].copy_from_slice(&v[c].eps[..n]);
-        }
-    }
-    let dp = match design_vars {
-        Some(dv) => dv
-            .iter()
-            .flat_map(|v| [v.x.eps, v.y.eps, v.z.eps])
-            .collect(),
-        None => vec![[0.0; K]; 3 * vars.len()],
-    };
-    (values, VariableTape { dq, dp })
-}
-
-/// Computes the design partials `dr/dS` (rows of `K`) of a stage at its root `(q, qd, acc)`, and
-/// the variables on the design tangents when `with_vars` (the kinematics of that pass).
-#[allow(clippy::too_many_arguments)]
-fn design_partials<const K: usize>(
-    model: &Model,
-    prep: &Prepared<Dual<K>>,
-    ws: &mut Workspace<Dual<K>>,
-    q: &[f64],
-    qd: &[f64],
-    acc: &[f64],
-    tau_motor: &[f64],
-    with_vars: bool,
-) -> (Vec<[f64; K]>, Option<Vec<Vector3<Dual<K>>>>) {
-    let mut out = vec![Dual::<K>::from(0.0); q.len()];
-    residual(
-        model,
-        prep,
-        &constants(q),
-        &constants(qd),
-        &constants(acc),
-        tau_motor,
-        EvalFlags::ALL,
-        ws,
-        &mut out,
-        None,
-    );
-    let vars = with_vars.then(|| variables(model, prep, ws));
-    (out.iter().map(|o| o.eps).collect(), vars)
-}
-
-/// Lifts `f64` values to dual constants.
-fn constants<const K: usize>(v: &[f64]) -> Vec<Dual<K>> {
-    v.iter().map(|&x| Dual::<K>::from(x)).collect()
-}
-
 /// Computes the variables at `q` in `f64` (no derivatives).
 fn variable_values(
     model: &Model,
@@ -246,85 +195,64 @@ fn variable_values(
         .collect()
 }
 
-/// The rollout proper, with `N` dual directions for Newton Jacobians and `W` for the tape.
-fn simulate_impl<const N: usize, const W: usize, const K: usize>(
+/// What the forward pass produces besides the tape.
+struct Forward {
+    states: Vec<StepState>,
+    stats: RolloutStats,
+    contacts: Vec<Vec<ContactForce>>,
+    step_point: Vec<usize>,
+    npoints: usize,
+}
+
+/// The forward pass: integrates the controls, handing every converged stage to `submit` once
+/// its step is complete (a failed step is redone as 2, 4, then 8 backward-Euler substeps, and
+/// only the stages finally used are submitted). Independent of the tape, so rollouts with and
+/// without gradients follow the same trajectory.
+#[allow(clippy::too_many_arguments)]
+fn forward_pass<const N: usize>(
     model: &Model,
+    prep_f: &Prepared<f64>,
+    prep_n: &Prepared<Dual<N>>,
     q0: &[f64],
     qd0: &[f64],
     controls: &[Vec<f64>],
-    design: Option<&DesignParams<Dual<K>>>,
     record: RecordOptions,
-) -> Result<Rollout<K>, SimError> {
-    validate_inputs(model, q0, qd0, controls)?;
+    submit: &mut dyn FnMut(TapeJob),
+) -> Result<Forward, SimError> {
     let n = model.ndof;
     let h = model.options.h;
-    let design_f = match design {
-        Some(d) => {
-            let v = d.values();
-            model.validate_design(&v)?;
-            v
-        }
-        None => model.design.clone(),
-    };
-    let prep_f = Prepared::new(model, &design_f);
-    let prep_n: Prepared<Dual<N>> = Prepared::new(model, &design_f.map(|&x| Dual::<N>::from(x)));
-    // The tape's scalars: positions in directions 0..n and velocities in n..2n of `W`; the
-    // design tangents in `K`.
-    let prep_w: Prepared<Dual<W>> = Prepared::new(model, &design_f.map(|&x| Dual::<W>::from(x)));
-    let prep_k: Option<Prepared<Dual<K>>> = design.map(|d| Prepared::new(model, d));
     let mut ws_f = Workspace::default();
     let mut ws_n = Workspace::default();
-    let mut ws_w = Workspace::default();
-    let mut ws_k = Workspace::default();
     let mut chord: Option<NewtonMatrix> = None;
-    let (_, motor_b) = model.motor_map();
-
     let mut pq: Vec<Vec<f64>> = vec![q0.to_vec()];
     let mut pqd: Vec<Vec<f64>> = vec![qd0.to_vec()];
     let mut step_point = vec![0usize];
-    let mut stages: Vec<StageTape<K>> = Vec::new();
-    let mut var_tape = Vec::new();
     let mut stats = RolloutStats::default();
     let mut contacts = Vec::new();
-
-    // Variables of the initial state.
-    let q0d: Vec<Dual<W>> = (0..n).map(|i| seeded(q0[i], i)).collect();
-    let qd0d: Vec<Dual<W>> = qd0.iter().map(|&v| Dual::<W>::from(v)).collect();
-    super::dynamics::kinematics(model, &prep_w, &q0d, &qd0d, &mut ws_w);
-    let dvars0 = prep_k.as_ref().map(|pk| {
-        super::dynamics::kinematics(model, pk, &constants(q0), &constants(qd0), &mut ws_k);
-        variables(model, pk, &ws_k)
-    });
-    let (v0, vt0) = record_variables::<W, K>(model, &prep_w, &ws_w, dvars0);
     let mut states = vec![StepState {
         q: q0.to_vec(),
         qd: qd0.to_vec(),
-        variables: v0,
+        variables: variable_values(model, prep_f, &mut ws_f, q0),
     }];
-    var_tape.push(vt0);
     if record.contacts {
         contacts.push(Vec::new());
     }
-
+    let mut nstages = 0usize;
     for (t, u) in controls.iter().enumerate() {
         let step = t + 1;
         let tau_motor = model.motor_forces(u);
-        let tables: Vec<StageTable> = match model.options.integrator {
+        let mut tables: Vec<StageTable> = match model.options.integrator {
             Integrator::Bdf1 => vec![StageTable::bdf1(pq.len() - 1)],
             Integrator::Bdf2 if t == 0 => vec![StageTable::sdirk_a(0), StageTable::sdirk_1(0, 1)],
             Integrator::Bdf2 => vec![StageTable::bdf2(step_point[t], step_point[t - 1])],
         };
-        // Solve the step's stages; if a Newton solve fails, redo the step as 2, 4, then 8
-        // backward-Euler substeps (the tape records whatever stages were used).
         let base_points = pq.len();
-        let base_stages = stages.len();
-        let mut tables = tables;
         let mut attempt = 0u32;
-        loop {
+        let jobs = loop {
             let mut failure = None;
-            let last_stage = tables.len() - 1;
+            let mut jobs = Vec::new();
             let tables_len = tables.len();
-            for (si, table) in tables.iter().cloned().enumerate() {
+            for table in tables.iter().cloned() {
                 let (s1, s2) = table.history(h, &pq, &pqd);
                 let last = pq.len() - 1;
                 // Predictor: quadratic extrapolation through the last three step points once they
@@ -351,7 +279,7 @@ fn simulate_impl<const N: usize, const W: usize, const K: usize>(
                     name: table.name,
                 };
                 let solved = match solve::<N>(
-                    model, &prob, &prep_f, &prep_n, &mut ws_f, &mut ws_n, &mut chord, x0,
+                    model, &prob, prep_f, prep_n, &mut ws_f, &mut ws_n, &mut chord, x0,
                 ) {
                     Ok(s) => s,
                     Err(e) => {
@@ -363,84 +291,29 @@ fn simulate_impl<const N: usize, const W: usize, const K: usize>(
                 stats.max_newton_iterations = stats.max_newton_iterations.max(solved.iterations);
                 stats.stages += 1;
                 stats.newton_jacobians += solved.jacobians;
-                let point = pq.len();
-                let is_step_end = si == last_stage;
-                let mut dvars = None;
+                let (beta_h, ch2) = (prob.beta_h, prob.ch2);
                 if record.tape {
-                    // Exact partials at the root (positions and velocities in one pass); H also
-                    // becomes the next stage's chord matrix.
-                    let (jac, _) = prob.eval_partials::<W>(model, &prep_w, &mut ws_w, &solved.q);
-                    let lu_t = jac.h_mat.transpose().lu();
-                    chord = NewtonMatrix::new(jac.h_mat, prob.beta_h, prob.ch2);
-                    let mass = mass_matrix(model, &prep_f, &solved.q, &mut ws_f);
-                    let r_p = match &prep_k {
-                        Some(pk) => {
-                            let acc: Vec<f64> =
-                                (0..n).map(|i| (solved.q[i] - s1[i]) / prob.ch2).collect();
-                            let (rows, vars) = design_partials(
-                                model,
-                                pk,
-                                &mut ws_k,
-                                &solved.q,
-                                &solved.qd,
-                                &acc,
-                                &tau_motor,
-                                is_step_end,
-                            );
-                            dvars = vars;
-                            rows
-                        }
-                        None => vec![[0.0; K]; n],
-                    };
-                    stages.push(StageTape {
-                        table: table.clone(),
+                    jobs.push(TapeJob {
+                        index: 0,
+                        table,
+                        step,
                         control: t,
-                        point,
-                        lu_t,
-                        mass: DMatrix::from_row_slice(n, n, &mass),
-                        r_qd: jac.r_qd,
-                        r_p,
-                    });
-                }
-                if is_step_end {
-                    let vals = if record.tape {
-                        let (vals, vt) = record_variables::<W, K>(model, &prep_w, &ws_w, dvars);
-                        var_tape.push(vt);
-                        vals
-                    } else {
-                        variable_values(model, &prep_f, &mut ws_f, &solved.q)
-                    };
-                    states.push(StepState {
+                        point: pq.len(),
+                        step_end: false,
+                        s1,
+                        s2,
+                        beta_h,
+                        ch2,
+                        tau_motor: tau_motor.clone(),
                         q: solved.q.clone(),
                         qd: solved.qd.clone(),
-                        variables: vals,
                     });
-                    if record.contacts {
-                        let mut rep = Vec::new();
-                        let acc: Vec<f64> =
-                            (0..n).map(|i| (solved.q[i] - s1[i]) / prob.ch2).collect();
-                        let mut out = vec![0.0; n];
-                        residual(
-                            model,
-                            &prep_f,
-                            &solved.q,
-                            &solved.qd,
-                            &acc,
-                            &tau_motor,
-                            EvalFlags::ALL,
-                            &mut ws_f,
-                            &mut out,
-                            Some(&mut rep),
-                        );
-                        contacts.push(rep);
-                    }
-                    step_point.push(point);
                 }
                 pq.push(solved.q);
                 pqd.push(solved.qd);
             }
             match failure {
-                None => break,
+                None => break jobs,
                 Some(e) => {
                     if attempt == 3 {
                         return Err(e);
@@ -448,7 +321,6 @@ fn simulate_impl<const N: usize, const W: usize, const K: usize>(
                     attempt += 1;
                     pq.truncate(base_points);
                     pqd.truncate(base_points);
-                    stages.truncate(base_stages);
                     stats.fallback_substeps += 1;
                     let m = 1usize << attempt;
                     tables = (0..m)
@@ -456,23 +328,145 @@ fn simulate_impl<const N: usize, const W: usize, const K: usize>(
                         .collect();
                 }
             }
+        };
+        // The step's end point: its state, variables and (optionally) contact forces.
+        let point = pq.len() - 1;
+        let (q, qd) = (&pq[point], &pqd[point]);
+        states.push(StepState {
+            q: q.clone(),
+            qd: qd.clone(),
+            variables: variable_values(model, prep_f, &mut ws_f, q),
+        });
+        if record.contacts {
+            let last = tables.last().expect("a step has stages");
+            let (s1, _) = last.history(h, &pq[..point], &pqd[..point]);
+            let ch2 = last.c * (h * last.h_scale).powi(2);
+            let acc: Vec<f64> = (0..n).map(|i| (q[i] - s1[i]) / ch2).collect();
+            let mut rep = Vec::new();
+            let mut out = vec![0.0; n];
+            residual(
+                model,
+                prep_f,
+                q,
+                qd,
+                &acc,
+                &tau_motor,
+                EvalFlags::ALL,
+                &mut ws_f,
+                &mut out,
+                Some(&mut rep),
+            );
+            contacts.push(rep);
+        }
+        step_point.push(point);
+        let count = jobs.len();
+        for (k, mut job) in jobs.into_iter().enumerate() {
+            job.index = nstages;
+            job.step_end = k + 1 == count;
+            nstages += 1;
+            submit(job);
         }
     }
-    Ok(Rollout {
+    Ok(Forward {
         states,
         stats,
         contacts,
-        h,
+        step_point,
+        npoints: pq.len(),
+    })
+}
+
+/// The rollout proper, with `N` dual directions for Newton Jacobians and `W` for the tape.
+fn simulate_impl<const N: usize, const W: usize, const K: usize>(
+    model: &Model,
+    q0: &[f64],
+    qd0: &[f64],
+    controls: &[Vec<f64>],
+    design: Option<&DesignParams<Dual<K>>>,
+    record: RecordOptions,
+) -> Result<Rollout<K>, SimError> {
+    validate_inputs(model, q0, qd0, controls)?;
+    let n = model.ndof;
+    let design_f = match design {
+        Some(d) => {
+            let v = d.values();
+            model.validate_design(&v)?;
+            v
+        }
+        None => model.design.clone(),
+    };
+    let prep_f = Prepared::new(model, &design_f);
+    let prep_n: Prepared<Dual<N>> = Prepared::new(model, &design_f.map(|&x| Dual::<N>::from(x)));
+    let (_, motor_b) = model.motor_map();
+    let forward = |submit: &mut dyn FnMut(TapeJob)| {
+        forward_pass::<N>(model, &prep_f, &prep_n, q0, qd0, controls, record, submit)
+    };
+    if !record.tape {
+        let fwd = forward(&mut |_| {})?;
+        return Ok(Rollout {
+            states: fwd.states,
+            stats: fwd.stats,
+            contacts: fwd.contacts,
+            h: model.options.h,
+            ndof: n,
+            nu: model.nu,
+            nvar: model.variables.len(),
+            controls: controls.to_vec(),
+            stages: Vec::new(),
+            step_point: fwd.step_point,
+            var_tape: Vec::new(),
+            motor_b,
+            npoints: fwd.npoints,
+            has_tape: false,
+        });
+    }
+    // The tape's scalars: positions in directions 0..n and velocities in n..2n of `W`; the
+    // design tangents in `K`.
+    let prep_w: Prepared<Dual<W>> = Prepared::new(model, &design_f.map(|&x| Dual::<W>::from(x)));
+    let prep_k: Option<Prepared<Dual<K>>> = design.map(|d| Prepared::new(model, d));
+    let ctx = TapeContext {
+        model,
+        prep_f: &prep_f,
+        prep_w: &prep_w,
+        prep_k: prep_k.as_ref(),
+    };
+    // Variables' derivatives at the initial state.
+    let mut ws_w = Workspace::default();
+    let q0d: Vec<Dual<W>> = (0..n).map(|i| seeded(q0[i], i)).collect();
+    super::dynamics::kinematics(model, &prep_w, &q0d, &constants(qd0), &mut ws_w);
+    let dvars0 = prep_k.as_ref().map(|pk| {
+        let mut ws_k = Workspace::default();
+        super::dynamics::kinematics(model, pk, &constants(q0), &constants(qd0), &mut ws_k);
+        variables(model, pk, &ws_k)
+    });
+    let mut var_tape = vec![variable_tape::<W, K>(model, &prep_w, &ws_w, dvars0)];
+    let parallel = record.tape_worker
+        && controls.len() >= 8
+        && std::thread::available_parallelism().is_ok_and(|c| c.get() > 1);
+    let (fwd, entries) = with_tape(&ctx, parallel, forward);
+    let fwd = fwd?;
+    let mut stages = Vec::with_capacity(entries.len());
+    for e in entries {
+        if let Some(v) = e.vars {
+            var_tape.push(v);
+        }
+        stages.push(e.stage);
+    }
+    Ok(Rollout {
+        states: fwd.states,
+        stats: fwd.stats,
+        contacts: fwd.contacts,
+        h: model.options.h,
         ndof: n,
         nu: model.nu,
         nvar: model.variables.len(),
         controls: controls.to_vec(),
         stages,
-        step_point,
+        step_point: fwd.step_point,
         var_tape,
         motor_b,
-        npoints: pq.len(),
-        has_tape: record.tape,
+        npoints: fwd.npoints,
+        has_tape: true,
     })
 }
 

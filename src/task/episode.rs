@@ -65,7 +65,7 @@ impl Task {
         let zeros = vec![0.0; n];
         let tape = RecordOptions {
             tape: mode != GradientMode::None,
-            contacts: false,
+            ..RecordOptions::default()
         };
         match mode {
             GradientMode::Full => {
@@ -98,8 +98,8 @@ impl Task {
             &zeros,
             &u_sim,
             RecordOptions {
-                tape: false,
                 contacts: true,
+                ..RecordOptions::default()
             },
         )?)
     }

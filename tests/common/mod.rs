@@ -87,11 +87,21 @@ pub fn check_all_gradients(
     let n = model.ndof;
     let tape = RecordOptions {
         tape: true,
-        contacts: false,
+        ..RecordOptions::default()
     };
     let r = simulate(model, q0, qd0, controls, tape).expect("rollout");
     let (_, partials) = loss(&r, controls);
     let g = r.backward(&partials).expect("backward");
+    // The tape computed inline (no worker thread) gives bit-identical gradients, and a rollout
+    // without the tape the same trajectory.
+    let inline = RecordOptions {
+        tape_worker: false,
+        ..tape
+    };
+    let ri = simulate(model, q0, qd0, controls, inline).expect("rollout");
+    assert_eq!(ri.backward(&partials).expect("backward"), g);
+    let rf = simulate(model, q0, qd0, controls, RecordOptions::default()).expect("rollout");
+    assert_eq!(rf.states, r.states);
     let mut worst: f64 = 0.0;
     // Finite differences trade truncation (and contact kinks) against round-off; the check uses
     // the best of four step sizes around `eps`, which a wrong gradient fails at all of them.

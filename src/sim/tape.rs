@@ -1,0 +1,251 @@
+//! The adjoint tape of a rollout, computed stage by stage from the converged roots: the exact
+//! Newton matrix `H` (factorised transposed), `M`, `∂r/∂qd`, `∂r/∂S` and the variables'
+//! derivatives (simulator notes §4). The forward pass never reads the tape, so its jobs can run on
+//! a second thread while the forward pass goes on; results are identical either way.
+
+use std::sync::{Mutex, mpsc};
+
+use nalgebra::{DMatrix, Vector3};
+
+use super::dynamics::{EvalFlags, Prepared, Workspace, mass_matrix, residual, variables};
+use super::integrator::StageTable;
+use super::model::Model;
+use super::newton::StageProblem;
+use super::rollout::{StageTape, VariableTape};
+use super::scalar::Dual;
+
+/// One converged stage whose tape entry is still to be computed.
+pub(crate) struct TapeJob {
+    /// Stage index in the rollout (tape order).
+    pub index: usize,
+    /// The stage's integrator table.
+    pub table: StageTable,
+    /// 1-based step, for messages.
+    pub step: usize,
+    /// 0-based control row.
+    pub control: usize,
+    /// Point index produced.
+    pub point: usize,
+    /// Whether the stage ends a step (its variables go on the tape).
+    pub step_end: bool,
+    /// History sums of the stage (see [`StageProblem`]).
+    pub s1: Vec<f64>,
+    /// History sums of the velocity formula.
+    pub s2: Vec<f64>,
+    /// `β h`.
+    pub beta_h: f64,
+    /// `c h²`.
+    pub ch2: f64,
+    /// Generalized motor forces of the step.
+    pub tau_motor: Vec<f64>,
+    /// The root.
+    pub q: Vec<f64>,
+    /// Velocities at the root.
+    pub qd: Vec<f64>,
+}
+
+/// A finished tape entry.
+pub(crate) struct TapeEntry<const K: usize> {
+    /// Stage index in the rollout.
+    pub index: usize,
+    /// The stage's derivatives.
+    pub stage: StageTape<K>,
+    /// The variables' derivatives, for stages that end a step.
+    pub vars: Option<VariableTape<K>>,
+}
+
+/// What every tape job reads: the model and its prepared designs.
+pub(crate) struct TapeContext<'a, const W: usize, const K: usize> {
+    pub model: &'a Model,
+    pub prep_f: &'a Prepared<f64>,
+    /// Constant design on `W` directions (positions `0..n`, velocities `n..2n`).
+    pub prep_w: &'a Prepared<Dual<W>>,
+    /// The design with its `K` tangents, if design gradients are wanted.
+    pub prep_k: Option<&'a Prepared<Dual<K>>>,
+}
+
+/// Scratch buffers of one tape worker.
+pub(crate) struct TapeWorkspace<const W: usize, const K: usize> {
+    f: Workspace<f64>,
+    w: Workspace<Dual<W>>,
+    k: Workspace<Dual<K>>,
+}
+
+impl<const W: usize, const K: usize> Default for TapeWorkspace<W, K> {
+    fn default() -> Self {
+        Self {
+            f: Workspace::default(),
+            w: Workspace::default(),
+            k: Workspace::default(),
+        }
+    }
+}
+
+/// Lifts `f64` values to dual constants.
+pub(crate) fn constants<const K: usize>(v: &[f64]) -> Vec<Dual<K>> {
+    v.iter().map(|&x| Dual::<K>::from(x)).collect()
+}
+
+/// Computes the variables' derivative tape from the last evaluation in `ws`, whose positions were
+/// seeded in dual directions `0..n`; `design_vars` are the variables on the design tangents.
+pub(crate) fn variable_tape<const W: usize, const K: usize>(
+    model: &Model,
+    prep: &Prepared<Dual<W>>,
+    ws: &Workspace<Dual<W>>,
+    design_vars: Option<Vec<Vector3<Dual<K>>>>,
+) -> VariableTape<K> {
+    let n = model.ndof;
+    let vars = variables(model, prep, ws);
+    let mut dq = vec![0.0; 3 * vars.len() * n];
+    for (k, v) in vars.iter().enumerate() {
+        for c in 0..3 {
+            let row = 3 * k + c;
+            dq[row * n..(row + 1) * n].copy_from_slice(&v[c].eps[..n]);
+        }
+    }
+    let dp = match design_vars {
+        Some(dv) => dv
+            .iter()
+            .flat_map(|v| [v.x.eps, v.y.eps, v.z.eps])
+            .collect(),
+        None => vec![[0.0; K]; 3 * vars.len()],
+    };
+    VariableTape { dq, dp }
+}
+
+/// Computes the design partials `∂r/∂S` (rows of `K`) of a stage at its root `(q, qd, acc)`, and
+/// the variables on the design tangents when `with_vars`.
+#[allow(clippy::too_many_arguments)]
+fn design_partials<const K: usize>(
+    model: &Model,
+    prep: &Prepared<Dual<K>>,
+    ws: &mut Workspace<Dual<K>>,
+    q: &[f64],
+    qd: &[f64],
+    acc: &[f64],
+    tau_motor: &[f64],
+    with_vars: bool,
+) -> (Vec<[f64; K]>, Option<Vec<Vector3<Dual<K>>>>) {
+    let mut out = vec![Dual::<K>::from(0.0); q.len()];
+    residual(
+        model,
+        prep,
+        &constants(q),
+        &constants(qd),
+        &constants(acc),
+        tau_motor,
+        EvalFlags::ALL,
+        ws,
+        &mut out,
+        None,
+    );
+    let vars = with_vars.then(|| variables(model, prep, ws));
+    (out.iter().map(|o| o.eps).collect(), vars)
+}
+
+/// Computes the tape entry of one converged stage: `H` and `∂r/∂qd` in one pass of `W ≥ 2n`
+/// directions, `M` in `f64`, `∂r/∂S` in a pass of `K` directions.
+pub(crate) fn run_job<const W: usize, const K: usize>(
+    ctx: &TapeContext<W, K>,
+    job: TapeJob,
+    ws: &mut TapeWorkspace<W, K>,
+) -> TapeEntry<K> {
+    let model = ctx.model;
+    let n = model.ndof;
+    let prob = StageProblem {
+        s1: &job.s1,
+        s2: &job.s2,
+        beta_h: job.beta_h,
+        ch2: job.ch2,
+        tau_motor: &job.tau_motor,
+        step: job.step,
+        name: job.table.name,
+    };
+    let (jac, _) = prob.eval_partials::<W>(model, ctx.prep_w, &mut ws.w, &job.q);
+    let lu_t = jac.h_mat.transpose().lu();
+    let mass = mass_matrix(model, ctx.prep_f, &job.q, &mut ws.f);
+    let (r_p, dvars) = match ctx.prep_k {
+        Some(pk) => {
+            let acc: Vec<f64> = (0..n).map(|i| (job.q[i] - job.s1[i]) / job.ch2).collect();
+            design_partials(
+                model,
+                pk,
+                &mut ws.k,
+                &job.q,
+                &job.qd,
+                &acc,
+                &job.tau_motor,
+                job.step_end,
+            )
+        }
+        None => (vec![[0.0; K]; n], None),
+    };
+    let vars = job
+        .step_end
+        .then(|| variable_tape::<W, K>(model, ctx.prep_w, &ws.w, dvars));
+    TapeEntry {
+        index: job.index,
+        stage: StageTape {
+            table: job.table,
+            control: job.control,
+            point: job.point,
+            lu_t,
+            mass: DMatrix::from_row_slice(n, n, &mass),
+            r_qd: jac.r_qd,
+            r_p,
+        },
+        vars,
+    }
+}
+
+/// Runs `forward`, which hands its converged stages to `submit`, and computes their tape entries:
+/// on a second thread while `forward` runs (the calling thread joins in when it is done) when
+/// `parallel`, else inline. Returns `forward`'s result and the entries in stage order.
+pub(crate) fn with_tape<const W: usize, const K: usize, R>(
+    ctx: &TapeContext<W, K>,
+    parallel: bool,
+    forward: impl FnOnce(&mut dyn FnMut(TapeJob)) -> R,
+) -> (R, Vec<TapeEntry<K>>) {
+    let (out, mut entries) = if parallel {
+        let (job_tx, job_rx) = mpsc::channel::<TapeJob>();
+        let job_rx = Mutex::new(job_rx);
+        let next = &|| {
+            job_rx
+                .lock()
+                .map_err(|_| ())
+                .and_then(|rx| rx.recv().map_err(|_| ()))
+        };
+        std::thread::scope(|scope| {
+            let worker = scope.spawn(move || {
+                let mut ws = TapeWorkspace::default();
+                let mut done = Vec::new();
+                while let Ok(job) = next() {
+                    done.push(run_job(ctx, job, &mut ws));
+                }
+                done
+            });
+            let out = forward(&mut |job| {
+                // The receiver lives until both consumers are done: sending cannot fail.
+                let _ = job_tx.send(job);
+            });
+            drop(job_tx);
+            let mut ws = TapeWorkspace::default();
+            let mut entries = Vec::new();
+            while let Ok(job) = next() {
+                entries.push(run_job(ctx, job, &mut ws));
+            }
+            match worker.join() {
+                Ok(done) => entries.extend(done),
+                Err(panic) => std::panic::resume_unwind(panic),
+            }
+            (out, entries)
+        })
+    } else {
+        let mut ws = TapeWorkspace::default();
+        let mut entries = Vec::new();
+        let out = forward(&mut |job| entries.push(run_job(ctx, job, &mut ws)));
+        (out, entries)
+    };
+    entries.sort_by_key(|e| e.index);
+    (out, entries)
+}
