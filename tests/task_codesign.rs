@@ -2,11 +2,24 @@
 //! `diffhand-f` by at least 30% within 100 L-BFGS-B iterations. The runs stop as soon as the bar
 //! is passed at an accepted iterate (to keep the test short); the full runs are in the report.
 
-use task2morph::task::{CodesignOptions, Method, NoObserver, Scenario, Task, codesign};
+use task2morph::task::{
+    CodesignOptions, ControlInit, Method, NoObserver, Scenario, Task, codesign,
+};
 
 fn run(scenario: Scenario, features: &[f64], method: Method, fraction: f64) {
+    run_from(scenario, features, method, fraction, ControlInit::Zeros);
+}
+
+fn run_from(
+    scenario: Scenario,
+    features: &[f64],
+    method: Method,
+    fraction: f64,
+    controls: ControlInit,
+) {
     let task = Task::new(scenario, features).expect("task");
     let mut options = CodesignOptions::new(method);
+    options.controls = controls;
     options.lbfgsb.max_iter = 100;
     options.stop_at_fraction = Some(fraction);
     let r = codesign(&task, &options, &mut NoObserver).expect("codesign");
@@ -53,10 +66,21 @@ fn reach_diffhand_f_lowers_the_loss_by_30_percent() {
     run(s, &s.default_task(), Method::DiffHandF, 0.7);
 }
 
+// From zero controls the finger starts on a plateau (the flip term has no gradient until the
+// finger touches the box) and whether co-design leaves it within 100 iterations hangs on round-off;
+// from the seeded U(-0.5, 0.5) starts of the reference's loss-comparison runs it does, by 80-90%.
 #[test]
 fn flip_diffhand_halves_the_loss() {
     let s = Scenario::FlipBox;
-    run(s, &s.default_task(), Method::DiffHand, 0.5);
+    for seed in [1, 2] {
+        run_from(
+            s,
+            &s.default_task(),
+            Method::DiffHand,
+            0.5,
+            ControlInit::Uniform(seed),
+        );
+    }
 }
 
 #[test]

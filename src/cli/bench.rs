@@ -94,6 +94,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         let task = Task::new(Scenario::FlipBox, &Scenario::FlipBox.default_task())?;
         let mut options = CodesignOptions::new(Method::DiffHand);
         options.lbfgsb.max_iter = args.max_iter;
+        // The start of the co-design test (zero controls sit on a plateau of the flip loss).
+        options.controls = ControlInit::Uniform(1);
         let start = Instant::now();
         let r = codesign(&task, &options, &mut NoObserver)?;
         flip_codesign = json!({
@@ -103,6 +105,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             "initial_loss": r.initial_loss,
             "loss": r.loss,
             "stop": r.stop_reason,
+            "controls": "uniform:1",
         });
     }
     bar.inc(1);

@@ -191,15 +191,6 @@ pub fn apply_contacts<T: Real>(
             if m >= 0.0 {
                 continue;
             }
-            let lse_re = m + tau
-                * faces_re
-                    .iter()
-                    .map(|f| ((f - m) / tau).exp())
-                    .sum::<f64>()
-                    .ln();
-            if lse_re >= 0.0 {
-                continue;
-            }
             let x = &prep.group_contact_points[a][j];
             let xw = wa.apply(x);
             let xb = wb.apply_inverse(&xw);
@@ -215,6 +206,10 @@ pub fn apply_contacts<T: Real>(
                 }
             }
             let pen = -(T::cst(m) + T::cst(tau) * total.ln());
+            if pen.re() <= 0.0 {
+                // Inside every face slab but outside the rounded (log-sum-exp) box.
+                continue;
+            }
             // Normal in the box frame: the gradient of d, Σ_faces softmax weight × face normal.
             let gn = Vector3::new(
                 (weights[0] - weights[1]) / total,
