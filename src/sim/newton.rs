@@ -53,6 +53,9 @@ pub struct StageJacobian {
 /// updates), with the stage coefficients it was built for.
 pub struct NewtonMatrix {
     inv: DMatrix<f64>,
+    /// Scratch of the Broyden update: `B⁻¹y`, `sᵀB⁻¹`.
+    biy: DVector<f64>,
+    stbi: DVector<f64>,
     n: usize,
     beta_h: f64,
     ch2: f64,
@@ -66,6 +69,8 @@ impl NewtonMatrix {
         let inv = h_mat.lu().try_inverse()?;
         inv.iter().all(|v| v.is_finite()).then_some(Self {
             inv,
+            biy: DVector::zeros(n),
+            stbi: DVector::zeros(n),
             n,
             beta_h,
             ch2,
@@ -75,14 +80,15 @@ impl NewtonMatrix {
     /// Applies Broyden's ("good") rank-one update of the inverse for the step `s` that changed
     /// the residual by `y`: `B⁻¹ += (s - B⁻¹y) sᵀB⁻¹ / (sᵀB⁻¹y)` (Sherman–Morrison).
     fn broyden_update(&mut self, s: &DVector<f64>, y: &DVector<f64>) {
-        let biy = &self.inv * y;
-        let stbi = self.inv.tr_mul(s);
-        let denom = s.dot(&biy);
-        if denom.abs() <= 1e-14 * s.norm() * biy.norm() || !denom.is_finite() {
+        self.biy.gemv(1.0, &self.inv, y, 0.0);
+        self.stbi.gemv_tr(1.0, &self.inv, s, 0.0);
+        let denom = s.dot(&self.biy);
+        if denom.abs() <= 1e-14 * s.norm() * self.biy.norm() || !denom.is_finite() {
             return;
         }
-        let u = (s - &biy) / denom;
-        self.inv.ger(1.0, &u, &stbi, 1.0);
+        // u = (s - B⁻¹y)/denom, kept in `biy`.
+        self.biy.axpy(1.0 / denom, s, -1.0 / denom);
+        self.inv.ger(1.0, &self.biy, &self.stbi, 1.0);
     }
 
     /// Whether this matrix was built for a stage with the same coefficients as `prob`.
@@ -133,6 +139,37 @@ impl StageProblem<'_> {
             None,
         );
         (out, scale)
+    }
+
+    /// Computes the residual at `x` in `f64` into `out`, with `qd`, `acc` as scratch; returns the
+    /// force scale (no allocation: the chord iterations' hot path).
+    fn eval_f64_into(
+        &self,
+        model: &Model,
+        prep: &Prepared<f64>,
+        ws: &mut Workspace<f64>,
+        x: &[f64],
+        scratch: &mut [Vec<f64>; 2],
+        out: &mut [f64],
+    ) -> f64 {
+        let [qd, acc] = scratch;
+        let (ibh, ich2) = (1.0 / self.beta_h, 1.0 / self.ch2);
+        qd.clear();
+        qd.extend(x.iter().zip(self.s2).map(|(&q, &s)| (q - s) * ibh));
+        acc.clear();
+        acc.extend(x.iter().zip(self.s1).map(|(&q, &s)| (q - s) * ich2));
+        residual(
+            model,
+            prep,
+            x,
+            qd,
+            acc,
+            self.tau_motor,
+            EvalFlags::ALL,
+            ws,
+            out,
+            None,
+        )
     }
 
     /// Computes the residual at `x` in `f64`; returns `(r, scale)`.
@@ -254,6 +291,12 @@ pub fn solve<const N: usize>(
     let mut iterations = 0;
     let mut failures = 0;
     let mut xt = vec![0.0; n];
+    // Buffers of the chord iterations (no allocation per iteration).
+    let mut scratch = [Vec::with_capacity(n), Vec::with_capacity(n)];
+    let mut rt = vec![0.0; n];
+    let mut r_vec = DVector::zeros(n);
+    let mut dx = DVector::zeros(n);
+    let mut y = DVector::zeros(n);
     loop {
         let rn = norm(&r);
         if !rn.is_finite() {
@@ -266,8 +309,13 @@ pub fn solve<const N: usize>(
             return Err(fail(iterations, rn, scale));
         }
         iterations += 1;
-        let r_vec = DVector::from_column_slice(&r);
-        let dx = &chord.as_ref().expect("a Newton matrix is set above").inv * &r_vec;
+        r_vec.copy_from_slice(&r);
+        dx.gemv(
+            1.0,
+            &chord.as_ref().expect("a Newton matrix is set above").inv,
+            &r_vec,
+            0.0,
+        );
         // Step-size test: the Newton step estimates the remaining error of x; below 1e-13
         // relative, x is a root to working precision (|r| may sit on the round-off floor).
         let x_inf = norm_inf(&x);
@@ -279,15 +327,20 @@ pub fn solve<const N: usize>(
             for i in 0..n {
                 xt[i] = x[i] - dx[i];
             }
-            let (rt, st) = prob.eval_f64(model, prep_f, ws_f, &xt);
+            let st = prob.eval_f64_into(model, prep_f, ws_f, &xt, &mut scratch, &mut rt);
             let rtn = norm(&rt);
             if rtn.is_finite() && rtn <= CHORD_CONTRACTION * rn {
-                let y = DVector::from_column_slice(&rt) - &r_vec;
+                // Broyden update with the step s = -dx and the residual change y.
+                for i in 0..n {
+                    y[i] = rt[i] - r_vec[i];
+                }
+                dx.neg_mut();
                 if let Some(m) = chord.as_mut() {
-                    m.broyden_update(&(-&dx), &y);
+                    m.broyden_update(&dx, &y);
                 }
                 x.copy_from_slice(&xt);
-                (r, scale) = (rt, st);
+                std::mem::swap(&mut r, &mut rt);
+                scale = st;
                 if norm_inf(dx.as_slice()) <= 4.0 * f64::EPSILON * (1.0 + x_inf) {
                     break;
                 }
