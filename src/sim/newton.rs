@@ -180,8 +180,10 @@ impl StageProblem<'_> {
         ws: &mut Workspace<f64>,
         x: &[f64],
     ) -> (Vec<f64>, f64) {
-        let (qd, acc) = self.velocity_and_acceleration(x);
-        self.eval(model, prep, ws, x, &qd, &acc)
+        let mut out = vec![0.0; x.len()];
+        let mut scratch = [Vec::new(), Vec::new()];
+        let scale = self.eval_f64_into(model, prep, ws, x, &mut scratch, &mut out);
+        (out, scale)
     }
 
     /// Computes the residual at `x` and its total derivative `H = dr/dq` (positions seeded,

@@ -204,6 +204,35 @@ struct Forward {
     npoints: usize,
 }
 
+impl Forward {
+    /// Assembles the rollout from this forward pass and its tape (empty: no tape).
+    fn into_rollout<const K: usize>(
+        self,
+        model: &Model,
+        controls: &[Vec<f64>],
+        motor_b: Vec<f64>,
+        stages: Vec<StageTape<K>>,
+        var_tape: Vec<VariableTape<K>>,
+    ) -> Rollout<K> {
+        Rollout {
+            has_tape: !var_tape.is_empty(),
+            states: self.states,
+            stats: self.stats,
+            contacts: self.contacts,
+            h: model.options.h,
+            ndof: model.ndof,
+            nu: model.nu,
+            nvar: model.variables.len(),
+            controls: controls.to_vec(),
+            stages,
+            step_point: self.step_point,
+            var_tape,
+            motor_b,
+            npoints: self.npoints,
+        }
+    }
+}
+
 /// The forward pass: integrates the controls, handing every converged stage to `submit` once
 /// its step is complete (a failed step is redone as 2, 4, then 8 backward-Euler substeps, and
 /// only the stages finally used are submitted). Independent of the tape, so rollouts with and
@@ -403,22 +432,7 @@ fn simulate_impl<const N: usize, const W: usize, const K: usize>(
     };
     if !record.tape {
         let fwd = forward(&mut |_| {})?;
-        return Ok(Rollout {
-            states: fwd.states,
-            stats: fwd.stats,
-            contacts: fwd.contacts,
-            h: model.options.h,
-            ndof: n,
-            nu: model.nu,
-            nvar: model.variables.len(),
-            controls: controls.to_vec(),
-            stages: Vec::new(),
-            step_point: fwd.step_point,
-            var_tape: Vec::new(),
-            motor_b,
-            npoints: fwd.npoints,
-            has_tape: false,
-        });
+        return Ok(fwd.into_rollout(model, controls, motor_b, Vec::new(), Vec::new()));
     }
     // The tape's scalars: positions in directions 0..n and velocities in n..2n of `W`; the
     // design tangents in `K`.
@@ -452,22 +466,7 @@ fn simulate_impl<const N: usize, const W: usize, const K: usize>(
         }
         stages.push(e.stage);
     }
-    Ok(Rollout {
-        states: fwd.states,
-        stats: fwd.stats,
-        contacts: fwd.contacts,
-        h: model.options.h,
-        ndof: n,
-        nu: model.nu,
-        nvar: model.variables.len(),
-        controls: controls.to_vec(),
-        stages,
-        step_point: fwd.step_point,
-        var_tape,
-        motor_b,
-        npoints: fwd.npoints,
-        has_tape: true,
-    })
+    Ok(fwd.into_rollout(model, controls, motor_b, stages, var_tape))
 }
 
 impl<const K: usize> Rollout<K> {
