@@ -157,3 +157,32 @@ fn backward_without_tape_is_an_error() {
     let msg = message(r.backward(&Default::default()).unwrap_err());
     assert!(msg.contains("without a tape"), "{msg}");
 }
+
+#[test]
+fn non_finite_variable_partials_are_rejected() {
+    let m = pendulum(1.0, 1.0, 0.1, 0.0, Integrator::Bdf2, 1e-2).unwrap();
+    let tape = RecordOptions {
+        tape: true,
+        ..RecordOptions::default()
+    };
+    let r = simulate(&m, &[0.3], &[0.0], &vec![vec![0.0]; 3], tape).unwrap();
+    let nvar = r.states[0].variables.len();
+    assert!(nvar > 0, "the pendulum has a tip variable");
+    let mut partials = task2morph::sim::LossPartials {
+        dvar: vec![vec![[0.0; 3]; nvar]; 4],
+        ..Default::default()
+    };
+    partials.dvar[2][0][1] = f64::NAN;
+    let msg = message(r.backward(&partials).unwrap_err());
+    assert!(msg.contains("dvar[2]"), "{msg}");
+}
+
+#[test]
+fn flat_design_of_the_wrong_length_is_rejected() {
+    let m = pendulum(1.0, 1.0, 0.1, 0.0, Integrator::Bdf2, 1e-2).unwrap();
+    let mut flat = m.design.to_flat();
+    assert!(m.design.from_flat_like(&flat).is_ok());
+    flat.pop();
+    let msg = message(m.design.from_flat_like(&flat).unwrap_err());
+    assert!(msg.contains("flat design parameters"), "{msg}");
+}

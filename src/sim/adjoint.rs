@@ -83,6 +83,9 @@ impl<const K: usize> Rollout<K> {
                 super::error::check_finite(&format!("loss partials {what}[{t}]"), r)?;
             }
         }
+        for (t, r) in partials.dvar.iter().enumerate() {
+            super::error::check_finite(&format!("loss partials dvar[{t}]"), r.as_flattened())?;
+        }
         let mut qbar = vec![DVector::<f64>::zeros(n); self.npoints];
         let mut qdbar = vec![DVector::<f64>::zeros(n); self.npoints];
         let mut pbar = [0.0; K];

@@ -11,6 +11,7 @@
 //! tangents `dS/dP` of `K` morphology parameters, or random directions in `S` for checks) and
 //! returns `dL/dP` for those directions; the per-step design Jacobian is only `n × K`.
 
+use super::error::SimError;
 use super::scalar::{Dual, Real, with_tangent};
 use nalgebra::Vector3;
 
@@ -146,9 +147,21 @@ impl<T: Real> DesignParams<T> {
         out
     }
 
-    /// Rebuilds the parameters from a flat vector (the layout of [`DesignParams::for_each`]);
-    /// missing entries are zero.
-    pub fn from_flat_like<U: Real>(&self, flat: &[U]) -> DesignParams<U> {
+    /// Rebuilds the parameters from a flat vector (the layout of [`DesignParams::for_each`]) of
+    /// exactly [`DesignParams::len`] entries.
+    pub fn from_flat_like<U: Real>(&self, flat: &[U]) -> Result<DesignParams<U>, SimError> {
+        if flat.len() != self.len() {
+            return Err(SimError::WrongLength {
+                what: "flat design parameters".into(),
+                got: flat.len(),
+                expected: self.len(),
+            });
+        }
+        Ok(self.rebuild(flat))
+    }
+
+    /// Rebuilds the parameters from a flat vector of the right length.
+    fn rebuild<U: Real>(&self, flat: &[U]) -> DesignParams<U> {
         let mut pos = 0;
         let mut next = || {
             let x = flat.get(pos).copied().unwrap_or_else(U::zero);
@@ -209,6 +222,6 @@ impl DesignParams<f64> {
                 None => Dual::<K>::from(x),
             })
             .collect();
-        self.from_flat_like(&duals)
+        self.rebuild(&duals)
     }
 }

@@ -269,14 +269,16 @@ impl Model {
         self.links.iter().position(|l| l.name == name)
     }
 
-    /// Computes the generalized motor forces `tau = bias + B clamp(u, -1, 1)` of inputs `u`.
+    /// Computes the generalized motor forces `tau = bias + B clamp(u, -1, 1)` of inputs `u`
+    /// (the map of [`Model::motor_map`]).
     pub fn motor_forces(&self, u: &[f64]) -> Vec<f64> {
-        let mut tau = vec![0.0; self.ndof];
-        for m in &self.motors {
-            let link = &self.links[m.link];
-            for k in 0..link.ndof() {
-                let uk = u[m.u_offset + k].clamp(-1.0, 1.0);
-                tau[link.dof_offset + k] += 0.5 * (m.hi + m.lo) + 0.5 * (m.hi - m.lo) * uk;
+        let (mut tau, b) = self.motor_map();
+        for (dof, t) in tau.iter_mut().enumerate() {
+            for (k, &uk) in u.iter().enumerate().take(self.nu) {
+                let coef = b[dof * self.nu + k];
+                if coef != 0.0 {
+                    *t += coef * uk.clamp(-1.0, 1.0);
+                }
             }
         }
         tau

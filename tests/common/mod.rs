@@ -185,7 +185,7 @@ pub fn check_all_gradients(
         let at = |s: f64| {
             let f: Vec<f64> = flat.iter().zip(&dir).map(|(x, v)| x + s * v).collect();
             let m = model
-                .with_design(model.design.from_flat_like(&f))
+                .with_design(model.design.from_flat_like(&f).expect("design length"))
                 .expect("design");
             loss_value(&m, q0, qd0, controls)
         };
