@@ -1,8 +1,8 @@
-//! Newton's method for one implicit stage: a chord phase that reuses the Newton matrix of the
-//! previous stage (only `f64` residuals), falling back to exact Newton steps (Jacobian from dual
-//! numbers) with an Armijo backtracking line search on `½ |r|²` when the chord iteration stops
-//! contracting. Converged stages hand their exact Jacobian (computed for the adjoint tape) to the
-//! next stage, so a smooth step costs one dual evaluation and a few `f64` residuals.
+//! Newton's method for one implicit stage: chord iterations on `f64` residuals with the Newton
+//! matrix carried over from the previous stage and refined by Broyden updates, falling back to
+//! exact Newton steps (Jacobian from dual numbers) with an Armijo backtracking line search on
+//! `½ |r|²` when a chord step stops contracting. Also the exact stage derivatives the adjoint
+//! tape records at a root ([`StageProblem::eval_partials`]).
 
 use nalgebra::{DMatrix, DVector};
 
@@ -98,21 +98,54 @@ impl NewtonMatrix {
 }
 
 impl StageProblem<'_> {
-    /// Computes `(qd, acc)` of positions `x` in any scalar.
-    fn velocity_and_acceleration<T: super::scalar::Real>(&self, x: &[T]) -> (Vec<T>, Vec<T>) {
+    /// Computes `qd = (x - s2)/(βh)` and `acc = (x - s1)/(c h²)` of positions `x` into the
+    /// buffers, in any scalar.
+    fn velocity_and_acceleration_into<T: super::scalar::Real>(
+        &self,
+        x: &[T],
+        qd: &mut Vec<T>,
+        acc: &mut Vec<T>,
+    ) {
         let ibh = T::cst(1.0 / self.beta_h);
         let ich2 = T::cst(1.0 / self.ch2);
-        let qd = x
-            .iter()
-            .zip(self.s2)
-            .map(|(&q, &s)| (q - T::cst(s)) * ibh)
-            .collect();
-        let acc = x
-            .iter()
-            .zip(self.s1)
-            .map(|(&q, &s)| (q - T::cst(s)) * ich2)
-            .collect();
+        qd.clear();
+        qd.extend(x.iter().zip(self.s2).map(|(&q, &s)| (q - T::cst(s)) * ibh));
+        acc.clear();
+        acc.extend(x.iter().zip(self.s1).map(|(&q, &s)| (q - T::cst(s)) * ich2));
+    }
+
+    /// Computes `(qd, acc)` of positions `x` in any scalar.
+    fn velocity_and_acceleration<T: super::scalar::Real>(&self, x: &[T]) -> (Vec<T>, Vec<T>) {
+        let (mut qd, mut acc) = (Vec::with_capacity(x.len()), Vec::with_capacity(x.len()));
+        self.velocity_and_acceleration_into(x, &mut qd, &mut acc);
         (qd, acc)
+    }
+
+    /// Computes `residual(q, qd, acc)` of this stage in any scalar into `out`; returns the force
+    /// scale.
+    #[allow(clippy::too_many_arguments)]
+    fn eval_into<T: super::scalar::Real>(
+        &self,
+        model: &Model,
+        prep: &Prepared<T>,
+        ws: &mut Workspace<T>,
+        q: &[T],
+        qd: &[T],
+        acc: &[T],
+        out: &mut [T],
+    ) -> f64 {
+        residual(
+            model,
+            prep,
+            q,
+            qd,
+            acc,
+            self.tau_motor,
+            EvalFlags::ALL,
+            ws,
+            out,
+            None,
+        )
     }
 
     /// Computes `residual(q, qd, acc)` of this stage in any scalar; returns `(r, scale)`.
@@ -126,23 +159,12 @@ impl StageProblem<'_> {
         acc: &[T],
     ) -> (Vec<T>, f64) {
         let mut out = vec![T::zero(); q.len()];
-        let scale = residual(
-            model,
-            prep,
-            q,
-            qd,
-            acc,
-            self.tau_motor,
-            EvalFlags::ALL,
-            ws,
-            &mut out,
-            None,
-        );
+        let scale = self.eval_into(model, prep, ws, q, qd, acc, &mut out);
         (out, scale)
     }
 
-    /// Computes the residual at `x` in `f64` into `out`, with `qd`, `acc` as scratch; returns the
-    /// force scale (no allocation: the chord iterations' hot path).
+    /// Computes the residual at `x` in `f64` into `out`, with `scratch` holding `qd` and `acc`;
+    /// returns the force scale (no allocation: the chord iterations' hot path).
     fn eval_f64_into(
         &self,
         model: &Model,
@@ -153,23 +175,8 @@ impl StageProblem<'_> {
         out: &mut [f64],
     ) -> f64 {
         let [qd, acc] = scratch;
-        let (ibh, ich2) = (1.0 / self.beta_h, 1.0 / self.ch2);
-        qd.clear();
-        qd.extend(x.iter().zip(self.s2).map(|(&q, &s)| (q - s) * ibh));
-        acc.clear();
-        acc.extend(x.iter().zip(self.s1).map(|(&q, &s)| (q - s) * ich2));
-        residual(
-            model,
-            prep,
-            x,
-            qd,
-            acc,
-            self.tau_motor,
-            EvalFlags::ALL,
-            ws,
-            out,
-            None,
-        )
+        self.velocity_and_acceleration_into(x, qd, acc);
+        self.eval_into(model, prep, ws, x, qd, acc, out)
     }
 
     /// Computes the residual at `x` in `f64`; returns `(r, scale)`.
@@ -203,15 +210,15 @@ impl StageProblem<'_> {
 
     /// Computes the residual's exact derivatives at `x` in one pass of `M ≥ 2n` dual directions:
     /// positions seeded in directions `0..n` (accelerations follow them), velocities seeded as
-    /// independent inputs in `n..2n`; then `H = (∂r/∂q + M/(c h²)) + (∂r/∂qd)/(βh)`. Also returns
-    /// the dual residual, whose directions beyond `2n` carry whatever tangents `prep` holds.
+    /// independent inputs in `n..2n`; then `H = (∂r/∂q + M/(c h²)) + (∂r/∂qd)/(βh)`. `ws` keeps
+    /// the pass's kinematics (positions seeded in `0..n`) for the variables' derivatives.
     pub fn eval_partials<const M: usize>(
         &self,
         model: &Model,
         prep: &Prepared<Dual<M>>,
         ws: &mut Workspace<Dual<M>>,
         x: &[f64],
-    ) -> (StageJacobian, Vec<Dual<M>>) {
+    ) -> StageJacobian {
         let n = x.len();
         let q: Vec<Dual<M>> = (0..n).map(|i| seeded(x[i], i)).collect();
         let (qd_chained, acc) = self.velocity_and_acceleration(&q);
@@ -220,7 +227,7 @@ impl StageProblem<'_> {
         let ibh = 1.0 / self.beta_h;
         let r_qd = DMatrix::from_fn(n, n, |i, k| out[i].eps[n + k]);
         let h_mat = DMatrix::from_fn(n, n, |i, k| out[i].eps[k] + out[i].eps[n + k] * ibh);
-        (StageJacobian { h_mat, r_qd }, out)
+        StageJacobian { h_mat, r_qd }
     }
 }
 
@@ -243,6 +250,24 @@ fn norm_inf(v: &[f64]) -> f64 {
 /// A chord step is kept when it shrinks `|r|` at least by this factor; otherwise the Jacobian
 /// is re-evaluated at the current iterate and the solve continues with exact Newton steps.
 const CHORD_CONTRACTION: f64 = 0.5;
+
+/// Evaluates the residual and the exact Jacobian at `x` and makes that Jacobian the Newton
+/// matrix; returns `(r, scale)`.
+fn refresh<const N: usize>(
+    model: &Model,
+    prob: &StageProblem,
+    prep_n: &Prepared<Dual<N>>,
+    ws_n: &mut Workspace<Dual<N>>,
+    x: &[f64],
+    chord: &mut Option<NewtonMatrix>,
+) -> Result<(Vec<f64>, f64), SimError> {
+    let (r, h, scale) = prob.eval_dual(model, prep_n, ws_n, x);
+    *chord = Some(
+        NewtonMatrix::new(h, prob.beta_h, prob.ch2)
+            .ok_or(SimError::Singular { step: prob.step })?,
+    );
+    Ok((r, scale))
+}
 
 /// Solves one stage from the guess `x0`. `chord` holds the Newton matrix carried over from the
 /// previous stage (used while it contracts, replaced by exact Jacobians when it does not) and on
@@ -273,12 +298,7 @@ pub fn solve<const N: usize>(
             exact = false;
         }
         _ => {
-            let (r0, h0, s0) = prob.eval_dual(model, prep_n, ws_n, &x);
-            (r, scale) = (r0, s0);
-            *chord = Some(
-                NewtonMatrix::new(h0, prob.beta_h, prob.ch2)
-                    .ok_or(SimError::Singular { step: prob.step })?,
-            );
+            (r, scale) = refresh(model, prob, prep_n, ws_n, &x, chord)?;
             jacobians += 1;
             exact = true;
         }
@@ -347,12 +367,7 @@ pub fn solve<const N: usize>(
                     break;
                 }
             } else {
-                let (r0, h0, s0) = prob.eval_dual(model, prep_n, ws_n, &x);
-                (r, scale) = (r0, s0);
-                *chord = Some(
-                    NewtonMatrix::new(h0, prob.beta_h, prob.ch2)
-                        .ok_or(SimError::Singular { step: prob.step })?,
-                );
+                (r, scale) = refresh(model, prob, prep_n, ws_n, &x, chord)?;
                 jacobians += 1;
                 exact = true;
             }
@@ -401,12 +416,7 @@ pub fn solve<const N: usize>(
         x.copy_from_slice(&xt);
         if s < 1.0 {
             // A damped step: the next step needs the Jacobian at the new iterate.
-            let (r0, h0, s0) = prob.eval_dual(model, prep_n, ws_n, &x);
-            (r, scale) = (r0, s0);
-            *chord = Some(
-                NewtonMatrix::new(h0, prob.beta_h, prob.ch2)
-                    .ok_or(SimError::Singular { step: prob.step })?,
-            );
+            (r, scale) = refresh(model, prob, prep_n, ws_n, &x, chord)?;
             jacobians += 1;
         } else {
             // A full step: carry on with this matrix as a chord.

@@ -161,7 +161,7 @@ pub(crate) fn run_job<const W: usize, const K: usize>(
         step: job.step,
         name: job.table.name,
     };
-    let (jac, _) = prob.eval_partials::<W>(model, ctx.prep_w, &mut ws.w, &job.q);
+    let jac = prob.eval_partials::<W>(model, ctx.prep_w, &mut ws.w, &job.q);
     let lu_t = jac.h_mat.transpose().lu();
     let mass = mass_matrix(model, ctx.prep_f, &job.q, &mut ws.f);
     let (r_p, dvars) = match ctx.prep_k {
