@@ -12,8 +12,9 @@
 use nalgebra::Vector3;
 
 use super::dynamics::{Prepared, Workspace};
+use super::mixed::{apply_dt, apply_td, compose_td, force_at_point_dt, mul_d, point_velocity_td};
 use super::model::{ContactParams, Model};
-use super::scalar::Real;
+use super::scalar::{Mixed, Real};
 use super::spatial::{Force, dot, mtv, mv, scale3, sub3};
 
 /// One active contact force, for display and recording.
@@ -79,9 +80,9 @@ fn contact_force<T: Real>(
 
 /// Adds every active contact wrench to `ws.external` (group coordinates: each wrench goes to the
 /// group of the link holding the point, resp. the cuboid); optionally reports them.
-pub fn apply_contacts<T: Real>(
+pub fn apply_contacts<D: Real, T: Real + Mixed<D>>(
     model: &Model,
-    prep: &Prepared<T>,
+    prep: &Prepared<D>,
     ws: &mut Workspace<T>,
     mut report: Option<&mut Vec<ContactForce>>,
 ) {
@@ -117,12 +118,12 @@ pub fn apply_contacts<T: Real>(
                     continue;
                 }
                 let x = &prep.group_contact_points[i][j];
-                let xw = w.apply(x);
+                let xw = apply_td(w, x);
                 let pen = -dot(&n, &sub3(&xw, &o));
-                let vw = mv(&w.rot, &vel.point_velocity(x));
+                let vw = mv(&w.rot, &point_velocity_td(vel, x));
                 if let Some(f) = contact_force(pen, &n, &vw, kn, kt, &gc.params) {
                     let fb = mtv(&w.rot, &f);
-                    external[g] = external[g].add(&Force::at_point(x, &fb));
+                    external[g] = external[g].add(&force_at_point_dt(x, &fb));
                     if let Some(rep) = report.as_deref_mut() {
                         rep.push(ContactForce {
                             link: i,
@@ -164,13 +165,13 @@ pub fn apply_contacts<T: Real>(
         let wb = if box_is_root {
             wg
         } else {
-            wb_composed = wg.compose(&prep.group_from_body[b]);
+            wb_composed = compose_td(wg, &prep.group_from_body[b]);
             &wb_composed
         };
         let (va, vb) = (&velocity[ga], &velocity[gb]);
         let scale = prep.contact_scale[a];
-        let kn = scale * T::cst(cc.params.kn);
-        let kt = scale * T::cst(cc.params.kt);
+        let kn = mul_d(T::cst(cc.params.kn), scale);
+        let kt = mul_d(T::cst(cc.params.kt), scale);
         // Smooth box distance: d = τ log Σ_faces exp(d_face / τ) (log-sum-exp of the six face
         // distances), so the normal blends continuously across edges instead of jumping.
         let tau = 0.1 * half.min();
@@ -192,7 +193,7 @@ pub fn apply_contacts<T: Real>(
                 continue;
             }
             let x = &prep.group_contact_points[a][j];
-            let xw = wa.apply(x);
+            let xw = apply_td(wa, x);
             let xb = wb.apply_inverse(&xw);
             let itau = T::cst(1.0 / tau);
             let mut weights = [T::zero(); 6];
@@ -223,17 +224,17 @@ pub fn apply_contacts<T: Real>(
             let xg = if box_is_root {
                 &xb
             } else {
-                xg_composed = prep.group_from_body[b].apply(&xb);
+                xg_composed = apply_dt(&prep.group_from_body[b], &xb);
                 &xg_composed
             };
             let rel = sub3(
-                &mv(&wa.rot, &va.point_velocity(x)),
+                &mv(&wa.rot, &point_velocity_td(va, x)),
                 &mv(&wg.rot, &vb.point_velocity(xg)),
             );
             if let Some(f) = contact_force(pen, &n, &rel, kn, kt, &cc.params) {
                 let fa = mtv(&wa.rot, &f);
                 let fb = -mtv(&wg.rot, &f);
-                external[ga] = external[ga].add(&Force::at_point(x, &fa));
+                external[ga] = external[ga].add(&force_at_point_dt(x, &fa));
                 external[gb] = external[gb].add(&Force::at_point(xg, &fb));
                 if let Some(rep) = report.as_deref_mut() {
                     rep.push(ContactForce {

@@ -25,9 +25,12 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::contact::{self, ContactForce};
 use super::design::DesignParams;
+use super::mixed::{
+    apply_td, compose_dt, compose_td, cross_dt, lift_transform, mv_dt, scale3_td, to_child_dt,
+};
 use super::model::Model;
-use super::scalar::Real;
-use super::spatial::{Force, Motion, Transform, add3, cross, dot, mtv, mv, scale3, sub3};
+use super::scalar::{Mixed, Real};
+use super::spatial::{Force, Motion, Transform, add3, dot, mtv, scale3, sub3};
 
 /// Per-link geometry and per-group composite inertia prepared from a design, in scalar `T`.
 #[derive(Clone, Debug)]
@@ -251,11 +254,11 @@ impl<T: Real> Prepared<T> {
     /// Computes `I V = (I_O w + h × v, m v - h × w)` for the spatial inertia of group `g`
     /// (RBDA eq. 2.62, motion `(w, v)`, force `(n, f)`).
     #[inline]
-    pub fn inertia_times(&self, g: usize, m: &Motion<T>) -> Force<T> {
+    pub fn inertia_times<S: Real + Mixed<T>>(&self, g: usize, m: &Motion<S>) -> Force<S> {
         let h = &self.group_first_moment[g];
         Force {
-            n: add3(&mv(&self.group_inertia[g], &m.w), &cross(h, &m.v)),
-            f: sub3(&scale3(&m.v, self.group_mass[g]), &cross(h, &m.w)),
+            n: add3(&mv_dt(&self.group_inertia[g], &m.w), &cross_dt(h, &m.v)),
+            f: sub3(&scale3_td(&m.v, self.group_mass[g]), &cross_dt(h, &m.w)),
         }
     }
 }
@@ -335,9 +338,9 @@ fn fit<X: Clone>(v: &mut Vec<X>, n: usize, x: impl FnOnce() -> X) {
 
 /// Computes group poses, group twists and joint subspaces for `(q, qd)` (RBDA eq. 5.14 forward
 /// pass over groups): `X_g = G_p E_{pb,j0} Q_g E_jb`, `V_g = Ad(X_g^-1) V_p + S_g qd_g`.
-pub fn kinematics<T: Real>(
+pub fn kinematics<D: Real, T: Real + Mixed<D>>(
     model: &Model,
-    prep: &Prepared<T>,
+    prep: &Prepared<D>,
     q: &[T],
     qd: &[T],
     ws: &mut Workspace<T>,
@@ -360,21 +363,22 @@ pub fn kinematics<T: Real>(
             ws.subspace[g] = [Motion::zero(); 3];
             ws.joint_velocity[g] = Motion::zero();
             ws.bias[g] = Motion::zero();
-            ws.parent_from_group[g] = prep.group_parent_from_group_rest[g];
+            ws.parent_from_group[g] = lift_transform(&prep.group_parent_from_group_rest[g]);
         } else {
             let jb = &prep.joint_from_body[root];
             let jm = link.joint.motion(&q[o..o + nd], &qd[o..o + nd]);
             let mut vj = Motion::zero();
             for k in 0..nd {
-                let s = jm.subspace[k].to_child(jb);
+                let s = to_child_dt(&jm.subspace[k], jb);
                 vj = vj.add(&s.scale(qd[o + k]));
                 ws.subspace[g][k] = s;
             }
             ws.joint_velocity[g] = vj;
-            ws.bias[g] = jm.bias.to_child(jb);
-            ws.parent_from_group[g] = prep.group_parent_from_joint_rest[g]
-                .compose(&jm.transform)
-                .compose(jb);
+            ws.bias[g] = to_child_dt(&jm.bias, jb);
+            ws.parent_from_group[g] = compose_td(
+                &compose_dt(&prep.group_parent_from_joint_rest[g], &jm.transform),
+                jb,
+            );
         }
         let x = &ws.parent_from_group[g];
         match prep.group_parent[g] {
@@ -393,12 +397,16 @@ pub fn kinematics<T: Real>(
 
 /// Computes the world pose of link `i`'s body frame from the last kinematics pass,
 /// `W_g G_i` (group pose times the link's constant pose in its group).
-pub fn link_pose<T: Real>(prep: &Prepared<T>, ws: &Workspace<T>, i: usize) -> Transform<T> {
+pub fn link_pose<D: Real, T: Real + Mixed<D>>(
+    prep: &Prepared<D>,
+    ws: &Workspace<T>,
+    i: usize,
+) -> Transform<T> {
     let g = prep.link_group[i];
     if prep.group_root[g] == i {
         ws.world_from_group[g]
     } else {
-        ws.world_from_group[g].compose(&prep.group_from_body[i])
+        compose_td(&ws.world_from_group[g], &prep.group_from_body[i])
     }
 }
 
@@ -411,8 +419,12 @@ pub fn link_poses(prep: &Prepared<f64>, ws: &Workspace<f64>) -> Vec<Transform<f6
 
 /// Computes the world pose of link `i`'s joint frame from the last kinematics pass,
 /// `W_g G_i E_ji^-1`.
-pub fn world_from_joint<T: Real>(prep: &Prepared<T>, ws: &Workspace<T>, i: usize) -> Transform<T> {
-    link_pose(prep, ws, i).compose(&prep.body_from_joint[i])
+pub fn world_from_joint<D: Real, T: Real + Mixed<D>>(
+    prep: &Prepared<D>,
+    ws: &Workspace<T>,
+    i: usize,
+) -> Transform<T> {
+    compose_td(&link_pose(prep, ws, i), &prep.body_from_joint[i])
 }
 
 /// Computes the residual `out = ID(q, qd, acc) - tau_passive - tau_motor` (`tau_motor`: the
@@ -420,9 +432,9 @@ pub fn world_from_joint<T: Real>(prep: &Prepared<T>, ws: &Workspace<T>, i: usize
 /// (RBDA eq. 5.7–5.12 with the composite inertias of eq. 2.62) and returns the force scale
 /// `Σ_j |ID_j| + |tau_passive_j + tau_motor_j|` used by the relative Newton test.
 #[allow(clippy::too_many_arguments)]
-pub fn residual<T: Real>(
+pub fn residual<D: Real, T: Real + Mixed<D>>(
     model: &Model,
-    prep: &Prepared<T>,
+    prep: &Prepared<D>,
     q: &[T],
     qd: &[T],
     acc: &[T],
@@ -439,9 +451,9 @@ pub fn residual<T: Real>(
 /// Computes the residual like [`residual`] from the kinematics of `(q, qd)` already in `ws`
 /// (RNEA forward and backward passes only, RBDA eq. 5.7–5.12).
 #[allow(clippy::too_many_arguments)]
-fn residual_from_kinematics<T: Real>(
+fn residual_from_kinematics<D: Real, T: Real + Mixed<D>>(
     model: &Model,
-    prep: &Prepared<T>,
+    prep: &Prepared<D>,
     q: &[T],
     qd: &[T],
     acc: &[T],
@@ -459,8 +471,8 @@ fn residual_from_kinematics<T: Real>(
         for i in 0..ng {
             let gb = mtv(&ws.world_from_group[i].rot, &g);
             ws.external[i] = Force {
-                n: cross(&prep.group_first_moment[i], &gb),
-                f: scale3(&gb, prep.group_mass[i]),
+                n: cross_dt(&prep.group_first_moment[i], &gb),
+                f: scale3_td(&gb, prep.group_mass[i]),
             };
         }
         contact::apply_contacts(model, prep, ws, report);
@@ -531,12 +543,16 @@ fn residual_from_kinematics<T: Real>(
 
 /// Computes the world positions of all variables from the group poses of the last evaluation
 /// (`W_g x`, with `x` pre-transformed into the group frame).
-pub fn variables<T: Real>(model: &Model, prep: &Prepared<T>, ws: &Workspace<T>) -> Vec<Vector3<T>> {
+pub fn variables<D: Real, T: Real + Mixed<D>>(
+    model: &Model,
+    prep: &Prepared<D>,
+    ws: &Workspace<T>,
+) -> Vec<Vector3<T>> {
     model
         .variables
         .iter()
         .zip(&prep.group_variable_points)
-        .map(|(v, x)| ws.world_from_group[prep.link_group[v.link]].apply(x))
+        .map(|(v, x)| apply_td(&ws.world_from_group[prep.link_group[v.link]], x))
         .collect()
 }
 

@@ -17,6 +17,7 @@ pub mod dynamics;
 pub mod error;
 pub mod integrator;
 pub mod joint;
+pub mod mixed;
 pub mod model;
 pub mod newton;
 pub mod rollout;

@@ -9,7 +9,7 @@ use nalgebra::{DMatrix, DVector};
 use super::dynamics::{EvalFlags, Prepared, Workspace, residual};
 use super::error::SimError;
 use super::model::Model;
-use super::scalar::{Dual, seeded, tangent};
+use super::scalar::{Dual, Mixed, Real, seeded, tangent};
 
 /// The stage being solved: history sums and coefficients.
 pub struct StageProblem<'a> {
@@ -124,10 +124,10 @@ impl StageProblem<'_> {
     /// Computes `residual(q, qd, acc)` of this stage in any scalar into `out`; returns the force
     /// scale.
     #[allow(clippy::too_many_arguments)]
-    fn eval_into<T: super::scalar::Real>(
+    fn eval_into<D: Real, T: Real + Mixed<D>>(
         &self,
         model: &Model,
-        prep: &Prepared<T>,
+        prep: &Prepared<D>,
         ws: &mut Workspace<T>,
         q: &[T],
         qd: &[T],
@@ -149,10 +149,10 @@ impl StageProblem<'_> {
     }
 
     /// Computes `residual(q, qd, acc)` of this stage in any scalar; returns `(r, scale)`.
-    fn eval<T: super::scalar::Real>(
+    fn eval<D: Real, T: Real + Mixed<D>>(
         &self,
         model: &Model,
-        prep: &Prepared<T>,
+        prep: &Prepared<D>,
         ws: &mut Workspace<T>,
         q: &[T],
         qd: &[T],
@@ -198,7 +198,7 @@ impl StageProblem<'_> {
     pub fn eval_dual<const N: usize>(
         &self,
         model: &Model,
-        prep: &Prepared<Dual<N>>,
+        prep: &Prepared<f64>,
         ws: &mut Workspace<Dual<N>>,
         x: &[f64],
     ) -> (Vec<f64>, DMatrix<f64>, f64) {
@@ -215,7 +215,7 @@ impl StageProblem<'_> {
     pub fn eval_partials<const M: usize>(
         &self,
         model: &Model,
-        prep: &Prepared<Dual<M>>,
+        prep: &Prepared<f64>,
         ws: &mut Workspace<Dual<M>>,
         x: &[f64],
     ) -> StageJacobian {
@@ -256,12 +256,12 @@ const CHORD_CONTRACTION: f64 = 0.5;
 fn refresh<const N: usize>(
     model: &Model,
     prob: &StageProblem,
-    prep_n: &Prepared<Dual<N>>,
+    prep: &Prepared<f64>,
     ws_n: &mut Workspace<Dual<N>>,
     x: &[f64],
     chord: &mut Option<NewtonMatrix>,
 ) -> Result<(Vec<f64>, f64), SimError> {
-    let (r, h, scale) = prob.eval_dual(model, prep_n, ws_n, x);
+    let (r, h, scale) = prob.eval_dual(model, prep, ws_n, x);
     *chord = Some(
         NewtonMatrix::new(h, prob.beta_h, prob.ch2)
             .ok_or(SimError::Singular { step: prob.step })?,
@@ -277,7 +277,6 @@ pub fn solve<const N: usize>(
     model: &Model,
     prob: &StageProblem,
     prep_f: &Prepared<f64>,
-    prep_n: &Prepared<Dual<N>>,
     ws_f: &mut Workspace<f64>,
     ws_n: &mut Workspace<Dual<N>>,
     chord: &mut Option<NewtonMatrix>,
@@ -298,7 +297,7 @@ pub fn solve<const N: usize>(
             exact = false;
         }
         _ => {
-            (r, scale) = refresh(model, prob, prep_n, ws_n, &x, chord)?;
+            (r, scale) = refresh(model, prob, prep_f, ws_n, &x, chord)?;
             jacobians += 1;
             exact = true;
         }
@@ -367,7 +366,7 @@ pub fn solve<const N: usize>(
                     break;
                 }
             } else {
-                (r, scale) = refresh(model, prob, prep_n, ws_n, &x, chord)?;
+                (r, scale) = refresh(model, prob, prep_f, ws_n, &x, chord)?;
                 jacobians += 1;
                 exact = true;
             }
@@ -416,7 +415,7 @@ pub fn solve<const N: usize>(
         x.copy_from_slice(&xt);
         if s < 1.0 {
             // A damped step: the next step needs the Jacobian at the new iterate.
-            (r, scale) = refresh(model, prob, prep_n, ws_n, &x, chord)?;
+            (r, scale) = refresh(model, prob, prep_f, ws_n, &x, chord)?;
             jacobians += 1;
         } else {
             // A full step: carry on with this matrix as a chord.

@@ -241,7 +241,6 @@ impl Forward {
 fn forward_pass<const N: usize>(
     model: &Model,
     prep_f: &Prepared<f64>,
-    prep_n: &Prepared<Dual<N>>,
     q0: &[f64],
     qd0: &[f64],
     controls: &[Vec<f64>],
@@ -307,15 +306,14 @@ fn forward_pass<const N: usize>(
                     step,
                     name: table.name,
                 };
-                let solved = match solve::<N>(
-                    model, &prob, prep_f, prep_n, &mut ws_f, &mut ws_n, &mut chord, x0,
-                ) {
-                    Ok(s) => s,
-                    Err(e) => {
-                        failure = Some(e);
-                        break;
-                    }
-                };
+                let solved =
+                    match solve::<N>(model, &prob, prep_f, &mut ws_f, &mut ws_n, &mut chord, x0) {
+                        Ok(s) => s,
+                        Err(e) => {
+                            failure = Some(e);
+                            break;
+                        }
+                    };
                 stats.newton_iterations += solved.iterations;
                 stats.max_newton_iterations = stats.max_newton_iterations.max(solved.iterations);
                 stats.stages += 1;
@@ -425,10 +423,9 @@ fn simulate_impl<const N: usize, const W: usize, const K: usize>(
         None => model.design.clone(),
     };
     let prep_f = Prepared::new(model, &design_f);
-    let prep_n: Prepared<Dual<N>> = Prepared::new(model, &design_f.map(|&x| Dual::<N>::from(x)));
     let (_, motor_b) = model.motor_map();
     let forward = |submit: &mut dyn FnMut(TapeJob)| {
-        forward_pass::<N>(model, &prep_f, &prep_n, q0, qd0, controls, record, submit)
+        forward_pass::<N>(model, &prep_f, q0, qd0, controls, record, submit)
     };
     if !record.tape {
         let fwd = forward(&mut |_| {})?;
@@ -436,28 +433,26 @@ fn simulate_impl<const N: usize, const W: usize, const K: usize>(
     }
     // The tape's scalars: positions in directions 0..n and velocities in n..2n of `W`; the
     // design tangents in `K`.
-    let prep_w: Prepared<Dual<W>> = Prepared::new(model, &design_f.map(|&x| Dual::<W>::from(x)));
     let prep_k: Option<Prepared<Dual<K>>> = design.map(|d| Prepared::new(model, d));
     let ctx = TapeContext {
         model,
         prep_f: &prep_f,
-        prep_w: &prep_w,
         prep_k: prep_k.as_ref(),
     };
     // Variables' derivatives at the initial state.
     let mut ws_w = Workspace::default();
     let q0d: Vec<Dual<W>> = (0..n).map(|i| seeded(q0[i], i)).collect();
-    super::dynamics::kinematics(model, &prep_w, &q0d, &constants(qd0), &mut ws_w);
+    super::dynamics::kinematics(model, &prep_f, &q0d, &constants(qd0), &mut ws_w);
     let dvars0 = prep_k.as_ref().map(|pk| {
         let mut ws_k = Workspace::default();
         super::dynamics::kinematics(model, pk, &constants(q0), &constants(qd0), &mut ws_k);
         variables(model, pk, &ws_k)
     });
-    let mut var_tape = vec![variable_tape::<W, K>(model, &prep_w, &ws_w, dvars0)];
+    let mut var_tape = vec![variable_tape::<W, K>(model, &prep_f, &ws_w, dvars0)];
     let parallel = record.tape_worker
         && controls.len() >= 8
         && std::thread::available_parallelism().is_ok_and(|c| c.get() > 1);
-    let (fwd, entries) = with_tape(&ctx, parallel, forward);
+    let (fwd, entries) = with_tape::<W, K, _>(&ctx, parallel, forward);
     let fwd = fwd?;
     let mut stages = Vec::with_capacity(entries.len());
     for e in entries {

@@ -5,9 +5,59 @@ use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssi
 
 pub use super::dual::Dual;
 
+/// A scalar that combines with values of the scalar `D`: a state scalar (`f64`, or a dual
+/// number over state directions) with a design scalar (`f64` when the design is constant, or the
+/// same dual type). Products with a constant `f64` design cost `N` multiplications on a
+/// `Dual<N>` instead of `2N + 1` (see [`super::mixed`]).
+pub trait Mixed<D>: Copy {
+    /// `d` as a value of this scalar.
+    fn lift(d: D) -> Self;
+    /// Computes `self * d`.
+    fn mul_d(self, d: D) -> Self;
+}
+
+impl Mixed<f64> for f64 {
+    #[inline(always)]
+    fn lift(d: f64) -> Self {
+        d
+    }
+    #[inline(always)]
+    fn mul_d(self, d: f64) -> Self {
+        self * d
+    }
+}
+
+impl<const N: usize> Mixed<Dual<N>> for Dual<N> {
+    #[inline(always)]
+    fn lift(d: Dual<N>) -> Self {
+        d
+    }
+    #[inline(always)]
+    fn mul_d(self, d: Dual<N>) -> Self {
+        self * d
+    }
+}
+
+impl<const N: usize> Mixed<f64> for Dual<N> {
+    #[inline(always)]
+    fn lift(d: f64) -> Self {
+        Dual::constant(d)
+    }
+    #[inline(always)]
+    fn mul_d(mut self, d: f64) -> Self {
+        self.re *= d;
+        for e in self.eps.iter_mut() {
+            *e *= d;
+        }
+        self
+    }
+}
+
 /// A real scalar: `f64` or a [`Dual`] number with `f64` parts.
 pub trait Real:
     Copy
+    + Mixed<Self>
+    + Mixed<f64>
     + std::fmt::Debug
     + PartialEq
     + 'static

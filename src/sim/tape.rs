@@ -55,11 +55,11 @@ pub(crate) struct TapeEntry<const K: usize> {
 }
 
 /// What every tape job reads: the model and its prepared designs.
-pub(crate) struct TapeContext<'a, const W: usize, const K: usize> {
+pub(crate) struct TapeContext<'a, const K: usize> {
     pub model: &'a Model,
+    /// The design's values (constant in the state passes of `W` directions: positions `0..n`,
+    /// velocities `n..2n`).
     pub prep_f: &'a Prepared<f64>,
-    /// Constant design on `W` directions (positions `0..n`, velocities `n..2n`).
-    pub prep_w: &'a Prepared<Dual<W>>,
     /// The design with its `K` tangents, if design gradients are wanted.
     pub prep_k: Option<&'a Prepared<Dual<K>>>,
 }
@@ -90,7 +90,7 @@ pub(crate) fn constants<const K: usize>(v: &[f64]) -> Vec<Dual<K>> {
 /// seeded in dual directions `0..n`; `design_vars` are the variables on the design tangents.
 pub(crate) fn variable_tape<const W: usize, const K: usize>(
     model: &Model,
-    prep: &Prepared<Dual<W>>,
+    prep: &Prepared<f64>,
     ws: &Workspace<Dual<W>>,
     design_vars: Option<Vec<Vector3<Dual<K>>>>,
 ) -> VariableTape<K> {
@@ -146,7 +146,7 @@ fn design_partials<const K: usize>(
 /// Computes the tape entry of one converged stage: `H` and `∂r/∂qd` in one pass of `W ≥ 2n`
 /// directions, `M` in `f64`, `∂r/∂S` in a pass of `K` directions.
 pub(crate) fn run_job<const W: usize, const K: usize>(
-    ctx: &TapeContext<W, K>,
+    ctx: &TapeContext<K>,
     job: TapeJob,
     ws: &mut TapeWorkspace<W, K>,
 ) -> TapeEntry<K> {
@@ -161,7 +161,7 @@ pub(crate) fn run_job<const W: usize, const K: usize>(
         step: job.step,
         name: job.table.name,
     };
-    let jac = prob.eval_partials::<W>(model, ctx.prep_w, &mut ws.w, &job.q);
+    let jac = prob.eval_partials::<W>(model, ctx.prep_f, &mut ws.w, &job.q);
     let lu_t = jac.h_mat.transpose().lu();
     let mass = mass_matrix(model, ctx.prep_f, &job.q, &mut ws.f);
     let (r_p, dvars) = match ctx.prep_k {
@@ -182,7 +182,7 @@ pub(crate) fn run_job<const W: usize, const K: usize>(
     };
     let vars = job
         .step_end
-        .then(|| variable_tape::<W, K>(model, ctx.prep_w, &ws.w, dvars));
+        .then(|| variable_tape::<W, K>(model, ctx.prep_f, &ws.w, dvars));
     TapeEntry {
         index: job.index,
         stage: StageTape {
@@ -202,7 +202,7 @@ pub(crate) fn run_job<const W: usize, const K: usize>(
 /// on a second thread while `forward` runs (the calling thread joins in when it is done) when
 /// `parallel`, else inline. Returns `forward`'s result and the entries in stage order.
 pub(crate) fn with_tape<const W: usize, const K: usize, R>(
-    ctx: &TapeContext<W, K>,
+    ctx: &TapeContext<K>,
     parallel: bool,
     forward: impl FnOnce(&mut dyn FnMut(TapeJob)) -> R,
 ) -> (R, Vec<TapeEntry<K>>) {
@@ -220,7 +220,7 @@ pub(crate) fn with_tape<const W: usize, const K: usize, R>(
                 let mut ws = TapeWorkspace::default();
                 let mut done = Vec::new();
                 while let Ok(job) = next() {
-                    done.push(run_job(ctx, job, &mut ws));
+                    done.push(run_job::<W, K>(ctx, job, &mut ws));
                 }
                 done
             });
@@ -232,7 +232,7 @@ pub(crate) fn with_tape<const W: usize, const K: usize, R>(
             let mut ws = TapeWorkspace::default();
             let mut entries = Vec::new();
             while let Ok(job) = next() {
-                entries.push(run_job(ctx, job, &mut ws));
+                entries.push(run_job::<W, K>(ctx, job, &mut ws));
             }
             match worker.join() {
                 Ok(done) => entries.extend(done),
@@ -243,7 +243,7 @@ pub(crate) fn with_tape<const W: usize, const K: usize, R>(
     } else {
         let mut ws = TapeWorkspace::default();
         let mut entries = Vec::new();
-        let out = forward(&mut |job| entries.push(run_job(ctx, job, &mut ws)));
+        let out = forward(&mut |job| entries.push(run_job::<W, K>(ctx, job, &mut ws)));
         (out, entries)
     };
     entries.sort_by_key(|e| e.index);

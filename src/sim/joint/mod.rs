@@ -95,7 +95,7 @@ impl JointKind {
         let axis = |a: &[f64; 3]| Vector3::new(T::cst(a[0]), T::cst(a[1]), T::cst(a[2]));
         match self {
             JointKind::Fixed => fixed::motion(),
-            JointKind::Revolute { axis: a } => revolute::motion(&axis(a), q[0]),
+            JointKind::Revolute { axis: a } => revolute::motion(a, q[0]),
             JointKind::Prismatic { axis: a } => prismatic::motion(&axis(a), q[0]),
             JointKind::Planar { axis0, axis1 } => {
                 planar::motion(&axis(axis0), &axis(axis1), q[0], q[1])

@@ -1,21 +1,31 @@
 //! The revolute joint: rotation by `q` about a fixed unit axis `a`.
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 use super::{JointMotion, zero_columns};
+use crate::sim::mixed::mul_d;
 use crate::sim::scalar::Real;
-use crate::sim::spatial::{Motion, Transform, exp_so3};
+use crate::sim::spatial::{Motion, Transform};
 
-/// Computes `Q = (exp(q a^), 0)`, `S = [a; 0]`, bias 0 (S is constant).
-pub(super) fn motion<T: Real>(axis: &Vector3<T>, q: T) -> JointMotion<T> {
+/// Computes `Q = (exp(q a^), 0)` by Rodrigues' formula for a unit axis,
+/// `exp(q a^) = cos q 1 + sin q a^ + (1 - cos q) a a^T`, `S = [a; 0]`, bias 0 (S is constant).
+pub(super) fn motion<T: Real>(axis: &[f64; 3], q: T) -> JointMotion<T> {
+    let a = axis;
     let mut subspace = zero_columns();
     subspace[0] = Motion {
-        w: *axis,
+        w: Vector3::new(T::cst(a[0]), T::cst(a[1]), T::cst(a[2])),
         v: Vector3::zeros(),
     };
+    let (s, c) = q.sin_cos();
+    let omc = T::one() - c;
+    let k = [[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]];
+    let rot = Matrix3::from_fn(|i, j| {
+        let e = mul_d(omc, a[i] * a[j]) + mul_d(s, k[i][j]);
+        if i == j { e + c } else { e }
+    });
     JointMotion {
         transform: Transform {
-            rot: exp_so3(&(axis * q)),
+            rot,
             pos: Vector3::zeros(),
         },
         subspace,
