@@ -199,12 +199,16 @@ pub(crate) fn run_job<const W: usize, const K: usize>(
 }
 
 /// Runs `forward`, which hands its converged stages to `submit`, and computes their tape entries:
-/// on a second thread while `forward` runs (the calling thread joins in when it is done) when
-/// `parallel`, else inline. Returns `forward`'s result and the entries in stage order.
-pub(crate) fn with_tape<const W: usize, const K: usize, R>(
+/// when `parallel`, on a second thread of rayon's pool while `forward` runs on the first (which
+/// joins in when `forward` is done), else inline. Returns `forward`'s result and the entries in
+/// stage order.
+///
+/// The pool's threads persist between rollouts, so a rollout pays neither a thread spawn nor a
+/// fresh stack; the calling thread waits while the pool works.
+pub(crate) fn with_tape<const W: usize, const K: usize, R: Send>(
     ctx: &TapeContext<K>,
     parallel: bool,
-    forward: impl FnOnce(&mut dyn FnMut(TapeJob)) -> R,
+    forward: impl FnOnce(&mut dyn FnMut(TapeJob)) -> R + Send,
 ) -> (R, Vec<TapeEntry<K>>) {
     let (out, mut entries) = if parallel {
         let (job_tx, job_rx) = mpsc::channel::<TapeJob>();
@@ -215,14 +219,17 @@ pub(crate) fn with_tape<const W: usize, const K: usize, R>(
                 .map_err(|_| ())
                 .and_then(|rx| rx.recv().map_err(|_| ()))
         };
-        std::thread::scope(|scope| {
-            let worker = scope.spawn(move || {
+        let done = Mutex::new(Vec::new());
+        let out = rayon::scope(|scope| {
+            scope.spawn(|_| {
                 let mut ws = TapeWorkspace::default();
-                let mut done = Vec::new();
+                let mut mine = Vec::new();
                 while let Ok(job) = next() {
-                    done.push(run_job::<W, K>(ctx, job, &mut ws));
+                    mine.push(run_job::<W, K>(ctx, job, &mut ws));
                 }
-                done
+                if let Ok(mut d) = done.lock() {
+                    d.append(&mut mine);
+                }
             });
             let out = forward(&mut |job| {
                 // The receiver lives until both consumers are done: sending cannot fail.
@@ -230,16 +237,18 @@ pub(crate) fn with_tape<const W: usize, const K: usize, R>(
             });
             drop(job_tx);
             let mut ws = TapeWorkspace::default();
-            let mut entries = Vec::new();
+            let mut mine = Vec::new();
             while let Ok(job) = next() {
-                entries.push(run_job::<W, K>(ctx, job, &mut ws));
+                mine.push(run_job::<W, K>(ctx, job, &mut ws));
             }
-            match worker.join() {
-                Ok(done) => entries.extend(done),
-                Err(panic) => std::panic::resume_unwind(panic),
+            if let Ok(mut d) = done.lock() {
+                d.append(&mut mine);
             }
-            (out, entries)
-        })
+            out
+        });
+        // A panic in either consumer has propagated out of the scope above; the lock is sound.
+        let entries = done.into_inner().unwrap_or_else(|e| e.into_inner());
+        (out, entries)
     } else {
         let mut ws = TapeWorkspace::default();
         let mut entries = Vec::new();
