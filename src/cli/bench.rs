@@ -18,8 +18,8 @@ pub struct BenchArgs {
     /// Print the figures as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Timed repetitions per figure (the median is reported).
-    #[arg(long, default_value_t = 9)]
+    /// Timed repetitions per figure, after a 0.2 s warm-up (the median is reported).
+    #[arg(long, default_value_t = 31)]
     pub reps: usize,
     /// Skip the flip co-design run.
     #[arg(long)]

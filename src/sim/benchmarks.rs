@@ -150,9 +150,20 @@ pub fn forward_backward(e: &Episode) -> Result<(f64, Gradients<9>), SimError> {
     Ok((l, r.backward(&p)?))
 }
 
-/// Times `f` `reps` times after one warm-up run; returns the median in milliseconds.
+/// Warm-up before timing: at least this many calls and this long (page-faulting the buffers in,
+/// starting the tape worker's thread pool), as criterion does.
+const WARM_UP_CALLS: usize = 3;
+const WARM_UP_SECS: f64 = 0.2;
+
+/// Times `f` `reps` times after a warm-up (at least 3 calls and 0.2 s); returns the median in
+/// milliseconds.
 pub fn median_ms<T>(reps: usize, mut f: impl FnMut() -> T) -> f64 {
-    std::hint::black_box(f());
+    let warm = Instant::now();
+    let mut calls = 0;
+    while calls < WARM_UP_CALLS || warm.elapsed().as_secs_f64() < WARM_UP_SECS {
+        std::hint::black_box(f());
+        calls += 1;
+    }
     let mut t: Vec<f64> = (0..reps.max(1))
         .map(|_| {
             let start = Instant::now();
