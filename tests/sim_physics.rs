@@ -1,11 +1,12 @@
 //! Physics invariants and analytic solutions: energy of an undamped pendulum under BDF2, the
 //! double pendulum's analytic equations of motion (pointwise and along a trajectory), BDF2's
-//! order of convergence, and the resting depth of a box on penalty contact.
+//! order of convergence, the resting depth of a box on penalty contact, and the CRBA mass matrix
+//! against inverse dynamics by unit accelerations.
 
 use task2morph::sim::dynamics::{
     EvalFlags, Prepared, Workspace, kinetic_energy, mass_matrix, potential_energy, residual,
 };
-use task2morph::sim::testbeds::{box_surface_points, double_pendulum, pendulum};
+use task2morph::sim::testbeds::{box_surface_points, double_pendulum, flip_box, pendulum};
 use task2morph::sim::{
     BodySpec, ContactParams, Integrator, JointKind, LinkSpec, ModelBuilder, RecordOptions,
     SimOptions, simulate,
@@ -687,4 +688,59 @@ fn fixed_joint_chains_match_single_equivalent_bodies() {
             .collect::<Vec<f64>>()
     };
     assert_close("rollout", &flat(&a), &flat(&b), 1e-10);
+}
+
+// The CRBA mass matrix equals the columns ID(q, 0, e_k) of inverse dynamics without external or
+// passive forces, on the Flip Box model (free2d root, revolute chain, links welded into groups, a
+// second tree for the box) and on the fixed-joint chain, at seeded random configurations; and it
+// is symmetric positive definite.
+#[test]
+fn crba_mass_matrix_matches_unit_acceleration_inverse_dynamics() {
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    for model in [
+        flip_box(15.0, 0.0, [5.0, 5.0, 5.0], 1.0).unwrap(),
+        fixed_chain_model(true),
+    ] {
+        let n = model.ndof;
+        let prep = Prepared::new(&model, &model.design);
+        let mut ws = Workspace::default();
+        for _ in 0..5 {
+            let q: Vec<f64> = (0..n).map(|_| rng.random_range(-1.5..1.5)).collect();
+            let m = mass_matrix(&model, &prep, &q, &mut ws);
+            let zero = vec![0.0; n];
+            let scale = m.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+            for k in 0..n {
+                let mut e = vec![0.0; n];
+                e[k] = 1.0;
+                let mut col = vec![0.0; n];
+                residual(
+                    &model,
+                    &prep,
+                    &q,
+                    &zero,
+                    &e,
+                    &[],
+                    EvalFlags::INERTIAL,
+                    &mut ws,
+                    &mut col,
+                    None,
+                );
+                for i in 0..n {
+                    assert!(
+                        (m[i * n + k] - col[i]).abs() <= 1e-12 * scale,
+                        "M[{i}][{k}] = {} vs ID {}",
+                        m[i * n + k],
+                        col[i]
+                    );
+                    assert_eq!(m[i * n + k], m[k * n + i], "M not symmetric at ({i}, {k})");
+                }
+            }
+            let mm = nalgebra::DMatrix::from_row_slice(n, n, &m);
+            assert!(
+                mm.cholesky().is_some(),
+                "M is not positive definite at q = {q:?}"
+            );
+        }
+    }
 }

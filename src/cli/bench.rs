@@ -12,6 +12,9 @@ use crate::task::{
     CodesignOptions, ControlInit, GradientMode, Method, NoObserver, Scenario, Task, codesign,
 };
 
+/// Seeds of the flip co-design starts (`uniform:SEED` controls).
+const CODESIGN_SEEDS: [u64; 5] = [1, 2, 3, 4, 5];
+
 /// Options of `task2morph bench`.
 #[derive(Debug, Args)]
 pub struct BenchArgs {
@@ -21,10 +24,10 @@ pub struct BenchArgs {
     /// Timed repetitions per figure, after a 0.2 s warm-up (the median is reported).
     #[arg(long, default_value_t = 31)]
     pub reps: usize,
-    /// Skip the flip co-design run.
+    /// Skip the flip co-design runs.
     #[arg(long)]
     pub skip_codesign: bool,
-    /// Maximum L-BFGS-B iterations of the flip co-design run.
+    /// Maximum L-BFGS-B iterations of each flip co-design run.
     #[arg(long, default_value_t = 100)]
     pub max_iter: usize,
 }
@@ -92,20 +95,35 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     if !args.skip_codesign {
         bar.set_message("flip co-design");
         let task = Task::new(Scenario::FlipBox, &Scenario::FlipBox.default_task())?;
-        let mut options = CodesignOptions::new(Method::DiffHand);
-        options.lbfgsb.max_iter = args.max_iter;
-        // The start of the co-design test (zero controls sit on a plateau of the flip loss).
-        options.controls = ControlInit::Uniform(1);
-        let start = Instant::now();
-        let r = codesign(&task, &options, &mut NoObserver)?;
+        // The starts of the co-design test (zero controls sit on a plateau of the flip loss). The
+        // optimisation path is chaotic (round-off can change one start's episode count by 30%), so
+        // the figure is the median over five seeded starts; every run is listed.
+        let mut runs = Vec::new();
+        for seed in CODESIGN_SEEDS {
+            let mut options = CodesignOptions::new(Method::DiffHand);
+            options.lbfgsb.max_iter = args.max_iter;
+            options.controls = ControlInit::Uniform(seed);
+            let start = Instant::now();
+            let r = codesign(&task, &options, &mut NoObserver)?;
+            runs.push(json!({
+                "controls": format!("uniform:{seed}"),
+                "wall_time_s": start.elapsed().as_secs_f64(),
+                "episodes": r.episodes,
+                "iterations": r.iterations,
+                "initial_loss": r.initial_loss,
+                "loss": r.loss,
+                "stop": r.stop_reason,
+            }));
+        }
+        let median = |key: &str| {
+            let mut v: Vec<f64> = runs.iter().filter_map(|r| r[key].as_f64()).collect();
+            v.sort_by(f64::total_cmp);
+            v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+        };
         flip_codesign = json!({
-            "wall_time_s": start.elapsed().as_secs_f64(),
-            "episodes": r.episodes,
-            "iterations": r.iterations,
-            "initial_loss": r.initial_loss,
-            "loss": r.loss,
-            "stop": r.stop_reason,
-            "controls": "uniform:1",
+            "median_wall_time_s": median("wall_time_s"),
+            "median_episodes": median("episodes"),
+            "runs": runs,
         });
     }
     bar.inc(1);
@@ -131,7 +149,16 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             );
         }
         if !flip_codesign.is_null() {
-            println!("flip co-design (diffhand): {flip_codesign}");
+            println!(
+                "flip co-design (diffhand, maxiter {}; bar 1 s): median {:.3} s over seeds {CODESIGN_SEEDS:?}",
+                args.max_iter,
+                flip_codesign["median_wall_time_s"]
+                    .as_f64()
+                    .unwrap_or(f64::NAN)
+            );
+            for r in flip_codesign["runs"].as_array().into_iter().flatten() {
+                println!("  {r}");
+            }
         }
     }
     Ok(())

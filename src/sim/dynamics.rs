@@ -23,6 +23,8 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+pub use super::crba::mass_matrix;
+
 use super::contact::{self, ContactForce};
 use super::design::DesignParams;
 use super::mixed::{
@@ -554,42 +556,6 @@ pub fn variables<D: Real, T: Real + Mixed<D>>(
         .zip(&prep.group_variable_points)
         .map(|(v, x)| apply_td(&ws.world_from_group[prep.link_group[v.link]], x))
         .collect()
-}
-
-/// Computes the mass matrix `M(q)` column by column as `ID(q, 0, e_k)` without external or
-/// passive forces (row-major `n × n`); the kinematics of `(q, 0)` are computed once.
-pub fn mass_matrix(
-    model: &Model,
-    prep: &Prepared<f64>,
-    q: &[f64],
-    ws: &mut Workspace<f64>,
-) -> Vec<f64> {
-    let n = model.ndof;
-    let zero = vec![0.0; n];
-    let mut e = vec![0.0; n];
-    let mut col = vec![0.0; n];
-    let mut m = vec![0.0; n * n];
-    kinematics(model, prep, q, &zero, ws);
-    for k in 0..n {
-        e.fill(0.0);
-        e[k] = 1.0;
-        residual_from_kinematics(
-            model,
-            prep,
-            q,
-            &zero,
-            &e,
-            &[],
-            EvalFlags::INERTIAL,
-            ws,
-            &mut col,
-            None,
-        );
-        for i in 0..n {
-            m[i * n + k] = col[i];
-        }
-    }
-    m
 }
 
 /// Computes the kinetic energy `½ Σ_g V_g^T I_g V_g` of the state `(q, qd)` (composite spatial

@@ -11,6 +11,7 @@ pub mod adjoint;
 pub mod benchmarks;
 pub mod builder;
 pub mod contact;
+pub mod crba;
 pub mod design;
 pub mod dual;
 pub mod dynamics;
