@@ -8,6 +8,7 @@ use crate::sim::spatial::{Motion, Transform};
 
 /// Computes `Q = (Rz(θ), (x, y, 0))`, `S = [[0; R^T e_x], [0; R^T e_y], [e_z; 0]]` and
 /// bias `dS/dt qd = [0; -ω × R^T (ẋ, ẏ, 0)]` with `ω = (0, 0, θ̇)` (since `d(R^T)/dt = -ω^ R^T`).
+#[inline(always)]
 pub(super) fn motion<T: Real>(q: &[T], qd: &[T]) -> JointMotion<T> {
     let z = T::zero();
     let o = T::one();

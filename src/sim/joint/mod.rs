@@ -91,6 +91,7 @@ impl JointKind {
     }
 
     /// Computes `Q(q)`, `S(q)` and `dS/dt qd` for this joint (`q`, `qd` of length `ndof`).
+    #[inline(always)]
     pub fn motion<T: Real>(&self, q: &[T], qd: &[T]) -> JointMotion<T> {
         let axis = |a: &[f64; 3]| Vector3::new(T::cst(a[0]), T::cst(a[1]), T::cst(a[2]));
         match self {

@@ -7,6 +7,7 @@ use crate::sim::scalar::Real;
 use crate::sim::spatial::{Motion, Transform};
 
 /// Computes `Q = (I, q a)`, `S = [0; a]`, bias 0.
+#[inline(always)]
 pub(super) fn motion<T: Real>(axis: &Vector3<T>, q: T) -> JointMotion<T> {
     let mut subspace = zero_columns();
     subspace[0] = Motion {

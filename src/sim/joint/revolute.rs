@@ -9,6 +9,7 @@ use crate::sim::spatial::{Motion, Transform};
 
 /// Computes `Q = (exp(q a^), 0)` by Rodrigues' formula for a unit axis,
 /// `exp(q a^) = cos q 1 + sin q a^ + (1 - cos q) a a^T`, `S = [a; 0]`, bias 0 (S is constant).
+#[inline(always)]
 pub(super) fn motion<T: Real>(axis: &[f64; 3], q: T) -> JointMotion<T> {
     let a = axis;
     let mut subspace = zero_columns();
