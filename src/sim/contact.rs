@@ -12,10 +12,13 @@
 use nalgebra::Vector3;
 
 use super::dynamics::{Prepared, Workspace};
-use super::mixed::{apply_dt, apply_td, compose_td, force_at_point_dt, mul_d, point_velocity_td};
+use super::mixed::{
+    apply_dt, apply_td, compose_td, dot_dt, force_at_point_dt, lift, mtv_dt, mul_d, mv_dt,
+    point_velocity_td, scale3_dt,
+};
 use super::model::{ContactParams, Model};
 use super::scalar::{Mixed, Real};
-use super::spatial::{Force, dot, mtv, mv, scale3, sub3};
+use super::spatial::{add3, dot, mtv, mv, scale3, sub3};
 
 /// One active contact force, for display and recording.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -51,39 +54,35 @@ fn friction<T: Real>(a: &Vector3<T>, lam: T, kt: T, mu: f64) -> Vector3<T> {
 }
 
 /// Computes the contact force on the point body: normal `λ n` plus friction; `None` if `λ ≤ 0`.
-fn contact_force<T: Real>(
-    pen: T,
-    n: &Vector3<T>,
+fn contact_force<P: Real, T: Real + Mixed<P>>(
+    pen: P,
+    n: &Vector3<P>,
     rel_vel: &Vector3<T>,
     kn: T,
     kt: T,
     p: &ContactParams,
 ) -> Option<Vector3<T>> {
-    let vn = dot(n, rel_vel);
+    let vn = dot_dt(n, rel_vel);
     let elastic = if p.onset > 0.0 && pen.re() < p.onset {
-        pen * pen / T::cst(2.0 * p.onset)
+        pen * pen / P::cst(2.0 * p.onset)
     } else {
-        pen - T::cst(0.5 * p.onset)
+        pen - P::cst(0.5 * p.onset)
     };
-    let lam = elastic * (kn - vn * T::cst(p.kd));
+    let lam = lift::<P, T>(elastic) * (kn - vn * T::cst(p.kd));
     if lam.re() <= 0.0 {
         return None;
     }
-    let a = sub3(rel_vel, &scale3(n, vn));
+    let a = sub3(rel_vel, &scale3_dt(n, vn));
     let ft = friction(&a, lam, kt, p.mu);
-    Some(Vector3::new(
-        n[0] * lam + ft[0],
-        n[1] * lam + ft[1],
-        n[2] * lam + ft[2],
-    ))
+    Some(add3(&scale3_dt(n, lam), &ft))
 }
 
 /// Adds every active contact wrench to `ws.external` (group coordinates: each wrench goes to the
 /// group of the link holding the point, resp. the cuboid); optionally reports them.
-pub fn apply_contacts<D: Real, T: Real + Mixed<D>>(
+pub fn apply_contacts<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>>(
     model: &Model,
     prep: &Prepared<D>,
-    ws: &mut Workspace<T>,
+    ws: &mut Workspace<T, P>,
     mut report: Option<&mut Vec<ContactForce>>,
 ) {
     let Workspace {
@@ -96,8 +95,8 @@ pub fn apply_contacts<D: Real, T: Real + Mixed<D>>(
     if let Some(ground) = &model.ground {
         let n_re = ground.normal;
         let o_re = ground.origin;
-        let n = n_re.map(T::cst);
-        let o = o_re.map(T::cst);
+        let n = n_re.map(P::cst);
+        let o = o_re.map(P::cst);
         for gc in &model.ground_contacts {
             let i = gc.link;
             let g = prep.link_group[i];
@@ -120,9 +119,9 @@ pub fn apply_contacts<D: Real, T: Real + Mixed<D>>(
                 let x = &prep.group_contact_points[i][j];
                 let xw = apply_td(w, x);
                 let pen = -dot(&n, &sub3(&xw, &o));
-                let vw = mv(&w.rot, &point_velocity_td(vel, x));
+                let vw = mv_dt(&w.rot, &point_velocity_td(vel, x));
                 if let Some(f) = contact_force(pen, &n, &vw, kn, kt, &gc.params) {
-                    let fb = mtv(&w.rot, &f);
+                    let fb = mtv_dt(&w.rot, &f);
                     external[g] = external[g].add(&force_at_point_dt(x, &fb));
                     if let Some(rep) = report.as_deref_mut() {
                         rep.push(ContactForce {
@@ -195,18 +194,18 @@ pub fn apply_contacts<D: Real, T: Real + Mixed<D>>(
             let x = &prep.group_contact_points[a][j];
             let xw = apply_td(wa, x);
             let xb = wb.apply_inverse(&xw);
-            let itau = T::cst(1.0 / tau);
-            let mut weights = [T::zero(); 6];
-            let mut total = T::zero();
+            let itau = P::cst(1.0 / tau);
+            let mut weights = [P::zero(); 6];
+            let mut total = P::zero();
             for k in 0..3 {
-                let hk = T::cst(half[k]);
+                let hk = P::cst(half[k]);
                 for (slot, face) in [(2 * k, xb[k] - hk), (2 * k + 1, -xb[k] - hk)] {
-                    let w = ((face - T::cst(m)) * itau).exp();
+                    let w = ((face - P::cst(m)) * itau).exp();
                     weights[slot] = w;
                     total += w;
                 }
             }
-            let pen = -(T::cst(m) + T::cst(tau) * total.ln());
+            let pen = -(P::cst(m) + P::cst(tau) * total.ln());
             if pen.re() <= 0.0 {
                 // Inside every face slab but outside the rounded (log-sum-exp) box.
                 continue;
@@ -218,7 +217,7 @@ pub fn apply_contacts<D: Real, T: Real + Mixed<D>>(
                 (weights[4] - weights[5]) / total,
             );
             let gnorm = dot(&gn, &gn).sqrt();
-            let n = mv(&wb.rot, &scale3(&gn, T::one() / gnorm));
+            let n = mv(&wb.rot, &scale3(&gn, P::one() / gnorm));
             // The box point in group gb coordinates (velocity and reaction wrench live there).
             let xg_composed;
             let xg = if box_is_root {
@@ -228,14 +227,14 @@ pub fn apply_contacts<D: Real, T: Real + Mixed<D>>(
                 &xg_composed
             };
             let rel = sub3(
-                &mv(&wa.rot, &point_velocity_td(va, x)),
-                &mv(&wg.rot, &vb.point_velocity(xg)),
+                &mv_dt(&wa.rot, &point_velocity_td(va, x)),
+                &mv_dt(&wg.rot, &point_velocity_td(vb, xg)),
             );
             if let Some(f) = contact_force(pen, &n, &rel, kn, kt, &cc.params) {
-                let fa = mtv(&wa.rot, &f);
-                let fb = -mtv(&wg.rot, &f);
+                let fa = mtv_dt(&wa.rot, &f);
+                let fb = -mtv_dt(&wg.rot, &f);
                 external[ga] = external[ga].add(&force_at_point_dt(x, &fa));
-                external[gb] = external[gb].add(&Force::at_point(xg, &fb));
+                external[gb] = external[gb].add(&force_at_point_dt(xg, &fb));
                 if let Some(rep) = report.as_deref_mut() {
                     rep.push(ContactForce {
                         link: a,

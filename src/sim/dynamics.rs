@@ -28,7 +28,8 @@ pub use super::crba::mass_matrix;
 use super::contact::{self, ContactForce};
 use super::design::DesignParams;
 use super::mixed::{
-    apply_td, compose_dt, compose_td, cross_dt, lift_transform, mv_dt, scale3_td, to_child_dt,
+    apply_td, compose_dt, compose_td, cross_dt, dot_force_dt, force_to_parent_dt, lift,
+    lift_transform, lift3, mv_dt, scale_motion_dt, scale3_td, to_child_dt,
 };
 use super::model::Model;
 use super::scalar::{Mixed, Real};
@@ -288,19 +289,21 @@ impl EvalFlags {
 }
 
 /// Scratch buffers of one evaluation, reused between evaluations. Every array is per group
-/// (see the module doc); per-link poses come from [`link_pose`].
+/// (see the module doc); per-link poses come from [`link_pose`]. Poses and joint subspaces are in
+/// the position scalar `P`, twists and wrenches in `T` (the same unless velocities are seeded
+/// alone, as for `∂r/∂qd`).
 #[derive(Clone, Debug)]
-pub struct Workspace<T: Real> {
+pub struct Workspace<T: Real, P: Real = T> {
     /// Per group: world pose of the group frame.
-    pub world_from_group: Vec<Transform<T>>,
+    pub world_from_group: Vec<Transform<P>>,
     /// Per group: world pose of the group frame, values only.
     pub world_from_group_re: Vec<Transform<f64>>,
     /// Per group: the group frame in the parent group frame.
-    pub parent_from_group: Vec<Transform<T>>,
+    pub parent_from_group: Vec<Transform<P>>,
     /// Per group: group twist (group coordinates).
     pub velocity: Vec<Motion<T>>,
     /// Per group: joint subspace columns in group coordinates.
-    pub subspace: Vec<[Motion<T>; 3]>,
+    pub subspace: Vec<[Motion<P>; 3]>,
     /// Per group: joint twist `S qd` (group coordinates).
     pub joint_velocity: Vec<Motion<T>>,
     /// Per group: `dS/dt qd` in group coordinates.
@@ -313,7 +316,7 @@ pub struct Workspace<T: Real> {
     pub accel: Vec<Motion<T>>,
 }
 
-impl<T: Real> Default for Workspace<T> {
+impl<T: Real, P: Real> Default for Workspace<T, P> {
     fn default() -> Self {
         Self {
             world_from_group: Vec::new(),
@@ -340,12 +343,12 @@ fn fit<X: Clone>(v: &mut Vec<X>, n: usize, x: impl FnOnce() -> X) {
 
 /// Computes group poses, group twists and joint subspaces for `(q, qd)` (RBDA eq. 5.14 forward
 /// pass over groups): `X_g = G_p E_{pb,j0} Q_g E_jb`, `V_g = Ad(X_g^-1) V_p + S_g qd_g`.
-pub fn kinematics<D: Real, T: Real + Mixed<D>>(
+pub fn kinematics<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>>(
     model: &Model,
     prep: &Prepared<D>,
-    q: &[T],
+    q: &[P],
     qd: &[T],
-    ws: &mut Workspace<T>,
+    ws: &mut Workspace<T, P>,
 ) {
     let ng = prep.ngroups();
     fit(&mut ws.world_from_group, ng, Transform::identity);
@@ -372,7 +375,7 @@ pub fn kinematics<D: Real, T: Real + Mixed<D>>(
             let mut vj = Motion::zero();
             for k in 0..nd {
                 let s = to_child_dt(&jm.subspace[k], jb);
-                vj = vj.add(&s.scale(qd[o + k]));
+                vj = vj.add(&scale_motion_dt(&s, qd[o + k]));
                 ws.subspace[g][k] = s;
             }
             ws.joint_velocity[g] = vj;
@@ -386,7 +389,7 @@ pub fn kinematics<D: Real, T: Real + Mixed<D>>(
         match prep.group_parent[g] {
             Some(p) => {
                 ws.world_from_group[g] = ws.world_from_group[p].compose(x);
-                ws.velocity[g] = ws.velocity[p].to_child(x).add(&ws.joint_velocity[g]);
+                ws.velocity[g] = to_child_dt(&ws.velocity[p], x).add(&ws.joint_velocity[g]);
             }
             None => {
                 ws.world_from_group[g] = *x;
@@ -399,11 +402,11 @@ pub fn kinematics<D: Real, T: Real + Mixed<D>>(
 
 /// Computes the world pose of link `i`'s body frame from the last kinematics pass,
 /// `W_g G_i` (group pose times the link's constant pose in its group).
-pub fn link_pose<D: Real, T: Real + Mixed<D>>(
+pub fn link_pose<D: Real, P: Real + Mixed<D>, T: Real>(
     prep: &Prepared<D>,
-    ws: &Workspace<T>,
+    ws: &Workspace<T, P>,
     i: usize,
-) -> Transform<T> {
+) -> Transform<P> {
     let g = prep.link_group[i];
     if prep.group_root[g] == i {
         ws.world_from_group[g]
@@ -421,11 +424,11 @@ pub fn link_poses(prep: &Prepared<f64>, ws: &Workspace<f64>) -> Vec<Transform<f6
 
 /// Computes the world pose of link `i`'s joint frame from the last kinematics pass,
 /// `W_g G_i E_ji^-1`.
-pub fn world_from_joint<D: Real, T: Real + Mixed<D>>(
+pub fn world_from_joint<D: Real, P: Real + Mixed<D>, T: Real>(
     prep: &Prepared<D>,
-    ws: &Workspace<T>,
+    ws: &Workspace<T, P>,
     i: usize,
-) -> Transform<T> {
+) -> Transform<P> {
     compose_td(&link_pose(prep, ws, i), &prep.body_from_joint[i])
 }
 
@@ -434,15 +437,15 @@ pub fn world_from_joint<D: Real, T: Real + Mixed<D>>(
 /// (RBDA eq. 5.7–5.12 with the composite inertias of eq. 2.62) and returns the force scale
 /// `Σ_j |ID_j| + |tau_passive_j + tau_motor_j|` used by the relative Newton test.
 #[allow(clippy::too_many_arguments)]
-pub fn residual<D: Real, T: Real + Mixed<D>>(
+pub fn residual<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>>(
     model: &Model,
     prep: &Prepared<D>,
-    q: &[T],
+    q: &[P],
     qd: &[T],
     acc: &[T],
     tau_motor: &[f64],
     flags: EvalFlags,
-    ws: &mut Workspace<T>,
+    ws: &mut Workspace<T, P>,
     out: &mut [T],
     report: Option<&mut Vec<ContactForce>>,
 ) -> f64 {
@@ -453,15 +456,15 @@ pub fn residual<D: Real, T: Real + Mixed<D>>(
 /// Computes the residual like [`residual`] from the kinematics of `(q, qd)` already in `ws`
 /// (RNEA forward and backward passes only, RBDA eq. 5.7–5.12).
 #[allow(clippy::too_many_arguments)]
-fn residual_from_kinematics<D: Real, T: Real + Mixed<D>>(
+fn residual_from_kinematics<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>>(
     model: &Model,
     prep: &Prepared<D>,
-    q: &[T],
+    q: &[P],
     qd: &[T],
     acc: &[T],
     tau_motor: &[f64],
     flags: EvalFlags,
-    ws: &mut Workspace<T>,
+    ws: &mut Workspace<T, P>,
     out: &mut [T],
     report: Option<&mut Vec<ContactForce>>,
 ) -> f64 {
@@ -469,12 +472,14 @@ fn residual_from_kinematics<D: Real, T: Real + Mixed<D>>(
     fit(&mut ws.external, ng, Force::zero);
     if flags.external {
         // Gravity on a composite body in group coordinates: f = m g_b, n = h × g_b.
-        let g = Vector3::from(model.options.gravity).map(T::cst);
+        let g = Vector3::from(model.options.gravity).map(P::cst);
         for i in 0..ng {
             let gb = mtv(&ws.world_from_group[i].rot, &g);
+            let n: Vector3<P> = cross_dt(&prep.group_first_moment[i], &gb);
+            let f: Vector3<P> = scale3_td(&gb, prep.group_mass[i]);
             ws.external[i] = Force {
-                n: cross_dt(&prep.group_first_moment[i], &gb),
-                f: scale3_td(&gb, prep.group_mass[i]),
+                n: lift3(&n),
+                f: lift3(&f),
             };
         }
         contact::apply_contacts(model, prep, ws, report);
@@ -496,11 +501,11 @@ fn residual_from_kinematics<D: Real, T: Real + Mixed<D>>(
         }
         let o = link.dof_offset;
         let mut a = match parent {
-            Some(p) => ws.accel[p].to_child(&ws.parent_from_group[g]),
+            Some(p) => to_child_dt(&ws.accel[p], &ws.parent_from_group[g]),
             None => Motion::zero(),
         };
         for k in 0..nd {
-            a = a.add(&ws.subspace[g][k].scale(acc[o + k]));
+            a = a.add(&scale_motion_dt(&ws.subspace[g][k], acc[o + k]));
         }
         let v = &ws.velocity[g];
         a = a
@@ -525,10 +530,10 @@ fn residual_from_kinematics<D: Real, T: Real + Mixed<D>>(
         let f = &tail[0];
         for k in 0..link.ndof() {
             let dof = o + k;
-            let id = ws.subspace[g][k].dot_force(f);
+            let id = dot_force_dt(&ws.subspace[g][k], f);
             let mut passive = T::zero();
             if flags.passive {
-                passive = -(q[dof] - T::cst(link.rest[k])) * T::cst(link.stiffness)
+                passive = -lift::<P, T>((q[dof] - P::cst(link.rest[k])) * P::cst(link.stiffness))
                     - qd[dof] * T::cst(link.damping);
                 passive += T::cst(tau_motor[dof]);
             }
@@ -536,7 +541,7 @@ fn residual_from_kinematics<D: Real, T: Real + Mixed<D>>(
             out[dof] = id - passive;
         }
         if let Some(p) = prep.group_parent[g] {
-            let fp = f.to_parent(&ws.parent_from_group[g]);
+            let fp = force_to_parent_dt(f, &ws.parent_from_group[g]);
             head[p] = head[p].add(&fp);
         }
     }
@@ -545,11 +550,11 @@ fn residual_from_kinematics<D: Real, T: Real + Mixed<D>>(
 
 /// Computes the world positions of all variables from the group poses of the last evaluation
 /// (`W_g x`, with `x` pre-transformed into the group frame).
-pub fn variables<D: Real, T: Real + Mixed<D>>(
+pub fn variables<D: Real, P: Real + Mixed<D>, T: Real>(
     model: &Model,
     prep: &Prepared<D>,
-    ws: &Workspace<T>,
-) -> Vec<Vector3<T>> {
+    ws: &Workspace<T, P>,
+) -> Vec<Vector3<P>> {
     model
         .variables
         .iter()

@@ -1,4 +1,5 @@
-//! Spatial algebra between a state scalar `T` and a design scalar `D` (see [`Mixed`]).
+//! Spatial algebra between a scalar `T` and a cheaper operand scalar `D` (see [`Mixed`]): a design
+//! scalar against the state, or `f64` positions against velocity duals.
 //!
 //! The state passes of the adjoint tape and the Newton Jacobian evaluate the residual on
 //! `Dual<N>` state directions with a constant `f64` design: every product of a design value
@@ -159,6 +160,43 @@ pub fn force_at_point_dt<D: Real, T: Real + Mixed<D>>(x: &Vector3<D>, f: &Vector
     }
 }
 
+/// Computes `a · b` for a design vector `a` and a state vector `b`.
+#[inline(always)]
+pub fn dot_dt<D: Real, T: Real + Mixed<D>>(a: &Vector3<D>, b: &Vector3<T>) -> T {
+    mul_d(b[0], a[0]) + mul_d(b[1], a[1]) + mul_d(b[2], a[2])
+}
+
+/// Computes `a s` for a design vector and a state scalar.
+#[inline(always)]
+pub fn scale3_dt<D: Real, T: Real + Mixed<D>>(a: &Vector3<D>, s: T) -> Vector3<T> {
+    Vector3::new(mul_d(s, a[0]), mul_d(s, a[1]), mul_d(s, a[2]))
+}
+
+/// Computes `m s` for a design twist and a state scalar.
+#[inline(always)]
+pub fn scale_motion_dt<D: Real, T: Real + Mixed<D>>(m: &Motion<D>, s: T) -> Motion<T> {
+    Motion {
+        w: scale3_dt(&m.w, s),
+        v: scale3_dt(&m.v, s),
+    }
+}
+
+/// Computes the power `m · f` of a state wrench on a design twist (`S^T f`).
+#[inline(always)]
+pub fn dot_force_dt<D: Real, T: Real + Mixed<D>>(m: &Motion<D>, f: &Force<T>) -> T {
+    dot_dt(&m.w, &f.n) + dot_dt(&m.v, &f.f)
+}
+
+/// Computes `Ad(X^-1)^T f` (see [`Force::to_parent`]) for a state wrench and a design `x`.
+#[inline]
+pub fn force_to_parent_dt<D: Real, T: Real + Mixed<D>>(f: &Force<T>, x: &Transform<D>) -> Force<T> {
+    let fp = mv_dt(&x.rot, &f.f);
+    Force {
+        n: add3(&mv_dt(&x.rot, &f.n), &cross_dt(&x.pos, &fp)),
+        f: fp,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -237,5 +275,30 @@ mod tests {
         let f = force_at_point_dt(&p, &v);
         close(&f.n, &Force::at_point(&pl, &v).n);
         close(&scale3_td(&v, 2.5), &(v * Dual::constant(2.5)));
+        close(&scale3_dt(&p, v[1]), &(pl * v[1]));
+        let d = dot_dt(&p, &v) - pl.dot(&v);
+        assert!(d.re.abs() < 1e-14 && d.eps.iter().all(|e| e.abs() < 1e-14));
+        let md = Motion {
+            w: p,
+            v: Vector3::new(-0.4, 0.9, 0.3),
+        };
+        let ml2 = Motion {
+            w: pl,
+            v: lift3(&md.v),
+        };
+        let wrench = Force {
+            n: dual_vec(0.7),
+            f: dual_vec(-1.2),
+        };
+        let d = dot_force_dt(&md, &wrench) - ml2.dot_force(&wrench);
+        assert!(d.re.abs() < 1e-14 && d.eps.iter().all(|e| e.abs() < 1e-14));
+        let sm = scale_motion_dt(&md, v[2]);
+        let sl = ml2.scale(v[2]);
+        close(&sm.w, &sl.w);
+        close(&sm.v, &sl.v);
+        let fpd = force_to_parent_dt(&wrench, &xd);
+        let fpl = wrench.to_parent(&xl);
+        close(&fpd.n, &fpl.n);
+        close(&fpd.f, &fpl.f);
     }
 }

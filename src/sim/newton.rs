@@ -124,12 +124,12 @@ impl StageProblem<'_> {
     /// Computes `residual(q, qd, acc)` of this stage in any scalar into `out`; returns the force
     /// scale.
     #[allow(clippy::too_many_arguments)]
-    fn eval_into<D: Real, T: Real + Mixed<D>>(
+    fn eval_into<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>>(
         &self,
         model: &Model,
         prep: &Prepared<D>,
-        ws: &mut Workspace<T>,
-        q: &[T],
+        ws: &mut Workspace<T, P>,
+        q: &[P],
         qd: &[T],
         acc: &[T],
         out: &mut [T],
@@ -149,12 +149,12 @@ impl StageProblem<'_> {
     }
 
     /// Computes `residual(q, qd, acc)` of this stage in any scalar; returns `(r, scale)`.
-    fn eval<D: Real, T: Real + Mixed<D>>(
+    fn eval<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>>(
         &self,
         model: &Model,
         prep: &Prepared<D>,
-        ws: &mut Workspace<T>,
-        q: &[T],
+        ws: &mut Workspace<T, P>,
+        q: &[P],
         qd: &[T],
         acc: &[T],
     ) -> (Vec<T>, f64) {
@@ -208,26 +208,32 @@ impl StageProblem<'_> {
         (out.iter().map(|v| v.re).collect(), jacobian(&out), scale)
     }
 
-    /// Computes the residual's exact derivatives at `x` in one pass of `M ≥ 2n` dual directions:
-    /// positions seeded in directions `0..n` (accelerations follow them), velocities seeded as
-    /// independent inputs in `n..2n`; then `H = (∂r/∂q + M/(c h²)) + (∂r/∂qd)/(βh)`. `ws` keeps
-    /// the pass's kinematics (positions seeded in `0..n`) for the variables' derivatives.
+    /// Computes the residual's exact derivatives at `x` in two passes of `M ≥ n` dual directions:
+    /// `H = dr/dq` with positions seeded (velocities and accelerations follow them, as in
+    /// [`Self::eval_dual`]), then `∂r/∂qd` with velocities seeded alone on `f64` positions
+    /// (kinematics in `f64`, only twists and wrenches on duals). `ws` keeps the first pass's
+    /// kinematics (positions seeded in `0..n`) for the variables' derivatives.
     pub fn eval_partials<const M: usize>(
         &self,
         model: &Model,
         prep: &Prepared<f64>,
         ws: &mut Workspace<Dual<M>>,
+        ws_qd: &mut Workspace<Dual<M>, f64>,
         x: &[f64],
     ) -> StageJacobian {
         let n = x.len();
         let q: Vec<Dual<M>> = (0..n).map(|i| seeded(x[i], i)).collect();
-        let (qd_chained, acc) = self.velocity_and_acceleration(&q);
-        let qd: Vec<Dual<M>> = (0..n).map(|i| seeded(qd_chained[i].re, n + i)).collect();
+        let (qd, acc) = self.velocity_and_acceleration(&q);
         let (out, _) = self.eval(model, prep, ws, &q, &qd, &acc);
-        let ibh = 1.0 / self.beta_h;
-        let r_qd = DMatrix::from_fn(n, n, |i, k| out[i].eps[n + k]);
-        let h_mat = DMatrix::from_fn(n, n, |i, k| out[i].eps[k] + out[i].eps[n + k] * ibh);
-        StageJacobian { h_mat, r_qd }
+        let h_mat = jacobian(&out);
+        let (qd_f, acc_f) = self.velocity_and_acceleration(x);
+        let qd: Vec<Dual<M>> = (0..n).map(|i| seeded(qd_f[i], i)).collect();
+        let acc: Vec<Dual<M>> = acc_f.iter().map(|&a| Dual::constant(a)).collect();
+        let (out, _) = self.eval(model, prep, ws_qd, x, &qd, &acc);
+        StageJacobian {
+            h_mat,
+            r_qd: jacobian(&out),
+        }
     }
 }
 

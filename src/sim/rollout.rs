@@ -129,10 +129,10 @@ pub fn simulate_with_design<const K: usize>(
     simulate_dispatch::<K>(model, q0, qd0, controls, Some(design), record)
 }
 
-/// Chooses the dual widths: `N ≥ n` directions for Newton Jacobians and `2N` for the tape's
-/// position and velocity partials (the design pass has its own `K`). Wide duals cost more than
-/// proportionally (measured: 28 directions ≈ 2.3 × the time of 16), so the tape uses two narrow
-/// passes rather than one of `2n + K` directions.
+/// Chooses the dual widths: `N ≥ n` directions for Newton Jacobians and `W = N` for the tape's
+/// position and velocity partials (two passes, the velocity one on `f64` positions; the design
+/// pass has its own `K`). Wide duals cost more than proportionally (measured: 28 directions ≈
+/// 2.3 × the time of 16), so the tape uses narrow passes rather than one of `2n + K` directions.
 fn simulate_dispatch<const K: usize>(
     model: &Model,
     q0: &[f64],
@@ -142,9 +142,9 @@ fn simulate_dispatch<const K: usize>(
     record: RecordOptions,
 ) -> Result<Rollout<K>, SimError> {
     match model.ndof {
-        0..=4 => simulate_impl::<4, 8, K>(model, q0, qd0, controls, design, record),
-        5..=8 => simulate_impl::<8, 16, K>(model, q0, qd0, controls, design, record),
-        9..=16 => simulate_impl::<16, 32, K>(model, q0, qd0, controls, design, record),
+        0..=4 => simulate_impl::<4, 4, K>(model, q0, qd0, controls, design, record),
+        5..=8 => simulate_impl::<8, 8, K>(model, q0, qd0, controls, design, record),
+        9..=16 => simulate_impl::<16, 16, K>(model, q0, qd0, controls, design, record),
         _ => Err(SimError::TooManyDofs(model.ndof)),
     }
 }
@@ -431,7 +431,7 @@ fn simulate_impl<const N: usize, const W: usize, const K: usize>(
         let fwd = forward(&mut |_| {})?;
         return Ok(fwd.into_rollout(model, controls, motor_b, Vec::new(), Vec::new()));
     }
-    // The tape's scalars: positions in directions 0..n and velocities in n..2n of `W`; the
+    // The tape's scalars: positions (or velocities) seeded in directions 0..n of `W`; the
     // design tangents in `K`.
     let prep_k: Option<Prepared<Dual<K>>> = design.map(|d| Prepared::new(model, d));
     let ctx = TapeContext {

@@ -57,8 +57,7 @@ pub(crate) struct TapeEntry<const K: usize> {
 /// What every tape job reads: the model and its prepared designs.
 pub(crate) struct TapeContext<'a, const K: usize> {
     pub model: &'a Model,
-    /// The design's values (constant in the state passes of `W` directions: positions `0..n`,
-    /// velocities `n..2n`).
+    /// The design's values (constant in the state passes of `W` directions).
     pub prep_f: &'a Prepared<f64>,
     /// The design with its `K` tangents, if design gradients are wanted.
     pub prep_k: Option<&'a Prepared<Dual<K>>>,
@@ -68,6 +67,7 @@ pub(crate) struct TapeContext<'a, const K: usize> {
 pub(crate) struct TapeWorkspace<const W: usize, const K: usize> {
     f: Workspace<f64>,
     w: Workspace<Dual<W>>,
+    w_qd: Workspace<Dual<W>, f64>,
     k: Workspace<Dual<K>>,
 }
 
@@ -76,6 +76,7 @@ impl<const W: usize, const K: usize> Default for TapeWorkspace<W, K> {
         Self {
             f: Workspace::default(),
             w: Workspace::default(),
+            w_qd: Workspace::default(),
             k: Workspace::default(),
         }
     }
@@ -143,7 +144,7 @@ fn design_partials<const K: usize>(
     (out.iter().map(|o| o.eps).collect(), vars)
 }
 
-/// Computes the tape entry of one converged stage: `H` and `∂r/∂qd` in one pass of `W ≥ 2n`
+/// Computes the tape entry of one converged stage: `H` and `∂r/∂qd` in two passes of `W ≥ n`
 /// directions, `M` in `f64`, `∂r/∂S` in a pass of `K` directions.
 pub(crate) fn run_job<const W: usize, const K: usize>(
     ctx: &TapeContext<K>,
@@ -161,7 +162,7 @@ pub(crate) fn run_job<const W: usize, const K: usize>(
         step: job.step,
         name: job.table.name,
     };
-    let jac = prob.eval_partials::<W>(model, ctx.prep_f, &mut ws.w, &job.q);
+    let jac = prob.eval_partials::<W>(model, ctx.prep_f, &mut ws.w, &mut ws.w_qd, &job.q);
     let lu_t = jac.h_mat.transpose().lu();
     let mass = mass_matrix(model, ctx.prep_f, &job.q, &mut ws.f);
     let (r_p, dvars) = match ctx.prep_k {

@@ -15,7 +15,7 @@ mod spherical_exp;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use super::scalar::Real;
+use super::scalar::{Mixed, Real};
 use super::spatial::{Motion, Transform};
 
 /// The kind of a joint, with its constant data (axes in the joint's rest frame, unit length).
@@ -47,13 +47,14 @@ pub enum JointKind {
     SphericalExp,
 }
 
-/// The kinematic quantities of one joint at `(q, qd)`.
+/// The kinematic quantities of one joint at `(q, qd)`: the position-dependent ones in the scalar
+/// `P` of `q`, the bias in the scalar `T` of `qd` (the same unless velocities are seeded alone).
 #[derive(Clone, Copy, Debug)]
-pub struct JointMotion<T: Real> {
+pub struct JointMotion<P: Real, T: Real = P> {
     /// `Q(q)`: the moving joint frame in its rest frame.
-    pub transform: Transform<T>,
+    pub transform: Transform<P>,
     /// Columns of `S(q)`; only the first `ndof` are meaningful.
-    pub subspace: [Motion<T>; 3],
+    pub subspace: [Motion<P>; 3],
     /// `dS/dt · qd`.
     pub bias: Motion<T>,
 }
@@ -92,8 +93,8 @@ impl JointKind {
 
     /// Computes `Q(q)`, `S(q)` and `dS/dt qd` for this joint (`q`, `qd` of length `ndof`).
     #[inline(always)]
-    pub fn motion<T: Real>(&self, q: &[T], qd: &[T]) -> JointMotion<T> {
-        let axis = |a: &[f64; 3]| Vector3::new(T::cst(a[0]), T::cst(a[1]), T::cst(a[2]));
+    pub fn motion<P: Real, T: Real + Mixed<P>>(&self, q: &[P], qd: &[T]) -> JointMotion<P, T> {
+        let axis = |a: &[f64; 3]| Vector3::new(P::cst(a[0]), P::cst(a[1]), P::cst(a[2]));
         match self {
             JointKind::Fixed => fixed::motion(),
             JointKind::Revolute { axis: a } => revolute::motion(a, q[0]),

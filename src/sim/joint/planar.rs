@@ -8,7 +8,12 @@ use crate::sim::spatial::{Motion, Transform};
 
 /// Computes `Q = (I, q0 a0 + q1 a1)`, `S = [[0; a0], [0; a1]]`, bias 0.
 #[inline(always)]
-pub(super) fn motion<T: Real>(a0: &Vector3<T>, a1: &Vector3<T>, q0: T, q1: T) -> JointMotion<T> {
+pub(super) fn motion<P: Real, T: Real>(
+    a0: &Vector3<P>,
+    a1: &Vector3<P>,
+    q0: P,
+    q1: P,
+) -> JointMotion<P, T> {
     let mut subspace = zero_columns();
     subspace[0] = Motion {
         w: Vector3::zeros(),

@@ -8,7 +8,7 @@ use crate::sim::spatial::{Motion, Transform};
 
 /// Computes `Q = (I, q a)`, `S = [0; a]`, bias 0.
 #[inline(always)]
-pub(super) fn motion<T: Real>(axis: &Vector3<T>, q: T) -> JointMotion<T> {
+pub(super) fn motion<P: Real, T: Real>(axis: &Vector3<P>, q: P) -> JointMotion<P, T> {
     let mut subspace = zero_columns();
     subspace[0] = Motion {
         w: Vector3::zeros(),

@@ -10,15 +10,15 @@ use crate::sim::spatial::{Motion, Transform};
 /// Computes `Q = (exp(q a^), 0)` by Rodrigues' formula for a unit axis,
 /// `exp(q a^) = cos q 1 + sin q a^ + (1 - cos q) a a^T`, `S = [a; 0]`, bias 0 (S is constant).
 #[inline(always)]
-pub(super) fn motion<T: Real>(axis: &[f64; 3], q: T) -> JointMotion<T> {
+pub(super) fn motion<P: Real, T: Real>(axis: &[f64; 3], q: P) -> JointMotion<P, T> {
     let a = axis;
     let mut subspace = zero_columns();
     subspace[0] = Motion {
-        w: Vector3::new(T::cst(a[0]), T::cst(a[1]), T::cst(a[2])),
+        w: Vector3::new(P::cst(a[0]), P::cst(a[1]), P::cst(a[2])),
         v: Vector3::zeros(),
     };
     let (s, c) = q.sin_cos();
-    let omc = T::one() - c;
+    let omc = P::one() - c;
     let k = [[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]];
     let rot = Matrix3::from_fn(|i, j| {
         let e = mul_d(omc, a[i] * a[j]) + mul_d(s, k[i][j]);

@@ -1,0 +1,170 @@
+//! The residual's velocity partials `∂r/∂qd` as the adjoint tape computes them — velocities seeded
+//! alone on `f64` positions, so kinematics and contact geometry stay `f64` — against central
+//! finite differences and against the all-dual evaluation, on a chain with every joint kind and
+//! ground contact (damping and friction make the contact forces velocity dependent).
+
+use task2morph::sim::dynamics::{EvalFlags, Prepared, Workspace, residual};
+use task2morph::sim::scalar::{Dual, seeded};
+use task2morph::sim::testbeds::box_surface_points;
+use task2morph::sim::{BodySpec, ContactParams, JointKind, LinkSpec, Model, ModelBuilder};
+
+/// Spherical-exp root, then planar, prismatic, revolute and free2d links, each with contact
+/// points against a ground plane that cuts through the chain.
+fn every_joint_chain() -> Model {
+    let mut b = ModelBuilder::new();
+    b.ground([0.0, 0.0, -0.6], [0.0, 0.0, 1.0]);
+    let contact = ContactParams {
+        kn: 2e4,
+        kt: 1e3,
+        mu: 0.8,
+        kd: 20.0,
+        onset: 0.01,
+    };
+    let body = |mass: f64| BodySpec {
+        mass,
+        inertia: [0.05 * mass, 0.07 * mass, 0.06 * mass],
+        translation: [0.2, 0.05, -0.1],
+        rotation: [0.1, -0.2, 0.3],
+        contact_points: box_surface_points([0.5, 0.3, 0.3], [0.0; 3], 12),
+        contact_scale: 1.0,
+        cuboid: None,
+    };
+    let s = 1.0 / 3f64.sqrt();
+    let joints = [
+        JointKind::SphericalExp,
+        JointKind::Planar {
+            axis0: [1.0, 0.0, 0.0],
+            axis1: [0.0, 0.6, 0.8],
+        },
+        JointKind::Prismatic {
+            axis: [0.0, 0.0, 1.0],
+        },
+        JointKind::Revolute { axis: [s, -s, s] },
+        JointKind::Free2d,
+    ];
+    let mut parent = None;
+    for (k, joint) in joints.into_iter().enumerate() {
+        let l = b.add_link(
+            LinkSpec::new(
+                &format!("l{k}"),
+                parent,
+                joint,
+                [0.4, 0.1, -0.05],
+                body(1.0 + 0.3 * k as f64),
+            )
+            .rotated([0.2, 0.1, -0.1 * k as f64])
+            .damping(0.4),
+        );
+        b.add_ground_contact(l, contact);
+        parent = Some(l);
+    }
+    b.build().expect("every-joint chain")
+}
+
+#[test]
+fn velocity_partials_on_f64_positions_match_finite_differences_and_all_dual() {
+    let model = every_joint_chain();
+    let n = model.ndof;
+    assert_eq!(n, 10);
+    let prep = Prepared::new(&model, &model.design);
+    let q: Vec<f64> = (0..n).map(|i| 0.3 * ((i as f64) * 1.7).sin()).collect();
+    let qd: Vec<f64> = (0..n)
+        .map(|i| 0.8 * ((i as f64) * 2.3 + 0.5).cos())
+        .collect();
+    let acc: Vec<f64> = (0..n).map(|i| 0.5 - 0.1 * i as f64).collect();
+    let tau = vec![0.0; n];
+    let eval = |qd: &[f64]| {
+        let mut ws = Workspace::default();
+        let mut out = vec![0.0; n];
+        residual(
+            &model,
+            &prep,
+            &q,
+            qd,
+            &acc,
+            &tau,
+            EvalFlags::ALL,
+            &mut ws,
+            &mut out,
+            None,
+        );
+        out
+    };
+    // Some contact is active, so the contact terms take part.
+    let mut report = Vec::new();
+    let mut ws = Workspace::default();
+    let mut out = vec![0.0; n];
+    residual(
+        &model,
+        &prep,
+        &q,
+        &qd,
+        &acc,
+        &tau,
+        EvalFlags::ALL,
+        &mut ws,
+        &mut out,
+        Some(&mut report),
+    );
+    assert!(!report.is_empty(), "no contact is active at the test state");
+
+    // Velocities seeded alone, positions and the design in f64.
+    let qd_dual: Vec<Dual<16>> = (0..n).map(|i| seeded(qd[i], i)).collect();
+    let acc_dual: Vec<Dual<16>> = acc.iter().map(|&a| Dual::constant(a)).collect();
+    let mut ws_split: Workspace<Dual<16>, f64> = Workspace::default();
+    let mut split = vec![Dual::<16>::constant(0.0); n];
+    residual(
+        &model,
+        &prep,
+        &q,
+        &qd_dual,
+        &acc_dual,
+        &tau,
+        EvalFlags::ALL,
+        &mut ws_split,
+        &mut split,
+        None,
+    );
+    // The same on all-dual positions (constants).
+    let q_dual: Vec<Dual<16>> = q.iter().map(|&x| Dual::constant(x)).collect();
+    let mut ws_all: Workspace<Dual<16>> = Workspace::default();
+    let mut all = vec![Dual::<16>::constant(0.0); n];
+    residual(
+        &model,
+        &prep,
+        &q_dual,
+        &qd_dual,
+        &acc_dual,
+        &tau,
+        EvalFlags::ALL,
+        &mut ws_all,
+        &mut all,
+        None,
+    );
+
+    let scale = out.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
+    for k in 0..n {
+        let step = 1e-6 * (1.0 + qd[k].abs());
+        let (mut up, mut down) = (qd.clone(), qd.clone());
+        up[k] += step;
+        down[k] -= step;
+        let (ru, rd) = (eval(&up), eval(&down));
+        for i in 0..n {
+            assert!(
+                (split[i].re - out[i]).abs() <= 1e-12 * scale,
+                "value r[{i}]"
+            );
+            let fd = (ru[i] - rd[i]) / (2.0 * step);
+            let d = split[i].eps[k];
+            assert!(
+                (d - all[i].eps[k]).abs() <= 1e-10 * (1.0 + d.abs()),
+                "dr[{i}]/dqd[{k}]: split {d} vs all-dual {}",
+                all[i].eps[k]
+            );
+            assert!(
+                (d - fd).abs() <= 1e-5 * (1.0 + d.abs()),
+                "dr[{i}]/dqd[{k}]: split {d} vs central difference {fd}"
+            );
+        }
+    }
+}
