@@ -1,11 +1,13 @@
 //! [`Recorder`]: a Rerun recording stream that knows how to log task2morph episodes and rollouts.
 
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::path::Path;
 
 use rerun::RecordingStream;
 
-use super::convert::{box_strips, cage_strips, f32x3, mesh3d, points_f32, rotation_columns};
+use super::convert::{
+    box_strips, cage_strips, f32x3, mesh3d, points_f32, rotation_columns, vertex_normals,
+};
 use super::paths::{self, EPISODE_TIMELINE, SIM_TIME_TIMELINE};
 use super::{APP_ID, EpisodeRecord, Pose, RecordError, RolloutRecord, layout};
 
@@ -26,6 +28,9 @@ pub struct Recorder {
     named_terms: HashSet<String>,
     /// Number of morphology parameters whose series names have been logged.
     named_params: usize,
+    /// Per finger mesh path: the triangle count logged with its topology (later episodes send
+    /// only vertex positions and normals while it stays the same).
+    mesh_topology: HashMap<String, usize>,
 }
 
 impl Recorder {
@@ -60,6 +65,7 @@ impl Recorder {
             rec,
             named_terms: HashSet::new(),
             named_params: 0,
+            mesh_topology: HashMap::new(),
         }
     }
 
@@ -111,7 +117,20 @@ impl Recorder {
             for (i, body) in geometry.bodies.iter().enumerate() {
                 let name = body.spec.component;
                 let mesh = body.mesh_in_finger_frame();
-                rec.log(paths::finger_mesh(i, name), &mesh3d(&mesh, FINGER_RGB))?;
+                let path = paths::finger_mesh(i, name);
+                // Deformation keeps a component's triangles: after the first episode only the
+                // vertices change, which halves what each episode sends.
+                if self.mesh_topology.get(&path) == Some(&mesh.triangles.len()) {
+                    rec.log(
+                        path.as_str(),
+                        &rerun::Mesh3D::update_fields()
+                            .with_vertex_positions(points_f32(&mesh.positions))
+                            .with_vertex_normals(vertex_normals(&mesh)),
+                    )?;
+                } else {
+                    rec.log(path.as_str(), &mesh3d(&mesh, FINGER_RGB))?;
+                    self.mesh_topology.insert(path, mesh.triangles.len());
+                }
                 let cage = body.cage_in_finger_frame();
                 rec.log(
                     paths::cage(i, name),

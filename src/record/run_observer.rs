@@ -14,6 +14,10 @@ pub struct RunRecorder {
     recorder: Recorder,
     /// Log the best rollout at most once per this many episodes (0 = on every improvement).
     pub best_interval: usize,
+    /// Wait for the sink to take everything logged so far once per this many episodes (0 =
+    /// never), so that a sink slower than the run (an `.rrd` file: ~0.5 MB of meshes per episode)
+    /// holds at most this many episodes in memory.
+    pub flush_interval: usize,
     last_best: Option<usize>,
     pending_best: Option<(usize, Vec<f64>, [f64; 9])>,
     error: Option<RecordError>,
@@ -25,6 +29,7 @@ impl RunRecorder {
         Self {
             recorder,
             best_interval: 10,
+            flush_interval: 5,
             last_best: None,
             pending_best: None,
             error: None,
@@ -91,6 +96,10 @@ impl EpisodeObserver for RunRecorder {
         };
         let r = self.recorder.log_episode(ep.index as u64, &record);
         self.keep(r);
+        if self.flush_interval > 0 && (ep.index + 1) % self.flush_interval == 0 {
+            let r = self.recorder.flush();
+            self.keep(r);
+        }
     }
 
     fn on_best(&mut self, task: &Task, ep: &TaskEpisode<'_>) {
