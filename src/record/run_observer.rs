@@ -96,7 +96,7 @@ impl EpisodeObserver for RunRecorder {
         };
         let r = self.recorder.log_episode(ep.index as u64, &record);
         self.keep(r);
-        if self.flush_interval > 0 && (ep.index + 1) % self.flush_interval == 0 {
+        if self.flush_interval > 0 && (ep.index + 1).is_multiple_of(self.flush_interval) {
             let r = self.recorder.flush();
             self.keep(r);
         }
