@@ -5,6 +5,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::io::BufReader;
 
 use rerun::StoreKind;
+use rerun::external::arrow::array::Array as _;
 use rerun::log::{Chunk, LogMsg};
 use task2morph::morph::{ComponentLibrary, DesignBounds, finger_geometry};
 use task2morph::record::from_sim::attach_finger_meshes;
@@ -14,8 +15,9 @@ use task2morph::sim::{RecordOptions, simulate, testbeds::flip_box};
 const EPISODES: u64 = 4;
 const STEPS: usize = 25;
 
-/// Per entity path: (rows with the episode timeline, rows with the sim_time timeline, static rows).
-type Counts = BTreeMap<String, (usize, usize, usize)>;
+/// Per entity path: (rows with the episode timeline, rows with the sim_time timeline, static rows,
+/// rows that carry mesh triangle indices).
+type Counts = BTreeMap<String, (usize, usize, usize, usize)>;
 
 // Decode every recording-store chunk of an .rrd file and count its rows per entity path.
 fn read_counts(path: &std::path::Path) -> (Counts, usize) {
@@ -39,6 +41,16 @@ fn read_counts(path: &std::path::Path) -> (Counts, usize) {
                         .to_string(),
                 )
                 .or_default();
+            for column in chunk.components().0.values() {
+                if column
+                    .descriptor
+                    .component
+                    .as_str()
+                    .contains("triangle_indices")
+                {
+                    e.3 += column.list_array.len() - column.list_array.null_count();
+                }
+            }
             let has = |name: &str| chunk.timelines().keys().any(|k| k.as_str() == name);
             if chunk.is_static() {
                 e.2 += chunk.num_rows();
@@ -153,6 +165,8 @@ fn design_run_round_trips_through_rrd() {
     assert_eq!(lib_names.len(), num_bodies);
     for k in &lib_names {
         assert_eq!(get(k).0, EPISODES as usize);
+        // Deformation keeps the triangles: they are sent with the first episode only.
+        assert_eq!(get(k).3, 1, "{k}: triangle indices sent {} times", get(k).3);
     }
     let cages = counts
         .keys()
