@@ -129,10 +129,10 @@ pub fn simulate_with_design<const K: usize>(
     simulate_dispatch::<K>(model, q0, qd0, controls, Some(design), record)
 }
 
-/// Chooses the dual widths: `N ≥ n` directions for Newton Jacobians and `W = N` for the tape's
-/// position and velocity partials (two passes, the velocity one on `f64` positions; the design
-/// pass has its own `K`). Wide duals cost more than proportionally (measured: 28 directions ≈
-/// 2.3 × the time of 16), so the tape uses narrow passes rather than one of `2n + K` directions.
+/// Chooses the dual width `N ≥ n`, for Newton Jacobians and for the tape's position and velocity
+/// partials (two passes, the velocity one on `f64` positions; the design pass has its own `K`).
+/// Wide duals cost more than proportionally (measured: 28 directions ≈ 2.3 × the time of 16), so
+/// the tape uses narrow passes rather than one of `2n + K` directions.
 fn simulate_dispatch<const K: usize>(
     model: &Model,
     q0: &[f64],
@@ -142,9 +142,9 @@ fn simulate_dispatch<const K: usize>(
     record: RecordOptions,
 ) -> Result<Rollout<K>, SimError> {
     match model.ndof {
-        0..=4 => simulate_impl::<4, 4, K>(model, q0, qd0, controls, design, record),
-        5..=8 => simulate_impl::<8, 8, K>(model, q0, qd0, controls, design, record),
-        9..=16 => simulate_impl::<16, 16, K>(model, q0, qd0, controls, design, record),
+        0..=4 => simulate_impl::<4, K>(model, q0, qd0, controls, design, record),
+        5..=8 => simulate_impl::<8, K>(model, q0, qd0, controls, design, record),
+        9..=16 => simulate_impl::<16, K>(model, q0, qd0, controls, design, record),
         _ => Err(SimError::TooManyDofs(model.ndof)),
     }
 }
@@ -403,8 +403,8 @@ fn forward_pass<const N: usize>(
     })
 }
 
-/// The rollout proper, with `N` dual directions for Newton Jacobians and `W` for the tape.
-fn simulate_impl<const N: usize, const W: usize, const K: usize>(
+/// The rollout proper, with `N` dual directions for Newton Jacobians and the tape's state passes.
+fn simulate_impl<const N: usize, const K: usize>(
     model: &Model,
     q0: &[f64],
     qd0: &[f64],
@@ -431,7 +431,7 @@ fn simulate_impl<const N: usize, const W: usize, const K: usize>(
         let fwd = forward(&mut |_| {})?;
         return Ok(fwd.into_rollout(model, controls, motor_b, Vec::new(), Vec::new()));
     }
-    // The tape's scalars: positions (or velocities) seeded in directions 0..n of `W`; the
+    // The tape's scalars: positions (or velocities) seeded in directions 0..n of `N`; the
     // design tangents in `K`.
     let prep_k: Option<Prepared<Dual<K>>> = design.map(|d| Prepared::new(model, d));
     let ctx = TapeContext {
@@ -440,19 +440,19 @@ fn simulate_impl<const N: usize, const W: usize, const K: usize>(
         prep_k: prep_k.as_ref(),
     };
     // Variables' derivatives at the initial state.
-    let mut ws_w = Workspace::default();
-    let q0d: Vec<Dual<W>> = (0..n).map(|i| seeded(q0[i], i)).collect();
-    super::dynamics::kinematics(model, &prep_f, &q0d, &constants(qd0), &mut ws_w);
+    let mut ws_n = Workspace::default();
+    let q0d: Vec<Dual<N>> = (0..n).map(|i| seeded(q0[i], i)).collect();
+    super::dynamics::kinematics(model, &prep_f, &q0d, &constants(qd0), &mut ws_n);
     let dvars0 = prep_k.as_ref().map(|pk| {
         let mut ws_k = Workspace::default();
         super::dynamics::kinematics(model, pk, &constants(q0), &constants(qd0), &mut ws_k);
         variables(model, pk, &ws_k)
     });
-    let mut var_tape = vec![variable_tape::<W, K>(model, &prep_f, &ws_w, dvars0)];
+    let mut var_tape = vec![variable_tape::<N, K>(model, &prep_f, &ws_n, dvars0)];
     let parallel = record.tape_worker
         && controls.len() >= 8
         && std::thread::available_parallelism().is_ok_and(|c| c.get() > 1);
-    let (fwd, entries) = with_tape::<W, K, _>(&ctx, parallel, forward);
+    let (fwd, entries) = with_tape::<N, K, _>(&ctx, parallel, forward);
     let fwd = fwd?;
     let mut stages = Vec::with_capacity(entries.len());
     for e in entries {
