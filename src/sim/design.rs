@@ -160,13 +160,13 @@ impl<T: Real> DesignParams<T> {
         Ok(self.rebuild(flat))
     }
 
-    /// Rebuilds the parameters from a flat vector of the right length.
+    /// Rebuilds the parameters from a flat vector of exactly [`DesignParams::len`] entries.
     fn rebuild<U: Real>(&self, flat: &[U]) -> DesignParams<U> {
-        let mut pos = 0;
+        let mut entries = flat.iter().copied();
         let mut next = || {
-            let x = flat.get(pos).copied().unwrap_or_else(U::zero);
-            pos += 1;
-            x
+            entries
+                .next()
+                .expect("callers pass exactly `len()` entries")
         };
         let v3 = |count: usize, next: &mut dyn FnMut() -> U| -> Vec<Vector3<U>> {
             (0..count)

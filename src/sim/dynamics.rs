@@ -38,21 +38,8 @@ use super::spatial::{Force, Motion, Transform, add3, dot, mtv, scale3, sub3};
 /// Per-link geometry and per-group composite inertia prepared from a design, in scalar `T`.
 #[derive(Clone, Debug)]
 pub struct Prepared<T: Real> {
-    /// Per link: the joint rest frame in the parent *body* frame (world for roots),
-    /// `E_{pb,j0} = E_{j_p, b_p}^{-1} E_{pj0}`.
-    pub parent_body_from_joint_rest: Vec<Transform<T>>,
-    /// Per link: the joint rest frame in the parent *joint* frame, `E_pj0`.
-    pub parent_joint_from_joint_rest: Vec<Transform<T>>,
     /// Per link: the body frame in the joint frame, `E_ji`.
     pub joint_from_body: Vec<Transform<T>>,
-    /// Per link: the joint frame in the body frame, `E_ji^-1`.
-    pub body_from_joint: Vec<Transform<T>>,
-    /// Per link: `E_{pb,j0} E_ji`, the constant parent-body-from-body transform of fixed joints.
-    pub parent_body_from_body_rest: Vec<Transform<T>>,
-    /// Per link: mass.
-    pub mass: Vec<T>,
-    /// Per link: principal inertia.
-    pub inertia: Vec<Vector3<T>>,
     /// Per link: the index of its group.
     pub link_group: Vec<usize>,
     /// Per link: its body frame in its group frame (identity for group roots),
@@ -131,13 +118,14 @@ impl<T: Real> Prepared<T> {
         let jb: Vec<Transform<T>> = (0..nl)
             .map(|i| Transform::from_rotvec_translation(&d.body_rotation[i], d.body_translation[i]))
             .collect();
+        let body_from_joint: Vec<Transform<T>> = jb.iter().map(|t| t.inverse()).collect();
+        // The joint rest frame in the parent body frame, E_{pb,j0} = E_{j_p b_p}^-1 E_{pj0}.
         let pbj: Vec<Transform<T>> = (0..nl)
             .map(|i| match model.links[i].parent {
-                Some(p) => jb[p].inverse().compose(&pj[i]),
+                Some(p) => body_from_joint[p].compose(&pj[i]),
                 None => pj[i],
             })
             .collect();
-        let body_from_joint: Vec<Transform<T>> = jb.iter().map(|t| t.inverse()).collect();
         let parent_body_from_body_rest: Vec<Transform<T>> = pbj
             .iter()
             .zip(&jb)
@@ -225,13 +213,7 @@ impl<T: Real> Prepared<T> {
             })
             .collect();
         Self {
-            body_from_joint,
-            parent_body_from_body_rest,
-            parent_body_from_joint_rest: pbj,
-            parent_joint_from_joint_rest: pj,
             joint_from_body: jb,
-            mass: d.mass.clone(),
-            inertia: d.inertia.clone(),
             link_group,
             group_from_body,
             group_root,
@@ -420,16 +402,6 @@ pub fn link_poses(prep: &Prepared<f64>, ws: &Workspace<f64>) -> Vec<Transform<f6
     (0..prep.link_group.len())
         .map(|i| link_pose(prep, ws, i))
         .collect()
-}
-
-/// Computes the world pose of link `i`'s joint frame from the last kinematics pass,
-/// `W_g G_i E_ji^-1`.
-pub fn world_from_joint<D: Real, P: Real + Mixed<D>, T: Real>(
-    prep: &Prepared<D>,
-    ws: &Workspace<T, P>,
-    i: usize,
-) -> Transform<P> {
-    compose_td(&link_pose(prep, ws, i), &prep.body_from_joint[i])
 }
 
 /// Computes the residual `out = ID(q, qd, acc) - tau_passive - tau_motor` (`tau_motor`: the

@@ -115,7 +115,10 @@ impl StageProblem<'_> {
     }
 
     /// Computes `(qd, acc)` of positions `x` in any scalar.
-    fn velocity_and_acceleration<T: super::scalar::Real>(&self, x: &[T]) -> (Vec<T>, Vec<T>) {
+    pub(crate) fn velocity_and_acceleration<T: super::scalar::Real>(
+        &self,
+        x: &[T],
+    ) -> (Vec<T>, Vec<T>) {
         let (mut qd, mut acc) = (Vec::with_capacity(x.len()), Vec::with_capacity(x.len()));
         self.velocity_and_acceleration_into(x, &mut qd, &mut acc);
         (qd, acc)
@@ -226,9 +229,8 @@ impl StageProblem<'_> {
         let (qd, acc) = self.velocity_and_acceleration(&q);
         let (out, _) = self.eval(model, prep, ws, &q, &qd, &acc);
         let h_mat = jacobian(&out);
-        let (qd_f, acc_f) = self.velocity_and_acceleration(x);
-        let qd: Vec<Dual<M>> = (0..n).map(|i| seeded(qd_f[i], i)).collect();
-        let acc: Vec<Dual<M>> = acc_f.iter().map(|&a| Dual::constant(a)).collect();
+        let qd: Vec<Dual<M>> = (0..n).map(|i| seeded(qd[i].re, i)).collect();
+        let acc: Vec<Dual<M>> = acc.iter().map(|a| Dual::constant(a.re)).collect();
         let (out, _) = self.eval(model, prep, ws_qd, x, &qd, &acc);
         StageJacobian {
             h_mat,
@@ -408,8 +410,7 @@ pub fn solve<const N: usize>(
                 failures += 1;
                 s = best.1;
                 if failures > 10 || !best.0.is_finite() {
-                    let (r0, s0) = prob.eval_f64(model, prep_f, ws_f, &x);
-                    return Err(fail(iterations, norm(&r0), s0));
+                    return Err(fail(iterations, rn, scale));
                 }
                 for i in 0..n {
                     xt[i] = x[i] - s * dx[i];

@@ -333,7 +333,6 @@ fn forward_pass<const N: usize>(
                         ch2,
                         tau_motor: tau_motor.clone(),
                         q: solved.q.clone(),
-                        qd: solved.qd.clone(),
                     });
                 }
                 pq.push(solved.q);

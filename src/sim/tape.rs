@@ -40,8 +40,6 @@ pub(crate) struct TapeJob {
     pub tau_motor: Vec<f64>,
     /// The root.
     pub q: Vec<f64>,
-    /// Velocities at the root.
-    pub qd: Vec<f64>,
 }
 
 /// A finished tape entry.
@@ -167,13 +165,14 @@ pub(crate) fn run_job<const W: usize, const K: usize>(
     let mass = mass_matrix(model, ctx.prep_f, &job.q, &mut ws.f);
     let (r_p, dvars) = match ctx.prep_k {
         Some(pk) => {
+            let (qd, _) = prob.velocity_and_acceleration(&job.q);
             let acc: Vec<f64> = (0..n).map(|i| (job.q[i] - job.s1[i]) / job.ch2).collect();
             design_partials(
                 model,
                 pk,
                 &mut ws.k,
                 &job.q,
-                &job.qd,
+                &qd,
                 &acc,
                 &job.tau_motor,
                 job.step_end,
