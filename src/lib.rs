@@ -6,9 +6,11 @@
 #![warn(missing_docs)]
 
 pub mod cli;
+pub mod fs;
 pub mod morph;
 pub mod optim;
 pub mod record;
+pub mod report;
 pub mod sim;
 pub mod studio;
 pub mod task;

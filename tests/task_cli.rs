@@ -102,6 +102,22 @@ fn design_is_reproducible() {
     let a = run(&tmp("a.json"));
     let b = run(&tmp("b.json"));
     assert_eq!(a, b);
+    // Beside the JSON: the per-episode table (one row per episode, the same losses) and the plot.
+    let csv = std::fs::read_to_string(tmp("a.episodes.csv")).unwrap();
+    let losses: Vec<f64> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    let json_losses: Vec<f64> = a["episode_losses"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(losses, json_losses);
+    let png = std::fs::read(tmp("a.loss.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     assert_eq!(a["morph"].as_array().unwrap().len(), 9);
     assert_eq!(a["controls"].as_array().unwrap().len(), 120);
     assert_eq!(
@@ -126,4 +142,27 @@ fn scenarios_lists_names_and_features() {
     ] {
         assert!(s.contains(name), "{name} missing from\n{s}");
     }
+}
+
+#[test]
+fn design_no_report_writes_only_the_json() {
+    let out = tmp("bare.json");
+    let o = bin()
+        .args([
+            "design",
+            "--scenario",
+            "finger-reach",
+            "--max-iter",
+            "1",
+            "--quiet",
+            "--no-report",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.exists());
+    assert!(!tmp("bare.episodes.csv").exists());
+    assert!(!tmp("bare.loss.png").exists());
 }

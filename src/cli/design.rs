@@ -1,12 +1,14 @@
-//! `task2morph design`: a co-design run (diffhand / diffhand-f) written to a JSON file.
+//! `task2morph design`: a co-design run (diffhand / diffhand-f) written to a JSON file, with
+//! its per-episode table (CSV) and loss plot (PNG) beside it.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::eval::{load_task, parse_morph};
+use crate::report::{EpisodeLog, write_loss_plot};
 use crate::task::{
     CodesignOptions, ControlInit, EpisodeObserver, EpisodeRecord, Method, Task, codesign,
 };
@@ -44,6 +46,10 @@ pub struct DesignArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Skip the per-episode table (`<out>.episodes.csv`) and the loss plot (`<out>.loss.png`)
+    /// written beside the JSON file.
+    #[arg(long)]
+    pub no_report: bool,
     /// Save a Rerun recording of the run to this `.rrd` file.
     #[arg(long, conflicts_with_all = ["spawn", "connect"])]
     pub save: Option<PathBuf>,
@@ -55,15 +61,17 @@ pub struct DesignArgs {
     pub connect: Option<String>,
 }
 
-// both observers of a run: the progress bar and, optionally, the Rerun recorder.
+// the observers of a run: the progress bar, the episode log and, optionally, the Rerun recorder.
 struct Observers {
     progress: Progress,
+    log: EpisodeLog,
     recorder: Option<crate::record::RunRecorder>,
 }
 
 impl EpisodeObserver for Observers {
     fn on_episode(&mut self, task: &Task, ep: &EpisodeRecord<'_>) {
         self.progress.on_episode(task, ep);
+        self.log.on_episode(task, ep);
         if let Some(r) = &mut self.recorder {
             r.on_episode(task, ep);
         }
@@ -144,6 +152,7 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
             bar,
             best: f64::INFINITY,
         },
+        log: EpisodeLog::new(task.scenario),
         recorder: recorder.map(crate::record::RunRecorder::new),
     };
     let result = codesign(&task, &options, &mut observers)?;
@@ -152,7 +161,19 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
         r.finish(&task).context("writing the Rerun recording")?;
     }
     let text = serde_json::to_string_pretty(&result)?;
-    write_atomic(&args.out, text.as_bytes())?;
+    crate::fs::write_atomic(&args.out, text.as_bytes())
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    let mut written = args.out.display().to_string();
+    if !args.no_report {
+        let (csv, png) = report_paths(&args.out);
+        observers.log.write_csv(&csv)?;
+        let title = format!(
+            "{} {}: loss {:.4} -> {:.4} in {} episodes",
+            result.scenario, result.method, result.initial_loss, result.loss, result.episodes
+        );
+        write_loss_plot(&png, &title, &observers.log)?;
+        written = format!("{written}, {} and {}", csv.display(), png.display());
+    }
     eprintln!(
         "{} {}: loss {:.4} -> {:.4} ({:.1}% lower), {} episodes, {} iterations, {} ({:.2} s); wrote {}",
         result.scenario,
@@ -164,26 +185,16 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
         result.iterations,
         result.stop_message,
         result.wall_time_s,
-        args.out.display()
+        written
     );
     Ok(())
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
-pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(std::path::Path::new("."));
-    let name = path
-        .file_name()
-        .ok_or_else(|| anyhow::anyhow!("{} is not a file path", path.display()))?;
-    let tmp = dir.join(format!(
-        ".{}.tmp{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming to {}", path.display()))?;
-    Ok(())
+/// The per-episode CSV and the loss plot beside a result file: `run.json` gives
+/// `run.episodes.csv` and `run.loss.png`.
+pub fn report_paths(out: &Path) -> (PathBuf, PathBuf) {
+    (
+        out.with_extension("episodes.csv"),
+        out.with_extension("loss.png"),
+    )
 }

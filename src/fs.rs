@@ -1,0 +1,64 @@
+//! Atomic file writes, shared by every module that saves a user's files.
+
+use std::io::Write;
+use std::path::Path;
+
+// write bytes to a temporary sibling of `path`, sync it, then rename it over `path`.
+/// Writes `bytes` to `path` atomically: a temporary file in the same directory is written,
+/// synced and renamed over `path`, so readers never see a half-written file and a failed write
+/// leaves the old file untouched. Missing parent directories are created.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    std::fs::create_dir_all(dir)?;
+    let file_name = path.file_name().ok_or_else(|| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!("{} is not a file path", path.display()),
+        )
+    })?;
+    let tmp = dir.join(format!(
+        ".{}.tmp{}",
+        file_name.to_string_lossy(),
+        std::process::id()
+    ));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::write_atomic;
+
+    #[test]
+    fn write_atomic_replaces_and_keeps_old_file_on_failure() {
+        let dir = std::env::temp_dir().join(format!("t2m_fs_{}", std::process::id()));
+        let path = dir.join("sub").join("a.txt");
+        write_atomic(&path, b"one").unwrap();
+        write_atomic(&path, b"two").unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"two");
+        // A directory in the way of the rename: the write fails and leaves no temporary file.
+        let blocked = dir.join("blocked");
+        std::fs::create_dir_all(blocked.join("x")).unwrap();
+        assert!(write_atomic(&blocked, b"three").is_err());
+        assert!(blocked.join("x").is_dir());
+        let leftovers: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+            .collect();
+        assert!(leftovers.is_empty(), "{leftovers:?}");
+        assert!(write_atomic(std::path::Path::new("/"), b"x").is_err());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

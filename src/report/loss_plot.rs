@@ -1,0 +1,191 @@
+//! The loss curve of a co-design run as a PNG: the loss of every episode, the best loss so far
+//! and each weighted loss term, against the episode index, on a log axis.
+
+use std::path::Path;
+use std::sync::OnceLock;
+
+use plotters::prelude::*;
+
+use super::{EpisodeLog, EpisodeRow, ReportError};
+
+/// Width and height of the loss plot in pixels.
+pub const PLOT_SIZE: (u32, u32) = (960, 540);
+
+// the font family every label uses, registered once from egui's embedded Ubuntu Light.
+const FONT: &str = "sans-serif";
+
+// register the embedded font with plotters (once per process).
+fn font_ready() -> Result<(), ReportError> {
+    static READY: OnceLock<bool> = OnceLock::new();
+    let ok = *READY.get_or_init(|| {
+        plotters::style::register_font(FONT, FontStyle::Normal, epaint_default_fonts::UBUNTU_LIGHT)
+            .is_ok()
+    });
+    ok.then_some(())
+        .ok_or_else(|| ReportError::Draw("the embedded font could not be loaded".into()))
+}
+
+// a tick label: plain for ordinary magnitudes, scientific for very large or small ones.
+fn tick_label(v: f64) -> String {
+    let a = v.abs();
+    if a != 0.0 && !(1e-2..1e5).contains(&a) {
+        format!("{v:.0e}")
+    } else if a >= 100.0 || v.fract() == 0.0 {
+        format!("{v:.0}")
+    } else {
+        let s = format!("{v:.3}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
+}
+
+// one plotted curve: a label, a colour, a stroke width and its (episode, value) points.
+struct Curve {
+    label: String,
+    color: RGBColor,
+    width: u32,
+    points: Vec<(f64, f64)>,
+}
+
+// the curves of a log: loss, best so far, weight × term for each term.
+fn curves(log: &EpisodeLog) -> Vec<Curve> {
+    let curve = |label: String, color, width, value: &dyn Fn(&EpisodeRow) -> f64| Curve {
+        label,
+        color,
+        width,
+        points: log
+            .rows
+            .iter()
+            .map(|r| (r.episode as f64, value(r)))
+            .collect(),
+    };
+    let mut out = vec![
+        curve("loss".into(), RGBColor(150, 180, 230), 1, &|r| r.loss),
+        curve("best so far".into(), RGBColor(20, 50, 160), 3, &|r| {
+            r.best_loss
+        }),
+    ];
+    let palette = [
+        RGBColor(220, 110, 20),
+        RGBColor(30, 150, 60),
+        RGBColor(190, 40, 60),
+        RGBColor(130, 70, 170),
+    ];
+    for (k, term) in log.scenario.loss_terms().iter().enumerate() {
+        let label = format!("{} × {}", tick_label(term.weight), term.name);
+        let color = palette[k % palette.len()];
+        out.push(curve(label, color, 1, &|r| term.weight * r.terms[k]));
+    }
+    out
+}
+
+// draw the curves into an RGB buffer of PLOT_SIZE, on a log axis when every value is positive.
+/// Renders the loss plot of `log` under `title` as an RGB8 buffer of [`PLOT_SIZE`]. The value
+/// axis is logarithmic over the positive values (non-positive points are left out); when no
+/// value is positive it is linear.
+pub fn render_loss_plot(title: &str, log: &EpisodeLog) -> Result<Vec<u8>, ReportError> {
+    log.check()?;
+    if log.rows.is_empty() {
+        return Err(ReportError::Empty);
+    }
+    font_ready()?;
+    let curves = curves(log);
+    let values = || curves.iter().flat_map(|c| c.points.iter().map(|p| p.1));
+    if let Some(bad) = values().find(|v| !v.is_finite()) {
+        return Err(ReportError::Draw(format!("a plotted value is {bad}")));
+    }
+    let positive = values().filter(|v| *v > 0.0);
+    let lo = positive.clone().fold(f64::INFINITY, f64::min);
+    let hi = positive.fold(0.0, f64::max);
+    let x_max = log.rows.last().map_or(1.0, |r| r.episode.max(1) as f64);
+    let (w, h) = PLOT_SIZE;
+    let mut buf = vec![255u8; (w * h * 3) as usize];
+    let draw = |e: &dyn std::fmt::Display| ReportError::Draw(e.to_string());
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| draw(&e))?;
+        let mut builder = ChartBuilder::on(&root);
+        builder
+            .caption(title, (FONT, 24))
+            .margin(16)
+            .x_label_area_size(44)
+            .y_label_area_size(72);
+        let style = |c: &Curve| c.color.stroke_width(c.width);
+        if lo.is_finite() {
+            let mut chart = builder
+                .build_cartesian_2d(0.0..x_max, (lo / 1.5..hi * 1.5).log_scale())
+                .map_err(|e| draw(&e))?;
+            chart
+                .configure_mesh()
+                .x_desc("episode")
+                .y_desc("loss (log scale)")
+                .light_line_style(RGBColor(238, 238, 238))
+                .x_label_formatter(&|v| tick_label(*v))
+                .y_label_formatter(&|v| tick_label(*v))
+                .label_style((FONT, 15))
+                .draw()
+                .map_err(|e| draw(&e))?;
+            for c in &curves {
+                let pts = c.points.iter().copied().filter(|p| p.1 > 0.0);
+                let color = c.color;
+                chart
+                    .draw_series(LineSeries::new(pts, style(c)))
+                    .map_err(|e| draw(&e))?
+                    .label(c.label.clone())
+                    .legend(move |(x, y)| {
+                        PathElement::new([(x, y), (x + 20, y)], color.stroke_width(2))
+                    });
+            }
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .label_font((FONT, 15))
+                .draw()
+                .map_err(|e| draw(&e))?;
+        } else {
+            let lo = values().fold(f64::INFINITY, f64::min);
+            let hi = values().fold(f64::NEG_INFINITY, f64::max).max(lo + 1.0);
+            let mut chart = builder
+                .build_cartesian_2d(0.0..x_max, lo..hi)
+                .map_err(|e| draw(&e))?;
+            chart
+                .configure_mesh()
+                .x_desc("episode")
+                .y_desc("loss")
+                .label_style((FONT, 15))
+                .draw()
+                .map_err(|e| draw(&e))?;
+            for c in &curves {
+                chart
+                    .draw_series(LineSeries::new(c.points.iter().copied(), style(c)))
+                    .map_err(|e| draw(&e))?;
+            }
+        }
+        root.present().map_err(|e| draw(&e))?;
+    }
+    Ok(buf)
+}
+
+// encode an RGB8 buffer of PLOT_SIZE as PNG bytes.
+fn encode_png(rgb: &[u8]) -> Result<Vec<u8>, ReportError> {
+    let mut bytes = Vec::new();
+    let mut encoder = png::Encoder::new(&mut bytes, PLOT_SIZE.0, PLOT_SIZE.1);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder
+        .write_header()
+        .and_then(|mut w| w.write_image_data(rgb))
+        .map_err(|e| ReportError::Draw(format!("PNG encoding: {e}")))?;
+    Ok(bytes)
+}
+
+/// Renders the loss plot of `log` (see [`render_loss_plot`]) and writes it to `path` as a PNG,
+/// atomically.
+pub fn write_loss_plot(path: &Path, title: &str, log: &EpisodeLog) -> Result<(), ReportError> {
+    let png = encode_png(&render_loss_plot(title, log)?)?;
+    crate::fs::write_atomic(path, &png).map_err(|source| ReportError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
