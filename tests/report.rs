@@ -1,6 +1,8 @@
 //! Run reports: the per-episode CSV and the loss plot of a co-design run.
 
-use task2morph::report::{EpisodeLog, PLOT_SIZE, ReportError, render_loss_plot, write_loss_plot};
+use task2morph::report::{
+    EpisodeLog, PARAM_COLORS, PLOT_SIZE, ReportError, render_loss_plot, write_loss_plot,
+};
 use task2morph::task::{
     CodesignOptions, ControlInit, EpisodeRecord, Method, Scenario, Task, codesign,
 };
@@ -28,10 +30,12 @@ fn record<'a>(
     }
 }
 
-// the number of pixels within `tol` (per channel) of `rgb` in an RGB8 buffer (thin lines are
-// antialiased).
-fn count_near(buf: &[u8], rgb: [u8; 3], tol: u8) -> usize {
-    buf.chunks_exact(3)
+// the number of pixels within `tol` (per channel) of `rgb` in rows `rows` of an RGB8 buffer of
+// PLOT_SIZE (thin lines are antialiased).
+fn count_near(buf: &[u8], rows: std::ops::Range<u32>, rgb: [u8; 3], tol: u8) -> usize {
+    let row_bytes = 3 * PLOT_SIZE.0 as usize;
+    buf[rows.start as usize * row_bytes..rows.end as usize * row_bytes]
+        .chunks_exact(3)
         .filter(|p| p.iter().zip(rgb).all(|(a, b)| a.abs_diff(b) <= tol))
         .count()
 }
@@ -93,34 +97,53 @@ fn log_rejects_terms_of_another_scenario_and_empty_logs() {
 }
 
 #[test]
-fn plot_draws_the_best_curve_and_rejects_non_finite_losses() {
-    let morph = [1.0; 9];
+fn plot_draws_loss_terms_and_morphology_and_rejects_non_finite_values() {
     let mut log = EpisodeLog::new(Scenario::FlipBox);
     for i in 0..40 {
         let l = 1000.0 * (-(i as f64) / 10.0).exp() + 5.0;
         let terms = [("f_u", 0.1), ("f_touch", l / 2.0), ("f_flip", l / 1000.0)];
+        // Nine separate parameter curves, drifting apart.
+        let morph: [f64; 9] = std::array::from_fn(|k| 1.0 + 0.2 * k as f64 * (i as f64 / 40.0));
         log.push(&record(i, l, &terms, &morph)).unwrap();
     }
     let buf = render_loss_plot("flip-box test", &log).unwrap();
     assert_eq!(buf.len(), (PLOT_SIZE.0 * PLOT_SIZE.1 * 3) as usize);
-    // The best-so-far curve (dark blue, 3 px) and the two larger terms (green, red) are drawn.
+    let (upper, lower) = (0..PLOT_SIZE.1 / 2, PLOT_SIZE.1 * 13 / 20..PLOT_SIZE.1);
+    // Above: the best-so-far curve (dark blue, 3 px) and the two larger terms (green, red).
+    let near = |rows: &std::ops::Range<u32>, rgb, tol| count_near(&buf, rows.clone(), rgb, tol);
     assert!(
-        count_near(&buf, [20, 50, 160], 0) > 1000,
+        near(&upper, [20, 50, 160], 0) > 1000,
         "best-so-far curve missing"
     );
     assert!(
-        count_near(&buf, [30, 150, 60], 40) > 300,
+        near(&upper, [30, 150, 60], 40) > 300,
         "f_touch curve missing"
     );
     assert!(
-        count_near(&buf, [190, 40, 60], 40) > 300,
+        near(&upper, [190, 40, 60], 40) > 300,
         "f_flip curve missing"
     );
+    assert_eq!(
+        near(&lower, [20, 50, 160], 0),
+        0,
+        "loss curve in the P panel"
+    );
+    // Below: each of the nine parameter curves (more than its legend swatch).
+    for (k, &(r, g, b)) in PARAM_COLORS.iter().enumerate() {
+        assert!(near(&lower, [r, g, b], 0) > 300, "P{k} curve missing");
+    }
+    let morph = [1.0; 9];
     // A NaN loss is an error, not a silent gap.
     let terms = [("f_u", 0.1), ("f_touch", 1.0), ("f_flip", 1.0)];
     log.push(&record(40, f64::NAN, &terms, &morph)).unwrap();
     let err = render_loss_plot("t", &log).unwrap_err();
     assert!(err.to_string().contains("NaN"), "{err}");
+    log.rows.pop();
+    let mut bad_p = morph;
+    bad_p[4] = f64::INFINITY;
+    log.push(&record(40, 1.0, &terms, &bad_p)).unwrap();
+    let err = render_loss_plot("t", &log).unwrap_err();
+    assert!(err.to_string().contains("inf"), "{err}");
 }
 
 #[test]

@@ -1,15 +1,21 @@
-//! The loss curve of a co-design run as a PNG: the loss of every episode, the best loss so far
-//! and each weighted loss term, against the episode index, on a log axis.
+//! The report plot of a co-design run as a PNG: the loss of every episode, the best loss so far
+//! and each weighted loss term on a log axis, and under it the morphology P of every episode.
 
 use std::path::Path;
 use std::sync::OnceLock;
 
+use plotters::coord::ranged1d::{Ranged, ValueFormatter};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::{EpisodeLog, EpisodeRow, ReportError};
+use crate::morph::design::PARAM_NAMES;
 
-/// Width and height of the loss plot in pixels.
-pub const PLOT_SIZE: (u32, u32) = (960, 540);
+/// Width and height of the report plot in pixels.
+pub const PLOT_SIZE: (u32, u32) = (960, 860);
+
+// height of the loss panel (the morphology panel takes the rest, under the title).
+const LOSS_PANEL_HEIGHT: u32 = 500;
 
 // the font family every label uses, registered once from egui's embedded Ubuntu Light.
 const FONT: &str = "sans-serif";
@@ -78,10 +84,147 @@ fn curves(log: &EpisodeLog) -> Vec<Curve> {
     out
 }
 
-// draw the curves into an RGB buffer of PLOT_SIZE, on a log axis when every value is positive.
-/// Renders the loss plot of `log` under `title` as an RGB8 buffer of [`PLOT_SIZE`]. The value
-/// axis is logarithmic over the positive values (non-positive points are left out); when no
-/// value is positive it is linear.
+// the drawing area every panel is drawn on.
+type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+
+// a plotters error as a report error.
+fn draw_err(e: impl std::fmt::Display) -> ReportError {
+    ReportError::Draw(e.to_string())
+}
+
+// the grid, axes and tick labels of a panel (episode across, `y_desc` up).
+fn draw_mesh<Y>(
+    chart: &mut ChartContext<'_, BitMapBackend<'_>, Cartesian2d<RangedCoordf64, Y>>,
+    y_desc: &str,
+) -> Result<(), ReportError>
+where
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    chart
+        .configure_mesh()
+        .x_desc("episode")
+        .y_desc(y_desc)
+        .light_line_style(RGBColor(238, 238, 238))
+        .x_label_formatter(&|v| tick_label(*v))
+        .y_label_formatter(&|v| tick_label(*v))
+        .label_style((FONT, 15))
+        .draw()
+        .map_err(draw_err)
+}
+
+// the loss panel: every curve against the episode, on a log axis over the positive values (or a
+// linear one when none is positive).
+fn draw_loss_panel(area: &Area<'_>, curves: &[Curve], x_max: f64) -> Result<(), ReportError> {
+    let values = || curves.iter().flat_map(|c| c.points.iter().map(|p| p.1));
+    let positive = values().filter(|v| *v > 0.0);
+    let lo = positive.clone().fold(f64::INFINITY, f64::min);
+    let hi = positive.fold(0.0, f64::max);
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .margin(16)
+        .x_label_area_size(40)
+        .y_label_area_size(72);
+    let style = |c: &Curve| c.color.stroke_width(c.width);
+    if lo.is_finite() {
+        let mut chart = builder
+            .build_cartesian_2d(0.0..x_max, (lo / 1.5..hi * 1.5).log_scale())
+            .map_err(draw_err)?;
+        draw_mesh(&mut chart, "loss (log scale)")?;
+        for c in curves {
+            let pts = c.points.iter().copied().filter(|p| p.1 > 0.0);
+            let color = c.color;
+            chart
+                .draw_series(LineSeries::new(pts, style(c)))
+                .map_err(draw_err)?
+                .label(c.label.clone())
+                .legend(move |(x, y)| {
+                    PathElement::new([(x, y), (x + 20, y)], color.stroke_width(2))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font((FONT, 15))
+            .draw()
+            .map_err(draw_err)?;
+    } else {
+        let lo = values().fold(f64::INFINITY, f64::min);
+        let hi = values().fold(f64::NEG_INFINITY, f64::max).max(lo + 1.0);
+        let mut chart = builder
+            .build_cartesian_2d(0.0..x_max, lo..hi)
+            .map_err(draw_err)?;
+        chart
+            .configure_mesh()
+            .x_desc("episode")
+            .y_desc("loss")
+            .label_style((FONT, 15))
+            .draw()
+            .map_err(draw_err)?;
+        for c in curves {
+            chart
+                .draw_series(LineSeries::new(c.points.iter().copied(), style(c)))
+                .map_err(draw_err)?;
+        }
+    }
+    Ok(())
+}
+
+/// Colours of the nine morphology parameters in the plot's lower panel, in parameter order.
+pub const PARAM_COLORS: [(u8, u8, u8); 9] = [
+    (31, 119, 180),
+    (255, 127, 14),
+    (44, 160, 44),
+    (214, 39, 40),
+    (148, 103, 189),
+    (140, 86, 75),
+    (227, 119, 194),
+    (127, 127, 127),
+    (23, 190, 207),
+];
+
+// the morphology panel: the nine parameters P against the episode, a legend beside the chart.
+fn draw_morph_panel(area: &Area<'_>, log: &EpisodeLog, x_max: f64) -> Result<(), ReportError> {
+    let (chart_area, legend_area) = area.split_horizontally(area.dim_in_pixel().0 * 4 / 5);
+    let ps = || log.rows.iter().flat_map(|r| r.morph.iter().copied());
+    let lo = ps().fold(f64::INFINITY, f64::min);
+    let hi = ps().fold(f64::NEG_INFINITY, f64::max);
+    let pad = 0.1 * (hi - lo).max(0.5);
+    let mut chart = ChartBuilder::on(&chart_area)
+        .margin(16)
+        .x_label_area_size(40)
+        .y_label_area_size(72)
+        .build_cartesian_2d(0.0..x_max, lo - pad..hi + pad)
+        .map_err(draw_err)?;
+    draw_mesh(&mut chart, "morphology P")?;
+    for (k, &(r, g, b)) in PARAM_COLORS.iter().enumerate() {
+        let pts = log
+            .rows
+            .iter()
+            .map(|row| (row.episode as f64, row.morph[k]));
+        chart
+            .draw_series(LineSeries::new(pts, RGBColor(r, g, b).stroke_width(2)))
+            .map_err(draw_err)?;
+    }
+    for (k, (&(r, g, b), name)) in PARAM_COLORS.iter().zip(PARAM_NAMES).enumerate() {
+        let y = 24 + 22 * k as i32;
+        let color = RGBColor(r, g, b);
+        legend_area
+            .draw(&PathElement::new([(4, y), (26, y)], color.stroke_width(3)))
+            .map_err(draw_err)?;
+        legend_area
+            .draw(&Text::new(format!("P{k} {name}"), (32, y - 8), (FONT, 14)))
+            .map_err(draw_err)?;
+    }
+    Ok(())
+}
+
+// draw the title, the loss panel and the morphology panel into an RGB buffer of PLOT_SIZE.
+/// Renders the report plot of `log` under `title` as an RGB8 buffer of [`PLOT_SIZE`]: above, the
+/// loss of every episode, the best loss so far and each weighted term on a logarithmic axis
+/// (non-positive points are left out; linear when no value is positive); below, the nine
+/// morphology parameters P of every episode (colours [`PARAM_COLORS`]).
 pub fn render_loss_plot(title: &str, log: &EpisodeLog) -> Result<Vec<u8>, ReportError> {
     log.check()?;
     if log.rows.is_empty() {
@@ -89,80 +232,22 @@ pub fn render_loss_plot(title: &str, log: &EpisodeLog) -> Result<Vec<u8>, Report
     }
     font_ready()?;
     let curves = curves(log);
-    let values = || curves.iter().flat_map(|c| c.points.iter().map(|p| p.1));
-    if let Some(bad) = values().find(|v| !v.is_finite()) {
+    let values = curves.iter().flat_map(|c| c.points.iter().map(|p| p.1));
+    let morph = log.rows.iter().flat_map(|r| r.morph.iter().copied());
+    if let Some(bad) = values.chain(morph).find(|v| !v.is_finite()) {
         return Err(ReportError::Draw(format!("a plotted value is {bad}")));
     }
-    let positive = values().filter(|v| *v > 0.0);
-    let lo = positive.clone().fold(f64::INFINITY, f64::min);
-    let hi = positive.fold(0.0, f64::max);
     let x_max = log.rows.last().map_or(1.0, |r| r.episode.max(1) as f64);
     let (w, h) = PLOT_SIZE;
     let mut buf = vec![255u8; (w * h * 3) as usize];
-    let draw = |e: &dyn std::fmt::Display| ReportError::Draw(e.to_string());
     {
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| draw(&e))?;
-        let mut builder = ChartBuilder::on(&root);
-        builder
-            .caption(title, (FONT, 24))
-            .margin(16)
-            .x_label_area_size(44)
-            .y_label_area_size(72);
-        let style = |c: &Curve| c.color.stroke_width(c.width);
-        if lo.is_finite() {
-            let mut chart = builder
-                .build_cartesian_2d(0.0..x_max, (lo / 1.5..hi * 1.5).log_scale())
-                .map_err(|e| draw(&e))?;
-            chart
-                .configure_mesh()
-                .x_desc("episode")
-                .y_desc("loss (log scale)")
-                .light_line_style(RGBColor(238, 238, 238))
-                .x_label_formatter(&|v| tick_label(*v))
-                .y_label_formatter(&|v| tick_label(*v))
-                .label_style((FONT, 15))
-                .draw()
-                .map_err(|e| draw(&e))?;
-            for c in &curves {
-                let pts = c.points.iter().copied().filter(|p| p.1 > 0.0);
-                let color = c.color;
-                chart
-                    .draw_series(LineSeries::new(pts, style(c)))
-                    .map_err(|e| draw(&e))?
-                    .label(c.label.clone())
-                    .legend(move |(x, y)| {
-                        PathElement::new([(x, y), (x + 20, y)], color.stroke_width(2))
-                    });
-            }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font((FONT, 15))
-                .draw()
-                .map_err(|e| draw(&e))?;
-        } else {
-            let lo = values().fold(f64::INFINITY, f64::min);
-            let hi = values().fold(f64::NEG_INFINITY, f64::max).max(lo + 1.0);
-            let mut chart = builder
-                .build_cartesian_2d(0.0..x_max, lo..hi)
-                .map_err(|e| draw(&e))?;
-            chart
-                .configure_mesh()
-                .x_desc("episode")
-                .y_desc("loss")
-                .label_style((FONT, 15))
-                .draw()
-                .map_err(|e| draw(&e))?;
-            for c in &curves {
-                chart
-                    .draw_series(LineSeries::new(c.points.iter().copied(), style(c)))
-                    .map_err(|e| draw(&e))?;
-            }
-        }
-        root.present().map_err(|e| draw(&e))?;
+        root.fill(&WHITE).map_err(draw_err)?;
+        let root = root.titled(title, (FONT, 24)).map_err(draw_err)?;
+        let (upper, lower) = root.split_vertically(LOSS_PANEL_HEIGHT);
+        draw_loss_panel(&upper, &curves, x_max)?;
+        draw_morph_panel(&lower, log, x_max)?;
+        root.present().map_err(draw_err)?;
     }
     Ok(buf)
 }

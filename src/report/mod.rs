@@ -1,5 +1,6 @@
 //! Run reports a person would rather look at than read: the per-episode table of a co-design
-//! run as CSV, and its loss curve (total, best so far, weighted terms) as a PNG beside it.
+//! run as CSV, and its loss curve (total, best so far, weighted terms) and morphology trajectory as
+//! a PNG beside it.
 //!
 //! ```no_run
 //! use task2morph::report::{EpisodeLog, write_loss_plot};
@@ -17,4 +18,4 @@ mod loss_plot;
 
 pub use episode_log::{EpisodeLog, EpisodeRow};
 pub use error::ReportError;
-pub use loss_plot::{PLOT_SIZE, render_loss_plot, write_loss_plot};
+pub use loss_plot::{PARAM_COLORS, PLOT_SIZE, render_loss_plot, write_loss_plot};
