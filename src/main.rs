@@ -8,7 +8,7 @@ fn main() -> ExitCode {
     match task2morph::cli::run(task2morph::cli::Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", task2morph::cli::error_chain(&e));
             ExitCode::FAILURE
         }
     }

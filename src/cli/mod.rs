@@ -52,3 +52,42 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         None => studio::run(&studio::StudioArgs::default()),
     }
 }
+
+// join an error and its causes with ": ", leaving out a cause whose text the message already holds.
+/// The message of `e` followed by its chain of causes, joined by `": "`. A cause whose text is
+/// already part of the message so far is left out: the library's errors name their cause in
+/// their own text (for the studio, which shows `to_string()`) and also expose it as `source()`.
+pub fn error_chain(e: &anyhow::Error) -> String {
+    let mut msg = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if msg.is_empty() {
+            msg = text;
+        } else if !msg.contains(&text) {
+            msg.push_str(": ");
+            msg.push_str(&text);
+        }
+    }
+    msg
+}
+
+#[cfg(test)]
+mod tests {
+    use super::error_chain;
+
+    #[test]
+    fn error_chain_names_each_cause_once() {
+        let io = std::io::Error::new(std::io::ErrorKind::NotFound, "no such file");
+        let task = crate::task::TaskError::Io {
+            path: "/x/c.json".into(),
+            source: io,
+        };
+        let e = anyhow::Error::new(task).context("initialising the controls");
+        assert_eq!(
+            error_chain(&e),
+            "initialising the controls: I/O error on /x/c.json: no such file"
+        );
+        let plain = anyhow::anyhow!("outer").context("context");
+        assert_eq!(error_chain(&plain), "context: outer");
+    }
+}
