@@ -75,6 +75,11 @@ fn scene_file_from_disk() {
         .load_scene(&dir.join("nope.ron"))
         .unwrap_err();
     assert!(matches!(missing, TaskError::Io { .. }));
+    let msg = missing.to_string();
+    assert!(
+        msg.contains("nope.ron"),
+        "a missing scene file must be named: {msg}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -48,14 +48,12 @@ impl EpisodeLog {
     // append one episode; its terms must be the scenario's, by name and order.
     /// Appends an episode. Its terms must be the scenario's loss terms, in order.
     pub fn push(&mut self, ep: &EpisodeRecord<'_>) -> Result<(), ReportError> {
-        let expected: Vec<&'static str> =
-            self.scenario.loss_terms().iter().map(|t| t.name).collect();
-        let got: Vec<&'static str> = ep.terms.iter().map(|t| t.0).collect();
-        if expected != got {
+        let names = || self.scenario.loss_terms().iter().map(|t| t.name);
+        if !names().eq(ep.terms.iter().map(|t| t.0)) {
             return Err(ReportError::Terms {
                 episode: ep.index,
-                expected,
-                got,
+                expected: names().collect(),
+                got: ep.terms.iter().map(|t| t.0).collect(),
             });
         }
         let best_loss = self
@@ -72,7 +70,8 @@ impl EpisodeLog {
         Ok(())
     }
 
-    /// Ok when every observed episode was logged; else the first mismatch.
+    /// Ok when the log holds an episode and every observed episode was logged; else
+    /// [`ReportError::Empty`] or the first mismatch.
     pub fn check(&self) -> Result<(), ReportError> {
         match &self.mismatch {
             Some((episode, got)) => Err(ReportError::Terms {
@@ -80,6 +79,7 @@ impl EpisodeLog {
                 expected: self.scenario.loss_terms().iter().map(|t| t.name).collect(),
                 got: got.clone(),
             }),
+            None if self.rows.is_empty() => Err(ReportError::Empty),
             None => Ok(()),
         }
     }
@@ -111,9 +111,6 @@ impl EpisodeLog {
     /// Writes [`Self::to_csv`] to `path` atomically.
     pub fn write_csv(&self, path: &Path) -> Result<(), ReportError> {
         self.check()?;
-        if self.rows.is_empty() {
-            return Err(ReportError::Empty);
-        }
         crate::fs::write_atomic(path, self.to_csv().as_bytes()).map_err(|source| ReportError::Io {
             path: path.to_path_buf(),
             source,

@@ -155,13 +155,7 @@ fn draw_loss_panel(area: &Area<'_>, curves: &[Curve], x_max: f64) -> Result<(), 
         let mut chart = builder
             .build_cartesian_2d(0.0..x_max, lo..hi)
             .map_err(draw_err)?;
-        chart
-            .configure_mesh()
-            .x_desc("episode")
-            .y_desc("loss")
-            .label_style((FONT, 15))
-            .draw()
-            .map_err(draw_err)?;
+        draw_mesh(&mut chart, "loss")?;
         for c in curves {
             chart
                 .draw_series(LineSeries::new(c.points.iter().copied(), style(c)))
@@ -227,9 +221,6 @@ fn draw_morph_panel(area: &Area<'_>, log: &EpisodeLog, x_max: f64) -> Result<(),
 /// morphology parameters P of every episode (colours [`PARAM_COLORS`]).
 pub fn render_loss_plot(title: &str, log: &EpisodeLog) -> Result<Vec<u8>, ReportError> {
     log.check()?;
-    if log.rows.is_empty() {
-        return Err(ReportError::Empty);
-    }
     font_ready()?;
     let curves = curves(log);
     let values = curves.iter().flat_map(|c| c.points.iter().map(|p| p.1));
