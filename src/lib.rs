@@ -6,11 +6,14 @@
 #![warn(missing_docs)]
 
 pub mod cli;
+pub mod experiment;
 pub mod fs;
 pub mod morph;
+pub mod net;
 pub mod optim;
 pub mod record;
 pub mod report;
 pub mod sim;
 pub mod studio;
 pub mod task;
+pub mod train;

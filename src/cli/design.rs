@@ -22,15 +22,19 @@ pub struct DesignArgs {
     /// Task features, comma separated; default: the fixed test task.
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     pub task: Option<Vec<f64>>,
-    /// diffhand (optimise controls and morphology) or diffhand-f (morphology frozen).
+    /// task2morph (co-design from the network's prediction), task2morph-f (controls only, P
+    /// frozen at the prediction), diffhand (co-design from P = 1) or diffhand-f (P frozen).
     #[arg(long, default_value = "diffhand")]
     pub method: String,
+    /// The task-to-morphology model of the task2morph methods (default: the bundled one).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
     /// Initial (diffhand) or frozen (diffhand-f) morphology, 9 values; default all ones.
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     pub init_morph: Option<Vec<f64>>,
-    /// Maximum L-BFGS-B iterations.
-    #[arg(long, default_value_t = 100)]
-    pub max_iter: usize,
+    /// Maximum L-BFGS-B iterations (default: 500 for finger-reach, 100 otherwise).
+    #[arg(long)]
+    pub max_iter: Option<usize>,
     /// Control initialisation seed: 0 = zeros, otherwise uniform in [-0.5, 0.5].
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -113,7 +117,27 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
     let method: Method = args.method.parse()?;
     let mut options = CodesignOptions::new(method);
     options.init_morph = args.init_morph.as_deref().map(parse_morph).transpose()?;
-    options.lbfgsb.max_iter = args.max_iter;
+    let mut model_name = None;
+    if method.uses_network() {
+        if options.init_morph.is_some() {
+            anyhow::bail!(
+                "--init-morph cannot be combined with --method {}: the network gives P0",
+                method.name()
+            );
+        }
+        let (net, name) = crate::net::model_for(task.scenario, args.model.as_deref())?;
+        options.init_morph = Some(net.predict(&task.features)?);
+        model_name = Some(name);
+    } else if args.model.is_some() {
+        anyhow::bail!(
+            "--model is used by the task2morph methods only, not by {}",
+            method.name()
+        );
+    }
+    let max_iter = args
+        .max_iter
+        .unwrap_or_else(|| crate::task::default_max_iter(task.scenario));
+    options.lbfgsb.max_iter = max_iter;
     options.controls = match &args.controls {
         Some(c) => c.parse()?,
         None if args.seed == 0 => ControlInit::Zeros,
@@ -122,7 +146,7 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
     let bar = if args.quiet {
         ProgressBar::hidden()
     } else {
-        ProgressBar::new(args.max_iter as u64)
+        ProgressBar::new(max_iter as u64)
     };
     bar.set_style(
         ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} it {msg}")
@@ -155,7 +179,8 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
         log: EpisodeLog::new(task.scenario),
         recorder: recorder.map(crate::record::RunRecorder::new),
     };
-    let result = codesign(&task, &options, &mut observers)?;
+    let mut result = codesign(&task, &options, &mut observers)?;
+    result.model = model_name;
     observers.progress.bar.finish_and_clear();
     if let Some(r) = observers.recorder.take() {
         r.finish(&task).context("writing the Rerun recording")?;

@@ -5,10 +5,12 @@ use clap::{Parser, Subcommand};
 pub mod bench;
 pub mod design;
 pub mod eval;
+pub mod experiment;
 pub mod export;
 pub mod gen_assets;
 pub mod scenarios;
 pub mod studio;
+pub mod train;
 
 /// Task-inspired robot morphology: simulator, finger morphology and co-design.
 #[derive(Debug, Parser)]
@@ -34,6 +36,10 @@ pub enum Commands {
     Design(design::DesignArgs),
     /// List the scenarios, their task features and loss terms.
     Scenarios(scenarios::ScenariosArgs),
+    /// The paper's experiments on test tasks (curves, scatter, paper, merge).
+    Experiment(experiment::ExperimentArgs),
+    /// Train the Task2Morph task-to-morphology network online over seeded tasks.
+    Train(train::TrainArgs),
     /// Open the design studio (the default when no subcommand is given).
     Studio(studio::StudioArgs),
 }
@@ -49,6 +55,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Commands::Scenarios(args)) => scenarios::run(&args),
         Some(Commands::Bench(args)) => bench::run(&args),
         Some(Commands::Studio(args)) => studio::run(&args),
+        Some(Commands::Train(args)) => train::run(&args),
+        Some(Commands::Experiment(args)) => experiment::run(&args),
         None => studio::run(&studio::StudioArgs::default()),
     }
 }

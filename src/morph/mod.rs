@@ -20,7 +20,7 @@ pub mod scalar;
 
 pub use cage::{Cage, CageDims, NUM_HANDLES};
 pub use design::{
-    DesignBounds, FingerGeometry, FingerSimParams, finger_geometry, finger_sim_params,
+    DesignBounds, FingerGeometry, FingerSimParams, NUM_PARAMS, finger_geometry, finger_sim_params,
     sim_params_with_jacobian,
 };
 pub use error::MorphError;

@@ -18,10 +18,10 @@ pub const PLOT_SIZE: (u32, u32) = (960, 860);
 const LOSS_PANEL_HEIGHT: u32 = 500;
 
 // the font family every label uses, registered once from egui's embedded Ubuntu Light.
-const FONT: &str = "sans-serif";
+pub(super) const FONT: &str = "sans-serif";
 
 // register the embedded font with plotters (once per process).
-fn font_ready() -> Result<(), ReportError> {
+pub(super) fn font_ready() -> Result<(), ReportError> {
     static READY: OnceLock<bool> = OnceLock::new();
     let ok = *READY.get_or_init(|| {
         plotters::style::register_font(FONT, FontStyle::Normal, epaint_default_fonts::UBUNTU_LIGHT)
@@ -32,7 +32,7 @@ fn font_ready() -> Result<(), ReportError> {
 }
 
 // a tick label: plain for ordinary magnitudes, scientific for very large or small ones.
-fn tick_label(v: f64) -> String {
+pub(super) fn tick_label(v: f64) -> String {
     let a = v.abs();
     if a != 0.0 && !(1e-2..1e5).contains(&a) {
         format!("{v:.0e}")
@@ -243,10 +243,10 @@ pub fn render_loss_plot(title: &str, log: &EpisodeLog) -> Result<Vec<u8>, Report
     Ok(buf)
 }
 
-// encode an RGB8 buffer of PLOT_SIZE as PNG bytes.
-fn encode_png(rgb: &[u8]) -> Result<Vec<u8>, ReportError> {
+// encode an RGB8 buffer of `size` pixels as PNG bytes.
+pub(super) fn encode_png(rgb: &[u8], size: (u32, u32)) -> Result<Vec<u8>, ReportError> {
     let mut bytes = Vec::new();
-    let mut encoder = png::Encoder::new(&mut bytes, PLOT_SIZE.0, PLOT_SIZE.1);
+    let mut encoder = png::Encoder::new(&mut bytes, size.0, size.1);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
     encoder
@@ -259,7 +259,7 @@ fn encode_png(rgb: &[u8]) -> Result<Vec<u8>, ReportError> {
 /// Renders the loss plot of `log` (see [`render_loss_plot`]) and writes it to `path` as a PNG,
 /// atomically.
 pub fn write_loss_plot(path: &Path, title: &str, log: &EpisodeLog) -> Result<(), ReportError> {
-    let png = encode_png(&render_loss_plot(title, log)?)?;
+    let png = encode_png(&render_loss_plot(title, log)?, PLOT_SIZE)?;
     crate::fs::write_atomic(path, &png).map_err(|source| ReportError::Io {
         path: path.to_path_buf(),
         source,

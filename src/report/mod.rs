@@ -12,10 +12,12 @@
 //! write_loss_plot("run.loss.png".as_ref(), "flip-box diffhand", &log).unwrap();
 //! ```
 
+mod chart;
 mod episode_log;
 mod error;
 mod loss_plot;
 
+pub use chart::{Panel, Series, SeriesStyle, render_panels, write_panels};
 pub use episode_log::{EpisodeLog, EpisodeRow};
 pub use error::ReportError;
 pub use loss_plot::{PARAM_COLORS, PLOT_SIZE, render_loss_plot, write_loss_plot};

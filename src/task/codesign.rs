@@ -14,21 +14,35 @@ use super::controls::ControlInit;
 use super::episode::{Episode, GradientMode};
 use super::error::TaskError;
 use super::scenario::Task;
-use crate::optim::{LbfgsbOptions, OptimError, StopReason, minimize_bounded};
+use crate::optim::{LbfgsbOptions, OptimError, minimize_bounded};
 
-/// A co-design method.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// A co-design method (the paper's four).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Method {
-    /// Optimise controls and morphology [C; P] (DiffHand; Task2Morph starts it from a predicted P0).
+    /// Optimise controls and morphology [C; P] from the network's prediction P0 = net(features).
+    Task2Morph,
+    /// Optimise the controls only, the morphology frozen at the network's prediction.
+    Task2MorphF,
+    /// Optimise controls and morphology [C; P] from P = 1 (DiffHand).
     DiffHand,
-    /// Optimise the controls only, the morphology frozen (DiffHand-F).
+    /// Optimise the controls only, the morphology frozen at P = 1 (DiffHand-F).
     DiffHandF,
 }
 
 impl Method {
+    /// Every method, in the paper's order.
+    pub const ALL: [Method; 4] = [
+        Method::Task2Morph,
+        Method::Task2MorphF,
+        Method::DiffHand,
+        Method::DiffHandF,
+    ];
+
     /// CLI name.
     pub fn name(self) -> &'static str {
         match self {
+            Method::Task2Morph => "task2morph",
+            Method::Task2MorphF => "task2morph-f",
             Method::DiffHand => "diffhand",
             Method::DiffHandF => "diffhand-f",
         }
@@ -36,22 +50,45 @@ impl Method {
 
     /// Whether the morphology is frozen.
     pub fn freezes_morphology(self) -> bool {
-        self == Method::DiffHandF
+        matches!(self, Method::DiffHandF | Method::Task2MorphF)
+    }
+
+    /// Whether the start morphology comes from the task-to-morphology network.
+    pub fn uses_network(self) -> bool {
+        matches!(self, Method::Task2Morph | Method::Task2MorphF)
     }
 }
 
 impl std::str::FromStr for Method {
     type Err = TaskError;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s {
-            "diffhand" => Ok(Method::DiffHand),
-            "diffhand-f" => Ok(Method::DiffHandF),
-            _ => Err(TaskError::Invalid(format!(
-                "unknown method {s:?} (known: diffhand, diffhand-f)"
-            ))),
-        }
+        Method::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| {
+                TaskError::Invalid(format!(
+                    "unknown method {s:?} (known: task2morph, task2morph-f, diffhand, diffhand-f)"
+                ))
+            })
     }
 }
+
+/// The L-BFGS-B iteration cap of a scenario's co-design runs (scenarios.md §7): 500 for Finger
+/// Reach, 100 for Flip Box and Rotate Plank, as in DiffHand and the reference.
+pub fn default_max_iter(scenario: super::Scenario) -> usize {
+    match scenario {
+        super::Scenario::FingerReach => 500,
+        _ => 100,
+    }
+}
+
+/// Controls-only iterations at P0 before the joint phase of a `task2morph` run (measured
+/// choice; README "Task2Morph").
+pub const TASK2MORPH_CONTROL_PHASE: usize = 0;
+
+/// The morphology scale of a `task2morph` run's joint phase (measured choice; README
+/// "Task2Morph").
+pub const TASK2MORPH_MORPH_SCALE: f64 = 30.0;
 
 /// Settings of a co-design run.
 #[derive(Clone, Debug, PartialEq)]
@@ -68,17 +105,30 @@ pub struct CodesignOptions {
     /// Stop (reason `Callback`) after the first iteration whose loss is at most this fraction
     /// of the first episode's loss (`None`: run to the optimiser's own stop).
     pub stop_at_fraction: Option<f64>,
+    /// Before the joint [C; P] optimisation, this many L-BFGS-B iterations on the controls alone
+    /// with P held at P0 (0: none), so that a good P0 is judged with fitted controls before the
+    /// optimiser may move it. Their episodes count towards the run.
+    pub control_phase_iters: usize,
+    /// The optimiser sees `morph_scale · P` instead of P (1: unscaled). A scale above 1 shrinks
+    /// the morphology's share of the first quasi-Newton steps, whose gradient is orders of
+    /// magnitude larger than the controls'.
+    pub morph_scale: f64,
 }
 
 impl CodesignOptions {
-    /// Defaults for `method`: P0 = 1, zero controls, scipy's L-BFGS-B settings with maxiter 100.
+    /// Defaults for `method`: P0 = 1, zero controls, scipy's L-BFGS-B settings with maxiter 100;
+    /// a `task2morph` run protects its start ([`TASK2MORPH_CONTROL_PHASE`],
+    /// [`TASK2MORPH_MORPH_SCALE`]).
     pub fn new(method: Method) -> Self {
+        let t2m = method == Method::Task2Morph;
         Self {
             method,
             init_morph: None,
             controls: ControlInit::Zeros,
             lbfgsb: LbfgsbOptions::default(),
             stop_at_fraction: None,
+            control_phase_iters: if t2m { TASK2MORPH_CONTROL_PHASE } else { 0 },
+            morph_scale: if t2m { TASK2MORPH_MORPH_SCALE } else { 1.0 },
         }
     }
 }
@@ -109,6 +159,9 @@ pub trait EpisodeObserver {
     fn on_best(&mut self, _task: &Task, _episode: &EpisodeRecord<'_>) {}
     /// After every accepted L-BFGS-B iteration.
     fn on_iteration(&mut self, _iteration: usize, _loss: f64, _episodes: usize) {}
+    /// After every accepted L-BFGS-B iteration, with its morphology iterate P (Task2Morph's
+    /// online training regresses the network onto it).
+    fn on_iterate(&mut self, _task: &Task, _iteration: usize, _morph: &[f64; 9], _loss: f64) {}
 }
 
 /// An observer that does nothing.
@@ -158,6 +211,9 @@ pub struct CodesignResult {
     pub stop_message: String,
     /// Wall time of the run in seconds.
     pub wall_time_s: f64,
+    /// The task-to-morphology model that gave P0 (task2morph methods): its file or bundled name.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model: Option<String>,
 }
 
 impl CodesignResult {
@@ -167,20 +223,120 @@ impl CodesignResult {
     }
 }
 
-// (x, terms) of every episode.
-type History = Vec<(Vec<f64>, Vec<(&'static str, f64)>)>;
+// (a, P, terms) of every episode.
+type History = Vec<(Vec<f64>, [f64; 9], Vec<(&'static str, f64)>)>;
 
 struct RunState<'o> {
     observer: &'o mut dyn EpisodeObserver,
     losses: Vec<f64>,
     best: f64,
     best_index: usize,
-    best_x: Vec<f64>,
-    // (x, terms) of every episode, to report the terms at the final iterate.
+    best_a: Vec<f64>,
+    best_p: [f64; 9],
+    // (a, P, terms) of every episode, to report the terms at the final iterate.
     history: History,
 }
 
-/// Runs a co-design optimisation on `task`.
+// how the optimiser's vector x maps to (a, P) in one phase of a run.
+#[derive(Clone, Copy)]
+struct Layout {
+    nc: usize,
+    // Some(P): the morphology is held at P (not part of x).
+    held: Option<[f64; 9]>,
+    // x holds scale · P after the controls.
+    scale: f64,
+}
+
+impl Layout {
+    // (a, P) of an optimiser vector.
+    fn split<'x>(&self, x: &'x [f64]) -> (&'x [f64], [f64; 9]) {
+        let p = match self.held {
+            Some(p) => p,
+            None => {
+                let mut p = [0.0; 9];
+                for (pi, xi) in p.iter_mut().zip(&x[self.nc..self.nc + 9]) {
+                    *pi = xi / self.scale;
+                }
+                p
+            }
+        };
+        (&x[..self.nc], p)
+    }
+}
+
+// one L-BFGS-B phase of a run from x0 on the box [lower, upper].
+#[allow(clippy::too_many_arguments)]
+fn run_phase(
+    task: &Task,
+    state: &RefCell<RunState<'_>>,
+    layout: Layout,
+    x0: &[f64],
+    lower: &[f64],
+    upper: &[f64],
+    lbfgsb: &LbfgsbOptions,
+    stop_at_fraction: Option<f64>,
+) -> Result<crate::optim::LbfgsbResult, TaskError> {
+    let mode = if layout.held.is_some() {
+        GradientMode::Controls
+    } else {
+        GradientMode::Full
+    };
+    let objective = |x: &[f64]| -> Result<(f64, Vec<f64>), TaskError> {
+        let (a, p) = layout.split(x);
+        let ep: Episode = match task.episode(a, &p, mode) {
+            Ok(ep) => ep,
+            // A failed simulation (Newton did not converge) ends the run cleanly at the last
+            // accepted iterate (NonFiniteObjective) instead of aborting it.
+            Err(TaskError::Sim(_)) => return Ok((f64::INFINITY, vec![0.0; x.len()])),
+            Err(e) => return Err(e),
+        };
+        let mut grad = ep.dl_da.clone();
+        if layout.held.is_none() {
+            grad.extend(ep.dl_dp.iter().map(|g| g / layout.scale));
+        }
+        let mut st = state.borrow_mut();
+        let index = st.losses.len();
+        st.losses.push(ep.loss);
+        st.history.push((a.to_vec(), p, ep.terms.clone()));
+        let rec = EpisodeRecord {
+            index,
+            loss: ep.loss,
+            terms: &ep.terms,
+            morph: &p,
+            controls: a,
+            dl_dp: &ep.dl_dp,
+        };
+        st.observer.on_episode(task, &rec);
+        if ep.loss < st.best {
+            st.best = ep.loss;
+            st.best_index = index;
+            st.best_a = a.to_vec();
+            st.best_p = p;
+            st.observer.on_best(task, &rec);
+        }
+        Ok((ep.loss, grad))
+    };
+    let callback = |info: &crate::optim::IterationInfo<'_>| {
+        let mut st = state.borrow_mut();
+        let (_, p) = layout.split(info.x);
+        let episodes = st.losses.len();
+        st.observer.on_iteration(info.iteration, info.f, episodes);
+        st.observer.on_iterate(task, info.iteration, &p, info.f);
+        let first = st.losses.first().copied().unwrap_or(f64::INFINITY);
+        match stop_at_fraction {
+            Some(frac) if info.f <= frac * first => ControlFlow::Break(()),
+            _ => ControlFlow::Continue(()),
+        }
+    };
+    minimize_bounded(objective, x0, lower, upper, lbfgsb, callback).map_err(|e| match e {
+        OptimError::Objective { source, .. } => source,
+        other => TaskError::Invalid(format!("optimiser: {other}")),
+    })
+}
+
+/// Runs a co-design optimisation on `task`: an optional controls-only phase at P0
+/// ([`CodesignOptions::control_phase_iters`]), then L-BFGS-B over [C; P] (or over C alone for a
+/// frozen morphology) within one iteration and evaluation budget.
 pub fn codesign(
     task: &Task,
     options: &CodesignOptions,
@@ -195,6 +351,12 @@ pub fn codesign(
             "initial morphology {p0:?} is not finite"
         )));
     }
+    let scale = options.morph_scale;
+    if !(scale.is_finite() && scale > 0.0) {
+        return Err(TaskError::Invalid(format!(
+            "morph_scale {scale} is not a positive number"
+        )));
+    }
     if frozen {
         task.bounds.check(&p0)?;
     } else {
@@ -203,119 +365,115 @@ pub fn codesign(
         }
     }
     let a0 = options.controls.generate(nc)?;
-    let mut x0 = a0.clone();
-    let mut lower = vec![-1.0; nc];
-    let mut upper = vec![1.0; nc];
-    if !frozen {
-        x0.extend_from_slice(&p0);
-        lower.extend_from_slice(&task.bounds.lower);
-        upper.extend_from_slice(&task.bounds.upper);
-    }
     let state = RefCell::new(RunState {
         observer,
         losses: Vec::new(),
         best: f64::INFINITY,
         best_index: 0,
-        best_x: x0.clone(),
+        best_a: a0.clone(),
+        best_p: p0,
         history: Vec::new(),
     });
-    let split = |x: &[f64]| -> [f64; 9] {
-        if frozen {
-            p0
-        } else {
-            let mut p = [0.0; 9];
-            p.copy_from_slice(&x[nc..nc + 9]);
-            p
-        }
+    let controls_lower = vec![-1.0; nc];
+    let controls_upper = vec![1.0; nc];
+    let held = Layout {
+        nc,
+        held: Some(p0),
+        scale,
     };
-    let mode = if frozen {
-        GradientMode::Controls
+    // The controls-only warm phase (co-design only).
+    let mut a_start = a0;
+    let mut phase_iterations = 0;
+    let mut last = None;
+    if !frozen && options.control_phase_iters > 0 {
+        let mut lb = options.lbfgsb.clone();
+        lb.max_iter = options.control_phase_iters.min(options.lbfgsb.max_iter);
+        let res = run_phase(
+            task,
+            &state,
+            held,
+            &a_start,
+            &controls_lower,
+            &controls_upper,
+            &lb,
+            options.stop_at_fraction,
+        )?;
+        a_start = res.x.clone();
+        phase_iterations = res.iterations;
+        last = Some(res);
+    }
+    let remaining_iters = options.lbfgsb.max_iter.saturating_sub(phase_iterations);
+    let used_evals = state.borrow().losses.len();
+    let (layout, res) = if remaining_iters == 0 || options.lbfgsb.max_evals <= used_evals {
+        (held, last.expect("a controls phase ran"))
+    } else if frozen {
+        let res = run_phase(
+            task,
+            &state,
+            held,
+            &a_start,
+            &controls_lower,
+            &controls_upper,
+            &options.lbfgsb,
+            options.stop_at_fraction,
+        )?;
+        (held, res)
     } else {
-        GradientMode::Full
-    };
-    let objective = |x: &[f64]| -> Result<(f64, Vec<f64>), TaskError> {
-        let p = split(x);
-        let a = &x[..nc];
-        let ep: Episode = match task.episode(a, &p, mode) {
-            Ok(ep) => ep,
-            // A failed simulation (Newton did not converge) ends the run cleanly at the last
-            // accepted iterate (NonFiniteObjective) instead of aborting it.
-            Err(TaskError::Sim(_)) => return Ok((f64::INFINITY, vec![0.0; x.len()])),
-            Err(e) => return Err(e),
+        let joint = Layout {
+            nc,
+            held: None,
+            scale,
         };
-        let mut grad = ep.dl_da.clone();
-        if !frozen {
-            grad.extend_from_slice(&ep.dl_dp);
-        }
-        let mut st = state.borrow_mut();
-        let index = st.losses.len();
-        st.losses.push(ep.loss);
-        st.history.push((x.to_vec(), ep.terms.clone()));
-        let rec = EpisodeRecord {
-            index,
-            loss: ep.loss,
-            terms: &ep.terms,
-            morph: &p,
-            controls: a,
-            dl_dp: &ep.dl_dp,
-        };
-        st.observer.on_episode(task, &rec);
-        if ep.loss < st.best {
-            st.best = ep.loss;
-            st.best_index = index;
-            st.best_x = x.to_vec();
-            st.observer.on_best(task, &rec);
-        }
-        Ok((ep.loss, grad))
+        let mut x0 = a_start;
+        x0.extend(p0.iter().map(|p| p * scale));
+        let mut lower = controls_lower;
+        let mut upper = controls_upper;
+        lower.extend(task.bounds.lower.iter().map(|v| v * scale));
+        upper.extend(task.bounds.upper.iter().map(|v| v * scale));
+        let mut lb = options.lbfgsb.clone();
+        lb.max_iter = remaining_iters;
+        lb.max_evals = options.lbfgsb.max_evals - used_evals;
+        let res = run_phase(
+            task,
+            &state,
+            joint,
+            &x0,
+            &lower,
+            &upper,
+            &lb,
+            options.stop_at_fraction,
+        )?;
+        (joint, res)
     };
-    let callback = |info: &crate::optim::IterationInfo<'_>| {
-        let mut st = state.borrow_mut();
-        st.observer
-            .on_iteration(info.iteration, info.f, info.evaluations);
-        let first = st.losses.first().copied().unwrap_or(f64::INFINITY);
-        match options.stop_at_fraction {
-            Some(frac) if info.f <= frac * first => ControlFlow::Break(()),
-            _ => ControlFlow::Continue(()),
-        }
-    };
-    let res = minimize_bounded(objective, &x0, &lower, &upper, &options.lbfgsb, callback).map_err(
-        |e| match e {
-            OptimError::Objective { source, .. } => source,
-            other => TaskError::Invalid(format!("optimiser: {other}")),
-        },
-    )?;
     let st = state.into_inner();
+    let (a_final, p_final) = layout.split(&res.x);
     let terms = st
         .history
         .iter()
         .rev()
-        .find(|(x, _)| *x == res.x)
-        .map(|(_, t)| t.iter().map(|(n, v)| (n.to_string(), *v)).collect())
+        .find(|(a, p, _)| a.as_slice() == a_final && *p == p_final)
+        .map(|(_, _, t)| t.iter().map(|(n, v)| (n.to_string(), *v)).collect())
         .unwrap_or_default();
     Ok(CodesignResult {
         scenario: task.scenario.name().to_string(),
         task: task.features.clone(),
         method: options.method.name().to_string(),
         init_morph: p0,
-        morph: split(&res.x),
-        controls: res.x[..nc].to_vec(),
+        morph: p_final,
+        controls: a_final.to_vec(),
         loss: res.f,
         terms,
         initial_loss: st.losses.first().copied().unwrap_or(f64::NAN),
         best_loss: st.best,
         best_episode: st.best_index,
-        best_morph: split(&st.best_x),
-        best_controls: st.best_x[..nc].to_vec(),
+        best_morph: st.best_p,
+        best_controls: st.best_a,
         episodes: st.losses.len(),
         episode_losses: st.losses,
-        iterations: res.iterations,
+        iterations: phase_iterations + res.iterations,
         stop_reason: format!("{:?}", res.stop),
         stop_message: res.stop.to_string(),
         wall_time_s: start.elapsed().as_secs_f64(),
+        model: None,
     })
-}
-
-/// Shorthand: the stop reason is a convergence test.
-pub fn converged(reason: StopReason) -> bool {
-    reason.is_converged()
 }

@@ -18,6 +18,7 @@ pub mod scene;
 
 pub use codesign::{
     CodesignOptions, CodesignResult, EpisodeObserver, EpisodeRecord, Method, NoObserver, codesign,
+    default_max_iter,
 };
 pub use controls::ControlInit;
 pub use episode::{Episode, GradientMode};

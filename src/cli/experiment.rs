@@ -1,0 +1,299 @@
+//! `task2morph experiment`: the paper's figures on test tasks — `curves` (Fig. 3), `scatter`
+//! (Fig. 5), `paper` (both for every scenario, with a `summary.md` table) and `merge` (shards into
+//! one experiment).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+use clap::{Args, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::experiment::{
+    ExperimentKind, ExperimentResults, ExperimentSpec, Summary, merge, results_path,
+    run_experiment, write_outputs,
+};
+use crate::task::Scenario;
+
+/// Arguments of `experiment`.
+#[derive(Debug, Args)]
+pub struct ExperimentArgs {
+    /// Which experiment.
+    #[command(subcommand)]
+    pub which: Which,
+}
+
+/// The experiments.
+#[derive(Debug, Subcommand)]
+pub enum Which {
+    /// Fig. 3: the four methods' loss per episode on test tasks.
+    Curves(RunArgs),
+    /// Fig. 5: controls only from the predicted P vs from P = 1 on test tasks.
+    Scatter(RunArgs),
+    /// Every figure for all three scenarios and a summary.md table.
+    Paper(PaperArgs),
+    /// Merge shard directories into one experiment.
+    Merge(MergeArgs),
+}
+
+/// Arguments of `curves` and `scatter`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Scenario: finger-reach, flip-box or rotate-plank.
+    #[arg(long)]
+    pub scenario: String,
+    /// Number of test tasks (default: 20 for curves, 100 for scatter).
+    #[arg(long)]
+    pub tasks: Option<usize>,
+    /// Seed of the test-task stream (separate from every training stream).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output directory.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The task-to-morphology model (default: the bundled one).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Run only shard I of N (tasks with index % N == I); combine with `experiment merge`.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// L-BFGS-B iteration cap of every run (default: 500 reach, 100 flip and rotate).
+    #[arg(long)]
+    pub max_iter: Option<usize>,
+    /// Controls-only iterations before the joint phase of task2morph runs.
+    #[arg(long)]
+    pub control_phase: Option<usize>,
+    /// Morphology scale of the joint phase of task2morph runs.
+    #[arg(long)]
+    pub morph_scale: Option<f64>,
+    /// Continue a killed run in the same directory (skips the tasks already done).
+    #[arg(long)]
+    pub resume: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Arguments of `paper`.
+#[derive(Debug, Args)]
+pub struct PaperArgs {
+    /// Output directory (one subdirectory per scenario and figure).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Seed of the test-task stream.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Test tasks of each curves figure.
+    #[arg(long, default_value_t = 20)]
+    pub curves_tasks: usize,
+    /// Test tasks of each scatter figure.
+    #[arg(long, default_value_t = 100)]
+    pub scatter_tasks: usize,
+    /// Continue a killed run (every figure resumes where it stopped).
+    #[arg(long)]
+    pub resume: bool,
+    /// No progress bars.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Arguments of `merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// Shard output directories (each holding a results.json).
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Output directory of the merged experiment.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+// "I/N" -> (I, N).
+fn parse_shard(s: &str) -> anyhow::Result<(usize, usize)> {
+    let (i, n) = s
+        .split_once('/')
+        .with_context(|| format!("--shard {s:?}: expected I/N, e.g. 0/2"))?;
+    let (i, n): (usize, usize) = (
+        i.trim()
+            .parse()
+            .with_context(|| format!("--shard {s:?}: I is not a number"))?,
+        n.trim()
+            .parse()
+            .with_context(|| format!("--shard {s:?}: N is not a number"))?,
+    );
+    anyhow::ensure!(n > 0 && i < n, "--shard {s:?}: need 0 <= I < N");
+    Ok((i, n))
+}
+
+// run one experiment into `dir`, with a progress bar; writes the outputs unless sharded.
+fn run_one(
+    spec: &ExperimentSpec,
+    dir: &Path,
+    model: Option<&Path>,
+    resume: bool,
+    quiet: bool,
+) -> anyhow::Result<Option<Summary>> {
+    let (kind, scenario, tasks, shard) = (spec.kind, spec.scenario, spec.tasks, spec.shard);
+    let (net, name) = crate::net::model_for(scenario, model)?;
+    let mine = (0..tasks)
+        .filter(|i| shard.is_none_or(|(k, n)| i % n == k))
+        .count();
+    let bar = if quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(mine as u64)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} tasks {msg}")
+            .context("progress bar template")?
+            .progress_chars("=> "),
+    );
+    bar.set_message(format!("{scenario} {}", kind.name()));
+    let results = run_experiment(spec, &net, &name, dir, resume, &|_| bar.inc(1))?;
+    bar.finish_and_clear();
+    let summary = if shard.is_some() {
+        results.save(&results_path(dir))?;
+        eprintln!(
+            "{scenario} {} shard {:?}: {} tasks; wrote {}",
+            kind.name(),
+            shard,
+            results.outcomes.len(),
+            results_path(dir).display()
+        );
+        None
+    } else {
+        let (summary, files) = write_outputs(dir, &results)?;
+        report(&summary, &files);
+        Some(summary)
+    };
+    let _ = std::fs::remove_file(crate::experiment::partial_path(dir));
+    Ok(summary)
+}
+
+// print an experiment's headline figures and files.
+fn report(s: &Summary, files: &[PathBuf]) {
+    let mut line = format!("{} {} on {} test tasks:", s.scenario, s.kind, s.tasks);
+    for (m, f) in &s.methods {
+        let _ = write!(
+            line,
+            " {m} mean {:.4} median {:.4};",
+            f.mean_final_loss, f.median_final_loss
+        );
+    }
+    if let Some(w) = s.task2morph_wins {
+        let _ = write!(line, " task2morph beats diffhand on {:.0}%;", 100.0 * w);
+    }
+    let _ = write!(
+        line,
+        " task2morph-f beats diffhand-f on {:.0}%",
+        100.0 * s.task2morph_f_wins
+    );
+    let names: Vec<String> = files.iter().map(|p| p.display().to_string()).collect();
+    eprintln!("{line}\nwrote {}", names.join(", "));
+}
+
+/// Runs `experiment`.
+pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
+    match &args.which {
+        Which::Curves(a) | Which::Scatter(a) => {
+            let kind = if matches!(args.which, Which::Curves(_)) {
+                ExperimentKind::Curves
+            } else {
+                ExperimentKind::Scatter
+            };
+            let scenario = Scenario::from_name(&a.scenario)?;
+            let tasks = a.tasks.unwrap_or(match kind {
+                ExperimentKind::Curves => 20,
+                ExperimentKind::Scatter => 100,
+            });
+            let mut spec = ExperimentSpec::new(kind, scenario, tasks, a.seed);
+            spec.shard = a.shard.as_deref().map(parse_shard).transpose()?;
+            spec.max_iter = a.max_iter.unwrap_or(spec.max_iter);
+            spec.start.control_phase_iters =
+                a.control_phase.unwrap_or(spec.start.control_phase_iters);
+            spec.start.morph_scale = a.morph_scale.unwrap_or(spec.start.morph_scale);
+            run_one(&spec, &a.out, a.model.as_deref(), a.resume, a.quiet)?;
+            Ok(())
+        }
+        Which::Paper(a) => paper(a),
+        Which::Merge(a) => {
+            let parts = a
+                .dirs
+                .iter()
+                .map(|d| ExperimentResults::load(&results_path(d)))
+                .collect::<Result<Vec<_>, _>>()?;
+            let all = merge(parts)?;
+            anyhow::ensure!(
+                all.outcomes.len() == all.tasks,
+                "the shards hold {} of the experiment's {} tasks",
+                all.outcomes.len(),
+                all.tasks
+            );
+            let (summary, files) = write_outputs(&a.out, &all)?;
+            report(&summary, &files);
+            Ok(())
+        }
+    }
+}
+
+// every figure for every scenario, then summary.md.
+fn paper(a: &PaperArgs) -> anyhow::Result<()> {
+    let mut md = String::from(
+        "# Task2Morph vs DiffHand on test tasks\n\n\
+         | scenario | figure | tasks | task2morph | task2morph-f | diffhand | diffhand-f | task2morph < diffhand | task2morph-f < diffhand-f | mean reduction (-F) |\n\
+         |---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    let mut models = String::new();
+    for scenario in Scenario::ALL {
+        for (kind, tasks) in [
+            (ExperimentKind::Curves, a.curves_tasks),
+            (ExperimentKind::Scatter, a.scatter_tasks),
+        ] {
+            let dir = a.out.join(scenario.name()).join(kind.name());
+            let spec = ExperimentSpec::new(kind, scenario, tasks, a.seed);
+            let s = run_one(&spec, &dir, None, a.resume, a.quiet)?
+                .expect("an unsharded run has a summary");
+            let cell = |m: &str| {
+                s.methods.get(m).map_or("—".to_string(), |f| {
+                    format!(
+                        "{:.2} (median {:.2})",
+                        f.mean_final_loss, f.median_final_loss
+                    )
+                })
+            };
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {:.0}% | {:.1}% |",
+                scenario,
+                kind.name(),
+                s.tasks,
+                cell("task2morph"),
+                cell("task2morph-f"),
+                cell("diffhand"),
+                cell("diffhand-f"),
+                s.task2morph_wins
+                    .map_or("—".into(), |w| format!("{:.0}%", 100.0 * w)),
+                100.0 * s.task2morph_f_wins,
+                100.0 * s.mean_loss_reduction_f
+            );
+            if kind == ExperimentKind::Curves {
+                let _ = writeln!(
+                    models,
+                    "- {scenario}: `{}` — {}",
+                    s.model, s.model_provenance
+                );
+            }
+        }
+    }
+    let _ = write!(
+        md,
+        "\nMean final loss (median in brackets). Test tasks come from the test stream of seed {} \
+         (never a training task).\n\nModels:\n{models}",
+        a.seed
+    );
+    let path = a.out.join("summary.md");
+    crate::fs::write_atomic(&path, md.as_bytes())
+        .with_context(|| format!("writing {}", path.display()))?;
+    eprintln!("wrote {}", path.display());
+    Ok(())
+}

@@ -1,0 +1,165 @@
+//! `task2morph train`: Task2Morph's online training of the task-to-morphology network over
+//! seeded tasks, with a checkpoint after every task, `--resume`, and the training log (CSV, PNG)
+//! beside the model.
+
+use std::path::PathBuf;
+
+use anyhow::Context as _;
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::task::Scenario;
+use crate::train::{
+    StartProtection, TrainOptions, Trainer, UpdateMode, load_checkpoint, save_checkpoint,
+    write_training_log,
+};
+
+/// Arguments of `train`.
+#[derive(Debug, Args)]
+pub struct TrainArgs {
+    /// Scenario: finger-reach, flip-box or rotate-plank.
+    #[arg(long)]
+    pub scenario: String,
+    /// Number of training tasks (sampled from the scenario's feature ranges).
+    #[arg(long, default_value_t = 150)]
+    pub tasks: usize,
+    /// Seed of the task stream, control starts, weight init and minibatches.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// The trained model file (JSON, written atomically); the log goes beside it.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Write a checkpoint after every task into this directory.
+    #[arg(long, value_name = "DIR")]
+    pub checkpoint: Option<PathBuf>,
+    /// Continue the run checkpointed in DIR (same settings), checkpointing there.
+    #[arg(long, value_name = "DIR", conflicts_with = "checkpoint")]
+    pub resume: Option<PathBuf>,
+    /// Update rule: regress (the paper), envelope (descend the control-optimal loss) or both.
+    #[arg(long, default_value = "regress")]
+    pub update: String,
+    /// SGD learning rate of the regression steps.
+    #[arg(long)]
+    pub lr: Option<f64>,
+    /// SGD weight decay.
+    #[arg(long)]
+    pub weight_decay: Option<f64>,
+    /// Warm-up tasks at P0 = 1 before predictions are used.
+    #[arg(long)]
+    pub warmup: Option<usize>,
+    /// Weight of the current iterate in the regression loss.
+    #[arg(long)]
+    pub alpha: Option<f64>,
+    /// Replay minibatch size.
+    #[arg(long)]
+    pub batch: Option<usize>,
+    /// Experience buffer capacity.
+    #[arg(long)]
+    pub capacity: Option<usize>,
+    /// Hidden layer sizes, comma separated.
+    #[arg(long, value_delimiter = ',')]
+    pub hidden: Option<Vec<usize>>,
+    /// L-BFGS-B iteration cap per task (default: 500 reach, 100 flip and rotate).
+    #[arg(long)]
+    pub max_iter: Option<usize>,
+    /// SGD learning rate of the envelope steps.
+    #[arg(long)]
+    pub envelope_lr: Option<f64>,
+    /// Controls-only iterations before the joint phase of runs from a prediction.
+    #[arg(long)]
+    pub control_phase: Option<usize>,
+    /// Morphology scale of the joint phase of runs from a prediction.
+    #[arg(long)]
+    pub morph_scale: Option<f64>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+impl TrainArgs {
+    /// The training settings these arguments give (defaults per scenario).
+    pub fn options(&self) -> anyhow::Result<TrainOptions> {
+        let scenario = Scenario::from_name(&self.scenario)?;
+        let mut o = TrainOptions::new(scenario);
+        o.tasks = self.tasks;
+        o.seed = self.seed;
+        o.update = self.update.parse::<UpdateMode>()?;
+        o.lr = self.lr.unwrap_or(o.lr);
+        o.weight_decay = self.weight_decay.unwrap_or(o.weight_decay);
+        o.warmup = self.warmup.unwrap_or(o.warmup);
+        o.alpha = self.alpha.unwrap_or(o.alpha);
+        o.batch = self.batch.unwrap_or(o.batch);
+        o.capacity = self.capacity.unwrap_or(o.capacity);
+        o.hidden = self.hidden.clone().unwrap_or(o.hidden);
+        o.max_iter = self.max_iter.unwrap_or(o.max_iter);
+        o.envelope_lr = self.envelope_lr.unwrap_or(o.envelope_lr);
+        let d = StartProtection::none();
+        o.start = StartProtection {
+            control_phase_iters: self.control_phase.unwrap_or(d.control_phase_iters),
+            morph_scale: self.morph_scale.unwrap_or(d.morph_scale),
+        };
+        o.check()?;
+        Ok(o)
+    }
+}
+
+/// Runs `train`.
+pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
+    let options = args.options()?;
+    let scenario = options.scenario()?;
+    let command = std::env::args()
+        .map(|a| if a.contains(' ') { format!("{a:?}") } else { a })
+        .collect::<Vec<_>>()
+        .join(" ");
+    let (mut trainer, dir) = match &args.resume {
+        Some(dir) => (
+            load_checkpoint(dir, Some(&options))
+                .with_context(|| format!("resuming from {}", dir.display()))?,
+            Some(dir.clone()),
+        ),
+        None => (Trainer::new(options.clone())?, args.checkpoint.clone()),
+    };
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(options.tasks as u64)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] task {pos}/{len} {msg}")
+            .context("progress bar template")?
+            .progress_chars("=> "),
+    );
+    bar.set_position(trainer.next_task as u64);
+    let mut loss_sum: f64 = trainer.log.iter().map(|r| r.final_loss).sum();
+    while !trainer.is_done() {
+        let row = trainer.step()?;
+        loss_sum += row.final_loss;
+        let msg = format!(
+            "buffer {}/{} last loss {:.4} mean {:.4}",
+            row.buffer_len,
+            options.capacity,
+            row.final_loss,
+            loss_sum / (row.task + 1) as f64
+        );
+        if let Some(dir) = &dir {
+            save_checkpoint(dir, &trainer)
+                .with_context(|| format!("checkpointing into {}", dir.display()))?;
+        }
+        bar.set_message(msg);
+        bar.set_position(trainer.next_task as u64);
+    }
+    bar.finish_and_clear();
+    let net = trainer.finished_net(&command);
+    net.save(&args.out)?;
+    let (csv, png) = write_training_log(&args.out, scenario, &trainer.log)?;
+    let admitted = trainer.log.iter().filter(|r| r.admitted).count();
+    eprintln!(
+        "{scenario}: trained on {} tasks ({admitted} admitted, mean final loss {:.4}); wrote {}, {} and {}",
+        trainer.log.len(),
+        loss_sum / trainer.log.len().max(1) as f64,
+        args.out.display(),
+        csv.display(),
+        png.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,157 @@
+//! The results of an experiment: per test task, one run per method. A results file holds a
+//! whole experiment or one shard of it; shards merge into the whole.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::train::TrainError;
+
+/// The `format` field of results files.
+pub const RESULTS_FORMAT: &str = "task2morph-experiment";
+
+/// One method's run on one task.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MethodRun {
+    /// Method name.
+    pub method: String,
+    /// Start morphology.
+    pub p0: [f64; 9],
+    /// Final morphology.
+    pub morph: [f64; 9],
+    /// Loss of the first episode.
+    pub initial_loss: f64,
+    /// Loss at the end.
+    pub final_loss: f64,
+    /// Loss of every episode.
+    pub losses: Vec<f64>,
+    /// L-BFGS-B iterations.
+    pub iterations: usize,
+    /// Wall time in seconds.
+    pub wall_time_s: f64,
+}
+
+impl MethodRun {
+    /// The best loss so far after each episode.
+    pub fn best_curve(&self) -> Vec<f64> {
+        let mut best = f64::INFINITY;
+        self.losses
+            .iter()
+            .map(|l| {
+                best = best.min(*l);
+                best
+            })
+            .collect()
+    }
+}
+
+/// One test task's runs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskOutcome {
+    /// Index in the test stream.
+    pub index: usize,
+    /// Task features.
+    pub features: Vec<f64>,
+    /// One run per method, in the experiment's method order.
+    pub runs: Vec<MethodRun>,
+}
+
+/// Which experiment.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ExperimentKind {
+    /// The paper's Fig. 3: loss per episode of the four methods.
+    Curves,
+    /// The paper's Fig. 5: controls-only from the predicted P vs from P = 1.
+    Scatter,
+}
+
+impl ExperimentKind {
+    /// The methods it runs, in order.
+    pub fn methods(self) -> &'static [&'static str] {
+        match self {
+            ExperimentKind::Curves => &["task2morph", "task2morph-f", "diffhand", "diffhand-f"],
+            ExperimentKind::Scatter => &["task2morph-f", "diffhand-f"],
+        }
+    }
+
+    /// CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            ExperimentKind::Curves => "curves",
+            ExperimentKind::Scatter => "scatter",
+        }
+    }
+}
+
+/// A results file: an experiment's settings and its task outcomes (all, or a shard's).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentResults {
+    /// Always [`RESULTS_FORMAT`].
+    pub format: String,
+    /// Which experiment.
+    pub kind: ExperimentKind,
+    /// Scenario name.
+    pub scenario: String,
+    /// Seed of the test-task stream.
+    pub seed: u64,
+    /// Number of test tasks of the whole experiment.
+    pub tasks: usize,
+    /// The model that gave the predictions (a path or `bundled:NAME`) and its provenance.
+    pub model: String,
+    /// The model's training command and seed.
+    pub model_provenance: String,
+    /// `(i, n)` when this file holds shard i of n.
+    pub shard: Option<(usize, usize)>,
+    /// The L-BFGS-B iteration cap of every run.
+    pub max_iter: usize,
+    /// How the task2morph runs protected their predicted start.
+    pub start: crate::train::StartProtection,
+    /// The outcomes, by task index.
+    pub outcomes: Vec<TaskOutcome>,
+}
+
+impl ExperimentResults {
+    /// Saves the file atomically (JSON).
+    pub fn save(&self, path: &Path) -> Result<(), TrainError> {
+        let text = serde_json::to_string(self)
+            .map_err(|e| TrainError::Invalid(format!("serialising results: {e}")))?;
+        crate::fs::write_atomic(path, text.as_bytes()).map_err(|e| TrainError::io(path, e))
+    }
+
+    /// Loads and checks a results file.
+    pub fn load(path: &Path) -> Result<ExperimentResults, TrainError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| TrainError::io(path, e))?;
+        let r: ExperimentResults = serde_json::from_str(&text).map_err(|e| TrainError::File {
+            file: file.clone(),
+            reason: format!("line {}, column {}: {e}", e.line(), e.column()),
+        })?;
+        if r.format != RESULTS_FORMAT {
+            return Err(TrainError::File {
+                file,
+                reason: format!("format {:?} is not {RESULTS_FORMAT:?}", r.format),
+            });
+        }
+        let n = r.kind.methods().len();
+        if let Some(o) = r
+            .outcomes
+            .iter()
+            .find(|o| o.runs.len() != n || o.index >= r.tasks)
+        {
+            return Err(TrainError::File {
+                file,
+                reason: format!(
+                    "task {} has {} runs (want {n}) or lies outside the {} tasks",
+                    o.index,
+                    o.runs.len(),
+                    r.tasks
+                ),
+            });
+        }
+        Ok(r)
+    }
+}

@@ -1,0 +1,261 @@
+//! Running an experiment's test tasks: each task from the test stream (never a training task),
+//! every method from the same control start, tasks spread over both cores with rayon (results do
+//! not depend on the spreading), a deterministic shard of the tasks on request, and a partial
+//! results file after every task so that `--resume` continues a killed run.
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use rayon::prelude::*;
+
+use super::results::{ExperimentKind, ExperimentResults, MethodRun, RESULTS_FORMAT, TaskOutcome};
+use crate::net::MorphNet;
+use crate::task::{Method, NoObserver, Scenario, Task, codesign, default_max_iter};
+use crate::train::{
+    StartProtection, TaskStream, TrainError, control_start, run_options, sample_task,
+};
+
+/// What an experiment runs.
+#[derive(Clone, Debug)]
+pub struct ExperimentSpec {
+    /// Which experiment.
+    pub kind: ExperimentKind,
+    /// The scenario.
+    pub scenario: Scenario,
+    /// Number of test tasks.
+    pub tasks: usize,
+    /// Seed of the test-task stream.
+    pub seed: u64,
+    /// `(i, n)`: run only the tasks with `index % n == i`.
+    pub shard: Option<(usize, usize)>,
+    /// L-BFGS-B iteration cap of every run (the scenario's default: [`default_max_iter`]).
+    pub max_iter: usize,
+    /// How task2morph runs protect their predicted start.
+    pub start: StartProtection,
+}
+
+impl ExperimentSpec {
+    /// An unsharded experiment at the scenario's iteration cap.
+    pub fn new(kind: ExperimentKind, scenario: Scenario, tasks: usize, seed: u64) -> Self {
+        Self {
+            kind,
+            scenario,
+            tasks,
+            seed,
+            shard: None,
+            max_iter: default_max_iter(scenario),
+            start: StartProtection::default(),
+        }
+    }
+}
+
+/// The partial results file inside an output directory.
+pub fn partial_path(dir: &Path) -> PathBuf {
+    dir.join("results.partial.json")
+}
+
+/// The results file inside an output directory.
+pub fn results_path(dir: &Path) -> PathBuf {
+    dir.join("results.json")
+}
+
+// one method's run on a task.
+fn run_method(
+    task: &Task,
+    method: Method,
+    predicted: &[f64; 9],
+    spec: &ExperimentSpec,
+    index: usize,
+) -> Result<MethodRun, TrainError> {
+    let p0 = if method.uses_network() {
+        *predicted
+    } else {
+        [1.0; 9]
+    };
+    let mut train_like = crate::train::TrainOptions::new(spec.scenario);
+    train_like.max_iter = spec.max_iter;
+    train_like.start = spec.start;
+    let options = run_options(
+        method,
+        p0,
+        &train_like,
+        control_start(spec.seed, TaskStream::Test, index),
+    );
+    let r = codesign(task, &options, &mut NoObserver)?;
+    Ok(MethodRun {
+        method: method.name().into(),
+        p0: r.init_morph,
+        morph: r.morph,
+        initial_loss: r.initial_loss,
+        final_loss: r.loss,
+        losses: r.episode_losses,
+        iterations: r.iterations,
+        wall_time_s: r.wall_time_s,
+    })
+}
+
+/// Runs one test task with every method of the experiment.
+pub fn run_task(
+    spec: &ExperimentSpec,
+    net: &MorphNet,
+    index: usize,
+) -> Result<TaskOutcome, TrainError> {
+    let features = sample_task(spec.scenario, spec.seed, TaskStream::Test, index);
+    let task = Task::new(spec.scenario, &features)?;
+    let predicted = net.predict(&features)?;
+    let runs = spec
+        .kind
+        .methods()
+        .iter()
+        .map(|m| run_method(&task, m.parse()?, &predicted, spec, index))
+        .collect::<Result<Vec<_>, TrainError>>()?;
+    Ok(TaskOutcome {
+        index,
+        features,
+        runs,
+    })
+}
+
+/// Runs the experiment (its shard) into `dir`: after every task the outcomes so far go to
+/// `results.partial.json`; with `resume`, tasks already there are not run again. `progress` is
+/// called once per finished task.
+pub fn run_experiment(
+    spec: &ExperimentSpec,
+    net: &MorphNet,
+    model: &str,
+    dir: &Path,
+    resume: bool,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<ExperimentResults, TrainError> {
+    if net.scenario != spec.scenario {
+        return Err(TrainError::Invalid(format!(
+            "the model is for {}, the experiment for {}",
+            net.scenario, spec.scenario
+        )));
+    }
+    if let Some((i, n)) = spec.shard
+        && (n == 0 || i >= n)
+    {
+        return Err(TrainError::Invalid(format!(
+            "shard {i}/{n}: need 0 <= i < n"
+        )));
+    }
+    let p = &net.provenance;
+    let mut results = ExperimentResults {
+        format: RESULTS_FORMAT.into(),
+        kind: spec.kind,
+        scenario: spec.scenario.name().into(),
+        seed: spec.seed,
+        tasks: spec.tasks,
+        model: model.into(),
+        model_provenance: format!(
+            "{} (seed {}, {} tasks, update {})",
+            p.command, p.seed, p.tasks, p.update
+        ),
+        shard: spec.shard,
+        max_iter: spec.max_iter,
+        start: spec.start,
+        outcomes: Vec::new(),
+    };
+    let partial = partial_path(dir);
+    if resume && partial.exists() {
+        let done = ExperimentResults::load(&partial)?;
+        if (
+            done.kind,
+            &done.scenario,
+            done.seed,
+            done.tasks,
+            done.shard,
+            &done.model,
+            done.max_iter,
+            done.start,
+        ) != (
+            results.kind,
+            &results.scenario,
+            results.seed,
+            results.tasks,
+            results.shard,
+            &results.model,
+            results.max_iter,
+            results.start,
+        ) {
+            return Err(TrainError::File {
+                file: partial.display().to_string(),
+                reason: "it belongs to another experiment (kind, scenario, seed, tasks, shard or model differ)".into(),
+            });
+        }
+        results.outcomes = done.outcomes;
+    }
+    let todo: Vec<usize> = (0..spec.tasks)
+        .filter(|i| spec.shard.is_none_or(|(k, n)| i % n == k))
+        .filter(|i| !results.outcomes.iter().any(|o| o.index == *i))
+        .collect();
+    let shared = Mutex::new(results);
+    todo.par_iter()
+        .try_for_each(|&i| -> Result<(), TrainError> {
+            let outcome = run_task(spec, net, i)?;
+            let mut r = shared
+                .lock()
+                .map_err(|_| TrainError::Invalid("a worker panicked".into()))?;
+            r.outcomes.push(outcome);
+            r.save(&partial)?;
+            progress(i);
+            Ok(())
+        })?;
+    let mut results = shared
+        .into_inner()
+        .map_err(|_| TrainError::Invalid("a worker panicked".into()))?;
+    results.outcomes.sort_by_key(|o| o.index);
+    Ok(results)
+}
+
+/// Merges shard results into one (same experiment; every task exactly once).
+pub fn merge(parts: Vec<ExperimentResults>) -> Result<ExperimentResults, TrainError> {
+    let mut it = parts.into_iter();
+    let mut all = it
+        .next()
+        .ok_or_else(|| TrainError::Invalid("merge needs at least one results file".into()))?;
+    for p in it {
+        if (
+            p.kind,
+            &p.scenario,
+            p.seed,
+            p.tasks,
+            &p.model,
+            p.max_iter,
+            p.start,
+        ) != (
+            all.kind,
+            &all.scenario,
+            all.seed,
+            all.tasks,
+            &all.model,
+            all.max_iter,
+            all.start,
+        ) {
+            return Err(TrainError::Invalid(format!(
+                "cannot merge a {} {} experiment (seed {}, {} tasks, model {}) into a {} {} one (seed {}, {} tasks, model {})",
+                p.kind.name(),
+                p.scenario,
+                p.seed,
+                p.tasks,
+                p.model,
+                all.kind.name(),
+                all.scenario,
+                all.seed,
+                all.tasks,
+                all.model
+            )));
+        }
+        all.outcomes.extend(p.outcomes);
+    }
+    all.outcomes.sort_by_key(|o| o.index);
+    if let Some(w) = all.outcomes.windows(2).find(|w| w[0].index == w[1].index) {
+        return Err(TrainError::Invalid(format!(
+            "task {} appears in two shards",
+            w[0].index
+        )));
+    }
+    all.shard = None;
+    Ok(all)
+}

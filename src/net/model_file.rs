@@ -1,0 +1,261 @@
+//! Model files: a [`MorphNet`] as JSON with everything needed to use it safely — format version,
+//! scenario, feature names and ranges, morphology bounds, hidden sizes, weights and provenance.
+//! Loading checks all of it and names the file in every error.
+
+use std::path::Path;
+
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+
+use super::error::NetError;
+use super::mlp::{Layer, Mlp};
+use super::morph_net::{MorphNet, Provenance};
+use crate::morph::{DesignBounds, NUM_PARAMS};
+use crate::task::Scenario;
+
+/// The `format` field of every model file.
+pub const MODEL_FORMAT: &str = "task2morph-morphnet";
+
+/// The model file format version this build reads and writes.
+pub const MODEL_FORMAT_VERSION: u32 = 1;
+
+/// One feature as recorded in a model file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FeatureRecord {
+    /// Feature name.
+    pub name: String,
+    /// Lower end of its range.
+    pub lo: f64,
+    /// Upper end of its range.
+    pub hi: f64,
+}
+
+/// One layer as recorded in a model file: weight rows and biases.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LayerRecord {
+    /// `(n_out, n_in)` weights, one row per output.
+    pub weight: Vec<Vec<f64>>,
+    /// `(n_out,)` biases.
+    pub bias: Vec<f64>,
+}
+
+/// The serialised form of a [`MorphNet`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelFile {
+    /// Always [`MODEL_FORMAT`].
+    pub format: String,
+    /// [`MODEL_FORMAT_VERSION`] of the writer.
+    pub format_version: u32,
+    /// Scenario name.
+    pub scenario: String,
+    /// The input features in order, with the ranges that normalise them.
+    pub features: Vec<FeatureRecord>,
+    /// Lower morphology bounds (9).
+    pub morph_lower: Vec<f64>,
+    /// Upper morphology bounds (9).
+    pub morph_upper: Vec<f64>,
+    /// Hidden layer sizes.
+    pub hidden: Vec<usize>,
+    /// Output mapping: always `sigmoid-into-bounds`.
+    pub output: String,
+    /// The layers, input side first.
+    pub layers: Vec<LayerRecord>,
+    /// How the network was made.
+    pub provenance: Provenance,
+}
+
+// the output mapping this build implements.
+const OUTPUT_MAPPING: &str = "sigmoid-into-bounds";
+
+impl ModelFile {
+    /// The file form of `net`.
+    pub fn from_net(net: &MorphNet) -> ModelFile {
+        let feats = net.scenario.features();
+        ModelFile {
+            format: MODEL_FORMAT.into(),
+            format_version: MODEL_FORMAT_VERSION,
+            scenario: net.scenario.name().into(),
+            features: feats
+                .iter()
+                .zip(&net.feature_ranges)
+                .map(|(f, r)| FeatureRecord {
+                    name: f.name.into(),
+                    lo: r.0,
+                    hi: r.1,
+                })
+                .collect(),
+            morph_lower: net.bounds.lower.to_vec(),
+            morph_upper: net.bounds.upper.to_vec(),
+            hidden: net.hidden(),
+            output: OUTPUT_MAPPING.into(),
+            layers: net
+                .mlp
+                .layers
+                .iter()
+                .map(|l| LayerRecord {
+                    weight: l
+                        .weight
+                        .row_iter()
+                        .map(|r| r.iter().copied().collect())
+                        .collect(),
+                    bias: l.bias.iter().copied().collect(),
+                })
+                .collect(),
+            provenance: net.provenance.clone(),
+        }
+    }
+
+    /// The network of this file, checked against `expected` (when given); `file` names the
+    /// source in errors.
+    pub fn into_net(self, file: &str, expected: Option<Scenario>) -> Result<MorphNet, NetError> {
+        let bad = |reason: String| NetError::ModelFile {
+            file: file.to_string(),
+            reason,
+        };
+        if self.format != MODEL_FORMAT {
+            return Err(bad(format!(
+                "format {:?} is not a task2morph model ({MODEL_FORMAT:?})",
+                self.format
+            )));
+        }
+        if self.format_version != MODEL_FORMAT_VERSION {
+            return Err(bad(format!(
+                "format version {} (this build reads version {MODEL_FORMAT_VERSION})",
+                self.format_version
+            )));
+        }
+        let scenario = Scenario::from_name(&self.scenario).map_err(|e| bad(e.to_string()))?;
+        if let Some(want) = expected
+            && want != scenario
+        {
+            return Err(bad(format!("it is a model for {scenario}, not for {want}")));
+        }
+        if self.output != OUTPUT_MAPPING {
+            return Err(bad(format!(
+                "output mapping {:?} (this build has {OUTPUT_MAPPING:?})",
+                self.output
+            )));
+        }
+        let feats = scenario.features();
+        let names: Vec<&str> = self.features.iter().map(|f| f.name.as_str()).collect();
+        if names != scenario.feature_names() {
+            return Err(bad(format!(
+                "features {names:?} are not the features of {scenario} ({:?})",
+                scenario.feature_names()
+            )));
+        }
+        for (f, spec) in self.features.iter().zip(feats) {
+            if !(f.lo.is_finite() && f.hi.is_finite() && f.lo < f.hi) {
+                return Err(bad(format!(
+                    "feature {} has the range [{}, {}]",
+                    f.name, f.lo, f.hi
+                )));
+            }
+            if (f.lo, f.hi) != spec.range {
+                return Err(bad(format!(
+                    "feature {} range [{}, {}] differs from the scenario's [{}, {}]",
+                    f.name, f.lo, f.hi, spec.range.0, spec.range.1
+                )));
+            }
+        }
+        let bound = |v: &[f64], which: &str| -> Result<[f64; NUM_PARAMS], NetError> {
+            let arr: [f64; NUM_PARAMS] = v.try_into().map_err(|_| {
+                bad(format!(
+                    "morph_{which} has {} values, not {NUM_PARAMS}",
+                    v.len()
+                ))
+            })?;
+            Ok(arr)
+        };
+        let lower = bound(&self.morph_lower, "lower")?;
+        let upper = bound(&self.morph_upper, "upper")?;
+        for i in 0..NUM_PARAMS {
+            if !(lower[i].is_finite() && upper[i].is_finite() && lower[i] < upper[i]) {
+                return Err(bad(format!(
+                    "bounds of P{i} [{}, {}] are not an interval",
+                    lower[i], upper[i]
+                )));
+            }
+        }
+        let mut layers = Vec::with_capacity(self.layers.len());
+        for (l, rec) in self.layers.iter().enumerate() {
+            let n_out = rec.weight.len();
+            let n_in = rec.weight.first().map_or(0, Vec::len);
+            if n_out == 0 || n_in == 0 {
+                return Err(bad(format!("layer {l} has an empty weight matrix")));
+            }
+            if let Some(r) = rec.weight.iter().position(|row| row.len() != n_in) {
+                return Err(bad(format!(
+                    "layer {l} weight row {r} has {} values, row 0 has {n_in}",
+                    rec.weight[r].len()
+                )));
+            }
+            layers.push(Layer {
+                weight: DMatrix::from_fn(n_out, n_in, |i, j| rec.weight[i][j]),
+                bias: DVector::from_vec(rec.bias.clone()),
+            });
+        }
+        let mlp = Mlp { layers };
+        mlp.check().map_err(bad)?;
+        let mut want = vec![feats.len()];
+        want.extend_from_slice(&self.hidden);
+        want.push(NUM_PARAMS);
+        if mlp.sizes() != want {
+            return Err(bad(format!(
+                "layer sizes {:?} do not match {} features, hidden {:?} and {NUM_PARAMS} outputs",
+                mlp.sizes(),
+                feats.len(),
+                self.hidden
+            )));
+        }
+        Ok(MorphNet {
+            scenario,
+            feature_ranges: self.features.iter().map(|f| (f.lo, f.hi)).collect(),
+            bounds: DesignBounds { lower, upper },
+            mlp,
+            provenance: self.provenance,
+        })
+    }
+}
+
+impl MorphNet {
+    /// The model file text (JSON; floats round-trip bit-exactly).
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(&ModelFile::from_net(self))
+            .expect("a model file always serialises")
+    }
+
+    /// A network from model file text; `file` names the source in errors, `expected` (when
+    /// given) is the scenario it must be for.
+    pub fn from_json(
+        text: &str,
+        file: &str,
+        expected: Option<Scenario>,
+    ) -> Result<MorphNet, NetError> {
+        let mf: ModelFile = serde_json::from_str(text).map_err(|e| NetError::ModelFile {
+            file: file.to_string(),
+            reason: format!("line {}, column {}: {e}", e.line(), e.column()),
+        })?;
+        mf.into_net(file, expected)
+    }
+
+    /// Saves the model file to `path` atomically.
+    pub fn save(&self, path: &Path) -> Result<(), NetError> {
+        crate::fs::write_atomic(path, self.to_json().as_bytes()).map_err(|source| NetError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    }
+
+    /// Loads a model file, checked against `expected` when given.
+    pub fn load(path: &Path, expected: Option<Scenario>) -> Result<MorphNet, NetError> {
+        let text = std::fs::read_to_string(path).map_err(|source| NetError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_json(&text, &path.display().to_string(), expected)
+    }
+}

@@ -1,0 +1,129 @@
+//! Training checkpoints: after every task the whole run state — settings, network, buffer, next
+//! task index (which is the generators' state, see [`Trainer`]) and log — is written atomically to
+//! `DIR/checkpoint.json`, so a run killed at any moment resumes at the last finished task and ends
+//! with the same model as an uninterrupted run.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::buffer::{Experience, ExperienceBuffer};
+use super::error::TrainError;
+use super::online::{TrainRow, Trainer};
+use super::options::TrainOptions;
+use crate::net::{ModelFile, MorphNet};
+
+/// The `format` field of every checkpoint.
+pub const CHECKPOINT_FORMAT: &str = "task2morph-train-checkpoint";
+
+/// The checkpoint format version.
+pub const CHECKPOINT_VERSION: u32 = 1;
+
+/// The serialised run state.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Checkpoint {
+    /// Always [`CHECKPOINT_FORMAT`].
+    pub format: String,
+    /// [`CHECKPOINT_VERSION`].
+    pub version: u32,
+    /// The run's settings.
+    pub options: TrainOptions,
+    /// Index of the next task.
+    pub next_task: usize,
+    /// The network.
+    pub model: ModelFile,
+    /// The buffer, oldest first.
+    pub buffer: Vec<Experience>,
+    /// The log of the finished tasks.
+    pub log: Vec<TrainRow>,
+}
+
+/// The checkpoint file inside a checkpoint directory.
+pub fn checkpoint_path(dir: &Path) -> PathBuf {
+    dir.join("checkpoint.json")
+}
+
+/// Writes the state of `trainer` to `DIR/checkpoint.json` atomically.
+pub fn save_checkpoint(dir: &Path, trainer: &Trainer) -> Result<(), TrainError> {
+    let ck = Checkpoint {
+        format: CHECKPOINT_FORMAT.into(),
+        version: CHECKPOINT_VERSION,
+        options: trainer.options.clone(),
+        next_task: trainer.next_task,
+        model: ModelFile::from_net(&trainer.net),
+        buffer: trainer.buffer.rows().cloned().collect(),
+        log: trainer.log.clone(),
+    };
+    let path = checkpoint_path(dir);
+    let text = serde_json::to_string(&ck)
+        .map_err(|e| TrainError::Invalid(format!("serialising the checkpoint: {e}")))?;
+    crate::fs::write_atomic(&path, text.as_bytes()).map_err(|e| TrainError::io(&path, e))
+}
+
+/// Loads `DIR/checkpoint.json`; when `expected` is given, the checkpoint must belong to a run
+/// with exactly these settings.
+pub fn load_checkpoint(dir: &Path, expected: Option<&TrainOptions>) -> Result<Trainer, TrainError> {
+    let path = checkpoint_path(dir);
+    let file = path.display().to_string();
+    let bad = |reason: String| TrainError::File {
+        file: file.clone(),
+        reason,
+    };
+    let text = std::fs::read_to_string(&path).map_err(|e| TrainError::io(&path, e))?;
+    let ck: Checkpoint = serde_json::from_str(&text)
+        .map_err(|e| bad(format!("line {}, column {}: {e}", e.line(), e.column())))?;
+    if ck.format != CHECKPOINT_FORMAT || ck.version != CHECKPOINT_VERSION {
+        return Err(bad(format!(
+            "format {:?} version {} is not a {CHECKPOINT_FORMAT:?} version {CHECKPOINT_VERSION}",
+            ck.format, ck.version
+        )));
+    }
+    if let Some(want) = expected
+        && *want != ck.options
+    {
+        return Err(bad(format!(
+            "it belongs to another run ({}); resume with the same settings or start a new \
+             checkpoint directory",
+            serde_json::to_string(&ck.options).unwrap_or_default()
+        )));
+    }
+    ck.options.check()?;
+    if ck.next_task != ck.log.len() || ck.next_task > ck.options.tasks {
+        return Err(bad(format!(
+            "next task {} does not fit a log of {} tasks out of {}",
+            ck.next_task,
+            ck.log.len(),
+            ck.options.tasks
+        )));
+    }
+    let scenario = ck.options.scenario()?;
+    let net: MorphNet = ck.model.into_net(&file, Some(scenario))?;
+    if net.hidden() != ck.options.hidden {
+        return Err(bad(format!(
+            "its network has hidden sizes {:?}, its settings {:?}",
+            net.hidden(),
+            ck.options.hidden
+        )));
+    }
+    let n_in = scenario.features().len();
+    if let Some((k, e)) = ck
+        .buffer
+        .iter()
+        .enumerate()
+        .find(|(_, e)| e.features.len() != n_in || !e.morph.iter().all(|v| v.is_finite()))
+    {
+        return Err(bad(format!(
+            "buffer entry {k} has {} features (want {n_in}) or a non-finite P {:?}",
+            e.features.len(),
+            e.morph
+        )));
+    }
+    Ok(Trainer {
+        buffer: ExperienceBuffer::from_rows(ck.options.capacity, ck.buffer),
+        net,
+        next_task: ck.next_task,
+        log: ck.log,
+        options: ck.options,
+    })
+}

@@ -1,0 +1,22 @@
+//! Task2Morph's online training of the task-to-morphology network (scenarios.md §9) and the
+//! pieces the experiments share with it: seeded task streams ([`sampling`]), the FIFO experience
+//! buffer ([`buffer`]), admission thresholds ([`admission`]), the training loop ([`online`]),
+//! checkpoints ([`checkpoint`]) and the training log ([`log`]).
+
+pub mod admission;
+pub mod buffer;
+pub mod checkpoint;
+pub mod error;
+pub mod log;
+pub mod online;
+pub mod options;
+pub mod sampling;
+
+pub use admission::admission;
+pub use buffer::{Experience, ExperienceBuffer};
+pub use checkpoint::{Checkpoint, checkpoint_path, load_checkpoint, save_checkpoint};
+pub use error::TrainError;
+pub use log::{log_csv, log_paths, write_training_log};
+pub use online::{TrainRow, Trainer, run_options, scenario_bounds};
+pub use options::{StartProtection, TrainOptions, UpdateMode};
+pub use sampling::{TaskStream, control_start, derive_seed, sample_task};

@@ -1,0 +1,178 @@
+//! The settings of a Task2Morph training run (scenarios.md §9) and of the start protection its
+//! co-design runs use.
+
+use serde::{Deserialize, Serialize};
+
+use super::error::TrainError;
+use crate::task::{Scenario, default_max_iter};
+
+/// How the network learns from a task.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum UpdateMode {
+    /// The paper's rule: co-design from P0 = net(T); at every L-BFGS-B iteration one SGD step on
+    /// `α MSE(net(T), P_iterate) + (1 − α) MSE(net(batch), batch.P)`; the final P enters the
+    /// buffer when the task term is under the admission threshold.
+    Regress,
+    /// Descend the control-optimal loss J(P) = min_C L(C, P; T) directly: a controls-only run
+    /// from P = net(T), then one SGD step along `(∂P/∂θ)ᵀ dJ/dP / J` (the envelope theorem gives
+    /// dJ/dP = ∂L/∂P at the optimal controls; dividing by J descends log J, so every task counts
+    /// alike whatever its loss scale).
+    Envelope,
+    /// Both per task: the regression co-design, then the envelope step.
+    Both,
+}
+
+impl UpdateMode {
+    /// CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            UpdateMode::Regress => "regress",
+            UpdateMode::Envelope => "envelope",
+            UpdateMode::Both => "both",
+        }
+    }
+}
+
+impl std::str::FromStr for UpdateMode {
+    type Err = TrainError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "regress" => Ok(UpdateMode::Regress),
+            "envelope" => Ok(UpdateMode::Envelope),
+            "both" => Ok(UpdateMode::Both),
+            _ => Err(TrainError::Invalid(format!(
+                "unknown update mode {s:?} (known: regress, envelope, both)"
+            ))),
+        }
+    }
+}
+
+/// How a co-design run from a predicted P0 protects its head start (measured choice: see
+/// README, "Task2Morph").
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StartProtection {
+    /// Controls-only L-BFGS-B iterations at P0 before the joint phase.
+    pub control_phase_iters: usize,
+    /// The optimiser sees `morph_scale · P`.
+    pub morph_scale: f64,
+}
+
+impl StartProtection {
+    /// No protection: P moves freely from the first iteration (training runs, which must
+    /// explore the morphology to find regression targets).
+    pub fn none() -> Self {
+        Self {
+            control_phase_iters: 0,
+            morph_scale: 1.0,
+        }
+    }
+}
+
+impl Default for StartProtection {
+    // the defaults of a task2morph co-design run.
+    fn default() -> Self {
+        Self {
+            control_phase_iters: crate::task::codesign::TASK2MORPH_CONTROL_PHASE,
+            morph_scale: crate::task::codesign::TASK2MORPH_MORPH_SCALE,
+        }
+    }
+}
+
+/// Settings of a training run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainOptions {
+    /// The scenario.
+    pub scenario: String,
+    /// Number of training tasks.
+    pub tasks: usize,
+    /// The seed of task sampling, control starts, weight init and minibatches.
+    pub seed: u64,
+    /// Hidden layer sizes.
+    pub hidden: Vec<usize>,
+    /// SGD learning rate of the regression steps.
+    pub lr: f64,
+    /// SGD weight decay.
+    pub weight_decay: f64,
+    /// Warm-up: the first `warmup` tasks start their co-design at P0 = 1.
+    pub warmup: usize,
+    /// Weight of the current task's iterate in the regression loss (the rest is the replay batch).
+    pub alpha: f64,
+    /// Replay minibatch size.
+    pub batch: usize,
+    /// Experience buffer capacity.
+    pub capacity: usize,
+    /// The update rule.
+    pub update: UpdateMode,
+    /// SGD learning rate of the envelope steps (on d log J / dθ).
+    pub envelope_lr: f64,
+    /// L-BFGS-B iteration cap of each task's run.
+    pub max_iter: usize,
+    /// The start protection of the training's co-design runs from a prediction (none by
+    /// default: training explores the morphology; the `task2morph` method protects its start).
+    pub start: StartProtection,
+}
+
+impl TrainOptions {
+    /// The defaults for `scenario` (chosen by measurement; README "Task2Morph").
+    pub fn new(scenario: Scenario) -> Self {
+        Self {
+            scenario: scenario.name().into(),
+            tasks: 150,
+            seed: 1,
+            hidden: crate::net::DEFAULT_HIDDEN.to_vec(),
+            lr: 0.05,
+            weight_decay: 5e-4,
+            warmup: 0,
+            alpha: 0.3,
+            batch: 10,
+            capacity: 100,
+            update: UpdateMode::Regress,
+            envelope_lr: 0.05,
+            max_iter: default_max_iter(scenario),
+            start: StartProtection::none(),
+        }
+    }
+
+    /// The scenario.
+    pub fn scenario(&self) -> Result<Scenario, TrainError> {
+        Ok(Scenario::from_name(&self.scenario)?)
+    }
+
+    /// Checks every setting; the message names the setting.
+    pub fn check(&self) -> Result<(), TrainError> {
+        self.scenario()?;
+        let bad = |m: String| Err(TrainError::Invalid(m));
+        if self.tasks == 0 {
+            return bad("--tasks must be at least 1".into());
+        }
+        for (name, v) in [
+            ("--lr", self.lr),
+            ("--weight-decay", self.weight_decay),
+            ("--envelope-lr", self.envelope_lr),
+            ("morph scale", self.start.morph_scale),
+        ] {
+            if !v.is_finite() || v < 0.0 {
+                return bad(format!("{name} = {v} must be a finite number >= 0"));
+            }
+        }
+        if !(0.0..=1.0).contains(&self.alpha) {
+            return bad(format!("--alpha = {} must lie in [0, 1]", self.alpha));
+        }
+        if self.batch == 0 || self.capacity == 0 {
+            return bad("--batch and --capacity must be at least 1".into());
+        }
+        if self.hidden.contains(&0) {
+            return bad(format!("--hidden {:?}: a layer of size 0", self.hidden));
+        }
+        if self.max_iter == 0 {
+            return bad("--max-iter must be at least 1".into());
+        }
+        if self.start.morph_scale <= 0.0 {
+            return bad("morph scale must be positive".into());
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,137 @@
+//! The experiments on a few short test tasks: every method runs from the same control start,
+//! sharded runs merge into exactly the unsharded experiment, a resumed run skips finished tasks,
+//! and the outputs (results, CSV, PNG, summary) are written and consistent.
+
+use std::path::PathBuf;
+
+use task2morph::experiment::{
+    ExperimentKind, ExperimentResults, ExperimentSpec, merge, run_experiment, summarize,
+    write_outputs,
+};
+use task2morph::morph::DesignBounds;
+use task2morph::net::MorphNet;
+use task2morph::task::Scenario;
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("t2m_exp_{}_{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+// a rotate-plank network whose predictions differ from P = 1.
+fn net() -> MorphNet {
+    let mut n = MorphNet::new(
+        Scenario::RotatePlank,
+        DesignBounds::uniform(0.5, 4.0),
+        &[8],
+        4,
+    )
+    .unwrap();
+    let last = n.mlp.layers.last_mut().unwrap();
+    last.bias
+        .iter_mut()
+        .enumerate()
+        .for_each(|(i, b)| *b += 0.3 * (i as f64 - 4.0));
+    n
+}
+
+fn spec(kind: ExperimentKind, shard: Option<(usize, usize)>) -> ExperimentSpec {
+    ExperimentSpec {
+        shard,
+        max_iter: 6,
+        ..ExperimentSpec::new(kind, Scenario::RotatePlank, 3, 5)
+    }
+}
+
+// equal up to wall times.
+fn same(a: &ExperimentResults, b: &ExperimentResults) -> bool {
+    let strip = |r: &ExperimentResults| {
+        let mut r = r.clone();
+        r.outcomes
+            .iter_mut()
+            .flat_map(|o| o.runs.iter_mut())
+            .for_each(|m| m.wall_time_s = 0.0);
+        r
+    };
+    strip(a) == strip(b)
+}
+
+#[test]
+fn shards_merge_into_the_whole_experiment() {
+    let n = net();
+    let dir = tmp("whole");
+    let whole = run_experiment(
+        &spec(ExperimentKind::Scatter, None),
+        &n,
+        "test-net",
+        &dir,
+        false,
+        &|_| {},
+    )
+    .unwrap();
+    assert_eq!(whole.outcomes.len(), 3);
+    for o in &whole.outcomes {
+        let (t, d) = (&o.runs[0], &o.runs[1]);
+        assert_eq!(t.method, "task2morph-f");
+        assert_eq!(d.p0, [1.0; 9]);
+        assert_eq!(t.p0, n.predict(&o.features).unwrap());
+        assert!(t.final_loss <= t.initial_loss && d.final_loss <= d.initial_loss);
+    }
+    let parts: Vec<ExperimentResults> = (0..2)
+        .map(|i| {
+            let d = tmp(&format!("shard{i}"));
+            run_experiment(
+                &spec(ExperimentKind::Scatter, Some((i, 2))),
+                &n,
+                "test-net",
+                &d,
+                false,
+                &|_| {},
+            )
+            .unwrap()
+        })
+        .collect();
+    assert_eq!(parts[0].outcomes.len(), 2);
+    assert_eq!(parts[1].outcomes.len(), 1);
+    let merged = merge(parts.clone()).unwrap();
+    let mut w = whole.clone();
+    w.shard = None;
+    assert!(same(&merged, &w), "merged shards differ from the whole run");
+    // A shard twice is an error.
+    assert!(merge(vec![parts[0].clone(), parts[0].clone()]).is_err());
+    // Outputs.
+    let (summary, files) = write_outputs(&dir, &whole).unwrap();
+    assert_eq!(summary, summarize(&whole));
+    for f in &files {
+        assert!(f.exists(), "{}", f.display());
+    }
+    let csv = std::fs::read_to_string(dir.join("scatter.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 4);
+    let wins = whole
+        .outcomes
+        .iter()
+        .filter(|o| o.runs[0].final_loss < o.runs[1].final_loss)
+        .count();
+    assert_eq!(summary.task2morph_f_wins, wins as f64 / 3.0);
+    let back = ExperimentResults::load(&dir.join("results.json")).unwrap();
+    assert_eq!(back, whole);
+}
+
+#[test]
+fn a_resumed_experiment_skips_finished_tasks() {
+    let n = net();
+    let dir = tmp("resume");
+    let s = spec(ExperimentKind::Scatter, Some((0, 3)));
+    let first = run_experiment(&s, &n, "test-net", &dir, false, &|_| {}).unwrap();
+    let ran = std::sync::atomic::AtomicUsize::new(0);
+    let again = run_experiment(&s, &n, "test-net", &dir, true, &|_| {
+        ran.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+    })
+    .unwrap();
+    assert_eq!(ran.into_inner(), 0, "a finished task ran again");
+    assert_eq!(again, first);
+    // Another model's partial results are refused.
+    let e = run_experiment(&s, &n, "other-net", &dir, true, &|_| {}).unwrap_err();
+    assert!(e.to_string().contains("another experiment"), "{e}");
+}

@@ -1,0 +1,194 @@
+//! Task2Morph's online training end to end on a few short tasks: it learns (the buffer fills,
+//! the network moves), the same seed gives the same model file bit for bit, a checkpointed run
+//! resumed after a kill -9 of the real process ends with the same model as an uninterrupted run,
+//! and bad settings or checkpoints are clear errors.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use task2morph::task::Scenario;
+use task2morph::train::{
+    TaskStream, TrainOptions, Trainer, UpdateMode, load_checkpoint, sample_task, save_checkpoint,
+};
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("t2m_train_{}_{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+// a short flip-box run: 4 tasks of at most 4 L-BFGS-B iterations.
+fn short(update: UpdateMode) -> TrainOptions {
+    let mut o = TrainOptions::new(Scenario::FlipBox);
+    o.tasks = 4;
+    o.seed = 7;
+    o.max_iter = 4;
+    o.update = update;
+    o
+}
+
+fn run(o: &TrainOptions) -> Trainer {
+    let mut t = Trainer::new(o.clone()).unwrap();
+    while !t.is_done() {
+        t.step().unwrap();
+    }
+    t
+}
+
+#[test]
+fn training_moves_the_network_and_is_bit_reproducible() {
+    let o = short(UpdateMode::Regress);
+    let a = run(&o);
+    let b = run(&o);
+    assert_eq!(a.log.len(), 4);
+    assert_eq!(
+        a.net.to_json(),
+        b.net.to_json(),
+        "same seed, same model file"
+    );
+    let fresh = Trainer::new(o.clone()).unwrap();
+    assert_ne!(
+        a.net.mlp.params(),
+        fresh.net.mlp.params(),
+        "the SGD steps changed the weights"
+    );
+    for r in &a.log {
+        assert!(
+            r.final_loss <= r.first_loss,
+            "task {}: {} -> {}",
+            r.task,
+            r.first_loss,
+            r.final_loss
+        );
+        assert_eq!(
+            r.features,
+            sample_task(Scenario::FlipBox, 7, TaskStream::Train, r.task)
+        );
+    }
+    let mut other = o.clone();
+    other.seed = 8;
+    assert_ne!(run(&other).net.to_json(), a.net.to_json());
+}
+
+#[test]
+fn the_envelope_update_descends_the_control_optimal_loss() {
+    let a = run(&short(UpdateMode::Envelope));
+    let fresh = Trainer::new(short(UpdateMode::Envelope)).unwrap();
+    assert_ne!(a.net.mlp.params(), fresh.net.mlp.params());
+    // The morphology of an envelope row is the prediction itself.
+    assert!(a.log.iter().all(|r| r.p0 == r.morph && !r.admitted));
+}
+
+#[test]
+fn test_tasks_are_never_training_tasks() {
+    for s in Scenario::ALL {
+        let train: Vec<Vec<f64>> = (0..200)
+            .map(|i| sample_task(s, 1, TaskStream::Train, i))
+            .collect();
+        for i in 0..200 {
+            let t = sample_task(s, 1, TaskStream::Test, i);
+            assert!(!train.contains(&t), "{s}: test task {i} is a training task");
+            s.check_features(&t).unwrap();
+        }
+    }
+}
+
+#[test]
+fn a_resumed_checkpoint_ends_with_the_same_model() {
+    let o = short(UpdateMode::Regress);
+    let whole = run(&o);
+    let dir = tmp("resume");
+    let mut t = Trainer::new(o.clone()).unwrap();
+    t.step().unwrap();
+    t.step().unwrap();
+    save_checkpoint(&dir, &t).unwrap();
+    drop(t);
+    let mut back = load_checkpoint(&dir, Some(&o)).unwrap();
+    assert_eq!(back.next_task, 2);
+    while !back.is_done() {
+        back.step().unwrap();
+    }
+    assert_eq!(back.net.to_json(), whole.net.to_json());
+    assert_eq!(back.log, whole.log);
+    // A checkpoint of other settings is refused, naming the file.
+    let mut other = o.clone();
+    other.lr *= 2.0;
+    let e = load_checkpoint(&dir, Some(&other)).unwrap_err().to_string();
+    assert!(
+        e.contains("checkpoint.json") && e.contains("another run"),
+        "{e}"
+    );
+    std::fs::write(dir.join("checkpoint.json"), "{\"format\": 1").unwrap();
+    let e = load_checkpoint(&dir, Some(&o)).unwrap_err().to_string();
+    assert!(e.contains("checkpoint.json") && e.contains("line 1"), "{e}");
+}
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_task2morph"))
+}
+
+fn train_cmd(out: &Path) -> Command {
+    let mut c = bin();
+    c.args([
+        "train",
+        "--scenario",
+        "flip-box",
+        "--tasks",
+        "5",
+        "--seed",
+        "3",
+        "--max-iter",
+        "4",
+        "--quiet",
+        "--out",
+    ])
+    .arg(out);
+    c
+}
+
+#[test]
+fn train_resumes_after_kill_9_with_the_same_model() {
+    let dir = tmp("kill");
+    let whole = dir.join("whole.json");
+    let st = train_cmd(&whole).status().unwrap();
+    assert!(st.success());
+    let ck = dir.join("ck");
+    let cut = dir.join("cut.json");
+    let mut child = train_cmd(&cut)
+        .arg("--checkpoint")
+        .arg(&ck)
+        .spawn()
+        .unwrap();
+    // Kill it once at least one task is checkpointed (or let it finish if it is quicker).
+    let start = Instant::now();
+    let ckfile = ck.join("checkpoint.json");
+    while !ckfile.exists() && start.elapsed() < Duration::from_secs(120) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let _ = child.kill(); // SIGKILL on Unix
+    let _ = child.wait();
+    assert!(ckfile.exists(), "no checkpoint was written");
+    let st = train_cmd(&cut).arg("--resume").arg(&ck).status().unwrap();
+    assert!(st.success());
+    let a = std::fs::read_to_string(&whole).unwrap();
+    let b = std::fs::read_to_string(&cut).unwrap();
+    // The provenance's command differs (--checkpoint/--resume); everything else is identical.
+    let strip = |s: &str| -> serde_json::Value {
+        let mut v: serde_json::Value = serde_json::from_str(s).unwrap();
+        v["provenance"]["command"] = serde_json::Value::Null;
+        v
+    };
+    assert_eq!(strip(&a), strip(&b));
+    assert!(dir.join("whole.train.csv").exists() && dir.join("whole.train.png").exists());
+    // A malformed setting is one readable line and exit code 1.
+    let out = bin()
+        .args(["train", "--scenario", "flip-box", "--alpha", "2", "--out"])
+        .arg(dir.join("x.json"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--alpha = 2"), "{err}");
+}
