@@ -34,6 +34,31 @@ pub enum Which {
     Paper(PaperArgs),
     /// Merge shard directories into one experiment.
     Merge(MergeArgs),
+    /// Each predicted P as one task feature sweeps its range, the others held (CSV + PNG).
+    Mapping(MappingArgs),
+}
+
+/// Arguments of `mapping`.
+#[derive(Debug, Args)]
+pub struct MappingArgs {
+    /// Scenario: finger-reach, flip-box or rotate-plank.
+    #[arg(long)]
+    pub scenario: String,
+    /// The swept feature, by name (see `task2morph scenarios`).
+    #[arg(long)]
+    pub feature: String,
+    /// The held task features, comma separated; default: the fixed test task.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub task: Option<Vec<f64>>,
+    /// Points of the sweep.
+    #[arg(long, default_value_t = 60)]
+    pub points: usize,
+    /// The task-to-morphology model (default: the bundled one).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Output directory.
+    #[arg(long)]
+    pub out: PathBuf,
 }
 
 /// Arguments of `curves` and `scatter`.
@@ -89,6 +114,9 @@ pub struct PaperArgs {
     /// Test tasks of each scatter figure.
     #[arg(long, default_value_t = 100)]
     pub scatter_tasks: usize,
+    /// L-BFGS-B iteration cap of every run (default: 500 reach, 100 flip and rotate).
+    #[arg(long)]
+    pub max_iter: Option<usize>,
     /// Continue a killed run (every figure resumes where it stopped).
     #[arg(long)]
     pub resume: bool,
@@ -216,6 +244,27 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
             Ok(())
         }
         Which::Paper(a) => paper(a),
+        Which::Mapping(a) => {
+            let scenario = Scenario::from_name(&a.scenario)?;
+            let feature = scenario
+                .features()
+                .iter()
+                .position(|f| f.name == a.feature)
+                .with_context(|| {
+                    format!(
+                        "{scenario} has no feature {:?} (its features: {})",
+                        a.feature,
+                        scenario.feature_names().join(", ")
+                    )
+                })?;
+            let task = a.task.clone().unwrap_or_else(|| scenario.default_task());
+            scenario.check_features(&task)?;
+            let (net, _) = crate::net::model_for(scenario, a.model.as_deref())?;
+            let sweep = crate::experiment::sweep_feature(&net, &task, feature, a.points)?;
+            let (csv, png) = crate::experiment::write_mapping(&a.out, &net, &task, &sweep)?;
+            eprintln!("wrote {} and {}", csv.display(), png.display());
+            Ok(())
+        }
         Which::Merge(a) => {
             let parts = a
                 .dirs
@@ -250,7 +299,8 @@ fn paper(a: &PaperArgs) -> anyhow::Result<()> {
             (ExperimentKind::Scatter, a.scatter_tasks),
         ] {
             let dir = a.out.join(scenario.name()).join(kind.name());
-            let spec = ExperimentSpec::new(kind, scenario, tasks, a.seed);
+            let mut spec = ExperimentSpec::new(kind, scenario, tasks, a.seed);
+            spec.max_iter = a.max_iter.unwrap_or(spec.max_iter);
             let s = run_one(&spec, &dir, None, a.resume, a.quiet)?
                 .expect("an unsharded run has a summary");
             let cell = |m: &str| {

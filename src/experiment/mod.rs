@@ -1,11 +1,13 @@
 //! The paper's experiments on test tasks (never training tasks: a separate seed stream):
 //! `curves` (Fig. 3: the four methods' loss per episode), `scatter` (Fig. 5: controls only from
-//! the predicted P vs from P = 1), their outputs (results, CSV, PNG, summary), shards and merging.
+//! the predicted P vs from P = 1), `mapping` (each predicted P along one feature), their outputs (results, CSV, PNG, summary), shards and merging.
 
+pub mod mapping;
 pub mod outputs;
 pub mod results;
 pub mod run;
 
+pub use mapping::{MappingSweep, sweep_feature, write_mapping};
 pub use outputs::{MethodSummary, Summary, summarize, write_outputs};
 pub use results::{ExperimentKind, ExperimentResults, MethodRun, TaskOutcome};
 pub use run::{ExperimentSpec, merge, partial_path, results_path, run_experiment, run_task};

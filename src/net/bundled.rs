@@ -9,7 +9,10 @@ use crate::task::Scenario;
 fn bundled_text(scenario: Scenario) -> Option<(&'static str, &'static str)> {
     match scenario {
         Scenario::FingerReach => None,
-        Scenario::FlipBox => None,
+        Scenario::FlipBox => Some((
+            "flip_box.json",
+            include_str!("../../assets/models/flip_box.json"),
+        )),
         Scenario::RotatePlank => None,
     }
 }

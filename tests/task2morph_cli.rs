@@ -1,0 +1,226 @@
+//! The README's Task2Morph command lines, run as a person types them (a task vector that starts
+//! with a negative number, the bundled model by default), with short budgets.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_task2morph"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("t2m_t2mcli_{}_{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn ok(c: &mut Command) -> std::process::Output {
+    let out = c.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+#[test]
+fn design_task2morph_starts_from_the_bundled_prediction() {
+    let dir = tmp("design");
+    let out = dir.join("t2m.json");
+    ok(bin()
+        .args([
+            "design",
+            "--scenario",
+            "flip-box",
+            "--task",
+            "-19.744,2.779,7.346,3.785,5.468",
+            "--method",
+            "task2morph",
+            "--max-iter",
+            "3",
+            "--quiet",
+            "--no-report",
+            "--out",
+        ])
+        .arg(&out));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(v["method"], "task2morph");
+    assert!(v["model"].as_str().unwrap().starts_with("bundled:"), "{v}");
+    let net = task2morph::net::bundled_model(task2morph::task::Scenario::FlipBox)
+        .unwrap()
+        .unwrap();
+    let p0 = net.predict(&[-19.744, 2.779, 7.346, 3.785, 5.468]).unwrap();
+    let init: Vec<f64> = serde_json::from_value(v["init_morph"].clone()).unwrap();
+    assert_eq!(init, p0.to_vec());
+    // task2morph-f keeps the prediction frozen.
+    let outf = dir.join("t2mf.json");
+    ok(bin()
+        .args([
+            "design",
+            "--scenario",
+            "flip-box",
+            "--task",
+            "-19.744,2.779,7.346,3.785,5.468",
+            "--method",
+            "task2morph-f",
+            "--max-iter",
+            "2",
+            "--quiet",
+            "--no-report",
+            "--out",
+        ])
+        .arg(&outf));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&outf).unwrap()).unwrap();
+    let morph: Vec<f64> = serde_json::from_value(v["morph"].clone()).unwrap();
+    assert_eq!(morph, p0.to_vec());
+    // --init-morph with a network method is refused in one line.
+    let bad = bin()
+        .args([
+            "design",
+            "--scenario",
+            "flip-box",
+            "--method",
+            "task2morph",
+            "--init-morph",
+            "1,1,1,1,1,1,1,1,1",
+            "--out",
+        ])
+        .arg(dir.join("x.json"))
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--init-morph cannot be combined"));
+}
+
+#[test]
+fn sharded_experiment_curves_merge_like_the_readme_says() {
+    let dir = tmp("curves");
+    let run = |extra: &[&str], out: &str| {
+        ok(bin()
+            .args([
+                "experiment",
+                "curves",
+                "--scenario",
+                "flip-box",
+                "--tasks",
+                "2",
+                "--seed",
+                "2",
+                "--max-iter",
+                "2",
+                "--quiet",
+                "--out",
+            ])
+            .arg(dir.join(out))
+            .args(extra));
+    };
+    run(&["--shard", "0/2"], "part0");
+    run(&["--shard", "1/2"], "part1");
+    ok(bin()
+        .args(["experiment", "merge"])
+        .arg(dir.join("part0"))
+        .arg(dir.join("part1"))
+        .arg("--out")
+        .arg(dir.join("curves")));
+    run(&[], "whole");
+    let summary = |d: &str| -> serde_json::Value {
+        let mut v: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.join(d).join("summary.json")).unwrap(),
+        )
+        .unwrap();
+        for m in v["methods"].as_object_mut().unwrap().values_mut() {
+            m["mean_wall_time_s"] = serde_json::Value::Null;
+        }
+        v
+    };
+    assert_eq!(summary("curves"), summary("whole"));
+    for f in ["curves.png", "curves.csv", "results.json"] {
+        assert!(dir.join("curves").join(f).exists(), "{f}");
+    }
+    // A bad shard is one readable line.
+    let out = bin()
+        .args([
+            "experiment",
+            "scatter",
+            "--scenario",
+            "flip-box",
+            "--shard",
+            "2/2",
+            "--out",
+        ])
+        .arg(dir.join("bad"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("need 0 <= I < N"));
+}
+
+#[test]
+fn experiment_paper_writes_every_figure_and_the_summary_table() {
+    let dir = tmp("paper");
+    ok(bin()
+        .args([
+            "experiment",
+            "paper",
+            "--curves-tasks",
+            "1",
+            "--scatter-tasks",
+            "1",
+            "--max-iter",
+            "1",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&dir));
+    let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+    for s in ["finger-reach", "flip-box", "rotate-plank"] {
+        assert!(md.contains(&format!("| {s} | curves |")), "{md}");
+        assert!(dir.join(s).join("scatter").join("scatter.png").exists());
+    }
+}
+
+#[test]
+fn experiment_mapping_sweeps_one_feature() {
+    let dir = tmp("mapping");
+    ok(bin()
+        .args([
+            "experiment",
+            "mapping",
+            "--scenario",
+            "flip-box",
+            "--feature",
+            "c",
+            "--out",
+        ])
+        .arg(&dir));
+    let csv = std::fs::read_to_string(dir.join("mapping.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().collect();
+    assert_eq!(rows.len(), 61);
+    assert!(rows[0].starts_with("c,p_0"));
+    assert!(
+        rows[1].starts_with("2,") && rows[60].starts_with("9,"),
+        "{} .. {}",
+        rows[1],
+        rows[60]
+    );
+    assert!(dir.join("mapping.png").exists());
+    let out = bin()
+        .args([
+            "experiment",
+            "mapping",
+            "--scenario",
+            "flip-box",
+            "--feature",
+            "zz",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no feature \"zz\""));
+}
