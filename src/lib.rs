@@ -2,15 +2,22 @@
 //!
 //! A differentiable articulated rigid-body simulator with penalty contact ([`sim`]),
 //! cage-based finger morphology, bounded L-BFGS-B co-design and the Task2Morph
-//! task-to-morphology mapping, and the design [`studio`] (egui).
+//! task-to-morphology mapping, and the design studio (egui, module `studio`).
+//!
+//! Cargo features (both on by default): `studio` (the egui studio, module `studio`, and the
+//! `studio` subcommand) and `rerun` (Rerun recordings, module `record`, and `design
+//! --save/--spawn/--connect`). Without them (`--no-default-features`) the crate is the headless
+//! core: simulator, morphology, co-design, reports and the rest of the command line.
 #![warn(missing_docs)]
 
 pub mod cli;
 pub mod fs;
 pub mod morph;
 pub mod optim;
+#[cfg(feature = "rerun")]
 pub mod record;
 pub mod report;
 pub mod sim;
+#[cfg(feature = "studio")]
 pub mod studio;
 pub mod task;

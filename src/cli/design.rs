@@ -51,12 +51,15 @@ pub struct DesignArgs {
     #[arg(long)]
     pub no_report: bool,
     /// Save a Rerun recording of the run to this `.rrd` file.
+    #[cfg(feature = "rerun")]
     #[arg(long, conflicts_with_all = ["spawn", "connect"])]
     pub save: Option<PathBuf>,
     /// Stream the run to a newly spawned Rerun viewer (`rerun` on PATH).
+    #[cfg(feature = "rerun")]
     #[arg(long, conflicts_with = "connect")]
     pub spawn: bool,
     /// Stream the run to a running Rerun viewer at ADDR (`host:port` or a `rerun+http://` URL).
+    #[cfg(feature = "rerun")]
     #[arg(long, value_name = "ADDR")]
     pub connect: Option<String>,
 }
@@ -65,6 +68,7 @@ pub struct DesignArgs {
 struct Observers {
     progress: Progress,
     log: EpisodeLog,
+    #[cfg(feature = "rerun")]
     recorder: Option<crate::record::RunRecorder>,
 }
 
@@ -72,10 +76,12 @@ impl EpisodeObserver for Observers {
     fn on_episode(&mut self, task: &Task, ep: &EpisodeRecord<'_>) {
         self.progress.on_episode(task, ep);
         self.log.on_episode(task, ep);
+        #[cfg(feature = "rerun")]
         if let Some(r) = &mut self.recorder {
             r.on_episode(task, ep);
         }
     }
+    #[cfg(feature = "rerun")]
     fn on_best(&mut self, task: &Task, ep: &EpisodeRecord<'_>) {
         if let Some(r) = &mut self.recorder {
             r.on_best(task, ep);
@@ -129,34 +135,18 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
             .context("progress bar template")?
             .progress_chars("=> "),
     );
-    let recorder = if let Some(path) = &args.save {
-        Some(
-            crate::record::Recorder::save(path)
-                .with_context(|| format!("opening {}", path.display()))?,
-        )
-    } else if args.spawn {
-        Some(
-            crate::record::Recorder::spawn()
-                .context("spawning a Rerun viewer (is `rerun` on PATH?)")?,
-        )
-    } else if let Some(addr) = &args.connect {
-        Some(
-            crate::record::Recorder::connect(addr)
-                .with_context(|| format!("connecting to a Rerun viewer at {addr}"))?,
-        )
-    } else {
-        None
-    };
     let mut observers = Observers {
         progress: Progress {
             bar,
             best: f64::INFINITY,
         },
         log: EpisodeLog::new(task.scenario),
-        recorder: recorder.map(crate::record::RunRecorder::new),
+        #[cfg(feature = "rerun")]
+        recorder: open_recorder(args)?.map(crate::record::RunRecorder::new),
     };
     let result = codesign(&task, &options, &mut observers)?;
     observers.progress.bar.finish_and_clear();
+    #[cfg(feature = "rerun")]
     if let Some(r) = observers.recorder.take() {
         r.finish(&task).context("writing the Rerun recording")?;
     }
@@ -188,6 +178,29 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
         written
     );
     Ok(())
+}
+
+// the Rerun recorder of `--save`, `--spawn` or `--connect`, if one was asked for.
+#[cfg(feature = "rerun")]
+fn open_recorder(args: &DesignArgs) -> anyhow::Result<Option<crate::record::Recorder>> {
+    Ok(if let Some(path) = &args.save {
+        Some(
+            crate::record::Recorder::save(path)
+                .with_context(|| format!("opening {}", path.display()))?,
+        )
+    } else if args.spawn {
+        Some(
+            crate::record::Recorder::spawn()
+                .context("spawning a Rerun viewer (is `rerun` on PATH?)")?,
+        )
+    } else if let Some(addr) = &args.connect {
+        Some(
+            crate::record::Recorder::connect(addr)
+                .with_context(|| format!("connecting to a Rerun viewer at {addr}"))?,
+        )
+    } else {
+        None
+    })
 }
 
 /// The per-episode CSV and the loss plot beside a result file: `run.json` gives

@@ -8,6 +8,7 @@ pub mod eval;
 pub mod export;
 pub mod gen_assets;
 pub mod scenarios;
+#[cfg(feature = "studio")]
 pub mod studio;
 
 /// Task-inspired robot morphology: simulator, finger morphology and co-design.
@@ -35,6 +36,7 @@ pub enum Commands {
     /// List the scenarios, their task features and loss terms.
     Scenarios(scenarios::ScenariosArgs),
     /// Open the design studio (the default when no subcommand is given).
+    #[cfg(feature = "studio")]
     Studio(studio::StudioArgs),
 }
 
@@ -48,8 +50,14 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Commands::Design(args)) => design::run(&args),
         Some(Commands::Scenarios(args)) => scenarios::run(&args),
         Some(Commands::Bench(args)) => bench::run(&args),
+        #[cfg(feature = "studio")]
         Some(Commands::Studio(args)) => studio::run(&args),
+        #[cfg(feature = "studio")]
         None => studio::run(&studio::StudioArgs::default()),
+        #[cfg(not(feature = "studio"))]
+        None => anyhow::bail!(
+            "this build has no studio (built without the `studio` feature); see `task2morph --help`"
+        ),
     }
 }
 
