@@ -9,7 +9,7 @@ use rerun::external::arrow::array::Array as _;
 use rerun::log::{Chunk, LogMsg};
 use task2morph::morph::{ComponentLibrary, DesignBounds, finger_geometry};
 use task2morph::record::from_sim::attach_finger_meshes;
-use task2morph::record::{EpisodeRecord, Recorder, paths, rollout_record_from_sim};
+use task2morph::record::{EpisodeEntry, Recorder, paths, rollout_record_from_sim};
 use task2morph::sim::{RecordOptions, simulate, testbeds::flip_box};
 
 const EPISODES: u64 = 4;
@@ -110,7 +110,7 @@ fn design_run_round_trips_through_rrd() {
             let loss = terms.iter().map(|t| t.1).sum();
             rec.log_episode(
                 e,
-                &EpisodeRecord {
+                &EpisodeEntry {
                     loss,
                     terms: &terms,
                     morph: &p,

@@ -73,7 +73,7 @@ pub enum BodyRole {
 
 /// One of the 13 finger bodies: its component, cage (structure index 0..8) and role.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct BodySpec {
+pub struct FingerBody {
     /// Component mesh name.
     pub component: &'static str,
     /// Structure (cage) index 0..8: palm, k, j0, p0, j1, p1, j2, p2, tip.
@@ -81,12 +81,12 @@ pub struct BodySpec {
     /// Role in the cage.
     pub role: BodyRole,
     /// Joint type to the parent body, as in scenarios.md §2.1.
-    pub joint: JointKind,
+    pub joint: FingerJoint,
 }
 
 /// Joint between a body and its parent (scenarios.md §2.1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum JointKind {
+pub enum FingerJoint {
     /// The root joint (joint0), defined by the scenario.
     Root,
     /// Rigid.
@@ -100,9 +100,9 @@ const fn body(
     component: &'static str,
     structure: usize,
     role: BodyRole,
-    joint: JointKind,
-) -> BodySpec {
-    BodySpec {
+    joint: FingerJoint,
+) -> FingerBody {
+    FingerBody {
         component,
         structure,
         role,
@@ -111,10 +111,10 @@ const fn body(
 }
 
 /// The 13 bodies body0..body12 of scenarios.md §2.1.
-pub const BODIES: [BodySpec; NUM_BODIES] = {
+pub const BODIES: [FingerBody; NUM_BODIES] = {
     use BodyRole::*;
-    use JointKind::*;
-    const Y: JointKind = Revolute([0, 1, 0]);
+    use FingerJoint::*;
+    const Y: FingerJoint = Revolute([0, 1, 0]);
     [
         body("palm", 0, Whole, Root),
         body("knuckle_parent", 1, Parent, Fixed),
@@ -242,7 +242,7 @@ fn hinge(structure: usize) -> f64 {
 }
 
 // x of a body's joint frame in its cage coordinates: the parent interface, or the hinge for a child.
-fn frame_x<T: Scalar>(b: &BodySpec, d: &CageDims<T>) -> T {
+fn frame_x<T: Scalar>(b: &FingerBody, d: &CageDims<T>) -> T {
     match b.role {
         BodyRole::Child => d.x0 + hinge(b.structure),
         _ => d.x0,
@@ -455,7 +455,7 @@ pub fn sim_params_with_jacobian(
 #[derive(Clone, Debug, PartialEq)]
 pub struct BodyGeometry {
     /// The body's place in the finger.
-    pub spec: BodySpec,
+    pub spec: FingerBody,
     /// Deformed mesh in cage coordinates (shares the rest mesh's triangles).
     pub mesh: TriMesh,
     /// Deformed cage handles in cage coordinates (documented order).

@@ -15,7 +15,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::design::{BODIES, DesignBounds, JointKind, finger_geometry, finger_sim_params};
+use super::design::{BODIES, DesignBounds, FingerJoint, finger_geometry, finger_sim_params};
 use super::obj_io::write_obj;
 use super::{ComponentLibrary, MorphError, fs::write_atomic};
 
@@ -86,7 +86,7 @@ pub fn export_finger(
         let origin = format!(r#"<origin xyz="{} {} {}" rpy="0 0 0"/>"#, t[0], t[1], t[2]);
         let links = format!(r#"<parent link="body{}"/><child link="body{i}"/>"#, i - 1);
         match b.joint {
-            JointKind::Revolute(a) => {
+            FingerJoint::Revolute(a) => {
                 let _ = writeln!(
                     u,
                     r#"  <joint name="joint{i}" type="revolute">{origin}{links}<axis xyz="{} {} {}"/><limit lower="{}" upper="{}" effort="6e5" velocity="100"/><dynamics damping="1e5"/></joint>"#,

@@ -4,7 +4,7 @@ use crate::morph::FingerGeometry;
 
 /// One co-design episode: its loss, named loss terms, morphology and deformed finger.
 #[derive(Clone, Copy, Debug)]
-pub struct EpisodeRecord<'a> {
+pub struct EpisodeEntry<'a> {
     /// Total loss.
     pub loss: f64,
     /// Named loss terms (each becomes a series under [`super::paths::LOSS_TERMS`]).

@@ -1,7 +1,7 @@
 //! Rerun recordings of design runs.
 //!
 //! A [`Recorder`] streams a co-design run to a Rerun viewer (spawned or connected to) or saves it
-//! as an `.rrd` file. Per episode ([`EpisodeRecord`]) it logs the deformed finger meshes and
+//! as an `.rrd` file. Per episode ([`EpisodeEntry`]) it logs the deformed finger meshes and
 //! cages, the loss and each loss term, and the morphology parameters on the `episode` timeline;
 //! for the best episode so far ([`RolloutRecord`]) it logs the rollout over the `sim_time`
 //! timeline: link poses, object boxes, contact points with their force vectors, the fingertip
@@ -18,7 +18,7 @@ pub mod recorder;
 pub mod rollout;
 pub mod run_observer;
 
-pub use episode::EpisodeRecord;
+pub use episode::EpisodeEntry;
 pub use error::RecordError;
 pub use from_sim::rollout_record_from_sim;
 pub use layout::{default_blueprint, write_layout};

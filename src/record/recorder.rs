@@ -9,7 +9,7 @@ use super::convert::{
     box_strips, cage_strips, f32x3, mesh3d, points_f32, rotation_columns, vertex_normals,
 };
 use super::paths::{self, EPISODE_TIMELINE, SIM_TIME_TIMELINE};
-use super::{APP_ID, EpisodeRecord, Pose, RecordError, RolloutRecord, layout};
+use super::{APP_ID, EpisodeEntry, Pose, RecordError, RolloutRecord, layout};
 
 /// Colour of the finger meshes.
 const FINGER_RGB: [u8; 3] = [200, 160, 110];
@@ -83,7 +83,7 @@ impl Recorder {
 
     /// Logs one episode at `episode`: loss, loss terms and morphology as time series, and the
     /// deformed finger meshes and cages (finger frame).
-    pub fn log_episode(&mut self, episode: u64, ep: &EpisodeRecord<'_>) -> Result<(), RecordError> {
+    pub fn log_episode(&mut self, episode: u64, ep: &EpisodeEntry<'_>) -> Result<(), RecordError> {
         let rec = &self.rec;
         rec.disable_timeline(SIM_TIME_TIMELINE);
         rec.set_time_sequence(EPISODE_TIMELINE, episode as i64);

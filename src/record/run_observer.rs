@@ -2,9 +2,9 @@
 //! when the loss improves, the best rollout so far.
 
 use crate::morph::finger_geometry;
-use crate::task::{EpisodeObserver, EpisodeRecord as TaskEpisode, Scenario, Task};
+use crate::task::{EpisodeObserver, EpisodeRecord, Scenario, Task};
 
-use super::episode::EpisodeRecord;
+use super::episode::EpisodeEntry;
 use super::error::RecordError;
 use super::from_sim::{attach_finger_meshes, rollout_record_from_sim};
 use super::recorder::Recorder;
@@ -85,10 +85,10 @@ impl RunRecorder {
 }
 
 impl EpisodeObserver for RunRecorder {
-    fn on_episode(&mut self, task: &Task, ep: &TaskEpisode<'_>) {
+    fn on_episode(&mut self, task: &Task, ep: &EpisodeRecord<'_>) {
         let geometry = finger_geometry(ep.morph, task.lib, &task.bounds).ok();
         let terms: Vec<(String, f64)> = ep.terms.iter().map(|(k, v)| (k.to_string(), *v)).collect();
-        let record = EpisodeRecord {
+        let record = EpisodeEntry {
             loss: ep.loss,
             terms: &terms,
             morph: ep.morph,
@@ -102,7 +102,7 @@ impl EpisodeObserver for RunRecorder {
         }
     }
 
-    fn on_best(&mut self, task: &Task, ep: &TaskEpisode<'_>) {
+    fn on_best(&mut self, task: &Task, ep: &EpisodeRecord<'_>) {
         let due = match self.last_best {
             None => true,
             Some(last) => ep.index >= last + self.best_interval,

@@ -18,7 +18,7 @@ use super::scalar::Dual;
 use super::testbeds::{finger_reach, flip_box};
 
 /// A benchmark episode: model, controls and 9 design tangent directions.
-pub struct Episode {
+pub struct BenchEpisode {
     /// The model.
     pub model: Model,
     /// Per-step inputs.
@@ -57,12 +57,12 @@ fn held_controls(
 }
 
 /// The Flip Box benchmark episode: box 5×5×5 hinged at (15, 0), 30 knots × 5 steps.
-pub fn flip_episode() -> Result<Episode, SimError> {
+pub fn flip_episode() -> Result<BenchEpisode, SimError> {
     let mut model = flip_box(15.0, 0.0, [5.0, 5.0, 5.0], 1.0)?;
     model.set_contact_onset(0.01);
     let controls = held_controls(30, 5, model.nu, -0.3, 0.3, 7);
     let design = random_tangents(&model.design, 8);
-    Ok(Episode {
+    Ok(BenchEpisode {
         model,
         controls,
         design,
@@ -70,11 +70,11 @@ pub fn flip_episode() -> Result<Episode, SimError> {
 }
 
 /// The reach benchmark episode: 30 knots × 20 steps = 600 steps, 4 inputs.
-pub fn reach_episode() -> Result<Episode, SimError> {
+pub fn reach_episode() -> Result<BenchEpisode, SimError> {
     let model = finger_reach()?;
     let controls = held_controls(30, 20, model.nu, -0.5, 0.5, 9);
     let design = random_tangents(&model.design, 10);
-    Ok(Episode {
+    Ok(BenchEpisode {
         model,
         controls,
         design,
@@ -119,7 +119,7 @@ pub fn episode_loss<const K: usize>(r: &Rollout<K>, controls: &[Vec<f64>]) -> (f
 }
 
 /// Runs the episode's forward pass only (no tape); returns the loss.
-pub fn forward(e: &Episode) -> Result<f64, SimError> {
+pub fn forward(e: &BenchEpisode) -> Result<f64, SimError> {
     let n = e.model.ndof;
     let r = simulate(
         &e.model,
@@ -132,7 +132,7 @@ pub fn forward(e: &Episode) -> Result<f64, SimError> {
 }
 
 /// Runs forward with the tape and the adjoint pass; returns the loss and the gradients.
-pub fn forward_backward(e: &Episode) -> Result<(f64, Gradients<9>), SimError> {
+pub fn forward_backward(e: &BenchEpisode) -> Result<(f64, Gradients<9>), SimError> {
     let n = e.model.ndof;
     let tape = RecordOptions {
         tape: true,

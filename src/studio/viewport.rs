@@ -57,7 +57,7 @@ pub struct FrameStats {
 
 /// The deformed finger in world (finger-frame) coordinates, in `f32`, ready to project.
 #[derive(Clone, Debug, Default)]
-struct Scene {
+struct FingerBuffers {
     /// All vertices of all bodies.
     positions: Vec<[f32; 3]>,
     /// Unit vertex normals (area weighted).
@@ -88,7 +88,7 @@ struct CachedFrame {
 pub struct Viewport {
     camera: OrbitCamera,
     home: OrbitCamera,
-    scene: Scene,
+    scene: FingerBuffers,
     scene_rev: Option<u64>,
     cache: Option<CachedFrame>,
     stats: FrameStats,
@@ -100,7 +100,7 @@ impl Viewport {
     // a viewport whose home camera frames the given geometry.
     /// A viewport whose home camera frames `geometry`.
     pub fn new(geometry: &FingerGeometry) -> Self {
-        let mut scene = Scene::default();
+        let mut scene = FingerBuffers::default();
         scene.rebuild(geometry);
         let (lo, hi) = bounds(&scene.positions);
         let centre = [
@@ -284,7 +284,7 @@ impl Viewport {
     }
 }
 
-impl Scene {
+impl FingerBuffers {
     // copy the deformed meshes (finger frame, q = 0) and one cage per structure into f32 buffers.
     fn rebuild(&mut self, g: &FingerGeometry) {
         self.positions.clear();

@@ -13,7 +13,7 @@ use serde::Serialize;
 use super::controls::ControlInit;
 use super::episode::{Episode, GradientMode};
 use super::error::TaskError;
-use super::scenario::Task;
+use super::Task;
 use crate::optim::{LbfgsbOptions, OptimError, StopReason, minimize_bounded};
 
 /// A co-design method.

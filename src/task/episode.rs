@@ -4,7 +4,7 @@
 
 use super::controls::check_controls;
 use super::error::TaskError;
-use super::scenario::Task;
+use super::Task;
 use crate::morph::sim_params_with_jacobian;
 use crate::sim::scalar::Dual;
 use crate::sim::{

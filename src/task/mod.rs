@@ -1,4 +1,5 @@
-//! Tasks: the scenario table (Finger Reach, Flip Box, Rotate Plank), scene description files,
+//! Tasks: the scenario registry (Finger Reach, Flip Box, Rotate Plank; one file each under
+//! [`scenarios`]), scene description files and the model they build ([`scene_model`]),
 //! control parameterisation, episodes (loss and exact gradients) and co-design runs.
 //!
 //! ```no_run
@@ -13,8 +14,10 @@ pub mod codesign;
 pub mod controls;
 pub mod episode;
 pub mod error;
-pub mod scenario;
+pub mod instance;
+pub mod scenarios;
 pub mod scene;
+pub mod scene_model;
 
 pub use codesign::{
     CodesignOptions, CodesignResult, EpisodeObserver, EpisodeRecord, Method, NoObserver, codesign,
@@ -22,5 +25,6 @@ pub use codesign::{
 pub use controls::ControlInit;
 pub use episode::{Episode, GradientMode};
 pub use error::TaskError;
-pub use scenario::{Feature, LossTerm, Scenario, Task};
+pub use instance::Task;
+pub use scenarios::{Admission, Feature, LossEval, LossTerm, Scenario, ScenarioDef};
 pub use scene::Scene;

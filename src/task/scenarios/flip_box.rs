@@ -1,0 +1,66 @@
+//! Flip Box: flip a box hinged about an edge by 90° (scenarios.md §3.2, §8).
+
+use std::f64::consts::FRAC_PI_2;
+
+use super::{Admission, Feature, LossEval, LossTerm, ScenarioDef, effort, feat, sub3};
+use crate::sim::StepState;
+use crate::task::Task;
+
+/// Flip Box.
+pub(super) const DEF: ScenarioDef = ScenarioDef {
+    name: "flip-box",
+    aliases: &["flip"],
+    features: &FEATURES,
+    loss_terms: &LOSS_TERMS,
+    scene_file: "flip_box.ron",
+    scene_text: include_str!("../../../assets/scenes/flip_box.ron"),
+    default_task: &[15.0, 0.0, 5.0, 5.0, 5.0],
+    admission: Admission {
+        term: "f_flip",
+        threshold: 30.0,
+    },
+    task_loss,
+};
+
+/// The box's hinge position and size, in cm.
+const FEATURES: [Feature; 5] = [
+    feat("x", "box hinge x", -25.0, 25.0),
+    feat("y", "box hinge y", -5.0, 5.0),
+    feat("a", "box size along x", 2.0, 9.0),
+    feat("b", "box size along y", 2.0, 9.0),
+    feat("c", "box height", 2.0, 9.0),
+];
+
+const LOSS_TERMS: [LossTerm; 3] = [
+    effort(5.0),
+    LossTerm {
+        name: "f_touch",
+        weight: 1.0,
+        description: "Σ_{i<15} |x_ee(i) − x_box(i)|²",
+    },
+    LossTerm {
+        name: "f_flip",
+        weight: 50.0,
+        description: "Σ_i (θ(i) − π/2)²",
+    },
+];
+
+// f_touch = Σ_{i<n/2} |x_ee(i) − x_box(i)|², f_flip = Σ_i (θ(i) − π/2)², and their partials.
+fn task_loss(task: &Task, states: &[StepState], out: &mut LossEval) {
+    let ss = task.scene.sub_steps;
+    let n = task.control_steps();
+    let nq = task.model.ndof;
+    let (wt, wf) = (LOSS_TERMS[1].weight, LOSS_TERMS[2].weight);
+    for i in 0..n {
+        let t = (i + 1) * ss;
+        if i < n / 2 {
+            let d = sub3(&states[t].variables[0], &states[t].variables[1]);
+            out.terms[1] += d.iter().map(|x| x * x).sum::<f64>();
+            out.dvar[t][0] = [2.0 * wt * d[0], 2.0 * wt * d[1], 2.0 * wt * d[2]];
+            out.dvar[t][1] = [-2.0 * wt * d[0], -2.0 * wt * d[1], -2.0 * wt * d[2]];
+        }
+        let e = states[t].q[nq - 1] - FRAC_PI_2;
+        out.terms[2] += e * e;
+        out.dq[t][nq - 1] = 2.0 * wf * e;
+    }
+}

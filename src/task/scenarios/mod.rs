@@ -1,0 +1,320 @@
+//! The scenario registry: Finger Reach, Flip Box and Rotate Plank (scenarios.md §3, §6, §8, §9).
+//!
+//! Each scenario is one file holding everything that makes it that scenario: its task features
+//! (names, units, ranges: the paper's Table I), its loss terms and weights, its embedded scene
+//! file, its default (test-script) task, its loss and the admission test of Task2Morph training.
+//! That file exports one constant, a [`ScenarioDef`]; the [`scenarios!`] table below is the one
+//! registry: it declares the [`Scenario`] enum, [`Scenario::ALL`] (what the CLI, the studio and the
+//! tests list) and the lookup of each scenario's definition.
+//!
+//! # Adding a fourth scenario
+//!
+//! One new file and one registry line. The file `src/task/scenarios/push_block.rs`:
+//!
+//! ```ignore
+//! //! Push Block: push a block along the ground to a target.
+//! use super::{Admission, Feature, LossEval, LossTerm, ScenarioDef, effort, feat};
+//! use crate::sim::StepState;
+//! use crate::task::Task;
+//!
+//! pub(super) const DEF: ScenarioDef = ScenarioDef {
+//!     name: "push-block",
+//!     aliases: &["push"],
+//!     features: &[feat("x", "target x", 0.0, 20.0)],
+//!     loss_terms: &[effort(1.0), LossTerm { name: "f_push", weight: 10.0, description: "…" }],
+//!     scene_file: "push_block.ron",
+//!     scene_text: include_str!("../../../assets/scenes/push_block.ron"),
+//!     default_task: &[10.0],
+//!     admission: Admission { term: "f_push", threshold: 1.0 },
+//!     task_loss,
+//! };
+//!
+//! // the task terms of a rollout (terms[1..], with their partials).
+//! fn task_loss(task: &Task, states: &[StepState], out: &mut LossEval) { /* … */ }
+//! ```
+//!
+//! and in the table below the line `PushBlock => push_block,` (with its `///` doc line). The
+//! CLI (`--scenario push-block`, `task2morph scenarios`), the studio and the tests that iterate
+//! [`Scenario::ALL`] pick it up.
+
+use std::path::Path;
+
+use super::error::TaskError;
+use super::scene::Scene;
+use super::Task;
+use crate::sim::StepState;
+
+mod finger_reach;
+mod flip_box;
+mod rotate_plank;
+
+/// A named task feature with its unit and admissible range (the paper's Table I).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Feature {
+    /// Name (as used in scene expressions).
+    pub name: &'static str,
+    /// Unit.
+    pub unit: &'static str,
+    /// What it is.
+    pub description: &'static str,
+    /// Inclusive range `[lo, hi]`.
+    pub range: (f64, f64),
+}
+
+/// A feature in centimetres with its range `[lo, hi]`.
+pub const fn feat(name: &'static str, description: &'static str, lo: f64, hi: f64) -> Feature {
+    Feature {
+        name,
+        unit: "cm",
+        description,
+        range: (lo, hi),
+    }
+}
+
+/// A named loss term: its weight in the total loss.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LossTerm {
+    /// Name (`f_u`, `f_task`, `f_touch`, `f_flip`, `f_rotate`).
+    pub name: &'static str,
+    /// Weight in the loss (the reported term is unweighted).
+    pub weight: f64,
+    /// What it measures.
+    pub description: &'static str,
+}
+
+/// The effort term `f_u` every scenario has first, with its weight.
+pub const fn effort(weight: f64) -> LossTerm {
+    LossTerm {
+        name: "f_u",
+        weight,
+        description: "Σ_i |u_i|², u = tanh(a)",
+    }
+}
+
+/// The admission test of Task2Morph training (scenarios.md §6): a design run's result enters
+/// the training buffer when its unweighted term `term` is at most `threshold`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Admission {
+    /// The unweighted loss term compared (one of the scenario's [`LossTerm`] names).
+    pub term: &'static str,
+    /// The largest admitted value.
+    pub threshold: f64,
+}
+
+/// The loss of one rollout: value, unweighted terms, and its partials.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LossEval {
+    /// Total (weighted) loss.
+    pub loss: f64,
+    /// Unweighted terms, in [`Scenario::loss_terms`] order.
+    pub terms: Vec<f64>,
+    /// ∂L/∂q per state (states 0..=T).
+    pub dq: Vec<Vec<f64>>,
+    /// ∂L/∂variables per state.
+    pub dvar: Vec<Vec<[f64; 3]>>,
+    /// Explicit ∂L/∂u per control step (the effort term).
+    pub du_explicit: Vec<Vec<f64>>,
+}
+
+/// The task terms of a scenario's loss: adds `terms[1..]` (unweighted) and their weighted
+/// partials `dq`, `dvar` to `out`, for the states of a rollout of `task`.
+pub type TaskLossFn = fn(task: &Task, states: &[StepState], out: &mut LossEval);
+
+/// Everything that defines a scenario (one constant per scenario file).
+#[derive(Clone, Copy, Debug)]
+pub struct ScenarioDef {
+    /// CLI name (`finger-reach`).
+    pub name: &'static str,
+    /// Other accepted names (`reach`).
+    pub aliases: &'static [&'static str],
+    /// The task features.
+    pub features: &'static [Feature],
+    /// The loss terms in reporting order; the first is the effort term [`effort`].
+    pub loss_terms: &'static [LossTerm],
+    /// The scene file name under `assets/scenes/`.
+    pub scene_file: &'static str,
+    /// The embedded scene file text.
+    pub scene_text: &'static str,
+    /// The fixed task of the reference's test scripts.
+    pub default_task: &'static [f64],
+    /// The admission test of Task2Morph training.
+    pub admission: Admission,
+    /// The task terms of the loss.
+    pub task_loss: TaskLossFn,
+}
+
+// the registry: declares `Scenario` with one variant per line, `Scenario::ALL` and `Scenario::def`.
+macro_rules! scenarios {
+    ($($(#[$doc:meta])* $variant:ident => $module:ident,)+) => {
+        /// The scenarios (one file each under `task/scenarios/`).
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        pub enum Scenario {
+            $($(#[$doc])* $variant,)+
+        }
+
+        impl Scenario {
+            /// Every scenario, in registry order.
+            pub const ALL: [Scenario; [$(stringify!($variant)),+].len()] = [$(Scenario::$variant),+];
+
+            /// The definition of this scenario (its file's constant).
+            pub fn def(self) -> &'static ScenarioDef {
+                match self {
+                    $(Scenario::$variant => &$module::DEF,)+
+                }
+            }
+        }
+    };
+}
+
+scenarios! {
+    /// Finger Reach: the fingertip visits 4 targets in turn.
+    FingerReach => finger_reach,
+    /// Flip Box: flip a box hinged about an edge by 90°.
+    FlipBox => flip_box,
+    /// Rotate Plank: rotate a plank on a stake by −90°.
+    RotatePlank => rotate_plank,
+}
+
+impl Scenario {
+    /// CLI name.
+    pub fn name(self) -> &'static str {
+        self.def().name
+    }
+
+    /// Looks a scenario up by its CLI name or an alias (`reach`, `flip`, `rotate`); case and
+    /// `_` for `-` do not matter.
+    pub fn from_name(name: &str) -> Result<Scenario, TaskError> {
+        let n = name.to_ascii_lowercase().replace('_', "-");
+        Scenario::ALL
+            .into_iter()
+            .find(|s| s.def().name == n || s.def().aliases.contains(&n.as_str()))
+            .ok_or_else(|| TaskError::UnknownScenario(name.to_string()))
+    }
+
+    /// The task features.
+    pub fn features(self) -> &'static [Feature] {
+        self.def().features
+    }
+
+    /// Feature names.
+    pub fn feature_names(self) -> Vec<&'static str> {
+        self.features().iter().map(|f| f.name).collect()
+    }
+
+    /// The loss terms, in reporting order.
+    pub fn loss_terms(self) -> &'static [LossTerm] {
+        self.def().loss_terms
+    }
+
+    /// The admission test of Task2Morph training as `(term name, threshold)`: a result is
+    /// admitted when that unweighted term is at most the threshold (scenarios.md §6: reach
+    /// `f_task ≤ 200`, flip `f_flip ≤ 30`, rotate `f_rotate ≤ 2`).
+    pub fn admission(self) -> (&'static str, f64) {
+        let a = self.def().admission;
+        (a.term, a.threshold)
+    }
+
+    /// The embedded scene file text.
+    pub fn scene_text(self) -> &'static str {
+        self.def().scene_text
+    }
+
+    /// The scene file name under `assets/scenes/`.
+    pub fn scene_file(self) -> &'static str {
+        self.def().scene_file
+    }
+
+    /// The embedded scene.
+    pub fn scene(self) -> Result<Scene, TaskError> {
+        Scene::parse(
+            self.scene_text(),
+            &format!("<embedded>/assets/scenes/{}", self.scene_file()),
+            &self.feature_names(),
+        )
+    }
+
+    /// A scene from a file.
+    pub fn load_scene(self, path: &Path) -> Result<Scene, TaskError> {
+        Scene::load(path, &self.feature_names())
+    }
+
+    /// The fixed task of the reference's test scripts: reach DH's 4 targets, flip (15, 0, 5, 5, 5),
+    /// rotate the seed-9 stake (8.52, −4.4).
+    pub fn default_task(self) -> Vec<f64> {
+        self.def().default_task.to_vec()
+    }
+
+    /// Checks a feature vector: length, finiteness and ranges; the error names the feature.
+    pub fn check_features(self, values: &[f64]) -> Result<(), TaskError> {
+        let feats = self.features();
+        if values.len() != feats.len() {
+            return Err(TaskError::FeatureCount {
+                scenario: self.name(),
+                expected: feats.len(),
+                names: self.feature_names().join(","),
+                found: values.len(),
+            });
+        }
+        for (f, &v) in feats.iter().zip(values) {
+            if !v.is_finite() {
+                return Err(TaskError::Feature {
+                    name: f.name.to_string(),
+                    value: v,
+                    reason: "not a finite number".into(),
+                });
+            }
+            if v < f.range.0 || v > f.range.1 {
+                return Err(TaskError::Feature {
+                    name: f.name.to_string(),
+                    value: v,
+                    reason: format!(
+                        "outside its range [{}, {}] {} ({})",
+                        f.range.0, f.range.1, f.unit, f.description
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+impl std::fmt::Display for Scenario {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// `a − b`.
+pub(crate) fn sub3(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// `|d|`.
+pub(crate) fn norm3(d: &[f64; 3]) -> f64 {
+    (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Scenario;
+
+    #[test]
+    fn registry_names_aliases_and_admission_terms_are_consistent() {
+        for s in Scenario::ALL {
+            assert_eq!(Scenario::from_name(s.name()).unwrap(), s);
+            for a in s.def().aliases {
+                assert_eq!(Scenario::from_name(&a.to_uppercase()).unwrap(), s);
+            }
+            let (term, threshold) = s.admission();
+            assert!(s.loss_terms().iter().any(|t| t.name == term), "{s}: {term}");
+            assert!(threshold > 0.0);
+            assert_eq!(s.loss_terms()[0].name, "f_u");
+            s.check_features(&s.default_task()).unwrap();
+        }
+        assert_eq!(Scenario::from_name("flip_box").unwrap(), Scenario::FlipBox);
+        assert!(Scenario::from_name("push").is_err());
+        assert_eq!(Scenario::FingerReach.admission(), ("f_task", 200.0));
+        assert_eq!(Scenario::FlipBox.admission(), ("f_flip", 30.0));
+        assert_eq!(Scenario::RotatePlank.admission(), ("f_rotate", 2.0));
+    }
+}

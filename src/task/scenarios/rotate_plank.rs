@@ -1,0 +1,63 @@
+//! Rotate Plank: rotate a plank on a stake by −90° (scenarios.md §3.3, §8).
+
+use std::f64::consts::FRAC_PI_2;
+
+use super::{Admission, Feature, LossEval, LossTerm, ScenarioDef, effort, feat, sub3};
+use crate::sim::StepState;
+use crate::task::Task;
+
+/// Rotate Plank.
+pub(super) const DEF: ScenarioDef = ScenarioDef {
+    name: "rotate-plank",
+    aliases: &["rotate"],
+    features: &FEATURES,
+    loss_terms: &LOSS_TERMS,
+    scene_file: "rotate_plank.ron",
+    scene_text: include_str!("../../../assets/scenes/rotate_plank.ron"),
+    default_task: &[8.52, -4.4],
+    admission: Admission {
+        term: "f_rotate",
+        threshold: 2.0,
+    },
+    task_loss,
+};
+
+/// The stake position, in cm.
+const FEATURES: [Feature; 2] = [
+    feat("x", "stake x", -5.0, 25.0),
+    feat("y", "stake y", -10.0, 10.0),
+];
+
+const LOSS_TERMS: [LossTerm; 3] = [
+    effort(5.0),
+    LossTerm {
+        name: "f_touch",
+        weight: 0.1,
+        description: "Σ_i |x_ee(i) − x_stake|²",
+    },
+    LossTerm {
+        name: "f_rotate",
+        weight: 1000.0,
+        description: "(θ_T + π/2)²",
+    },
+];
+
+// f_touch = Σ_i |x_ee(i) − x_stake|², f_rotate = (θ_T + π/2)² at the last control step, and
+// their partials.
+fn task_loss(task: &Task, states: &[StepState], out: &mut LossEval) {
+    let ss = task.scene.sub_steps;
+    let n = task.control_steps();
+    let nq = task.model.ndof;
+    let (wt, wr) = (LOSS_TERMS[1].weight, LOSS_TERMS[2].weight);
+    for i in 0..n {
+        let t = (i + 1) * ss;
+        let d = sub3(&states[t].variables[0], &states[t].variables[1]);
+        out.terms[1] += d.iter().map(|x| x * x).sum::<f64>();
+        out.dvar[t][0] = [2.0 * wt * d[0], 2.0 * wt * d[1], 2.0 * wt * d[2]];
+        out.dvar[t][1] = [-2.0 * wt * d[0], -2.0 * wt * d[1], -2.0 * wt * d[2]];
+    }
+    let t = n * ss;
+    let e = states[t].q[nq - 1] + FRAC_PI_2;
+    out.terms[2] = e * e;
+    out.dq[t][nq - 1] = 2.0 * wr * e;
+}

@@ -1,0 +1,187 @@
+//! The simulation model of a scene with its task features: the finger's 13 bodies at P = 1
+//! with the scene's root joint and motors, the objects, contacts and variables.
+
+use super::error::TaskError;
+use super::scenarios::Scenario;
+use super::scene::{
+    ContactSpec, EndEffector, IntegratorSpec, JointSpec, PointSide, Scene, Surface, eval3,
+};
+use crate::morph::design::{BODIES, FingerJoint, NUM_BODIES};
+use crate::morph::{ComponentLibrary, DesignBounds, finger_sim_params};
+use crate::sim::{
+    BodySpec, ContactParams, Integrator, JointKind, LinkSpec, Model, ModelBuilder, NewtonOptions,
+    SimOptions,
+};
+
+// a scene triple as an array.
+fn v3(t: (f64, f64, f64)) -> [f64; 3] {
+    [t.0, t.1, t.2]
+}
+
+// the simulator joint of a scene joint.
+fn joint_kind(j: &JointSpec) -> JointKind {
+    match j {
+        JointSpec::Fixed => JointKind::Fixed,
+        JointSpec::Revolute { axis } => JointKind::Revolute { axis: v3(*axis) },
+        JointSpec::Planar { axis0, axis1 } => JointKind::Planar {
+            axis0: v3(*axis0),
+            axis1: v3(*axis1),
+        },
+        JointSpec::Free2d => JointKind::Free2d,
+        JointSpec::SphericalExp => JointKind::SphericalExp,
+    }
+}
+
+// the simulator contact parameters of a scene contact.
+fn contact(p: &ContactSpec) -> ContactParams {
+    ContactParams {
+        kn: p.kn,
+        kt: p.kt,
+        mu: p.mu,
+        kd: p.kd,
+        onset: p.onset,
+    }
+}
+
+// the simulation model of a scene with its task features, finger at P = 1.
+pub(super) fn build_model(
+    scenario: Scenario,
+    scene: &Scene,
+    features: &[f64],
+    lib: &ComponentLibrary,
+) -> Result<Model, TaskError> {
+    let names = scenario.feature_names();
+    let bounds = DesignBounds::uniform(scene.morph_bounds.0, scene.morph_bounds.1);
+    let f = finger_sim_params(&[1.0; 9], lib, &bounds)?;
+    let mut b = ModelBuilder::new();
+    let mut newton = NewtonOptions::default();
+    if let Some(n) = scene.newton_max_iter {
+        newton.max_iter = n;
+    }
+    b.options(SimOptions {
+        newton,
+        h: scene.h,
+        integrator: match scene.integrator {
+            IntegratorSpec::Bdf1 => Integrator::Bdf1,
+            IntegratorSpec::Bdf2 => Integrator::Bdf2,
+        },
+        gravity: v3(scene.gravity),
+    });
+    if let Some(g) = &scene.ground {
+        b.ground(v3(g.origin), v3(g.normal));
+    }
+    let fs = &scene.finger;
+    let rev = |axis: [f64; 3]| JointKind::Revolute { axis };
+    let mut finger = Vec::with_capacity(NUM_BODIES);
+    let mut parent = None;
+    for (i, spec) in BODIES.iter().enumerate() {
+        let (joint, motor, damping) = match spec.joint {
+            FingerJoint::Root => {
+                let j = joint_kind(&fs.root_joint);
+                let m = if j.ndof() > 0 { fs.root_motor } else { None };
+                (j, m, fs.root_damping)
+            }
+            FingerJoint::Fixed => (JointKind::Fixed, None, 0.0),
+            FingerJoint::Revolute([0, 0, 1]) => match fs.abduction_motor {
+                Some(r) => (rev([0.0, 0.0, 1.0]), Some(r), fs.joint_damping),
+                None => (JointKind::Fixed, None, 0.0),
+            },
+            FingerJoint::Revolute(ax) => (
+                rev([f64::from(ax[0]), f64::from(ax[1]), f64::from(ax[2])]),
+                Some(fs.flexion_motor),
+                fs.joint_damping,
+            ),
+        };
+        let body = BodySpec {
+            mass: f.mass[i],
+            inertia: f.inertia[i],
+            translation: f.body_translation[i],
+            rotation: [0.0; 3],
+            contact_points: if fs.contact_points {
+                f.contact_points[i].clone()
+            } else {
+                Vec::new()
+            },
+            contact_scale: f.contact_scale[i],
+            cuboid: None,
+        };
+        let mut t = f.joint_translation[i];
+        let mut r = [0.0; 3];
+        if i == 0 {
+            let rt = v3(fs.root_translation);
+            t = [t[0] + rt[0], t[1] + rt[1], t[2] + rt[2]];
+            r = v3(fs.root_rotation);
+        }
+        let has_dof = joint.ndof() > 0;
+        let mut link = LinkSpec::new(spec.component, parent, joint, t, body).rotated(r);
+        if has_dof {
+            link = link.damping(damping);
+        }
+        let idx = b.add_link(link);
+        if let Some(range) = motor {
+            b.add_motor(idx, -range, range);
+        }
+        finger.push(idx);
+        parent = Some(idx);
+    }
+    let mut objects: Vec<(String, usize)> = Vec::new();
+    let find = |objects: &[(String, usize)], n: &str| -> Result<usize, TaskError> {
+        objects
+            .iter()
+            .find(|(m, _)| m == n)
+            .map(|o| o.1)
+            .ok_or_else(|| TaskError::Invalid(format!("unknown object {n:?}")))
+    };
+    for o in &scene.objects {
+        let parent = match &o.parent {
+            Some(p) => Some(find(&objects, p)?),
+            None => None,
+        };
+        let size = eval3(&o.cuboid.size, &names, features)?;
+        if size.iter().any(|&s| s <= 0.0 || !s.is_finite()) {
+            return Err(TaskError::Invalid(format!(
+                "object {:?} has a cuboid size {size:?}",
+                o.name
+            )));
+        }
+        let body =
+            BodySpec::cuboid(size, o.cuboid.density).at(eval3(&o.cuboid.at, &names, features)?);
+        let t = eval3(&o.translation, &names, features)?;
+        let joint = joint_kind(&o.joint);
+        let has_dof = joint.ndof() > 0;
+        let mut link = LinkSpec::new(&o.name, parent, joint, t, body);
+        if has_dof {
+            link = link.damping(o.damping);
+        }
+        let idx = b.add_link(link);
+        objects.push((o.name.clone(), idx));
+    }
+    for c in &scene.contacts {
+        let params = contact(&c.params);
+        let points: Vec<usize> = match &c.points {
+            PointSide::Finger => finger.clone(),
+            PointSide::Object(n) => vec![find(&objects, n)?],
+        };
+        for &l in &points {
+            match &c.with {
+                Surface::Ground => {
+                    b.add_ground_contact(l, params);
+                }
+                Surface::Object(n) => {
+                    let o = find(&objects, n)?;
+                    b.add_cuboid_contact(l, o, params);
+                }
+            }
+        }
+    }
+    let ee = match fs.end_effector {
+        EndEffector::TipCentreTop => f.end_effector,
+        EndEffector::TipEnd => f.end_effector_tip_end,
+    };
+    b.add_variable("fingertip", finger[NUM_BODIES - 1], ee);
+    for v in &scene.variables {
+        let o = find(&objects, &v.object)?;
+        b.add_variable(&v.name, o, eval3(&v.point, &names, features)?);
+    }
+    Ok(b.build()?)
+}
