@@ -3,7 +3,6 @@
 use std::io::Write;
 use std::path::Path;
 
-// write bytes to a temporary sibling of `path`, sync it, then rename it over `path`.
 /// Writes `bytes` to `path` atomically: a temporary file in the same directory is written,
 /// synced and renamed over `path`, so readers never see a half-written file and a failed write
 /// leaves the old file untouched. Missing parent directories are created.

@@ -65,9 +65,9 @@ fn non_unit_axis_is_rejected() {
 #[test]
 fn nan_parameters_states_and_inputs_are_rejected() {
     let m = pendulum(1.0, 1.0, 0.1, 0.0, Integrator::Bdf2, 1e-2).unwrap();
-    let mut d = m.design.clone();
+    let mut d = m.params.clone();
     d.mass[0] = f64::NAN;
-    let msg = message(m.with_design(d).unwrap_err());
+    let msg = message(m.with_params(d).unwrap_err());
     assert!(
         msg.contains("non-finite") && msg.contains("design"),
         "{msg}"
@@ -180,9 +180,9 @@ fn non_finite_variable_partials_are_rejected() {
 #[test]
 fn flat_design_of_the_wrong_length_is_rejected() {
     let m = pendulum(1.0, 1.0, 0.1, 0.0, Integrator::Bdf2, 1e-2).unwrap();
-    let mut flat = m.design.to_flat();
-    assert!(m.design.from_flat_like(&flat).is_ok());
+    let mut flat = m.params.to_flat();
+    assert!(m.params.from_flat_like(&flat).is_ok());
     flat.pop();
-    let msg = message(m.design.from_flat_like(&flat).unwrap_err());
+    let msg = message(m.params.from_flat_like(&flat).unwrap_err());
     assert!(msg.contains("flat design parameters"), "{msg}");
 }

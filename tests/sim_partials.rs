@@ -66,7 +66,7 @@ fn velocity_partials_on_f64_positions_match_finite_differences_and_all_dual() {
     let model = every_joint_chain();
     let n = model.ndof;
     assert_eq!(n, 10);
-    let prep = Prepared::new(&model, &model.design);
+    let prep = Prepared::new(&model, &model.params);
     let q: Vec<f64> = (0..n).map(|i| 0.3 * ((i as f64) * 1.7).sin()).collect();
     let qd: Vec<f64> = (0..n)
         .map(|i| 0.8 * ((i as f64) * 2.3 + 0.5).cos())

@@ -15,7 +15,7 @@ use task2morph::sim::{
 #[test]
 fn undamped_pendulum_keeps_energy_under_bdf2() {
     let m = pendulum(1.0, 1.0, 1e-3, 0.0, Integrator::Bdf2, 5e-3).unwrap();
-    let prep = Prepared::new(&m, &m.design);
+    let prep = Prepared::new(&m, &m.params);
     let steps = (2.0 / 5e-3) as usize;
     let r = simulate(
         &m,
@@ -135,7 +135,7 @@ fn double_pendulum_matches_analytic_equations() {
         1e-3,
     )
     .unwrap();
-    let prep = Prepared::new(&model, &model.design);
+    let prep = Prepared::new(&model, &model.params);
     let mut ws = Workspace::default();
     for (th, thd) in [
         ([0.3, -0.7], [1.1, -0.4]),
@@ -572,8 +572,8 @@ fn fixed_joint_chains_match_single_equivalent_bodies() {
     let single = fixed_chain_model(false);
     assert_eq!(split.links.len(), 7);
     assert_eq!(single.links.len(), 3);
-    let ps = Prepared::new(&split, &split.design);
-    let p1 = Prepared::new(&single, &single.design);
+    let ps = Prepared::new(&split, &split.params);
+    let p1 = Prepared::new(&single, &single.params);
     assert_eq!(ps.ngroups(), 3);
     let (mut ws, mut w1) = (Workspace::default(), Workspace::default());
     let q = [0.15, -0.08, -0.35, 0.4, 0.3];
@@ -651,7 +651,7 @@ fn fixed_joint_chains_match_single_equivalent_bodies() {
     );
     // The exact Jacobian dr/dq on dual numbers.
     let jac = |m: &task2morph::sim::Model| {
-        let p: Prepared<Dual<10>> = Prepared::new(m, &m.design.map(|&x| Dual::<10>::from(x)));
+        let p: Prepared<Dual<10>> = Prepared::new(m, &m.params.map(|&x| Dual::<10>::from(x)));
         let q8: Vec<Dual<10>> = (0..5).map(|i| seeded(q[i], i)).collect();
         let v8: Vec<Dual<10>> = (0..5).map(|i| seeded(qd[i], i + 5)).collect();
         let a8: Vec<Dual<10>> = acc.iter().map(|&x| Dual::<10>::from(x)).collect();
@@ -703,7 +703,7 @@ fn crba_mass_matrix_matches_unit_acceleration_inverse_dynamics() {
         fixed_chain_model(true),
     ] {
         let n = model.ndof;
-        let prep = Prepared::new(&model, &model.design);
+        let prep = Prepared::new(&model, &model.params);
         let mut ws = Workspace::default();
         for _ in 0..5 {
             let q: Vec<f64> = (0..n).map(|_| rng.random_range(-1.5..1.5)).collect();

@@ -20,7 +20,7 @@ fn embedded_scenes_load_and_have_the_reference_sizes() {
     assert_eq!(flip.control_dim(), 210);
     let points: usize = flip
         .model
-        .design
+        .params
         .contact_points
         .iter()
         .take(13)
@@ -116,12 +116,12 @@ fn features_move_the_scene() {
     let s = Scenario::FlipBox;
     let t = Task::new(s, &[-4.0, 2.0, 4.0, 5.0, 6.0]).unwrap();
     let b = t.model.link_index("box").unwrap();
-    let jt = t.model.design.joint_translation[b];
+    let jt = t.model.params.joint_translation[b];
     assert_eq!([jt.x, jt.y, jt.z], [-4.0, 2.0, -10.0]);
-    let bt = t.model.design.body_translation[b];
+    let bt = t.model.params.body_translation[b];
     assert_eq!([bt.x, bt.y, bt.z], [2.0, 0.0, 3.0]);
     assert_eq!(t.model.links[b].cuboid, Some([4.0, 5.0, 6.0]));
-    let v = t.model.design.variable_points[1];
+    let v = t.model.params.variable_points[1];
     assert_eq!([v.x, v.y, v.z], [4.0, 0.0, 4.0]);
-    assert!((t.model.design.mass[b] - 120.0).abs() < 1e-12);
+    assert!((t.model.params.mass[b] - 120.0).abs() < 1e-12);
 }

@@ -7,6 +7,7 @@ use anyhow::Context as _;
 use clap::Args;
 use serde_json::json;
 
+use crate::morph::NUM_PARAMS;
 use crate::sim::benchmarks::{flip_episode, forward, forward_backward, median_ms, reach_episode};
 use crate::task::{
     CodesignOptions, ControlInit, GradientMode, Method, NoObserver, Scenario, Task, codesign,
@@ -74,7 +75,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     for s in Scenario::ALL {
         let task = Task::new(s, &s.default_task())?;
         let a = ControlInit::Uniform(1).generate(task.control_dim())?;
-        let p = [1.0; 9];
+        let p = [1.0; NUM_PARAMS];
         let t = |mode: GradientMode, label: &str| -> anyhow::Result<f64> {
             bar.set_message(format!("{s} {label}"));
             let ms = median_ms(reps, || task.episode(&a, &p, mode).is_ok());

@@ -7,7 +7,7 @@ use anyhow::Context as _;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::eval::{load_task, parse_morph};
+use super::inputs::{load_task, parse_morph};
 use crate::report::{EpisodeLog, write_loss_plot};
 use crate::task::{
     CodesignOptions, ControlInit, EpisodeObserver, EpisodeRecord, Method, Task, codesign,

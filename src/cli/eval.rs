@@ -6,7 +6,8 @@ use anyhow::Context as _;
 use clap::Args;
 use serde_json::json;
 
-use crate::task::{ControlInit, GradientMode, Scenario, Task};
+use super::inputs::{load_task, parse_morph};
+use crate::task::{ControlInit, GradientMode};
 
 /// Arguments of `eval`.
 #[derive(Debug, Args)]
@@ -17,7 +18,7 @@ pub struct EvalArgs {
     /// Task features, comma separated (see `task2morph scenarios`); default: the fixed test task.
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     pub task: Option<Vec<f64>>,
-    /// The 9 morphology parameters P, comma separated.
+    /// The 9 (`NUM_PARAMS`) morphology parameters P, comma separated.
     #[arg(long, value_delimiter = ',', default_value = "1,1,1,1,1,1,1,1,1")]
     pub morph: Vec<f64>,
     /// Controls a: zeros, uniform:SEED or a JSON file holding an array of numbers.
@@ -29,27 +30,6 @@ pub struct EvalArgs {
     /// Print JSON (loss, terms, controls, dl_dmorph, dl_dcontrols).
     #[arg(long)]
     pub json: bool,
-}
-
-/// Parses `--morph`.
-pub fn parse_morph(v: &[f64]) -> anyhow::Result<[f64; 9]> {
-    v.try_into()
-        .map_err(|_| anyhow::anyhow!("--morph needs 9 values, got {}", v.len()))
-}
-
-/// Builds the task of `--scenario`, `--task` and `--scene`.
-pub fn load_task(
-    scenario: &str,
-    task: &Option<Vec<f64>>,
-    scene: &Option<PathBuf>,
-) -> anyhow::Result<Task> {
-    let s = Scenario::from_name(scenario)?;
-    let features = task.clone().unwrap_or_else(|| s.default_task());
-    let scene = match scene {
-        Some(p) => s.load_scene(p)?,
-        None => s.scene()?,
-    };
-    Ok(Task::with_scene(s, scene, &features)?)
 }
 
 /// Runs `eval`.

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use anyhow::Context as _;
 use clap::Args;
 
+use super::inputs::parse_morph;
 use crate::morph::{ComponentLibrary, DesignBounds, export::export_finger};
 
 /// Arguments of `export`.
@@ -32,14 +33,9 @@ pub struct ExportArgs {
     pub upper: f64,
 }
 
-// load the library, export the design.
 /// Exports the design `args.morph` into `args.out`.
 pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
-    let p: [f64; 9] = args
-        .morph
-        .as_slice()
-        .try_into()
-        .map_err(|_| anyhow::anyhow!("--morph needs 9 values, got {}", args.morph.len()))?;
+    let p = parse_morph(&args.morph)?;
     let owned;
     let lib = match &args.assets {
         Some(dir) => {

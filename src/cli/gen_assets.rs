@@ -15,7 +15,6 @@ pub struct GenAssetsArgs {
     pub out: PathBuf,
 }
 
-// generate, validate and write the component library.
 /// Generates the component library, validates it and writes it into `args.out`.
 pub fn run(args: &GenAssetsArgs) -> anyhow::Result<()> {
     let lib = ComponentLibrary::generated().context("generating the component library")?;

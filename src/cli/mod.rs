@@ -7,6 +7,7 @@ pub mod design;
 pub mod eval;
 pub mod export;
 pub mod gen_assets;
+pub mod inputs;
 pub mod scenarios;
 #[cfg(feature = "studio")]
 pub mod studio;
@@ -40,7 +41,6 @@ pub enum Commands {
     Studio(studio::StudioArgs),
 }
 
-// dispatch a parsed command line.
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
@@ -61,7 +61,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     }
 }
 
-// join an error and its causes with ": ", leaving out a cause whose text the message already holds.
 /// The message of `e` followed by its chain of causes, joined by `": "`. A cause whose text is
 /// already part of the message so far is left out: the library's errors name their cause in
 /// their own text (for the studio, which shows `to_string()`) and also expose it as `source()`.

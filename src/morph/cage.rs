@@ -81,7 +81,6 @@ pub struct CageDims<T> {
 }
 
 impl<T: Scalar> CageDims<T> {
-    // the 14 handle positions in the documented order.
     /// The 14 handles in the documented order (module docs).
     pub fn handles(&self) -> [[T; 3]; NUM_HANDLES] {
         let half = 0.5;
@@ -114,13 +113,11 @@ impl<T: Scalar> CageDims<T> {
         h
     }
 
-    // mean height h̄ = (h0+h1)/2.
     /// Mean height h̄ = (h₀ + h₁)/2.
     pub fn mean_height(&self) -> T {
         (self.h0 + self.h1) * 0.5
     }
 
-    // mean width w̄ = (w0+w1)/2.
     /// Mean width w̄ = (w₀ + w₁)/2.
     pub fn mean_width(&self) -> T {
         (self.w0 + self.w1) * 0.5
@@ -128,7 +125,6 @@ impl<T: Scalar> CageDims<T> {
 }
 
 impl CageDims<f64> {
-    // dims of a cage starting at x = 0.
     /// A cage at `x0 = 0`.
     pub fn new(w0: f64, h0: f64, w1: f64, h1: f64, l: f64) -> Self {
         Self {
@@ -141,7 +137,6 @@ impl CageDims<f64> {
         }
     }
 
-    // lift into another scalar type.
     /// The same dimensions in scalar type `T`.
     pub fn lift<T: Scalar>(&self) -> CageDims<T> {
         CageDims {
@@ -163,7 +158,6 @@ pub struct Cage {
 }
 
 impl Cage {
-    // build the rest cage of given dimensions.
     /// The box cage of the given dimensions.
     pub fn from_dims(d: &CageDims<f64>) -> Self {
         Self {
@@ -171,7 +165,6 @@ impl Cage {
         }
     }
 
-    // triangle mesh of the cage surface.
     /// The cage surface as a closed, outward-oriented triangle mesh (14 vertices, 24 triangles).
     pub fn mesh(&self) -> TriMesh {
         TriMesh {
@@ -180,7 +173,6 @@ impl Cage {
         }
     }
 
-    // parse the cage text format: "14", then 14 lines "x y z".
     /// Parses the cage text format: a line `14`, then 14 lines `x y z`. `path` names the file in errors.
     pub fn parse(path: &Path, text: &str) -> Result<Self, MorphError> {
         let err = |line: usize, reason: String| MorphError::Parse {
@@ -217,14 +209,12 @@ impl Cage {
         Ok(Self { handles })
     }
 
-    // read a cage file.
     /// Reads a cage file (format of [`Cage::parse`]).
     pub fn load(path: &Path) -> Result<Self, MorphError> {
         let text = std::fs::read_to_string(path).map_err(|e| MorphError::io(path, e))?;
         Self::parse(path, &text)
     }
 
-    // format as cage text.
     /// Formats the cage in the text format of [`Cage::parse`].
     pub fn to_text(&self) -> String {
         let mut s = format!("{NUM_HANDLES}\n");
@@ -234,7 +224,6 @@ impl Cage {
         s
     }
 
-    // write a cage file atomically.
     /// Writes the cage file atomically.
     pub fn save(&self, path: &Path) -> Result<(), MorphError> {
         write_atomic(path, self.to_text().as_bytes())

@@ -30,7 +30,6 @@ pub const COMPONENT_NAMES: [&str; 7] = [
     "tip",
 ];
 
-// rest cage dimensions of a component (scenarios.md §4.1; the palm cage is centred on x = 0).
 /// Rest cage dimensions of a component (scenarios.md §4.1). `None` for an unknown name.
 pub fn rest_dims(name: &str) -> Option<CageDims<f64>> {
     Some(match name {
@@ -46,7 +45,6 @@ pub fn rest_dims(name: &str) -> Option<CageDims<f64>> {
     })
 }
 
-// number of contact points of a component (scenarios.md §2.3).
 /// Number of contact points of a component (scenarios.md §2.3). `None` for an unknown name.
 pub fn contact_count(name: &str) -> Option<usize> {
     Some(match name {
@@ -99,7 +97,6 @@ fn spow(v: f64, e: f64) -> f64 {
     v.signum() * v.abs().powf(e)
 }
 
-// generate the closed tube mesh of `spec` inside the cage `dims` (outward oriented; poles at the ends).
 /// Generates the closed, outward-oriented tube mesh of `spec` inside the cage `dims`.
 pub fn tube_mesh(spec: &TubeSpec, dims: &CageDims<f64>) -> TriMesh {
     let [xs, xe] = spec.x_range;
@@ -163,7 +160,6 @@ pub fn tube_mesh(spec: &TubeSpec, dims: &CageDims<f64>) -> TriMesh {
     }
 }
 
-// the shape spec of each named component (the library's design choices).
 /// The procedural shape of a component. `None` for an unknown name.
 pub fn tube_spec(name: &str) -> Option<TubeSpec> {
     let gap = 0.03;
@@ -245,7 +241,6 @@ pub fn tube_spec(name: &str) -> Option<TubeSpec> {
     })
 }
 
-// farthest-point sampling of k vertex indices, starting from the vertex farthest from the centroid.
 /// Picks `k` well-spread vertices by farthest-point sampling (deterministic: the first is the
 /// vertex farthest from the centroid, ties to the lower index).
 pub fn farthest_point_sample(points: &[[f64; 3]], k: usize) -> Vec<u32> {
@@ -289,7 +284,6 @@ pub struct GeneratedComponent {
     pub contacts: Vec<u32>,
 }
 
-// generate all 7 components.
 /// Generates all 7 components of the finger library.
 pub fn generate_all() -> Vec<GeneratedComponent> {
     COMPONENT_NAMES

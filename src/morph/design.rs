@@ -149,7 +149,6 @@ impl Default for DesignBounds {
 }
 
 impl DesignBounds {
-    // the same [lo, hi] for all parameters.
     /// The same bounds `[lo, hi]` for every parameter.
     pub fn uniform(lo: f64, hi: f64) -> Self {
         Self {
@@ -158,7 +157,6 @@ impl DesignBounds {
         }
     }
 
-    // check that every parameter is finite and within its bounds.
     /// Checks that every parameter is finite and inside its bounds; the error names the first
     /// offending index and value.
     pub fn check(&self, p: &[f64; NUM_PARAMS]) -> Result<(), MorphError> {
@@ -185,7 +183,6 @@ impl DesignBounds {
     }
 }
 
-// cage dimensions of the 9 structures for design P (scenarios.md §4.2).
 /// Cage dimensions of the 9 structures (palm, k, j0, p0, j1, p1, j2, p2, tip) for design `p`.
 pub fn structure_dims<T: Scalar>(p: &[T; NUM_PARAMS]) -> [CageDims<T>; 9] {
     let rest = |n: &str| rest_dims(n).unwrap_or(CageDims::new(1.0, 1.0, 1.0, 1.0, 1.0));
@@ -286,7 +283,6 @@ pub struct FingerSimParams<T> {
 }
 
 impl<T: Clone> FingerSimParams<T> {
-    // apply f to every scalar.
     /// Maps every scalar through `f` (e.g. the real part of a dual number).
     pub fn map<U>(&self, f: impl Fn(&T) -> U) -> FingerSimParams<U> {
         let v3 = |v: &[T; 3]| [f(&v[0]), f(&v[1]), f(&v[2])];
@@ -306,7 +302,6 @@ impl<T: Clone> FingerSimParams<T> {
         }
     }
 
-    // all scalars in a fixed order (the fields in declaration order, row-major).
     /// All scalars flattened in field-declaration order (vectors row-major).
     pub fn to_flat(&self) -> Vec<T> {
         let mut out = Vec::new();
@@ -330,7 +325,6 @@ impl<T: Clone> FingerSimParams<T> {
 }
 
 impl<T: Scalar> FingerSimParams<T> {
-    // total mass of the 13 bodies.
     /// Total mass of the 13 bodies (joint cages counted twice, as in the reference).
     pub fn total_mass(&self) -> T {
         self.mass.iter().fold(c::<T>(0.0), |a, &m| a + m)
@@ -338,13 +332,11 @@ impl<T: Scalar> FingerSimParams<T> {
 }
 
 impl FingerSimParams<DualSVec64<NUM_PARAMS>> {
-    // real parts.
     /// The values (real parts).
     pub fn value(&self) -> FingerSimParams<f64> {
         self.map(|d| d.re)
     }
 
-    // Jacobian rows: d(scalar)/dP for every flattened scalar.
     /// dS/dP: one row of 9 partial derivatives per scalar of [`FingerSimParams::to_flat`].
     pub fn jacobian(&self) -> Vec<[f64; NUM_PARAMS]> {
         self.to_flat()
@@ -434,7 +426,6 @@ pub fn finger_sim_params<T: Scalar>(
     Ok(s)
 }
 
-// S and its exact Jacobian by forward-mode duals seeded with the unit directions of P.
 /// S together with the exact Jacobian dS/dP: evaluates [`finger_sim_params`] with
 /// `DualSVec64<9>` numbers seeded with the 9 unit directions. Read the values with
 /// [`FingerSimParams::value`] and the Jacobian with [`FingerSimParams::jacobian`], or each
@@ -467,26 +458,22 @@ pub struct BodyGeometry {
 }
 
 impl BodyGeometry {
-    // mesh translated into the finger (joint0) frame at q = 0.
     /// The deformed mesh in the finger (joint0) frame, all joints at q = 0.
     pub fn mesh_in_finger_frame(&self) -> TriMesh {
         self.mesh.translated(self.origin)
     }
 
-    // mesh translated into the body frame.
     /// The deformed mesh in the body frame (cage centre at the origin).
     pub fn mesh_in_body_frame(&self) -> TriMesh {
         self.mesh.translated(self.centre.map(|v| -v))
     }
 
-    // enclosed volume of the deformed mesh (requires a closed, consistently oriented mesh).
     /// Volume enclosed by the deformed mesh; an error naming the component when the mesh is not
     /// closed and consistently oriented. (S uses §4.3's box formulas, not this volume.)
     pub fn volume(&self) -> Result<f64, MorphError> {
         self.mesh.volume(self.spec.component)
     }
 
-    // cage handles in the finger (joint0) frame at q = 0.
     /// The deformed cage handles in the finger (joint0) frame, all joints at q = 0.
     pub fn cage_in_finger_frame(&self) -> [[f64; 3]; NUM_HANDLES] {
         self.cage.map(|h| {
@@ -508,7 +495,6 @@ pub struct FingerGeometry {
     pub bodies: Vec<BodyGeometry>,
 }
 
-// all deformed meshes and cages for design p (f64), each a dense W H' product with cached W.
 /// Deforms every body's mesh and cage for design `p` (checked against `bounds`).
 pub fn finger_geometry(
     p: &[f64; NUM_PARAMS],
@@ -524,7 +510,6 @@ pub fn finger_geometry(
 }
 
 impl FingerGeometry {
-    // redeform in place for a new design, reusing the vertex buffers (for interactive use).
     /// Re-deforms every body for a new design `p`, reusing the existing vertex buffers (no
     /// allocation after the first call). On error `self` is left unchanged.
     pub fn update(

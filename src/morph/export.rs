@@ -22,13 +22,11 @@ use super::{ComponentLibrary, MorphError, fs::write_atomic};
 /// Name of the URDF file written by [`export_finger`].
 pub const URDF_NAME: &str = "finger.urdf";
 
-// relative path of body i's mesh in the export directory.
 /// Relative path of body `i`'s mesh in the export directory.
 pub fn mesh_file(i: usize) -> String {
     format!("meshes/body{i}_{}.obj", BODIES[i].component)
 }
 
-// write the deformed body-frame meshes and the URDF for design p; returns the URDF path.
 /// Writes the finger for design `p` into `dir` (layout in the module docs), all files atomically.
 /// Returns the path of the URDF.
 pub fn export_finger(

@@ -4,7 +4,6 @@ use std::path::Path;
 
 use super::MorphError;
 
-// write bytes to `path` atomically, naming `path` in the error.
 /// Writes `bytes` to `path` atomically (see [`crate::fs::write_atomic`]); missing parent
 /// directories are created.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), MorphError> {

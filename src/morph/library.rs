@@ -111,7 +111,6 @@ impl Component {
         })
     }
 
-    // contact file text: count, then "i x y z" lines.
     /// The contact file text (format in the module docs).
     pub fn contacts_text(&self) -> String {
         let mut s = format!("{}\n", self.contacts.len());
@@ -123,7 +122,6 @@ impl Component {
     }
 }
 
-// parse a contact file against a loaded mesh, snapping to the nearest vertex when needed.
 /// Parses a contact file (format in the module docs) against the mesh it refers to.
 pub fn parse_contacts(path: &Path, text: &str, mesh: &TriMesh) -> Result<Vec<u32>, MorphError> {
     let err = |line: usize, reason: String| MorphError::Parse {
@@ -219,7 +217,6 @@ const EMBEDDED: [(&str, &str, &str, &str); 7] = [
 ];
 
 impl ComponentLibrary {
-    // load the library from a directory laid out as in the module docs.
     /// Loads the library from `dir` (layout in the module docs), meshes through tobj.
     pub fn load(dir: &Path) -> Result<Self, MorphError> {
         let mut components = Vec::with_capacity(COMPONENT_NAMES.len());
@@ -237,7 +234,6 @@ impl ComponentLibrary {
         Ok(Self { components })
     }
 
-    // parse the embedded copies of the committed asset files.
     /// Builds the library from the embedded copy of the committed `assets/finger` files.
     pub fn from_embedded() -> Result<Self, MorphError> {
         let mut components = Vec::with_capacity(EMBEDDED.len());
@@ -256,7 +252,6 @@ impl ComponentLibrary {
         Ok(Self { components })
     }
 
-    // the default library, parsed once from the embedded assets.
     /// The default library (embedded assets), parsed once and cached for the process.
     pub fn default_library() -> Result<&'static Self, MorphError> {
         static LIB: OnceLock<Result<ComponentLibrary, String>> = OnceLock::new();
@@ -268,7 +263,6 @@ impl ComponentLibrary {
             })
     }
 
-    // build the library straight from the procedural generator (no files).
     /// Builds the library straight from the procedural generator, without files.
     pub fn generated() -> Result<Self, MorphError> {
         let components = generate_all()
@@ -286,7 +280,6 @@ impl ComponentLibrary {
         Ok(Self { components })
     }
 
-    // write the library's files (OBJ, cage, contacts) into dir, atomically.
     /// Writes the library into `dir` (layout in the module docs), each file atomically.
     pub fn write(&self, dir: &Path) -> Result<(), MorphError> {
         for c in &self.components {
@@ -310,7 +303,6 @@ impl ComponentLibrary {
         Ok(())
     }
 
-    // look a component up by name.
     /// The component called `name`.
     pub fn get(&self, name: &str) -> Result<&Component, MorphError> {
         self.components
@@ -319,13 +311,11 @@ impl ComponentLibrary {
             .ok_or_else(|| MorphError::MissingComponent(name.into()))
     }
 
-    // all components in library order.
     /// All components, in the order of [`COMPONENT_NAMES`].
     pub fn components(&self) -> &[Component] {
         &self.components
     }
 
-    // check that the contact counts match scenarios.md §2.3.
     /// Whether every component has the reference number of contact points (scenarios.md §2.3).
     pub fn has_reference_contact_counts(&self) -> bool {
         self.components

@@ -16,7 +16,6 @@ pub struct TriMesh {
 }
 
 impl TriMesh {
-    // build a mesh after checking that it is non-empty, finite and that every index is in range.
     /// Creates a mesh, checking that it has triangles, finite positions and in-range indices.
     pub fn new(
         name: &str,
@@ -52,7 +51,6 @@ impl TriMesh {
         })
     }
 
-    // number of vertices.
     /// Number of vertices.
     pub fn num_vertices(&self) -> usize {
         self.positions.len()
@@ -95,7 +93,6 @@ impl TriMesh {
         Ok(())
     }
 
-    // signed volume by the divergence theorem, sum over triangles of det[a, b, c] / 6.
     /// Signed enclosed volume (positive for a closed outward-oriented mesh).
     pub fn signed_volume(&self) -> f64 {
         self.triangles
@@ -107,7 +104,6 @@ impl TriMesh {
             .sum()
     }
 
-    // closedness/orientation check followed by the signed volume, which must be positive.
     /// Volume of a closed, outward-oriented mesh; an error if the mesh is not closed, not
     /// consistently oriented or inward oriented.
     pub fn volume(&self, name: &str) -> Result<f64, MorphError> {
@@ -122,7 +118,6 @@ impl TriMesh {
         Ok(v)
     }
 
-    // renumber vertices in order of first use by the triangles and drop unused ones.
     /// Renumbers the vertices in order of first use by the triangles and drops unused ones.
     ///
     /// This is the order in which tobj returns the vertices of a loaded OBJ, so a canonical mesh
@@ -143,7 +138,6 @@ impl TriMesh {
         map
     }
 
-    // axis-aligned bounding box (min, max).
     /// Axis-aligned bounding box `(min, max)`.
     pub fn bounds(&self) -> ([f64; 3], [f64; 3]) {
         let mut lo = [f64::INFINITY; 3];
@@ -173,7 +167,6 @@ impl TriMesh {
         total / (4.0 * std::f64::consts::PI)
     }
 
-    // translate all vertices by d.
     /// Returns a copy translated by `d`.
     pub fn translated(&self, d: [f64; 3]) -> Self {
         Self {

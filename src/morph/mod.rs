@@ -20,6 +20,7 @@ pub mod scalar;
 
 pub use cage::{Cage, CageDims, NUM_HANDLES};
 pub use design::{
+    NUM_PARAMS, PARAM_NAMES,
     DesignBounds, FingerGeometry, FingerSimParams, finger_geometry, finger_sim_params,
     sim_params_with_jacobian,
 };

@@ -133,7 +133,6 @@ pub struct CageWeights {
 }
 
 impl CageWeights {
-    // mean-value coordinates of every point with respect to the cage.
     /// Computes the mean-value coordinates of every point with respect to the cage.
     pub fn compute(
         cage_vertices: &[[f64; 3]],
@@ -148,19 +147,16 @@ impl CageWeights {
         Ok(Self { n_handles: m, w })
     }
 
-    // number of points (rows).
     /// Number of points (rows).
     pub fn n_points(&self) -> usize {
         self.w.len() / self.n_handles.max(1)
     }
 
-    // row i of W.
     /// The weights of point `i`.
     pub fn row(&self, i: usize) -> &[f64] {
         &self.w[i * self.n_handles..(i + 1) * self.n_handles]
     }
 
-    // dense product v' = W H' for f64 handles, written into `out`.
     /// Deforms all points: `out[i] = Σⱼ Wᵢⱼ handles[j]` (a dense `n × 14` by `14 × 3` product).
     /// `handles` must hold one position per cage vertex (extra ones are ignored, missing ones
     /// count as zero).
@@ -194,7 +190,6 @@ impl CageWeights {
         }
     }
 
-    // v' = W H' for f64 handles.
     /// Deforms all points (allocating version of [`CageWeights::deform_into`]).
     pub fn deform(&self, handles: &[[f64; 3]]) -> Vec<[f64; 3]> {
         let mut out = Vec::new();
@@ -202,7 +197,6 @@ impl CageWeights {
         out
     }
 
-    // deformed position of point i for generic-scalar handles.
     /// Deforms point `i` with handles in any scalar type (e.g. dual numbers).
     pub fn deform_point<T: Scalar>(&self, i: usize, handles: &[[T; 3]]) -> [T; 3] {
         let mut p = [c::<T>(0.0); 3];

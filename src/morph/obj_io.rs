@@ -32,7 +32,6 @@ fn from_models(name: &str, models: Vec<tobj::Model>) -> Result<TriMesh, MorphErr
     TriMesh::new(name, positions, triangles)
 }
 
-// load an OBJ file with tobj (all objects merged; materials ignored).
 /// Loads an OBJ file through tobj. All objects and groups are merged into one mesh; polygons are
 /// triangulated; materials, normals and texture coordinates are ignored.
 ///
@@ -46,7 +45,6 @@ pub fn load_obj(path: &Path) -> Result<TriMesh, MorphError> {
     from_models(&path.display().to_string(), models)
 }
 
-// load OBJ text held in memory (e.g. an embedded asset) with tobj.
 /// Loads OBJ text held in memory; `name` is used in errors.
 pub fn load_obj_str(name: &str, text: &str) -> Result<TriMesh, MorphError> {
     let mut reader = std::io::BufReader::new(text.as_bytes());
@@ -60,7 +58,6 @@ pub fn load_obj_str(name: &str, text: &str) -> Result<TriMesh, MorphError> {
     from_models(name, models)
 }
 
-// format a mesh as OBJ text ("v x y z" with round-trip precision, then 1-based "f a b c").
 /// Formats a mesh as OBJ text: a comment line, `v x y z` lines (shortest round-trip `f64`
 /// formatting), then 1-based `f a b c` lines.
 pub fn obj_string(mesh: &TriMesh, comment: &str) -> String {
@@ -77,7 +74,6 @@ pub fn obj_string(mesh: &TriMesh, comment: &str) -> String {
     s
 }
 
-// write a mesh as OBJ atomically (temporary file + rename).
 /// Writes a mesh as OBJ atomically (temporary file, then rename).
 pub fn write_obj(path: &Path, mesh: &TriMesh, comment: &str) -> Result<(), MorphError> {
     write_atomic(path, obj_string(mesh, comment).as_bytes())

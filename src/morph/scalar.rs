@@ -8,7 +8,6 @@ pub trait Scalar: DualNum<Primitive = f64> + Copy {}
 
 impl<T: DualNum<Primitive = f64> + Copy> Scalar for T {}
 
-// lift a constant into the scalar type.
 /// Lifts an `f64` constant into `T`.
 #[inline]
 pub fn c<T: Scalar>(x: f64) -> T {

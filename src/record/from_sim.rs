@@ -21,7 +21,7 @@ pub fn pose_of(t: &Transform<f64>) -> Pose {
 
 /// World poses of every link body frame at each state of `rollout` (`sim::dynamics::kinematics`).
 pub fn link_poses<const K: usize>(model: &Model, rollout: &Rollout<K>) -> Vec<Vec<Pose>> {
-    let prep = Prepared::<f64>::new(model, &model.design);
+    let prep = Prepared::<f64>::new(model, &model.params);
     let mut ws = Workspace::<f64>::default();
     rollout
         .states
@@ -83,7 +83,7 @@ pub fn rollout_record_from_sim<const K: usize>(
                 name: link.name.clone(),
                 mesh: None,
                 box_size: link.cuboid,
-                points: model.design.contact_points[i]
+                points: model.params.contact_points[i]
                     .iter()
                     .map(|v| [v.x, v.y, v.z])
                     .collect(),

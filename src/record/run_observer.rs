@@ -1,7 +1,7 @@
 //! Records a co-design run as it happens: an [`EpisodeObserver`] that logs every episode and,
 //! when the loss improves, the best rollout so far.
 
-use crate::morph::finger_geometry;
+use crate::morph::{NUM_PARAMS, finger_geometry};
 use crate::task::{EpisodeObserver, EpisodeRecord, Scenario, Task};
 
 use super::episode::EpisodeEntry;
@@ -19,7 +19,7 @@ pub struct RunRecorder {
     /// holds at most this many episodes in memory.
     pub flush_interval: usize,
     last_best: Option<usize>,
-    pending_best: Option<(usize, Vec<f64>, [f64; 9])>,
+    pending_best: Option<(usize, Vec<f64>, [f64; NUM_PARAMS])>,
     error: Option<RecordError>,
 }
 
@@ -49,12 +49,12 @@ impl RunRecorder {
         task: &Task,
         index: usize,
         a: &[f64],
-        p: &[f64; 9],
+        p: &[f64; NUM_PARAMS],
     ) -> Result<(), RecordError> {
         let invalid = |e: &dyn std::fmt::Display| RecordError::Invalid(e.to_string());
         let rollout = task.rollout(a, p).map_err(|e| invalid(&e))?;
-        let design = task.design_f64(p).map_err(|e| invalid(&e))?;
-        let model = task.model.with_design(design).map_err(|e| invalid(&e))?;
+        let design = task.sim_params(p).map_err(|e| invalid(&e))?;
+        let model = task.model.with_params(design).map_err(|e| invalid(&e))?;
         let targets: Vec<[f64; 3]> = if task.scenario == Scenario::FingerReach {
             task.features
                 .chunks(3)

@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::ReportError;
-use crate::morph::design::PARAM_NAMES;
+use crate::morph::{NUM_PARAMS, PARAM_NAMES};
 use crate::task::{EpisodeObserver, EpisodeRecord, Scenario, Task};
 
 /// One episode of a run.
@@ -20,7 +20,7 @@ pub struct EpisodeRow {
     /// Unweighted loss terms, in [`Scenario::loss_terms`] order.
     pub terms: Vec<f64>,
     /// The morphology P of the episode.
-    pub morph: [f64; 9],
+    pub morph: [f64; NUM_PARAMS],
 }
 
 /// Every episode of a co-design run; an [`EpisodeObserver`] that logs the episodes it sees.
@@ -45,7 +45,6 @@ impl EpisodeLog {
         }
     }
 
-    // append one episode; its terms must be the scenario's, by name and order.
     /// Appends an episode. Its terms must be the scenario's loss terms, in order.
     pub fn push(&mut self, ep: &EpisodeRecord<'_>) -> Result<(), ReportError> {
         let names = || self.scenario.loss_terms().iter().map(|t| t.name);
@@ -84,7 +83,6 @@ impl EpisodeLog {
         }
     }
 
-    // the table as CSV: episode, loss, best_loss, one column per term, one per parameter.
     /// The table as CSV text: a header `episode,loss,best_loss,<terms…>,<P names…>` (parameter
     /// names with spaces as underscores), then one line per episode; numbers round-trip exactly.
     pub fn to_csv(&self) -> String {

@@ -9,7 +9,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::{EpisodeLog, EpisodeRow, ReportError};
-use crate::morph::design::PARAM_NAMES;
+use crate::morph::{NUM_PARAMS, PARAM_NAMES};
 
 /// Width and height of the report plot in pixels.
 pub const PLOT_SIZE: (u32, u32) = (960, 860);
@@ -166,7 +166,7 @@ fn draw_loss_panel(area: &Area<'_>, curves: &[Curve], x_max: f64) -> Result<(), 
 }
 
 /// Colours of the nine morphology parameters in the plot's lower panel, in parameter order.
-pub const PARAM_COLORS: [(u8, u8, u8); 9] = [
+pub const PARAM_COLORS: [(u8, u8, u8); NUM_PARAMS] = [
     (31, 119, 180),
     (255, 127, 14),
     (44, 160, 44),
@@ -214,7 +214,6 @@ fn draw_morph_panel(area: &Area<'_>, log: &EpisodeLog, x_max: f64) -> Result<(),
     Ok(())
 }
 
-// draw the title, the loss panel and the morphology panel into an RGB buffer of PLOT_SIZE.
 /// Renders the report plot of `log` under `title` as an RGB8 buffer of [`PLOT_SIZE`]: above, the
 /// loss of every episode, the best loss so far and each weighted term on a logarithmic axis
 /// (non-positive points are left out; linear when no value is positive); below, the nine

@@ -10,10 +10,10 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::adjoint::{Gradients, LossPartials};
-use super::design::DesignParams;
+use super::params::SimParams;
 use super::error::SimError;
 use super::model::Model;
-use super::rollout::{RecordOptions, Rollout, simulate, simulate_with_design};
+use super::rollout::{RecordOptions, Rollout, simulate, simulate_with_params};
 use super::scalar::Dual;
 use super::testbeds::{finger_reach, flip_box};
 
@@ -24,11 +24,11 @@ pub struct BenchEpisode {
     /// Per-step inputs.
     pub controls: Vec<Vec<f64>>,
     /// The design with 9 seeded tangent directions.
-    pub design: DesignParams<Dual<9>>,
+    pub params: SimParams<Dual<9>>,
 }
 
 /// Seeded random tangents of every entry of `design` (dense, like a morphology Jacobian).
-fn random_tangents(design: &DesignParams<f64>, seed: u64) -> DesignParams<Dual<9>> {
+fn random_tangents(design: &SimParams<f64>, seed: u64) -> SimParams<Dual<9>> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let t: Vec<[f64; 9]> = (0..design.len())
         .map(|_| std::array::from_fn(|_| rng.random_range(-1.0..1.0) * 1e-2))
@@ -61,11 +61,11 @@ pub fn flip_episode() -> Result<BenchEpisode, SimError> {
     let mut model = flip_box(15.0, 0.0, [5.0, 5.0, 5.0], 1.0)?;
     model.set_contact_onset(0.01);
     let controls = held_controls(30, 5, model.nu, -0.3, 0.3, 7);
-    let design = random_tangents(&model.design, 8);
+    let design = random_tangents(&model.params, 8);
     Ok(BenchEpisode {
         model,
         controls,
-        design,
+        params: design,
     })
 }
 
@@ -73,11 +73,11 @@ pub fn flip_episode() -> Result<BenchEpisode, SimError> {
 pub fn reach_episode() -> Result<BenchEpisode, SimError> {
     let model = finger_reach()?;
     let controls = held_controls(30, 20, model.nu, -0.5, 0.5, 9);
-    let design = random_tangents(&model.design, 10);
+    let design = random_tangents(&model.params, 10);
     Ok(BenchEpisode {
         model,
         controls,
-        design,
+        params: design,
     })
 }
 
@@ -138,9 +138,9 @@ pub fn forward_backward(e: &BenchEpisode) -> Result<(f64, Gradients<9>), SimErro
         tape: true,
         ..RecordOptions::default()
     };
-    let r = simulate_with_design::<9>(
+    let r = simulate_with_params::<9>(
         &e.model,
-        &e.design,
+        &e.params,
         &vec![0.0; n],
         &vec![0.0; n],
         &e.controls,

@@ -2,7 +2,7 @@
 
 use nalgebra::Vector3;
 
-use super::design::DesignParams;
+use super::params::SimParams;
 use super::error::{SimError, check_finite};
 use super::joint::JointKind;
 use super::model::{
@@ -250,7 +250,7 @@ impl ModelBuilder {
             ndof += nd;
         }
         let v3 = |a: &[f64; 3]| Vector3::new(a[0], a[1], a[2]);
-        let design = DesignParams {
+        let design = SimParams {
             joint_translation: self
                 .links
                 .iter()
@@ -378,7 +378,7 @@ impl ModelBuilder {
             ndof,
             nu,
         };
-        model.validate_design(&model.design)?;
+        model.validate_params(&model.params)?;
         Ok(model)
     }
 }

@@ -26,7 +26,7 @@ use nalgebra::{Matrix3, Vector3};
 pub use super::crba::mass_matrix;
 
 use super::contact::{self, ContactForce};
-use super::design::DesignParams;
+use super::params::SimParams;
 use super::mixed::{
     apply_td, compose_dt, compose_td, cross_dt, dot_force_dt, force_to_parent_dt, lift,
     lift_transform, lift3, mv_dt, scale_motion_dt, scale3_td, to_child_dt,
@@ -108,7 +108,7 @@ fn composite_inertia<'a, T: Real>(
 impl<T: Real> Prepared<T> {
     /// Computes the transforms, the link groups, their composite inertias and the contact
     /// bounds of a design for `model`'s link tree.
-    pub fn new(model: &Model, d: &DesignParams<T>) -> Self {
+    pub fn new(model: &Model, d: &SimParams<T>) -> Self {
         let nl = model.links.len();
         let pj: Vec<Transform<T>> = (0..nl)
             .map(|i| {

@@ -4,7 +4,7 @@
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use super::design::DesignParams;
+use super::params::SimParams;
 use super::error::{SimError, check_finite};
 use super::joint::JointKind;
 
@@ -173,7 +173,7 @@ pub struct Model {
     /// Links in parent-first order.
     pub links: Vec<Link>,
     /// The simulation parameters `S` (values).
-    pub design: DesignParams<f64>,
+    pub params: SimParams<f64>,
     /// Motors.
     pub motors: Vec<Motor>,
     /// Ground plane, if any.
@@ -195,7 +195,7 @@ pub struct Model {
 impl Model {
     /// Checks a design against this model's structure: lengths, finiteness, positive masses
     /// and inertias.
-    pub fn validate_design(&self, d: &DesignParams<f64>) -> Result<(), SimError> {
+    pub fn validate_params(&self, d: &SimParams<f64>) -> Result<(), SimError> {
         let nl = self.links.len();
         let len = |what: &str, got: usize, expected: usize| {
             if got == expected {
@@ -247,10 +247,10 @@ impl Model {
     }
 
     /// Returns a copy of this model with other simulation parameters (validated).
-    pub fn with_design(&self, design: DesignParams<f64>) -> Result<Model, SimError> {
-        self.validate_design(&design)?;
+    pub fn with_params(&self, design: SimParams<f64>) -> Result<Model, SimError> {
+        self.validate_params(&design)?;
         let mut m = self.clone();
-        m.design = design;
+        m.params = design;
         Ok(m)
     }
 

@@ -4,7 +4,7 @@
 use nalgebra::{DMatrix, Dyn, LU};
 
 use super::contact::ContactForce;
-use super::design::DesignParams;
+use super::params::SimParams;
 use super::dynamics::{EvalFlags, Prepared, Workspace, residual, variables};
 use super::error::{SimError, check_finite};
 use super::integrator::StageTable;
@@ -105,7 +105,7 @@ impl Default for RecordOptions {
 }
 
 /// Simulates `controls.len()` steps from `(q0, qd0)` with the model's own design; no design
-/// gradient (use [`simulate_with_design`] for that).
+/// gradient (use [`simulate_with_params`] for that).
 pub fn simulate(
     model: &Model,
     q0: &[f64],
@@ -118,9 +118,9 @@ pub fn simulate(
 
 /// Simulates with the design `design` (values and `K` tangent directions) and keeps the tape,
 /// so that [`Rollout::backward`] returns `dL/dP` along those directions.
-pub fn simulate_with_design<const K: usize>(
+pub fn simulate_with_params<const K: usize>(
     model: &Model,
-    design: &DesignParams<Dual<K>>,
+    design: &SimParams<Dual<K>>,
     q0: &[f64],
     qd0: &[f64],
     controls: &[Vec<f64>],
@@ -138,7 +138,7 @@ fn simulate_dispatch<const K: usize>(
     q0: &[f64],
     qd0: &[f64],
     controls: &[Vec<f64>],
-    design: Option<&DesignParams<Dual<K>>>,
+    design: Option<&SimParams<Dual<K>>>,
     record: RecordOptions,
 ) -> Result<Rollout<K>, SimError> {
     match model.ndof {
@@ -408,7 +408,7 @@ fn simulate_impl<const N: usize, const K: usize>(
     q0: &[f64],
     qd0: &[f64],
     controls: &[Vec<f64>],
-    design: Option<&DesignParams<Dual<K>>>,
+    design: Option<&SimParams<Dual<K>>>,
     record: RecordOptions,
 ) -> Result<Rollout<K>, SimError> {
     validate_inputs(model, q0, qd0, controls)?;
@@ -416,10 +416,10 @@ fn simulate_impl<const N: usize, const K: usize>(
     let design_f = match design {
         Some(d) => {
             let v = d.values();
-            model.validate_design(&v)?;
+            model.validate_params(&v)?;
             v
         }
-        None => model.design.clone(),
+        None => model.params.clone(),
     };
     let prep_f = Prepared::new(model, &design_f);
     let (_, motor_b) = model.motor_map();

@@ -14,6 +14,7 @@ use super::controls::ControlInit;
 use super::episode::{Episode, GradientMode};
 use super::error::TaskError;
 use super::Task;
+use crate::morph::NUM_PARAMS;
 use crate::optim::{LbfgsbOptions, OptimError, StopReason, minimize_bounded};
 
 /// A co-design method.
@@ -60,7 +61,7 @@ pub struct CodesignOptions {
     pub method: Method,
     /// The initial (or frozen) morphology P0; `None` = all ones. An unfrozen P0 outside the
     /// scenario's bounds is projected onto them (as L-BFGS-B does); a frozen one must be inside.
-    pub init_morph: Option<[f64; 9]>,
+    pub init_morph: Option<[f64; NUM_PARAMS]>,
     /// Initial controls.
     pub controls: ControlInit,
     /// L-BFGS-B settings (`max_iter` 100 by default).
@@ -93,11 +94,11 @@ pub struct EpisodeRecord<'a> {
     /// Unweighted loss terms.
     pub terms: &'a [(&'static str, f64)],
     /// The morphology P of the episode.
-    pub morph: &'a [f64; 9],
+    pub morph: &'a [f64; NUM_PARAMS],
     /// The controls a of the episode.
     pub controls: &'a [f64],
     /// dL/dP (zeros when the morphology is frozen).
-    pub dl_dp: &'a [f64; 9],
+    pub dl_dp: &'a [f64; NUM_PARAMS],
 }
 
 /// Watches a co-design run (progress bars, the Rerun recorder). All methods default to nothing.
@@ -127,9 +128,9 @@ pub struct CodesignResult {
     /// Method name.
     pub method: String,
     /// Initial morphology (after projection onto the bounds).
-    pub init_morph: [f64; 9],
+    pub init_morph: [f64; NUM_PARAMS],
     /// Optimised morphology P (the last accepted iterate).
-    pub morph: [f64; 9],
+    pub morph: [f64; NUM_PARAMS],
     /// Optimised controls a (pre-tanh).
     pub controls: Vec<f64>,
     /// Loss at the optimised point.
@@ -143,7 +144,7 @@ pub struct CodesignResult {
     /// Index of that episode.
     pub best_episode: usize,
     /// Its morphology.
-    pub best_morph: [f64; 9],
+    pub best_morph: [f64; NUM_PARAMS],
     /// Its controls.
     pub best_controls: Vec<f64>,
     /// Loss of every episode, in order.
@@ -189,7 +190,7 @@ pub fn codesign(
     let start = Instant::now();
     let nc = task.control_dim();
     let frozen = options.method.freezes_morphology();
-    let mut p0 = options.init_morph.unwrap_or([1.0; 9]);
+    let mut p0 = options.init_morph.unwrap_or([1.0; NUM_PARAMS]);
     if p0.iter().any(|v| !v.is_finite()) {
         return Err(TaskError::Invalid(format!(
             "initial morphology {p0:?} is not finite"
@@ -219,12 +220,12 @@ pub fn codesign(
         best_x: x0.clone(),
         history: Vec::new(),
     });
-    let split = |x: &[f64]| -> [f64; 9] {
+    let split = |x: &[f64]| -> [f64; NUM_PARAMS] {
         if frozen {
             p0
         } else {
-            let mut p = [0.0; 9];
-            p.copy_from_slice(&x[nc..nc + 9]);
+            let mut p = [0.0; NUM_PARAMS];
+            p.copy_from_slice(&x[nc..nc + NUM_PARAMS]);
             p
         }
     };
@@ -313,9 +314,4 @@ pub fn codesign(
         stop_message: res.stop.to_string(),
         wall_time_s: start.elapsed().as_secs_f64(),
     })
-}
-
-/// Shorthand: the stop reason is a convergence test.
-pub fn converged(reason: StopReason) -> bool {
-    reason.is_converged()
 }

@@ -5,10 +5,10 @@
 use super::controls::check_controls;
 use super::error::TaskError;
 use super::Task;
-use crate::morph::sim_params_with_jacobian;
+use crate::morph::{NUM_PARAMS, sim_params_with_jacobian};
 use crate::sim::scalar::Dual;
 use crate::sim::{
-    DesignParams, LossPartials, RecordOptions, Rollout, simulate, simulate_with_design,
+    SimParams, LossPartials, RecordOptions, Rollout, simulate, simulate_with_params,
 };
 
 /// Which gradients an episode computes.
@@ -32,7 +32,7 @@ pub struct Episode {
     /// dL/da (empty for [`GradientMode::None`]).
     pub dl_da: Vec<f64>,
     /// dL/dP (zeros unless [`GradientMode::Full`]).
-    pub dl_dp: [f64; 9],
+    pub dl_dp: [f64; NUM_PARAMS],
 }
 
 impl Task {
@@ -56,7 +56,7 @@ impl Task {
     pub fn episode(
         &self,
         a: &[f64],
-        p: &[f64; 9],
+        p: &[f64; NUM_PARAMS],
         mode: GradientMode,
     ) -> Result<Episode, TaskError> {
         check_controls(a, self.control_dim()).map_err(TaskError::Controls)?;
@@ -70,15 +70,15 @@ impl Task {
         match mode {
             GradientMode::Full => {
                 let fsp = sim_params_with_jacobian(p, self.lib, &self.bounds)?;
-                let base: DesignParams<Dual<9>> = self.model.design.map(|&x| Dual::<9>::from(x));
+                let base: SimParams<Dual<NUM_PARAMS>> = self.model.params.map(|&x| Dual::<NUM_PARAMS>::from(x));
                 let fsp = fsp.map(crate::sim::scalar::from_num_dual);
-                let design = self.design_from_finger(&base, &fsp);
+                let design = self.sim_params_from_finger(&base, &fsp);
                 let r =
-                    simulate_with_design::<9>(&self.model, &design, &zeros, &zeros, &u_sim, tape)?;
+                    simulate_with_params::<NUM_PARAMS>(&self.model, &design, &zeros, &zeros, &u_sim, tape)?;
                 self.finish(&r, &u, mode)
             }
             _ => {
-                let model = self.model.with_design(self.design_f64(p)?)?;
+                let model = self.model.with_params(self.sim_params(p)?)?;
                 let r = simulate(&model, &zeros, &zeros, &u_sim, tape)?;
                 self.finish(&r, &u, mode)
             }
@@ -87,10 +87,10 @@ impl Task {
 
     /// A display rollout (contact forces recorded, no tape) for controls `a` and morphology `p`:
     /// what a recorder shows for the best episode.
-    pub fn rollout(&self, a: &[f64], p: &[f64; 9]) -> Result<Rollout<1>, TaskError> {
+    pub fn rollout(&self, a: &[f64], p: &[f64; NUM_PARAMS]) -> Result<Rollout<1>, TaskError> {
         check_controls(a, self.control_dim()).map_err(TaskError::Controls)?;
         let (_, u_sim) = self.expand_controls(a);
-        let model = self.model.with_design(self.design_f64(p)?)?;
+        let model = self.model.with_params(self.sim_params(p)?)?;
         let zeros = vec![0.0; self.model.ndof];
         Ok(simulate(
             &model,
@@ -118,7 +118,7 @@ impl Task {
             loss: le.loss,
             terms,
             dl_da: Vec::new(),
-            dl_dp: [0.0; 9],
+            dl_dp: [0.0; NUM_PARAMS],
         };
         if mode == GradientMode::None {
             return Ok(ep);
@@ -141,7 +141,7 @@ impl Task {
         }
         ep.dl_da = da;
         if mode == GradientMode::Full {
-            ep.dl_dp.copy_from_slice(&g.ddesign[..9.min(K)]);
+            ep.dl_dp.copy_from_slice(&g.ddesign[..NUM_PARAMS.min(K)]);
         }
         Ok(ep)
     }

@@ -8,9 +8,11 @@ use super::scenarios::{LossEval, Scenario, ScenarioDef};
 use super::scene::{EndEffector, Scene};
 use super::scene_model::build_model;
 use crate::morph::design::NUM_BODIES;
-use crate::morph::{ComponentLibrary, DesignBounds, FingerSimParams, finger_sim_params};
+use crate::morph::{
+    ComponentLibrary, DesignBounds, FingerSimParams, NUM_PARAMS, finger_sim_params,
+};
 use crate::sim::scalar::Real;
-use crate::sim::{DesignParams, Model, StepState};
+use crate::sim::{SimParams, Model, StepState};
 
 /// A scenario with its task features applied: the scene, the simulation model at P = 1 and the
 /// loss. Build episodes with [`Task::episode`](super::episode).
@@ -72,11 +74,11 @@ impl Task {
 
     /// The simulation parameters for finger parameters `f` (generic: f64 or duals over P), on top
     /// of `base` (the model's design in the same scalar).
-    pub fn design_from_finger<T: Real>(
+    pub fn sim_params_from_finger<T: Real>(
         &self,
-        base: &DesignParams<T>,
+        base: &SimParams<T>,
         f: &FingerSimParams<T>,
-    ) -> DesignParams<T> {
+    ) -> SimParams<T> {
         let mut d = base.clone();
         let root = self.scene.finger.root_translation;
         let rt = [T::cst(root.0), T::cst(root.1), T::cst(root.2)];
@@ -103,9 +105,9 @@ impl Task {
     }
 
     /// The f64 simulation parameters for morphology `p` (checked against the bounds).
-    pub fn design_f64(&self, p: &[f64; 9]) -> Result<DesignParams<f64>, TaskError> {
+    pub fn sim_params(&self, p: &[f64; NUM_PARAMS]) -> Result<SimParams<f64>, TaskError> {
         let f = finger_sim_params(p, self.lib, &self.bounds)?;
-        Ok(self.design_from_finger(&self.model.design, &f))
+        Ok(self.sim_params_from_finger(&self.model.params, &f))
     }
 
     /// The loss of a rollout's states given the per-control-step inputs `u` (post-tanh): the

@@ -7,7 +7,7 @@ use super::scene::{
     ContactSpec, EndEffector, IntegratorSpec, JointSpec, PointSide, Scene, Surface, eval3,
 };
 use crate::morph::design::{BODIES, FingerJoint, NUM_BODIES};
-use crate::morph::{ComponentLibrary, DesignBounds, finger_sim_params};
+use crate::morph::{ComponentLibrary, DesignBounds, NUM_PARAMS, finger_sim_params};
 use crate::sim::{
     BodySpec, ContactParams, Integrator, JointKind, LinkSpec, Model, ModelBuilder, NewtonOptions,
     SimOptions,
@@ -52,7 +52,7 @@ pub(super) fn build_model(
 ) -> Result<Model, TaskError> {
     let names = scenario.feature_names();
     let bounds = DesignBounds::uniform(scene.morph_bounds.0, scene.morph_bounds.1);
-    let f = finger_sim_params(&[1.0; 9], lib, &bounds)?;
+    let f = finger_sim_params(&[1.0; NUM_PARAMS], lib, &bounds)?;
     let mut b = ModelBuilder::new();
     let mut newton = NewtonOptions::default();
     if let Some(n) = scene.newton_max_iter {

@@ -4,7 +4,7 @@
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use task2morph::sim::{
-    DesignKind, LossPartials, Model, RecordOptions, Rollout, simulate, simulate_with_design,
+    SimParamKind, LossPartials, Model, RecordOptions, Rollout, simulate, simulate_with_params,
 };
 
 /// A smooth loss touching every partial: `Σ_t c·sin(q_t) + ½ |qd_t|² w + (var_t · d) + ½ |var_t|² + ½ |u_t|²`.
@@ -163,9 +163,9 @@ pub fn check_all_gradients(
         report(what, an, fd);
     }
     // Design, one random direction per kind.
-    let kinds = model.design.kinds();
-    let flat = model.design.to_flat();
-    for (ki, kind) in DesignKind::ALL.iter().enumerate() {
+    let kinds = model.params.kinds();
+    let flat = model.params.to_flat();
+    for (ki, kind) in SimParamKind::ALL.iter().enumerate() {
         let idx: Vec<usize> = (0..flat.len()).filter(|&i| kinds[i] == *kind).collect();
         if idx.is_empty() {
             continue;
@@ -177,15 +177,15 @@ pub fn check_all_gradients(
             dir[i] = d[j] * flat[i].abs().max(1.0);
         }
         let tangents: Vec<[f64; 1]> = dir.iter().map(|&x| [x]).collect();
-        let design = model.design.with_tangents::<1>(&tangents);
+        let design = model.params.with_tangents::<1>(&tangents);
         let rd =
-            simulate_with_design::<1>(model, &design, q0, qd0, controls, tape).expect("rollout");
+            simulate_with_params::<1>(model, &design, q0, qd0, controls, tape).expect("rollout");
         let (_, pd) = loss(&rd, controls);
         let gd = rd.backward(&pd).expect("backward");
         let at = |s: f64| {
             let f: Vec<f64> = flat.iter().zip(&dir).map(|(x, v)| x + s * v).collect();
             let m = model
-                .with_design(model.design.from_flat_like(&f).expect("design length"))
+                .with_params(model.params.from_flat_like(&f).expect("design length"))
                 .expect("design");
             loss_value(&m, q0, qd0, controls)
         };

@@ -1,4 +1,4 @@
-//! Simulation (design) parameters `S`: everything a morphology changes.
+//! Simulation parameters `S` ([`SimParams`]): everything a morphology changes.
 //!
 //! `S` holds, per link: the joint rest transform in the parent joint frame (translation and a
 //! rotation vector, `E_pj0 = (exp(r^), t)`), the body frame in the joint frame (same
@@ -7,7 +7,7 @@
 //! the point in its link's joint frame. Rotation vectors keep every rotation orthonormal, unlike
 //! nine raw matrix entries.
 //!
-//! Gradients: a rollout takes `S` as [`DesignParams`] over a dual number with `K` directions (the
+//! Gradients: a rollout takes `S` as [`SimParams`] over a dual number with `K` directions (the
 //! tangents `dS/dP` of `K` morphology parameters, or random directions in `S` for checks) and
 //! returns `dL/dP` for those directions; the per-step design Jacobian is only `n × K`.
 
@@ -17,7 +17,7 @@ use nalgebra::Vector3;
 
 /// The simulation parameters of a model, generic over the scalar.
 #[derive(Clone, Debug, PartialEq)]
-pub struct DesignParams<T: Real> {
+pub struct SimParams<T: Real> {
     /// Per link: translation of the joint rest frame in the parent joint frame (or world).
     pub joint_translation: Vec<Vector3<T>>,
     /// Per link: rotation vector of the joint rest frame in the parent joint frame.
@@ -40,7 +40,7 @@ pub struct DesignParams<T: Real> {
 
 /// The kinds of entries in `S`, in the order of the flat layout.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum DesignKind {
+pub enum SimParamKind {
     /// Joint rest translations.
     JointTranslation,
     /// Joint rest rotation vectors.
@@ -61,26 +61,26 @@ pub enum DesignKind {
     VariablePoint,
 }
 
-impl DesignKind {
+impl SimParamKind {
     /// Every kind, in flat-layout order.
-    pub const ALL: [DesignKind; 9] = [
-        DesignKind::JointTranslation,
-        DesignKind::JointRotation,
-        DesignKind::BodyTranslation,
-        DesignKind::BodyRotation,
-        DesignKind::Mass,
-        DesignKind::Inertia,
-        DesignKind::ContactPoint,
-        DesignKind::ContactScale,
-        DesignKind::VariablePoint,
+    pub const ALL: [SimParamKind; 9] = [
+        SimParamKind::JointTranslation,
+        SimParamKind::JointRotation,
+        SimParamKind::BodyTranslation,
+        SimParamKind::BodyRotation,
+        SimParamKind::Mass,
+        SimParamKind::Inertia,
+        SimParamKind::ContactPoint,
+        SimParamKind::ContactScale,
+        SimParamKind::VariablePoint,
     ];
 }
 
-impl<T: Real> DesignParams<T> {
+impl<T: Real> SimParams<T> {
     /// Applies `f` to every entry, keeping the structure.
-    pub fn map<U: Real>(&self, f: impl Fn(&T) -> U) -> DesignParams<U> {
+    pub fn map<U: Real>(&self, f: impl Fn(&T) -> U) -> SimParams<U> {
         let v3 = |v: &Vec<Vector3<T>>| v.iter().map(|x| x.map(|e| f(&e))).collect();
-        DesignParams {
+        SimParams {
             joint_translation: v3(&self.joint_translation),
             joint_rotation: v3(&self.joint_rotation),
             body_translation: v3(&self.body_translation),
@@ -94,13 +94,13 @@ impl<T: Real> DesignParams<T> {
     }
 
     /// The `f64` values (derivatives dropped).
-    pub fn values(&self) -> DesignParams<f64> {
+    pub fn values(&self) -> SimParams<f64> {
         self.map(|x| x.re())
     }
 
     /// Visits every entry in flat-layout order with its kind.
-    pub fn for_each(&self, mut f: impl FnMut(DesignKind, &T)) {
-        let v3 = |k, v: &Vec<Vector3<T>>, f: &mut dyn FnMut(DesignKind, &T)| {
+    pub fn for_each(&self, mut f: impl FnMut(SimParamKind, &T)) {
+        let v3 = |k, v: &Vec<Vector3<T>>, f: &mut dyn FnMut(SimParamKind, &T)| {
             for x in v {
                 for e in x.iter() {
                     f(k, e);
@@ -108,24 +108,24 @@ impl<T: Real> DesignParams<T> {
             }
         };
         v3(
-            DesignKind::JointTranslation,
+            SimParamKind::JointTranslation,
             &self.joint_translation,
             &mut f,
         );
-        v3(DesignKind::JointRotation, &self.joint_rotation, &mut f);
-        v3(DesignKind::BodyTranslation, &self.body_translation, &mut f);
-        v3(DesignKind::BodyRotation, &self.body_rotation, &mut f);
+        v3(SimParamKind::JointRotation, &self.joint_rotation, &mut f);
+        v3(SimParamKind::BodyTranslation, &self.body_translation, &mut f);
+        v3(SimParamKind::BodyRotation, &self.body_rotation, &mut f);
         for m in &self.mass {
-            f(DesignKind::Mass, m);
+            f(SimParamKind::Mass, m);
         }
-        v3(DesignKind::Inertia, &self.inertia, &mut f);
+        v3(SimParamKind::Inertia, &self.inertia, &mut f);
         for pts in &self.contact_points {
-            v3(DesignKind::ContactPoint, pts, &mut f);
+            v3(SimParamKind::ContactPoint, pts, &mut f);
         }
         for s in &self.contact_scale {
-            f(DesignKind::ContactScale, s);
+            f(SimParamKind::ContactScale, s);
         }
-        v3(DesignKind::VariablePoint, &self.variable_points, &mut f);
+        v3(SimParamKind::VariablePoint, &self.variable_points, &mut f);
     }
 
     /// The number of scalar entries of `S`.
@@ -141,15 +141,15 @@ impl<T: Real> DesignParams<T> {
     }
 
     /// The kind of every flat entry.
-    pub fn kinds(&self) -> Vec<DesignKind> {
+    pub fn kinds(&self) -> Vec<SimParamKind> {
         let mut out = Vec::new();
         self.for_each(|k, _| out.push(k));
         out
     }
 
-    /// Rebuilds the parameters from a flat vector (the layout of [`DesignParams::for_each`]) of
-    /// exactly [`DesignParams::len`] entries.
-    pub fn from_flat_like<U: Real>(&self, flat: &[U]) -> Result<DesignParams<U>, SimError> {
+    /// Rebuilds the parameters from a flat vector (the layout of [`SimParams::for_each`]) of
+    /// exactly [`SimParams::len`] entries.
+    pub fn from_flat_like<U: Real>(&self, flat: &[U]) -> Result<SimParams<U>, SimError> {
         if flat.len() != self.len() {
             return Err(SimError::WrongLength {
                 what: "flat design parameters".into(),
@@ -160,8 +160,8 @@ impl<T: Real> DesignParams<T> {
         Ok(self.rebuild(flat))
     }
 
-    /// Rebuilds the parameters from a flat vector of exactly [`DesignParams::len`] entries.
-    fn rebuild<U: Real>(&self, flat: &[U]) -> DesignParams<U> {
+    /// Rebuilds the parameters from a flat vector of exactly [`SimParams::len`] entries.
+    fn rebuild<U: Real>(&self, flat: &[U]) -> SimParams<U> {
         let mut entries = flat.iter().copied();
         let mut next = || {
             entries
@@ -189,7 +189,7 @@ impl<T: Real> DesignParams<T> {
             .collect();
         let contact_scale = (0..self.contact_scale.len()).map(|_| next()).collect();
         let variable_points = v3(self.variable_points.len(), &mut next);
-        DesignParams {
+        SimParams {
             joint_translation,
             joint_rotation,
             body_translation,
@@ -203,7 +203,7 @@ impl<T: Real> DesignParams<T> {
     }
 }
 
-impl DesignParams<f64> {
+impl SimParams<f64> {
     /// The flat vector of all entries.
     pub fn to_flat(&self) -> Vec<f64> {
         let mut out = Vec::with_capacity(self.len());
@@ -212,7 +212,7 @@ impl DesignParams<f64> {
     }
 
     /// Seeds every entry with `K` tangent directions: entry `i` gets derivative `tangents[i]`.
-    pub fn with_tangents<const K: usize>(&self, tangents: &[[f64; K]]) -> DesignParams<Dual<K>> {
+    pub fn with_tangents<const K: usize>(&self, tangents: &[[f64; K]]) -> SimParams<Dual<K>> {
         let flat = self.to_flat();
         let duals: Vec<Dual<K>> = flat
             .iter()
