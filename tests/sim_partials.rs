@@ -3,7 +3,8 @@
 //! finite differences and against the all-dual evaluation, on a chain with every joint kind and
 //! ground contact (damping and friction make the contact forces velocity dependent).
 
-use task2morph::sim::dynamics::{EvalFlags, Prepared, Workspace, residual};
+use task2morph::sim::data::{Prepared, Workspace};
+use task2morph::sim::dynamics::{EvalFlags, residual};
 use task2morph::sim::scalar::{Dual, seeded};
 use task2morph::sim::testbeds::box_surface_points;
 use task2morph::sim::{BodySpec, ContactParams, JointKind, LinkSpec, Model, ModelBuilder};

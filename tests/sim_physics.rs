@@ -3,9 +3,9 @@
 //! order of convergence, the resting depth of a box on penalty contact, and the CRBA mass matrix
 //! against inverse dynamics by unit accelerations.
 
-use task2morph::sim::dynamics::{
-    EvalFlags, Prepared, Workspace, kinetic_energy, mass_matrix, potential_energy, residual,
-};
+use task2morph::sim::crba::mass_matrix;
+use task2morph::sim::data::{Prepared, Workspace};
+use task2morph::sim::dynamics::{EvalFlags, kinetic_energy, potential_energy, residual};
 use task2morph::sim::testbeds::{box_surface_points, double_pendulum, flip_box, pendulum};
 use task2morph::sim::{
     BodySpec, ContactParams, Integrator, JointKind, LinkSpec, ModelBuilder, RecordOptions,
@@ -566,7 +566,7 @@ fn assert_close(what: &str, a: &[f64], b: &[f64], tol: f64) {
 
 #[test]
 fn fixed_joint_chains_match_single_equivalent_bodies() {
-    use task2morph::sim::dynamics::variables;
+    use task2morph::sim::kinematics::variables;
     use task2morph::sim::scalar::{Dual, seeded, tangent};
     let split = fixed_chain_model(true);
     let single = fixed_chain_model(false);

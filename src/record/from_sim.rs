@@ -1,7 +1,6 @@
 //! Builds a [`RolloutRecord`] from a simulator [`Model`] and [`Rollout`].
 
 use crate::morph::FingerGeometry;
-use crate::sim::dynamics::{self, Prepared, Workspace, kinematics};
 use crate::sim::spatial::Transform;
 use crate::sim::{Model, Rollout};
 
@@ -19,20 +18,12 @@ pub fn pose_of(t: &Transform<f64>) -> Pose {
     )
 }
 
-/// World poses of every link body frame at each state of `rollout` (`sim::dynamics::kinematics`).
+/// World poses of every link body frame at each state of `rollout` ([`Rollout::link_poses`]).
 pub fn link_poses<const K: usize>(model: &Model, rollout: &Rollout<K>) -> Vec<Vec<Pose>> {
-    let prep = Prepared::<f64>::new(model, &model.params);
-    let mut ws = Workspace::<f64>::default();
     rollout
-        .states
+        .link_poses(model)
         .iter()
-        .map(|s| {
-            kinematics(model, &prep, &s.q, &s.qd, &mut ws);
-            dynamics::link_poses(&prep, &ws)
-                .iter()
-                .map(pose_of)
-                .collect()
-        })
+        .map(|poses| poses.iter().map(pose_of).collect())
         .collect()
 }
 

@@ -11,7 +11,7 @@
 
 use nalgebra::Vector3;
 
-use super::dynamics::{Prepared, Workspace};
+use super::data::{Prepared, Workspace};
 use super::mixed::{
     apply_dt, apply_td, compose_td, dot_dt, force_at_point_dt, lift, mtv_dt, mul_d, mv_dt,
     point_velocity_td, scale3_dt,

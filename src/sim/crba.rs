@@ -4,7 +4,8 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::dynamics::{Prepared, Workspace, kinematics};
+use super::data::{Prepared, Workspace};
+use super::kinematics::kinematics;
 use super::model::Model;
 use super::spatial::{Force, Motion, Transform, add3, cross, mm, mv, scale3, skew, sub3};
 

@@ -6,7 +6,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::dynamics::{EvalFlags, Prepared, Workspace, residual};
+use super::data::{Prepared, Workspace};
+use super::dynamics::{EvalFlags, residual};
 use super::error::SimError;
 use super::model::Model;
 use super::scalar::{Dual, Mixed, Real, seeded, tangent};

@@ -1,17 +1,20 @@
 //! Forward simulation: integrate a control sequence, record states and variables, and keep the
 //! tape (per stage: `LU(H^T)`, `M`, `dr/dqd`, `dr/dP`) the adjoint pass needs.
 
-use nalgebra::{DMatrix, Dyn, LU};
-
 use super::contact::ContactForce;
 use super::params::SimParams;
-use super::dynamics::{EvalFlags, Prepared, Workspace, residual, variables};
+use super::data::{Prepared, Workspace};
+use super::dynamics::{EvalFlags, residual};
+use super::kinematics::{kinematics, variables, world_link_poses};
 use super::error::{SimError, check_finite};
 use super::integrator::StageTable;
 use super::model::{Integrator, Model};
 use super::newton::{NewtonMatrix, StageProblem, solve};
 use super::scalar::{Dual, seeded};
-use super::tape::{TapeContext, TapeJob, constants, variable_tape, with_tape};
+use super::spatial::Transform;
+use super::tape::{
+    StageTape, TapeContext, TapeJob, VariableTape, constants, variable_tape, with_tape,
+};
 
 /// The state after one step.
 #[derive(Clone, Debug, PartialEq)]
@@ -22,28 +25,6 @@ pub struct StepState {
     pub qd: Vec<f64>,
     /// World positions of the model's variables.
     pub variables: Vec<[f64; 3]>,
-}
-
-/// One recorded stage of the tape.
-pub(crate) struct StageTape<const K: usize> {
-    pub table: StageTable,
-    /// 0-based index of the control row used.
-    pub control: usize,
-    /// Point index produced.
-    pub point: usize,
-    pub lu_t: LU<f64, Dyn, Dyn>,
-    pub mass: DMatrix<f64>,
-    pub r_qd: DMatrix<f64>,
-    /// `dr/dP`, `n` rows of `K`.
-    pub r_p: Vec<[f64; K]>,
-}
-
-/// Per-step derivatives of the variables, for the adjoint.
-pub(crate) struct VariableTape<const K: usize> {
-    /// `d var / d q`: `3 nvar × n` (row-major).
-    pub dq: Vec<f64>,
-    /// `d var / d P`: `3 nvar` rows of `K`.
-    pub dp: Vec<[f64; K]>,
 }
 
 /// Statistics of a rollout.
@@ -188,7 +169,7 @@ fn variable_values(
     q: &[f64],
 ) -> Vec<[f64; 3]> {
     let zero = vec![0.0; q.len()];
-    super::dynamics::kinematics(model, prep, q, &zero, ws);
+    kinematics(model, prep, q, &zero, ws);
     variables(model, prep, ws)
         .iter()
         .map(|v| [v.x, v.y, v.z])
@@ -441,10 +422,10 @@ fn simulate_impl<const N: usize, const K: usize>(
     // Variables' derivatives at the initial state.
     let mut ws_n = Workspace::default();
     let q0d: Vec<Dual<N>> = (0..n).map(|i| seeded(q0[i], i)).collect();
-    super::dynamics::kinematics(model, &prep_f, &q0d, &constants(qd0), &mut ws_n);
+    kinematics(model, &prep_f, &q0d, &constants(qd0), &mut ws_n);
     let dvars0 = prep_k.as_ref().map(|pk| {
         let mut ws_k = Workspace::default();
-        super::dynamics::kinematics(model, pk, &constants(q0), &constants(qd0), &mut ws_k);
+        kinematics(model, pk, &constants(q0), &constants(qd0), &mut ws_k);
         variables(model, pk, &ws_k)
     });
     let mut var_tape = vec![variable_tape::<N, K>(model, &prep_f, &ws_n, dvars0)];
@@ -467,5 +448,11 @@ impl<const K: usize> Rollout<K> {
     /// The number of steps simulated.
     pub fn steps(&self) -> usize {
         self.states.len() - 1
+    }
+
+    /// The world pose of every link's body frame at each state (states `0..=T`), for drawing:
+    /// [`world_link_poses`](super::kinematics::world_link_poses) of the states' positions.
+    pub fn link_poses(&self, model: &Model) -> Vec<Vec<Transform<f64>>> {
+        world_link_poses(model, self.states.iter().map(|s| s.q.as_slice()))
     }
 }

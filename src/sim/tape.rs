@@ -5,14 +5,38 @@
 
 use std::sync::{Mutex, mpsc};
 
-use nalgebra::{DMatrix, Vector3};
+use nalgebra::{DMatrix, Dyn, LU, Vector3};
 
-use super::dynamics::{EvalFlags, Prepared, Workspace, mass_matrix, residual, variables};
+use super::crba::mass_matrix;
+use super::data::{Prepared, Workspace};
+use super::dynamics::{EvalFlags, residual};
+use super::kinematics::variables;
 use super::integrator::StageTable;
 use super::model::Model;
 use super::newton::StageProblem;
-use super::rollout::{StageTape, VariableTape};
 use super::scalar::Dual;
+
+/// One recorded stage of the tape.
+pub(crate) struct StageTape<const K: usize> {
+    pub table: StageTable,
+    /// 0-based index of the control row used.
+    pub control: usize,
+    /// Point index produced.
+    pub point: usize,
+    pub lu_t: LU<f64, Dyn, Dyn>,
+    pub mass: DMatrix<f64>,
+    pub r_qd: DMatrix<f64>,
+    /// `dr/dP`, `n` rows of `K`.
+    pub r_p: Vec<[f64; K]>,
+}
+
+/// Per-step derivatives of the variables, for the adjoint.
+pub(crate) struct VariableTape<const K: usize> {
+    /// `d var / d q`: `3 nvar × n` (row-major).
+    pub dq: Vec<f64>,
+    /// `d var / d P`: `3 nvar` rows of `K`.
+    pub dp: Vec<[f64; K]>,
+}
 
 /// One converged stage whose tape entry is still to be computed.
 pub(crate) struct TapeJob {
