@@ -20,9 +20,8 @@ pub mod scalar;
 
 pub use cage::{Cage, CageDims, NUM_HANDLES};
 pub use design::{
-    NUM_PARAMS, PARAM_NAMES,
-    DesignBounds, FingerGeometry, FingerSimParams, finger_geometry, finger_sim_params,
-    sim_params_with_jacobian,
+    DesignBounds, FingerGeometry, FingerSimParams, NUM_PARAMS, PARAM_NAMES, finger_geometry,
+    finger_sim_params, sim_params_with_jacobian,
 };
 pub use error::MorphError;
 pub use library::{Component, ComponentLibrary};

@@ -10,9 +10,9 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::adjoint::{Gradients, LossPartials};
-use super::params::SimParams;
 use super::error::SimError;
 use super::model::Model;
+use super::params::SimParams;
 use super::rollout::{RecordOptions, Rollout, simulate, simulate_with_params};
 use super::scalar::Dual;
 use super::testbeds::{finger_reach, flip_box};

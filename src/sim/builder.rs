@@ -2,12 +2,12 @@
 
 use nalgebra::Vector3;
 
-use super::params::SimParams;
 use super::error::{SimError, check_finite};
 use super::joint::JointKind;
 use super::model::{
     ContactParams, CuboidContact, Ground, GroundContact, Link, Model, Motor, SimOptions, Variable,
 };
+use super::params::SimParams;
 
 /// The body of a link: inertial data, frame and contact geometry.
 #[derive(Clone, Debug)]
@@ -368,7 +368,7 @@ impl ModelBuilder {
         }
         let model = Model {
             links,
-            design,
+            params: design,
             motors,
             ground,
             ground_contacts,

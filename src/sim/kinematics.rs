@@ -5,7 +5,9 @@
 use nalgebra::Vector3;
 
 use super::data::{Prepared, Workspace, fit};
-use super::mixed::{apply_td, compose_dt, compose_td, lift_transform, scale_motion_dt, to_child_dt};
+use super::mixed::{
+    apply_td, compose_dt, compose_td, lift_transform, scale_motion_dt, to_child_dt,
+};
 use super::model::Model;
 use super::scalar::{Mixed, Real};
 use super::spatial::{Motion, Transform};

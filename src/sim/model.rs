@@ -4,9 +4,9 @@
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-use super::params::SimParams;
 use super::error::{SimError, check_finite};
 use super::joint::JointKind;
+use super::params::SimParams;
 
 /// One link: a joint and its child body (RedMax pairs joint `i` with body `i`).
 #[derive(Clone, Debug)]

@@ -113,7 +113,11 @@ impl<T: Real> SimParams<T> {
             &mut f,
         );
         v3(SimParamKind::JointRotation, &self.joint_rotation, &mut f);
-        v3(SimParamKind::BodyTranslation, &self.body_translation, &mut f);
+        v3(
+            SimParamKind::BodyTranslation,
+            &self.body_translation,
+            &mut f,
+        );
         v3(SimParamKind::BodyRotation, &self.body_rotation, &mut f);
         for m in &self.mass {
             f(SimParamKind::Mass, m);

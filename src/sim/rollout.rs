@@ -2,14 +2,14 @@
 //! tape (per stage: `LU(H^T)`, `M`, `dr/dqd`, `dr/dP`) the adjoint pass needs.
 
 use super::contact::ContactForce;
-use super::params::SimParams;
 use super::data::{Prepared, Workspace};
 use super::dynamics::{EvalFlags, residual};
-use super::kinematics::{kinematics, variables, world_link_poses};
 use super::error::{SimError, check_finite};
 use super::integrator::StageTable;
+use super::kinematics::{kinematics, variables, world_link_poses};
 use super::model::{Integrator, Model};
 use super::newton::{NewtonMatrix, StageProblem, solve};
+use super::params::SimParams;
 use super::scalar::{Dual, seeded};
 use super::spatial::Transform;
 use super::tape::{

@@ -10,12 +10,12 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+use super::Task;
 use super::controls::ControlInit;
 use super::episode::{Episode, GradientMode};
 use super::error::TaskError;
-use super::Task;
 use crate::morph::NUM_PARAMS;
-use crate::optim::{LbfgsbOptions, OptimError, StopReason, minimize_bounded};
+use crate::optim::{LbfgsbOptions, OptimError, minimize_bounded};
 
 /// A co-design method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -153,7 +153,7 @@ pub struct CodesignResult {
     pub episodes: usize,
     /// L-BFGS-B iterations.
     pub iterations: usize,
-    /// Why the optimiser stopped (a [`StopReason`] name).
+    /// Why the optimiser stopped (a [`StopReason`](crate::optim::StopReason) name).
     pub stop_reason: String,
     /// The stop reason as a sentence.
     pub stop_message: String,

@@ -2,14 +2,12 @@
 //! its named terms, dL/da and dL/dP exactly (adjoint over the simulation, forward-mode duals over
 //! S = F(P)).
 
+use super::Task;
 use super::controls::check_controls;
 use super::error::TaskError;
-use super::Task;
 use crate::morph::{NUM_PARAMS, sim_params_with_jacobian};
 use crate::sim::scalar::Dual;
-use crate::sim::{
-    SimParams, LossPartials, RecordOptions, Rollout, simulate, simulate_with_params,
-};
+use crate::sim::{LossPartials, RecordOptions, Rollout, SimParams, simulate, simulate_with_params};
 
 /// Which gradients an episode computes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -70,11 +68,18 @@ impl Task {
         match mode {
             GradientMode::Full => {
                 let fsp = sim_params_with_jacobian(p, self.lib, &self.bounds)?;
-                let base: SimParams<Dual<NUM_PARAMS>> = self.model.params.map(|&x| Dual::<NUM_PARAMS>::from(x));
+                let base: SimParams<Dual<NUM_PARAMS>> =
+                    self.model.params.map(|&x| Dual::<NUM_PARAMS>::from(x));
                 let fsp = fsp.map(crate::sim::scalar::from_num_dual);
                 let design = self.sim_params_from_finger(&base, &fsp);
-                let r =
-                    simulate_with_params::<NUM_PARAMS>(&self.model, &design, &zeros, &zeros, &u_sim, tape)?;
+                let r = simulate_with_params::<NUM_PARAMS>(
+                    &self.model,
+                    &design,
+                    &zeros,
+                    &zeros,
+                    &u_sim,
+                    tape,
+                )?;
                 self.finish(&r, &u, mode)
             }
             _ => {

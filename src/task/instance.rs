@@ -4,7 +4,7 @@
 use nalgebra::Vector3;
 
 use super::error::TaskError;
-use super::scenarios::{LossEval, Scenario, ScenarioDef};
+use super::scenarios::{LossEval, Scenario};
 use super::scene::{EndEffector, Scene};
 use super::scene_model::build_model;
 use crate::morph::design::NUM_BODIES;
@@ -12,7 +12,7 @@ use crate::morph::{
     ComponentLibrary, DesignBounds, FingerSimParams, NUM_PARAMS, finger_sim_params,
 };
 use crate::sim::scalar::Real;
-use crate::sim::{SimParams, Model, StepState};
+use crate::sim::{Model, SimParams, StepState};
 
 /// A scenario with its task features applied: the scene, the simulation model at P = 1 and the
 /// loss. Build episodes with [`Task::episode`](super::episode).
@@ -111,7 +111,7 @@ impl Task {
     }
 
     /// The loss of a rollout's states given the per-control-step inputs `u` (post-tanh): the
-    /// effort term `f_u` and the scenario's task terms ([`ScenarioDef::task_loss`]).
+    /// effort term `f_u` and the scenario's task terms ([`ScenarioDef::task_loss`](super::ScenarioDef::task_loss)).
     pub fn loss(&self, states: &[StepState], u: &[Vec<f64>]) -> LossEval {
         let n = self.control_steps();
         let nq = self.model.ndof;

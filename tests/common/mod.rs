@@ -4,7 +4,7 @@
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use task2morph::sim::{
-    SimParamKind, LossPartials, Model, RecordOptions, Rollout, simulate, simulate_with_params,
+    LossPartials, Model, RecordOptions, Rollout, SimParamKind, simulate, simulate_with_params,
 };
 
 /// A smooth loss touching every partial: `Σ_t c·sin(q_t) + ½ |qd_t|² w + (var_t · d) + ½ |var_t|² + ½ |u_t|²`.

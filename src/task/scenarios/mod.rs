@@ -3,7 +3,7 @@
 //! Each scenario is one file holding everything that makes it that scenario: its task features
 //! (names, units, ranges: the paper's Table I), its loss terms and weights, its embedded scene
 //! file, its default (test-script) task, its loss and the admission test of Task2Morph training.
-//! That file exports one constant, a [`ScenarioDef`]; the [`scenarios!`] table below is the one
+//! That file exports one constant, a [`ScenarioDef`]; the `scenarios!` table below is the one
 //! registry: it declares the [`Scenario`] enum, [`Scenario::ALL`] (what the CLI, the studio and the
 //! tests list) and the lookup of each scenario's definition.
 //!
@@ -39,9 +39,9 @@
 
 use std::path::Path;
 
+use super::Task;
 use super::error::TaskError;
 use super::scene::Scene;
-use super::Task;
 use crate::sim::StepState;
 
 mod finger_reach;
