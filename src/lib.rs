@@ -11,8 +11,10 @@
 #![warn(missing_docs)]
 
 pub mod cli;
+pub mod experiment;
 pub mod fs;
 pub mod morph;
+pub mod net;
 pub mod optim;
 #[cfg(feature = "rerun")]
 pub mod record;
@@ -21,3 +23,4 @@ pub mod sim;
 #[cfg(feature = "studio")]
 pub mod studio;
 pub mod task;
+pub mod train;

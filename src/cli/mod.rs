@@ -5,12 +5,14 @@ use clap::{Parser, Subcommand};
 pub mod bench;
 pub mod design;
 pub mod eval;
+pub mod experiment;
 pub mod export;
 pub mod gen_assets;
 pub mod inputs;
 pub mod scenarios;
 #[cfg(feature = "studio")]
 pub mod studio;
+pub mod train;
 
 /// Task-inspired robot morphology: simulator, finger morphology and co-design.
 #[derive(Debug, Parser)]
@@ -36,6 +38,10 @@ pub enum Commands {
     Design(design::DesignArgs),
     /// List the scenarios, their task features and loss terms.
     Scenarios(scenarios::ScenariosArgs),
+    /// The paper's experiments on test tasks (curves, scatter, paper, merge).
+    Experiment(experiment::ExperimentArgs),
+    /// Train the Task2Morph task-to-morphology network online over seeded tasks.
+    Train(train::TrainArgs),
     /// Open the design studio (the default when no subcommand is given).
     #[cfg(feature = "studio")]
     Studio(studio::StudioArgs),
@@ -52,6 +58,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Commands::Bench(args)) => bench::run(&args),
         #[cfg(feature = "studio")]
         Some(Commands::Studio(args)) => studio::run(&args),
+        Some(Commands::Train(args)) => train::run(&args),
+        Some(Commands::Experiment(args)) => experiment::run(&args),
         #[cfg(feature = "studio")]
         None => studio::run(&studio::StudioArgs::default()),
         #[cfg(not(feature = "studio"))]
