@@ -1,10 +1,10 @@
 //! Records a co-design run as it happens: an [`EpisodeObserver`] that logs every episode and,
 //! when the loss improves, the best rollout so far.
 
-use crate::morph::finger_geometry;
-use crate::task::{EpisodeObserver, EpisodeRecord as TaskEpisode, Scenario, Task};
+use crate::morph::{NUM_PARAMS, finger_geometry};
+use crate::task::{EpisodeObserver, EpisodeRecord, Scenario, Task};
 
-use super::episode::EpisodeRecord;
+use super::episode::EpisodeEntry;
 use super::error::RecordError;
 use super::from_sim::{attach_finger_meshes, rollout_record_from_sim};
 use super::recorder::Recorder;
@@ -19,7 +19,7 @@ pub struct RunRecorder {
     /// holds at most this many episodes in memory.
     pub flush_interval: usize,
     last_best: Option<usize>,
-    pending_best: Option<(usize, Vec<f64>, [f64; 9])>,
+    pending_best: Option<(usize, Vec<f64>, [f64; NUM_PARAMS])>,
     error: Option<RecordError>,
 }
 
@@ -49,12 +49,12 @@ impl RunRecorder {
         task: &Task,
         index: usize,
         a: &[f64],
-        p: &[f64; 9],
+        p: &[f64; NUM_PARAMS],
     ) -> Result<(), RecordError> {
         let invalid = |e: &dyn std::fmt::Display| RecordError::Invalid(e.to_string());
         let rollout = task.rollout(a, p).map_err(|e| invalid(&e))?;
-        let design = task.design_f64(p).map_err(|e| invalid(&e))?;
-        let model = task.model.with_design(design).map_err(|e| invalid(&e))?;
+        let design = task.sim_params(p).map_err(|e| invalid(&e))?;
+        let model = task.model.with_params(design).map_err(|e| invalid(&e))?;
         let targets: Vec<[f64; 3]> = if task.scenario == Scenario::FingerReach {
             task.features
                 .chunks(3)
@@ -85,10 +85,10 @@ impl RunRecorder {
 }
 
 impl EpisodeObserver for RunRecorder {
-    fn on_episode(&mut self, task: &Task, ep: &TaskEpisode<'_>) {
+    fn on_episode(&mut self, task: &Task, ep: &EpisodeRecord<'_>) {
         let geometry = finger_geometry(ep.morph, task.lib, &task.bounds).ok();
         let terms: Vec<(String, f64)> = ep.terms.iter().map(|(k, v)| (k.to_string(), *v)).collect();
-        let record = EpisodeRecord {
+        let record = EpisodeEntry {
             loss: ep.loss,
             terms: &terms,
             morph: ep.morph,
@@ -102,7 +102,7 @@ impl EpisodeObserver for RunRecorder {
         }
     }
 
-    fn on_best(&mut self, task: &Task, ep: &TaskEpisode<'_>) {
+    fn on_best(&mut self, task: &Task, ep: &EpisodeRecord<'_>) {
         let due = match self.last_best {
             None => true,
             Some(last) => ep.index >= last + self.best_interval,

@@ -10,25 +10,25 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::adjoint::{Gradients, LossPartials};
-use super::design::DesignParams;
 use super::error::SimError;
 use super::model::Model;
-use super::rollout::{RecordOptions, Rollout, simulate, simulate_with_design};
+use super::params::SimParams;
+use super::rollout::{RecordOptions, Rollout, simulate, simulate_with_params};
 use super::scalar::Dual;
 use super::testbeds::{finger_reach, flip_box};
 
 /// A benchmark episode: model, controls and 9 design tangent directions.
-pub struct Episode {
+pub struct BenchEpisode {
     /// The model.
     pub model: Model,
     /// Per-step inputs.
     pub controls: Vec<Vec<f64>>,
     /// The design with 9 seeded tangent directions.
-    pub design: DesignParams<Dual<9>>,
+    pub params: SimParams<Dual<9>>,
 }
 
 /// Seeded random tangents of every entry of `design` (dense, like a morphology Jacobian).
-fn random_tangents(design: &DesignParams<f64>, seed: u64) -> DesignParams<Dual<9>> {
+fn random_tangents(design: &SimParams<f64>, seed: u64) -> SimParams<Dual<9>> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let t: Vec<[f64; 9]> = (0..design.len())
         .map(|_| std::array::from_fn(|_| rng.random_range(-1.0..1.0) * 1e-2))
@@ -57,27 +57,27 @@ fn held_controls(
 }
 
 /// The Flip Box benchmark episode: box 5×5×5 hinged at (15, 0), 30 knots × 5 steps.
-pub fn flip_episode() -> Result<Episode, SimError> {
+pub fn flip_episode() -> Result<BenchEpisode, SimError> {
     let mut model = flip_box(15.0, 0.0, [5.0, 5.0, 5.0], 1.0)?;
     model.set_contact_onset(0.01);
     let controls = held_controls(30, 5, model.nu, -0.3, 0.3, 7);
-    let design = random_tangents(&model.design, 8);
-    Ok(Episode {
+    let design = random_tangents(&model.params, 8);
+    Ok(BenchEpisode {
         model,
         controls,
-        design,
+        params: design,
     })
 }
 
 /// The reach benchmark episode: 30 knots × 20 steps = 600 steps, 4 inputs.
-pub fn reach_episode() -> Result<Episode, SimError> {
+pub fn reach_episode() -> Result<BenchEpisode, SimError> {
     let model = finger_reach()?;
     let controls = held_controls(30, 20, model.nu, -0.5, 0.5, 9);
-    let design = random_tangents(&model.design, 10);
-    Ok(Episode {
+    let design = random_tangents(&model.params, 10);
+    Ok(BenchEpisode {
         model,
         controls,
-        design,
+        params: design,
     })
 }
 
@@ -119,7 +119,7 @@ pub fn episode_loss<const K: usize>(r: &Rollout<K>, controls: &[Vec<f64>]) -> (f
 }
 
 /// Runs the episode's forward pass only (no tape); returns the loss.
-pub fn forward(e: &Episode) -> Result<f64, SimError> {
+pub fn forward(e: &BenchEpisode) -> Result<f64, SimError> {
     let n = e.model.ndof;
     let r = simulate(
         &e.model,
@@ -132,15 +132,15 @@ pub fn forward(e: &Episode) -> Result<f64, SimError> {
 }
 
 /// Runs forward with the tape and the adjoint pass; returns the loss and the gradients.
-pub fn forward_backward(e: &Episode) -> Result<(f64, Gradients<9>), SimError> {
+pub fn forward_backward(e: &BenchEpisode) -> Result<(f64, Gradients<9>), SimError> {
     let n = e.model.ndof;
     let tape = RecordOptions {
         tape: true,
         ..RecordOptions::default()
     };
-    let r = simulate_with_design::<9>(
+    let r = simulate_with_params::<9>(
         &e.model,
-        &e.design,
+        &e.params,
         &vec![0.0; n],
         &vec![0.0; n],
         &e.controls,

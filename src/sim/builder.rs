@@ -2,12 +2,12 @@
 
 use nalgebra::Vector3;
 
-use super::design::DesignParams;
 use super::error::{SimError, check_finite};
 use super::joint::JointKind;
 use super::model::{
     ContactParams, CuboidContact, Ground, GroundContact, Link, Model, Motor, SimOptions, Variable,
 };
+use super::params::SimParams;
 
 /// The body of a link: inertial data, frame and contact geometry.
 #[derive(Clone, Debug)]
@@ -250,7 +250,7 @@ impl ModelBuilder {
             ndof += nd;
         }
         let v3 = |a: &[f64; 3]| Vector3::new(a[0], a[1], a[2]);
-        let design = DesignParams {
+        let design = SimParams {
             joint_translation: self
                 .links
                 .iter()
@@ -368,7 +368,7 @@ impl ModelBuilder {
         }
         let model = Model {
             links,
-            design,
+            params: design,
             motors,
             ground,
             ground_contacts,
@@ -378,7 +378,7 @@ impl ModelBuilder {
             ndof,
             nu,
         };
-        model.validate_design(&model.design)?;
+        model.validate_params(&model.params)?;
         Ok(model)
     }
 }
