@@ -12,7 +12,8 @@ pub fn parse_morph(v: &[f64]) -> anyhow::Result<[f64; NUM_PARAMS]> {
         .map_err(|_| anyhow::anyhow!("--morph needs {NUM_PARAMS} values, got {}", v.len()))
 }
 
-/// Builds the task of `--scenario`, `--task` and `--scene`.
+/// Builds the task of `--scenario`, `--task` and `--scene`. Features outside their ranges are
+/// allowed with a warning on stderr (extrapolation).
 pub fn load_task(
     scenario: &str,
     task: &Option<Vec<f64>>,
@@ -24,5 +25,8 @@ pub fn load_task(
         Some(p) => s.load_scene(p)?,
         None => s.scene()?,
     };
-    Ok(Task::with_scene(s, scene, &features)?)
+    for w in s.extrapolated_features(&features) {
+        eprintln!("warning: {w}");
+    }
+    Ok(Task::with_scene_extrapolating(s, scene, &features)?)
 }

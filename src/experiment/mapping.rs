@@ -36,13 +36,21 @@ pub fn sweep_feature(
             net.feature_ranges.len()
         )));
     };
+    if task.len() != net.feature_ranges.len() {
+        return Err(TrainError::Invalid(format!(
+            "{} takes {} task features, got {}",
+            net.scenario,
+            net.feature_ranges.len(),
+            task.len()
+        )));
+    }
     let n = points.max(2);
     let mut f = task.to_vec();
     let mut values = Vec::with_capacity(n);
     let mut morphs = Vec::with_capacity(n);
     for k in 0..n {
         let v = lo + (hi - lo) * k as f64 / (n - 1) as f64;
-        f[feature.min(f.len().saturating_sub(1))] = v;
+        f[feature] = v;
         morphs.push(net.predict(&f)?);
         values.push(v);
     }

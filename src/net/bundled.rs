@@ -8,12 +8,18 @@ use crate::task::Scenario;
 // the embedded model file text of a scenario, if one is bundled.
 fn bundled_text(scenario: Scenario) -> Option<(&'static str, &'static str)> {
     match scenario {
-        Scenario::FingerReach => None,
+        Scenario::FingerReach => Some((
+            "finger_reach.json",
+            include_str!("../../assets/models/finger_reach.json"),
+        )),
         Scenario::FlipBox => Some((
             "flip_box.json",
             include_str!("../../assets/models/flip_box.json"),
         )),
-        Scenario::RotatePlank => None,
+        Scenario::RotatePlank => Some((
+            "rotate_plank.json",
+            include_str!("../../assets/models/rotate_plank.json"),
+        )),
     }
 }
 

@@ -44,6 +44,23 @@ impl Task {
         features: &[f64],
     ) -> Result<Task, TaskError> {
         scenario.check_features(features)?;
+        Self::build(scenario, scene, features)
+    }
+
+    /// The task with a given scene, allowing features outside their ranges (the network and the
+    /// scene extrapolate; `design` and `eval` warn, training never does this). Lengths and
+    /// finiteness are still checked, and so is the scene geometry (e.g. a positive box size).
+    pub fn with_scene_extrapolating(
+        scenario: Scenario,
+        scene: Scene,
+        features: &[f64],
+    ) -> Result<Task, TaskError> {
+        scenario.check_features_finite(features)?;
+        Self::build(scenario, scene, features)
+    }
+
+    // the task of checked features.
+    fn build(scenario: Scenario, scene: Scene, features: &[f64]) -> Result<Task, TaskError> {
         let lib = ComponentLibrary::default_library()?;
         let bounds = DesignBounds::uniform(scene.morph_bounds.0, scene.morph_bounds.1);
         let model = build_model(scenario, &scene, features, lib)?;

@@ -1,9 +1,9 @@
 //! Task2Morph's online training of the task-to-morphology network (scenarios.md §9) and the
 //! pieces the experiments share with it: seeded task streams ([`sampling`]), the FIFO experience
-//! buffer ([`buffer`]), admission thresholds ([`admission`]), the training loop ([`online`]),
+//! buffer ([`buffer`]), the training loop ([`online`]) (admission thresholds:
+//! [`Scenario::admission`](crate::task::Scenario::admission)),
 //! checkpoints ([`checkpoint`]) and the training log ([`log`]).
 
-pub mod admission;
 pub mod buffer;
 pub mod checkpoint;
 pub mod error;
@@ -12,7 +12,6 @@ pub mod online;
 pub mod options;
 pub mod sampling;
 
-pub use admission::admission;
 pub use buffer::{Experience, ExperienceBuffer};
 pub use checkpoint::{Checkpoint, checkpoint_path, load_checkpoint, save_checkpoint};
 pub use error::TrainError;

@@ -5,7 +5,6 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::admission::admission;
 use super::buffer::{Experience, ExperienceBuffer};
 use super::error::TrainError;
 use super::options::{TrainOptions, UpdateMode};
@@ -132,7 +131,7 @@ pub fn run_options(
 
 // the unweighted admission term of a run's final terms.
 fn task_term(scenario: Scenario, result: &CodesignResult) -> f64 {
-    let (name, _) = admission(scenario);
+    let (name, _) = scenario.admission();
     result.terms.get(name).copied().unwrap_or(f64::INFINITY)
 }
 
@@ -212,7 +211,7 @@ impl Trainer {
             return Err(e.into());
         }
         let term = task_term(task.scenario, &result);
-        let admitted = term <= admission(task.scenario).1;
+        let admitted = term <= task.scenario.admission().1;
         let n = NUM_PARAMS as f64;
         let net_mse = predicted
             .iter()

@@ -15,9 +15,12 @@ pub(super) const DEF: ScenarioDef = ScenarioDef {
     default_task: &[
         10.0, -5.0, -5.0, 10.0, -5.0, 5.0, 20.0, 10.0, 10.0, 20.0, 10.0, -10.0,
     ],
+    // The reference's 200 sums 120 control steps (its training runs use sub-steps 5); ours have
+    // 30 (sub-steps 20, as its and DiffHand's test runs), so the same mean distance of 1.67 cm
+    // per step gives 50.
     admission: Admission {
         term: "f_task",
-        threshold: 200.0,
+        threshold: 50.0,
     },
     task_loss,
 };

@@ -207,8 +207,9 @@ impl Scenario {
     }
 
     /// The admission test of Task2Morph training as `(term name, threshold)`: a result is
-    /// admitted when that unweighted term is at most the threshold (scenarios.md §6: reach
-    /// `f_task ≤ 200`, flip `f_flip ≤ 30`, rotate `f_rotate ≤ 2`).
+    /// admitted when that unweighted term is at most the threshold (scenarios.md §6: flip
+    /// `f_flip ≤ 30`, rotate `f_rotate ≤ 2` as in the reference; reach `f_task ≤ 50`, the
+    /// reference's 200 over 120 control steps rescaled to our 30).
     pub fn admission(self) -> (&'static str, f64) {
         let a = self.def().admission;
         (a.term, a.threshold)
@@ -246,6 +247,25 @@ impl Scenario {
 
     /// Checks a feature vector: length, finiteness and ranges; the error names the feature.
     pub fn check_features(self, values: &[f64]) -> Result<(), TaskError> {
+        self.check_features_finite(values)?;
+        for (f, &v) in self.features().iter().zip(values) {
+            if v < f.range.0 || v > f.range.1 {
+                return Err(TaskError::Feature {
+                    name: f.name.to_string(),
+                    value: v,
+                    reason: format!(
+                        "outside its range [{}, {}] {} ({})",
+                        f.range.0, f.range.1, f.unit, f.description
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks a feature vector's length and finiteness only (values outside the ranges are
+    /// allowed: see [`Scenario::extrapolated_features`]); the error names the feature.
+    pub fn check_features_finite(self, values: &[f64]) -> Result<(), TaskError> {
         let feats = self.features();
         if values.len() != feats.len() {
             return Err(TaskError::FeatureCount {
@@ -263,18 +283,23 @@ impl Scenario {
                     reason: "not a finite number".into(),
                 });
             }
-            if v < f.range.0 || v > f.range.1 {
-                return Err(TaskError::Feature {
-                    name: f.name.to_string(),
-                    value: v,
-                    reason: format!(
-                        "outside its range [{}, {}] {} ({})",
-                        f.range.0, f.range.1, f.unit, f.description
-                    ),
-                });
-            }
         }
         Ok(())
+    }
+
+    /// One sentence per feature of `values` outside its range (the network extrapolates there).
+    pub fn extrapolated_features(self, values: &[f64]) -> Vec<String> {
+        self.features()
+            .iter()
+            .zip(values)
+            .filter(|(f, v)| **v < f.range.0 || **v > f.range.1)
+            .map(|(f, v)| {
+                format!(
+                    "task feature {} = {v} lies outside the training range [{}, {}] {} ({}): extrapolating",
+                    f.name, f.range.0, f.range.1, f.unit, f.description
+                )
+            })
+            .collect()
     }
 }
 
@@ -313,7 +338,7 @@ mod tests {
         }
         assert_eq!(Scenario::from_name("flip_box").unwrap(), Scenario::FlipBox);
         assert!(Scenario::from_name("push").is_err());
-        assert_eq!(Scenario::FingerReach.admission(), ("f_task", 200.0));
+        assert_eq!(Scenario::FingerReach.admission(), ("f_task", 50.0));
         assert_eq!(Scenario::FlipBox.admission(), ("f_flip", 30.0));
         assert_eq!(Scenario::RotatePlank.admission(), ("f_rotate", 2.0));
     }
