@@ -8,22 +8,7 @@ use std::path::Path;
 /// synced and renamed over `path`, so readers never see a half-written file and a failed write
 /// leaves the old file untouched. Missing parent directories are created.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    std::fs::create_dir_all(dir)?;
-    let file_name = path.file_name().ok_or_else(|| {
-        std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            format!("{} is not a file path", path.display()),
-        )
-    })?;
-    let tmp = dir.join(format!(
-        ".{}.tmp{}",
-        file_name.to_string_lossy(),
-        std::process::id()
-    ));
+    let tmp = temporary_sibling(path)?;
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
@@ -36,9 +21,60 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     result
 }
 
+// create the parent directories of `path` and name its temporary sibling.
+fn temporary_sibling(path: &Path) -> std::io::Result<std::path::PathBuf> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    std::fs::create_dir_all(dir)?;
+    let file_name = path.file_name().ok_or_else(|| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!("{} is not a file path", path.display()),
+        )
+    })?;
+    Ok(dir.join(format!(
+        ".{}.tmp{}",
+        file_name.to_string_lossy(),
+        std::process::id()
+    )))
+}
+
+// create (and remove) the temporary sibling write_atomic would use, refusing a directory.
+/// Checks, before a long run, that [`write_atomic`] will be able to write `path`: creates the
+/// missing parent directories, then creates and removes the temporary sibling file. An
+/// existing directory at `path` is an error. `path` itself is not touched.
+pub fn check_writable(path: &Path) -> std::io::Result<()> {
+    if path.is_dir() {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::IsADirectory,
+            "is a directory",
+        ));
+    }
+    let tmp = temporary_sibling(path)?;
+    std::fs::File::create(&tmp)?;
+    std::fs::remove_file(&tmp)
+}
+
 #[cfg(test)]
 mod tests {
-    use super::write_atomic;
+    use super::{check_writable, write_atomic};
+
+    #[test]
+    fn check_writable_refuses_a_path_under_a_file_and_a_directory() {
+        let dir = std::env::temp_dir().join(format!("t2m_fs_check_{}", std::process::id()));
+        let ok = dir.join("new").join("r.json");
+        check_writable(&ok).unwrap();
+        assert!(ok.parent().unwrap().is_dir() && !ok.exists());
+        let file = dir.join("file");
+        std::fs::write(&file, b"x").unwrap();
+        assert!(check_writable(&file.join("r.json")).is_err());
+        assert!(check_writable(&dir).is_err());
+        let left = std::fs::read_dir(ok.parent().unwrap()).unwrap().count();
+        assert_eq!(left, 0);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn write_atomic_replaces_and_keeps_old_file_on_failure() {

@@ -3,9 +3,21 @@ use std::process::ExitCode;
 
 use clap::Parser as _;
 
-// run the command line; print the error chain (without a backtrace) on failure.
+// parse and run the command line; a usage error or a failure prints one line and exits with 1.
 fn main() -> ExitCode {
-    match task2morph::cli::run(task2morph::cli::Cli::parse()) {
+    let cli = match task2morph::cli::Cli::try_parse() {
+        Ok(cli) => cli,
+        // --help and --version print to stdout and succeed.
+        Err(e) if !e.use_stderr() => {
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => {
+            eprintln!("{}", task2morph::cli::usage_error_line(&e));
+            return ExitCode::FAILURE;
+        }
+    };
+    match task2morph::cli::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {}", task2morph::cli::error_chain(&e));

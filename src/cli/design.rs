@@ -20,13 +20,13 @@ pub struct DesignArgs {
     #[arg(long)]
     pub scenario: String,
     /// Task features, comma separated; default: the fixed test task.
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub task: Option<Vec<f64>>,
     /// diffhand (optimise controls and morphology) or diffhand-f (morphology frozen).
     #[arg(long, default_value = "diffhand")]
     pub method: String,
     /// Initial (diffhand) or frozen (diffhand-f) morphology, 9 values; default all ones.
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub init_morph: Option<Vec<f64>>,
     /// Maximum L-BFGS-B iterations.
     #[arg(long, default_value_t = 100)]
@@ -112,13 +112,20 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
     let task = load_task(&args.scenario, &args.task, &args.scene)?;
     let method: Method = args.method.parse()?;
     let mut options = CodesignOptions::new(method);
-    options.init_morph = args.init_morph.as_deref().map(parse_morph).transpose()?;
+    options.init_morph = args
+        .init_morph
+        .as_deref()
+        .map(|v| parse_morph("--init-morph", v))
+        .transpose()?;
     options.lbfgsb.max_iter = args.max_iter;
     options.controls = match &args.controls {
         Some(c) => c.parse()?,
         None if args.seed == 0 => ControlInit::Zeros,
         None => ControlInit::Uniform(args.seed),
     };
+    // Fail now, not after the run, when the result cannot be written.
+    crate::fs::check_writable(&args.out)
+        .with_context(|| format!("cannot write --out {}", args.out.display()))?;
     let bar = if args.quiet {
         ProgressBar::hidden()
     } else {
@@ -174,8 +181,12 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
         write_loss_plot(&png, &title, &observers.log)?;
         written = format!("{written}, {} and {}", csv.display(), png.display());
     }
+    let failed = match result.failed_episodes {
+        0 => String::new(),
+        n => format!(" ({n} failed, backed off)"),
+    };
     eprintln!(
-        "{} {}: loss {:.4} -> {:.4} ({:.1}% lower), {} episodes, {} iterations, {} ({:.2} s); wrote {}",
+        "{} {}: loss {:.4} -> {:.4} ({:.1}% lower), {} episodes{failed}, {} iterations, {} ({:.2} s); wrote {}",
         result.scenario,
         result.method,
         result.initial_loss,

@@ -15,10 +15,15 @@ pub struct EvalArgs {
     #[arg(long)]
     pub scenario: String,
     /// Task features, comma separated (see `task2morph scenarios`); default: the fixed test task.
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub task: Option<Vec<f64>>,
     /// The 9 morphology parameters P, comma separated.
-    #[arg(long, value_delimiter = ',', default_value = "1,1,1,1,1,1,1,1,1")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "1,1,1,1,1,1,1,1,1",
+        allow_hyphen_values = true
+    )]
     pub morph: Vec<f64>,
     /// Controls a: zeros, uniform:SEED or a JSON file holding an array of numbers.
     #[arg(long, default_value = "zeros")]
@@ -31,10 +36,10 @@ pub struct EvalArgs {
     pub json: bool,
 }
 
-/// Parses `--morph`.
-pub fn parse_morph(v: &[f64]) -> anyhow::Result<[f64; 9]> {
+/// Parses the 9 values of a morphology flag (`--morph`, `--init-morph`: `flag` names it).
+pub fn parse_morph(flag: &str, v: &[f64]) -> anyhow::Result<[f64; 9]> {
     v.try_into()
-        .map_err(|_| anyhow::anyhow!("--morph needs 9 values, got {}", v.len()))
+        .map_err(|_| anyhow::anyhow!("{flag} needs 9 values, got {}", v.len()))
 }
 
 /// Builds the task of `--scenario`, `--task` and `--scene`.
@@ -55,7 +60,7 @@ pub fn load_task(
 /// Runs `eval`.
 pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
     let task = load_task(&args.scenario, &args.task, &args.scene)?;
-    let p = parse_morph(&args.morph)?;
+    let p = parse_morph("--morph", &args.morph)?;
     let init: ControlInit = args.controls.parse()?;
     let a = init
         .generate(task.control_dim())

@@ -15,7 +15,7 @@ pub struct ExportArgs {
         long,
         value_delimiter = ',',
         required = true,
-        allow_negative_numbers = true
+        allow_hyphen_values = true
     )]
     pub morph: Vec<f64>,
     /// Output directory.

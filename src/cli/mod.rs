@@ -71,9 +71,45 @@ pub fn error_chain(e: &anyhow::Error) -> String {
     msg
 }
 
+// clap's message without its usage and help hints, joined into one line.
+/// A command-line usage error as one line: clap's message (`error: invalid value 'x' for
+/// '--task <TASK>': invalid float literal`) with its multi-line parts joined by spaces and the
+/// usage and `--help` hints left out, followed by `(see --help)`.
+pub fn usage_error_line(e: &clap::Error) -> String {
+    let rendered = e.render().to_string();
+    let mut parts: Vec<&str> = Vec::new();
+    for line in rendered.lines().map(str::trim) {
+        if line.starts_with("Usage:") || line.starts_with("For more information") {
+            break;
+        }
+        if !line.is_empty() {
+            parts.push(line);
+        }
+    }
+    let mut line = parts.join(" ");
+    if !line.starts_with("error:") {
+        line = format!("error: {line}");
+    }
+    format!("{line} (see --help)")
+}
+
 #[cfg(test)]
 mod tests {
-    use super::error_chain;
+    use clap::Parser as _;
+
+    use super::{Cli, error_chain, usage_error_line};
+
+    #[test]
+    fn usage_errors_are_one_line() {
+        let e = Cli::try_parse_from(["task2morph", "eval", "--task", "1,2"]).unwrap_err();
+        let line = usage_error_line(&e);
+        assert!(!line.contains('\n'), "{line}");
+        assert!(line.starts_with("error: ") && line.contains("--scenario"), "{line}");
+        let e = Cli::try_parse_from(["task2morph", "eval", "--scenario", "flip-box", "--task", "1,x"])
+            .unwrap_err();
+        let line = usage_error_line(&e);
+        assert!(!line.contains('\n') && line.contains("'1,x'") && line.contains("--task"), "{line}");
+    }
 
     #[test]
     fn error_chain_names_each_cause_once() {

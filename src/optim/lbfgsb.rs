@@ -10,6 +10,7 @@ use basin::{
     MoreThuente, NumericalFailure, State, StepOutcome, Termination,
 };
 
+use super::backoff::BackingOff;
 use super::bounds::{project, projected_gradient_norm, validate};
 use super::error::OptimError;
 use super::options::LbfgsbOptions;
@@ -45,12 +46,15 @@ pub struct LbfgsbResult {
     pub iterations: usize,
     /// Number of objective evaluations, including those of line searches.
     pub evaluations: usize,
+    /// How many of them returned a non-finite value or gradient (failed points the line
+    /// search backed off from; included in `evaluations`).
+    pub failed_evaluations: usize,
     /// Why the run stopped.
     pub stop: StopReason,
 }
 
 /// Why an evaluation was refused or failed inside the solver; mapped back by the driver.
-enum Abort<E> {
+pub(super) enum Abort<E> {
     /// The objective returned an error.
     Objective { evaluation: usize, source: E },
     /// The objective returned a gradient of the wrong length.
@@ -70,13 +74,22 @@ struct Evaluation {
 }
 
 /// The user's objective seen as a `basin` problem with box bounds, counting and caching calls.
-struct Adapter<F> {
+pub(super) struct Adapter<F> {
     objective: RefCell<F>,
     lower: Vec<f64>,
     upper: Vec<f64>,
     max_evals: usize,
     evaluations: Rc<Cell<usize>>,
+    failed: Rc<Cell<usize>>,
     last: Rc<RefCell<Option<Evaluation>>>,
+}
+
+impl<F> Adapter<F> {
+    // the point of the latest evaluation, if any.
+    /// The point of the latest evaluation (the failed trial when a search backs off).
+    pub(super) fn last_point(&self) -> Option<Vec<f64>> {
+        self.last.borrow().as_ref().map(|e| e.x.clone())
+    }
 }
 
 impl<F, E> Adapter<F>
@@ -114,6 +127,7 @@ where
         if finite {
             Ok((f, grad))
         } else {
+            self.failed.set(self.failed.get() + 1);
             Err(Abort::NonFinite)
         }
     }
@@ -168,9 +182,15 @@ where
 /// [`StopReason::Callback`].
 ///
 /// Stop tests after each iteration, in this order: the callback; the projected-gradient test
-/// (`pgtol`); the relative-reduction test (`ftol`); `max_iter`; `max_evals`. A non-finite
-/// objective value or gradient stops the run with [`StopReason::NonFiniteObjective`] and the
-/// last finite iterate.
+/// (`pgtol`); the relative-reduction test (`ftol`); `max_iter`; `max_evals`.
+///
+/// A non-finite objective value or gradient at a line-search trial point (e.g. a failed
+/// simulation) counts as an infinite value: the line search restarts with at most half that
+/// step (up to `max_line_search` times), and when it finds no finite acceptable point L-BFGS-B
+/// resets its model and tries once more before stopping with
+/// [`StopReason::LineSearchFailure`]. Such points are counted in
+/// [`LbfgsbResult::failed_evaluations`]. A non-finite value at the start point stops the run
+/// with [`StopReason::NonFiniteObjective`].
 ///
 /// # Errors
 ///
@@ -192,6 +212,7 @@ where
     let n = x0.len();
     let start = project(x0, lower, upper);
     let evaluations = Rc::new(Cell::new(0_usize));
+    let failed = Rc::new(Cell::new(0_usize));
     let last = Rc::new(RefCell::new(None));
     let adapter = Adapter {
         objective: RefCell::new(objective),
@@ -199,11 +220,14 @@ where
         upper: upper.to_vec(),
         max_evals: options.max_evals,
         evaluations: Rc::clone(&evaluations),
+        failed: Rc::clone(&failed),
         last: Rc::clone(&last),
     };
-    let line_search =
-        MoreThuente::new().maxfev(u32::try_from(options.max_line_search).unwrap_or(u32::MAX));
-    let solver = Lbfgsb::<Vec<f64>>::with_line_search(line_search)
+    let line_search = BackingOff::new(
+        MoreThuente::new().maxfev(u32::try_from(options.max_line_search).unwrap_or(u32::MAX)),
+        options.max_line_search,
+    );
+    let solver = Lbfgsb::<Vec<f64>, f64, BackingOff>::with_line_search(line_search)
         .with_m_capacity(options.memory)
         .with_absolute_projected_gradient_tolerance(options.pgtol)
         .with_relative_cost_reduction_tolerance(options.ftol);
@@ -217,6 +241,7 @@ where
         grad: current.grad,
         iterations,
         evaluations: evaluations.get(),
+        failed_evaluations: failed.get(),
         stop,
     };
 

@@ -25,7 +25,9 @@
 //! - a hard evaluation cap: the objective is never called more than `max_evals` times (scipy
 //!   only checks `maxfun` between iterations);
 //! - a per-iteration callback that may stop the run;
-//! - abort on an objective error, and a clean stop on a non-finite value or gradient;
+//! - abort on an objective error; a line search that backs off from a point with a non-finite
+//!   value or gradient (a failed simulation) as from a point of infinite value
+//!   ([`LbfgsbResult::failed_evaluations`] counts them);
 //! - a plain [`StopReason`] instead of `basin`'s detailed termination report;
 //! - input validation with messages that name the offending index;
 //! - an iteration whose accepted step leaves `x` bit-for-bit unchanged (basin accepts some
@@ -43,9 +45,11 @@
 //! - After each iteration the stop tests run in this order: the callback, the projected-gradient
 //!   test, the relative-reduction test, `max_iter`, `max_evals`.
 //! - On every stop the result holds the last accepted iterate with its value and gradient.
-//! - An objective error aborts the run with [`OptimError::Objective`]; a non-finite value or
-//!   gradient ends it with [`StopReason::NonFiniteObjective`] (a line search does not back off
-//!   from it: keep the objective finite on the whole box).
+//! - An objective error aborts the run with [`OptimError::Objective`]. A non-finite value or
+//!   gradient at a line-search trial point is an infinite value: the search restarts on at most
+//!   half the failed step, up to `max_line_search` times, and if no acceptable finite point is
+//!   found the model is reset once before the run stops with [`StopReason::LineSearchFailure`].
+//!   A non-finite value at the start ends the run with [`StopReason::NonFiniteObjective`].
 //!
 //! # Example
 //!
@@ -68,6 +72,7 @@
 //! assert_eq!(result.stop, StopReason::ProjectedGradient);
 //! ```
 
+mod backoff;
 mod bounds;
 mod error;
 mod lbfgsb;

@@ -20,7 +20,8 @@ pub enum StopReason {
     LineSearchFailure,
     /// The solver's limited-memory model could not be factorised, even after a reset.
     ModelFailure,
-    /// The objective returned a non-finite value or gradient entry.
+    /// The objective returned a non-finite value or gradient entry at the start point (at a
+    /// line-search trial point it is backed off from instead).
     NonFiniteObjective,
     /// The per-iteration callback asked to stop.
     Callback,

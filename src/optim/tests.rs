@@ -220,8 +220,8 @@ fn optim_objective_error_on_first_evaluation() {
 }
 
 #[test]
-fn optim_non_finite_objective_stops_at_last_finite_iterate() {
-    let accepted = RefCell::new(Vec::new());
+fn optim_non_finite_trial_point_is_backed_off() {
+    // The sixth evaluation (a line-search trial) fails; the run goes on to the minimum.
     let calls = Cell::new(0);
     let objective = |x: &[f64]| {
         calls.set(calls.get() + 1);
@@ -236,19 +236,66 @@ fn optim_non_finite_objective_stops_at_last_finite_iterate() {
         &[-INF; 2],
         &[INF; 2],
         &tight(),
-        |info| {
-            accepted.borrow_mut().push(info.x.to_vec());
-            ControlFlow::Continue(())
-        },
+        keep_going,
     )
     .unwrap();
-    assert_eq!(r.stop, StopReason::NonFiniteObjective);
-    assert_eq!(r.evaluations, 6);
-    assert!(r.f.is_finite());
-    let accepted = accepted.borrow();
-    let expected = accepted.last().cloned().unwrap_or_else(|| vec![-1.2, 1.0]);
-    assert_eq!(r.x, expected);
-    assert_eq!(r.f, rosenbrock(&r.x).unwrap().0);
+    assert!(r.stop.is_converged(), "{:?}", r.stop);
+    assert_eq!(r.failed_evaluations, 1);
+    assert_eq!(r.evaluations, calls.get());
+    assert!(max_diff(&r.x, &[1.0, 1.0]) < 1e-6, "{:?}", r.x);
+}
+
+#[test]
+fn optim_backs_off_from_a_failing_region() {
+    // f = |x - 1|^2 on [-5, 5]^2, failing (NaN value, or an infinite gradient) where x0 > 1.5:
+    // the first trial step (to the bound at 5) lands in the failing region.
+    let failures = Cell::new(0);
+    let objective = |x: &[f64]| -> Result<(f64, Vec<f64>), Infallible> {
+        if x[0] > 1.5 {
+            failures.set(failures.get() + 1);
+            return Ok(if failures.get() % 2 == 1 {
+                (f64::NAN, vec![0.0; 2])
+            } else {
+                (1.0, vec![INF, 0.0])
+            });
+        }
+        let f = (x[0] - 1.0).powi(2) + (x[1] - 1.0).powi(2);
+        Ok((f, vec![2.0 * (x[0] - 1.0), 2.0 * (x[1] - 1.0)]))
+    };
+    let r = minimize_bounded(
+        objective,
+        &[-3.0, -3.0],
+        &[-5.0; 2],
+        &[5.0; 2],
+        &tight(),
+        keep_going,
+    )
+    .unwrap();
+    assert!(r.stop.is_converged(), "{:?}", r.stop);
+    assert!(failures.get() >= 1);
+    assert_eq!(r.failed_evaluations, failures.get());
+    assert!(max_diff(&r.x, &[1.0, 1.0]) < 1e-8, "{:?}", r.x);
+}
+
+#[test]
+fn optim_objective_failing_everywhere_but_the_start_is_a_line_search_failure() {
+    // Every point but the start fails: the searches back off, the model reset does not help,
+    // and the run stops at the start with a line-search failure (not a non-finite stop).
+    let objective = |x: &[f64]| -> Result<(f64, Vec<f64>), Infallible> {
+        if x == [0.0, 0.0] {
+            Ok((2.0, vec![-2.0, -2.0]))
+        } else {
+            Ok((INF, vec![0.0; 2]))
+        }
+    };
+    let options = tight();
+    let r = minimize_bounded(objective, &[0.0, 0.0], &[-5.0; 2], &[5.0; 2], &options, keep_going)
+        .unwrap();
+    assert_eq!(r.stop, StopReason::LineSearchFailure);
+    assert_eq!(r.x, vec![0.0, 0.0]);
+    assert_eq!(r.iterations, 0);
+    assert_eq!(r.failed_evaluations, r.evaluations - 1);
+    assert!(r.evaluations <= 1 + 2 * (options.max_line_search + 1) * options.max_line_search);
 }
 
 #[test]

@@ -48,7 +48,11 @@ impl Recorder {
 
     /// Streams to a running viewer at `addr`: a full `rerun+http://host:port/proxy` URL, or
     /// `host:port` (default viewer port 9876).
+    ///
+    /// Rerun's stream connects lazily and would buffer a whole run for a viewer that is not
+    /// there, so the address is first probed: no TCP listener within two seconds is an error.
     pub fn connect(addr: &str) -> Result<Self, RecordError> {
+        probe_viewer(addr)?;
         let rec = rerun::RecordingStreamBuilder::new(APP_ID).connect_grpc_opts(grpc_url(addr))?;
         Self::with_layout(rec)
     }
@@ -261,6 +265,37 @@ impl Recorder {
         }
         Ok(())
     }
+}
+
+// resolve the host:port of a viewer URL and open (then drop) a TCP connection to it.
+/// Checks that something listens at the viewer address `addr` (either form of
+/// [`Recorder::connect`]): resolves its `host:port` and opens a TCP connection with a two-second
+/// timeout.
+pub fn probe_viewer(addr: &str) -> Result<(), RecordError> {
+    use std::net::{TcpStream, ToSocketAddrs};
+    let url = grpc_url(addr);
+    let after_scheme = url.split_once("://").map_or(url.as_str(), |(_, rest)| rest);
+    let authority = after_scheme.split('/').next().unwrap_or_default();
+    let host_port = if authority.rsplit_once(':').is_some_and(|(_, p)| p.parse::<u16>().is_ok()) {
+        authority.to_string()
+    } else {
+        format!("{authority}:9876")
+    };
+    let unreachable = |why: String| RecordError::Invalid(format!("no Rerun viewer at {addr}: {why}"));
+    let targets = host_port
+        .to_socket_addrs()
+        .map_err(|e| unreachable(format!("cannot resolve {host_port}: {e}")))?;
+    let mut last = None;
+    for target in targets {
+        match TcpStream::connect_timeout(&target, std::time::Duration::from_secs(2)) {
+            Ok(_) => return Ok(()),
+            Err(e) => last = Some(e),
+        }
+    }
+    Err(unreachable(match last {
+        Some(e) => e.to_string(),
+        None => format!("{host_port} resolves to no address"),
+    }))
 }
 
 /// Normalises a viewer address to a gRPC proxy URL.

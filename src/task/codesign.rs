@@ -148,8 +148,12 @@ pub struct CodesignResult {
     pub best_controls: Vec<f64>,
     /// Loss of every episode, in order.
     pub episode_losses: Vec<f64>,
-    /// Number of episodes (forward + backward simulations).
+    /// Number of episodes (forward + backward simulations) that gave a loss.
     pub episodes: usize,
+    /// Number of episodes that failed (the simulation did not converge after its sub-step
+    /// retries, or the loss or gradient was not finite); the line search backed off from them.
+    /// They are not in `episodes` or `episode_losses`.
+    pub failed_episodes: usize,
     /// L-BFGS-B iterations.
     pub iterations: usize,
     /// Why the optimiser stopped (a [`StopReason`] name).
@@ -178,6 +182,9 @@ struct RunState<'o> {
     best_x: Vec<f64>,
     // (x, terms) of every episode, to report the terms at the final iterate.
     history: History,
+    // failed episodes and the last failure's message.
+    failed: usize,
+    last_failure: Option<String>,
 }
 
 /// Runs a co-design optimisation on `task`.
@@ -218,6 +225,8 @@ pub fn codesign(
         best_index: 0,
         best_x: x0.clone(),
         history: Vec::new(),
+        failed: 0,
+        last_failure: None,
     });
     let split = |x: &[f64]| -> [f64; 9] {
         if frozen {
@@ -236,16 +245,25 @@ pub fn codesign(
     let objective = |x: &[f64]| -> Result<(f64, Vec<f64>), TaskError> {
         let p = split(x);
         let a = &x[..nc];
+        // A failed episode (the simulation did not converge, or a non-finite loss or gradient)
+        // is an infinite loss: the line search backs off from it and the run goes on.
+        let failed = |why: String| -> Result<(f64, Vec<f64>), TaskError> {
+            let mut st = state.borrow_mut();
+            st.failed += 1;
+            st.last_failure = Some(why);
+            Ok((f64::INFINITY, vec![0.0; x.len()]))
+        };
         let ep: Episode = match task.episode(a, &p, mode) {
             Ok(ep) => ep,
-            // A failed simulation (Newton did not converge) ends the run cleanly at the last
-            // accepted iterate (NonFiniteObjective) instead of aborting it.
-            Err(TaskError::Sim(_)) => return Ok((f64::INFINITY, vec![0.0; x.len()])),
+            Err(e @ TaskError::Sim(_)) => return failed(e.to_string()),
             Err(e) => return Err(e),
         };
         let mut grad = ep.dl_da.clone();
         if !frozen {
             grad.extend_from_slice(&ep.dl_dp);
+        }
+        if !ep.loss.is_finite() || grad.iter().any(|g| !g.is_finite()) {
+            return failed(format!("loss {} or its gradient is not finite", ep.loss));
         }
         let mut st = state.borrow_mut();
         let index = st.losses.len();
@@ -285,6 +303,12 @@ pub fn codesign(
         },
     )?;
     let st = state.into_inner();
+    if res.stop == StopReason::NonFiniteObjective {
+        return Err(TaskError::Invalid(format!(
+            "the first episode failed, nothing to optimise: {}",
+            st.last_failure.as_deref().unwrap_or("non-finite loss")
+        )));
+    }
     let terms = st
         .history
         .iter()
@@ -307,6 +331,7 @@ pub fn codesign(
         best_morph: split(&st.best_x),
         best_controls: st.best_x[..nc].to_vec(),
         episodes: st.losses.len(),
+        failed_episodes: st.failed,
         episode_losses: st.losses,
         iterations: res.iterations,
         stop_reason: format!("{:?}", res.stop),

@@ -1,0 +1,216 @@
+//! The command line as a user types it: number lists that start with a minus sign, and every
+//! flag with a bad value ending with exit code 1 and one readable line on stderr.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+/// The Flip Box task of issue 12: the box left of the finger (a negative first feature).
+const LEFT_TASK: &str = "-19.744,2.779,7.346,3.785,5.468";
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_task2morph"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("t2m_cli_errors_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().unwrap()
+}
+
+// the one stderr line of a failed run (exit code 1 and exactly one non-empty line).
+fn one_error_line(out: &Output) -> String {
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(1), "stderr: {err}");
+    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "expected one line, got {lines:#?}");
+    assert!(lines[0].starts_with("error: "), "{}", lines[0]);
+    lines[0].to_string()
+}
+
+// a short design run on Flip Box writing only the JSON; `extra` goes before `--out`.
+fn design(extra: &[&str], out: &std::path::Path) -> Output {
+    let mut args = vec![
+        "design",
+        "--scenario",
+        "flip-box",
+        "--max-iter",
+        "1",
+        "--quiet",
+        "--no-report",
+    ];
+    args.extend_from_slice(extra);
+    args.push("--out");
+    bin().args(&args).arg(out).output().unwrap()
+}
+
+fn json(out: &Output) -> serde_json::Value {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn eval_reads_a_task_that_starts_with_a_minus_sign() {
+    let spaced = json(&run(&[
+        "eval",
+        "--scenario",
+        "flip-box",
+        "--task",
+        LEFT_TASK,
+        "--json",
+    ]));
+    let joined = json(&run(&[
+        "eval",
+        "--scenario",
+        "flip-box",
+        &format!("--task={LEFT_TASK}"),
+        "--json",
+    ]));
+    assert!(spaced["loss"].as_f64().unwrap().is_finite());
+    assert_eq!(spaced["loss"], joined["loss"]);
+    // a different task (the box on the right) gives a different loss: the task was read.
+    let right = json(&run(&[
+        "eval",
+        "--scenario",
+        "flip-box",
+        "--task",
+        "19.744,2.779,7.346,3.785,5.468",
+        "--json",
+    ]));
+    assert_ne!(spaced["loss"], right["loss"]);
+}
+
+#[test]
+fn eval_reads_a_morphology_that_starts_with_a_minus_sign() {
+    // -1 is read as a number (and rejected as out of bounds), not as an unknown flag.
+    let line = one_error_line(&run(&[
+        "eval",
+        "--scenario",
+        "flip-box",
+        "--morph",
+        "-1,1,1,1,1,1,1,1,1",
+    ]));
+    assert!(line.contains("P0 = -1"), "{line}");
+}
+
+#[test]
+fn design_reads_negative_task_and_initial_morphology() {
+    let out = tmp("left.json");
+    let o = design(
+        &["--task", LEFT_TASK, "--init-morph", "-1,1,1,1,1,1,1,1,1"],
+        &out,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(v["task"][0].as_f64(), Some(-19.744));
+    // the initial morphology -1 is projected onto the lower bound.
+    let p0 = v["init_morph"][0].as_f64().unwrap();
+    assert!(p0 > 0.0 && v["init_morph"][1].as_f64() == Some(1.0), "{p0}");
+}
+
+#[test]
+fn unknown_method_is_one_line() {
+    let line = one_error_line(&design(&["--method", "newton"], &tmp("m.json")));
+    assert!(line.contains("unknown method \"newton\""), "{line}");
+    assert!(!tmp("m.json").exists());
+}
+
+#[test]
+fn malformed_init_morph_is_one_line() {
+    let line = one_error_line(&design(&["--init-morph", "1,2"], &tmp("i.json")));
+    assert!(line.contains("--init-morph needs 9 values, got 2"), "{line}");
+    let line = one_error_line(&design(&["--init-morph", "1,x,1"], &tmp("i.json")));
+    assert!(line.contains("'x'") && line.contains("--init-morph"), "{line}");
+    let line = one_error_line(&design(
+        &["--init-morph", "1,1,1,1,NaN,1,1,1,1"],
+        &tmp("i.json"),
+    ));
+    assert!(line.contains("not finite"), "{line}");
+}
+
+#[test]
+fn malformed_task_is_one_line() {
+    let line = one_error_line(&design(&["--task", "-1,x"], &tmp("t.json")));
+    assert!(line.contains("'x'") && line.contains("--task"), "{line}");
+    let line = one_error_line(&design(&["--task", "1,2"], &tmp("t.json")));
+    assert!(line.contains("takes 5 task features"), "{line}");
+}
+
+#[test]
+fn controls_uniform_without_a_seed_is_one_line() {
+    let line = one_error_line(&design(&["--controls", "uniform:abc"], &tmp("c.json")));
+    assert!(
+        line.contains("uniform:SEED needs an integer seed, got \"abc\""),
+        "{line}"
+    );
+    let line = one_error_line(&run(&[
+        "eval",
+        "--scenario",
+        "flip-box",
+        "--controls",
+        "uniform:abc",
+    ]));
+    assert!(line.contains("\"abc\""), "{line}");
+}
+
+#[test]
+fn an_out_under_a_file_fails_before_the_run() {
+    let file = tmp("plain_file");
+    std::fs::write(&file, b"not a directory").unwrap();
+    let out = file.join("result.json");
+    let start = Instant::now();
+    // max-iter 100: the run would take many seconds; the check comes first.
+    let o = bin()
+        .args([
+            "design",
+            "--scenario",
+            "flip-box",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let line = one_error_line(&o);
+    assert!(
+        line.contains("cannot write --out") && line.contains("plain_file"),
+        "{line}"
+    );
+    assert!(start.elapsed() < Duration::from_secs(20));
+}
+
+#[test]
+fn connect_to_an_address_without_a_viewer_fails_fast() {
+    // a port that was free a moment ago: nothing listens there.
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let addr = format!("127.0.0.1:{port}");
+    let start = Instant::now();
+    let line = one_error_line(&design(&["--connect", &addr], &tmp("v.json")));
+    assert!(start.elapsed() < Duration::from_secs(20));
+    assert!(
+        line.contains(&format!("no Rerun viewer at {addr}")),
+        "{line}"
+    );
+    assert!(!tmp("v.json").exists());
+}
+
+#[test]
+fn unknown_scenario_and_flag_are_one_line() {
+    let line = one_error_line(&run(&["eval", "--scenario", "juggle"]));
+    assert!(line.contains("unknown scenario \"juggle\""), "{line}");
+    let line = one_error_line(&run(&["eval", "--scenario", "flip-box", "--fast"]));
+    assert!(line.contains("--fast"), "{line}");
+}
