@@ -15,6 +15,7 @@ pub mod episode;
 pub mod error;
 pub mod scenario;
 pub mod scene;
+pub mod scene_values;
 
 pub use codesign::{
     CodesignOptions, CodesignResult, EpisodeObserver, EpisodeRecord, Method, NoObserver, codesign,

@@ -7,7 +7,9 @@
 //! parameters. Values that depend on the task features are written as small linear
 //! expressions in the feature names, e.g. `"x"`, `"a/2"`, `"2*c/3"`, `"-10"`.
 //!
-//! Unknown fields are rejected; every error names the file, line and column.
+//! Unknown fields are rejected, and so are out-of-range numbers (a time step `h <= 0`, horizon
+//! or sub-steps 0, negative damping or masses, non-positive contact stiffness, NaN anywhere:
+//! [`super::scene_values`]); every error names the file, line and column.
 
 use std::path::Path;
 
@@ -255,6 +257,7 @@ impl Scene {
 
     // semantic checks after parsing: expressions, names, horizon.
     fn validate(&self, text: &str, file: &str, features: &[&str]) -> Result<(), TaskError> {
+        super::scene_values::check_scene_values(self, text, file)?;
         let err = |needle: &str, reason: String| {
             let line = text
                 .lines()
