@@ -62,6 +62,18 @@ pub enum MorphError {
         /// Why it is rejected (non-finite, or the bounds it violates).
         reason: String,
     },
+    /// A component read from a user's files is unusable (the mesh is open, outside its cage,
+    /// ...): names the component and its mesh file.
+    #[error("component {component} ({path}): {source}")]
+    Component {
+        /// Component name.
+        component: String,
+        /// Its mesh file.
+        path: PathBuf,
+        /// What is wrong.
+        #[source]
+        source: Box<MorphError>,
+    },
     /// A component required by the finger is missing from the library.
     #[error("component {0} is missing from the library")]
     MissingComponent(String),

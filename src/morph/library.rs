@@ -46,8 +46,10 @@ impl Component {
     // validate a component (known name, cage = rest cage, vertices strictly inside, contacts in
     // range) and cache its cage weights.
     /// Builds a component: checks that the name is known, that the cage is the rest cage of
-    /// §4.1, that every vertex lies strictly inside the cage and that contact indices are in
-    /// range; then computes and caches the mean-value coordinates.
+    /// §4.1, that the mesh is closed and consistently outward oriented (every edge shared by two
+    /// triangles traversing it in opposite directions, positive volume), that every vertex lies
+    /// strictly inside the cage and that contact indices are in range; then computes and caches
+    /// the mean-value coordinates.
     pub fn new(
         name: &str,
         mesh: TriMesh,
@@ -72,6 +74,9 @@ impl Component {
                 ),
             });
         }
+        // A closed, consistently and outward oriented surface: the volume (and so the mass)
+        // of a component is only defined for one.
+        mesh.volume(name)?;
         let cage_mesh = cage.mesh();
         for (i, p) in mesh.positions.iter().enumerate() {
             if cage_mesh.winding_number(*p) < 1.0 - 1e-6 {
@@ -140,7 +145,8 @@ pub fn parse_contacts(path: &Path, text: &str, mesh: &TriMesh) -> Result<Vec<u32
         .trim()
         .parse()
         .map_err(|_| err(ln + 1, format!("expected the contact count, got {first:?}")))?;
-    let mut out = Vec::with_capacity(n);
+    // the count comes from the file: do not trust it for the allocation.
+    let mut out = Vec::with_capacity(n.min(mesh.num_vertices()));
     for k in 0..n {
         let (ln, l) = lines
             .next()
@@ -232,7 +238,14 @@ impl ComponentLibrary {
             let text = std::fs::read_to_string(&contact_path)
                 .map_err(|e| MorphError::io(&contact_path, e))?;
             let contacts = parse_contacts(&contact_path, &text, &mesh)?;
-            components.push(Component::new(name, mesh, cage, contacts, &cage_path)?);
+            let component = Component::new(name, mesh, cage, contacts, &cage_path).map_err(|e| {
+                MorphError::Component {
+                    component: name.into(),
+                    path: obj.clone(),
+                    source: Box::new(e),
+                }
+            })?;
+            components.push(component);
         }
         Ok(Self { components })
     }

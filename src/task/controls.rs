@@ -56,7 +56,13 @@ pub fn read_controls(path: &Path, n: usize) -> Result<Vec<f64>, TaskError> {
         path: path.to_path_buf(),
         source,
     })?;
-    let a: Vec<f64> = serde_json::from_str(&text).map_err(|e| {
+    parse_controls(path, &text, n)
+}
+
+/// Parses the text of a controls file (a JSON array of `n` finite numbers in [−1, 1]); `path`
+/// names the file in errors.
+pub fn parse_controls(path: &Path, text: &str, n: usize) -> Result<Vec<f64>, TaskError> {
+    let a: Vec<f64> = serde_json::from_str(text).map_err(|e| {
         TaskError::Controls(format!(
             "{} (line {}, column {}): expected a JSON array of numbers: {e}",
             path.display(),
