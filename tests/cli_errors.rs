@@ -201,7 +201,7 @@ fn connect_to_an_address_without_a_viewer_fails_fast() {
     let line = one_error_line(&design(&["--connect", &addr], &tmp("v.json")));
     assert!(start.elapsed() < Duration::from_secs(20));
     assert!(
-        line.contains(&format!("no Rerun viewer at {addr}")),
+        line.contains(&format!("no Rerun viewer listening at {addr}")),
         "{line}"
     );
     assert!(!tmp("v.json").exists());

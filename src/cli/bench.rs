@@ -1,19 +1,63 @@
-//! `task2morph bench`: per-episode timings of the simulator benchmarks, of the three scenarios'
-//! episodes, and of one Flip Box co-design run.
+//! `task2morph bench`: per-episode timings of the simulator testbeds (hand-built models with a
+//! test loss: dL/du and dL/dS along 9 seeded directions), of the three scenarios' episodes
+//! (their losses, dL/da and dL/dP through the morphology), and of the README's Flip Box
+//! `design` command exactly as a user runs it.
+//!
+//! Every timed call must succeed: a failing episode or run ends the bench with its error
+//! instead of being timed as a fast call.
 
 use std::time::Instant;
 
 use anyhow::Context as _;
-use clap::Args;
+use clap::{Args, Parser as _};
 use serde_json::json;
 
-use crate::sim::benchmarks::{flip_episode, forward, forward_backward, median_ms, reach_episode};
-use crate::task::{
-    CodesignOptions, ControlInit, GradientMode, Method, NoObserver, Scenario, Task, codesign,
-};
+use super::{Cli, Commands};
+use crate::sim::benchmarks::{flip_episode, forward, forward_backward, reach_episode};
+use crate::task::{ControlInit, GradientMode, Scenario, Task};
 
-/// Seeds of the flip co-design starts (`uniform:SEED` controls).
-const CODESIGN_SEEDS: [u64; 5] = [1, 2, 3, 4, 5];
+/// The timed co-design: the README's example, without the progress bar and the report files.
+pub const DESIGN_COMMAND: [&str; 10] = [
+    "design",
+    "--scenario",
+    "flip-box",
+    "--task",
+    "15,0,5,5,5",
+    "--method",
+    "diffhand",
+    "--quiet",
+    "--no-report",
+    "--out",
+];
+
+/// Warm-up before timing: at least this many calls and this long.
+const WARM_UP_CALLS: usize = 3;
+/// Warm-up time in seconds.
+const WARM_UP_SECS: f64 = 0.2;
+
+// time f reps times after a warm-up; any failing call ends the timing with its error.
+/// Times `f` `reps` times after a warm-up (at least 3 calls and 0.2 s) and returns the median
+/// in milliseconds; the first call that fails is returned as the error (a failed episode is
+/// never timed as a fast one).
+pub fn median_ms_checked<T, E>(
+    reps: usize,
+    mut f: impl FnMut() -> Result<T, E>,
+) -> Result<f64, E> {
+    let warm = Instant::now();
+    let mut calls = 0;
+    while calls < WARM_UP_CALLS || warm.elapsed().as_secs_f64() < WARM_UP_SECS {
+        std::hint::black_box(f()?);
+        calls += 1;
+    }
+    let mut t = Vec::with_capacity(reps.max(1));
+    for _ in 0..reps.max(1) {
+        let start = Instant::now();
+        std::hint::black_box(f()?);
+        t.push(start.elapsed().as_secs_f64() * 1e3);
+    }
+    t.sort_by(f64::total_cmp);
+    Ok(t[t.len() / 2])
+}
 
 /// Options of `task2morph bench`.
 #[derive(Debug, Args)]
@@ -27,9 +71,12 @@ pub struct BenchArgs {
     /// Skip the flip co-design runs.
     #[arg(long)]
     pub skip_codesign: bool,
-    /// Maximum L-BFGS-B iterations of each flip co-design run.
+    /// Maximum L-BFGS-B iterations of the co-design run (`design --max-iter`; its default).
     #[arg(long, default_value_t = 100)]
     pub max_iter: usize,
+    /// Timed runs of the co-design command (the median wall time is reported).
+    #[arg(long, default_value_t = 3)]
+    pub codesign_runs: usize,
 }
 
 /// Runs the benchmarks and prints the figures.
@@ -57,17 +104,16 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     .stats;
     let time = |name: &str, f: &mut dyn FnMut() -> anyhow::Result<()>| -> anyhow::Result<f64> {
         bar.set_message(name.to_string());
-        f()?;
-        let ms = median_ms(reps, || f().is_ok());
+        let ms = median_ms_checked(reps, &mut *f).with_context(|| format!("timing {name}"))?;
         bar.inc(1);
         Ok(ms)
     };
     let sim = json!({
-        "flip_forward_ms": time("flip forward", &mut || Ok(forward(&flip).map(|_| ())?))?,
-        "flip_forward_backward_ms": time("flip forward+backward", &mut || Ok(forward_backward(&flip).map(|_| ())?))?,
-        "reach_forward_ms": time("reach forward", &mut || Ok(forward(&reach).map(|_| ())?))?,
-        "reach_forward_backward_ms": time("reach forward+backward", &mut || Ok(forward_backward(&reach).map(|_| ())?))?,
-        "flip_newton_iterations_per_stage": stats.newton_iterations as f64 / stats.stages as f64,
+        "testbed_flip_box_forward_ms": time("testbed flip box forward", &mut || Ok(forward(&flip).map(|_| ())?))?,
+        "testbed_flip_box_forward_backward_dl_ds_ms": time("testbed flip box forward+backward (dL/du, dL/dS)", &mut || Ok(forward_backward(&flip).map(|_| ())?))?,
+        "testbed_reach_forward_ms": time("testbed reach forward", &mut || Ok(forward(&reach).map(|_| ())?))?,
+        "testbed_reach_forward_backward_dl_ds_ms": time("testbed reach forward+backward (dL/du, dL/dS)", &mut || Ok(forward_backward(&reach).map(|_| ())?))?,
+        "testbed_flip_box_newton_iterations_per_stage": stats.newton_iterations as f64 / stats.stages as f64,
     });
     // Scenario episodes (loss + dL/da + dL/dP through the morphology).
     let mut rows = Vec::new();
@@ -77,7 +123,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         let p = [1.0; 9];
         let t = |mode: GradientMode, label: &str| -> anyhow::Result<f64> {
             bar.set_message(format!("{s} {label}"));
-            let ms = median_ms(reps, || task.episode(&a, &p, mode).is_ok());
+            let ms = median_ms_checked(reps, || task.episode(&a, &p, mode))
+                .with_context(|| format!("timing a {s} episode ({label})"))?;
             bar.inc(1);
             Ok(ms)
         };
@@ -87,44 +134,14 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         rows.push(json!({
             "scenario": s.name(),
             "forward_ms": forward,
-            "forward_backward_controls_ms": controls,
-            "forward_backward_ms": full,
+            "forward_backward_dl_da_ms": controls,
+            "forward_backward_dl_da_dl_dp_ms": full,
         }));
     }
     let mut flip_codesign = serde_json::Value::Null;
     if !args.skip_codesign {
-        bar.set_message("flip co-design");
-        let task = Task::new(Scenario::FlipBox, &Scenario::FlipBox.default_task())?;
-        // The starts of the co-design test (zero controls sit on a plateau of the flip loss). The
-        // optimisation path is chaotic (round-off can change one start's episode count by 30%), so
-        // the figure is the median over five seeded starts; every run is listed.
-        let mut runs = Vec::new();
-        for seed in CODESIGN_SEEDS {
-            let mut options = CodesignOptions::new(Method::DiffHand);
-            options.lbfgsb.max_iter = args.max_iter;
-            options.controls = ControlInit::Uniform(seed);
-            let start = Instant::now();
-            let r = codesign(&task, &options, &mut NoObserver)?;
-            runs.push(json!({
-                "controls": format!("uniform:{seed}"),
-                "wall_time_s": start.elapsed().as_secs_f64(),
-                "episodes": r.episodes,
-                "iterations": r.iterations,
-                "initial_loss": r.initial_loss,
-                "loss": r.loss,
-                "stop": r.stop_reason,
-            }));
-        }
-        let median = |key: &str| {
-            let mut v: Vec<f64> = runs.iter().filter_map(|r| r[key].as_f64()).collect();
-            v.sort_by(f64::total_cmp);
-            v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
-        };
-        flip_codesign = json!({
-            "median_wall_time_s": median("wall_time_s"),
-            "median_episodes": median("episodes"),
-            "runs": runs,
-        });
+        bar.set_message("flip co-design (the README's design command)");
+        flip_codesign = time_design(args)?;
     }
     bar.inc(1);
     bar.finish_and_clear();
@@ -132,34 +149,92 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        println!("simulator (ms per episode; bars: flip fwd+bwd 6, reach fwd+bwd 10):");
+        println!(
+            "simulator testbeds (hand-built models, test loss; backward = dL/du and dL/dS along 9 seeded directions; ms per episode):"
+        );
         for (k, v) in sim.as_object().into_iter().flatten() {
-            println!("  {k:34} {:10.2}", v.as_f64().unwrap_or(f64::NAN));
+            println!("  {k:44} {:10.2}", v.as_f64().unwrap_or(f64::NAN));
         }
-        println!("scenario episodes (ms):");
+        println!("scenario episodes (the scenario's loss, dL/da, dL/dP through the morphology; ms):");
         for r in &rows {
             println!(
                 "  {:14} forward {:8.2}   +backward dL/da {:8.2}   +dL/dP {:8.2}",
                 r["scenario"].as_str().unwrap_or("?"),
                 r["forward_ms"].as_f64().unwrap_or(f64::NAN),
-                r["forward_backward_controls_ms"]
+                r["forward_backward_dl_da_ms"].as_f64().unwrap_or(f64::NAN),
+                r["forward_backward_dl_da_dl_dp_ms"]
                     .as_f64()
-                    .unwrap_or(f64::NAN),
-                r["forward_backward_ms"].as_f64().unwrap_or(f64::NAN)
+                    .unwrap_or(f64::NAN)
             );
         }
         if !flip_codesign.is_null() {
             println!(
-                "flip co-design (diffhand, maxiter {}; bar 1 s): median {:.3} s over seeds {CODESIGN_SEEDS:?}",
-                args.max_iter,
+                "co-design: task2morph {}: median {:.3} s over {} runs; {}",
+                flip_codesign["command"].as_str().unwrap_or("?"),
                 flip_codesign["median_wall_time_s"]
                     .as_f64()
-                    .unwrap_or(f64::NAN)
+                    .unwrap_or(f64::NAN),
+                flip_codesign["runs"].as_u64().unwrap_or(0),
+                flip_codesign["summary"].as_str().unwrap_or("?"),
             );
-            for r in flip_codesign["runs"].as_array().into_iter().flatten() {
-                println!("  {r}");
-            }
         }
     }
     Ok(())
+}
+
+// run the README's design command codesign_runs times (all must succeed and agree) and time it.
+fn time_design(args: &BenchArgs) -> anyhow::Result<serde_json::Value> {
+    let dir = std::env::temp_dir().join(format!("task2morph_bench_{}", std::process::id()));
+    let out = dir.join("design.json");
+    let max_iter = args.max_iter.to_string();
+    let mut argv: Vec<&str> = vec!["task2morph"];
+    argv.extend_from_slice(&DESIGN_COMMAND);
+    argv.push(out.to_str().context("temporary directory is not UTF-8")?);
+    argv.extend_from_slice(&["--max-iter", &max_iter]);
+    let Some(Commands::Design(design)) = Cli::try_parse_from(&argv)?.command else {
+        anyhow::bail!("the bench's design command did not parse as `design`");
+    };
+    let mut times = Vec::new();
+    let mut first: Option<crate::task::CodesignResult> = None;
+    for _ in 0..args.codesign_runs.max(1) {
+        let start = Instant::now();
+        let outcome = super::design::execute(&design).context("the timed design run failed")?;
+        times.push(start.elapsed().as_secs_f64());
+        let r = outcome.result;
+        if let Some(f) = &first
+            && (f.episode_losses != r.episode_losses || f.loss != r.loss)
+        {
+            anyhow::bail!("two runs of the same design command differ: the bench is not timing one thing");
+        }
+        first.get_or_insert(r);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    let r = first.context("no design run")?;
+    times.sort_by(f64::total_cmp);
+    let command = format!(
+        "{} FILE --max-iter {max_iter}",
+        DESIGN_COMMAND.join(" ")
+    );
+    Ok(json!({
+        "command": command,
+        "runs": times.len(),
+        "median_wall_time_s": times[times.len() / 2],
+        "episodes": r.episodes,
+        "failed_episodes": r.failed_episodes,
+        "iterations": r.iterations,
+        "initial_loss": r.initial_loss,
+        "loss": r.loss,
+        "reduction": r.reduction(),
+        "stop": r.stop_reason,
+        "summary": format!(
+            "loss {:.3} -> {:.3} ({:.1}% lower), {} episodes ({} failed), {} iterations, {}",
+            r.initial_loss,
+            r.loss,
+            100.0 * r.reduction(),
+            r.episodes,
+            r.failed_episodes,
+            r.iterations,
+            r.stop_reason
+        ),
+    }))
 }

@@ -10,7 +10,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use super::eval::{load_task, parse_morph};
 use crate::report::{EpisodeLog, write_loss_plot};
 use crate::task::{
-    CodesignOptions, ControlInit, EpisodeObserver, EpisodeRecord, Method, Task, codesign,
+    CodesignOptions, CodesignResult, ControlInit, EpisodeObserver, EpisodeRecord, Method, Task,
+    codesign,
 };
 
 /// Arguments of `design`.
@@ -64,14 +65,16 @@ pub struct DesignArgs {
 // the observers of a run: the progress bar, the episode log and, optionally, the Rerun recorder.
 struct Observers {
     progress: Progress,
-    log: EpisodeLog,
+    log: Option<EpisodeLog>,
     recorder: Option<crate::record::RunRecorder>,
 }
 
 impl EpisodeObserver for Observers {
     fn on_episode(&mut self, task: &Task, ep: &EpisodeRecord<'_>) {
         self.progress.on_episode(task, ep);
-        self.log.on_episode(task, ep);
+        if let Some(log) = &mut self.log {
+            log.on_episode(task, ep);
+        }
         if let Some(r) = &mut self.recorder {
             r.on_episode(task, ep);
         }
@@ -107,8 +110,41 @@ impl EpisodeObserver for Progress {
     }
 }
 
-/// Runs `design`.
+/// What a `design` run produced.
+#[derive(Debug)]
+pub struct DesignOutcome {
+    /// The co-design result (also written to `--out`).
+    pub result: CodesignResult,
+    /// The files written, as a readable list.
+    pub written: String,
+}
+
+/// Runs `design` and prints its one-line summary.
 pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
+    let DesignOutcome { result, written } = execute(args)?;
+    let failed = match result.failed_episodes {
+        0 => String::new(),
+        n => format!(" ({n} failed, backed off)"),
+    };
+    eprintln!(
+        "{} {}: loss {:.4} -> {:.4} ({:.1}% lower), {} episodes{failed}, {} iterations, {} ({:.2} s); wrote {}",
+        result.scenario,
+        result.method,
+        result.initial_loss,
+        result.loss,
+        100.0 * result.reduction(),
+        result.episodes,
+        result.iterations,
+        result.stop_message,
+        result.wall_time_s,
+        written
+    );
+    Ok(())
+}
+
+/// Runs `design` without printing: the co-design run, its JSON file and (unless
+/// `--no-report`) the per-episode table and loss plot. `task2morph bench` times this.
+pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
     let task = load_task(&args.scenario, &args.task, &args.scene)?;
     let method: Method = args.method.parse()?;
     let mut options = CodesignOptions::new(method);
@@ -159,7 +195,7 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
             bar,
             best: f64::INFINITY,
         },
-        log: EpisodeLog::new(task.scenario),
+        log: (!args.no_report).then(|| EpisodeLog::new(task.scenario)),
         recorder: recorder.map(crate::record::RunRecorder::new),
     };
     let result = codesign(&task, &options, &mut observers)?;
@@ -171,34 +207,17 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
     crate::fs::write_atomic(&args.out, text.as_bytes())
         .with_context(|| format!("writing {}", args.out.display()))?;
     let mut written = args.out.display().to_string();
-    if !args.no_report {
+    if let Some(log) = &observers.log {
         let (csv, png) = report_paths(&args.out);
-        observers.log.write_csv(&csv)?;
+        log.write_csv(&csv)?;
         let title = format!(
             "{} {}: loss {:.4} -> {:.4} in {} episodes",
             result.scenario, result.method, result.initial_loss, result.loss, result.episodes
         );
-        write_loss_plot(&png, &title, &observers.log)?;
+        write_loss_plot(&png, &title, log)?;
         written = format!("{written}, {} and {}", csv.display(), png.display());
     }
-    let failed = match result.failed_episodes {
-        0 => String::new(),
-        n => format!(" ({n} failed, backed off)"),
-    };
-    eprintln!(
-        "{} {}: loss {:.4} -> {:.4} ({:.1}% lower), {} episodes{failed}, {} iterations, {} ({:.2} s); wrote {}",
-        result.scenario,
-        result.method,
-        result.initial_loss,
-        result.loss,
-        100.0 * result.reduction(),
-        result.episodes,
-        result.iterations,
-        result.stop_message,
-        result.wall_time_s,
-        written
-    );
-    Ok(())
+    Ok(DesignOutcome { result, written })
 }
 
 /// The per-episode CSV and the loss plot beside a result file: `run.json` gives

@@ -27,6 +27,14 @@ pub enum RecordError {
         /// The underlying error.
         source: std::io::Error,
     },
+    /// Nothing listens at a viewer address.
+    #[error("no Rerun viewer listening at {addr}: {reason}")]
+    NoViewer {
+        /// The address as given.
+        addr: String,
+        /// Why the connection failed.
+        reason: String,
+    },
     /// The data handed to the recorder is inconsistent.
     #[error("invalid record: {0}")]
     Invalid(String),

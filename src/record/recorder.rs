@@ -281,7 +281,10 @@ pub fn probe_viewer(addr: &str) -> Result<(), RecordError> {
     } else {
         format!("{authority}:9876")
     };
-    let unreachable = |why: String| RecordError::Invalid(format!("no Rerun viewer at {addr}: {why}"));
+    let unreachable = |reason: String| RecordError::NoViewer {
+        addr: addr.to_string(),
+        reason,
+    };
     let targets = host_port
         .to_socket_addrs()
         .map_err(|e| unreachable(format!("cannot resolve {host_port}: {e}")))?;
