@@ -161,8 +161,13 @@ fn sliders_stay_within_the_design_bounds() {
     h.get_by_role_and_label(Role::Slider, "phalanx 0 length")
         .set_value_accesskit(100.0);
     h.run();
+    // the slider took the input and clamped it to the upper bound (not ignored it at 1).
     let p = h.state().design()[6];
-    assert!(p <= 3.0 + 1e-12, "phalanx 0 length {p}");
+    assert_eq!(p, 3.0, "phalanx 0 length {p}");
+    h.get_by_role_and_label(Role::Slider, "phalanx 0 length")
+        .set_value_accesskit(-7.0);
+    h.run();
+    assert_eq!(h.state().design()[6], 0.5);
     let mut app = StudioApp::new().unwrap();
     assert!(app.set_design([f64::NAN; 9]).is_err());
     assert!(app.set_design([5.0; 9]).is_err());

@@ -110,7 +110,46 @@ mod tests {
             "--assets",
             assets.to_str().unwrap(),
         ];
+        // --assets must be read: shrink the tip mesh of the generated library by 10% about its
+        // centre (still inside its cage); the exported tip then differs from the embedded
+        // library's and equals the export of the library loaded from that folder.
+        let tip_obj = assets.join("meshes/tip.obj");
+        let tip = crate::morph::obj_io::load_obj(&tip_obj).unwrap();
+        let (lo, hi) = tip.bounds();
+        let centre: [f64; 3] = std::array::from_fn(|k| 0.5 * (lo[k] + hi[k]));
+        let shrunk = crate::morph::TriMesh::new(
+            "tip",
+            tip.positions
+                .iter()
+                .map(|p| std::array::from_fn(|k| centre[k] + 0.9 * (p[k] - centre[k])))
+                .collect(),
+            tip.triangles.clone(),
+        )
+        .unwrap();
+        crate::morph::obj_io::write_obj(&tip_obj, &shrunk, "shrunk tip").unwrap();
+        let embedded = dir.join("embedded");
+        crate::morph::export::export_finger(
+            &[1.0; 9],
+            crate::morph::ComponentLibrary::default_library().unwrap(),
+            &crate::morph::DesignBounds::default(),
+            &embedded,
+        )
+        .unwrap();
+        let embedded_tip = std::fs::read_to_string(embedded.join("meshes/body12_tip.obj")).unwrap();
         run(Cli::try_parse_from(with_assets).unwrap()).unwrap();
+        let cli_tip = std::fs::read_to_string(out.join("meshes/body12_tip.obj")).unwrap();
+        assert_ne!(cli_tip, embedded_tip, "--assets was ignored");
+        let lib = crate::morph::ComponentLibrary::load(&assets).unwrap();
+        let expected = dir.join("expected");
+        crate::morph::export::export_finger(
+            &[1.0; 9],
+            &lib,
+            &crate::morph::DesignBounds::default(),
+            &expected,
+        )
+        .unwrap();
+        let expected_tip = std::fs::read_to_string(expected.join("meshes/body12_tip.obj")).unwrap();
+        assert_eq!(cli_tip, expected_tip);
         std::fs::remove_dir_all(dir).unwrap();
     }
 }
