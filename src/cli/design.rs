@@ -14,6 +14,9 @@ use crate::task::{
     codesign,
 };
 
+/// The default `--seed`: the seeded uniform start `uniform:1` (see `--seed`).
+pub const DEFAULT_SEED: u64 = 1;
+
 /// Arguments of `design`.
 #[derive(Debug, Args)]
 pub struct DesignArgs {
@@ -32,8 +35,10 @@ pub struct DesignArgs {
     /// Maximum L-BFGS-B iterations.
     #[arg(long, default_value_t = 100)]
     pub max_iter: usize,
-    /// Control initialisation seed: 0 = zeros, otherwise uniform in [-0.5, 0.5].
-    #[arg(long, default_value_t = 0)]
+    /// Control initialisation seed: 0 = zeros, otherwise uniform in [-0.5, 0.5]. The default
+    /// is 1, not zeros: from zero controls the Flip Box finger never touches the box and the
+    /// optimiser stops on that plateau.
+    #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
     /// Controls a (overrides --seed): zeros, uniform:SEED or a JSON file.
     #[arg(long)]
