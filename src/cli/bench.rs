@@ -13,7 +13,7 @@ use clap::{Args, Parser as _};
 use serde_json::json;
 
 use super::{Cli, Commands};
-use crate::sim::benchmarks::{flip_episode, forward, forward_backward, reach_episode};
+use crate::sim::benchmarks::{flip_episode, forward, forward_backward, median_ms, reach_episode};
 use crate::task::{ControlInit, GradientMode, Scenario, Task};
 
 /// The timed co-design: the README's example, without the progress bar and the report files.
@@ -30,34 +30,6 @@ pub const DESIGN_COMMAND: [&str; 10] = [
     "--out",
 ];
 
-/// Warm-up before timing: at least this many calls and this long.
-const WARM_UP_CALLS: usize = 3;
-/// Warm-up time in seconds.
-const WARM_UP_SECS: f64 = 0.2;
-
-// time f reps times after a warm-up; any failing call ends the timing with its error.
-/// Times `f` `reps` times after a warm-up (at least 3 calls and 0.2 s) and returns the median
-/// in milliseconds; the first call that fails is returned as the error (a failed episode is
-/// never timed as a fast one).
-pub fn median_ms_checked<T, E>(
-    reps: usize,
-    mut f: impl FnMut() -> Result<T, E>,
-) -> Result<f64, E> {
-    let warm = Instant::now();
-    let mut calls = 0;
-    while calls < WARM_UP_CALLS || warm.elapsed().as_secs_f64() < WARM_UP_SECS {
-        std::hint::black_box(f()?);
-        calls += 1;
-    }
-    let mut t = Vec::with_capacity(reps.max(1));
-    for _ in 0..reps.max(1) {
-        let start = Instant::now();
-        std::hint::black_box(f()?);
-        t.push(start.elapsed().as_secs_f64() * 1e3);
-    }
-    t.sort_by(f64::total_cmp);
-    Ok(t[t.len() / 2])
-}
 
 /// Options of `task2morph bench`.
 #[derive(Debug, Args)]
@@ -104,7 +76,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     .stats;
     let time = |name: &str, f: &mut dyn FnMut() -> anyhow::Result<()>| -> anyhow::Result<f64> {
         bar.set_message(name.to_string());
-        let ms = median_ms_checked(reps, &mut *f).with_context(|| format!("timing {name}"))?;
+        let ms = median_ms(reps, &mut *f).with_context(|| format!("timing {name}"))?;
         bar.inc(1);
         Ok(ms)
     };
@@ -123,7 +95,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         let p = [1.0; 9];
         let t = |mode: GradientMode, label: &str| -> anyhow::Result<f64> {
             bar.set_message(format!("{s} {label}"));
-            let ms = median_ms_checked(reps, || task.episode(&a, &p, mode))
+            let ms = median_ms(reps, || task.episode(&a, &p, mode))
                 .with_context(|| format!("timing a {s} episode ({label})"))?;
             bar.inc(1);
             Ok(ms)
@@ -191,7 +163,7 @@ fn time_design(args: &BenchArgs) -> anyhow::Result<serde_json::Value> {
     argv.extend_from_slice(&DESIGN_COMMAND);
     argv.push(out.to_str().context("temporary directory is not UTF-8")?);
     argv.extend_from_slice(&["--max-iter", &max_iter]);
-    let Some(Commands::Design(design)) = Cli::try_parse_from(&argv)?.command else {
+    let Some(Commands::Design(design)) = Cli::try_parse_from(argv.clone())?.command else {
         anyhow::bail!("the bench's design command did not parse as `design`");
     };
     let mut times = Vec::new();

@@ -155,22 +155,22 @@ pub fn forward_backward(e: &Episode) -> Result<(f64, Gradients<9>), SimError> {
 const WARM_UP_CALLS: usize = 3;
 const WARM_UP_SECS: f64 = 0.2;
 
-/// Times `f` `reps` times after a warm-up (at least 3 calls and 0.2 s); returns the median in
-/// milliseconds.
-pub fn median_ms<T>(reps: usize, mut f: impl FnMut() -> T) -> f64 {
+/// Times `f` `reps` times after a warm-up (at least 3 calls and 0.2 s) and returns the median
+/// in milliseconds. Every call must succeed: the first error is returned instead of a time, so a
+/// failing episode is never timed as a fast one.
+pub fn median_ms<T, E>(reps: usize, mut f: impl FnMut() -> Result<T, E>) -> Result<f64, E> {
     let warm = Instant::now();
     let mut calls = 0;
     while calls < WARM_UP_CALLS || warm.elapsed().as_secs_f64() < WARM_UP_SECS {
-        std::hint::black_box(f());
+        std::hint::black_box(f()?);
         calls += 1;
     }
-    let mut t: Vec<f64> = (0..reps.max(1))
-        .map(|_| {
-            let start = Instant::now();
-            std::hint::black_box(f());
-            start.elapsed().as_secs_f64() * 1e3
-        })
-        .collect();
+    let mut t = Vec::with_capacity(reps.max(1));
+    for _ in 0..reps.max(1) {
+        let start = Instant::now();
+        std::hint::black_box(f()?);
+        t.push(start.elapsed().as_secs_f64() * 1e3);
+    }
     t.sort_by(f64::total_cmp);
-    t[t.len() / 2]
+    Ok(t[t.len() / 2])
 }
