@@ -174,3 +174,20 @@ pub fn median_ms<T, E>(reps: usize, mut f: impl FnMut() -> Result<T, E>) -> Resu
     t.sort_by(f64::total_cmp);
     Ok(t[t.len() / 2])
 }
+
+#[cfg(test)]
+mod tests {
+    use super::median_ms;
+
+    #[test]
+    fn a_failing_call_is_not_timed() {
+        let mut calls = 0;
+        let r = median_ms(5, || {
+            calls += 1;
+            if calls == 6 { Err("episode 6 failed") } else { Ok(()) }
+        });
+        assert_eq!(r, Err("episode 6 failed"));
+        let ok: Result<f64, ()> = median_ms(3, || Ok(()));
+        assert!(ok.unwrap() >= 0.0);
+    }
+}
