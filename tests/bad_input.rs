@@ -36,10 +36,16 @@ fn line_of(message: &str) -> Option<usize> {
 
 // asserts that an error names FILE and a line >= 1 (`need_line`) or any line.
 fn assert_named(message: &str, need_line: bool) -> Result<(), TestCaseError> {
-    prop_assert!(message.contains(FILE), "error does not name the file: {message}");
+    prop_assert!(
+        message.contains(FILE),
+        "error does not name the file: {message}"
+    );
     if need_line {
         let line = line_of(message);
-        prop_assert!(line.is_some_and(|l| l >= 1), "error names no line: {message}");
+        prop_assert!(
+            line.is_some_and(|l| l >= 1),
+            "error names no line: {message}"
+        );
     }
     Ok(())
 }
@@ -51,7 +57,8 @@ fn number_spans(text: &str) -> Vec<(usize, usize)> {
     let mut i = 0;
     while i < b.len() {
         let starts = b[i].is_ascii_digit()
-            && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_' || b[i - 1] == b'.'));
+            && (i == 0
+                || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_' || b[i - 1] == b'.'));
         if !starts {
             i += 1;
             continue;
@@ -90,8 +97,20 @@ fn truncated(text: &str, keep: usize, limit: usize) -> &str {
 
 /// Replacement values for a number: non-finite, zero, negative, huge, malformed.
 const MUTANTS: [&str; 14] = [
-    "NaN", "inf", "-inf", "0", "0.0", "-1", "-0.5", "-1e3", "1e300", "-1e300", "1e999",
-    "99999999999999999999999", "1.2.3", "",
+    "NaN",
+    "inf",
+    "-inf",
+    "0",
+    "0.0",
+    "-1",
+    "-0.5",
+    "-1e3",
+    "1e300",
+    "-1e300",
+    "1e999",
+    "99999999999999999999999",
+    "1.2.3",
+    "",
 ];
 
 // the three scenarios with their embedded scene text.

@@ -127,9 +127,15 @@ fn unknown_method_is_one_line() {
 #[test]
 fn malformed_init_morph_is_one_line() {
     let line = one_error_line(&design(&["--init-morph", "1,2"], &tmp("i.json")));
-    assert!(line.contains("--init-morph needs 9 values, got 2"), "{line}");
+    assert!(
+        line.contains("--init-morph needs 9 values, got 2"),
+        "{line}"
+    );
     let line = one_error_line(&design(&["--init-morph", "1,x,1"], &tmp("i.json")));
-    assert!(line.contains("'x'") && line.contains("--init-morph"), "{line}");
+    assert!(
+        line.contains("'x'") && line.contains("--init-morph"),
+        "{line}"
+    );
     let line = one_error_line(&design(
         &["--init-morph", "1,1,1,1,NaN,1,1,1,1"],
         &tmp("i.json"),
@@ -170,13 +176,7 @@ fn an_out_under_a_file_fails_before_the_run() {
     let start = Instant::now();
     // max-iter 100: the run would take many seconds; the check comes first.
     let o = bin()
-        .args([
-            "design",
-            "--scenario",
-            "flip-box",
-            "--quiet",
-            "--out",
-        ])
+        .args(["design", "--scenario", "flip-box", "--quiet", "--out"])
         .arg(&out)
         .output()
         .unwrap();

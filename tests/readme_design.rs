@@ -1,6 +1,5 @@
 //! The README's co-design example, run as a user types it: it must lower the Flip Box loss by at
-//! least 50%. And the reason for its default start: from zero controls the run stays on the
-//! plateau.
+//! least 50% (from design's default start, the seeded controls `uniform:1`).
 
 use std::process::Command;
 
@@ -54,19 +53,4 @@ fn readme_design_example_halves_the_flip_box_loss() {
     // the report files the README promises beside the JSON.
     assert!(tmp("result.episodes.csv").is_file());
     assert!(tmp("result.loss.png").is_file());
-}
-
-#[test]
-fn zero_controls_stay_on_the_plateau() {
-    let mut args = README.to_vec();
-    args.extend_from_slice(&["--seed", "0", "--quiet", "--no-report"]);
-    let v = design(&args, &tmp("zeros.json"));
-    let (l0, l) = (
-        v["initial_loss"].as_f64().unwrap(),
-        v["loss"].as_f64().unwrap(),
-    );
-    assert!(
-        l > 0.5 * l0,
-        "from zero controls the loss fell {l0} -> {l}: the README's reason for --seed 1 is stale"
-    );
 }

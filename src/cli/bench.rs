@@ -30,7 +30,6 @@ pub const DESIGN_COMMAND: [&str; 10] = [
     "--out",
 ];
 
-
 /// Options of `task2morph bench`.
 #[derive(Debug, Args)]
 pub struct BenchArgs {
@@ -127,7 +126,9 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         for (k, v) in sim.as_object().into_iter().flatten() {
             println!("  {k:44} {:10.2}", v.as_f64().unwrap_or(f64::NAN));
         }
-        println!("scenario episodes (the scenario's loss, dL/da, dL/dP through the morphology; ms):");
+        println!(
+            "scenario episodes (the scenario's loss, dL/da, dL/dP through the morphology; ms):"
+        );
         for r in &rows {
             println!(
                 "  {:14} forward {:8.2}   +backward dL/da {:8.2}   +dL/dP {:8.2}",
@@ -176,17 +177,16 @@ fn time_design(args: &BenchArgs) -> anyhow::Result<serde_json::Value> {
         if let Some(f) = &first
             && (f.episode_losses != r.episode_losses || f.loss != r.loss)
         {
-            anyhow::bail!("two runs of the same design command differ: the bench is not timing one thing");
+            anyhow::bail!(
+                "two runs of the same design command differ: the bench is not timing one thing"
+            );
         }
         first.get_or_insert(r);
     }
     let _ = std::fs::remove_dir_all(&dir);
     let r = first.context("no design run")?;
     times.sort_by(f64::total_cmp);
-    let command = format!(
-        "{} FILE --max-iter {max_iter}",
-        DESIGN_COMMAND.join(" ")
-    );
+    let command = format!("{} FILE --max-iter {max_iter}", DESIGN_COMMAND.join(" "));
     Ok(json!({
         "command": command,
         "runs": times.len(),

@@ -104,11 +104,24 @@ mod tests {
         let e = Cli::try_parse_from(["task2morph", "eval", "--task", "1,2"]).unwrap_err();
         let line = usage_error_line(&e);
         assert!(!line.contains('\n'), "{line}");
-        assert!(line.starts_with("error: ") && line.contains("--scenario"), "{line}");
-        let e = Cli::try_parse_from(["task2morph", "eval", "--scenario", "flip-box", "--task", "1,x"])
-            .unwrap_err();
+        assert!(
+            line.starts_with("error: ") && line.contains("--scenario"),
+            "{line}"
+        );
+        let e = Cli::try_parse_from([
+            "task2morph",
+            "eval",
+            "--scenario",
+            "flip-box",
+            "--task",
+            "1,x",
+        ])
+        .unwrap_err();
         let line = usage_error_line(&e);
-        assert!(!line.contains('\n') && line.contains("'1,x'") && line.contains("--task"), "{line}");
+        assert!(
+            !line.contains('\n') && line.contains("'1,x'") && line.contains("--task"),
+            "{line}"
+        );
     }
 
     #[test]

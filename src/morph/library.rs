@@ -238,13 +238,14 @@ impl ComponentLibrary {
             let text = std::fs::read_to_string(&contact_path)
                 .map_err(|e| MorphError::io(&contact_path, e))?;
             let contacts = parse_contacts(&contact_path, &text, &mesh)?;
-            let component = Component::new(name, mesh, cage, contacts, &cage_path).map_err(|e| {
-                MorphError::Component {
-                    component: name.into(),
-                    path: obj.clone(),
-                    source: Box::new(e),
-                }
-            })?;
+            let component =
+                Component::new(name, mesh, cage, contacts, &cage_path).map_err(|e| {
+                    MorphError::Component {
+                        component: name.into(),
+                        path: obj.clone(),
+                        source: Box::new(e),
+                    }
+                })?;
             components.push(component);
         }
         Ok(Self { components })

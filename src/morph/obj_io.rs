@@ -51,7 +51,10 @@ pub fn load_obj(path: &Path) -> Result<TriMesh, MorphError> {
     let bytes = std::fs::read(path).map_err(|e| MorphError::io(path, e))?;
     let text = std::str::from_utf8(&bytes).map_err(|e| MorphError::Parse {
         path: path.to_owned(),
-        line: 1 + bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count(),
+        line: 1 + bytes[..e.valid_up_to()]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count(),
         reason: "not UTF-8 text".into(),
     })?;
     load_obj_str(&path.display().to_string(), text)
@@ -105,9 +108,7 @@ pub fn check_obj_lines(path: &Path, text: &str) -> Result<(), MorphError> {
                         _ => {
                             return Err(err(
                                 ln,
-                                format!(
-                                    "vertex {seen}: {axis} = {word:?} is not a finite number"
-                                ),
+                                format!("vertex {seen}: {axis} = {word:?} is not a finite number"),
                             ));
                         }
                     }

@@ -289,8 +289,15 @@ fn optim_objective_failing_everywhere_but_the_start_is_a_line_search_failure() {
         }
     };
     let options = tight();
-    let r = minimize_bounded(objective, &[0.0, 0.0], &[-5.0; 2], &[5.0; 2], &options, keep_going)
-        .unwrap();
+    let r = minimize_bounded(
+        objective,
+        &[0.0, 0.0],
+        &[-5.0; 2],
+        &[5.0; 2],
+        &options,
+        keep_going,
+    )
+    .unwrap();
     assert_eq!(r.stop, StopReason::LineSearchFailure);
     assert_eq!(r.x, vec![0.0, 0.0]);
     assert_eq!(r.iterations, 0);

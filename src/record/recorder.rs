@@ -276,7 +276,10 @@ pub fn probe_viewer(addr: &str) -> Result<(), RecordError> {
     let url = grpc_url(addr);
     let after_scheme = url.split_once("://").map_or(url.as_str(), |(_, rest)| rest);
     let authority = after_scheme.split('/').next().unwrap_or_default();
-    let host_port = if authority.rsplit_once(':').is_some_and(|(_, p)| p.parse::<u16>().is_ok()) {
+    let host_port = if authority
+        .rsplit_once(':')
+        .is_some_and(|(_, p)| p.parse::<u16>().is_ok())
+    {
         authority.to_string()
     } else {
         format!("{authority}:9876")

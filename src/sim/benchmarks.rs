@@ -184,7 +184,11 @@ mod tests {
         let mut calls = 0;
         let r = median_ms(5, || {
             calls += 1;
-            if calls == 6 { Err("episode 6 failed") } else { Ok(()) }
+            if calls == 6 {
+                Err("episode 6 failed")
+            } else {
+                Ok(())
+            }
         });
         assert_eq!(r, Err("episode 6 failed"));
         let ok: Result<f64, ()> = median_ms(3, || Ok(()));

@@ -70,7 +70,13 @@ impl Checker<'_> {
     }
 
     // check the numbers of a 3-vector.
-    fn vec3(&self, path: &str, nth: usize, v: (f64, f64, f64), rule: Rule) -> Result<(), TaskError> {
+    fn vec3(
+        &self,
+        path: &str,
+        nth: usize,
+        v: (f64, f64, f64),
+        rule: Rule,
+    ) -> Result<(), TaskError> {
         for (k, x) in [v.0, v.1, v.2].into_iter().enumerate() {
             if !rule.holds(x) {
                 return Err(self.error(
@@ -137,10 +143,7 @@ pub fn check_scene_values(scene: &Scene, text: &str, file: &str) -> Result<(), T
         return Err(c.error(
             "horizon",
             0,
-            format!(
-                "{} is not a step count in 1..={MAX_HORIZON}",
-                scene.horizon
-            ),
+            format!("{} is not a step count in 1..={MAX_HORIZON}", scene.horizon),
         ));
     }
     if scene.sub_steps == 0 {
@@ -161,10 +164,20 @@ pub fn check_scene_values(scene: &Scene, text: &str, file: &str) -> Result<(), T
     let f = &scene.finger;
     let mut axes = [0, 0];
     c.joint("finger.root_joint", &f.root_joint, &mut axes)?;
-    c.vec3("finger.root_translation", 0, f.root_translation, Rule::Finite)?;
+    c.vec3(
+        "finger.root_translation",
+        0,
+        f.root_translation,
+        Rule::Finite,
+    )?;
     c.vec3("finger.root_rotation", 0, f.root_rotation, Rule::Finite)?;
     c.number("finger.root_damping", 0, f.root_damping, Rule::NonNegative)?;
-    c.number("finger.joint_damping", 0, f.joint_damping, Rule::NonNegative)?;
+    c.number(
+        "finger.joint_damping",
+        0,
+        f.joint_damping,
+        Rule::NonNegative,
+    )?;
     if let Some(r) = f.root_motor {
         c.number("finger.root_motor", 0, r, Rule::Positive)?;
     }
@@ -177,8 +190,18 @@ pub fn check_scene_values(scene: &Scene, text: &str, file: &str) -> Result<(), T
         c.joint(&format!("{p}.joint"), &o.joint, &mut axes)?;
         c.expr3(&format!("{p}.translation"), i, &o.translation, Rule::Finite)?;
         c.number(&format!("{p}.damping"), i, o.damping, Rule::NonNegative)?;
-        c.expr3(&format!("{p}.cuboid.size"), i, &o.cuboid.size, Rule::Positive)?;
-        c.number(&format!("{p}.cuboid.density"), i, o.cuboid.density, Rule::Positive)?;
+        c.expr3(
+            &format!("{p}.cuboid.size"),
+            i,
+            &o.cuboid.size,
+            Rule::Positive,
+        )?;
+        c.number(
+            &format!("{p}.cuboid.density"),
+            i,
+            o.cuboid.density,
+            Rule::Positive,
+        )?;
         c.expr3(&format!("{p}.cuboid.at"), i, &o.cuboid.at, Rule::Finite)?;
     }
     for (i, pair) in scene.contacts.iter().enumerate() {
