@@ -119,7 +119,7 @@ mod tests {
         .unwrap_err();
         let line = usage_error_line(&e);
         assert!(
-            !line.contains('\n') && line.contains("'1,x'") && line.contains("--task"),
+            !line.contains('\n') && line.contains("'x'") && line.contains("--task"),
             "{line}"
         );
     }
