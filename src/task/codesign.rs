@@ -182,9 +182,9 @@ struct RunState<'o> {
     best_x: Vec<f64>,
     // (x, terms) of every episode, to report the terms at the final iterate.
     history: History,
-    // failed episodes and the last failure's message.
+    // failed episodes and the last failure.
     failed: usize,
-    last_failure: Option<String>,
+    last_failure: Option<TaskError>,
 }
 
 /// Runs a co-design optimisation on `task`.
@@ -247,7 +247,7 @@ pub fn codesign(
         let a = &x[..nc];
         // A failed episode (the simulation did not converge, or a non-finite loss or gradient)
         // is an infinite loss: the line search backs off from it and the run goes on.
-        let failed = |why: String| -> Result<(f64, Vec<f64>), TaskError> {
+        let failed = |why: TaskError| -> Result<(f64, Vec<f64>), TaskError> {
             let mut st = state.borrow_mut();
             st.failed += 1;
             st.last_failure = Some(why);
@@ -255,7 +255,7 @@ pub fn codesign(
         };
         let ep: Episode = match task.episode(a, &p, mode) {
             Ok(ep) => ep,
-            Err(e @ TaskError::Sim(_)) => return failed(e.to_string()),
+            Err(e @ TaskError::Sim(_)) => return failed(e),
             Err(e) => return Err(e),
         };
         let mut grad = ep.dl_da.clone();
@@ -263,7 +263,10 @@ pub fn codesign(
             grad.extend_from_slice(&ep.dl_dp);
         }
         if !ep.loss.is_finite() || grad.iter().any(|g| !g.is_finite()) {
-            return failed(format!("loss {} or its gradient is not finite", ep.loss));
+            return failed(TaskError::Invalid(format!(
+                "the episode's loss {} or its gradient is not finite",
+                ep.loss
+            )));
         }
         let mut st = state.borrow_mut();
         let index = st.losses.len();
@@ -303,11 +306,11 @@ pub fn codesign(
         },
     )?;
     let st = state.into_inner();
+    // The first episode failed: there is no point to back off to.
     if res.stop == StopReason::NonFiniteObjective {
-        return Err(TaskError::Invalid(format!(
-            "the first episode failed, nothing to optimise: {}",
-            st.last_failure.as_deref().unwrap_or("non-finite loss")
-        )));
+        return Err(st.last_failure.unwrap_or_else(|| {
+            TaskError::Invalid("the first episode's loss is not finite".into())
+        }));
     }
     let terms = st
         .history
