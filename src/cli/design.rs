@@ -7,7 +7,7 @@ use anyhow::Context as _;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::eval::{load_task, parse_morph};
+use super::inputs::{load_task, parse_morph};
 use crate::report::{EpisodeLog, write_loss_plot};
 use crate::task::{
     CodesignOptions, CodesignResult, ControlInit, EpisodeObserver, EpisodeRecord, Method, Task,
@@ -61,12 +61,15 @@ pub struct DesignArgs {
     #[arg(long)]
     pub no_report: bool,
     /// Save a Rerun recording of the run to this `.rrd` file.
+    #[cfg(feature = "rerun")]
     #[arg(long, conflicts_with_all = ["spawn", "connect"])]
     pub save: Option<PathBuf>,
     /// Stream the run to a newly spawned Rerun viewer (`rerun` on PATH).
+    #[cfg(feature = "rerun")]
     #[arg(long, conflicts_with = "connect")]
     pub spawn: bool,
     /// Stream the run to a running Rerun viewer at ADDR (`host:port` or a `rerun+http://` URL).
+    #[cfg(feature = "rerun")]
     #[arg(long, value_name = "ADDR")]
     pub connect: Option<String>,
 }
@@ -75,6 +78,7 @@ pub struct DesignArgs {
 struct Observers {
     progress: Progress,
     log: Option<EpisodeLog>,
+    #[cfg(feature = "rerun")]
     recorder: Option<crate::record::RunRecorder>,
 }
 
@@ -84,10 +88,12 @@ impl EpisodeObserver for Observers {
         if let Some(log) = &mut self.log {
             log.on_episode(task, ep);
         }
+        #[cfg(feature = "rerun")]
         if let Some(r) = &mut self.recorder {
             r.on_episode(task, ep);
         }
     }
+    #[cfg(feature = "rerun")]
     fn on_best(&mut self, task: &Task, ep: &EpisodeRecord<'_>) {
         if let Some(r) = &mut self.recorder {
             r.on_best(task, ep);
@@ -201,35 +207,19 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
             .context("progress bar template")?
             .progress_chars("=> "),
     );
-    let recorder = if let Some(path) = &args.save {
-        Some(
-            crate::record::Recorder::save(path)
-                .with_context(|| format!("opening {}", path.display()))?,
-        )
-    } else if args.spawn {
-        Some(
-            crate::record::Recorder::spawn()
-                .context("spawning a Rerun viewer (is `rerun` on PATH?)")?,
-        )
-    } else if let Some(addr) = &args.connect {
-        Some(
-            crate::record::Recorder::connect(addr)
-                .with_context(|| format!("connecting to a Rerun viewer at {addr}"))?,
-        )
-    } else {
-        None
-    };
     let mut observers = Observers {
         progress: Progress {
             bar,
             best: f64::INFINITY,
         },
         log: (!args.no_report).then(|| EpisodeLog::new(task.scenario)),
-        recorder: recorder.map(crate::record::RunRecorder::new),
+        #[cfg(feature = "rerun")]
+        recorder: open_recorder(args)?.map(crate::record::RunRecorder::new),
     };
     let mut result = codesign(&task, &options, &mut observers)?;
     result.model = model_name;
     observers.progress.bar.finish_and_clear();
+    #[cfg(feature = "rerun")]
     if let Some(r) = observers.recorder.take() {
         r.finish(&task).context("writing the Rerun recording")?;
     }
@@ -248,6 +238,29 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
         written = format!("{written}, {} and {}", csv.display(), png.display());
     }
     Ok(DesignOutcome { result, written })
+}
+
+// the Rerun recorder of `--save`, `--spawn` or `--connect`, if one was asked for.
+#[cfg(feature = "rerun")]
+fn open_recorder(args: &DesignArgs) -> anyhow::Result<Option<crate::record::Recorder>> {
+    Ok(if let Some(path) = &args.save {
+        Some(
+            crate::record::Recorder::save(path)
+                .with_context(|| format!("opening {}", path.display()))?,
+        )
+    } else if args.spawn {
+        Some(
+            crate::record::Recorder::spawn()
+                .context("spawning a Rerun viewer (is `rerun` on PATH?)")?,
+        )
+    } else if let Some(addr) = &args.connect {
+        Some(
+            crate::record::Recorder::connect(addr)
+                .with_context(|| format!("connecting to a Rerun viewer at {addr}"))?,
+        )
+    } else {
+        None
+    })
 }
 
 /// The per-episode CSV and the loss plot beside a result file: `run.json` gives

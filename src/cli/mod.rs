@@ -8,7 +8,9 @@ pub mod eval;
 pub mod experiment;
 pub mod export;
 pub mod gen_assets;
+pub mod inputs;
 pub mod scenarios;
+#[cfg(feature = "studio")]
 pub mod studio;
 pub mod train;
 
@@ -41,10 +43,10 @@ pub enum Commands {
     /// Train the Task2Morph task-to-morphology network online over seeded tasks.
     Train(train::TrainArgs),
     /// Open the design studio (the default when no subcommand is given).
+    #[cfg(feature = "studio")]
     Studio(studio::StudioArgs),
 }
 
-// dispatch a parsed command line.
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
@@ -54,14 +56,19 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Commands::Design(args)) => design::run(&args),
         Some(Commands::Scenarios(args)) => scenarios::run(&args),
         Some(Commands::Bench(args)) => bench::run(&args),
+        #[cfg(feature = "studio")]
         Some(Commands::Studio(args)) => studio::run(&args),
         Some(Commands::Train(args)) => train::run(&args),
         Some(Commands::Experiment(args)) => experiment::run(&args),
+        #[cfg(feature = "studio")]
         None => studio::run(&studio::StudioArgs::default()),
+        #[cfg(not(feature = "studio"))]
+        None => anyhow::bail!(
+            "this build has no studio (built without the `studio` feature); see `task2morph --help`"
+        ),
     }
 }
 
-// join an error and its causes with ": ", leaving out a cause whose text the message already holds.
 /// The message of `e` followed by its chain of causes, joined by `": "`. A cause whose text is
 /// already part of the message so far is left out: the library's errors name their cause in
 /// their own text (for the studio, which shows `to_string()`) and also expose it as `source()`.

@@ -10,10 +10,11 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+use super::Task;
 use super::controls::ControlInit;
 use super::episode::{Episode, GradientMode};
 use super::error::TaskError;
-use super::scenario::Task;
+use crate::morph::NUM_PARAMS;
 use crate::optim::{LbfgsbOptions, OptimError, StopReason, minimize_bounded};
 
 /// A co-design method (the paper's four).
@@ -97,7 +98,7 @@ pub struct CodesignOptions {
     pub method: Method,
     /// The initial (or frozen) morphology P0; `None` = all ones. An unfrozen P0 outside the
     /// scenario's bounds is projected onto them (as L-BFGS-B does); a frozen one must be inside.
-    pub init_morph: Option<[f64; 9]>,
+    pub init_morph: Option<[f64; NUM_PARAMS]>,
     /// Initial controls.
     pub controls: ControlInit,
     /// L-BFGS-B settings (`max_iter` 100 by default).
@@ -143,11 +144,11 @@ pub struct EpisodeRecord<'a> {
     /// Unweighted loss terms.
     pub terms: &'a [(&'static str, f64)],
     /// The morphology P of the episode.
-    pub morph: &'a [f64; 9],
+    pub morph: &'a [f64; NUM_PARAMS],
     /// The controls a of the episode.
     pub controls: &'a [f64],
     /// dL/dP (zeros when the morphology is frozen).
-    pub dl_dp: &'a [f64; 9],
+    pub dl_dp: &'a [f64; NUM_PARAMS],
 }
 
 /// Watches a co-design run (progress bars, the Rerun recorder). All methods default to nothing.
@@ -161,7 +162,14 @@ pub trait EpisodeObserver {
     fn on_iteration(&mut self, _iteration: usize, _loss: f64, _episodes: usize) {}
     /// After every accepted L-BFGS-B iteration, with its morphology iterate P (Task2Morph's
     /// online training regresses the network onto it).
-    fn on_iterate(&mut self, _task: &Task, _iteration: usize, _morph: &[f64; 9], _loss: f64) {}
+    fn on_iterate(
+        &mut self,
+        _task: &Task,
+        _iteration: usize,
+        _morph: &[f64; NUM_PARAMS],
+        _loss: f64,
+    ) {
+    }
 }
 
 /// An observer that does nothing.
@@ -180,9 +188,9 @@ pub struct CodesignResult {
     /// Method name.
     pub method: String,
     /// Initial morphology (after projection onto the bounds).
-    pub init_morph: [f64; 9],
+    pub init_morph: [f64; NUM_PARAMS],
     /// Optimised morphology P (the last accepted iterate).
-    pub morph: [f64; 9],
+    pub morph: [f64; NUM_PARAMS],
     /// Optimised controls a (pre-tanh).
     pub controls: Vec<f64>,
     /// Loss at the optimised point.
@@ -196,7 +204,7 @@ pub struct CodesignResult {
     /// Index of that episode.
     pub best_episode: usize,
     /// Its morphology.
-    pub best_morph: [f64; 9],
+    pub best_morph: [f64; NUM_PARAMS],
     /// Its controls.
     pub best_controls: Vec<f64>,
     /// Loss of every episode, in order.
@@ -228,7 +236,7 @@ impl CodesignResult {
 }
 
 // (a, P, terms) of every episode.
-type History = Vec<(Vec<f64>, [f64; 9], Vec<(&'static str, f64)>)>;
+type History = Vec<(Vec<f64>, [f64; NUM_PARAMS], Vec<(&'static str, f64)>)>;
 
 struct RunState<'o> {
     observer: &'o mut dyn EpisodeObserver,
@@ -236,7 +244,7 @@ struct RunState<'o> {
     best: f64,
     best_index: usize,
     best_a: Vec<f64>,
-    best_p: [f64; 9],
+    best_p: [f64; NUM_PARAMS],
     // (a, P, terms) of every episode, to report the terms at the final iterate.
     history: History,
     // failed episodes and the last failure.
@@ -249,19 +257,19 @@ struct RunState<'o> {
 struct Layout {
     nc: usize,
     // Some(P): the morphology is held at P (not part of x).
-    held: Option<[f64; 9]>,
+    held: Option<[f64; NUM_PARAMS]>,
     // x holds scale · P after the controls.
     scale: f64,
 }
 
 impl Layout {
     // (a, P) of an optimiser vector.
-    fn split<'x>(&self, x: &'x [f64]) -> (&'x [f64], [f64; 9]) {
+    fn split<'x>(&self, x: &'x [f64]) -> (&'x [f64], [f64; NUM_PARAMS]) {
         let p = match self.held {
             Some(p) => p,
             None => {
-                let mut p = [0.0; 9];
-                for (pi, xi) in p.iter_mut().zip(&x[self.nc..self.nc + 9]) {
+                let mut p = [0.0; NUM_PARAMS];
+                for (pi, xi) in p.iter_mut().zip(&x[self.nc..self.nc + NUM_PARAMS]) {
                     *pi = xi / self.scale;
                 }
                 p
@@ -364,7 +372,7 @@ pub fn codesign(
     let start = Instant::now();
     let nc = task.control_dim();
     let frozen = options.method.freezes_morphology();
-    let mut p0 = options.init_morph.unwrap_or([1.0; 9]);
+    let mut p0 = options.init_morph.unwrap_or([1.0; NUM_PARAMS]);
     if p0.iter().any(|v| !v.is_finite()) {
         return Err(TaskError::Invalid(format!(
             "initial morphology {p0:?} is not finite"
