@@ -10,8 +10,12 @@ use indicatif::{ProgressBar, ProgressStyle};
 use super::inputs::{load_task, parse_morph};
 use crate::report::{EpisodeLog, write_loss_plot};
 use crate::task::{
-    CodesignOptions, ControlInit, EpisodeObserver, EpisodeRecord, Method, Task, codesign,
+    CodesignOptions, CodesignResult, ControlInit, EpisodeObserver, EpisodeRecord, Method, Task,
+    codesign,
 };
+
+/// The default `--seed`: the seeded uniform start `uniform:1` (see `--seed`).
+pub const DEFAULT_SEED: u64 = 1;
 
 /// Arguments of `design`.
 #[derive(Debug, Args)]
@@ -20,7 +24,7 @@ pub struct DesignArgs {
     #[arg(long)]
     pub scenario: String,
     /// Task features, comma separated; default: the fixed test task.
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub task: Option<Vec<f64>>,
     /// task2morph (co-design from the network's prediction), task2morph-f (controls only, P
     /// frozen at the prediction), diffhand (co-design from P = 1) or diffhand-f (P frozen).
@@ -30,13 +34,15 @@ pub struct DesignArgs {
     #[arg(long)]
     pub model: Option<PathBuf>,
     /// Initial (diffhand) or frozen (diffhand-f) morphology, 9 values; default all ones.
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub init_morph: Option<Vec<f64>>,
     /// Maximum L-BFGS-B iterations (default: 500 for finger-reach, 100 otherwise).
     #[arg(long)]
     pub max_iter: Option<usize>,
-    /// Control initialisation seed: 0 = zeros, otherwise uniform in [-0.5, 0.5].
-    #[arg(long, default_value_t = 0)]
+    /// Control initialisation seed: 0 = zeros, otherwise uniform in [-0.5, 0.5]. The default
+    /// is 1, not zeros: from zero controls the Flip Box finger starts on a plateau (the flip
+    /// term has no gradient until the finger touches the box).
+    #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
     /// Controls a (overrides --seed): zeros, uniform:SEED or a JSON file.
     #[arg(long)]
@@ -71,7 +77,7 @@ pub struct DesignArgs {
 // the observers of a run: the progress bar, the episode log and, optionally, the Rerun recorder.
 struct Observers {
     progress: Progress,
-    log: EpisodeLog,
+    log: Option<EpisodeLog>,
     #[cfg(feature = "rerun")]
     recorder: Option<crate::record::RunRecorder>,
 }
@@ -79,7 +85,9 @@ struct Observers {
 impl EpisodeObserver for Observers {
     fn on_episode(&mut self, task: &Task, ep: &EpisodeRecord<'_>) {
         self.progress.on_episode(task, ep);
-        self.log.on_episode(task, ep);
+        if let Some(log) = &mut self.log {
+            log.on_episode(task, ep);
+        }
         #[cfg(feature = "rerun")]
         if let Some(r) = &mut self.recorder {
             r.on_episode(task, ep);
@@ -117,12 +125,49 @@ impl EpisodeObserver for Progress {
     }
 }
 
-/// Runs `design`.
+/// What a `design` run produced.
+#[derive(Debug)]
+pub struct DesignOutcome {
+    /// The co-design result (also written to `--out`).
+    pub result: CodesignResult,
+    /// The files written, as a readable list.
+    pub written: String,
+}
+
+/// Runs `design` and prints its one-line summary.
 pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
+    let DesignOutcome { result, written } = execute(args)?;
+    let failed = match result.failed_episodes {
+        0 => String::new(),
+        n => format!(" ({n} failed, backed off)"),
+    };
+    eprintln!(
+        "{} {}: loss {:.4} -> {:.4} ({:.1}% lower), {} episodes{failed}, {} iterations, {} ({:.2} s); wrote {}",
+        result.scenario,
+        result.method,
+        result.initial_loss,
+        result.loss,
+        100.0 * result.reduction(),
+        result.episodes,
+        result.iterations,
+        result.stop_message,
+        result.wall_time_s,
+        written
+    );
+    Ok(())
+}
+
+/// Runs `design` without printing: the co-design run, its JSON file and (unless
+/// `--no-report`) the per-episode table and loss plot. `task2morph bench` times this.
+pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
     let task = load_task(&args.scenario, &args.task, &args.scene)?;
     let method: Method = args.method.parse()?;
     let mut options = CodesignOptions::new(method);
-    options.init_morph = args.init_morph.as_deref().map(parse_morph).transpose()?;
+    options.init_morph = args
+        .init_morph
+        .as_deref()
+        .map(|v| parse_morph("--init-morph", v))
+        .transpose()?;
     let mut model_name = None;
     if method.uses_network() {
         if options.init_morph.is_some() {
@@ -149,6 +194,9 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
         None if args.seed == 0 => ControlInit::Zeros,
         None => ControlInit::Uniform(args.seed),
     };
+    // Fail now, not after the run, when the result cannot be written.
+    crate::fs::check_writable(&args.out)
+        .with_context(|| format!("cannot write --out {}", args.out.display()))?;
     let bar = if args.quiet {
         ProgressBar::hidden()
     } else {
@@ -164,7 +212,7 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
             bar,
             best: f64::INFINITY,
         },
-        log: EpisodeLog::new(task.scenario),
+        log: (!args.no_report).then(|| EpisodeLog::new(task.scenario)),
         #[cfg(feature = "rerun")]
         recorder: open_recorder(args)?.map(crate::record::RunRecorder::new),
     };
@@ -179,30 +227,17 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
     crate::fs::write_atomic(&args.out, text.as_bytes())
         .with_context(|| format!("writing {}", args.out.display()))?;
     let mut written = args.out.display().to_string();
-    if !args.no_report {
+    if let Some(log) = &observers.log {
         let (csv, png) = report_paths(&args.out);
-        observers.log.write_csv(&csv)?;
+        log.write_csv(&csv)?;
         let title = format!(
             "{} {}: loss {:.4} -> {:.4} in {} episodes",
             result.scenario, result.method, result.initial_loss, result.loss, result.episodes
         );
-        write_loss_plot(&png, &title, &observers.log)?;
+        write_loss_plot(&png, &title, log)?;
         written = format!("{written}, {} and {}", csv.display(), png.display());
     }
-    eprintln!(
-        "{} {}: loss {:.4} -> {:.4} ({:.1}% lower), {} episodes, {} iterations, {} ({:.2} s); wrote {}",
-        result.scenario,
-        result.method,
-        result.initial_loss,
-        result.loss,
-        100.0 * result.reduction(),
-        result.episodes,
-        result.iterations,
-        result.stop_message,
-        result.wall_time_s,
-        written
-    );
-    Ok(())
+    Ok(DesignOutcome { result, written })
 }
 
 // the Rerun recorder of `--save`, `--spawn` or `--connect`, if one was asked for.

@@ -16,10 +16,15 @@ pub struct EvalArgs {
     #[arg(long)]
     pub scenario: String,
     /// Task features, comma separated (see `task2morph scenarios`); default: the fixed test task.
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub task: Option<Vec<f64>>,
     /// The 9 (`NUM_PARAMS`) morphology parameters P, comma separated.
-    #[arg(long, value_delimiter = ',', default_value = "1,1,1,1,1,1,1,1,1")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "1,1,1,1,1,1,1,1,1",
+        allow_hyphen_values = true
+    )]
     pub morph: Vec<f64>,
     /// Controls a: zeros, uniform:SEED or a JSON file holding an array of numbers.
     #[arg(long, default_value = "zeros")]
@@ -35,7 +40,7 @@ pub struct EvalArgs {
 /// Runs `eval`.
 pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
     let task = load_task(&args.scenario, &args.task, &args.scene)?;
-    let p = parse_morph(&args.morph)?;
+    let p = parse_morph("--morph", &args.morph)?;
     let init: ControlInit = args.controls.parse()?;
     let a = init
         .generate(task.control_dim())

@@ -48,7 +48,7 @@ pub struct MappingArgs {
     #[arg(long)]
     pub feature: String,
     /// The held task features, comma separated; default: the fixed test task.
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub task: Option<Vec<f64>>,
     /// Points of the sweep.
     #[arg(long, default_value_t = 60)]

@@ -6,10 +6,11 @@ use std::path::PathBuf;
 use crate::morph::NUM_PARAMS;
 use crate::task::{Scenario, Task};
 
-/// Parses `--morph` (or `--init-morph`): exactly [`NUM_PARAMS`] values.
-pub fn parse_morph(v: &[f64]) -> anyhow::Result<[f64; NUM_PARAMS]> {
+/// Parses a morphology flag (`--morph`, `--init-morph`: `flag` names it in the error): exactly
+/// [`NUM_PARAMS`] values.
+pub fn parse_morph(flag: &str, v: &[f64]) -> anyhow::Result<[f64; NUM_PARAMS]> {
     v.try_into()
-        .map_err(|_| anyhow::anyhow!("--morph needs {NUM_PARAMS} values, got {}", v.len()))
+        .map_err(|_| anyhow::anyhow!("{flag} needs {NUM_PARAMS} values, got {}", v.len()))
 }
 
 /// Builds the task of `--scenario`, `--task` and `--scene`. Features outside their ranges are

@@ -77,7 +77,7 @@ impl MorphNet {
         let mut mlp = Mlp::new(&sizes, seed)?;
         for i in 0..NUM_PARAMS {
             let (lo, hi) = (bounds.lower[i], bounds.upper[i]);
-            if !(lo < hi) || !lo.is_finite() || !hi.is_finite() {
+            if lo >= hi || !lo.is_finite() || !hi.is_finite() {
                 return Err(NetError::Invalid(format!(
                     "morphology bounds of P{i} [{lo}, {hi}] are not an interval"
                 )));

@@ -15,7 +15,7 @@ use super::controls::ControlInit;
 use super::episode::{Episode, GradientMode};
 use super::error::TaskError;
 use crate::morph::NUM_PARAMS;
-use crate::optim::{LbfgsbOptions, OptimError, minimize_bounded};
+use crate::optim::{LbfgsbOptions, OptimError, StopReason, minimize_bounded};
 
 /// A co-design method (the paper's four).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -209,8 +209,12 @@ pub struct CodesignResult {
     pub best_controls: Vec<f64>,
     /// Loss of every episode, in order.
     pub episode_losses: Vec<f64>,
-    /// Number of episodes (forward + backward simulations).
+    /// Number of episodes (forward + backward simulations) that gave a loss.
     pub episodes: usize,
+    /// Number of episodes that failed (the simulation did not converge after its sub-step
+    /// retries, or the loss or gradient was not finite); the line search backed off from them.
+    /// They are not in `episodes` or `episode_losses`.
+    pub failed_episodes: usize,
     /// L-BFGS-B iterations.
     pub iterations: usize,
     /// Why the optimiser stopped (a [`StopReason`] name).
@@ -243,6 +247,9 @@ struct RunState<'o> {
     best_p: [f64; NUM_PARAMS],
     // (a, P, terms) of every episode, to report the terms at the final iterate.
     history: History,
+    // failed episodes and the last failure.
+    failed: usize,
+    last_failure: Option<TaskError>,
 }
 
 // how the optimiser's vector x maps to (a, P) in one phase of a run.
@@ -291,16 +298,28 @@ fn run_phase(
     };
     let objective = |x: &[f64]| -> Result<(f64, Vec<f64>), TaskError> {
         let (a, p) = layout.split(x);
+        // A failed episode (the simulation did not converge, or a non-finite loss or gradient)
+        // is an infinite loss: the line search backs off from it and the run goes on.
+        let failed = |why: TaskError| -> Result<(f64, Vec<f64>), TaskError> {
+            let mut st = state.borrow_mut();
+            st.failed += 1;
+            st.last_failure = Some(why);
+            Ok((f64::INFINITY, vec![0.0; x.len()]))
+        };
         let ep: Episode = match task.episode(a, &p, mode) {
             Ok(ep) => ep,
-            // A failed simulation (Newton did not converge) ends the run cleanly at the last
-            // accepted iterate (NonFiniteObjective) instead of aborting it.
-            Err(TaskError::Sim(_)) => return Ok((f64::INFINITY, vec![0.0; x.len()])),
+            Err(e @ TaskError::Sim(_)) => return failed(e),
             Err(e) => return Err(e),
         };
         let mut grad = ep.dl_da.clone();
         if layout.held.is_none() {
             grad.extend(ep.dl_dp.iter().map(|g| g / layout.scale));
+        }
+        if !ep.loss.is_finite() || grad.iter().any(|g| !g.is_finite()) {
+            return failed(TaskError::Invalid(format!(
+                "the episode's loss {} or its gradient is not finite",
+                ep.loss
+            )));
         }
         let mut st = state.borrow_mut();
         let index = st.losses.len();
@@ -381,6 +400,8 @@ pub fn codesign(
         best_a: a0.clone(),
         best_p: p0,
         history: Vec::new(),
+        failed: 0,
+        last_failure: None,
     });
     let controls_lower = vec![-1.0; nc];
     let controls_upper = vec![1.0; nc];
@@ -454,6 +475,12 @@ pub fn codesign(
         (joint, res)
     };
     let st = state.into_inner();
+    // The first episode failed: there is no point to back off to.
+    if res.stop == StopReason::NonFiniteObjective {
+        return Err(st.last_failure.unwrap_or_else(|| {
+            TaskError::Invalid("the first episode's loss is not finite".into())
+        }));
+    }
     let (a_final, p_final) = layout.split(&res.x);
     let terms = st
         .history
@@ -477,6 +504,7 @@ pub fn codesign(
         best_morph: st.best_p,
         best_controls: st.best_a,
         episodes: st.losses.len(),
+        failed_episodes: st.failed,
         episode_losses: st.losses,
         iterations: phase_iterations + res.iterations,
         stop_reason: format!("{:?}", res.stop),

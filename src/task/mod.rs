@@ -18,6 +18,7 @@ pub mod instance;
 pub mod scenarios;
 pub mod scene;
 pub mod scene_model;
+pub mod scene_values;
 
 pub use codesign::{
     CodesignOptions, CodesignResult, EpisodeObserver, EpisodeRecord, Method, NoObserver, codesign,
