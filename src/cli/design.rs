@@ -1,6 +1,7 @@
 //! `task2morph design`: a co-design run (diffhand / diffhand-f) written to a JSON file, with
 //! its per-episode table (CSV) and loss plot (PNG) beside it.
 
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
@@ -10,7 +11,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use super::eval::{load_task, parse_morph};
 use crate::report::{EpisodeLog, write_loss_plot};
 use crate::task::{
-    CodesignOptions, ControlInit, EpisodeObserver, EpisodeRecord, Method, Task, codesign,
+    CodesignOptions, ControlInit, EpisodeObserver, EpisodeRecord, FanOut, Method, Task, codesign,
 };
 
 /// Arguments of `design`.
@@ -61,31 +62,6 @@ pub struct DesignArgs {
     pub connect: Option<String>,
 }
 
-// the observers of a run: the progress bar, the episode log and, optionally, the Rerun recorder.
-struct Observers {
-    progress: Progress,
-    log: EpisodeLog,
-    recorder: Option<crate::record::RunRecorder>,
-}
-
-impl EpisodeObserver for Observers {
-    fn on_episode(&mut self, task: &Task, ep: &EpisodeRecord<'_>) {
-        self.progress.on_episode(task, ep);
-        self.log.on_episode(task, ep);
-        if let Some(r) = &mut self.recorder {
-            r.on_episode(task, ep);
-        }
-    }
-    fn on_best(&mut self, task: &Task, ep: &EpisodeRecord<'_>) {
-        if let Some(r) = &mut self.recorder {
-            r.on_best(task, ep);
-        }
-    }
-    fn on_iteration(&mut self, iteration: usize, loss: f64, episodes: usize) {
-        self.progress.on_iteration(iteration, loss, episodes);
-    }
-}
-
 // the progress bar observer.
 struct Progress {
     bar: ProgressBar,
@@ -93,7 +69,7 @@ struct Progress {
 }
 
 impl EpisodeObserver for Progress {
-    fn on_episode(&mut self, _task: &Task, ep: &EpisodeRecord<'_>) {
+    fn on_episode(&mut self, _task: &Task, ep: &EpisodeRecord<'_>) -> ControlFlow<()> {
         self.best = self.best.min(ep.loss);
         self.bar.set_message(format!(
             "episode {} loss {:.4} best {:.4}",
@@ -101,9 +77,11 @@ impl EpisodeObserver for Progress {
             ep.loss,
             self.best
         ));
+        ControlFlow::Continue(())
     }
-    fn on_iteration(&mut self, iteration: usize, _loss: f64, _episodes: usize) {
+    fn on_iteration(&mut self, iteration: usize, _loss: f64, _episodes: usize) -> ControlFlow<()> {
         self.bar.set_position(iteration as u64);
+        ControlFlow::Continue(())
     }
 }
 
@@ -129,35 +107,26 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
             .context("progress bar template")?
             .progress_chars("=> "),
     );
-    let recorder = if let Some(path) = &args.save {
-        Some(
-            crate::record::Recorder::save(path)
-                .with_context(|| format!("opening {}", path.display()))?,
-        )
-    } else if args.spawn {
-        Some(
-            crate::record::Recorder::spawn()
-                .context("spawning a Rerun viewer (is `rerun` on PATH?)")?,
-        )
-    } else if let Some(addr) = &args.connect {
-        Some(
-            crate::record::Recorder::connect(addr)
-                .with_context(|| format!("connecting to a Rerun viewer at {addr}"))?,
-        )
-    } else {
-        None
+    let sink =
+        crate::record::Sink::from_options(args.save.clone(), args.spawn, args.connect.clone());
+    let recorder = match &sink {
+        Some(sink) => Some(crate::record::Recorder::open(sink).with_context(|| sink.to_string())?),
+        None => None,
     };
-    let mut observers = Observers {
-        progress: Progress {
-            bar,
-            best: f64::INFINITY,
-        },
-        log: EpisodeLog::new(task.scenario),
-        recorder: recorder.map(crate::record::RunRecorder::new),
+    let mut progress = Progress {
+        bar,
+        best: f64::INFINITY,
     };
+    let mut log = EpisodeLog::new(task.scenario);
+    let mut recorder = recorder.map(crate::record::RunRecorder::new);
+    let mut observers = FanOut::new().with(&mut progress).with(&mut log);
+    if let Some(r) = &mut recorder {
+        observers.push(r);
+    }
     let result = codesign(&task, &options, &mut observers)?;
-    observers.progress.bar.finish_and_clear();
-    if let Some(r) = observers.recorder.take() {
+    drop(observers);
+    progress.bar.finish_and_clear();
+    if let Some(r) = recorder {
         r.finish(&task).context("writing the Rerun recording")?;
     }
     let text = serde_json::to_string_pretty(&result)?;
@@ -166,12 +135,12 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
     let mut written = args.out.display().to_string();
     if !args.no_report {
         let (csv, png) = report_paths(&args.out);
-        observers.log.write_csv(&csv)?;
+        log.write_csv(&csv)?;
         let title = format!(
             "{} {}: loss {:.4} -> {:.4} in {} episodes",
             result.scenario, result.method, result.initial_loss, result.loss, result.episodes
         );
-        write_loss_plot(&png, &title, &observers.log)?;
+        write_loss_plot(&png, &title, &log)?;
         written = format!("{written}, {} and {}", csv.display(), png.display());
     }
     eprintln!(

@@ -36,6 +36,18 @@ pub fn link_poses<const K: usize>(model: &Model, rollout: &Rollout<K>) -> Vec<Ve
         .collect()
 }
 
+/// World poses of every link body frame at positions `q` (zero velocities).
+pub fn poses_at(model: &Model, q: &[f64]) -> Vec<Pose> {
+    let prep = Prepared::<f64>::new(model, &model.design);
+    let mut ws = Workspace::<f64>::default();
+    let qd = vec![0.0; q.len()];
+    kinematics(model, &prep, q, &qd, &mut ws);
+    dynamics::link_poses(&prep, &ws)
+        .iter()
+        .map(pose_of)
+        .collect()
+}
+
 /// Index of the fingertip variable: the one named `fingertip` or `tip`, else the first.
 pub fn fingertip_variable(model: &Model) -> Option<usize> {
     model

@@ -1,7 +1,7 @@
 //! Rerun recordings of design runs.
 //!
 //! A [`Recorder`] streams a co-design run to a Rerun viewer (spawned or connected to) or saves it
-//! as an `.rrd` file. Per episode ([`EpisodeRecord`]) it logs the deformed finger meshes and
+//! as an `.rrd` file, as its [`Sink`] says. Per episode ([`EpisodeRecord`]) it logs the deformed finger meshes and
 //! cages, the loss and each loss term, and the morphology parameters on the `episode` timeline;
 //! for the best episode so far ([`RolloutRecord`]) it logs the rollout over the `sim_time`
 //! timeline: link poses, object boxes, contact points with their force vectors, the fingertip
@@ -17,6 +17,7 @@ pub mod paths;
 pub mod recorder;
 pub mod rollout;
 pub mod run_observer;
+pub mod sink;
 
 pub use episode::EpisodeRecord;
 pub use error::RecordError;
@@ -25,6 +26,7 @@ pub use layout::{default_blueprint, write_layout};
 pub use recorder::Recorder;
 pub use rollout::{ContactSample, LinkVisual, ObjectBox, Pose, RolloutRecord};
 pub use run_observer::RunRecorder;
+pub use sink::Sink;
 
 /// The Rerun application id of every task2morph recording (a layout applies to recordings of the
 /// same application id).

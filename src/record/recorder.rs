@@ -5,11 +5,13 @@ use std::path::Path;
 
 use rerun::RecordingStream;
 
+use crate::morph::FingerGeometry;
+
 use super::convert::{
     box_strips, cage_strips, f32x3, mesh3d, points_f32, rotation_columns, vertex_normals,
 };
 use super::paths::{self, EPISODE_TIMELINE, SIM_TIME_TIMELINE};
-use super::{APP_ID, EpisodeRecord, Pose, RecordError, RolloutRecord, layout};
+use super::{APP_ID, EpisodeRecord, Pose, RecordError, RolloutRecord, Sink, layout};
 
 /// Colour of the finger meshes.
 const FINGER_RGB: [u8; 3] = [200, 160, 110];
@@ -34,6 +36,15 @@ pub struct Recorder {
 }
 
 impl Recorder {
+    /// Opens a recorder on `sink` (save, spawn or connect).
+    pub fn open(sink: &Sink) -> Result<Self, RecordError> {
+        match sink {
+            Sink::Save(path) => Self::save(path),
+            Sink::Spawn => Self::spawn(),
+            Sink::Connect(addr) => Self::connect(addr),
+        }
+    }
+
     /// Saves the recording to an `.rrd` file at `path` (with the default layout embedded).
     pub fn save(path: impl AsRef<Path>) -> Result<Self, RecordError> {
         let rec = rerun::RecordingStreamBuilder::new(APP_ID).save(path.as_ref())?;
@@ -113,40 +124,68 @@ impl Recorder {
             rec.log(path.as_str(), &rerun::Scalars::new([*value]))?;
         }
         if let Some(geometry) = ep.geometry {
-            let mut handles = Vec::new();
-            for (i, body) in geometry.bodies.iter().enumerate() {
-                let name = body.spec.component;
-                let mesh = body.mesh_in_finger_frame();
-                let path = paths::finger_mesh(i, name);
-                // Deformation keeps a component's triangles: after the first episode only the
-                // vertices change, which halves what each episode sends.
-                if self.mesh_topology.get(&path) == Some(&mesh.triangles.len()) {
-                    rec.log(
-                        path.as_str(),
-                        &rerun::Mesh3D::update_fields()
-                            .with_vertex_positions(points_f32(&mesh.positions))
-                            .with_vertex_normals(vertex_normals(&mesh)),
-                    )?;
-                } else {
-                    rec.log(path.as_str(), &mesh3d(&mesh, FINGER_RGB))?;
-                    self.mesh_topology.insert(path, mesh.triangles.len());
-                }
-                let cage = body.cage_in_finger_frame();
-                rec.log(
-                    paths::cage(i, name),
-                    &rerun::LineStrips3D::new(cage_strips(&cage))
-                        .with_radii([0.03])
-                        .with_colors([rerun::Color::from_rgb(120, 120, 120)]),
-                )?;
-                handles.extend(cage.iter().map(|h| f32x3(*h)));
-            }
-            rec.log(
-                paths::CAGE_HANDLES,
-                &rerun::Points3D::new(handles)
-                    .with_radii([0.12])
-                    .with_colors([rerun::Color::from_rgb(230, 80, 60)]),
-            )?;
+            self.log_finger_meshes(episode, geometry)?;
+            self.log_cages(episode, geometry)?;
         }
+        Ok(())
+    }
+
+    /// Logs the deformed finger meshes of `geometry` (finger frame) at `episode`. After the first
+    /// call only the vertex positions and normals are sent (deformation keeps the triangles).
+    pub fn log_finger_meshes(
+        &mut self,
+        episode: u64,
+        geometry: &FingerGeometry,
+    ) -> Result<(), RecordError> {
+        let rec = &self.rec;
+        rec.disable_timeline(SIM_TIME_TIMELINE);
+        rec.set_time_sequence(EPISODE_TIMELINE, episode as i64);
+        for (i, body) in geometry.bodies.iter().enumerate() {
+            let mesh = body.mesh_in_finger_frame();
+            let path = paths::finger_mesh(i, body.spec.component);
+            // Deformation keeps a component's triangles: after the first episode only the
+            // vertices change, which halves what each update sends.
+            if self.mesh_topology.get(&path) == Some(&mesh.triangles.len()) {
+                rec.log(
+                    path.as_str(),
+                    &rerun::Mesh3D::update_fields()
+                        .with_vertex_positions(points_f32(&mesh.positions))
+                        .with_vertex_normals(vertex_normals(&mesh)),
+                )?;
+            } else {
+                rec.log(path.as_str(), &mesh3d(&mesh, FINGER_RGB))?;
+                self.mesh_topology.insert(path, mesh.triangles.len());
+            }
+        }
+        Ok(())
+    }
+
+    /// Logs the deformed cages of `geometry` (wireframes and handles, finger frame) at `episode`.
+    pub fn log_cages(
+        &mut self,
+        episode: u64,
+        geometry: &FingerGeometry,
+    ) -> Result<(), RecordError> {
+        let rec = &self.rec;
+        rec.disable_timeline(SIM_TIME_TIMELINE);
+        rec.set_time_sequence(EPISODE_TIMELINE, episode as i64);
+        let mut handles = Vec::new();
+        for (i, body) in geometry.bodies.iter().enumerate() {
+            let cage = body.cage_in_finger_frame();
+            rec.log(
+                paths::cage(i, body.spec.component),
+                &rerun::LineStrips3D::new(cage_strips(&cage))
+                    .with_radii([0.03])
+                    .with_colors([rerun::Color::from_rgb(120, 120, 120)]),
+            )?;
+            handles.extend(cage.iter().map(|h| f32x3(*h)));
+        }
+        rec.log(
+            paths::CAGE_HANDLES,
+            &rerun::Points3D::new(handles)
+                .with_radii([0.12])
+                .with_colors([rerun::Color::from_rgb(230, 80, 60)]),
+        )?;
         Ok(())
     }
 
@@ -158,10 +197,10 @@ impl Recorder {
         rollout: &RolloutRecord,
     ) -> Result<(), RecordError> {
         rollout.validate()?;
-        let rec = &self.rec;
-        rec.set_time_sequence(EPISODE_TIMELINE, episode as i64);
-        rec.set_duration_secs(SIM_TIME_TIMELINE, 0.0);
+        self.rec.set_time_sequence(EPISODE_TIMELINE, episode as i64);
+        self.rec.set_duration_secs(SIM_TIME_TIMELINE, 0.0);
         self.log_scene_shapes(rollout)?;
+        let rec = &self.rec;
         let n = rollout.num_states();
         let stride = n.div_ceil(MAX_TRAIL_UPDATES).max(1);
         for t in 0..n {
@@ -214,12 +253,24 @@ impl Recorder {
     }
 
     /// Logs the per-rollout shapes at the current time: link and object visuals, targets, ground.
-    fn log_scene_shapes(&self, rollout: &RolloutRecord) -> Result<(), RecordError> {
+    fn log_scene_shapes(&mut self, rollout: &RolloutRecord) -> Result<(), RecordError> {
         let rec = &self.rec;
         for (i, link) in rollout.links.iter().enumerate() {
             let base = paths::link(i, &link.name);
             if let Some(mesh) = &link.mesh {
-                rec.log(format!("{base}/mesh"), &mesh3d(mesh, FINGER_RGB))?;
+                let path = format!("{base}/mesh");
+                // as for the finger design: the triangles go with the first rollout only.
+                if self.mesh_topology.get(&path) == Some(&mesh.triangles.len()) {
+                    rec.log(
+                        path.as_str(),
+                        &rerun::Mesh3D::update_fields()
+                            .with_vertex_positions(points_f32(&mesh.positions))
+                            .with_vertex_normals(vertex_normals(mesh)),
+                    )?;
+                } else {
+                    rec.log(path.as_str(), &mesh3d(mesh, FINGER_RGB))?;
+                    self.mesh_topology.insert(path, mesh.triangles.len());
+                }
             } else if let Some(size) = link.box_size {
                 rec.log(
                     format!("{base}/box"),

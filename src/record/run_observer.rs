@@ -1,7 +1,10 @@
-//! Records a co-design run as it happens: an [`EpisodeObserver`] that logs every episode and,
-//! when the loss improves, the best rollout so far.
+//! Records a co-design run as it happens: an [`EpisodeObserver`] that logs every episode (loss,
+//! terms, P, cages), the deformed finger meshes when a new best has moved the design by at least
+//! [`RunRecorder::mesh_step`], and, when the loss improves, the best rollout so far.
 
-use crate::morph::finger_geometry;
+use std::ops::ControlFlow;
+
+use crate::morph::{FingerGeometry, finger_geometry};
 use crate::task::{EpisodeObserver, EpisodeRecord as TaskEpisode, Scenario, Task};
 
 use super::episode::EpisodeRecord;
@@ -18,8 +21,16 @@ pub struct RunRecorder {
     /// never), so that a sink slower than the run (an `.rrd` file: ~0.5 MB of meshes per episode)
     /// holds at most this many episodes in memory.
     pub flush_interval: usize,
+    /// Log the finger meshes on a new best only once its P differs from the last logged meshes'
+    /// by at least this much in some parameter (0 = on every new best). Cages and P are logged
+    /// every episode; the meshes are what makes a recording large (~0.7 MB each).
+    pub mesh_step: f64,
     last_best: Option<usize>,
     pending_best: Option<(usize, Vec<f64>, [f64; 9])>,
+    last_mesh: Option<[f64; 9]>,
+    pending_mesh: Option<(usize, [f64; 9])>,
+    // the geometry of the last episode (index), reused when it is a new best.
+    last_geometry: Option<(usize, FingerGeometry)>,
     error: Option<RecordError>,
 }
 
@@ -30,8 +41,12 @@ impl RunRecorder {
             recorder,
             best_interval: 10,
             flush_interval: 5,
+            mesh_step: 0.05,
             last_best: None,
             pending_best: None,
+            last_mesh: None,
+            pending_mesh: None,
+            last_geometry: None,
             error: None,
         }
     }
@@ -69,8 +84,26 @@ impl RunRecorder {
         self.recorder.log_best_rollout(index as u64, &record)
     }
 
+    /// Logs the finger meshes of episode `index` with morphology `p`.
+    fn log_meshes(&mut self, task: &Task, index: usize, p: &[f64; 9]) -> Result<(), RecordError> {
+        self.last_mesh = Some(*p);
+        self.pending_mesh = None;
+        let geometry = match self.last_geometry.take() {
+            Some((i, g)) if i == index => g,
+            _ => finger_geometry(p, task.lib, &task.bounds)
+                .map_err(|e| RecordError::Invalid(e.to_string()))?,
+        };
+        let r = self.recorder.log_finger_meshes(index as u64, &geometry);
+        self.last_geometry = Some((index, geometry));
+        r
+    }
+
     /// Logs a best episode still pending, flushes, and returns the first error of the run.
     pub fn finish(mut self, task: &Task) -> Result<(), RecordError> {
+        if let Some((index, p)) = self.pending_mesh.take() {
+            let r = self.log_meshes(task, index, &p);
+            self.keep(r);
+        }
         if let Some((index, a, p)) = self.pending_best.take() {
             let r = self.log_best(task, index, &a, &p);
             self.keep(r);
@@ -85,24 +118,41 @@ impl RunRecorder {
 }
 
 impl EpisodeObserver for RunRecorder {
-    fn on_episode(&mut self, task: &Task, ep: &TaskEpisode<'_>) {
+    fn on_episode(&mut self, task: &Task, ep: &TaskEpisode<'_>) -> ControlFlow<()> {
         let geometry = finger_geometry(ep.morph, task.lib, &task.bounds).ok();
         let terms: Vec<(String, f64)> = ep.terms.iter().map(|(k, v)| (k.to_string(), *v)).collect();
         let record = EpisodeRecord {
             loss: ep.loss,
             terms: &terms,
             morph: ep.morph,
-            geometry: geometry.as_ref(),
+            geometry: None,
         };
         let r = self.recorder.log_episode(ep.index as u64, &record);
         self.keep(r);
+        if let Some(g) = geometry {
+            let r = self.recorder.log_cages(ep.index as u64, &g);
+            self.keep(r);
+            self.last_geometry = Some((ep.index, g));
+        }
         if self.flush_interval > 0 && (ep.index + 1).is_multiple_of(self.flush_interval) {
             let r = self.recorder.flush();
             self.keep(r);
         }
+        ControlFlow::Continue(())
     }
 
-    fn on_best(&mut self, task: &Task, ep: &TaskEpisode<'_>) {
+    fn on_best(&mut self, task: &Task, ep: &TaskEpisode<'_>) -> ControlFlow<()> {
+        let moved = self.last_mesh.is_none_or(|last| {
+            last.iter()
+                .zip(ep.morph)
+                .any(|(a, b)| (a - b).abs() >= self.mesh_step)
+        });
+        if moved {
+            let r = self.log_meshes(task, ep.index, ep.morph);
+            self.keep(r);
+        } else {
+            self.pending_mesh = Some((ep.index, *ep.morph));
+        }
         let due = match self.last_best {
             None => true,
             Some(last) => ep.index >= last + self.best_interval,
@@ -115,5 +165,6 @@ impl EpisodeObserver for RunRecorder {
         } else {
             self.pending_best = Some((ep.index, ep.controls.to_vec(), *ep.morph));
         }
+        ControlFlow::Continue(())
     }
 }

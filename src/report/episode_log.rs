@@ -2,6 +2,7 @@
 //! and the morphology P of every episode, as an observer that fills it and a CSV writer.
 
 use std::fmt::Write as _;
+use std::ops::ControlFlow;
 use std::path::Path;
 
 use super::ReportError;
@@ -119,9 +120,10 @@ impl EpisodeLog {
 }
 
 impl EpisodeObserver for EpisodeLog {
-    fn on_episode(&mut self, _task: &Task, episode: &EpisodeRecord<'_>) {
+    fn on_episode(&mut self, _task: &Task, episode: &EpisodeRecord<'_>) -> ControlFlow<()> {
         if let Err(ReportError::Terms { episode, got, .. }) = self.push(episode) {
             self.mismatch.get_or_insert((episode, got));
         }
+        ControlFlow::Continue(())
     }
 }

@@ -1,7 +1,7 @@
 //! Co-design runs (scenarios.md §7): bounded L-BFGS-B over [C; P] (`diffhand`, from P = 1 or any
 //! P0) or over C alone with P frozen (`diffhand-f`). One episode is one forward + backward
 //! simulation; every episode's loss is logged, and an [`EpisodeObserver`] sees each episode and
-//! each new best (the hook of the Rerun recorder).
+//! each new best (the hook of the Rerun recorder) and can stop the run.
 
 use std::cell::RefCell;
 use std::collections::BTreeMap;
@@ -13,6 +13,7 @@ use serde::Serialize;
 use super::controls::ControlInit;
 use super::episode::{Episode, GradientMode};
 use super::error::TaskError;
+use super::observer::{EpisodeObserver, EpisodeRecord};
 use super::scenario::Task;
 use crate::optim::{LbfgsbOptions, OptimError, StopReason, minimize_bounded};
 
@@ -83,40 +84,6 @@ impl CodesignOptions {
     }
 }
 
-/// One episode as seen by an observer.
-#[derive(Clone, Copy, Debug)]
-pub struct EpisodeRecord<'a> {
-    /// Episode index (0-based).
-    pub index: usize,
-    /// Loss.
-    pub loss: f64,
-    /// Unweighted loss terms.
-    pub terms: &'a [(&'static str, f64)],
-    /// The morphology P of the episode.
-    pub morph: &'a [f64; 9],
-    /// The controls a of the episode.
-    pub controls: &'a [f64],
-    /// dL/dP (zeros when the morphology is frozen).
-    pub dl_dp: &'a [f64; 9],
-}
-
-/// Watches a co-design run (progress bars, the Rerun recorder). All methods default to nothing.
-pub trait EpisodeObserver {
-    /// After every episode (forward + backward).
-    fn on_episode(&mut self, _task: &Task, _episode: &EpisodeRecord<'_>) {}
-    /// When an episode has the lowest loss so far (called after `on_episode`). A recorder can
-    /// replay it with [`Task::rollout`] to show poses and contacts.
-    fn on_best(&mut self, _task: &Task, _episode: &EpisodeRecord<'_>) {}
-    /// After every accepted L-BFGS-B iteration.
-    fn on_iteration(&mut self, _iteration: usize, _loss: f64, _episodes: usize) {}
-}
-
-/// An observer that does nothing.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct NoObserver;
-
-impl EpisodeObserver for NoObserver {}
-
 /// The outcome of a co-design run (the `design --out` file).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CodesignResult {
@@ -178,9 +145,15 @@ struct RunState<'o> {
     best_x: Vec<f64>,
     // (x, terms) of every episode, to report the terms at the final iterate.
     history: History,
+    // an observer asked to stop: later evaluations end the run at the last accepted iterate.
+    cancelled: bool,
 }
 
-/// Runs a co-design optimisation on `task`.
+/// The stop reason of a run an observer stopped (`CodesignResult::stop_reason`).
+pub const CANCELLED: &str = "Cancelled";
+
+/// Runs a co-design optimisation on `task`; an observer returning `Break` stops it at the last
+/// accepted iterate with stop reason [`CANCELLED`].
 pub fn codesign(
     task: &Task,
     options: &CodesignOptions,
@@ -218,6 +191,7 @@ pub fn codesign(
         best_index: 0,
         best_x: x0.clone(),
         history: Vec::new(),
+        cancelled: false,
     });
     let split = |x: &[f64]| -> [f64; 9] {
         if frozen {
@@ -234,6 +208,9 @@ pub fn codesign(
         GradientMode::Full
     };
     let objective = |x: &[f64]| -> Result<(f64, Vec<f64>), TaskError> {
+        if state.borrow().cancelled {
+            return Ok((f64::INFINITY, vec![0.0; x.len()]));
+        }
         let p = split(x);
         let a = &x[..nc];
         let ep: Episode = match task.episode(a, &p, mode) {
@@ -259,19 +236,27 @@ pub fn codesign(
             controls: a,
             dl_dp: &ep.dl_dp,
         };
-        st.observer.on_episode(task, &rec);
+        let mut flow = st.observer.on_episode(task, &rec);
         if ep.loss < st.best {
             st.best = ep.loss;
             st.best_index = index;
             st.best_x = x.to_vec();
-            st.observer.on_best(task, &rec);
+            if st.observer.on_best(task, &rec).is_break() {
+                flow = ControlFlow::Break(());
+            }
         }
+        st.cancelled |= flow.is_break();
         Ok((ep.loss, grad))
     };
     let callback = |info: &crate::optim::IterationInfo<'_>| {
         let mut st = state.borrow_mut();
-        st.observer
+        let flow = st
+            .observer
             .on_iteration(info.iteration, info.f, info.evaluations);
+        st.cancelled |= flow.is_break();
+        if st.cancelled {
+            return ControlFlow::Break(());
+        }
         let first = st.losses.first().copied().unwrap_or(f64::INFINITY);
         match options.stop_at_fraction {
             Some(frac) if info.f <= frac * first => ControlFlow::Break(()),
@@ -309,8 +294,16 @@ pub fn codesign(
         episodes: st.losses.len(),
         episode_losses: st.losses,
         iterations: res.iterations,
-        stop_reason: format!("{:?}", res.stop),
-        stop_message: res.stop.to_string(),
+        stop_reason: if st.cancelled {
+            CANCELLED.to_string()
+        } else {
+            format!("{:?}", res.stop)
+        },
+        stop_message: if st.cancelled {
+            "cancelled: an observer stopped the run".to_string()
+        } else {
+            res.stop.to_string()
+        },
         wall_time_s: start.elapsed().as_secs_f64(),
     })
 }

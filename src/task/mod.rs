@@ -1,5 +1,5 @@
 //! Tasks: the scenario table (Finger Reach, Flip Box, Rotate Plank), scene description files,
-//! control parameterisation, episodes (loss and exact gradients) and co-design runs.
+//! control parameterisation, episodes (loss and exact gradients), co-design runs and their observers.
 //!
 //! ```no_run
 //! use task2morph::task::{GradientMode, Scenario, Task};
@@ -13,14 +13,14 @@ pub mod codesign;
 pub mod controls;
 pub mod episode;
 pub mod error;
+pub mod observer;
 pub mod scenario;
 pub mod scene;
 
-pub use codesign::{
-    CodesignOptions, CodesignResult, EpisodeObserver, EpisodeRecord, Method, NoObserver, codesign,
-};
+pub use codesign::{CANCELLED, CodesignOptions, CodesignResult, Method, codesign};
 pub use controls::ControlInit;
 pub use episode::{Episode, GradientMode};
 pub use error::TaskError;
+pub use observer::{CancelFlag, EpisodeObserver, EpisodeRecord, FanOut, NoObserver};
 pub use scenario::{Feature, LossTerm, Scenario, Task};
 pub use scene::Scene;
