@@ -1,5 +1,6 @@
-//! Studio frame benchmarks: one frame of the full studio (13 bodies, ~57k triangles) in a
-//! headless egui_kittest harness (software, no GPU), including egui's tessellation.
+//! Studio frame benchmarks: one frame of the full studio (Flip Box: 13 bodies, ~57k triangles,
+//! the box, the ground grid) in a headless egui_kittest harness (software, no GPU), including
+//! egui's tessellation; and a task change (new task, prediction, deformation, scene) to its frame.
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -34,6 +35,16 @@ fn bench_frame(c: &mut Criterion) {
             black_box(frame(&mut h))
         })
     });
+    // a task slider moves: new task, prediction, deformed meshes, posed scene and the frame.
+    let mut j = 0u32;
+    c.bench_function("studio/task_change_to_frame", |b| {
+        b.iter(|| {
+            j = j.wrapping_add(1);
+            let x = -20.0 + f64::from(j % 40);
+            let _ = h.state_mut().set_features(&[x, 0.0, 5.0, 5.0, 5.0]);
+            black_box(frame(&mut h))
+        })
+    });
     c.bench_function("studio/frame_orbit", |b| {
         b.iter(|| {
             h.state_mut().viewport_mut().camera_mut().orbit(3.0, 0.0);
@@ -42,5 +53,45 @@ fn bench_frame(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench_frame);
+// frames while a Flip Box fine-tune runs on the worker (restarted when it ends); prints the
+// median and the slowest frame, the budget's two numbers.
+fn bench_frame_during_fine_tune(c: &mut Criterion) {
+    let Ok(app) = StudioApp::new() else {
+        return;
+    };
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_eframe(|_cc| app);
+    h.run();
+    h.state_mut().settings_mut().max_iter = 1000;
+    let mut times = Vec::new();
+    c.bench_function("studio/frame_during_fine_tune", |b| {
+        b.iter_custom(|n| {
+            let mut total = std::time::Duration::ZERO;
+            for _ in 0..n {
+                if !h.state().progress().is_running() {
+                    h.state_mut().start_fine_tune();
+                }
+                let t0 = std::time::Instant::now();
+                black_box(frame(&mut h));
+                let dt = t0.elapsed();
+                times.push(dt);
+                total += dt;
+            }
+            total
+        })
+    });
+    h.state_mut().cancel_fine_tune();
+    times.sort();
+    if let (Some(max), false) = (times.last(), times.is_empty()) {
+        eprintln!(
+            "studio/frame_during_fine_tune: {} frames, median {:.2} ms, slowest {:.2} ms",
+            times.len(),
+            times[times.len() / 2].as_secs_f64() * 1e3,
+            max.as_secs_f64() * 1e3
+        );
+    }
+}
+
+criterion_group!(benches, bench_frame, bench_frame_during_fine_tune);
 criterion_main!(benches);

@@ -1,12 +1,19 @@
-//! Headless UI tests of the studio with egui_kittest (no GPU, no window): sliders found by their
-//! accessibility labels move the cages and meshes the viewport draws; reset buttons restore them.
+//! Headless UI tests of the studio with egui_kittest (no GPU, no window), by accessibility label:
+//! design sliders move the cages and meshes the viewport draws and reset buttons restore them;
+//! each scenario can be picked and shows its scene; a task slider re-predicts the design;
+//! Fine-tune runs a short co-design on the worker (plots fill, the best loss falls, the finger
+//! follows), Cancel stops it, a task change restarts it, and a worker error shows a message.
 
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
+use task2morph::morph::DesignBounds;
 use task2morph::morph::cage::NUM_HANDLES;
 use task2morph::morph::design::PARAM_NAMES;
 use task2morph::studio::StudioApp;
+use task2morph::studio::prediction::Predictor;
+use task2morph::studio::run_progress::RunStatus;
+use task2morph::task::Scenario;
 
 /// Index of the tip cage among the 9 drawn cages (palm, knuckle, j0, p0, j1, p1, j2, p2, tip).
 const TIP: usize = 8;
@@ -224,4 +231,181 @@ fn idle_frames_reuse_the_shaded_mesh() {
     h.state_mut().set_design([1.2; 9]).unwrap();
     h.step();
     assert_eq!(h.state().last_frame_stats().rebuilds, n + 1);
+}
+
+// step frames (the worker keeps requesting repaints, so `run` would not settle) until `done`.
+fn step_until(h: &mut Harness<'static, StudioApp>, what: &str, done: impl Fn(&StudioApp) -> bool) {
+    let t0 = std::time::Instant::now();
+    while !done(h.state()) {
+        assert!(
+            t0.elapsed() < std::time::Duration::from_secs(120),
+            "timed out waiting for {what}: {}",
+            h.state().progress().summary()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+        h.step();
+    }
+}
+
+#[test]
+fn each_scenario_can_be_picked_and_shows_its_scene() {
+    let mut h = harness();
+    h.get_by_label("Finger Reach").click();
+    h.run();
+    assert_eq!(h.state().scenario(), Scenario::FingerReach);
+    for f in Scenario::FingerReach.features() {
+        let _ = h.get_by_role_and_label(Role::Slider, f.description);
+    }
+    let st = h.state().last_frame_stats();
+    assert_eq!(st.dots, 4, "the four reach targets");
+    let finger = st.triangles_total;
+    h.get_by_label("Rotate Plank").click();
+    h.run();
+    assert_eq!(h.state().scenario(), Scenario::RotatePlank);
+    let _ = h.get_by_role_and_label(Role::Slider, "stake x");
+    let st = h.state().last_frame_stats();
+    assert_eq!(st.triangles_total, finger + 2 * 12, "stake and plank boxes");
+    assert_eq!(st.lines, 12, "the plank's target pose");
+    assert_eq!(st.dots, 0);
+    h.get_by_label("Flip Box").click();
+    h.run();
+    assert_eq!(h.state().scenario(), Scenario::FlipBox);
+    for f in Scenario::FlipBox.features() {
+        let _ = h.get_by_role_and_label(Role::Slider, f.description);
+    }
+    let st = h.state().last_frame_stats();
+    assert_eq!(st.triangles_total, finger + 12, "the box");
+    assert_eq!(st.lines, 12, "the box's target pose");
+    // the whole scene is framed.
+    let b = st.scene_bounds.expect("scene drawn");
+    assert!(b[0] >= st.rect[0] && b[2] <= st.rect[2] && b[1] >= st.rect[1] && b[3] <= st.rect[3]);
+}
+
+#[test]
+fn a_task_slider_moves_the_box_and_the_design_follows_the_prediction() {
+    let mut h = harness();
+    assert_eq!(h.state().scenario(), Scenario::FlipBox);
+    let _ = h.get_by_label("no trained model for this scenario: starting from P = 1");
+    h.get_by_role_and_label(Role::Slider, "phalanx 2 length")
+        .set_value_accesskit(2.0);
+    h.run();
+    assert_eq!(h.state().design()[8], 2.0);
+    let before = h.state().last_frame_stats().clone();
+    h.get_by_role_and_label(Role::Slider, "box hinge x")
+        .set_value_accesskit(20.0);
+    h.run();
+    let app = h.state();
+    assert_eq!(app.features()[0], 20.0);
+    let (expected, _) =
+        Predictor::new().predict(Scenario::FlipBox, app.features(), &DesignBounds::default());
+    assert_eq!(
+        app.design(),
+        &expected,
+        "the design is the prediction for the new task"
+    );
+    assert!(
+        app.timing().total_ms() < 1000.0,
+        "update took {} ms",
+        app.timing().total_ms()
+    );
+    assert_ne!(
+        before.scene_bounds,
+        app.last_frame_stats().scene_bounds,
+        "the box moved"
+    );
+    // a manual design survives a task change.
+    h.get_by_label("Keep manual design").click();
+    h.run();
+    h.get_by_role_and_label(Role::Slider, "joint 1 width")
+        .set_value_accesskit(1.5);
+    h.run();
+    h.get_by_role_and_label(Role::Slider, "box height")
+        .set_value_accesskit(8.0);
+    h.run();
+    assert_eq!(h.state().features()[4], 8.0);
+    assert_eq!(h.state().design()[0], 1.5);
+}
+
+#[test]
+fn fine_tune_runs_on_the_worker_plots_and_lowers_the_best_loss() {
+    let mut h = harness();
+    h.get_by_label("Finger Reach").click();
+    h.run();
+    h.state_mut().settings_mut().max_iter = 3;
+    h.get_by_role_and_label(Role::Button, "Fine-tune").click();
+    h.step();
+    assert!(h.state().progress().is_running());
+    step_until(&mut h, "the run to finish", |a| !a.progress().is_running());
+    let app = h.state();
+    let pr = app.progress();
+    assert!(
+        matches!(pr.status, RunStatus::Finished(_)),
+        "{:?}",
+        pr.status
+    );
+    assert!(pr.points.len() >= 3, "{} points", pr.points.len());
+    let (first, best) = (pr.initial_loss().unwrap(), pr.best_loss().unwrap());
+    assert!(best < first, "best {best} vs first {first}");
+    let r = app.result().expect("a result");
+    assert_eq!(r.episodes, pr.points.len());
+    assert_eq!(
+        app.design(),
+        &r.best_morph,
+        "the finger shows the best design"
+    );
+    let _ = h.get_by_label_contains("episodes · loss");
+    // the best rollout plays back with its fingertip trail.
+    step_until(&mut h, "playback", |a| a.playback_step().is_some());
+    assert!(h.state().playback().is_some());
+    let _ = h.get_by_label("Show best rollout");
+    let _ = h.get_by_role_and_label(Role::Slider, "sim time");
+}
+
+#[test]
+fn cancel_stops_a_run_and_a_task_change_restarts_it() {
+    let mut h = harness();
+    h.get_by_label("Finger Reach").click();
+    h.run();
+    h.state_mut().settings_mut().max_iter = 1000;
+    h.get_by_role_and_label(Role::Button, "Fine-tune").click();
+    step_until(&mut h, "an episode", |a| !a.progress().points.is_empty());
+    // a task change cancels the run and restarts it after a pause.
+    h.get_by_role_and_label(Role::Slider, "target 0 x")
+        .set_value_accesskit(12.0);
+    h.step();
+    assert!(h.state().restart_pending());
+    step_until(&mut h, "the restart", |a| {
+        !a.restart_pending() && a.progress().is_running() && a.features()[0] == 12.0
+    });
+    step_until(&mut h, "an episode of the new run", |a| {
+        !a.progress().points.is_empty()
+    });
+    h.get_by_role_and_label(Role::Button, "Cancel").click();
+    step_until(&mut h, "the cancel", |a| !a.progress().is_running());
+    match &h.state().progress().status {
+        RunStatus::Finished(m) => assert!(m.starts_with("cancelled"), "{m}"),
+        other => panic!("{other:?}"),
+    }
+    assert!(h.state().result().unwrap().iterations < 1000);
+}
+
+#[test]
+fn a_worker_error_shows_a_message_and_the_studio_goes_on() {
+    let mut h = harness();
+    {
+        let s = h.state_mut().settings_mut();
+        s.stream = true;
+        s.rrd_path = "/nonexistent-dir/run.rrd".into();
+        s.max_iter = 2;
+    }
+    h.get_by_role_and_label(Role::Button, "Fine-tune").click();
+    step_until(&mut h, "the failure", |a| !a.progress().is_running());
+    // the disabled controls fade back in over a few frames.
+    h.run_steps(20);
+    let _ = h.get_by_label_contains("/nonexistent-dir/run.rrd");
+    assert!(matches!(h.state().progress().status, RunStatus::Failed(_)));
+    h.get_by_role_and_label(Role::Slider, "phalanx 2 length")
+        .set_value_accesskit(1.5);
+    h.run_steps(20);
+    assert_eq!(h.state().design()[8], 1.5);
 }

@@ -20,7 +20,7 @@ pub struct OrbitCamera {
     pub pitch: f32,
     /// Distance from the eye to the target.
     pub distance: f32,
-    /// Vertical field of view in radians.
+    /// Field of view across the viewport's shorter side, in radians.
     pub fov_y: f32,
     /// The distance the camera was framed with (bounds zooming).
     pub home_distance: f32,
@@ -106,7 +106,8 @@ impl OrbitCamera {
     /// A projector for `rect` (computes the view basis once for many points).
     pub fn projector(&self, rect: Rect) -> Projector {
         let (right, up, forward) = self.basis();
-        let focal = 0.5 * rect.height().max(1.0) / (0.5 * self.fov_y).tan();
+        // the field of view spans the shorter side, so a framed sphere fits narrow viewports too.
+        let focal = 0.5 * rect.height().min(rect.width()).max(1.0) / (0.5 * self.fov_y).tan();
         Projector {
             eye: self.eye(),
             right,

@@ -1,19 +1,29 @@
-//! The design studio: an eframe app with a design panel and a software-rendered 3D viewport.
+//! The design studio: an eframe app where a designer picks a scenario, edits its task, sees the
+//! predicted finger in the scenario's scene, fine-tunes it on a worker thread with live plots,
+//! and plays back the best rollout.
 //!
-//! [`StudioApp`] (in [`app`]) holds the design P, the deformed finger geometry and the viewport;
-//! each side panel lives in its own file under [`panels`]; [`viewport`] projects, culls, lights and
-//! depth-sorts the deformed meshes for egui's painter (no GPU needed), seen through the orbit
-//! [`camera`]. [`run_native`] opens the studio window.
+//! [`StudioApp`] (in [`app`]) holds the task, the design and the run; each side panel lives in its
+//! own file under [`panels`]; [`prediction`] proposes a design for a task; [`scene_view`] poses
+//! the deformed finger and the objects in world coordinates; [`viewport`] projects, culls, lights
+//! and depth-sorts them for egui's painter (no GPU needed), seen through the orbit [`camera`];
+//! [`worker`] runs co-design on its own thread and [`run_progress`] folds its events into what
+//! the plots show; [`playback`] replays the best rollout. [`run_native`] opens the studio window.
 
 pub mod app;
 pub mod camera;
 pub mod error;
 pub mod panels;
+pub mod playback;
+pub mod prediction;
+pub mod run_progress;
+pub mod scene_view;
 pub mod viewport;
+pub mod worker;
 
-pub use app::StudioApp;
+pub use app::{StudioApp, StudioMemory};
 pub use camera::OrbitCamera;
 pub use error::StudioError;
+pub use prediction::{PredictionSource, Predictor};
 pub use viewport::{FrameStats, Viewport};
 
 /// Title of the studio window.
@@ -23,18 +33,21 @@ pub const WINDOW_TITLE: &str = "task2morph studio";
 /// Opens the studio in a native window (glow renderer; works on Mesa llvmpipe) and blocks until
 /// the window is closed.
 pub fn run_native() -> Result<(), StudioError> {
-    let app = StudioApp::new()?;
+    let mut app = StudioApp::new()?;
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title(WINDOW_TITLE)
-            .with_inner_size([1280.0, 800.0])
+            .with_inner_size([1400.0, 860.0])
             .with_transparent(false),
         ..Default::default()
     };
     eframe::run_native(
         WINDOW_TITLE,
         options,
-        Box::new(move |_cc| Ok(Box::new(app) as Box<dyn eframe::App>)),
+        Box::new(move |cc| {
+            app.set_repaint_context(cc.egui_ctx.clone());
+            Ok(Box::new(app) as Box<dyn eframe::App>)
+        }),
     )
     .map_err(|e| StudioError::Window(e.to_string()))
 }

@@ -1,5 +1,6 @@
-//! The 3D viewport: the deformed finger meshes, shaded and depth-sorted for egui's painter, with
-//! the cages as wireframes and handle dots on top.
+//! The 3D viewport: the scene of a [`SceneView`] (the posed finger, the objects, the ground grid,
+//! targets, the target-pose ghost, contacts and the fingertip trail), shaded and depth-sorted for
+//! egui's painter, with the cages as wireframes and handle dots on top.
 //!
 //! Everything is drawn with plain egui shapes, so it needs no GPU: vertices are projected by the
 //! [`OrbitCamera`], back faces are culled in screen space, vertices are lit (Lambert, a headlight
@@ -10,8 +11,8 @@ use std::sync::Arc;
 
 use egui::{Color32, Pos2, Rect, Sense, Shape, Stroke, epaint::Vertex};
 
-use super::camera::{OrbitCamera, Projected, cross, dot, normalize};
-use crate::morph::FingerGeometry;
+use super::camera::{OrbitCamera, Projected, dot, normalize};
+use super::scene_view::{Line3, SceneView};
 use crate::morph::cage::{CAGE_FACES, NUM_HANDLES};
 
 /// Label of the button that restores the initial camera.
@@ -45,31 +46,20 @@ pub struct FrameStats {
     /// finger structure (palm, knuckle, joint 0, phalanx 0, ..., tip); `[NaN, NaN]` for a handle
     /// behind the eye.
     pub handles: Vec<[f32; 2]>,
-    /// Screen position of the centroid of all mesh vertices, if in front of the eye.
+    /// Screen position of the centroid of the finger's vertices, if in front of the eye.
     pub mesh_centroid: Option<[f32; 2]>,
-    /// Screen bounding box `[min x, min y, max x, max y]` of the drawn triangles.
+    /// Screen bounding box `[min x, min y, max x, max y]` of the drawn finger triangles.
     pub mesh_bounds: Option<[f32; 4]>,
+    /// Screen bounding box of everything drawn but the ground grid (finger, objects, targets).
+    pub scene_bounds: Option<[f32; 4]>,
+    /// Dots drawn (targets, contact points).
+    pub dots: usize,
+    /// Overlay lines drawn (ghost edges, force arrows, trail segments; not the ground grid).
+    pub lines: usize,
     /// The viewport rectangle.
     pub rect: [f32; 4],
     /// Times the shaded mesh has been rebuilt (not counting frames served from the cache).
     pub rebuilds: u64,
-}
-
-/// The deformed finger in world (finger-frame) coordinates, in `f32`, ready to project.
-#[derive(Clone, Debug, Default)]
-struct Scene {
-    /// All vertices of all bodies.
-    positions: Vec<[f32; 3]>,
-    /// Unit vertex normals (area weighted).
-    normals: Vec<[f32; 3]>,
-    /// Base colour of each vertex (per body).
-    colours: Vec<[f32; 3]>,
-    /// All triangles, indexing `positions`.
-    triangles: Vec<[u32; 3]>,
-    /// Cage handles, 14 per structure.
-    handles: Vec<[f32; 3]>,
-    /// Centroid of `positions`.
-    centroid: [f32; 3],
 }
 
 /// The cached shaded frame and the key it was built for.
@@ -81,6 +71,12 @@ struct CachedFrame {
     mesh: Arc<egui::Mesh>,
     /// Screen positions of the handles (NaN when behind the eye).
     handles: Vec<Pos2>,
+    /// Projected ground lines and overlay lines (colour, width).
+    ground: Vec<([Pos2; 2], Stroke)>,
+    /// Projected overlay lines.
+    lines: Vec<([Pos2; 2], Stroke)>,
+    /// Projected dots (centre, radius, colour).
+    dots: Vec<(Pos2, f32, Color32)>,
 }
 
 /// The 3D viewport: camera, scene cache and what was drawn last.
@@ -88,8 +84,6 @@ struct CachedFrame {
 pub struct Viewport {
     camera: OrbitCamera,
     home: OrbitCamera,
-    scene: Scene,
-    scene_rev: Option<u64>,
     cache: Option<CachedFrame>,
     stats: FrameStats,
     projected: Vec<Option<Projected>>,
@@ -97,29 +91,41 @@ pub struct Viewport {
 }
 
 impl Viewport {
-    // a viewport whose home camera frames the given geometry.
-    /// A viewport whose home camera frames `geometry`.
-    pub fn new(geometry: &FingerGeometry) -> Self {
-        let mut scene = Scene::default();
-        scene.rebuild(geometry);
-        let (lo, hi) = bounds(&scene.positions);
-        let centre = [
-            0.5 * (lo[0] + hi[0]),
-            0.5 * (lo[1] + hi[1]),
-            0.5 * (lo[2] + hi[2]),
-        ];
-        let radius = 0.5 * dot(sub(hi, lo), sub(hi, lo)).sqrt();
-        let home = OrbitCamera::framing(centre, radius);
+    // a viewport whose home camera frames the whole scene.
+    /// A viewport whose home camera frames `view` (see [`Viewport::frame`]).
+    pub fn new(view: &SceneView) -> Self {
+        let home = home_camera(view);
         Self {
             camera: home,
             home,
-            scene,
-            scene_rev: None,
             cache: None,
             stats: FrameStats::default(),
             projected: Vec::new(),
             order: Vec::new(),
         }
+    }
+
+    // re-home the camera on the scene; the current camera moves too unless the user moved it.
+    /// Frames `view` (finger, objects, targets): the new home camera. The current camera
+    /// follows when it was at home (the designer did not orbit or zoom), so the finger stays in
+    /// view as the design grows.
+    pub fn frame(&mut self, view: &SceneView) {
+        let home = home_camera(view);
+        if self.camera == self.home {
+            self.camera = home;
+        }
+        self.home = home;
+    }
+
+    /// Whether the scene is no longer inside the home camera's framing sphere (a grown finger).
+    pub fn needs_framing(&self, view: &SceneView) -> bool {
+        let (lo, hi) = view.bounds;
+        let t = self.home.target;
+        let r = self.home.distance * (0.5 * self.home.fov_y).sin() / 1.15;
+        [lo, hi].iter().any(|p| {
+            let d = [p[0] - t[0], p[1] - t[1], p[2] - t[2]];
+            dot(d, d).sqrt() > 1.1 * r
+        }) || dot(sub(hi, lo), sub(hi, lo)).sqrt() < 0.5 * r
     }
 
     /// The current camera.
@@ -143,10 +149,10 @@ impl Viewport {
         &self.stats
     }
 
-    // allocate the rest of `ui`, handle orbit/zoom/reset and paint the finger of design revision `rev`.
+    // allocate the rest of `ui`, handle orbit/zoom/reset and paint the scene of revision `rev`.
     /// Shows the viewport in the remaining space of `ui`: drag to orbit, scroll to zoom, a
-    /// "Reset view" button. `rev` must change whenever `geometry` does.
-    pub fn ui(&mut self, ui: &mut egui::Ui, geometry: &FingerGeometry, rev: u64) {
+    /// "Reset view" button. `rev` must change whenever `view` does.
+    pub fn ui(&mut self, ui: &mut egui::Ui, view: &SceneView, rev: u64) {
         let (rect, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
         if response.dragged() {
             let d = response.drag_delta();
@@ -161,13 +167,9 @@ impl Viewport {
                 self.camera.zoom(pinch.ln() / 0.004);
             }
         }
-        if self.scene_rev != Some(rev) {
-            self.scene.rebuild(geometry);
-            self.scene_rev = Some(rev);
-        }
         let key = (rev, self.camera, rect);
         if self.cache.as_ref().is_none_or(|c| c.key != key) {
-            self.rebuild_frame(key);
+            self.rebuild_frame(key, view);
         }
         self.paint(ui, rect);
         // the button goes on top of the painted scene; a reset shows from the next frame on.
@@ -180,10 +182,9 @@ impl Viewport {
     }
 
     // project, cull, light and depth-sort the scene into a new cached mesh and refresh the stats.
-    fn rebuild_frame(&mut self, key: (u64, OrbitCamera, Rect)) {
+    fn rebuild_frame(&mut self, key: (u64, OrbitCamera, Rect), scene: &SceneView) {
         let rect = key.2;
         let proj = self.camera.projector(rect);
-        let scene = &self.scene;
         self.projected.clear();
         self.projected
             .extend(scene.positions.iter().map(|&p| proj.project(p)));
@@ -206,6 +207,9 @@ impl Viewport {
         self.order.clear();
         let mut lo = [f32::INFINITY; 2];
         let mut hi = [f32::NEG_INFINITY; 2];
+        let mut scene_lo = [f32::INFINITY; 2];
+        let mut scene_hi = [f32::NEG_INFINITY; 2];
+        let mut finger_drawn = 0;
         for (t, tri) in scene.triangles.iter().enumerate() {
             let [Some(a), Some(b), Some(c)] = tri.map(|i| self.projected[i as usize]) else {
                 continue;
@@ -216,9 +220,14 @@ impl Viewport {
                 continue;
             }
             for q in [a, b, c] {
-                lo = [lo[0].min(q.pos.x), lo[1].min(q.pos.y)];
-                hi = [hi[0].max(q.pos.x), hi[1].max(q.pos.y)];
+                scene_lo = [scene_lo[0].min(q.pos.x), scene_lo[1].min(q.pos.y)];
+                scene_hi = [scene_hi[0].max(q.pos.x), scene_hi[1].max(q.pos.y)];
+                if t < scene.finger_triangles {
+                    lo = [lo[0].min(q.pos.x), lo[1].min(q.pos.y)];
+                    hi = [hi[0].max(q.pos.x), hi[1].max(q.pos.y)];
+                }
             }
+            finger_drawn += usize::from(t < scene.finger_triangles);
             self.order.push((a.depth + b.depth + c.depth, t as u32));
         }
         self.order.sort_unstable_by(|a, b| b.0.total_cmp(&a.0));
@@ -234,12 +243,43 @@ impl Viewport {
                     .map_or(Pos2::new(f32::NAN, f32::NAN), |q| q.pos)
             })
             .collect();
+        let project_lines = |lines: &[Line3]| -> Vec<([Pos2; 2], Stroke)> {
+            lines
+                .iter()
+                .filter_map(|l| {
+                    let a = proj.project(l.ends[0])?;
+                    let b = proj.project(l.ends[1])?;
+                    Some(([a.pos, b.pos], Stroke::new(l.width, l.colour)))
+                })
+                .collect()
+        };
+        let ground = project_lines(&scene.ground);
+        let lines = project_lines(&scene.lines);
+        let dots: Vec<(Pos2, f32, Color32)> = scene
+            .dots
+            .iter()
+            .filter_map(|d| Some((proj.project(d.at)?.pos, d.radius, d.colour)))
+            .collect();
+        for (p, _, _) in &dots {
+            scene_lo = [scene_lo[0].min(p.x), scene_lo[1].min(p.y)];
+            scene_hi = [scene_hi[0].max(p.x), scene_hi[1].max(p.y)];
+        }
         self.stats = FrameStats {
             triangles_total: scene.triangles.len(),
             triangles_drawn: self.order.len(),
             handles: handles.iter().map(|p| [p.x, p.y]).collect(),
-            mesh_centroid: proj.project(scene.centroid).map(|q| [q.pos.x, q.pos.y]),
-            mesh_bounds: (!self.order.is_empty()).then_some([lo[0], lo[1], hi[0], hi[1]]),
+            mesh_centroid: proj
+                .project(scene.finger_centroid)
+                .map(|q| [q.pos.x, q.pos.y]),
+            mesh_bounds: (finger_drawn > 0).then_some([lo[0], lo[1], hi[0], hi[1]]),
+            scene_bounds: scene_lo[0].is_finite().then_some([
+                scene_lo[0],
+                scene_lo[1],
+                scene_hi[0],
+                scene_hi[1],
+            ]),
+            dots: dots.len(),
+            lines: lines.len(),
             rect: [rect.min.x, rect.min.y, rect.max.x, rect.max.y],
             rebuilds: self.stats.rebuilds + 1,
         };
@@ -247,6 +287,9 @@ impl Viewport {
             key,
             mesh: Arc::new(mesh),
             handles,
+            ground,
+            lines,
+            dots,
         });
     }
 
@@ -257,7 +300,16 @@ impl Viewport {
         let Some(cache) = &self.cache else {
             return;
         };
+        for (ends, stroke) in &cache.ground {
+            painter.line_segment(*ends, *stroke);
+        }
         painter.add(Shape::Mesh(Arc::clone(&cache.mesh)));
+        for (ends, stroke) in &cache.lines {
+            painter.line_segment(*ends, *stroke);
+        }
+        for (at, radius, colour) in &cache.dots {
+            painter.circle_filled(*at, *radius, *colour);
+        }
         let stroke = Stroke::new(1.0, CAGE_EDGE);
         let edges = cage_edges();
         for cage in cache.handles.chunks_exact(NUM_HANDLES) {
@@ -284,75 +336,16 @@ impl Viewport {
     }
 }
 
-impl Scene {
-    // copy the deformed meshes (finger frame, q = 0) and one cage per structure into f32 buffers.
-    fn rebuild(&mut self, g: &FingerGeometry) {
-        self.positions.clear();
-        self.colours.clear();
-        self.triangles.clear();
-        self.handles.clear();
-        let mut last_structure = None;
-        for body in &g.bodies {
-            let base = self.positions.len() as u32;
-            let o = body.origin;
-            self.positions.extend(body.mesh.positions.iter().map(|p| {
-                [
-                    (p[0] + o[0]) as f32,
-                    (p[1] + o[1]) as f32,
-                    (p[2] + o[2]) as f32,
-                ]
-            }));
-            let colour = body_colour(body.spec.component);
-            self.colours
-                .extend(std::iter::repeat_n(colour, body.mesh.positions.len()));
-            let n = body.mesh.positions.len() as u32;
-            self.triangles.extend(
-                body.mesh
-                    .triangles
-                    .iter()
-                    .filter(|t| t.iter().all(|&i| i < n))
-                    .map(|t| t.map(|i| i + base)),
-            );
-            if last_structure != Some(body.spec.structure) {
-                last_structure = Some(body.spec.structure);
-                self.handles.extend(
-                    body.cage_in_finger_frame()
-                        .iter()
-                        .map(|h| h.map(|v| v as f32)),
-                );
-            }
-        }
-        self.normals.clear();
-        self.normals.resize(self.positions.len(), [0.0; 3]);
-        for t in &self.triangles {
-            let [a, b, c] = t.map(|i| self.positions[i as usize]);
-            let n = cross(sub(b, a), sub(c, a));
-            for &i in t {
-                let m = &mut self.normals[i as usize];
-                *m = [m[0] + n[0], m[1] + n[1], m[2] + n[2]];
-            }
-        }
-        for n in &mut self.normals {
-            *n = normalize(*n);
-        }
-        let count = self.positions.len().max(1) as f32;
-        let sum = self
-            .positions
-            .iter()
-            .fold([0.0f32; 3], |s, p| [s[0] + p[0], s[1] + p[1], s[2] + p[2]]);
-        self.centroid = sum.map(|v| v / count);
-    }
-}
-
-// base colour (linear 0..1) of a component's bodies.
-fn body_colour(component: &str) -> [f32; 3] {
-    match component {
-        "palm" => [0.62, 0.66, 0.74],
-        c if c.starts_with("knuckle") => [0.55, 0.62, 0.85],
-        c if c.starts_with("joint") => [0.45, 0.55, 0.80],
-        "tip" => [0.95, 0.62, 0.38],
-        _ => [0.85, 0.82, 0.76],
-    }
+// a camera framing the scene's bounds (finger, objects, targets).
+fn home_camera(view: &SceneView) -> OrbitCamera {
+    let (lo, hi) = view.bounds;
+    let centre = [
+        0.5 * (lo[0] + hi[0]),
+        0.5 * (lo[1] + hi[1]),
+        0.5 * (lo[2] + hi[2]),
+    ];
+    let radius = 0.5 * dot(sub(hi, lo), sub(hi, lo)).sqrt();
+    OrbitCamera::framing(centre, radius)
 }
 
 // the 12 box edges of a cage as handle-index pairs (the quad perimeters of CAGE_FACES, deduplicated).
@@ -375,24 +368,9 @@ fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
-// axis-aligned bounds of points (a unit box for no points).
-fn bounds(points: &[[f32; 3]]) -> ([f32; 3], [f32; 3]) {
-    if points.is_empty() {
-        return ([-1.0; 3], [1.0; 3]);
-    }
-    points.iter().fold(
-        ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]),
-        |(lo, hi), p| {
-            (
-                [lo[0].min(p[0]), lo[1].min(p[1]), lo[2].min(p[2])],
-                [hi[0].max(p[0]), hi[1].max(p[1]), hi[2].max(p[2])],
-            )
-        },
-    )
-}
-
 #[cfg(test)]
 mod tests {
+    use super::super::camera::cross;
     use super::*;
 
     #[test]

@@ -1,0 +1,170 @@
+//! The fine-tune panel: where the run starts (the design on screen or P = 1), its iteration
+//! limit, Fine-tune and Cancel, the progress line, streaming to Rerun and the result buttons.
+
+use super::super::run_progress::{RunProgress, RunStatus};
+use crate::record::Sink;
+
+/// Label of the button that starts a fine-tune.
+pub const FINE_TUNE: &str = "Fine-tune";
+/// Label of the button that stops it.
+pub const CANCEL: &str = "Cancel";
+/// Label of the toggle that streams runs to Rerun.
+pub const STREAM: &str = "Stream to Rerun";
+/// Label of the button that saves the last result as JSON.
+pub const SAVE_RESULT: &str = "Save result JSON";
+/// Label of the button that exports the design as OBJ + URDF.
+pub const EXPORT: &str = "Export OBJ + URDF";
+
+/// How a Rerun stream is opened.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum SinkKind {
+    /// Save an `.rrd` file.
+    #[default]
+    Save,
+    /// Spawn a viewer.
+    Spawn,
+    /// Connect to a running viewer.
+    Connect,
+}
+
+/// The fine-tune settings the designer chooses (persisted between launches).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct FineTuneSettings {
+    /// Start from the design on screen (task2morph) instead of P = 1 (diffhand).
+    pub from_current: bool,
+    /// L-BFGS-B iterations at most.
+    pub max_iter: usize,
+    /// Stream runs to Rerun.
+    pub stream: bool,
+    /// How.
+    pub sink_kind: SinkKind,
+    /// The `.rrd` file for [`SinkKind::Save`].
+    pub rrd_path: String,
+    /// The viewer address for [`SinkKind::Connect`].
+    pub address: String,
+    /// Where "Save result JSON" writes.
+    pub result_path: String,
+    /// Where "Export OBJ + URDF" writes.
+    pub export_dir: String,
+}
+
+impl Default for FineTuneSettings {
+    fn default() -> Self {
+        Self {
+            from_current: true,
+            max_iter: 100,
+            stream: false,
+            sink_kind: SinkKind::Save,
+            rrd_path: "studio_run.rrd".into(),
+            address: "127.0.0.1:9876".into(),
+            result_path: "studio_result.json".into(),
+            export_dir: "studio_design".into(),
+        }
+    }
+}
+
+impl FineTuneSettings {
+    /// The Rerun sink the settings choose (`None` when streaming is off).
+    pub fn sink(&self) -> Option<Sink> {
+        if !self.stream {
+            return None;
+        }
+        Some(match self.sink_kind {
+            SinkKind::Save => Sink::Save(self.rrd_path.clone().into()),
+            SinkKind::Spawn => Sink::Spawn,
+            SinkKind::Connect => Sink::Connect(self.address.clone()),
+        })
+    }
+}
+
+/// What the user did in the fine-tune panel this frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FineTunePanelOutput {
+    /// "Fine-tune" was clicked.
+    pub start: bool,
+    /// "Cancel" was clicked.
+    pub cancel: bool,
+    /// "Save result JSON" was clicked.
+    pub save_result: bool,
+    /// "Export OBJ + URDF" was clicked.
+    pub export: bool,
+}
+
+// draw the fine-tune controls and the progress line.
+/// Draws the fine-tune panel: settings, buttons and the progress of `progress`; `has_result`
+/// enables "Save result JSON".
+pub fn fine_tune_panel_ui(
+    ui: &mut egui::Ui,
+    settings: &mut FineTuneSettings,
+    progress: &RunProgress,
+    has_result: bool,
+) -> FineTunePanelOutput {
+    let mut out = FineTunePanelOutput::default();
+    ui.heading("Fine-tune");
+    ui.horizontal(|ui| {
+        ui.radio_value(
+            &mut settings.from_current,
+            true,
+            "from this design (task2morph)",
+        );
+        ui.radio_value(&mut settings.from_current, false, "from P = 1 (diffhand)");
+    });
+    ui.horizontal(|ui| {
+        let label = ui.label("max iterations");
+        ui.add(egui::DragValue::new(&mut settings.max_iter).range(1..=1000))
+            .labelled_by(label.id);
+    });
+    let running = progress.is_running();
+    ui.horizontal(|ui| {
+        out.start = ui
+            .add_enabled(!running, egui::Button::new(FINE_TUNE))
+            .clicked();
+        out.cancel = ui.add_enabled(running, egui::Button::new(CANCEL)).clicked();
+        if running {
+            ui.spinner();
+        }
+    });
+    ui.label(progress.summary());
+    if let RunStatus::Failed(e) = &progress.status {
+        ui.colored_label(ui.visuals().error_fg_color, e);
+    }
+    for w in &progress.warnings {
+        ui.colored_label(ui.visuals().warn_fg_color, w);
+    }
+    ui.add_enabled_ui(!running, |ui| {
+        ui.checkbox(&mut settings.stream, STREAM);
+        if settings.stream {
+            ui.horizontal(|ui| {
+                ui.radio_value(&mut settings.sink_kind, SinkKind::Save, "save .rrd");
+                ui.radio_value(&mut settings.sink_kind, SinkKind::Spawn, "spawn viewer");
+                ui.radio_value(&mut settings.sink_kind, SinkKind::Connect, "connect");
+            });
+            match settings.sink_kind {
+                SinkKind::Save => {
+                    labelled_text(ui, "recording file", &mut settings.rrd_path);
+                }
+                SinkKind::Connect => {
+                    labelled_text(ui, "viewer address", &mut settings.address);
+                }
+                SinkKind::Spawn => {}
+            }
+        }
+    });
+    labelled_text(ui, "result file", &mut settings.result_path);
+    out.save_result = ui
+        .add_enabled(has_result, egui::Button::new(SAVE_RESULT))
+        .clicked();
+    labelled_text(ui, "export folder", &mut settings.export_dir);
+    out.export = ui.button(EXPORT).clicked();
+    out
+}
+
+// a one-line text field with a label that is also its accessible name.
+fn labelled_text(ui: &mut egui::Ui, label: &str, text: &mut String) {
+    ui.horizontal(|ui| {
+        let l = ui.label(label);
+        ui.add(egui::TextEdit::singleline(text).desired_width(170.0))
+            .labelled_by(l.id);
+    });
+}

@@ -1,0 +1,397 @@
+//! The fine-tune worker: a co-design run on its own thread that reports to the UI over a channel
+//! (style rule 11: never inside `ui()`). The UI drains [`FineTune::events`] once a frame; Cancel
+//! raises the run's [`CancelFlag`]; a panic in the run arrives as an error message.
+
+use std::ops::ControlFlow;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::mpsc::{Receiver, Sender, channel};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use super::playback::Playback;
+use crate::record::{Recorder, RunRecorder, Sink};
+use crate::task::{
+    CancelFlag, CodesignOptions, CodesignResult, EpisodeObserver, EpisodeRecord, FanOut, Method,
+    Scenario, Task, codesign,
+};
+
+/// Shortest wall time between two playback rollouts sent for new bests (each is a simulation).
+const PLAYBACK_INTERVAL: Duration = Duration::from_millis(300);
+
+/// Where a fine-tune starts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StartFrom {
+    /// From the design on screen (the network's prediction: task2morph).
+    Current([f64; 9]),
+    /// From P = 1 (diffhand).
+    One,
+}
+
+/// What to fine-tune.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FineTuneRequest {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// Its task features.
+    pub features: Vec<f64>,
+    /// The start design.
+    pub start: StartFrom,
+    /// L-BFGS-B iterations at most.
+    pub max_iter: usize,
+    /// Also stream the run to Rerun.
+    pub sink: Option<Sink>,
+}
+
+/// What the worker tells the UI.
+#[derive(Clone, Debug)]
+pub enum WorkerEvent {
+    /// An episode finished.
+    Episode {
+        /// Episode index.
+        index: usize,
+        /// Its loss.
+        loss: f64,
+        /// Its unweighted loss terms.
+        terms: Vec<(&'static str, f64)>,
+        /// Its morphology.
+        morph: [f64; 9],
+    },
+    /// An L-BFGS-B iteration was accepted.
+    Iteration {
+        /// Iterations so far.
+        iteration: usize,
+        /// Loss at the iterate.
+        loss: f64,
+        /// Episodes so far.
+        episodes: usize,
+    },
+    /// A new best episode.
+    Best {
+        /// Episode index.
+        index: usize,
+        /// Its loss.
+        loss: f64,
+        /// Its morphology.
+        morph: [f64; 9],
+    },
+    /// The rollout of a best episode, to play back.
+    Playback(Box<Playback>),
+    /// Something went wrong that did not stop the run (e.g. the Rerun stream).
+    Warning(String),
+    /// The run ended: its result, or why it failed.
+    Finished(Result<Box<CodesignResult>, String>),
+}
+
+/// A running (or finished) fine-tune on a worker thread.
+pub struct FineTune {
+    /// What is being fine-tuned.
+    pub request: FineTuneRequest,
+    events: Receiver<WorkerEvent>,
+    cancel: CancelFlag,
+    handle: Option<JoinHandle<()>>,
+}
+
+impl FineTune {
+    // spawn the co-design run of `request` on a worker thread.
+    /// Starts `request` on a worker thread; `repaint` (the UI's context) is woken on every event.
+    pub fn start(request: FineTuneRequest, repaint: Option<egui::Context>) -> Self {
+        let req = request.clone();
+        Self::spawn(request, repaint, move |tx, cancel| run(&req, tx, cancel))
+    }
+
+    // spawn `job` on a worker thread; its result (or panic) ends the event stream.
+    /// Runs `job` on a worker thread as the run of `request` (the seam the tests use to inject
+    /// failures): its events and its result reach [`FineTune::events`], a panic becomes a
+    /// `Finished(Err)` naming it.
+    pub fn spawn(
+        request: FineTuneRequest,
+        repaint: Option<egui::Context>,
+        job: impl FnOnce(&Events, &CancelFlag) -> Result<CodesignResult, String> + Send + 'static,
+    ) -> Self {
+        let (tx, rx) = channel();
+        let cancel = CancelFlag::new();
+        let flag = cancel.clone();
+        let handle = std::thread::Builder::new()
+            .name("fine-tune".into())
+            .spawn(move || {
+                let events = Events { tx, repaint };
+                let outcome = catch_unwind(AssertUnwindSafe(|| job(&events, &flag)));
+                let result = match outcome {
+                    Ok(r) => r.map(Box::new),
+                    Err(panic) => Err(format!(
+                        "the fine-tune worker panicked: {}",
+                        panic_text(panic.as_ref())
+                    )),
+                };
+                events.send(WorkerEvent::Finished(result));
+            })
+            .ok();
+        let mut this = Self {
+            request,
+            events: rx,
+            cancel,
+            handle,
+        };
+        if this.handle.is_none() {
+            // no thread: report it through the channel like any other failure.
+            let (tx, rx) = channel();
+            let _ = tx.send(WorkerEvent::Finished(Err(
+                "could not start the fine-tune thread".into(),
+            )));
+            this.events = rx;
+        }
+        this
+    }
+
+    /// Asks the run to stop after its current episode.
+    pub fn cancel(&self) {
+        self.cancel.cancel();
+    }
+
+    /// Whether Cancel was pressed.
+    pub fn is_cancelled(&self) -> bool {
+        self.cancel.is_cancelled()
+    }
+
+    /// Everything the worker sent since the last call (never blocks).
+    pub fn events(&self) -> Vec<WorkerEvent> {
+        self.events.try_iter().collect()
+    }
+
+    /// Waits for the worker thread to end (tests; the UI never blocks on it).
+    pub fn join(&mut self) {
+        if let Some(h) = self.handle.take() {
+            let _ = h.join();
+        }
+    }
+}
+
+impl Drop for FineTune {
+    // a dropped run is cancelled; its thread ends on its own after the current episode.
+    fn drop(&mut self) {
+        self.cancel.cancel();
+    }
+}
+
+/// The worker's end of the channel: sends an event and wakes the UI.
+pub struct Events {
+    tx: Sender<WorkerEvent>,
+    repaint: Option<egui::Context>,
+}
+
+impl Events {
+    /// Sends `event` (dropped silently when the UI has gone) and requests a repaint.
+    pub fn send(&self, event: WorkerEvent) {
+        let _ = self.tx.send(event);
+        if let Some(ctx) = &self.repaint {
+            ctx.request_repaint();
+        }
+    }
+}
+
+// the text of a panic payload.
+fn panic_text(panic: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = panic.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = panic.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic".to_string()
+    }
+}
+
+// the co-design run of a request, reporting every episode, iteration and best.
+fn run(
+    req: &FineTuneRequest,
+    events: &Events,
+    cancel: &CancelFlag,
+) -> Result<CodesignResult, String> {
+    let task = Task::new(req.scenario, &req.features).map_err(|e| e.to_string())?;
+    let mut options = CodesignOptions::new(Method::DiffHand);
+    options.lbfgsb.max_iter = req.max_iter;
+    options.init_morph = match req.start {
+        StartFrom::Current(p) => Some(p),
+        StartFrom::One => None,
+    };
+    let mut recorder = match &req.sink {
+        Some(sink) => match Recorder::open(sink) {
+            Ok(r) => Some(RunRecorder::new(r)),
+            Err(e) => return Err(format!("{sink}: {e}")),
+        },
+        None => None,
+    };
+    let mut reporter = Reporter {
+        events,
+        last_playback: None,
+        pending: None,
+    };
+    let mut flag = cancel.clone();
+    let mut fan = FanOut::new().with(&mut reporter).with(&mut flag);
+    if let Some(r) = &mut recorder {
+        fan.push(r);
+    }
+    let result = codesign(&task, &options, &mut fan);
+    drop(fan);
+    if let Some((index, loss, a, p)) = reporter.pending.take() {
+        reporter.send_playback(&task, index, loss, &a, &p);
+    }
+    if let Some(r) = recorder
+        && let Err(e) = r.finish(&task)
+    {
+        events.send(WorkerEvent::Warning(format!("Rerun recording: {e}")));
+    }
+    result.map_err(|e| e.to_string())
+}
+
+// the observer that turns a run into worker events.
+struct Reporter<'e> {
+    events: &'e Events,
+    last_playback: Option<Instant>,
+    // a best whose rollout was not sent yet (index, loss, a, P).
+    pending: Option<(usize, f64, Vec<f64>, [f64; 9])>,
+}
+
+impl Reporter<'_> {
+    // simulate and send the playback of one best episode.
+    fn send_playback(&mut self, task: &Task, index: usize, loss: f64, a: &[f64], p: &[f64; 9]) {
+        self.last_playback = Some(Instant::now());
+        match Playback::simulate(task, a, p, index, loss) {
+            Ok(pb) => self.events.send(WorkerEvent::Playback(Box::new(pb))),
+            Err(e) => self.events.send(WorkerEvent::Warning(format!(
+                "could not replay episode {index}: {e}"
+            ))),
+        }
+    }
+}
+
+impl EpisodeObserver for Reporter<'_> {
+    fn on_episode(&mut self, _task: &Task, ep: &EpisodeRecord<'_>) -> ControlFlow<()> {
+        self.events.send(WorkerEvent::Episode {
+            index: ep.index,
+            loss: ep.loss,
+            terms: ep.terms.to_vec(),
+            morph: *ep.morph,
+        });
+        ControlFlow::Continue(())
+    }
+
+    fn on_best(&mut self, task: &Task, ep: &EpisodeRecord<'_>) -> ControlFlow<()> {
+        self.events.send(WorkerEvent::Best {
+            index: ep.index,
+            loss: ep.loss,
+            morph: *ep.morph,
+        });
+        let due = self
+            .last_playback
+            .is_none_or(|t| t.elapsed() >= PLAYBACK_INTERVAL);
+        if due {
+            self.pending = None;
+            self.send_playback(task, ep.index, ep.loss, ep.controls, ep.morph);
+        } else {
+            self.pending = Some((ep.index, ep.loss, ep.controls.to_vec(), *ep.morph));
+        }
+        ControlFlow::Continue(())
+    }
+
+    fn on_iteration(&mut self, iteration: usize, loss: f64, episodes: usize) -> ControlFlow<()> {
+        self.events.send(WorkerEvent::Iteration {
+            iteration,
+            loss,
+            episodes,
+        });
+        ControlFlow::Continue(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn request() -> FineTuneRequest {
+        let s = Scenario::FingerReach;
+        FineTuneRequest {
+            scenario: s,
+            features: s.default_task(),
+            start: StartFrom::One,
+            max_iter: 2,
+            sink: None,
+        }
+    }
+
+    // all events until Finished.
+    fn drain(ft: &mut FineTune) -> Vec<WorkerEvent> {
+        ft.join();
+        ft.events()
+    }
+
+    #[test]
+    fn a_short_run_reports_episodes_bests_a_playback_and_its_result() {
+        let mut ft = FineTune::start(request(), None);
+        let events = drain(&mut ft);
+        let episodes = events
+            .iter()
+            .filter(|e| matches!(e, WorkerEvent::Episode { .. }))
+            .count();
+        assert!(episodes >= 2, "{episodes} episodes");
+        assert!(events.iter().any(|e| matches!(e, WorkerEvent::Best { .. })));
+        assert!(events.iter().any(|e| matches!(e, WorkerEvent::Playback(_))));
+        match events.last() {
+            Some(WorkerEvent::Finished(Ok(r))) => {
+                assert_eq!(r.episodes, episodes);
+                assert!(r.iterations <= 2);
+            }
+            other => panic!("last event {other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_panic_in_the_run_arrives_as_a_message() {
+        let mut ft = FineTune::spawn(request(), None, |_, _| panic!("simulated fault"));
+        match drain(&mut ft).last() {
+            Some(WorkerEvent::Finished(Err(m))) => {
+                assert!(
+                    m.contains("panicked") && m.contains("simulated fault"),
+                    "{m}"
+                );
+            }
+            other => panic!("last event {other:?}"),
+        }
+    }
+
+    #[test]
+    fn cancel_stops_a_long_run_early() {
+        let mut req = request();
+        req.max_iter = 10_000;
+        let mut ft = FineTune::start(req, None);
+        // cancel as soon as the first episode is in.
+        let t0 = Instant::now();
+        while !ft
+            .events()
+            .iter()
+            .any(|e| matches!(e, WorkerEvent::Episode { .. }))
+        {
+            assert!(t0.elapsed() < Duration::from_secs(60), "no episode");
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        ft.cancel();
+        match drain(&mut ft).last() {
+            Some(WorkerEvent::Finished(Ok(r))) => {
+                assert_eq!(r.stop_reason, crate::task::CANCELLED);
+            }
+            other => panic!("last event {other:?}"),
+        }
+    }
+
+    #[test]
+    fn an_unwritable_recording_fails_the_run_with_its_path() {
+        let mut req = request();
+        req.sink = Some(Sink::Save("/nonexistent-dir/run.rrd".into()));
+        let mut ft = FineTune::start(req, None);
+        match drain(&mut ft).last() {
+            Some(WorkerEvent::Finished(Err(m))) => {
+                assert!(m.contains("/nonexistent-dir/run.rrd"), "{m}");
+            }
+            other => panic!("last event {other:?}"),
+        }
+    }
+}
