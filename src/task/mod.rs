@@ -17,7 +17,9 @@ pub mod observer;
 pub mod scenario;
 pub mod scene;
 
-pub use codesign::{CANCELLED, CodesignOptions, CodesignResult, Method, codesign};
+pub use codesign::{
+    CANCELLED, CodesignOptions, CodesignResult, Method, codesign, default_max_iter,
+};
 pub use controls::ControlInit;
 pub use episode::{Episode, GradientMode};
 pub use error::TaskError;

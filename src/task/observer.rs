@@ -48,6 +48,17 @@ pub trait EpisodeObserver {
     fn on_iteration(&mut self, _iteration: usize, _loss: f64, _episodes: usize) -> ControlFlow<()> {
         CONTINUE
     }
+    /// After every accepted L-BFGS-B iteration, with its morphology iterate P (Task2Morph's
+    /// online training regresses the network onto it).
+    fn on_iterate(
+        &mut self,
+        _task: &Task,
+        _iteration: usize,
+        _morph: &[f64; 9],
+        _loss: f64,
+    ) -> ControlFlow<()> {
+        CONTINUE
+    }
 }
 
 /// An observer that does nothing.
@@ -114,6 +125,15 @@ impl EpisodeObserver for FanOut<'_> {
     }
     fn on_iteration(&mut self, iteration: usize, loss: f64, episodes: usize) -> ControlFlow<()> {
         self.each(|o| o.on_iteration(iteration, loss, episodes))
+    }
+    fn on_iterate(
+        &mut self,
+        task: &Task,
+        iteration: usize,
+        morph: &[f64; 9],
+        loss: f64,
+    ) -> ControlFlow<()> {
+        self.each(|o| o.on_iterate(task, iteration, morph, loss))
     }
 }
 
