@@ -3,7 +3,8 @@
 //! finite differences and against the all-dual evaluation, on a chain with every joint kind and
 //! ground contact (damping and friction make the contact forces velocity dependent).
 
-use task2morph::sim::dynamics::{EvalFlags, Prepared, Workspace, residual};
+use task2morph::sim::data::{Prepared, Workspace};
+use task2morph::sim::dynamics::{EvalFlags, residual};
 use task2morph::sim::scalar::{Dual, seeded};
 use task2morph::sim::testbeds::box_surface_points;
 use task2morph::sim::{BodySpec, ContactParams, JointKind, LinkSpec, Model, ModelBuilder};
@@ -66,7 +67,7 @@ fn velocity_partials_on_f64_positions_match_finite_differences_and_all_dual() {
     let model = every_joint_chain();
     let n = model.ndof;
     assert_eq!(n, 10);
-    let prep = Prepared::new(&model, &model.design);
+    let prep = Prepared::new(&model, &model.params);
     let q: Vec<f64> = (0..n).map(|i| 0.3 * ((i as f64) * 1.7).sin()).collect();
     let qd: Vec<f64> = (0..n)
         .map(|i| 0.8 * ((i as f64) * 2.3 + 0.5).cos())

@@ -106,11 +106,17 @@ fn all_nine_sliders_are_labelled_and_the_finger_is_drawn() {
 fn phalanx_2_length_moves_the_tip_along_the_finger_and_not_the_palm() {
     let mut h = harness();
     let before = h.state().last_frame_stats().clone();
+    // the predicted design starts well below the upper bound 3 of phalanx 2 length.
+    assert!(h.state().design()[8] < 2.5, "{:?}", h.state().design());
+    // a camera moved off its home stays put (at home it would re-frame the grown finger).
+    h.state_mut().viewport_mut().camera_mut().yaw += 1e-4;
+    h.run();
+    let before = h.state().last_frame_stats().clone();
     h.get_by_role_and_label(Role::Slider, "phalanx 2 length")
-        .set_value_accesskit(2.0);
+        .set_value_accesskit(3.0);
     h.run();
     let app = h.state();
-    assert!((app.design()[8] - 2.0).abs() < 1e-9, "{:?}", app.design());
+    assert!((app.design()[8] - 3.0).abs() < 1e-9, "{:?}", app.design());
     let after = app.last_frame_stats();
     // the palm cage stays where it was.
     assert!(max_shift(cage(&before.handles, PALM), cage(&after.handles, PALM)) < 1e-3);
@@ -142,7 +148,7 @@ fn reset_design_restores_the_drawn_handles() {
     assert!(max_shift(cage(&before, TIP), cage(&moved, TIP)) > 5.0);
     h.get_by_label("Reset design").click();
     h.run();
-    assert_eq!(h.state().design(), &[1.0; 9]);
+    assert_eq!(h.state().design(), h.state().predicted());
     assert_eq!(h.state().drawn_handles(), before);
 }
 
@@ -150,6 +156,7 @@ fn reset_design_restores_the_drawn_handles() {
 fn keyboard_moves_a_slider_and_its_cage() {
     let mut h = harness();
     let before = h.state().drawn_handles();
+    let p0 = h.state().design()[0];
     h.get_by_role_and_label(Role::Slider, "joint 1 width")
         .focus();
     h.run();
@@ -158,7 +165,7 @@ fn keyboard_moves_a_slider_and_its_cage() {
         h.run();
     }
     let p = h.state().design()[0];
-    assert!(p > 1.0, "joint 1 width is {p}");
+    assert!(p > p0, "joint 1 width is {p}, was {p0}");
     assert!(max_shift(&before, &h.state().drawn_handles()) > 0.5);
 }
 
@@ -173,7 +180,7 @@ fn sliders_stay_within_the_design_bounds() {
     let mut app = StudioApp::new().unwrap();
     assert!(app.set_design([f64::NAN; 9]).is_err());
     assert!(app.set_design([5.0; 9]).is_err());
-    assert_eq!(app.design(), &[1.0; 9]);
+    assert_eq!(app.design(), app.predicted());
 }
 
 #[test]
@@ -253,6 +260,9 @@ fn each_scenario_can_be_picked_and_shows_its_scene() {
     h.get_by_label("Finger Reach").click();
     h.run();
     assert_eq!(h.state().scenario(), Scenario::FingerReach);
+    if task2morph::net::bundled_model(Scenario::FingerReach).is_none() {
+        let _ = h.get_by_label("no trained model for this scenario: starting from P = 1");
+    }
     for f in Scenario::FingerReach.features() {
         let _ = h.get_by_role_and_label(Role::Slider, f.description);
     }
@@ -285,7 +295,8 @@ fn each_scenario_can_be_picked_and_shows_its_scene() {
 fn a_task_slider_moves_the_box_and_the_design_follows_the_prediction() {
     let mut h = harness();
     assert_eq!(h.state().scenario(), Scenario::FlipBox);
-    let _ = h.get_by_label("no trained model for this scenario: starting from P = 1");
+    let source = h.state().prediction_source().message();
+    let _ = h.get_by_label(&source);
     h.get_by_role_and_label(Role::Slider, "phalanx 2 length")
         .set_value_accesskit(2.0);
     h.run();

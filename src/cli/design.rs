@@ -8,7 +8,7 @@ use anyhow::Context as _;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::eval::{load_task, parse_morph};
+use super::inputs::{load_task, parse_morph};
 use crate::report::{EpisodeLog, write_loss_plot};
 use crate::task::{
     CodesignOptions, ControlInit, EpisodeObserver, EpisodeRecord, FanOut, Method, Task, codesign,
@@ -56,12 +56,15 @@ pub struct DesignArgs {
     #[arg(long)]
     pub no_report: bool,
     /// Save a Rerun recording of the run to this `.rrd` file.
+    #[cfg(feature = "rerun")]
     #[arg(long, conflicts_with_all = ["spawn", "connect"])]
     pub save: Option<PathBuf>,
     /// Stream the run to a newly spawned Rerun viewer (`rerun` on PATH).
+    #[cfg(feature = "rerun")]
     #[arg(long, conflicts_with = "connect")]
     pub spawn: bool,
     /// Stream the run to a running Rerun viewer at ADDR (`host:port` or a `rerun+http://` URL).
+    #[cfg(feature = "rerun")]
     #[arg(long, value_name = "ADDR")]
     pub connect: Option<String>,
 }
@@ -131,19 +134,15 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
             .context("progress bar template")?
             .progress_chars("=> "),
     );
-    let sink =
-        crate::record::Sink::from_options(args.save.clone(), args.spawn, args.connect.clone());
-    let recorder = match &sink {
-        Some(sink) => Some(crate::record::Recorder::open(sink).with_context(|| sink.to_string())?),
-        None => None,
-    };
     let mut progress = Progress {
         bar,
         best: f64::INFINITY,
     };
     let mut log = EpisodeLog::new(task.scenario);
-    let mut recorder = recorder.map(crate::record::RunRecorder::new);
+    #[cfg(feature = "rerun")]
+    let mut recorder = open_recorder(args)?.map(crate::record::RunRecorder::new);
     let mut observers = FanOut::new().with(&mut progress).with(&mut log);
+    #[cfg(feature = "rerun")]
     if let Some(r) = &mut recorder {
         observers.push(r);
     }
@@ -151,6 +150,7 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
     result.model = model_name;
     drop(observers);
     progress.bar.finish_and_clear();
+    #[cfg(feature = "rerun")]
     if let Some(r) = recorder {
         r.finish(&task).context("writing the Rerun recording")?;
     }
@@ -182,6 +182,15 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
         written
     );
     Ok(())
+}
+
+// the Rerun recorder of `--save`, `--spawn` or `--connect`, if one was asked for.
+#[cfg(feature = "rerun")]
+fn open_recorder(args: &DesignArgs) -> anyhow::Result<Option<crate::record::Recorder>> {
+    let sink =
+        crate::record::Sink::from_options(args.save.clone(), args.spawn, args.connect.clone());
+    sink.map(|sink| crate::record::Recorder::open(&sink).with_context(|| sink.to_string()))
+        .transpose()
 }
 
 /// The per-episode CSV and the loss plot beside a result file: `run.json` gives

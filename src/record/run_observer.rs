@@ -4,10 +4,10 @@
 
 use std::ops::ControlFlow;
 
-use crate::morph::{FingerGeometry, finger_geometry};
-use crate::task::{EpisodeObserver, EpisodeRecord as TaskEpisode, Scenario, Task};
+use crate::morph::{FingerGeometry, NUM_PARAMS, finger_geometry};
+use crate::task::{EpisodeObserver, EpisodeRecord, Scenario, Task};
 
-use super::episode::EpisodeRecord;
+use super::episode::EpisodeEntry;
 use super::error::RecordError;
 use super::from_sim::{attach_finger_meshes, rollout_record_from_sim};
 use super::recorder::Recorder;
@@ -64,12 +64,12 @@ impl RunRecorder {
         task: &Task,
         index: usize,
         a: &[f64],
-        p: &[f64; 9],
+        p: &[f64; NUM_PARAMS],
     ) -> Result<(), RecordError> {
         let invalid = |e: &dyn std::fmt::Display| RecordError::Invalid(e.to_string());
         let rollout = task.rollout(a, p).map_err(|e| invalid(&e))?;
-        let design = task.design_f64(p).map_err(|e| invalid(&e))?;
-        let model = task.model.with_design(design).map_err(|e| invalid(&e))?;
+        let design = task.sim_params(p).map_err(|e| invalid(&e))?;
+        let model = task.model.with_params(design).map_err(|e| invalid(&e))?;
         let targets: Vec<[f64; 3]> = if task.scenario == Scenario::FingerReach {
             task.features
                 .chunks(3)
@@ -118,10 +118,10 @@ impl RunRecorder {
 }
 
 impl EpisodeObserver for RunRecorder {
-    fn on_episode(&mut self, task: &Task, ep: &TaskEpisode<'_>) -> ControlFlow<()> {
+    fn on_episode(&mut self, task: &Task, ep: &EpisodeRecord<'_>) -> ControlFlow<()> {
         let geometry = finger_geometry(ep.morph, task.lib, &task.bounds).ok();
         let terms: Vec<(String, f64)> = ep.terms.iter().map(|(k, v)| (k.to_string(), *v)).collect();
-        let record = EpisodeRecord {
+        let record = EpisodeEntry {
             loss: ep.loss,
             terms: &terms,
             morph: ep.morph,
@@ -141,7 +141,7 @@ impl EpisodeObserver for RunRecorder {
         ControlFlow::Continue(())
     }
 
-    fn on_best(&mut self, task: &Task, ep: &TaskEpisode<'_>) -> ControlFlow<()> {
+    fn on_best(&mut self, task: &Task, ep: &EpisodeRecord<'_>) -> ControlFlow<()> {
         let moved = self.last_mesh.is_none_or(|last| {
             last.iter()
                 .zip(ep.morph)

@@ -6,7 +6,7 @@ use std::ops::ControlFlow;
 use std::path::Path;
 
 use super::ReportError;
-use crate::morph::design::PARAM_NAMES;
+use crate::morph::{NUM_PARAMS, PARAM_NAMES};
 use crate::task::{EpisodeObserver, EpisodeRecord, Scenario, Task};
 
 /// One episode of a run.
@@ -21,7 +21,7 @@ pub struct EpisodeRow {
     /// Unweighted loss terms, in [`Scenario::loss_terms`] order.
     pub terms: Vec<f64>,
     /// The morphology P of the episode.
-    pub morph: [f64; 9],
+    pub morph: [f64; NUM_PARAMS],
 }
 
 /// Every episode of a co-design run; an [`EpisodeObserver`] that logs the episodes it sees.
@@ -46,7 +46,6 @@ impl EpisodeLog {
         }
     }
 
-    // append one episode; its terms must be the scenario's, by name and order.
     /// Appends an episode. Its terms must be the scenario's loss terms, in order.
     pub fn push(&mut self, ep: &EpisodeRecord<'_>) -> Result<(), ReportError> {
         let names = || self.scenario.loss_terms().iter().map(|t| t.name);
@@ -85,7 +84,6 @@ impl EpisodeLog {
         }
     }
 
-    // the table as CSV: episode, loss, best_loss, one column per term, one per parameter.
     /// The table as CSV text: a header `episode,loss,best_loss,<terms…>,<P names…>` (parameter
     /// names with spaces as underscores), then one line per episode; numbers round-trip exactly.
     pub fn to_csv(&self) -> String {

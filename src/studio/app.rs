@@ -401,8 +401,8 @@ impl StudioApp {
     fn restage(&mut self) -> Result<(), String> {
         let t0 = Instant::now();
         let task = &self.task;
-        let design = task.design_f64(&self.p).map_err(|e| e.to_string())?;
-        let model = task.model.with_design(design).map_err(|e| e.to_string())?;
+        let design = task.sim_params(&self.p).map_err(|e| e.to_string())?;
+        let model = task.model.with_params(design).map_err(|e| e.to_string())?;
         let mut q = vec![0.0; model.ndof];
         self.rest_poses = poses_at(&model, &q);
         let ghost = match task.scenario {

@@ -37,7 +37,7 @@ impl Playback {
         loss: f64,
     ) -> Result<Self, TaskError> {
         let rollout = task.rollout(a, p)?;
-        let model = task.model.with_design(task.design_f64(p)?)?;
+        let model = task.model.with_params(task.sim_params(p)?)?;
         let poses = link_poses(&model, &rollout);
         let contacts: Vec<Vec<ContactSample>> = rollout
             .contacts

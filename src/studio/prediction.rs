@@ -101,15 +101,25 @@ mod tests {
     use super::*;
 
     #[test]
-    fn without_a_model_every_scenario_starts_from_one_and_says_so() {
+    fn each_scenario_uses_its_bundled_model_or_starts_from_one_and_says_so() {
         let mut predictor = Predictor::new();
         for s in Scenario::ALL {
-            let (p, source) = predictor.predict(s, &s.default_task(), &DesignBounds::default());
-            assert_eq!(p, [1.0; NUM_PARAMS]);
-            assert_eq!(
-                source.message(),
-                "no trained model for this scenario: starting from P = 1"
-            );
+            let bounds = DesignBounds::default();
+            let (p, source) = predictor.predict(s, &s.default_task(), &bounds);
+            match bundled_model(s) {
+                Some(net) => {
+                    let expected = net.unwrap().predict(&s.default_task()).unwrap();
+                    assert_eq!(source, PredictionSource::Network, "{s}");
+                    assert_eq!(p, clamp(expected, &bounds), "{s}");
+                }
+                None => {
+                    assert_eq!(p, [1.0; NUM_PARAMS], "{s}");
+                    assert_eq!(
+                        source.message(),
+                        "no trained model for this scenario: starting from P = 1"
+                    );
+                }
+            }
         }
     }
 

@@ -10,11 +10,12 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+use super::Task;
 use super::controls::ControlInit;
 use super::episode::{Episode, GradientMode};
 use super::error::TaskError;
 use super::observer::{EpisodeObserver, EpisodeRecord};
-use super::scenario::Task;
+use crate::morph::NUM_PARAMS;
 use crate::optim::{LbfgsbOptions, OptimError, minimize_bounded};
 
 /// A co-design method (the paper's four).
@@ -98,7 +99,7 @@ pub struct CodesignOptions {
     pub method: Method,
     /// The initial (or frozen) morphology P0; `None` = all ones. An unfrozen P0 outside the
     /// scenario's bounds is projected onto them (as L-BFGS-B does); a frozen one must be inside.
-    pub init_morph: Option<[f64; 9]>,
+    pub init_morph: Option<[f64; NUM_PARAMS]>,
     /// Initial controls.
     pub controls: ControlInit,
     /// L-BFGS-B settings (`max_iter` 100 by default).
@@ -144,9 +145,9 @@ pub struct CodesignResult {
     /// Method name.
     pub method: String,
     /// Initial morphology (after projection onto the bounds).
-    pub init_morph: [f64; 9],
+    pub init_morph: [f64; NUM_PARAMS],
     /// Optimised morphology P (the last accepted iterate).
-    pub morph: [f64; 9],
+    pub morph: [f64; NUM_PARAMS],
     /// Optimised controls a (pre-tanh).
     pub controls: Vec<f64>,
     /// Loss at the optimised point.
@@ -160,7 +161,7 @@ pub struct CodesignResult {
     /// Index of that episode.
     pub best_episode: usize,
     /// Its morphology.
-    pub best_morph: [f64; 9],
+    pub best_morph: [f64; NUM_PARAMS],
     /// Its controls.
     pub best_controls: Vec<f64>,
     /// Loss of every episode, in order.
@@ -188,7 +189,7 @@ impl CodesignResult {
 }
 
 // (a, P, terms) of every episode.
-type History = Vec<(Vec<f64>, [f64; 9], Vec<(&'static str, f64)>)>;
+type History = Vec<(Vec<f64>, [f64; NUM_PARAMS], Vec<(&'static str, f64)>)>;
 
 struct RunState<'o> {
     observer: &'o mut dyn EpisodeObserver,
@@ -196,7 +197,7 @@ struct RunState<'o> {
     best: f64,
     best_index: usize,
     best_a: Vec<f64>,
-    best_p: [f64; 9],
+    best_p: [f64; NUM_PARAMS],
     // (a, P, terms) of every episode, to report the terms at the final iterate.
     history: History,
     // an observer asked to stop: later evaluations end the run at the last accepted iterate.
@@ -208,19 +209,19 @@ struct RunState<'o> {
 struct Layout {
     nc: usize,
     // Some(P): the morphology is held at P (not part of x).
-    held: Option<[f64; 9]>,
+    held: Option<[f64; NUM_PARAMS]>,
     // x holds scale · P after the controls.
     scale: f64,
 }
 
 impl Layout {
     // (a, P) of an optimiser vector.
-    fn split<'x>(&self, x: &'x [f64]) -> (&'x [f64], [f64; 9]) {
+    fn split<'x>(&self, x: &'x [f64]) -> (&'x [f64], [f64; NUM_PARAMS]) {
         let p = match self.held {
             Some(p) => p,
             None => {
-                let mut p = [0.0; 9];
-                for (pi, xi) in p.iter_mut().zip(&x[self.nc..self.nc + 9]) {
+                let mut p = [0.0; NUM_PARAMS];
+                for (pi, xi) in p.iter_mut().zip(&x[self.nc..self.nc + NUM_PARAMS]) {
                     *pi = xi / self.scale;
                 }
                 p
@@ -325,7 +326,7 @@ pub fn codesign(
     let start = Instant::now();
     let nc = task.control_dim();
     let frozen = options.method.freezes_morphology();
-    let mut p0 = options.init_morph.unwrap_or([1.0; 9]);
+    let mut p0 = options.init_morph.unwrap_or([1.0; NUM_PARAMS]);
     if p0.iter().any(|v| !v.is_finite()) {
         return Err(TaskError::Invalid(format!(
             "initial morphology {p0:?} is not finite"

@@ -1,5 +1,7 @@
-//! Tasks: the scenario table (Finger Reach, Flip Box, Rotate Plank), scene description files,
-//! control parameterisation, episodes (loss and exact gradients), co-design runs and their observers.
+//! Tasks: the scenario registry (Finger Reach, Flip Box, Rotate Plank; one file each under
+//! [`scenarios`]), scene description files and the model they build ([`scene_model`]),
+//! control parameterisation, episodes (loss and exact gradients), co-design runs and their
+//! observers ([`observer`]).
 //!
 //! ```no_run
 //! use task2morph::task::{GradientMode, Scenario, Task};
@@ -13,9 +15,11 @@ pub mod codesign;
 pub mod controls;
 pub mod episode;
 pub mod error;
+pub mod instance;
 pub mod observer;
-pub mod scenario;
+pub mod scenarios;
 pub mod scene;
+pub mod scene_model;
 
 pub use codesign::{
     CANCELLED, CodesignOptions, CodesignResult, Method, codesign, default_max_iter,
@@ -23,6 +27,7 @@ pub use codesign::{
 pub use controls::ControlInit;
 pub use episode::{Episode, GradientMode};
 pub use error::TaskError;
+pub use instance::Task;
 pub use observer::{CancelFlag, EpisodeObserver, EpisodeRecord, FanOut, NoObserver};
-pub use scenario::{Feature, LossTerm, Scenario, Task};
+pub use scenarios::{Admission, Feature, LossEval, LossTerm, Scenario, ScenarioDef};
 pub use scene::Scene;

@@ -10,7 +10,7 @@ use std::ops::ControlFlow;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use super::scenario::Task;
+use super::Task;
 
 /// Go on with the run (what every observer method returns by default).
 pub const CONTINUE: ControlFlow<()> = ControlFlow::Continue(());
