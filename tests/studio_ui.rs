@@ -105,7 +105,6 @@ fn all_nine_sliders_are_labelled_and_the_finger_is_drawn() {
 #[test]
 fn phalanx_2_length_moves_the_tip_along_the_finger_and_not_the_palm() {
     let mut h = harness();
-    let before = h.state().last_frame_stats().clone();
     // the predicted design starts well below the upper bound 3 of phalanx 2 length.
     assert!(h.state().design()[8] < 2.5, "{:?}", h.state().design());
     // a camera moved off its home stays put (at home it would re-frame the grown finger).
