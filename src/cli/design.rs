@@ -1,6 +1,7 @@
 //! `task2morph design`: a co-design run (diffhand / diffhand-f) written to a JSON file, with
 //! its per-episode table (CSV) and loss plot (PNG) beside it.
 
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
@@ -10,8 +11,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use super::inputs::{load_task, parse_morph};
 use crate::report::{EpisodeLog, write_loss_plot};
 use crate::task::{
-    CodesignOptions, CodesignResult, ControlInit, EpisodeObserver, EpisodeRecord, Method, Task,
-    codesign,
+    CodesignOptions, CodesignResult, ControlInit, EpisodeObserver, EpisodeRecord, FanOut, Method,
+    Task, codesign,
 };
 
 /// The default `--seed`: the seeded uniform start `uniform:1` (see `--seed`).
@@ -74,36 +75,6 @@ pub struct DesignArgs {
     pub connect: Option<String>,
 }
 
-// the observers of a run: the progress bar, the episode log and, optionally, the Rerun recorder.
-struct Observers {
-    progress: Progress,
-    log: Option<EpisodeLog>,
-    #[cfg(feature = "rerun")]
-    recorder: Option<crate::record::RunRecorder>,
-}
-
-impl EpisodeObserver for Observers {
-    fn on_episode(&mut self, task: &Task, ep: &EpisodeRecord<'_>) {
-        self.progress.on_episode(task, ep);
-        if let Some(log) = &mut self.log {
-            log.on_episode(task, ep);
-        }
-        #[cfg(feature = "rerun")]
-        if let Some(r) = &mut self.recorder {
-            r.on_episode(task, ep);
-        }
-    }
-    #[cfg(feature = "rerun")]
-    fn on_best(&mut self, task: &Task, ep: &EpisodeRecord<'_>) {
-        if let Some(r) = &mut self.recorder {
-            r.on_best(task, ep);
-        }
-    }
-    fn on_iteration(&mut self, iteration: usize, loss: f64, episodes: usize) {
-        self.progress.on_iteration(iteration, loss, episodes);
-    }
-}
-
 // the progress bar observer.
 struct Progress {
     bar: ProgressBar,
@@ -111,7 +82,7 @@ struct Progress {
 }
 
 impl EpisodeObserver for Progress {
-    fn on_episode(&mut self, _task: &Task, ep: &EpisodeRecord<'_>) {
+    fn on_episode(&mut self, _task: &Task, ep: &EpisodeRecord<'_>) -> ControlFlow<()> {
         self.best = self.best.min(ep.loss);
         self.bar.set_message(format!(
             "episode {} loss {:.4} best {:.4}",
@@ -119,9 +90,11 @@ impl EpisodeObserver for Progress {
             ep.loss,
             self.best
         ));
+        ControlFlow::Continue(())
     }
-    fn on_iteration(&mut self, iteration: usize, _loss: f64, _episodes: usize) {
+    fn on_iteration(&mut self, iteration: usize, _loss: f64, _episodes: usize) -> ControlFlow<()> {
         self.bar.set_position(iteration as u64);
+        ControlFlow::Continue(())
     }
 }
 
@@ -207,27 +180,34 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
             .context("progress bar template")?
             .progress_chars("=> "),
     );
-    let mut observers = Observers {
-        progress: Progress {
-            bar,
-            best: f64::INFINITY,
-        },
-        log: (!args.no_report).then(|| EpisodeLog::new(task.scenario)),
-        #[cfg(feature = "rerun")]
-        recorder: open_recorder(args)?.map(crate::record::RunRecorder::new),
+    let mut progress = Progress {
+        bar,
+        best: f64::INFINITY,
     };
+    let mut log = (!args.no_report).then(|| EpisodeLog::new(task.scenario));
+    #[cfg(feature = "rerun")]
+    let mut recorder = open_recorder(args)?.map(crate::record::RunRecorder::new);
+    let mut observers = FanOut::new().with(&mut progress);
+    if let Some(l) = &mut log {
+        observers.push(l);
+    }
+    #[cfg(feature = "rerun")]
+    if let Some(r) = &mut recorder {
+        observers.push(r);
+    }
     let mut result = codesign(&task, &options, &mut observers)?;
     result.model = model_name;
-    observers.progress.bar.finish_and_clear();
+    drop(observers);
+    progress.bar.finish_and_clear();
     #[cfg(feature = "rerun")]
-    if let Some(r) = observers.recorder.take() {
+    if let Some(r) = recorder {
         r.finish(&task).context("writing the Rerun recording")?;
     }
     let text = serde_json::to_string_pretty(&result)?;
     crate::fs::write_atomic(&args.out, text.as_bytes())
         .with_context(|| format!("writing {}", args.out.display()))?;
     let mut written = args.out.display().to_string();
-    if let Some(log) = &observers.log {
+    if let Some(log) = &log {
         let (csv, png) = report_paths(&args.out);
         log.write_csv(&csv)?;
         let title = format!(
@@ -243,24 +223,10 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
 // the Rerun recorder of `--save`, `--spawn` or `--connect`, if one was asked for.
 #[cfg(feature = "rerun")]
 fn open_recorder(args: &DesignArgs) -> anyhow::Result<Option<crate::record::Recorder>> {
-    Ok(if let Some(path) = &args.save {
-        Some(
-            crate::record::Recorder::save(path)
-                .with_context(|| format!("opening {}", path.display()))?,
-        )
-    } else if args.spawn {
-        Some(
-            crate::record::Recorder::spawn()
-                .context("spawning a Rerun viewer (is `rerun` on PATH?)")?,
-        )
-    } else if let Some(addr) = &args.connect {
-        Some(
-            crate::record::Recorder::connect(addr)
-                .with_context(|| format!("connecting to a Rerun viewer at {addr}"))?,
-        )
-    } else {
-        None
-    })
+    let sink =
+        crate::record::Sink::from_options(args.save.clone(), args.spawn, args.connect.clone());
+    sink.map(|sink| crate::record::Recorder::open(&sink).with_context(|| sink.to_string()))
+        .transpose()
 }
 
 /// The per-episode CSV and the loss plot beside a result file: `run.json` gives

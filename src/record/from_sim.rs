@@ -1,6 +1,7 @@
 //! Builds a [`RolloutRecord`] from a simulator [`Model`] and [`Rollout`].
 
 use crate::morph::FingerGeometry;
+use crate::sim::kinematics::world_link_poses;
 use crate::sim::spatial::Transform;
 use crate::sim::{Model, Rollout};
 
@@ -25,6 +26,14 @@ pub fn link_poses<const K: usize>(model: &Model, rollout: &Rollout<K>) -> Vec<Ve
         .iter()
         .map(|poses| poses.iter().map(pose_of).collect())
         .collect()
+}
+
+/// World poses of every link body frame at positions `q` ([`world_link_poses`]).
+pub fn poses_at(model: &Model, q: &[f64]) -> Vec<Pose> {
+    world_link_poses(model, [q])
+        .first()
+        .map(|poses| poses.iter().map(pose_of).collect())
+        .unwrap_or_default()
 }
 
 /// Index of the fingertip variable: the one named `fingertip` or `tip`, else the first.

@@ -1,7 +1,7 @@
 //! Co-design runs (scenarios.md §7): bounded L-BFGS-B over [C; P] (`diffhand`, from P = 1 or any
 //! P0) or over C alone with P frozen (`diffhand-f`). One episode is one forward + backward
 //! simulation; every episode's loss is logged, and an [`EpisodeObserver`] sees each episode and
-//! each new best (the hook of the Rerun recorder).
+//! each new best (the hook of the Rerun recorder) and can stop the run.
 
 use std::cell::RefCell;
 use std::collections::BTreeMap;
@@ -14,6 +14,7 @@ use super::Task;
 use super::controls::ControlInit;
 use super::episode::{Episode, GradientMode};
 use super::error::TaskError;
+use super::observer::{EpisodeObserver, EpisodeRecord};
 use crate::morph::NUM_PARAMS;
 use crate::optim::{LbfgsbOptions, OptimError, StopReason, minimize_bounded};
 
@@ -134,50 +135,6 @@ impl CodesignOptions {
     }
 }
 
-/// One episode as seen by an observer.
-#[derive(Clone, Copy, Debug)]
-pub struct EpisodeRecord<'a> {
-    /// Episode index (0-based).
-    pub index: usize,
-    /// Loss.
-    pub loss: f64,
-    /// Unweighted loss terms.
-    pub terms: &'a [(&'static str, f64)],
-    /// The morphology P of the episode.
-    pub morph: &'a [f64; NUM_PARAMS],
-    /// The controls a of the episode.
-    pub controls: &'a [f64],
-    /// dL/dP (zeros when the morphology is frozen).
-    pub dl_dp: &'a [f64; NUM_PARAMS],
-}
-
-/// Watches a co-design run (progress bars, the Rerun recorder). All methods default to nothing.
-pub trait EpisodeObserver {
-    /// After every episode (forward + backward).
-    fn on_episode(&mut self, _task: &Task, _episode: &EpisodeRecord<'_>) {}
-    /// When an episode has the lowest loss so far (called after `on_episode`). A recorder can
-    /// replay it with [`Task::rollout`] to show poses and contacts.
-    fn on_best(&mut self, _task: &Task, _episode: &EpisodeRecord<'_>) {}
-    /// After every accepted L-BFGS-B iteration.
-    fn on_iteration(&mut self, _iteration: usize, _loss: f64, _episodes: usize) {}
-    /// After every accepted L-BFGS-B iteration, with its morphology iterate P (Task2Morph's
-    /// online training regresses the network onto it).
-    fn on_iterate(
-        &mut self,
-        _task: &Task,
-        _iteration: usize,
-        _morph: &[f64; NUM_PARAMS],
-        _loss: f64,
-    ) {
-    }
-}
-
-/// An observer that does nothing.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct NoObserver;
-
-impl EpisodeObserver for NoObserver {}
-
 /// The outcome of a co-design run (the `design --out` file).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CodesignResult {
@@ -250,6 +207,8 @@ struct RunState<'o> {
     // failed episodes and the last failure.
     failed: usize,
     last_failure: Option<TaskError>,
+    // an observer asked to stop: later evaluations end the run at the last accepted iterate.
+    cancelled: bool,
 }
 
 // how the optimiser's vector x maps to (a, P) in one phase of a run.
@@ -297,6 +256,9 @@ fn run_phase(
         GradientMode::Full
     };
     let objective = |x: &[f64]| -> Result<(f64, Vec<f64>), TaskError> {
+        if state.borrow().cancelled {
+            return Ok((f64::INFINITY, vec![0.0; x.len()]));
+        }
         let (a, p) = layout.split(x);
         // A failed episode (the simulation did not converge, or a non-finite loss or gradient)
         // is an infinite loss: the line search backs off from it and the run goes on.
@@ -333,22 +295,29 @@ fn run_phase(
             controls: a,
             dl_dp: &ep.dl_dp,
         };
-        st.observer.on_episode(task, &rec);
+        let mut flow = st.observer.on_episode(task, &rec);
         if ep.loss < st.best {
             st.best = ep.loss;
             st.best_index = index;
             st.best_a = a.to_vec();
             st.best_p = p;
-            st.observer.on_best(task, &rec);
+            if st.observer.on_best(task, &rec).is_break() {
+                flow = ControlFlow::Break(());
+            }
         }
+        st.cancelled |= flow.is_break();
         Ok((ep.loss, grad))
     };
     let callback = |info: &crate::optim::IterationInfo<'_>| {
         let mut st = state.borrow_mut();
         let (_, p) = layout.split(info.x);
         let episodes = st.losses.len();
-        st.observer.on_iteration(info.iteration, info.f, episodes);
-        st.observer.on_iterate(task, info.iteration, &p, info.f);
+        let a = st.observer.on_iteration(info.iteration, info.f, episodes);
+        let b = st.observer.on_iterate(task, info.iteration, &p, info.f);
+        st.cancelled |= a.is_break() || b.is_break();
+        if st.cancelled {
+            return ControlFlow::Break(());
+        }
         let first = st.losses.first().copied().unwrap_or(f64::INFINITY);
         match stop_at_fraction {
             Some(frac) if info.f <= frac * first => ControlFlow::Break(()),
@@ -361,7 +330,11 @@ fn run_phase(
     })
 }
 
-/// Runs a co-design optimisation on `task`: an optional controls-only phase at P0
+/// The stop reason of a run an observer stopped (`CodesignResult::stop_reason`).
+pub const CANCELLED: &str = "Cancelled";
+
+/// Runs a co-design optimisation on `task` (an observer returning `Break` stops it at the last
+/// accepted iterate with stop reason [`CANCELLED`]): an optional controls-only phase at P0
 /// ([`CodesignOptions::control_phase_iters`]), then L-BFGS-B over [C; P] (or over C alone for a
 /// frozen morphology) within one iteration and evaluation budget.
 pub fn codesign(
@@ -402,6 +375,7 @@ pub fn codesign(
         history: Vec::new(),
         failed: 0,
         last_failure: None,
+        cancelled: false,
     });
     let controls_lower = vec![-1.0; nc];
     let controls_upper = vec![1.0; nc];
@@ -433,47 +407,49 @@ pub fn codesign(
     }
     let remaining_iters = options.lbfgsb.max_iter.saturating_sub(phase_iterations);
     let used_evals = state.borrow().losses.len();
-    let (layout, res) = if remaining_iters == 0 || options.lbfgsb.max_evals <= used_evals {
-        (held, last.expect("a controls phase ran"))
-    } else if frozen {
-        let res = run_phase(
-            task,
-            &state,
-            held,
-            &a_start,
-            &controls_lower,
-            &controls_upper,
-            &options.lbfgsb,
-            options.stop_at_fraction,
-        )?;
-        (held, res)
-    } else {
-        let joint = Layout {
-            nc,
-            held: None,
-            scale,
+    let cancelled = state.borrow().cancelled && last.is_some();
+    let (layout, res) =
+        if remaining_iters == 0 || options.lbfgsb.max_evals <= used_evals || cancelled {
+            (held, last.expect("a controls phase ran"))
+        } else if frozen {
+            let res = run_phase(
+                task,
+                &state,
+                held,
+                &a_start,
+                &controls_lower,
+                &controls_upper,
+                &options.lbfgsb,
+                options.stop_at_fraction,
+            )?;
+            (held, res)
+        } else {
+            let joint = Layout {
+                nc,
+                held: None,
+                scale,
+            };
+            let mut x0 = a_start;
+            x0.extend(p0.iter().map(|p| p * scale));
+            let mut lower = controls_lower;
+            let mut upper = controls_upper;
+            lower.extend(task.bounds.lower.iter().map(|v| v * scale));
+            upper.extend(task.bounds.upper.iter().map(|v| v * scale));
+            let mut lb = options.lbfgsb.clone();
+            lb.max_iter = remaining_iters;
+            lb.max_evals = options.lbfgsb.max_evals - used_evals;
+            let res = run_phase(
+                task,
+                &state,
+                joint,
+                &x0,
+                &lower,
+                &upper,
+                &lb,
+                options.stop_at_fraction,
+            )?;
+            (joint, res)
         };
-        let mut x0 = a_start;
-        x0.extend(p0.iter().map(|p| p * scale));
-        let mut lower = controls_lower;
-        let mut upper = controls_upper;
-        lower.extend(task.bounds.lower.iter().map(|v| v * scale));
-        upper.extend(task.bounds.upper.iter().map(|v| v * scale));
-        let mut lb = options.lbfgsb.clone();
-        lb.max_iter = remaining_iters;
-        lb.max_evals = options.lbfgsb.max_evals - used_evals;
-        let res = run_phase(
-            task,
-            &state,
-            joint,
-            &x0,
-            &lower,
-            &upper,
-            &lb,
-            options.stop_at_fraction,
-        )?;
-        (joint, res)
-    };
     let st = state.into_inner();
     // The first episode failed: there is no point to back off to.
     if res.stop == StopReason::NonFiniteObjective {
@@ -507,8 +483,16 @@ pub fn codesign(
         failed_episodes: st.failed,
         episode_losses: st.losses,
         iterations: phase_iterations + res.iterations,
-        stop_reason: format!("{:?}", res.stop),
-        stop_message: res.stop.to_string(),
+        stop_reason: if st.cancelled {
+            CANCELLED.to_string()
+        } else {
+            format!("{:?}", res.stop)
+        },
+        stop_message: if st.cancelled {
+            "cancelled: an observer stopped the run".to_string()
+        } else {
+            res.stop.to_string()
+        },
         wall_time_s: start.elapsed().as_secs_f64(),
         model: None,
     })

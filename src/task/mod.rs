@@ -1,6 +1,7 @@
 //! Tasks: the scenario registry (Finger Reach, Flip Box, Rotate Plank; one file each under
 //! [`scenarios`]), scene description files and the model they build ([`scene_model`]),
-//! control parameterisation, episodes (loss and exact gradients) and co-design runs.
+//! control parameterisation, episodes (loss and exact gradients), co-design runs and their
+//! observers ([`observer`]).
 //!
 //! ```no_run
 //! use task2morph::task::{GradientMode, Scenario, Task};
@@ -15,18 +16,19 @@ pub mod controls;
 pub mod episode;
 pub mod error;
 pub mod instance;
+pub mod observer;
 pub mod scenarios;
 pub mod scene;
 pub mod scene_model;
 pub mod scene_values;
 
 pub use codesign::{
-    CodesignOptions, CodesignResult, EpisodeObserver, EpisodeRecord, Method, NoObserver, codesign,
-    default_max_iter,
+    CANCELLED, CodesignOptions, CodesignResult, Method, codesign, default_max_iter,
 };
 pub use controls::ControlInit;
 pub use episode::{Episode, GradientMode};
 pub use error::TaskError;
 pub use instance::Task;
+pub use observer::{CancelFlag, EpisodeObserver, EpisodeRecord, FanOut, NoObserver};
 pub use scenarios::{Admission, Feature, LossEval, LossTerm, Scenario, ScenarioDef};
 pub use scene::Scene;

@@ -93,12 +93,19 @@ impl Regress<'_> {
 }
 
 impl EpisodeObserver for Regress<'_> {
-    fn on_iterate(&mut self, _task: &Task, iteration: usize, morph: &[f64; 9], _loss: f64) {
+    fn on_iterate(
+        &mut self,
+        _task: &Task,
+        iteration: usize,
+        morph: &[f64; 9],
+        _loss: f64,
+    ) -> std::ops::ControlFlow<()> {
         if self.error.is_none()
             && let Err(e) = self.step(iteration, morph)
         {
             self.error = Some(e);
         }
+        std::ops::ControlFlow::Continue(())
     }
 }
 
