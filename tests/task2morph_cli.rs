@@ -230,12 +230,25 @@ fn design_extrapolates_outside_the_training_ranges_with_a_warning() {
     let dir = tmp("extrapolate");
     let out = ok(bin()
         .args([
-            "design", "--scenario", "flip-box", "--task", "27,0,5,5,5", "--method", "task2morph-f",
-            "--max-iter", "1", "--quiet", "--no-report", "--out",
+            "design",
+            "--scenario",
+            "flip-box",
+            "--task",
+            "27,0,5,5,5",
+            "--method",
+            "task2morph-f",
+            "--max-iter",
+            "1",
+            "--quiet",
+            "--no-report",
+            "--out",
         ])
         .arg(dir.join("x.json")));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("warning: task feature x = 27 lies outside the training range [-25, 25]"), "{err}");
+    assert!(
+        err.contains("warning: task feature x = 27 lies outside the training range [-25, 25]"),
+        "{err}"
+    );
     // Non-finite features are still errors.
     let bad = bin()
         .args(["eval", "--scenario", "flip-box", "--task", "NaN,0,5,5,5"])
