@@ -257,3 +257,54 @@ fn design_extrapolates_outside_the_training_ranges_with_a_warning() {
     assert_eq!(bad.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("not a finite number"));
 }
+
+#[test]
+fn experiment_resumes_after_kill_9_with_the_same_results() {
+    let dir = tmp("expkill");
+    let cmd = |out: &std::path::Path| {
+        let mut c = bin();
+        c.args([
+            "experiment",
+            "scatter",
+            "--scenario",
+            "rotate-plank",
+            "--tasks",
+            "6",
+            "--seed",
+            "4",
+            "--max-iter",
+            "3",
+            "--quiet",
+            "--out",
+        ])
+        .arg(out);
+        c
+    };
+    ok(&mut cmd(&dir.join("whole")));
+    let cut = dir.join("cut");
+    let mut child = cmd(&cut).spawn().unwrap();
+    let partial = cut.join("results.partial.json");
+    let start = std::time::Instant::now();
+    while !partial.exists() && start.elapsed() < std::time::Duration::from_secs(120) {
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let _ = child.kill(); // SIGKILL on Unix
+    let _ = child.wait();
+    ok(cmd(&cut).arg("--resume"));
+    let results = |d: &std::path::Path| -> serde_json::Value {
+        let mut v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("results.json")).unwrap())
+                .unwrap();
+        for o in v["outcomes"].as_array_mut().unwrap() {
+            for r in o["runs"].as_array_mut().unwrap() {
+                r["wall_time_s"] = serde_json::Value::Null;
+            }
+        }
+        v
+    };
+    assert_eq!(results(&dir.join("whole")), results(&cut));
+    assert!(
+        !partial.exists(),
+        "the partial file is removed once the run is complete"
+    );
+}
