@@ -308,3 +308,23 @@ fn experiment_resumes_after_kill_9_with_the_same_results() {
         "the partial file is removed once the run is complete"
     );
 }
+
+#[test]
+fn a_zero_iteration_cap_is_an_error_not_a_panic() {
+    let out = bin()
+        .args([
+            "design",
+            "--scenario",
+            "flip-box",
+            "--max-iter",
+            "0",
+            "--quiet",
+            "--no-report",
+            "--out",
+        ])
+        .arg(tmp("maxiter0").join("x.json"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("max_iter 0 and max_evals"));
+}

@@ -351,6 +351,12 @@ pub fn codesign(
             "initial morphology {p0:?} is not finite"
         )));
     }
+    if options.lbfgsb.max_iter == 0 || options.lbfgsb.max_evals == 0 {
+        return Err(TaskError::Invalid(format!(
+            "max_iter {} and max_evals {} must both be at least 1",
+            options.lbfgsb.max_iter, options.lbfgsb.max_evals
+        )));
+    }
     let scale = options.morph_scale;
     if !(scale.is_finite() && scale > 0.0) {
         return Err(TaskError::Invalid(format!(
