@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 
 use task2morph::task::Scenario;
 use task2morph::train::{
-    TaskStream, TrainOptions, Trainer, UpdateMode, load_checkpoint, sample_task, save_checkpoint,
+    AdmissionRule, TaskStream, TrainOptions, Trainer, UpdateMode, load_checkpoint, sample_task, save_checkpoint,
 };
 
 fn tmp(name: &str) -> PathBuf {
@@ -191,4 +191,53 @@ fn train_resumes_after_kill_9_with_the_same_model() {
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("--alpha = 2"), "{err}");
+}
+
+#[test]
+fn the_admission_override_decides_what_enters_the_buffer() {
+    let mut all = short(UpdateMode::Regress);
+    all.admission = AdmissionRule::All;
+    let a = run(&all);
+    assert!(a.log.iter().all(|r| r.admitted), "inf admits every result");
+    assert_eq!(a.buffer.len(), 4);
+    let mut none = short(UpdateMode::Regress);
+    none.admission = AdmissionRule::Threshold(0.0);
+    let b = run(&none);
+    assert!(b.log.iter().all(|r| r.admitted == (r.task_term <= 0.0)));
+    for bad in [-1.0, f64::NAN, f64::INFINITY] {
+        let mut o = short(UpdateMode::Regress);
+        o.admission = AdmissionRule::Threshold(bad);
+        let e = Trainer::new(o).unwrap_err().to_string();
+        assert!(e.contains("--admission"), "{e}");
+    }
+}
+
+#[test]
+fn consolidation_fits_the_buffer_and_is_reproducible() {
+    let mut o = short(UpdateMode::Regress);
+    o.admission = AdmissionRule::All;
+    let trained = run(&o);
+    let mse = |t: &Trainer| -> f64 {
+        t.buffer
+            .rows()
+            .map(|e| t.net.mse_and_grad(&e.features, &e.morph).unwrap().0)
+            .sum::<f64>()
+            / t.buffer.len() as f64
+    };
+    let before = mse(&trained);
+    let mut zero = trained.clone();
+    assert!((zero.consolidate().unwrap().unwrap() - before).abs() < 1e-15);
+    assert_eq!(zero.net.to_json(), trained.net.to_json(), "0 epochs: unchanged");
+    let mut a = trained.clone();
+    a.options.consolidate_epochs = 200;
+    let after = a.consolidate().unwrap().unwrap();
+    assert!(after < 0.9 * before, "buffer MSE {before} -> {after}");
+    assert!((after - mse(&a)).abs() < 1e-12);
+    let mut b = trained.clone();
+    b.options.consolidate_epochs = 200;
+    b.consolidate().unwrap();
+    assert_eq!(a.net.to_json(), b.net.to_json(), "same seed, same passes");
+    let mut empty = Trainer::new(o.clone()).unwrap();
+    empty.options.consolidate_epochs = 5;
+    assert_eq!(empty.consolidate().unwrap(), None);
 }

@@ -10,7 +10,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::task::Scenario;
 use crate::train::{
-    StartProtection, TrainOptions, Trainer, UpdateMode, load_checkpoint, save_checkpoint,
+    AdmissionRule, StartProtection, TrainOptions, Trainer, UpdateMode, load_checkpoint, save_checkpoint,
     write_training_log,
 };
 
@@ -71,6 +71,13 @@ pub struct TrainArgs {
     /// Morphology scale of the joint phase of runs from a prediction.
     #[arg(long)]
     pub morph_scale: Option<f64>,
+    /// Which results enter the buffer: `scenario` (its threshold on the task term), `all`, or
+    /// a threshold number on the scenario's task term.
+    #[arg(long, allow_hyphen_values = true)]
+    pub admission: Option<String>,
+    /// After the last task, this many epochs of minibatch SGD over the experience buffer.
+    #[arg(long)]
+    pub consolidate: Option<usize>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -98,6 +105,10 @@ impl TrainArgs {
             control_phase_iters: self.control_phase.unwrap_or(d.control_phase_iters),
             morph_scale: self.morph_scale.unwrap_or(d.morph_scale),
         };
+        if let Some(a) = &self.admission {
+            o.admission = a.parse::<AdmissionRule>()?;
+        }
+        o.consolidate_epochs = self.consolidate.unwrap_or(o.consolidate_epochs);
         o.check()?;
         Ok(o)
     }
@@ -149,6 +160,15 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
         bar.set_position(trainer.next_task as u64);
     }
     bar.finish_and_clear();
+    if let Some(mse) = trainer.consolidate()? {
+        if options.consolidate_epochs > 0 {
+            eprintln!(
+                "consolidated over {} buffered designs ({} epochs): buffer MSE {mse:.4}",
+                trainer.buffer.len(),
+                options.consolidate_epochs
+            );
+        }
+    }
     let net = trainer.finished_net(&command);
     net.save(&args.out)?;
     let (csv, png) = write_training_log(&args.out, scenario, &trainer.log)?;

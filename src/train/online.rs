@@ -218,7 +218,7 @@ impl Trainer {
             return Err(e.into());
         }
         let term = task_term(task.scenario, &result);
-        let admitted = term <= task.scenario.admission().1;
+        let admitted = term <= self.options.admission_threshold()?;
         let n = NUM_PARAMS as f64;
         let net_mse = predicted
             .iter()
@@ -281,6 +281,36 @@ impl Trainer {
             buffer_len: self.buffer.len(),
             episodes: result.episodes + 1,
         })
+    }
+
+    /// After the last task: `consolidate_epochs` passes over the experience buffer, each in a
+    /// seeded order in minibatches of `batch`, one SGD step on the minibatch's mean MSE each.
+    /// The online steps fit the last tasks' iterates best; these passes weigh every admitted
+    /// design alike. Returns the buffer's MSE after the passes (`None` for an empty buffer).
+    pub fn consolidate(&mut self) -> Result<Option<f64>, TrainError> {
+        let o = &self.options;
+        let rows: Vec<&Experience> = self.buffer.rows().collect();
+        if rows.is_empty() {
+            return Ok(None);
+        }
+        for epoch in 0..o.consolidate_epochs {
+            let mut rng = draw_rng(o.seed, o.tasks, u64::MAX - epoch as u64);
+            let order = rand::seq::index::sample(&mut rng, rows.len(), rows.len()).into_vec();
+            for chunk in order.chunks(o.batch) {
+                let mut total = self.net.mlp.zeros_like();
+                let w = 1.0 / chunk.len() as f64;
+                for &k in chunk {
+                    let (_, g) = self.net.mse_and_grad(&rows[k].features, &rows[k].morph)?;
+                    total.add_scaled(&g, w);
+                }
+                self.net.sgd_step(&total, o.lr, o.weight_decay);
+            }
+        }
+        let mut mse = 0.0;
+        for e in &rows {
+            mse += self.net.mse_and_grad(&e.features, &e.morph)?.0 / rows.len() as f64;
+        }
+        Ok(Some(mse))
     }
 
     /// The trained network with its provenance filled in (`command` is the command line).

@@ -48,6 +48,34 @@ impl std::str::FromStr for UpdateMode {
     }
 }
 
+/// Which training results enter the experience buffer (scenarios.md §6, §9).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AdmissionRule {
+    /// The scenario's own test ([`Scenario::admission`]): its task term under its threshold.
+    #[default]
+    Scenario,
+    /// Every result.
+    All,
+    /// The scenario's task term under this threshold.
+    Threshold(f64),
+}
+
+impl std::str::FromStr for AdmissionRule {
+    type Err = TrainError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "scenario" => Ok(AdmissionRule::Scenario),
+            "all" => Ok(AdmissionRule::All),
+            _ => s.parse::<f64>().map(AdmissionRule::Threshold).map_err(|_| {
+                TrainError::Invalid(format!(
+                    "--admission {s:?}: want `scenario`, `all` or a threshold number"
+                ))
+            }),
+        }
+    }
+}
+
 /// How a co-design run from a predicted P0 protects its head start (measured choice: see
 /// README, "Task2Morph").
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -113,6 +141,13 @@ pub struct TrainOptions {
     /// The start protection of the training's co-design runs from a prediction (none by
     /// default: training explores the morphology; the `task2morph` method protects its start).
     pub start: StartProtection,
+    /// Which results enter the experience buffer.
+    #[serde(default)]
+    pub admission: AdmissionRule,
+    /// After the last task, this many epochs of minibatch SGD over the experience buffer
+    /// (0: none, the paper's online rule alone).
+    #[serde(default)]
+    pub consolidate_epochs: usize,
 }
 
 impl TrainOptions {
@@ -133,12 +168,23 @@ impl TrainOptions {
             envelope_lr: 0.05,
             max_iter: default_max_iter(scenario),
             start: StartProtection::none(),
+            admission: AdmissionRule::Scenario,
+            consolidate_epochs: 0,
         }
     }
 
     /// The scenario.
     pub fn scenario(&self) -> Result<Scenario, TrainError> {
         Ok(Scenario::from_name(&self.scenario)?)
+    }
+
+    /// The admission threshold in force on the scenario's task term.
+    pub fn admission_threshold(&self) -> Result<f64, TrainError> {
+        Ok(match self.admission {
+            AdmissionRule::Scenario => self.scenario()?.admission().1,
+            AdmissionRule::All => f64::INFINITY,
+            AdmissionRule::Threshold(t) => t,
+        })
     }
 
     /// Checks every setting; the message names the setting.
@@ -169,6 +215,13 @@ impl TrainOptions {
         }
         if self.max_iter == 0 {
             return bad("--max-iter must be at least 1".into());
+        }
+        if let AdmissionRule::Threshold(t) = self.admission
+            && !(t.is_finite() && t >= 0.0)
+        {
+            return bad(format!(
+                "--admission = {t} must be a finite number >= 0 (or `all`, or `scenario`)"
+            ));
         }
         if self.start.morph_scale <= 0.0 {
             return bad("morph scale must be positive".into());

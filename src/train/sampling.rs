@@ -70,7 +70,7 @@ pub fn draw_rng(seed: u64, index: usize, k: u64) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(derive_seed(
         seed,
         TaskStream::Train,
-        0x100 + k,
+        0x100u64.wrapping_add(k),
         index as u64,
     ))
 }
