@@ -9,7 +9,8 @@ use std::time::{Duration, Instant};
 
 use task2morph::task::Scenario;
 use task2morph::train::{
-    AdmissionRule, TaskStream, TrainOptions, Trainer, UpdateMode, load_checkpoint, sample_task, save_checkpoint,
+    AdmissionRule, TaskStream, TrainOptions, Trainer, UpdateMode, load_checkpoint, sample_task,
+    save_checkpoint,
 };
 
 fn tmp(name: &str) -> PathBuf {
@@ -227,7 +228,11 @@ fn consolidation_fits_the_buffer_and_is_reproducible() {
     let before = mse(&trained);
     let mut zero = trained.clone();
     assert!((zero.consolidate().unwrap().unwrap() - before).abs() < 1e-15);
-    assert_eq!(zero.net.to_json(), trained.net.to_json(), "0 epochs: unchanged");
+    assert_eq!(
+        zero.net.to_json(),
+        trained.net.to_json(),
+        "0 epochs: unchanged"
+    );
     let mut a = trained.clone();
     a.options.consolidate_epochs = 200;
     let after = a.consolidate().unwrap().unwrap();

@@ -10,8 +10,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::task::Scenario;
 use crate::train::{
-    AdmissionRule, StartProtection, TrainOptions, Trainer, UpdateMode, load_checkpoint, save_checkpoint,
-    write_training_log,
+    AdmissionRule, StartProtection, TrainOptions, Trainer, UpdateMode, load_checkpoint,
+    save_checkpoint, write_training_log,
 };
 
 /// Arguments of `train`.
@@ -59,7 +59,7 @@ pub struct TrainArgs {
     /// Hidden layer sizes, comma separated.
     #[arg(long, value_delimiter = ',')]
     pub hidden: Option<Vec<usize>>,
-    /// L-BFGS-B iteration cap per task (default: 500 reach, 100 flip and rotate).
+    /// L-BFGS-B iteration cap per task (default: 100, every scenario).
     #[arg(long)]
     pub max_iter: Option<usize>,
     /// SGD learning rate of the envelope steps.
@@ -75,7 +75,8 @@ pub struct TrainArgs {
     /// a threshold number on the scenario's task term.
     #[arg(long, allow_hyphen_values = true)]
     pub admission: Option<String>,
-    /// After the last task, this many epochs of minibatch SGD over the experience buffer.
+    /// After the last task, this many epochs of minibatch SGD over the experience buffer
+    /// (default: 100 for rotate-plank, 0 otherwise).
     #[arg(long)]
     pub consolidate: Option<usize>,
     /// No progress bar.

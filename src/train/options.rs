@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::error::TrainError;
-use crate::task::{Scenario, default_max_iter};
+use crate::task::Scenario;
 
 /// How the network learns from a task.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -45,6 +45,24 @@ impl std::str::FromStr for UpdateMode {
                 "unknown update mode {s:?} (known: regress, envelope, both)"
             ))),
         }
+    }
+}
+
+/// The L-BFGS-B iteration cap of a training task's co-design, every scenario (the runs of
+/// `design` and `experiment` use [`crate::task::default_max_iter`]: 500 for Finger Reach). A
+/// training run only makes regression targets; on 50 Finger Reach validation tasks a mapping
+/// trained at 500 iterations beat DiffHand-F on 62–64% against 80% at 100 (README "Task2Morph").
+pub const TRAIN_MAX_ITER: usize = 100;
+
+/// The consolidation passes of a training run by default (measured on validation tasks, test
+/// stream of seed 1; README "Task2Morph"): Rotate Plank 100 (DiffHand-F beaten on 68% of 50
+/// tasks against 56% without; 20 passes 60%, 400 64%, 1000 52%); none for Flip Box (its co-design
+/// from the prediction beat DiffHand on 52% of 60 tasks against 62% without) and Finger Reach
+/// (nothing is admitted under its threshold).
+pub fn default_consolidate_epochs(scenario: Scenario) -> usize {
+    match scenario {
+        Scenario::RotatePlank => 100,
+        _ => 0,
     }
 }
 
@@ -166,10 +184,10 @@ impl TrainOptions {
             capacity: 100,
             update: UpdateMode::Regress,
             envelope_lr: 0.05,
-            max_iter: default_max_iter(scenario),
+            max_iter: TRAIN_MAX_ITER,
             start: StartProtection::none(),
             admission: AdmissionRule::Scenario,
-            consolidate_epochs: 0,
+            consolidate_epochs: default_consolidate_epochs(scenario),
         }
     }
 
