@@ -164,7 +164,14 @@ fn design_run_round_trips_through_rrd() {
         .collect();
     assert_eq!(lib_names.len(), num_bodies);
     for k in &lib_names {
-        assert_eq!(get(k).0, EPISODES as usize);
+        // a mesh is sent again only when P moved its vertices (P = 1 + 0.05 e moves the
+        // phalanges and the tip, not the palm).
+        let rows = get(k).0;
+        if k.ends_with("tip") || k.ends_with("phalanx") {
+            assert_eq!(rows, EPISODES as usize, "{k}");
+        } else {
+            assert!((1..=EPISODES as usize).contains(&rows), "{k}: {rows}");
+        }
         // Deformation keeps the triangles: they are sent with the first episode only.
         assert_eq!(get(k).3, 1, "{k}: triangle indices sent {} times", get(k).3);
     }
@@ -208,5 +215,98 @@ fn design_run_round_trips_through_rrd() {
     assert!(msgs > 2);
     assert_eq!(kinds.into_iter().collect::<Vec<_>>(), vec!["Blueprint"]);
 
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+// Per entity path: mesh messages (rows with vertex positions) and vertices sent in them.
+fn mesh_vertices(path: &std::path::Path) -> BTreeMap<String, (usize, usize)> {
+    let file = std::fs::File::open(path).expect("open rrd");
+    let mut out: BTreeMap<String, (usize, usize)> = BTreeMap::new();
+    for msg in re_log_encoding::DecoderApp::decode_lazy(BufReader::new(file)) {
+        if let LogMsg::ArrowMsg(_, arrow) = &msg.expect("decode message") {
+            let chunk = Chunk::from_arrow_msg(arrow).expect("chunk from arrow");
+            for column in chunk.components().0.values() {
+                if column
+                    .descriptor
+                    .component
+                    .as_str()
+                    .contains("vertex_positions")
+                {
+                    let e = out
+                        .entry(
+                            chunk
+                                .entity_path()
+                                .to_string()
+                                .trim_start_matches('/')
+                                .into(),
+                        )
+                        .or_default();
+                    e.0 += column.list_array.len() - column.list_array.null_count();
+                    e.1 += column.list_array.values().len();
+                }
+            }
+        }
+    }
+    out
+}
+
+// The README's `design --save` command, capped at a few iterations: the recording holds
+// decimated display meshes (at most a third of each body's vertices), sends a mesh only when the
+// design moved it, and stays small.
+#[test]
+fn a_design_recording_holds_display_meshes_and_stays_small() {
+    let dir = std::env::temp_dir().join(format!("task2morph_rrd_size_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let rrd = dir.join("run.rrd");
+    let out = dir.join("result.json");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_task2morph"))
+        .args([
+            "design",
+            "--scenario",
+            "flip-box",
+            "--task",
+            "15,0,5,5,5",
+            "--method",
+            "diffhand",
+            "--max-iter",
+            "8",
+            "--quiet",
+            "--no-report",
+            "--out",
+        ])
+        .arg(&out)
+        .arg("--save")
+        .arg(&rrd)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let result: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let episodes = result["episodes"].as_u64().unwrap() as usize;
+    assert!(episodes >= 8, "{episodes} episodes");
+
+    let lib = ComponentLibrary::default_library().unwrap();
+    let geometry = finger_geometry(&[1.0; 9], lib, &DesignBounds::default()).unwrap();
+    let sent = mesh_vertices(&rrd);
+    for (i, body) in geometry.bodies.iter().enumerate() {
+        let path = paths::finger_mesh(i, body.spec.component);
+        let (messages, vertices) = sent[&path];
+        assert!(messages >= 1, "{path}: no mesh");
+        // fewer mesh messages than episodes: only new bests that moved the design send one.
+        assert!(
+            messages < episodes,
+            "{path}: {messages} meshes for {episodes} episodes"
+        );
+        let per_message = vertices as f64 / messages as f64;
+        let full = body.mesh.positions.len() as f64;
+        assert!(
+            per_message <= full / 3.0,
+            "{path}: {per_message} vertices per mesh, the full mesh has {full}"
+        );
+    }
+    // 2.3 MB when written (12 episodes, two best rollouts; the 100-iteration run is 11.4 MB):
+    // a short run is mostly the first meshes with their triangles and the rollouts.
+    let bytes = std::fs::metadata(&rrd).unwrap().len();
+    assert!(bytes <= 3_000_000, "{bytes} bytes for {episodes} episodes");
     std::fs::remove_dir_all(&dir).ok();
 }

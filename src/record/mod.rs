@@ -10,6 +10,7 @@
 //! layout is [`layout::default_blueprint`] (also written to `layouts/task2morph.rbl`).
 
 pub mod convert;
+pub mod display_mesh;
 pub mod episode;
 pub mod error;
 pub mod from_sim;

@@ -5,11 +5,12 @@ use std::path::Path;
 
 use rerun::RecordingStream;
 
-use crate::morph::FingerGeometry;
+use crate::morph::{FingerGeometry, TriMesh};
 
 use super::convert::{
     box_strips, cage_strips, f32x3, mesh3d, points_f32, rotation_columns, vertex_normals,
 };
+use super::display_mesh::{DISPLAY_VERTEX_FRACTION, DisplayMesh};
 use super::paths::{self, EPISODE_TIMELINE, SIM_TIME_TIMELINE};
 use super::{APP_ID, EpisodeEntry, Pose, RecordError, RolloutRecord, Sink, layout};
 
@@ -17,8 +18,12 @@ use super::{APP_ID, EpisodeEntry, Pose, RecordError, RolloutRecord, Sink, layout
 const FINGER_RGB: [u8; 3] = [200, 160, 110];
 /// Colour of object boxes.
 const OBJECT_RGB: [u8; 3] = [90, 140, 220];
-/// Maximum number of fingertip trail updates per rollout (bounds the logged data).
-const MAX_TRAIL_UPDATES: usize = 200;
+/// Maximum number of fingertip trail updates per rollout (each resends the trail so far, so the
+/// trail's bytes grow with the square of this).
+const MAX_TRAIL_UPDATES: usize = 30;
+/// A mesh update is sent only when some display vertex moved by more than this (scene units,
+/// cm) since the mesh was last sent.
+pub const MESH_TOLERANCE: f32 = 0.02;
 /// Half side length of the drawn ground square.
 const GROUND_HALF: f64 = 40.0;
 
@@ -30,9 +35,12 @@ pub struct Recorder {
     named_terms: HashSet<String>,
     /// Number of morphology parameters whose series names have been logged.
     named_params: usize,
-    /// Per finger mesh path: the triangle count logged with its topology (later episodes send
-    /// only vertex positions and normals while it stays the same).
-    mesh_topology: HashMap<String, usize>,
+    /// Per mesh path: its decimated display mesh (the triangles are sent once; later updates
+    /// send only vertex positions and normals while the full mesh's triangles stay the same)
+    /// and the display positions last sent.
+    meshes: HashMap<String, (DisplayMesh, Vec<[f32; 3]>)>,
+    /// Mesh messages logged (full meshes and vertex updates).
+    mesh_messages: usize,
 }
 
 impl Recorder {
@@ -80,8 +88,58 @@ impl Recorder {
             rec,
             named_terms: HashSet::new(),
             named_params: 0,
-            mesh_topology: HashMap::new(),
+            meshes: HashMap::new(),
+            mesh_messages: 0,
         }
+    }
+
+    /// Mesh messages logged so far (a full display mesh or a vertex update each).
+    pub fn mesh_messages(&self) -> usize {
+        self.mesh_messages
+    }
+
+    // send the display mesh of `mesh` at `path`: the triangles the first time, then vertex
+    // updates when some vertex moved by more than MESH_TOLERANCE.
+    /// Logs `mesh` at `path` as its decimated display mesh ([`DisplayMesh`]): with its
+    /// triangles the first time (or when its topology changed), then only the moved vertex
+    /// positions and normals, and nothing when no display vertex moved by more than
+    /// [`MESH_TOLERANCE`].
+    pub fn log_mesh(&mut self, path: &str, mesh: &TriMesh) -> Result<(), RecordError> {
+        let known = self
+            .meshes
+            .get(path)
+            .filter(|(d, _)| d.source_triangles == mesh.triangles.len());
+        match known {
+            Some((display, last)) => {
+                let small = display.apply(mesh);
+                let positions = points_f32(&small.positions);
+                let moved = positions
+                    .iter()
+                    .zip(last)
+                    .any(|(p, q)| (0..3).any(|k| (p[k] - q[k]).abs() > MESH_TOLERANCE));
+                if !moved {
+                    return Ok(());
+                }
+                self.rec.log(
+                    path,
+                    &rerun::Mesh3D::update_fields()
+                        .with_vertex_positions(positions.clone())
+                        .with_vertex_normals(vertex_normals(&small)),
+                )?;
+                if let Some(entry) = self.meshes.get_mut(path) {
+                    entry.1 = positions;
+                }
+            }
+            None => {
+                let display = DisplayMesh::new(mesh, DISPLAY_VERTEX_FRACTION);
+                let small = display.apply(mesh);
+                self.rec.log(path, &mesh3d(&small, FINGER_RGB))?;
+                self.meshes
+                    .insert(path.to_string(), (display, points_f32(&small.positions)));
+            }
+        }
+        self.mesh_messages += 1;
+        Ok(())
     }
 
     /// The underlying Rerun stream.
@@ -134,32 +192,19 @@ impl Recorder {
         Ok(())
     }
 
-    /// Logs the deformed finger meshes of `geometry` (finger frame) at `episode`. After the first
-    /// call only the vertex positions and normals are sent (deformation keeps the triangles).
+    /// Logs the deformed finger meshes of `geometry` (finger frame) at `episode`, decimated for
+    /// display (see [`Recorder::log_mesh`]: the triangles once, then moved vertices only).
     pub fn log_finger_meshes(
         &mut self,
         episode: u64,
         geometry: &FingerGeometry,
     ) -> Result<(), RecordError> {
-        let rec = &self.rec;
-        rec.disable_timeline(SIM_TIME_TIMELINE);
-        rec.set_time_sequence(EPISODE_TIMELINE, episode as i64);
+        self.rec.disable_timeline(SIM_TIME_TIMELINE);
+        self.rec.set_time_sequence(EPISODE_TIMELINE, episode as i64);
         for (i, body) in geometry.bodies.iter().enumerate() {
             let mesh = body.mesh_in_finger_frame();
             let path = paths::finger_mesh(i, body.spec.component);
-            // Deformation keeps a component's triangles: after the first episode only the
-            // vertices change, which halves what each update sends.
-            if self.mesh_topology.get(&path) == Some(&mesh.triangles.len()) {
-                rec.log(
-                    path.as_str(),
-                    &rerun::Mesh3D::update_fields()
-                        .with_vertex_positions(points_f32(&mesh.positions))
-                        .with_vertex_normals(vertex_normals(&mesh)),
-                )?;
-            } else {
-                rec.log(path.as_str(), &mesh3d(&mesh, FINGER_RGB))?;
-                self.mesh_topology.insert(path, mesh.triangles.len());
-            }
+            self.log_mesh(&path, &mesh)?;
         }
         Ok(())
     }
@@ -258,24 +303,15 @@ impl Recorder {
 
     /// Logs the per-rollout shapes at the current time: link and object visuals, targets, ground.
     fn log_scene_shapes(&mut self, rollout: &RolloutRecord) -> Result<(), RecordError> {
-        let rec = &self.rec;
         for (i, link) in rollout.links.iter().enumerate() {
             let base = paths::link(i, &link.name);
             if let Some(mesh) = &link.mesh {
-                let path = format!("{base}/mesh");
-                // as for the finger design: the triangles go with the first rollout only.
-                if self.mesh_topology.get(&path) == Some(&mesh.triangles.len()) {
-                    rec.log(
-                        path.as_str(),
-                        &rerun::Mesh3D::update_fields()
-                            .with_vertex_positions(points_f32(&mesh.positions))
-                            .with_vertex_normals(vertex_normals(mesh)),
-                    )?;
-                } else {
-                    rec.log(path.as_str(), &mesh3d(mesh, FINGER_RGB))?;
-                    self.mesh_topology.insert(path, mesh.triangles.len());
-                }
-            } else if let Some(size) = link.box_size {
+                // as for the finger design: decimated, the triangles with the first rollout
+                // only, vertices when the design moved them.
+                self.log_mesh(&format!("{base}/mesh"), mesh)?;
+            }
+            let rec = &self.rec;
+            if let (None, Some(size)) = (&link.mesh, link.box_size) {
                 rec.log(
                     format!("{base}/box"),
                     &rerun::LineStrips3D::new(box_strips(size)).with_radii([0.04]),
@@ -288,6 +324,7 @@ impl Recorder {
                 )?;
             }
         }
+        let rec = &self.rec;
         for (i, obj) in rollout.objects.iter().enumerate() {
             let s = obj.size.map(|x| x as f32);
             rec.log(

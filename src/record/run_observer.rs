@@ -18,12 +18,13 @@ pub struct RunRecorder {
     /// Log the best rollout at most once per this many episodes (0 = on every improvement).
     pub best_interval: usize,
     /// Wait for the sink to take everything logged so far once per this many episodes (0 =
-    /// never), so that a sink slower than the run (an `.rrd` file: ~0.5 MB of meshes per episode)
+    /// never), so that a sink slower than the run (an `.rrd` file)
     /// holds at most this many episodes in memory.
     pub flush_interval: usize,
     /// Log the finger meshes on a new best only once its P differs from the last logged meshes'
     /// by at least this much in some parameter (0 = on every new best). Cages and P are logged
-    /// every episode; the meshes are what makes a recording large (~0.7 MB each).
+    /// every episode; the meshes are what makes a recording large (~0.2 MB per decimated
+    /// finger).
     pub mesh_step: f64,
     last_best: Option<usize>,
     pending_best: Option<(usize, Vec<f64>, [f64; 9])>,
