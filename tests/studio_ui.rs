@@ -424,3 +424,266 @@ fn a_worker_error_shows_a_message_and_the_studio_goes_on() {
     h.run_steps(20);
     assert_eq!(h.state().design()[8], 1.5);
 }
+
+// eframe's storage, in memory.
+#[derive(Default)]
+struct MemoryStorage(std::collections::HashMap<String, String>);
+
+impl eframe::Storage for MemoryStorage {
+    fn get_string(&self, key: &str) -> Option<String> {
+        self.0.get(key).cloned()
+    }
+    fn set_string(&mut self, key: &str, value: String) {
+        self.0.insert(key.to_string(), value);
+    }
+    fn remove_string(&mut self, key: &str) {
+        self.0.remove(key);
+    }
+    fn flush(&mut self) {}
+}
+
+#[test]
+fn the_studio_remembers_scenario_task_and_view_between_launches() {
+    use task2morph::studio::StudioMemory;
+    let mut h = harness();
+    h.get_by_label("Rotate Plank").click();
+    h.run();
+    h.get_by_role_and_label(Role::Slider, "stake x")
+        .set_value_accesskit(20.0);
+    h.run();
+    h.state_mut().viewport_mut().camera_mut().orbit(40.0, -10.0);
+    h.state_mut().viewport_mut().camera_mut().zoom(50.0);
+    h.run();
+    let features = h.state().features().to_vec();
+    let cam = *h.state().viewport().camera();
+    // what eframe does on exit: App::save into its storage.
+    let mut storage = MemoryStorage::default();
+    eframe::App::save(h.state_mut(), &mut storage);
+    let memory = StudioMemory::from_storage(Some(&storage));
+    assert_eq!(memory, h.state().memory());
+    assert_eq!(StudioMemory::from_ron(&memory.to_ron()), memory);
+    // the next launch.
+    let mut h2 = Harness::builder()
+        .with_size(egui::vec2(1200.0, 800.0))
+        .build_eframe(move |_cc| StudioApp::with_memory(&memory).unwrap());
+    h2.run();
+    let app = h2.state();
+    assert_eq!(app.scenario(), Scenario::RotatePlank);
+    assert_eq!(app.features(), &features[..]);
+    assert_eq!(features[0], 20.0);
+    let (expected, _) = Predictor::new().predict(Scenario::RotatePlank, &features, app.bounds());
+    assert_eq!(app.design(), &expected);
+    let cam2 = app.viewport().camera();
+    assert_eq!(
+        (cam2.yaw, cam2.pitch, cam2.distance),
+        (cam.yaw, cam.pitch, cam.distance)
+    );
+    let _ = h2.get_by_role_and_label(Role::Slider, "stake y");
+}
+
+#[test]
+fn stored_state_that_makes_no_sense_falls_back_to_the_defaults() {
+    use task2morph::studio::StudioMemory;
+    assert_eq!(
+        StudioMemory::from_ron("(scenario: 3, garbage"),
+        StudioMemory::default()
+    );
+    assert_eq!(StudioMemory::from_storage(None), StudioMemory::default());
+    let fresh = StudioApp::new().unwrap();
+    let mut memory = StudioMemory {
+        scenario: "juggle-eggs".into(),
+        view: Some([f32::NAN, 0.3, -5.0]),
+        ..Default::default()
+    };
+    memory
+        .tasks
+        .insert("flip-box".into(), vec![f64::NAN, 0.0, 5.0, 5.0, 5.0]);
+    memory
+        .tasks
+        .insert("rotate-plank".into(), vec![1000.0, 0.0]);
+    memory.tasks.insert("finger-reach".into(), vec![1.0, 2.0]);
+    // through RON too: NaN and out-of-range values survive the text and are refused after it.
+    let memory = StudioMemory::from_ron(&memory.to_ron());
+    let app = StudioApp::with_memory(&memory).unwrap();
+    assert_eq!(app.scenario(), Scenario::FlipBox);
+    assert_eq!(app.features(), &Scenario::FlipBox.default_task()[..]);
+    assert_eq!(app.viewport().camera(), fresh.viewport().camera());
+    let mut app = app;
+    app.set_scenario(Scenario::RotatePlank).unwrap();
+    assert_eq!(app.features(), &Scenario::RotatePlank.default_task()[..]);
+    app.set_scenario(Scenario::FingerReach).unwrap();
+    assert_eq!(app.features(), &Scenario::FingerReach.default_task()[..]);
+}
+
+// press at `from`, move in steps to `to` and let go.
+fn drag(h: &mut Harness<'static, StudioApp>, from: egui::Pos2, to: egui::Pos2) {
+    h.hover_at(from);
+    h.run();
+    h.drag_at(from);
+    h.run();
+    for k in 1..=6 {
+        h.hover_at(from + (to - from) * (k as f32 / 6.0));
+        h.run();
+    }
+    h.drop_at(to);
+    h.run();
+}
+
+#[test]
+fn dragging_the_box_and_its_face_handle_changes_the_task_and_the_prediction_follows() {
+    use task2morph::studio::task_handles::{HandleAction, HandleShape};
+    let mut h = harness();
+    assert_eq!(h.state().scenario(), Scenario::FlipBox);
+    let f0 = h.state().features().to_vec();
+    let cam0 = *h.state().viewport().camera();
+    let at = |app: &StudioApp, want: &dyn Fn(&HandleShape, &HandleAction) -> bool| {
+        let i = app
+            .task_handles()
+            .iter()
+            .position(|t| want(&t.shape, &t.action))
+            .expect("handle");
+        let p = app.last_frame_stats().task_handles[i];
+        egui::pos2(p[0], p[1])
+    };
+    // the box: drag it along the screen image of +x.
+    let from = at(h.state(), &|s, _| matches!(s, HandleShape::Box(_)));
+    let x = screen_x_axis(h.state());
+    drag(&mut h, from, from + egui::vec2(60.0 * x[0], 60.0 * x[1]));
+    let app = h.state();
+    let f1 = app.features().to_vec();
+    assert!(f1[0] > f0[0] + 1.0, "hinge x {} -> {}", f0[0], f1[0]);
+    assert!(
+        (f1[1] - f0[1]).abs() < 0.5 * (f1[0] - f0[0]),
+        "{f0:?} -> {f1:?}"
+    );
+    assert_eq!(&f1[2..], &f0[2..], "moving keeps the size");
+    let (expected, _) = Predictor::new().predict(Scenario::FlipBox, &f1, app.bounds());
+    assert_eq!(app.design(), &expected, "the design is the prediction");
+    let cam1 = app.viewport().camera();
+    assert_eq!(
+        (cam1.yaw, cam1.pitch),
+        (cam0.yaw, cam0.pitch),
+        "grabbing the box does not orbit"
+    );
+    // the +x face handle: the box grows along x, its hinge stays.
+    let from = at(app, &|_, a| {
+        matches!(a, HandleAction::Resize { feature: 2, .. })
+    });
+    drag(&mut h, from, from + egui::vec2(30.0 * x[0], 30.0 * x[1]));
+    let f2 = h.state().features().to_vec();
+    assert!(f2[2] > f1[2] + 0.5, "size along x {} -> {}", f1[2], f2[2]);
+    assert_eq!(&f2[..2], &f1[..2]);
+    let _ = h.get_by_role_and_label(Role::Slider, "box size along x");
+    // the slider moves the box back: the handles follow the task.
+    h.get_by_role_and_label(Role::Slider, "box hinge x")
+        .set_value_accesskit(f0[0]);
+    h.run();
+    let back = at(h.state(), &|s, _| matches!(s, HandleShape::Box(_)));
+    assert!((back - from).length() > 10.0);
+}
+
+#[test]
+fn the_mapping_view_shows_each_predicted_p_along_the_chosen_feature() {
+    let mut h = harness();
+    h.get_by_label("Mapping").click();
+    h.run();
+    let _ = h.get_by_label("Predicted P along box hinge x");
+    // pick "box height" in the feature picker (the option, not the task slider).
+    let before: Vec<_> = h.get_all_by_label("box height").map(|n| n.rect()).collect();
+    h.get_by_role_and_label(Role::ComboBox, "mapping feature")
+        .click();
+    h.run();
+    let option = h
+        .get_all_by_label("box height")
+        .find(|n| !before.contains(&n.rect()))
+        .expect("the picker's option");
+    option.click();
+    h.run();
+    assert_eq!(h.state().mapping_feature(), 4);
+    let _ = h.get_by_label("Predicted P along box height");
+    let _ = h.get_by_label_contains("c = 5.0 cm (marked)");
+    let task = h.state().features().to_vec();
+    let sweep = h
+        .state_mut()
+        .mapping_sweep()
+        .expect("a bundled Flip Box model");
+    assert_eq!(sweep.feature, 4);
+    assert_eq!(sweep.values.len(), task2morph::studio::app::MAPPING_POINTS);
+    let (lo, hi) = Scenario::FlipBox.features()[4].range;
+    assert_eq!((sweep.values[0], *sweep.values.last().unwrap()), (lo, hi));
+    // each point is the network's prediction with only the swept feature changed.
+    let net = task2morph::net::bundled_model(Scenario::FlipBox)
+        .unwrap()
+        .unwrap();
+    for (v, m) in sweep.values.iter().zip(&sweep.morphs).step_by(10) {
+        let mut f = task.clone();
+        f[4] = *v;
+        assert_eq!(&net.predict(&f).unwrap(), m);
+    }
+    // the nine components do not all stay flat along the box height.
+    let spread = (0..9)
+        .map(|k| {
+            let col = sweep.morphs.iter().map(|m| m[k]);
+            col.clone().fold(f64::MIN, f64::max) - col.fold(f64::MAX, f64::min)
+        })
+        .fold(0.0, f64::max);
+    assert!(spread > 1e-3, "spread {spread}");
+}
+
+#[test]
+fn compare_runs_task2morph_and_diffhand_side_by_side_and_cancel_stops_both() {
+    let mut h = harness();
+    h.get_by_label("Finger Reach").click();
+    h.run();
+    h.get_by_label("Compare").click();
+    h.run();
+    h.state_mut().settings_mut().max_iter = 2;
+    h.get_by_role_and_label(Role::Button, "Start compare")
+        .click();
+    h.step();
+    assert!(h.state().compare().unwrap().is_running());
+    step_until(&mut h, "the comparison", |a| {
+        !a.compare().unwrap().is_running()
+    });
+    h.run_steps(3);
+    let c = h.state().compare().unwrap();
+    for (_, p) in &c.runs {
+        assert!(matches!(p.status, RunStatus::Finished(_)), "{:?}", p.status);
+        assert!(p.points.len() >= 2, "{} points", p.points.len());
+    }
+    // the two arms start from different designs: the prediction and P = 1.
+    assert_ne!(c.runs[0].1.points[0].morph, c.runs[1].1.points[0].morph);
+    assert_eq!(c.runs[1].1.points[0].morph, [1.0; 9]);
+    let [a, b] = c.best_losses().map(Option::unwrap);
+    let verdict = if a < b {
+        "task2morph ends lower"
+    } else if b < a {
+        "diffhand ends lower"
+    } else {
+        "both end at"
+    };
+    let _ = h.get_by_label_contains(verdict);
+    let _ = h.get_by_label("Best loss per episode: task2morph vs diffhand");
+    // Cancel stops both arms of a long comparison.
+    h.state_mut().settings_mut().max_iter = 1000;
+    h.get_by_role_and_label(Role::Button, "Start compare")
+        .click();
+    h.step();
+    assert!(h.state().compare().unwrap().is_running());
+    step_until(&mut h, "episodes of both arms", |a| {
+        a.compare()
+            .unwrap()
+            .runs
+            .iter()
+            .all(|(_, p)| !p.points.is_empty())
+    });
+    h.get_by_role_and_label(Role::Button, "Cancel compare")
+        .click();
+    step_until(&mut h, "the cancel", |a| !a.compare().unwrap().is_running());
+    for (_, p) in &h.state().compare().unwrap().runs {
+        match &p.status {
+            RunStatus::Finished(m) => assert!(m.starts_with("cancelled"), "{m}"),
+            other => panic!("{other:?}"),
+        }
+    }
+}

@@ -5,13 +5,16 @@ use std::collections::HashMap;
 use std::time::Instant;
 
 use super::StudioError;
+use super::compare::Compare;
 use super::panels::{
-    FineTuneSettings, design_panel_ui, fine_tune_panel_ui, plots_panel_ui, task_panel_ui,
+    FineTuneSettings, compare_panel_ui, design_panel_ui, fine_tune_panel_ui, mapping_panel_ui,
+    plots_panel_ui, task_panel_ui,
 };
 use super::playback::{Playback, Player};
 use super::prediction::{PredictionSource, Predictor};
 use super::run_progress::{RunProgress, RunStatus};
 use super::scene_view::{FingerParts, Overlay, SceneView, Stage};
+use super::task_handles::{TaskDrag, TaskHandle, task_handles};
 use super::viewport::{FrameStats, Viewport};
 use super::worker::{FineTune, FineTuneRequest, StartFrom, WorkerEvent};
 use crate::morph::design::NUM_PARAMS;
@@ -35,6 +38,35 @@ pub const PAUSE: &str = "Pause";
 /// Accessible label of the sim time slider.
 pub const SIM_TIME: &str = "sim time";
 
+/// Number of feature values a mapping sweep predicts at.
+pub const MAPPING_POINTS: usize = 61;
+
+/// What the right panel shows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum RightView {
+    /// The fine-tune's loss and morphology plots.
+    #[default]
+    Plots,
+    /// The task-to-morphology mapping along one feature.
+    Mapping,
+    /// task2morph vs diffhand on the current task.
+    Compare,
+}
+
+impl RightView {
+    /// All views, in tab order.
+    pub const ALL: [RightView; 3] = [RightView::Plots, RightView::Mapping, RightView::Compare];
+
+    /// The tab's label (also its accessible name).
+    pub fn label(self) -> &'static str {
+        match self {
+            RightView::Plots => "Plots",
+            RightView::Mapping => "Mapping",
+            RightView::Compare => "Compare",
+        }
+    }
+}
+
 /// What the studio remembers between launches.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default)]
@@ -47,6 +79,35 @@ pub struct StudioMemory {
     pub fine_tune: FineTuneSettings,
     /// Camera yaw, pitch and distance.
     pub view: Option<[f32; 3]>,
+    /// What the right panel shows.
+    pub right_view: RightView,
+    /// The feature the mapping view sweeps.
+    pub mapping_feature: usize,
+}
+
+impl StudioMemory {
+    /// The key the memory is stored under in eframe's storage.
+    pub const KEY: &'static str = eframe::APP_KEY;
+
+    /// The memory as RON text (what eframe's storage keeps).
+    pub fn to_ron(&self) -> String {
+        ron::to_string(self).unwrap_or_default()
+    }
+
+    // parse stored text; anything unreadable is the default memory.
+    /// The memory stored as `text` ([`StudioMemory::to_ron`]); unreadable text gives the
+    /// defaults (values that parse but make no sense are checked by [`StudioApp::with_memory`]).
+    pub fn from_ron(text: &str) -> Self {
+        ron::from_str(text).unwrap_or_default()
+    }
+
+    /// The memory in eframe's `storage` (the defaults without storage or a stored memory).
+    pub fn from_storage(storage: Option<&dyn eframe::Storage>) -> Self {
+        storage
+            .and_then(|s| s.get_string(Self::KEY))
+            .map(|text| Self::from_ron(&text))
+            .unwrap_or_default()
+    }
 }
 
 impl Default for StudioMemory {
@@ -56,6 +117,8 @@ impl Default for StudioMemory {
             tasks: HashMap::new(),
             fine_tune: FineTuneSettings::default(),
             view: None,
+            right_view: RightView::Plots,
+            mapping_feature: 0,
         }
     }
 }
@@ -100,6 +163,8 @@ pub struct StudioApp {
     stage: Stage,
     rest_poses: Vec<Pose>,
     view: SceneView,
+    handles: Vec<TaskHandle>,
+    drag: Option<TaskDrag>,
     revision: u64,
     viewport: Viewport,
     error: Option<String>,
@@ -115,6 +180,9 @@ pub struct StudioApp {
     playback_step: Option<usize>,
     repaint: Option<egui::Context>,
     notice: Option<String>,
+    right_view: RightView,
+    mapping_feature: usize,
+    compare: Option<Compare>,
 }
 
 impl StudioApp {
@@ -163,6 +231,8 @@ impl StudioApp {
             stage: Stage::default(),
             rest_poses: Vec::new(),
             view: SceneView::default(),
+            handles: Vec::new(),
+            drag: None,
             revision: 0,
             viewport: Viewport::new(&SceneView::default()),
             error: None,
@@ -178,6 +248,9 @@ impl StudioApp {
             playback_step: None,
             repaint: None,
             notice: None,
+            right_view: memory.right_view,
+            mapping_feature: memory.mapping_feature,
+            compare: None,
         };
         app.restage().map_err(StudioError::Task)?;
         app.viewport = Viewport::new(&app.view);
@@ -187,6 +260,8 @@ impl StudioApp {
                 cam.yaw = yaw;
                 cam.pitch = pitch.clamp(-1.55, 1.55);
                 cam.distance = distance;
+                // back inside the zoom range around the framed distance.
+                cam.zoom(0.0);
             }
         }
         Ok(app)
@@ -204,6 +279,8 @@ impl StudioApp {
                 .collect(),
             fine_tune: self.settings.clone(),
             view: Some([cam.yaw, cam.pitch, cam.distance]),
+            right_view: self.right_view,
+            mapping_feature: self.mapping_feature,
         }
     }
 
@@ -290,6 +367,59 @@ impl StudioApp {
     /// The state shown during playback (`None` when the rest pose is shown).
     pub fn playback_step(&self) -> Option<usize> {
         self.playback_step
+    }
+
+    /// What the right panel shows.
+    pub fn right_view(&self) -> RightView {
+        self.right_view
+    }
+
+    /// Shows `view` in the right panel.
+    pub fn set_right_view(&mut self, view: RightView) {
+        self.right_view = view;
+    }
+
+    /// The feature the mapping view sweeps (an index into the scenario's features).
+    pub fn mapping_feature(&self) -> usize {
+        self.mapping_feature
+            .min(self.task.scenario.features().len().saturating_sub(1))
+    }
+
+    // the sweep of the mapping feature at the current task with the scenario's network.
+    /// Each predicted P as the mapping feature sweeps its range ([`MAPPING_POINTS`] values)
+    /// with the other features held at the current task; `None` without a trained model.
+    pub fn mapping_sweep(&mut self) -> Option<crate::experiment::MappingSweep> {
+        let feature = self.mapping_feature();
+        let net = self.predictor.network(self.task.scenario)?;
+        crate::experiment::sweep_feature(net, &self.task.features, feature, MAPPING_POINTS).ok()
+    }
+
+    /// The comparison of task2morph and diffhand, if one was started for this task.
+    pub fn compare(&self) -> Option<&Compare> {
+        self.compare.as_ref()
+    }
+
+    // both arms on the current task: from the predicted P and from P = 1.
+    /// Starts comparing task2morph (from the predicted P) and diffhand (from P = 1) on the
+    /// current task, [`FineTuneSettings::max_iter`] iterations each (cancelling one running).
+    pub fn start_compare(&mut self) {
+        if let Some(c) = &mut self.compare {
+            c.cancel();
+        }
+        self.compare = Some(Compare::start(
+            self.task.scenario,
+            &self.task.features,
+            self.predicted,
+            self.settings.max_iter,
+            self.repaint.clone(),
+        ));
+    }
+
+    /// Cancels both arms of the comparison.
+    pub fn cancel_compare(&mut self) {
+        if let Some(c) = &mut self.compare {
+            c.cancel();
+        }
     }
 
     /// Whether a fine-tune restart is pending (after a task change).
@@ -467,7 +597,37 @@ impl StudioApp {
                 self.playback_step = None;
             }
         }
+        self.handles = task_handles(self.task.scenario, &self.view);
         self.revision += 1;
+    }
+
+    /// The task handles the viewport offers for dragging (see [`task_handles`]).
+    pub fn task_handles(&self) -> &[TaskHandle] {
+        &self.handles
+    }
+
+    // a drag of a task handle: grab, new features along the way (clamped), release.
+    fn apply_viewport(&mut self, out: super::viewport::ViewportOutput) {
+        if let Some((i, at, dir)) = out.grabbed
+            && let Some(h) = self.handles.get(i)
+        {
+            self.drag = Some(TaskDrag::new(*h, at, dir, &self.task.features));
+        }
+        if let (Some(ray), Some(drag)) = (out.drag_ray, &self.drag)
+            && let Some(mut f) = drag.features(&ray)
+        {
+            for (v, feat) in f.iter_mut().zip(self.task.scenario.features()) {
+                *v = v.clamp(feat.range.0, feat.range.1);
+            }
+            if f != self.task.features
+                && let Err(e) = self.set_features(&f)
+            {
+                self.error = Some(e.to_string());
+            }
+        }
+        if out.released {
+            self.drag = None;
+        }
     }
 
     // start a fine-tune of the current task from the current design or P = 1.
@@ -636,14 +796,24 @@ impl StudioApp {
             }
             ui.ctx().request_repaint();
         }
+        if let Some(c) = &mut self.compare {
+            c.poll();
+            if c.is_running() {
+                ui.ctx().request_repaint();
+            }
+        }
         egui::Panel::right("plots_panel")
             .resizable(false)
             .exact_size(PLOT_WIDTH)
-            .show(ui, |ui| plots_panel_ui(ui, &self.progress));
+            .show(ui, |ui| self.right_panel_ui(ui));
         egui::Panel::bottom("playback_bar").show(ui, |ui| self.playback_bar_ui(ui));
-        egui::CentralPanel::no_frame().show(ui, |ui| {
-            self.viewport.ui(ui, &self.view, self.revision);
-        });
+        let out = egui::CentralPanel::no_frame()
+            .show(ui, |ui| {
+                self.viewport
+                    .ui(ui, &self.view, self.revision, &self.handles)
+            })
+            .inner;
+        self.apply_viewport(out);
         if self.progress.is_running() {
             ui.ctx().request_repaint();
         }
@@ -731,6 +901,42 @@ impl StudioApp {
         }
     }
 
+    // the tabs and the chosen view: run plots, mapping or compare.
+    fn right_panel_ui(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            for v in RightView::ALL {
+                ui.selectable_value(&mut self.right_view, v, v.label());
+            }
+        });
+        ui.separator();
+        match self.right_view {
+            RightView::Plots => plots_panel_ui(ui, &self.progress),
+            RightView::Mapping => {
+                let sweep = self.mapping_sweep();
+                let message = self.source.message();
+                let mut feature = self.mapping_feature();
+                mapping_panel_ui(
+                    ui,
+                    self.task.scenario,
+                    &self.task.features,
+                    &mut feature,
+                    sweep.as_ref(),
+                    &message,
+                );
+                self.mapping_feature = feature;
+            }
+            RightView::Compare => {
+                let out = compare_panel_ui(ui, self.compare.as_ref(), self.settings.max_iter);
+                if out.start {
+                    self.start_compare();
+                }
+                if out.cancel {
+                    self.cancel_compare();
+                }
+            }
+        }
+    }
+
     // play/pause, the sim time slider and the playback toggle.
     fn playback_bar_ui(&mut self, ui: &mut egui::Ui) {
         let dt = f64::from(ui.input(|i| i.stable_dt)).min(0.1);
@@ -792,5 +998,10 @@ impl eframe::App for StudioApp {
     // one frame of the studio.
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.show(ui);
+    }
+
+    // remember scenario, tasks, settings and view (eframe keeps the window itself).
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        storage.set_string(StudioMemory::KEY, self.memory().to_ron());
     }
 }

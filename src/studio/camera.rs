@@ -165,6 +165,19 @@ impl Projector {
         normalize([self.eye[0] - p[0], self.eye[1] - p[1], self.eye[2] - p[2]])
     }
 
+    // the eye ray through a screen point (inverse of project).
+    /// The ray from the eye through screen position `pos`.
+    pub fn ray(&self, pos: Pos2) -> super::task_handles::Ray {
+        let (a, b) = (
+            (pos.x - self.centre.x) / self.focal,
+            (self.centre.y - pos.y) / self.focal,
+        );
+        super::task_handles::Ray {
+            origin: self.eye,
+            dir: normalize([0, 1, 2].map(|k| self.forward[k] + a * self.right[k] + b * self.up[k])),
+        }
+    }
+
     // the viewing direction.
     /// The unit viewing direction.
     pub fn forward(&self) -> [f32; 3] {
@@ -224,6 +237,18 @@ mod tests {
         let eye = cam.eye();
         let behind = [2.0 * eye[0], 2.0 * eye[1], 2.0 * eye[2]];
         assert!(cam.project(behind, rect()).is_none());
+    }
+
+    #[test]
+    fn the_ray_through_a_projected_point_passes_through_it() {
+        let cam = OrbitCamera::framing([1.0, 2.0, 3.0], 2.0);
+        let proj = cam.projector(rect());
+        let p = [1.5, 1.0, 3.7];
+        let ray = proj.ray(proj.project(p).unwrap().pos);
+        let d = [0, 1, 2].map(|k| p[k] - ray.origin[k]);
+        let t = dot(d, ray.dir);
+        let q = ray.at(t);
+        assert!((0..3).all(|k| (q[k] - p[k]).abs() < 1e-4), "{q:?} vs {p:?}");
     }
 
     #[test]

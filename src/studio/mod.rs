@@ -11,12 +11,14 @@
 
 pub mod app;
 pub mod camera;
+pub mod compare;
 pub mod error;
 pub mod panels;
 pub mod playback;
 pub mod prediction;
 pub mod run_progress;
 pub mod scene_view;
+pub mod task_handles;
 pub mod viewport;
 pub mod worker;
 
@@ -31,9 +33,10 @@ pub const WINDOW_TITLE: &str = "task2morph studio";
 
 // open the studio in a native window and block until it is closed.
 /// Opens the studio in a native window (glow renderer; works on Mesa llvmpipe) and blocks until
-/// the window is closed.
+/// the window is closed. The studio comes back as it was left (scenario, task features, view,
+/// fine-tune settings and the window: eframe persistence); stored values that no longer make
+/// sense fall back to the defaults.
 pub fn run_native() -> Result<(), StudioError> {
-    let mut app = StudioApp::new()?;
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title(WINDOW_TITLE)
@@ -45,6 +48,8 @@ pub fn run_native() -> Result<(), StudioError> {
         WINDOW_TITLE,
         options,
         Box::new(move |cc| {
+            let memory = StudioMemory::from_storage(cc.storage);
+            let mut app = StudioApp::with_memory(&memory)?;
             app.set_repaint_context(cc.egui_ctx.clone());
             Ok(Box::new(app) as Box<dyn eframe::App>)
         }),

@@ -60,6 +60,11 @@ impl Predictor {
             })
     }
 
+    /// The scenario's network, if a trained model loads (the bundled one unless replaced).
+    pub fn network(&mut self, scenario: Scenario) -> Option<&MorphNet> {
+        self.net(scenario).as_ref().ok()
+    }
+
     // the network's P for (scenario, features), projected onto the bounds; P = 1 without one.
     /// The design for `features` of `scenario`, inside `bounds`, and where it came from.
     pub fn predict(

@@ -177,6 +177,21 @@ pub struct Overlay<'a> {
     pub trail: &'a [[f64; 3]],
 }
 
+/// A drawn box (an object link's cuboid) as posed in this frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PosedBox {
+    /// The model link it belongs to.
+    pub link: usize,
+    /// Centre (world).
+    pub centre: [f32; 3],
+    /// Row-major rotation, box frame to world.
+    pub rotation: [[f32; 3]; 3],
+    /// Half side lengths.
+    pub half: [f32; 3],
+    /// Whether the link is fixed (the stake).
+    pub fixed: bool,
+}
+
 /// The whole scene of one frame in world coordinates, ready to project.
 #[derive(Clone, Debug, Default)]
 pub struct SceneView {
@@ -198,6 +213,10 @@ pub struct SceneView {
     pub lines: Vec<Line3>,
     /// Dots drawn over the shaded meshes (targets, contacts).
     pub dots: Vec<Dot3>,
+    /// The object boxes drawn, as posed.
+    pub boxes: Vec<PosedBox>,
+    /// The reach targets (world).
+    pub targets: Vec<[f32; 3]>,
     /// Centroid of the finger vertices.
     pub finger_centroid: [f32; 3],
     /// Bounds of the finger vertices `(min, max)`.
@@ -224,6 +243,8 @@ impl SceneView {
         self.ground.clear();
         self.lines.clear();
         self.dots.clear();
+        self.boxes.clear();
+        self.targets.clear();
         for (body, pose) in finger.bodies.iter().zip(poses) {
             let (r, t) = pose_f32(pose);
             let base = self.positions.len() as u32;
@@ -253,6 +274,14 @@ impl SceneView {
             if let (Some((size, fixed)), Some(pose)) = (b, poses.get(k)) {
                 let colour = if *fixed { FIXED_COLOUR } else { OBJECT_COLOUR };
                 self.add_box(*size, pose, colour);
+                let (rotation, centre) = pose_f32(pose);
+                self.boxes.push(PosedBox {
+                    link: k,
+                    centre,
+                    rotation,
+                    half: size.map(|s| 0.5 * s as f32),
+                    fixed: *fixed,
+                });
             }
         }
         if let Some((k, pose)) = &stage.ghost
@@ -267,6 +296,7 @@ impl SceneView {
             }
         }
         for t in &stage.targets {
+            self.targets.push(f32x3(*t));
             self.dots.push(Dot3 {
                 at: f32x3(*t),
                 colour: TARGET,

@@ -13,6 +13,7 @@ use egui::{Color32, Pos2, Rect, Sense, Shape, Stroke, epaint::Vertex};
 
 use super::camera::{OrbitCamera, Projected, dot, normalize};
 use super::scene_view::{Line3, SceneView};
+use super::task_handles::{HandleShape, Ray, TaskHandle, pick};
 use crate::morph::cage::{CAGE_FACES, NUM_HANDLES};
 
 /// Label of the button that restores the initial camera.
@@ -34,6 +35,20 @@ const CAGE_EDGE: Color32 = Color32::from_rgba_premultiplied(120, 200, 255, 170);
 const CORNER_HANDLE: Color32 = Color32::from_rgb(255, 210, 80);
 /// Face-centre handle colour.
 const FACE_HANDLE: Color32 = Color32::from_rgb(90, 230, 200);
+
+/// Colour of the task's point handles (box faces, targets).
+const TASK_HANDLE: Color32 = Color32::from_rgb(250, 250, 250);
+
+/// What the designer did to the task handles in the viewport this frame.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ViewportOutput {
+    /// A handle was grabbed: its index, the world point grabbed and the viewing direction.
+    pub grabbed: Option<(usize, [f32; 3], [f32; 3])>,
+    /// The mouse ray while a handle is dragged.
+    pub drag_ray: Option<Ray>,
+    /// The dragged handle was let go.
+    pub released: bool,
+}
 
 /// What the viewport drew in its last frame (for tests and diagnostics).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -58,6 +73,9 @@ pub struct FrameStats {
     pub lines: usize,
     /// The viewport rectangle.
     pub rect: [f32; 4],
+    /// Screen positions of the task handles (a box's centre, a point handle), in the order
+    /// of [`super::task_handles::task_handles`]; `[NaN, NaN]` behind the eye.
+    pub task_handles: Vec<[f32; 2]>,
     /// Times the shaded mesh has been rebuilt (not counting frames served from the cache).
     pub rebuilds: u64,
 }
@@ -88,6 +106,8 @@ pub struct Viewport {
     stats: FrameStats,
     projected: Vec<Option<Projected>>,
     order: Vec<(f32, u32)>,
+    // a task handle is being dragged (drags do not orbit then).
+    grabbing: bool,
 }
 
 impl Viewport {
@@ -102,6 +122,7 @@ impl Viewport {
             stats: FrameStats::default(),
             projected: Vec::new(),
             order: Vec::new(),
+            grabbing: false,
         }
     }
 
@@ -149,14 +170,38 @@ impl Viewport {
         &self.stats
     }
 
-    // allocate the rest of `ui`, handle orbit/zoom/reset and paint the scene of revision `rev`.
-    /// Shows the viewport in the remaining space of `ui`: drag to orbit, scroll to zoom, a
-    /// "Reset view" button. `rev` must change whenever `view` does.
-    pub fn ui(&mut self, ui: &mut egui::Ui, view: &SceneView, rev: u64) {
+    // allocate the rest of `ui`, handle picking, orbit/zoom/reset and paint revision `rev`.
+    /// Shows the viewport in the remaining space of `ui`: a drag that starts on one of
+    /// `handles` drags it (see the returned [`ViewportOutput`]), any other drag orbits, scroll
+    /// zooms, a "Reset view" button. `rev` must change whenever `view` does.
+    pub fn ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        view: &SceneView,
+        rev: u64,
+        handles: &[TaskHandle],
+    ) -> ViewportOutput {
+        let mut out = ViewportOutput::default();
         let (rect, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
+        let proj = self.camera.projector(rect);
+        if response.drag_started() {
+            let origin = ui.input(|i| i.pointer.press_origin());
+            if let Some((i, at)) = origin.and_then(|p| pick(handles, view, &proj, p)) {
+                self.grabbing = true;
+                out.grabbed = Some((i, at, proj.forward()));
+            }
+        }
         if response.dragged() {
-            let d = response.drag_delta();
-            self.camera.orbit(d.x, d.y);
+            if self.grabbing {
+                out.drag_ray = response.interact_pointer_pos().map(|p| proj.ray(p));
+            } else {
+                let d = response.drag_delta();
+                self.camera.orbit(d.x, d.y);
+            }
+        }
+        if self.grabbing && !response.dragged() {
+            self.grabbing = false;
+            out.released = true;
         }
         if response.hovered() {
             let (scroll, pinch) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
@@ -172,6 +217,7 @@ impl Viewport {
             self.rebuild_frame(key, view);
         }
         self.paint(ui, rect);
+        self.paint_task_handles(ui, rect, view, handles);
         // the button goes on top of the painted scene; a reset shows from the next frame on.
         let button_rect =
             Rect::from_min_size(rect.min + egui::vec2(8.0, 8.0), egui::vec2(92.0, 24.0));
@@ -179,6 +225,36 @@ impl Viewport {
             self.reset_view();
             ui.ctx().request_repaint();
         }
+        out
+    }
+
+    // ring the point handles and record every handle's screen position.
+    fn paint_task_handles(
+        &mut self,
+        ui: &egui::Ui,
+        rect: Rect,
+        view: &SceneView,
+        handles: &[TaskHandle],
+    ) {
+        let proj = self.camera.projector(rect);
+        let painter = ui.painter_at(rect);
+        let nan = [f32::NAN; 2];
+        self.stats.task_handles = handles
+            .iter()
+            .map(|h| {
+                let at = match h.shape {
+                    HandleShape::Box(k) => view.boxes.get(k).map(|b| b.centre),
+                    HandleShape::Point { at, .. } => Some(at),
+                };
+                let Some(q) = at.and_then(|p| proj.project(p)) else {
+                    return nan;
+                };
+                if matches!(h.shape, HandleShape::Point { .. }) {
+                    painter.circle_stroke(q.pos, 5.0, Stroke::new(1.5, TASK_HANDLE));
+                }
+                [q.pos.x, q.pos.y]
+            })
+            .collect();
     }
 
     // project, cull, light and depth-sort the scene into a new cached mesh and refresh the stats.
@@ -281,6 +357,7 @@ impl Viewport {
             dots: dots.len(),
             lines: lines.len(),
             rect: [rect.min.x, rect.min.y, rect.max.x, rect.max.y],
+            task_handles: std::mem::take(&mut self.stats.task_handles),
             rebuilds: self.stats.rebuilds + 1,
         };
         self.cache = Some(CachedFrame {
@@ -329,7 +406,7 @@ impl Viewport {
         painter.text(
             rect.left_bottom() + egui::vec2(8.0, -8.0),
             egui::Align2::LEFT_BOTTOM,
-            "drag: orbit · wheel: zoom",
+            "drag an object or a ring: change the task · drag elsewhere: orbit · wheel: zoom",
             egui::FontId::proportional(12.0),
             Color32::from_gray(150),
         );

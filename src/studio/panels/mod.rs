@@ -1,11 +1,15 @@
 //! The studio's side panels, one per file.
 
+pub mod compare_panel;
 pub mod design_panel;
 pub mod fine_tune_panel;
+pub mod mapping_panel;
 pub mod plots_panel;
 pub mod task_panel;
 
+pub use compare_panel::{ComparePanelOutput, compare_panel_ui};
 pub use design_panel::{DesignPanelOutput, design_panel_ui};
 pub use fine_tune_panel::{FineTunePanelOutput, FineTuneSettings, SinkKind, fine_tune_panel_ui};
+pub use mapping_panel::mapping_panel_ui;
 pub use plots_panel::plots_panel_ui;
 pub use task_panel::{TaskPanelOutput, scenario_label, task_panel_ui};

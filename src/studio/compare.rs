@@ -1,0 +1,124 @@
+//! Compare, the paper's claim live: task2morph (co-design from the network's predicted P) and
+//! diffhand (from P = 1) on the same task and the same control start, on two worker threads
+//! side by side, and which design ends lower.
+
+use super::run_progress::{RunProgress, RunStatus};
+use super::worker::{FineTune, FineTuneRequest, StartFrom};
+use crate::task::Scenario;
+
+/// The two arms of a comparison, in plot order.
+pub const ARMS: [&str; 2] = ["task2morph (from the prediction)", "diffhand (from P = 1)"];
+
+/// A comparison of task2morph and diffhand on one task.
+pub struct Compare {
+    /// The task compared on.
+    pub scenario: Scenario,
+    /// Its features.
+    pub features: Vec<f64>,
+    /// Per arm ([`ARMS`] order): its worker while it runs, and its progress.
+    pub runs: [(Option<FineTune>, RunProgress); 2],
+}
+
+impl Compare {
+    // two workers on the same task: from the predicted P and from P = 1.
+    /// Starts both arms on `features` of `scenario`, task2morph from `predicted`, with at most
+    /// `max_iter` L-BFGS-B iterations each; `repaint` is woken on their events.
+    pub fn start(
+        scenario: Scenario,
+        features: &[f64],
+        predicted: [f64; 9],
+        max_iter: usize,
+        repaint: Option<egui::Context>,
+    ) -> Self {
+        let arm = |start| {
+            let request = FineTuneRequest {
+                scenario,
+                features: features.to_vec(),
+                start,
+                max_iter: max_iter.max(1),
+                sink: None,
+            };
+            let mut progress = RunProgress::new(scenario);
+            progress.status = RunStatus::Running;
+            (Some(FineTune::start(request, repaint.clone())), progress)
+        };
+        Self {
+            scenario,
+            features: features.to_vec(),
+            runs: [arm(StartFrom::Current(predicted)), arm(StartFrom::One)],
+        }
+    }
+
+    /// Applies what both workers sent since the last call.
+    pub fn poll(&mut self) {
+        for (run, progress) in &mut self.runs {
+            let Some(ft) = run else { continue };
+            for e in ft.events() {
+                progress.apply(&e);
+            }
+            if !progress.is_running() {
+                *run = None;
+            }
+        }
+    }
+
+    /// Cancels both arms (their last events still arrive).
+    pub fn cancel(&mut self) {
+        for (run, progress) in &mut self.runs {
+            if let Some(ft) = run {
+                ft.cancel();
+                if progress.is_running() {
+                    progress.status = RunStatus::Cancelling;
+                }
+            }
+        }
+    }
+
+    /// Whether either arm still runs.
+    pub fn is_running(&self) -> bool {
+        self.runs.iter().any(|(_, p)| p.is_running())
+    }
+
+    /// The best loss of each arm so far.
+    pub fn best_losses(&self) -> [Option<f64>; 2] {
+        [self.runs[0].1.best_loss(), self.runs[1].1.best_loss()]
+    }
+
+    // which arm ends lower, once both have ended.
+    /// The verdict line: while running, each arm's episodes and best loss; when both have
+    /// ended, which design ends lower and by how much.
+    pub fn verdict(&self) -> String {
+        let [a, b] = self.best_losses();
+        if self.is_running() {
+            let [(_, pa), (_, pb)] = &self.runs;
+            return format!(
+                "comparing: task2morph {} episodes (best {:.1}), diffhand {} episodes (best {:.1})",
+                pa.points.len(),
+                a.unwrap_or(f64::NAN),
+                pb.points.len(),
+                b.unwrap_or(f64::NAN)
+            );
+        }
+        match (a, b) {
+            (Some(a), Some(b)) if a < b => format!(
+                "task2morph ends lower: {a:.1} vs diffhand {b:.1} ({:.0}% lower)",
+                100.0 * (1.0 - a / b)
+            ),
+            (Some(a), Some(b)) if b < a => format!(
+                "diffhand ends lower: {b:.1} vs task2morph {a:.1} ({:.0}% lower)",
+                100.0 * (1.0 - b / a)
+            ),
+            (Some(a), Some(_)) => format!("both end at {a:.1}"),
+            _ => {
+                let why = self.runs.iter().find_map(|(_, p)| match &p.status {
+                    RunStatus::Failed(e) => Some(e.clone()),
+                    _ => None,
+                });
+                format!(
+                    "no verdict: {}",
+                    why.unwrap_or_else(|| "a run ended without episodes".into())
+                )
+            }
+        }
+    }
+}

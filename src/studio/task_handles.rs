@@ -1,0 +1,364 @@
+//! Direct manipulation of the task in the viewport: which drawn things carry task features (the
+//! box, the stake and plank, the reach targets, the box's face handles), picking them with a ray
+//! from the mouse, and turning a drag into new feature values.
+//!
+//! Picking is a hand-written ray/oriented-box slab test and a screen-distance test for point
+//! handles. The card names parry3d for it, but the shapes here are a handful of boxes and points
+//! and parry3d 0.31 (with glam/glamx and its own math stack) would add minutes to every clean
+//! build of the dev and release profiles on the 2-core build machine for two 20-line tests.
+
+use egui::Pos2;
+
+use super::camera::{Projector, dot, normalize};
+use super::scene_view::SceneView;
+use crate::task::Scenario;
+
+/// Screen radius (points) within which a point handle is picked.
+pub const POINT_PICK_RADIUS: f32 = 10.0;
+
+/// A ray in world coordinates (unit direction).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ray {
+    /// Start (the eye).
+    pub origin: [f32; 3],
+    /// Unit direction.
+    pub dir: [f32; 3],
+}
+
+impl Ray {
+    /// The point at parameter `t`.
+    pub fn at(&self, t: f32) -> [f32; 3] {
+        [0, 1, 2].map(|k| self.origin[k] + t * self.dir[k])
+    }
+
+    // ray/plane intersection in front of the origin.
+    /// Where the ray meets the plane through `point` with `normal` (`None` if parallel or
+    /// behind).
+    pub fn hit_plane(&self, point: [f32; 3], normal: [f32; 3]) -> Option<[f32; 3]> {
+        let denom = dot(self.dir, normal);
+        if denom.abs() < 1e-6 {
+            return None;
+        }
+        let t = dot(sub(point, self.origin), normal) / denom;
+        (t > 0.0).then(|| self.at(t))
+    }
+}
+
+// slab test in the box frame; returns the entry distance and the face entered (axis, sign).
+/// Intersects `ray` with the box of half sides `half` centred at `centre` with row-major
+/// rotation `rotation` (box frame to world): the distance to the entry point and the face
+/// entered, as (box-frame axis, sign); `None` when it misses (or starts inside).
+pub fn ray_box(
+    ray: &Ray,
+    centre: [f32; 3],
+    rotation: &[[f32; 3]; 3],
+    half: [f32; 3],
+) -> Option<(f32, usize, f32)> {
+    // the ray in the box frame: R^T (o - c), R^T d.
+    let d0 = sub(ray.origin, centre);
+    let col = |k: usize| [rotation[0][k], rotation[1][k], rotation[2][k]];
+    let o = [0, 1, 2].map(|k| dot(col(k), d0));
+    let d = [0, 1, 2].map(|k| dot(col(k), ray.dir));
+    let (mut t_in, mut t_out) = (f32::NEG_INFINITY, f32::INFINITY);
+    let mut face = (0, 1.0);
+    for k in 0..3 {
+        if d[k].abs() < 1e-9 {
+            if o[k].abs() > half[k] {
+                return None;
+            }
+            continue;
+        }
+        let (ta, tb) = ((-half[k] - o[k]) / d[k], (half[k] - o[k]) / d[k]);
+        let (near, far, sign) = if ta < tb {
+            (ta, tb, -1.0)
+        } else {
+            (tb, ta, 1.0)
+        };
+        if near > t_in {
+            t_in = near;
+            face = (k, sign);
+        }
+        t_out = t_out.min(far);
+    }
+    (t_in <= t_out && t_in > 0.0).then_some((t_in, face.0, face.1))
+}
+
+/// What dragging a handle changes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum HandleAction {
+    /// Moves something in the horizontal plane: the features of its world x and y.
+    Move {
+        /// Feature of world x.
+        x: usize,
+        /// Feature of world y.
+        y: usize,
+    },
+    /// Moves a box face along its outward normal: `feature += gain * displacement`.
+    Resize {
+        /// The feature changed.
+        feature: usize,
+        /// Feature change per unit face displacement.
+        gain: f64,
+    },
+}
+
+/// Where a handle is: a drawn box (picked by a ray) or a point (picked on screen).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum HandleShape {
+    /// A drawn box of the scene ([`SceneView::boxes`] index).
+    Box(usize),
+    /// A point in the world, with the outward normal of the face it sits on (zero for none).
+    Point {
+        /// Position.
+        at: [f32; 3],
+        /// Outward face normal (unit), or zero.
+        normal: [f32; 3],
+    },
+}
+
+/// A draggable thing of the task.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TaskHandle {
+    /// Where it is.
+    pub shape: HandleShape,
+    /// What dragging it does.
+    pub action: HandleAction,
+}
+
+// the handles of a scenario's task in the scene as assembled (boxes, targets, face handles).
+/// The task handles of `scenario` in `view`: Flip Box's box (move: hinge x, y) and its face
+/// handles (+x: size along x, ±y: size along y, top: height); Rotate Plank's stake and plank
+/// (move the stake); Finger Reach's four targets (move in the horizontal plane).
+pub fn task_handles(scenario: Scenario, view: &SceneView) -> Vec<TaskHandle> {
+    let mut out = Vec::new();
+    match scenario {
+        Scenario::FlipBox => {
+            for (i, b) in view.boxes.iter().enumerate().filter(|(_, b)| !b.fixed) {
+                out.push(TaskHandle {
+                    shape: HandleShape::Box(i),
+                    action: HandleAction::Move { x: 0, y: 1 },
+                });
+                // (box axis, sign, feature, gain): the hinge side (-x) and the bottom stay.
+                for (axis, sign, feature, gain) in [
+                    (0, 1.0, 2, 1.0),
+                    (1, 1.0, 3, 2.0),
+                    (1, -1.0, 3, 2.0),
+                    (2, 1.0, 4, 1.0),
+                ] {
+                    let normal = [0, 1, 2].map(|r| sign * b.rotation[r][axis]);
+                    let at = [0, 1, 2].map(|r| b.centre[r] + b.half[axis] * normal[r]);
+                    out.push(TaskHandle {
+                        shape: HandleShape::Point { at, normal },
+                        action: HandleAction::Resize { feature, gain },
+                    });
+                }
+            }
+        }
+        Scenario::RotatePlank => {
+            for i in 0..view.boxes.len() {
+                out.push(TaskHandle {
+                    shape: HandleShape::Box(i),
+                    action: HandleAction::Move { x: 0, y: 1 },
+                });
+            }
+        }
+        Scenario::FingerReach => {
+            for (i, d) in view.targets.iter().enumerate() {
+                out.push(TaskHandle {
+                    shape: HandleShape::Point {
+                        at: *d,
+                        normal: [0.0; 3],
+                    },
+                    action: HandleAction::Move {
+                        x: 3 * i,
+                        y: 3 * i + 1,
+                    },
+                });
+            }
+        }
+    }
+    out
+}
+
+// pick: point handles within POINT_PICK_RADIUS first (nearest on screen), then the nearest box.
+/// The handle under screen position `pos` and the world point grabbed: point handles within
+/// [`POINT_PICK_RADIUS`] points win (nearest first), then the nearest box the ray enters.
+pub fn pick(
+    handles: &[TaskHandle],
+    view: &SceneView,
+    proj: &Projector,
+    pos: Pos2,
+) -> Option<(usize, [f32; 3])> {
+    let mut best_point: Option<(usize, f32, [f32; 3])> = None;
+    for (i, h) in handles.iter().enumerate() {
+        if let HandleShape::Point { at, .. } = h.shape
+            && let Some(q) = proj.project(at)
+        {
+            let d = (q.pos - pos).length();
+            if d <= POINT_PICK_RADIUS && best_point.is_none_or(|b| d < b.1) {
+                best_point = Some((i, d, at));
+            }
+        }
+    }
+    if let Some((i, _, at)) = best_point {
+        return Some((i, at));
+    }
+    let ray = proj.ray(pos);
+    let mut best: Option<(usize, f32)> = None;
+    for (i, h) in handles.iter().enumerate() {
+        if let HandleShape::Box(k) = h.shape
+            && let Some(b) = view.boxes.get(k)
+            && let Some((t, _, _)) = ray_box(&ray, b.centre, &b.rotation, b.half)
+            && best.is_none_or(|(_, bt)| t < bt)
+        {
+            best = Some((i, t));
+        }
+    }
+    best.map(|(i, t)| (i, ray.at(t)))
+}
+
+/// A drag in progress: the handle, the plane the mouse moves on and the task when it started.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TaskDrag {
+    /// The handle dragged.
+    pub handle: TaskHandle,
+    /// The grabbed point (world).
+    pub grab: [f32; 3],
+    /// Normal of the drag plane through `grab`.
+    pub plane_normal: [f32; 3],
+    /// The features when the drag started.
+    pub start: Vec<f64>,
+}
+
+impl TaskDrag {
+    // the drag plane: horizontal, except for faces that move vertically (a plane facing the eye).
+    /// Starts dragging `handle` grabbed at `grab`, seen along `view_dir`, from `features`.
+    pub fn new(handle: TaskHandle, grab: [f32; 3], view_dir: [f32; 3], features: &[f64]) -> Self {
+        let up = [0.0, 0.0, 1.0];
+        let plane_normal = match (handle.action, handle.shape) {
+            (HandleAction::Resize { .. }, HandleShape::Point { normal, .. })
+                if normal[2].abs() > 0.7 =>
+            {
+                // a vertical plane containing the face normal, turned towards the eye.
+                let h = normalize([view_dir[0], view_dir[1], 0.0]);
+                if dot(h, h) > 0.5 { h } else { [1.0, 0.0, 0.0] }
+            }
+            _ => up,
+        };
+        Self {
+            handle,
+            grab,
+            plane_normal,
+            start: features.to_vec(),
+        }
+    }
+
+    // new features for the mouse ray: the plane displacement mapped by the handle's action.
+    /// The features for the mouse at `ray` (unclamped; `None` when the ray misses the plane).
+    pub fn features(&self, ray: &Ray) -> Option<Vec<f64>> {
+        let p = ray.hit_plane(self.grab, self.plane_normal)?;
+        let d = sub(p, self.grab);
+        let mut f = self.start.clone();
+        match self.handle.action {
+            HandleAction::Move { x, y } => {
+                *f.get_mut(x)? += f64::from(d[0]);
+                *f.get_mut(y)? += f64::from(d[1]);
+            }
+            HandleAction::Resize { feature, gain } => {
+                let HandleShape::Point { normal, .. } = self.handle.shape else {
+                    return None;
+                };
+                *f.get_mut(feature)? += gain * f64::from(dot(d, normal));
+            }
+        }
+        Some(f)
+    }
+}
+
+// a - b.
+fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const I: [[f32; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+
+    #[test]
+    fn a_ray_enters_a_box_through_the_face_it_faces() {
+        let ray = Ray {
+            origin: [-10.0, 0.2, 0.1],
+            dir: [1.0, 0.0, 0.0],
+        };
+        let (t, axis, sign) = ray_box(&ray, [0.0; 3], &I, [1.0, 2.0, 3.0]).unwrap();
+        assert!((t - 9.0).abs() < 1e-5);
+        assert_eq!((axis, sign), (0, -1.0));
+        let down = Ray {
+            origin: [0.5, 0.5, 10.0],
+            dir: [0.0, 0.0, -1.0],
+        };
+        assert_eq!(ray_box(&down, [0.0; 3], &I, [1.0; 3]).unwrap().1, 2);
+        let miss = Ray {
+            origin: [-10.0, 5.0, 0.0],
+            dir: [1.0, 0.0, 0.0],
+        };
+        assert!(ray_box(&miss, [0.0; 3], &I, [1.0; 3]).is_none());
+        // a box turned 90° about z: its +x face now faces +y.
+        let rz = [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]];
+        let from_y = Ray {
+            origin: [0.0, 10.0, 0.0],
+            dir: [0.0, -1.0, 0.0],
+        };
+        let (t, axis, sign) = ray_box(&from_y, [0.0; 3], &rz, [3.0, 1.0, 1.0]).unwrap();
+        assert!((t - 7.0).abs() < 1e-5, "{t}");
+        assert_eq!((axis, sign), (0, 1.0));
+    }
+
+    #[test]
+    fn dragging_maps_plane_motion_to_features() {
+        let grab = [2.0, 1.0, -5.0];
+        let ray_to = |p: [f32; 3]| {
+            let origin = [p[0] - 10.0, p[1] - 10.0, p[2] + 20.0];
+            Ray {
+                origin,
+                dir: normalize(sub(p, origin)),
+            }
+        };
+        let mv = TaskDrag::new(
+            TaskHandle {
+                shape: HandleShape::Box(0),
+                action: HandleAction::Move { x: 0, y: 1 },
+            },
+            grab,
+            [1.0, 1.0, -2.0],
+            &[15.0, 0.0, 5.0],
+        );
+        let f = mv.features(&ray_to([5.0, -1.0, -5.0])).unwrap();
+        assert!(
+            (f[0] - 18.0).abs() < 1e-4 && (f[1] + 2.0).abs() < 1e-4,
+            "{f:?}"
+        );
+        assert_eq!(f[2], 5.0);
+        // the top face moves vertically on a plane facing the eye: height += dz.
+        let top = TaskDrag::new(
+            TaskHandle {
+                shape: HandleShape::Point {
+                    at: grab,
+                    normal: [0.0, 0.0, 1.0],
+                },
+                action: HandleAction::Resize {
+                    feature: 2,
+                    gain: 1.0,
+                },
+            },
+            grab,
+            [1.0, 1.0, -2.0],
+            &[15.0, 0.0, 5.0],
+        );
+        let f = top.features(&ray_to([2.0, 1.0, -3.5])).unwrap();
+        assert!((f[2] - 6.5).abs() < 1e-4, "{f:?}");
+        assert_eq!(&f[..2], &[15.0, 0.0]);
+    }
+}
