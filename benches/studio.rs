@@ -1,6 +1,8 @@
 //! Studio frame benchmarks: one frame of the full studio (Flip Box: 13 bodies, ~57k triangles,
 //! the box, the ground grid) in a headless egui_kittest harness (software, no GPU), including
-//! egui's tessellation; and a task change (new task, prediction, deformation, scene) to its frame.
+//! egui's tessellation; a task change (new task, prediction, deformation, scene) to its frame;
+//! frames while a fine-tune streams to an .rrd file (median and slowest printed); and the time
+//! from pressing Fine-tune to the first frame that shows an improvement.
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -53,8 +55,8 @@ fn bench_frame(c: &mut Criterion) {
     });
 }
 
-// frames while a Flip Box fine-tune runs on the worker (restarted when it ends); prints the
-// median and the slowest frame, the budget's two numbers.
+// frames while a Flip Box fine-tune runs on the worker and streams to an .rrd file (restarted
+// when it ends); prints the median and the slowest frame, the budget's two numbers.
 fn bench_frame_during_fine_tune(c: &mut Criterion) {
     let Ok(app) = StudioApp::new() else {
         return;
@@ -63,7 +65,13 @@ fn bench_frame_during_fine_tune(c: &mut Criterion) {
         .with_size(egui::vec2(1280.0, 800.0))
         .build_eframe(|_cc| app);
     h.run();
-    h.state_mut().settings_mut().max_iter = 1000;
+    let rrd = std::env::temp_dir().join(format!("task2morph_bench_{}.rrd", std::process::id()));
+    {
+        let s = h.state_mut().settings_mut();
+        s.max_iter = 1000;
+        s.stream = true;
+        s.rrd_path = rrd.display().to_string();
+    }
     let mut times = Vec::new();
     c.bench_function("studio/frame_during_fine_tune", |b| {
         b.iter_custom(|n| {
@@ -82,10 +90,19 @@ fn bench_frame_during_fine_tune(c: &mut Criterion) {
         })
     });
     h.state_mut().cancel_fine_tune();
+    report(
+        "studio/frame_during_fine_tune (streaming to .rrd)",
+        &mut times,
+    );
+    std::fs::remove_file(&rrd).ok();
+}
+
+// prints the count, median and slowest of `times`.
+fn report(name: &str, times: &mut [std::time::Duration]) {
     times.sort();
-    if let (Some(max), false) = (times.last(), times.is_empty()) {
+    if let Some(max) = times.last() {
         eprintln!(
-            "studio/frame_during_fine_tune: {} frames, median {:.2} ms, slowest {:.2} ms",
+            "{name}: {} samples, median {:.2} ms, slowest {:.2} ms",
             times.len(),
             times[times.len() / 2].as_secs_f64() * 1e3,
             max.as_secs_f64() * 1e3
@@ -93,5 +110,58 @@ fn bench_frame_during_fine_tune(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bench_frame, bench_frame_during_fine_tune);
+// from pressing Fine-tune (Flip Box, from the predicted design) to the first frame that shows an
+// improvement: a best episode below the first episode's loss, the finger morphed to it.
+fn bench_first_improvement(c: &mut Criterion) {
+    let Ok(app) = StudioApp::new() else {
+        return;
+    };
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_eframe(|_cc| app);
+    h.run();
+    let mut times = Vec::new();
+    let mut group = c.benchmark_group("studio");
+    group.sample_size(10);
+    group.bench_function("fine_tune_first_improvement", |b| {
+        b.iter_custom(|n| {
+            let mut total = std::time::Duration::ZERO;
+            for _ in 0..n {
+                h.state_mut().reset_design();
+                frame(&mut h);
+                let t0 = std::time::Instant::now();
+                h.state_mut().start_fine_tune();
+                loop {
+                    frame(&mut h);
+                    let app = h.state();
+                    let pr = app.progress();
+                    let improved = match (pr.initial_loss(), pr.best) {
+                        (Some(first), Some((best, p))) => best < first && app.design() == &p,
+                        _ => false,
+                    };
+                    if improved || !pr.is_running() || t0.elapsed().as_secs() > 30 {
+                        break;
+                    }
+                }
+                let dt = t0.elapsed();
+                times.push(dt);
+                total += dt;
+                h.state_mut().cancel_fine_tune();
+                while h.state().progress().is_running() {
+                    frame(&mut h);
+                }
+            }
+            total
+        })
+    });
+    group.finish();
+    report("studio/fine_tune_first_improvement", &mut times);
+}
+
+criterion_group!(
+    benches,
+    bench_frame,
+    bench_frame_during_fine_tune,
+    bench_first_improvement
+);
 criterion_main!(benches);

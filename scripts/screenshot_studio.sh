@@ -1,18 +1,49 @@
 #!/usr/bin/env bash
-# Screenshot of the studio under a virtual X server (software OpenGL: Mesa llvmpipe).
-# Needs: apt-get install -y xvfb imagemagick. Writes screenshots/studio.png.
+# Screenshots of the studio under a virtual X server (software OpenGL: Mesa llvmpipe), driven with
+# xdotool at the 1280x800 layout: each scenario, a Flip Box fine-tune in progress (plots and
+# playback), the mapping view and Compare. Writes screenshots/studio*.png.
+# Needs: apt-get install -y xvfb xdotool imagemagick.
 # Usage: scripts/screenshot_studio.sh [path/to/task2morph]   (default: target/release/task2morph)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin="${1:-${CARGO_TARGET_DIR:-target}/release/task2morph}"
 display=":${SCREENSHOT_DISPLAY:-97}"
+# a fresh home: the studio neither restores nor overwrites the user's remembered state.
+home="$(mktemp -d)"
 Xvfb "$display" -screen 0 1280x800x24 -nolisten tcp &
 xvfb_pid=$!
-trap 'kill "$app_pid" 2>/dev/null || true; kill "$xvfb_pid" 2>/dev/null || true' EXIT
+app_pid=
+trap 'kill "$app_pid" 2>/dev/null || true; kill "$xvfb_pid" 2>/dev/null || true; rm -rf "$home"' EXIT
 sleep 1
-DISPLAY="$display" LIBGL_ALWAYS_SOFTWARE=1 WINIT_UNIX_BACKEND=x11 "$bin" studio &
+export DISPLAY="$display"
+HOME="$home" XDG_DATA_HOME="$home/data" LIBGL_ALWAYS_SOFTWARE=1 WINIT_UNIX_BACKEND=x11 "$bin" studio &
 app_pid=$!
 sleep "${SCREENSHOT_WAIT:-6}"
 mkdir -p screenshots
-DISPLAY="$display" import -window root screenshots/studio.png
-echo "wrote screenshots/studio.png"
+
+# click at x y, then wait.
+click() {
+    xdotool mousemove "$1" "$2" click 1
+    sleep "${3:-1.5}"
+}
+# screenshot of the whole screen as an 8-bit palette PNG (small files).
+shot() {
+    import -window root "PNG8:screenshots/$1.png"
+    echo "wrote screenshots/$1.png"
+}
+
+# the layout (points = pixels at scale 1): scenario tabs, Fine-tune, right panel tabs.
+click 53 36
+shot studio_finger_reach
+click 222 36
+shot studio_rotate_plank
+click 137 36
+shot studio
+click 42 613 0.7
+shot studio_fine_tune
+sleep 4             # let the run end
+click 1063 12 2     # Mapping tab
+shot studio_mapping
+click 1133 12 1     # Compare tab
+click 1040 50 "${COMPARE_WAIT:-12}"    # Start compare
+shot studio_compare
