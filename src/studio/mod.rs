@@ -6,8 +6,11 @@
 //! own file under [`panels`]; [`prediction`] proposes a design for a task; [`scene_view`] poses
 //! the deformed finger and the objects in world coordinates; [`viewport`] projects, culls, lights
 //! and depth-sorts them for egui's painter (no GPU needed), seen through the orbit [`camera`];
+//! [`task_handles`] picks the box, stake, plank, targets and face handles under the mouse and
+//! turns a drag into new task features;
 //! [`worker`] runs co-design on its own thread and [`run_progress`] folds its events into what
-//! the plots show; [`playback`] replays the best rollout. [`run_native`] opens the studio window.
+//! the plots show; [`compare`] runs task2morph and diffhand side by side; [`playback`] replays
+//! the best rollout. [`run_native`] opens the studio window (its state persisted by eframe).
 
 pub mod app;
 pub mod camera;
