@@ -687,3 +687,30 @@ fn compare_runs_task2morph_and_diffhand_side_by_side_and_cancel_stops_both() {
         }
     }
 }
+
+#[test]
+fn the_stake_and_a_reach_target_can_be_dragged_too() {
+    let mut h = harness();
+    h.get_by_label("Rotate Plank").click();
+    h.run();
+    let f0 = h.state().features().to_vec();
+    let p = h.state().last_frame_stats().task_handles[0];
+    let x = screen_x_axis(h.state());
+    let from = egui::pos2(p[0], p[1]);
+    drag(&mut h, from, from + egui::vec2(50.0 * x[0], 50.0 * x[1]));
+    let f1 = h.state().features().to_vec();
+    assert!(f1[0] > f0[0] + 1.0, "stake x {} -> {}", f0[0], f1[0]);
+    h.get_by_label("Finger Reach").click();
+    h.run();
+    let f0 = h.state().features().to_vec();
+    assert_eq!(h.state().task_handles().len(), 4, "one ring per target");
+    let p = h.state().last_frame_stats().task_handles[0];
+    let from = egui::pos2(p[0], p[1]);
+    drag(&mut h, from, from + egui::vec2(40.0 * x[0], 40.0 * x[1]));
+    let f1 = h.state().features().to_vec();
+    assert!(f1[0] > f0[0] + 1.0, "target 0 x {} -> {}", f0[0], f1[0]);
+    assert_eq!(f1[2], f0[2], "the target's height is held");
+    assert_eq!(&f1[3..], &f0[3..], "the other targets stay");
+    let (expected, _) = Predictor::new().predict(Scenario::FingerReach, &f1, h.state().bounds());
+    assert_eq!(h.state().design(), &expected);
+}
