@@ -6,17 +6,22 @@
 //! own file under [`panels`]; [`prediction`] proposes a design for a task; [`scene_view`] poses
 //! the deformed finger and the objects in world coordinates; [`viewport`] projects, culls, lights
 //! and depth-sorts them for egui's painter (no GPU needed), seen through the orbit [`camera`];
+//! [`task_handles`] picks the box, stake, plank, targets and face handles under the mouse and
+//! turns a drag into new task features;
 //! [`worker`] runs co-design on its own thread and [`run_progress`] folds its events into what
-//! the plots show; [`playback`] replays the best rollout. [`run_native`] opens the studio window.
+//! the plots show; [`compare`] runs task2morph and diffhand side by side; [`playback`] replays
+//! the best rollout. [`run_native`] opens the studio window (its state persisted by eframe).
 
 pub mod app;
 pub mod camera;
+pub mod compare;
 pub mod error;
 pub mod panels;
 pub mod playback;
 pub mod prediction;
 pub mod run_progress;
 pub mod scene_view;
+pub mod task_handles;
 pub mod viewport;
 pub mod worker;
 
@@ -31,9 +36,10 @@ pub const WINDOW_TITLE: &str = "task2morph studio";
 
 // open the studio in a native window and block until it is closed.
 /// Opens the studio in a native window (glow renderer; works on Mesa llvmpipe) and blocks until
-/// the window is closed.
+/// the window is closed. The studio comes back as it was left (scenario, task features, view,
+/// fine-tune settings and the window: eframe persistence); stored values that no longer make
+/// sense fall back to the defaults.
 pub fn run_native() -> Result<(), StudioError> {
-    let mut app = StudioApp::new()?;
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title(WINDOW_TITLE)
@@ -45,6 +51,8 @@ pub fn run_native() -> Result<(), StudioError> {
         WINDOW_TITLE,
         options,
         Box::new(move |cc| {
+            let memory = StudioMemory::from_storage(cc.storage);
+            let mut app = StudioApp::with_memory(&memory)?;
             app.set_repaint_context(cc.egui_ctx.clone());
             Ok(Box::new(app) as Box<dyn eframe::App>)
         }),
