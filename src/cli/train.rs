@@ -76,7 +76,7 @@ pub struct TrainArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub admission: Option<String>,
     /// After the last task, this many epochs of minibatch SGD over the experience buffer
-    /// (default: 100 for rotate-plank, 0 otherwise).
+    /// (default: 0, none).
     #[arg(long)]
     pub consolidate: Option<usize>,
     /// No progress bar.
@@ -161,14 +161,14 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
         bar.set_position(trainer.next_task as u64);
     }
     bar.finish_and_clear();
-    if let Some(mse) = trainer.consolidate()? {
-        if options.consolidate_epochs > 0 {
-            eprintln!(
-                "consolidated over {} buffered designs ({} epochs): buffer MSE {mse:.4}",
-                trainer.buffer.len(),
-                options.consolidate_epochs
-            );
-        }
+    if let Some(mse) = trainer.consolidate()?
+        && options.consolidate_epochs > 0
+    {
+        eprintln!(
+            "consolidated over {} buffered designs ({} epochs): buffer MSE {mse:.4}",
+            trainer.buffer.len(),
+            options.consolidate_epochs
+        );
     }
     let net = trainer.finished_net(&command);
     net.save(&args.out)?;

@@ -11,8 +11,8 @@ use std::time::{Duration, Instant};
 use super::playback::Playback;
 use crate::record::{Recorder, RunRecorder, Sink};
 use crate::task::{
-    CancelFlag, CodesignOptions, CodesignResult, EpisodeObserver, EpisodeRecord, FanOut, Method,
-    Scenario, Task, codesign,
+    CancelFlag, CodesignOptions, CodesignResult, ControlInit, EpisodeObserver, EpisodeRecord,
+    FanOut, Method, Scenario, Task, codesign,
 };
 
 /// Shortest wall time between two playback rollouts sent for new bests (each is a simulation).
@@ -207,12 +207,16 @@ fn run(
     cancel: &CancelFlag,
 ) -> Result<CodesignResult, String> {
     let task = Task::new(req.scenario, &req.features).map_err(|e| e.to_string())?;
-    let mut options = CodesignOptions::new(Method::DiffHand);
-    options.lbfgsb.max_iter = req.max_iter;
-    options.init_morph = match req.start {
-        StartFrom::Current(p) => Some(p),
-        StartFrom::One => None,
+    // The same runs as `design --method task2morph|diffhand` with its default control start
+    // (`--seed 1`): from the design on screen with task2morph's start protection, or from P = 1.
+    let (method, init_morph) = match req.start {
+        StartFrom::Current(p) => (Method::Task2Morph, Some(p)),
+        StartFrom::One => (Method::DiffHand, None),
     };
+    let mut options = CodesignOptions::new(method);
+    options.lbfgsb.max_iter = req.max_iter;
+    options.init_morph = init_morph;
+    options.controls = ControlInit::Uniform(1);
     let mut recorder = match &req.sink {
         Some(sink) => match Recorder::open(sink) {
             Ok(r) => Some(RunRecorder::new(r)),

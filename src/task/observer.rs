@@ -3,7 +3,7 @@
 //! observers, and a [`CancelFlag`] that stops a run from another thread.
 //!
 //! Every observer method returns a [`ControlFlow`]: `Break` stops the run after the current
-//! episode, and [`codesign`](super::codesign) then reports the stop reason `Cancelled` at the
+//! episode, and [`codesign`](fn@super::codesign) then reports the stop reason `Cancelled` at the
 //! last accepted iterate.
 
 use std::ops::ControlFlow;

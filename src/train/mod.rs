@@ -17,8 +17,5 @@ pub use checkpoint::{Checkpoint, checkpoint_path, load_checkpoint, save_checkpoi
 pub use error::TrainError;
 pub use log::{log_csv, log_paths, write_training_log};
 pub use online::{TrainRow, Trainer, run_options, scenario_bounds};
-pub use options::{
-    AdmissionRule, StartProtection, TRAIN_MAX_ITER, TrainOptions, UpdateMode,
-    default_consolidate_epochs,
-};
+pub use options::{AdmissionRule, StartProtection, TRAIN_MAX_ITER, TrainOptions, UpdateMode};
 pub use sampling::{TaskStream, control_start, derive_seed, sample_task};

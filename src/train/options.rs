@@ -54,18 +54,6 @@ impl std::str::FromStr for UpdateMode {
 /// trained at 500 iterations beat DiffHand-F on 62–64% against 80% at 100 (README "Task2Morph").
 pub const TRAIN_MAX_ITER: usize = 100;
 
-/// The consolidation passes of a training run by default (measured on validation tasks, test
-/// stream of seed 1; README "Task2Morph"): Rotate Plank 100 (DiffHand-F beaten on 68% of 50
-/// tasks against 56% without; 20 passes 60%, 400 64%, 1000 52%); none for Flip Box (its co-design
-/// from the prediction beat DiffHand on 52% of 60 tasks against 62% without) and Finger Reach
-/// (nothing is admitted under its threshold).
-pub fn default_consolidate_epochs(scenario: Scenario) -> usize {
-    match scenario {
-        Scenario::RotatePlank => 100,
-        _ => 0,
-    }
-}
-
 /// Which training results enter the experience buffer (scenarios.md §6, §9).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -163,7 +151,8 @@ pub struct TrainOptions {
     #[serde(default)]
     pub admission: AdmissionRule,
     /// After the last task, this many epochs of minibatch SGD over the experience buffer
-    /// (0: none, the paper's online rule alone).
+    /// (0, the default: none, the paper's online rule alone; README "Task2Morph" has the
+    /// measurements that kept it off).
     #[serde(default)]
     pub consolidate_epochs: usize,
 }
@@ -187,7 +176,7 @@ impl TrainOptions {
             max_iter: TRAIN_MAX_ITER,
             start: StartProtection::none(),
             admission: AdmissionRule::Scenario,
-            consolidate_epochs: default_consolidate_epochs(scenario),
+            consolidate_epochs: 0,
         }
     }
 
