@@ -246,3 +246,27 @@ fn consolidation_fits_the_buffer_and_is_reproducible() {
     empty.options.consolidate_epochs = 5;
     assert_eq!(empty.consolidate().unwrap(), None);
 }
+
+#[test]
+fn admission_rules_parse_as_typed_on_the_command_line() {
+    assert_eq!(
+        "scenario".parse::<AdmissionRule>().unwrap(),
+        AdmissionRule::Scenario
+    );
+    assert_eq!("all".parse::<AdmissionRule>().unwrap(), AdmissionRule::All);
+    assert_eq!(
+        "12.5".parse::<AdmissionRule>().unwrap(),
+        AdmissionRule::Threshold(12.5)
+    );
+    let e = "most".parse::<AdmissionRule>().unwrap_err().to_string();
+    assert!(e.contains("most") && e.contains("--admission"), "{e}");
+    let mut o = short(UpdateMode::Regress);
+    o.admission = "-1".parse().unwrap();
+    assert!(o.check().unwrap_err().to_string().contains("--admission"));
+    assert_eq!(o.scenario().unwrap(), Scenario::FlipBox);
+    o.admission = AdmissionRule::Scenario;
+    assert_eq!(
+        o.admission_threshold().unwrap(),
+        Scenario::FlipBox.admission().1
+    );
+}
