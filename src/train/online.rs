@@ -82,10 +82,7 @@ impl Regress<'_> {
         let batch = self.buffer.sample(o.batch, &mut rng);
         if !batch.is_empty() {
             let w = (1.0 - o.alpha) / batch.len() as f64;
-            for e in batch {
-                let (_, g) = self.net.mse_and_grad(&e.features, &e.morph)?;
-                total.add_scaled(&g, w);
-            }
+            add_mse_grads(self.net, &mut total, batch, w)?;
         }
         self.net.sgd_step(&total, o.lr, o.weight_decay);
         Ok(())
@@ -107,6 +104,26 @@ impl EpisodeObserver for Regress<'_> {
         }
         std::ops::ControlFlow::Continue(())
     }
+}
+
+// total += weight · ∇θ MSE(net(T_e), P_e) for every experience e (the regression loss, §9).
+fn add_mse_grads<'e>(
+    net: &MorphNet,
+    total: &mut crate::net::Mlp,
+    experiences: impl IntoIterator<Item = &'e Experience>,
+    weight: f64,
+) -> Result<(), NetError> {
+    for e in experiences {
+        let (_, g) = net.mse_and_grad(&e.features, &e.morph)?;
+        total.add_scaled(&g, weight);
+    }
+    Ok(())
+}
+
+// the mean squared difference of two morphologies, (1/9) Σ_i (a_i − b_i)².
+fn morph_mse(a: &[f64; NUM_PARAMS], b: &[f64; NUM_PARAMS]) -> f64 {
+    let n = NUM_PARAMS as f64;
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y) / n).sum()
 }
 
 /// The morphology bounds of a scenario's embedded scene (the network maps into them).
@@ -219,12 +236,7 @@ impl Trainer {
         }
         let term = task_term(task.scenario, &result);
         let admitted = term <= self.options.admission_threshold()?;
-        let n = NUM_PARAMS as f64;
-        let net_mse = predicted
-            .iter()
-            .zip(&result.morph)
-            .map(|(a, b)| (a - b) * (a - b) / n)
-            .sum();
+        let net_mse = morph_mse(predicted, &result.morph);
         if admitted {
             self.buffer.push(Experience {
                 features: task.features.clone(),
@@ -299,16 +311,13 @@ impl Trainer {
             for chunk in order.chunks(o.batch) {
                 let mut total = self.net.mlp.zeros_like();
                 let w = 1.0 / chunk.len() as f64;
-                for &k in chunk {
-                    let (_, g) = self.net.mse_and_grad(&rows[k].features, &rows[k].morph)?;
-                    total.add_scaled(&g, w);
-                }
+                add_mse_grads(&self.net, &mut total, chunk.iter().map(|&k| rows[k]), w)?;
                 self.net.sgd_step(&total, o.lr, o.weight_decay);
             }
         }
         let mut mse = 0.0;
         for e in &rows {
-            mse += self.net.mse_and_grad(&e.features, &e.morph)?.0 / rows.len() as f64;
+            mse += morph_mse(&self.net.forward(&e.features)?.morph, &e.morph) / rows.len() as f64;
         }
         Ok(Some(mse))
     }
