@@ -10,7 +10,7 @@ use task2morph::experiment::{
 };
 use task2morph::morph::DesignBounds;
 use task2morph::net::MorphNet;
-use task2morph::task::Scenario;
+use task2morph::task::{Method, Scenario};
 
 fn tmp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("t2m_exp_{}_{name}", std::process::id()));
@@ -113,7 +113,7 @@ fn shards_merge_into_the_whole_experiment() {
         .iter()
         .filter(|o| o.runs[0].final_loss < o.runs[1].final_loss)
         .count();
-    assert_eq!(summary.task2morph_f_wins, wins as f64 / 3.0);
+    assert_eq!(summary.task2morph_f_wins, Some(wins as f64 / 3.0));
     let back = ExperimentResults::load(&dir.join("results.json")).unwrap();
     assert_eq!(back, whole);
 }
@@ -134,4 +134,52 @@ fn a_resumed_experiment_skips_finished_tasks() {
     // Another model's partial results are refused.
     let e = run_experiment(&s, &n, "other-net", &dir, true, &|_| {}).unwrap_err();
     assert!(e.to_string().contains("another experiment"), "{e}");
+}
+
+#[test]
+fn a_method_filter_runs_the_chosen_methods_as_the_full_experiment_does() {
+    let n = net();
+    let full = run_experiment(
+        &spec(ExperimentKind::Curves, Some((0, 3))),
+        &n,
+        "test-net",
+        &tmp("full"),
+        false,
+        &|_| {},
+    )
+    .unwrap();
+    let mut s = spec(ExperimentKind::Curves, Some((0, 3)));
+    // Given out of order: the runs keep the experiment's order.
+    s.methods = Some(vec![Method::DiffHand, Method::Task2Morph]);
+    let dir = tmp("filtered");
+    let some = run_experiment(&s, &n, "test-net", &dir, false, &|_| {}).unwrap();
+    assert_eq!(some.method_names(), ["task2morph", "diffhand"]);
+    for (a, b) in some.outcomes.iter().zip(&full.outcomes) {
+        let names: Vec<&str> = a.runs.iter().map(|r| r.method.as_str()).collect();
+        assert_eq!(names, ["task2morph", "diffhand"]);
+        for run in &a.runs {
+            let same_run = b.runs.iter().find(|r| r.method == run.method).unwrap();
+            assert_eq!(run.losses, same_run.losses, "{}", run.method);
+        }
+    }
+    let summary = summarize(&some);
+    assert!(summary.task2morph_wins.is_some());
+    assert_eq!(summary.task2morph_f_wins, None);
+    assert_eq!(summary.methods.len(), 2);
+    some.save(&dir.join("results.json")).unwrap();
+    assert_eq!(
+        ExperimentResults::load(&dir.join("results.json")).unwrap(),
+        some
+    );
+    // Resuming with other methods is refused; a scatter always runs both of its methods.
+    s.methods = Some(vec![Method::Task2Morph]);
+    let e = run_experiment(&s, &n, "test-net", &dir, true, &|_| {}).unwrap_err();
+    assert!(e.to_string().contains("another experiment"), "{e}");
+    let mut sc = spec(ExperimentKind::Scatter, None);
+    sc.methods = Some(vec![Method::Task2MorphF]);
+    let e = run_experiment(&sc, &n, "test-net", &tmp("sc"), false, &|_| {}).unwrap_err();
+    assert!(e.to_string().contains("both of its methods"), "{e}");
+    let mut bad = spec(ExperimentKind::Curves, None);
+    bad.methods = Some(vec![]);
+    assert!(run_experiment(&bad, &n, "test-net", &tmp("none"), false, &|_| {}).is_err());
 }

@@ -91,6 +91,14 @@ pub struct RunArgs {
     /// Morphology scale of the joint phase of task2morph runs.
     #[arg(long)]
     pub morph_scale: Option<f64>,
+    /// Joint-phase iterations of task2morph runs at the morphology scale before P moves
+    /// unscaled ("none": scaled throughout).
+    #[arg(long, value_name = "N|none")]
+    pub protect_iters: Option<String>,
+    /// Only these methods, comma separated (curves; default: all four), e.g. a task2morph
+    /// variant against a baseline run once.
+    #[arg(long, value_delimiter = ',')]
+    pub methods: Option<Vec<String>>,
     /// Continue a killed run in the same directory (skips the tasks already done).
     #[arg(long)]
     pub resume: bool,
@@ -211,11 +219,9 @@ fn report(s: &Summary, files: &[PathBuf]) {
     if let Some(w) = s.task2morph_wins {
         let _ = write!(line, " task2morph beats diffhand on {:.0}%;", 100.0 * w);
     }
-    let _ = write!(
-        line,
-        " task2morph-f beats diffhand-f on {:.0}%",
-        100.0 * s.task2morph_f_wins
-    );
+    if let Some(w) = s.task2morph_f_wins {
+        let _ = write!(line, " task2morph-f beats diffhand-f on {:.0}%", 100.0 * w);
+    }
     let names: Vec<String> = files.iter().map(|p| p.display().to_string()).collect();
     eprintln!("{line}\nwrote {}", names.join(", "));
 }
@@ -240,6 +246,18 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
             spec.start.control_phase_iters =
                 a.control_phase.unwrap_or(spec.start.control_phase_iters);
             spec.start.morph_scale = a.morph_scale.unwrap_or(spec.start.morph_scale);
+            if let Some(k) = &a.protect_iters {
+                spec.start.protected_iters = parse_protect_iters(k)?;
+            }
+            if let Some(names) = &a.methods {
+                spec.methods = Some(
+                    names
+                        .iter()
+                        .map(|n| n.trim().parse::<crate::task::Method>())
+                        .collect::<Result<Vec<_>, _>>()
+                        .context("--methods")?,
+                );
+            }
             run_one(&spec, &a.out, a.model.as_deref(), a.resume, a.quiet)?;
             Ok(())
         }
@@ -323,8 +341,8 @@ fn paper(a: &PaperArgs) -> anyhow::Result<()> {
                 cell("diffhand-f"),
                 s.task2morph_wins
                     .map_or("—".into(), |w| format!("{:.0}%", 100.0 * w)),
-                100.0 * s.task2morph_f_wins,
-                100.0 * s.mean_loss_reduction_f
+                100.0 * s.task2morph_f_wins.unwrap_or(f64::NAN),
+                100.0 * s.mean_loss_reduction_f.unwrap_or(f64::NAN)
             );
             if kind == ExperimentKind::Curves {
                 let _ = writeln!(
@@ -346,4 +364,14 @@ fn paper(a: &PaperArgs) -> anyhow::Result<()> {
         .with_context(|| format!("writing {}", path.display()))?;
     eprintln!("wrote {}", path.display());
     Ok(())
+}
+
+// `--protect-iters N|none`.
+fn parse_protect_iters(text: &str) -> anyhow::Result<Option<usize>> {
+    if text == "none" {
+        return Ok(None);
+    }
+    text.parse::<usize>().map(Some).map_err(|_| {
+        anyhow::anyhow!("--protect-iters {text:?}: want a number of iterations or \"none\"")
+    })
 }

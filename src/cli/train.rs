@@ -105,6 +105,7 @@ impl TrainArgs {
         o.start = StartProtection {
             control_phase_iters: self.control_phase.unwrap_or(d.control_phase_iters),
             morph_scale: self.morph_scale.unwrap_or(d.morph_scale),
+            protected_iters: d.protected_iters,
         };
         if let Some(a) = &self.admission {
             o.admission = a.parse::<AdmissionRule>()?;

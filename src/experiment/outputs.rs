@@ -45,10 +45,11 @@ pub struct Summary {
     pub methods: BTreeMap<String, MethodSummary>,
     /// Share of tasks where task2morph ends lower than diffhand (curves).
     pub task2morph_wins: Option<f64>,
-    /// Share of tasks where task2morph-f ends lower than diffhand-f (both experiments).
-    pub task2morph_f_wins: f64,
+    /// Share of tasks where task2morph-f ends lower than diffhand-f (both experiments, unless
+    /// `--methods` left one out).
+    pub task2morph_f_wins: Option<f64>,
     /// Mean of `1 − loss(task2morph-f) / loss(diffhand-f)` over tasks.
-    pub mean_loss_reduction_f: f64,
+    pub mean_loss_reduction_f: Option<f64>,
 }
 
 // the median of a list.
@@ -72,7 +73,7 @@ fn finals(r: &ExperimentResults, m: usize) -> Vec<f64> {
 
 // the index of a method in the experiment's order.
 fn method_index(r: &ExperimentResults, name: &str) -> Option<usize> {
-    r.kind.methods().iter().position(|m| *m == name)
+    r.method_names().iter().position(|m| *m == name)
 }
 
 // the share of tasks where method a ends strictly lower than method b.
@@ -88,7 +89,7 @@ fn wins(r: &ExperimentResults, a: usize, b: usize) -> f64 {
 /// The summary of a (merged) experiment.
 pub fn summarize(r: &ExperimentResults) -> Summary {
     let mut methods = BTreeMap::new();
-    for (k, name) in r.kind.methods().iter().enumerate() {
+    for (k, name) in r.method_names().iter().enumerate() {
         let f = finals(r, k);
         let n = f.len().max(1) as f64;
         methods.insert(
@@ -113,8 +114,8 @@ pub fn summarize(r: &ExperimentResults) -> Summary {
     }
     let t2m = method_index(r, "task2morph");
     let dh = method_index(r, "diffhand");
-    let t2mf = method_index(r, "task2morph-f").expect("every experiment runs task2morph-f");
-    let dhf = method_index(r, "diffhand-f").expect("every experiment runs diffhand-f");
+    let t2mf = method_index(r, "task2morph-f");
+    let dhf = method_index(r, "diffhand-f");
     let n = r.outcomes.len().max(1) as f64;
     Summary {
         kind: r.kind.name().into(),
@@ -125,13 +126,14 @@ pub fn summarize(r: &ExperimentResults) -> Summary {
         model_provenance: r.model_provenance.clone(),
         methods,
         task2morph_wins: t2m.zip(dh).map(|(a, b)| wins(r, a, b)),
-        task2morph_f_wins: wins(r, t2mf, dhf),
-        mean_loss_reduction_f: r
-            .outcomes
-            .iter()
-            .map(|o| 1.0 - o.runs[t2mf].final_loss / o.runs[dhf].final_loss)
-            .sum::<f64>()
-            / n,
+        task2morph_f_wins: t2mf.zip(dhf).map(|(a, b)| wins(r, a, b)),
+        mean_loss_reduction_f: t2mf.zip(dhf).map(|(a, b)| {
+            r.outcomes
+                .iter()
+                .map(|o| 1.0 - o.runs[a].final_loss / o.runs[b].final_loss)
+                .sum::<f64>()
+                / n
+        }),
     }
 }
 
@@ -195,8 +197,7 @@ pub fn write_outputs(
                 }
             }
             let series = r
-                .kind
-                .methods()
+                .method_names()
                 .iter()
                 .enumerate()
                 .map(|(k, m)| {
@@ -246,8 +247,8 @@ pub fn write_outputs(
             let panel = Panel {
                 caption: format!(
                     "controls only: predicted P better on {:.0}% of tasks, mean loss reduction {:.1}%",
-                    100.0 * summary.task2morph_f_wins,
-                    100.0 * summary.mean_loss_reduction_f
+                    100.0 * summary.task2morph_f_wins.unwrap_or(f64::NAN),
+                    100.0 * summary.mean_loss_reduction_f.unwrap_or(f64::NAN)
                 ),
                 x_label: "final loss from P = 1 (diffhand-f)".into(),
                 y_label: "final loss from predicted P (task2morph-f)".into(),

@@ -110,11 +110,23 @@ pub struct ExperimentResults {
     pub max_iter: usize,
     /// How the task2morph runs protected their predicted start.
     pub start: crate::train::StartProtection,
+    /// The methods run, in the experiment's order, when `--methods` chose some (absent: all of
+    /// the experiment's methods).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub methods: Option<Vec<String>>,
     /// The outcomes, by task index.
     pub outcomes: Vec<TaskOutcome>,
 }
 
 impl ExperimentResults {
+    /// The methods of every task's runs, in order.
+    pub fn method_names(&self) -> Vec<&str> {
+        match &self.methods {
+            Some(m) => m.iter().map(String::as_str).collect(),
+            None => self.kind.methods().to_vec(),
+        }
+    }
+
     /// Saves the file atomically (JSON).
     pub fn save(&self, path: &Path) -> Result<(), TrainError> {
         let text = serde_json::to_string(self)
@@ -136,7 +148,23 @@ impl ExperimentResults {
                 reason: format!("format {:?} is not {RESULTS_FORMAT:?}", r.format),
             });
         }
-        let n = r.kind.methods().len();
+        if let Some(m) = r
+            .method_names()
+            .iter()
+            .find(|m| !r.kind.methods().contains(m))
+        {
+            return Err(TrainError::File {
+                file,
+                reason: format!("method {m:?} is not part of a {} experiment", r.kind.name()),
+            });
+        }
+        if r.kind == ExperimentKind::Scatter && r.methods.is_some() {
+            return Err(TrainError::File {
+                file,
+                reason: "a scatter experiment runs both of its methods (no method list)".into(),
+            });
+        }
+        let n = r.method_names().len();
         if let Some(o) = r
             .outcomes
             .iter()

@@ -32,6 +32,9 @@ pub struct ExperimentSpec {
     pub max_iter: usize,
     /// How task2morph runs protect their predicted start.
     pub start: StartProtection,
+    /// Only these of the experiment's methods (`None`: all), e.g. to compare a task2morph
+    /// variant with a baseline run once.
+    pub methods: Option<Vec<Method>>,
 }
 
 impl ExperimentSpec {
@@ -45,7 +48,22 @@ impl ExperimentSpec {
             shard: None,
             max_iter: default_max_iter(scenario),
             start: StartProtection::default(),
+            methods: None,
         }
+    }
+
+    /// The methods each task runs, in the experiment's order.
+    pub fn method_list(&self) -> Vec<Method> {
+        self.kind
+            .methods()
+            .iter()
+            .filter_map(|m| m.parse::<Method>().ok())
+            .filter(|m| {
+                self.methods
+                    .as_ref()
+                    .is_none_or(|chosen| chosen.contains(m))
+            })
+            .collect()
     }
 }
 
@@ -104,10 +122,9 @@ pub fn run_task(
     let task = Task::new(spec.scenario, &features)?;
     let predicted = net.predict(&features)?;
     let runs = spec
-        .kind
-        .methods()
-        .iter()
-        .map(|m| run_method(&task, m.parse()?, &predicted, spec, index))
+        .method_list()
+        .into_iter()
+        .map(|m| run_method(&task, m, &predicted, spec, index))
         .collect::<Result<Vec<_>, TrainError>>()?;
     Ok(TaskOutcome {
         index,
@@ -140,6 +157,31 @@ pub fn run_experiment(
             "shard {i}/{n}: need 0 <= i < n"
         )));
     }
+    if let Some(chosen) = &spec.methods {
+        let all = spec.kind.methods();
+        if let Some(m) = chosen.iter().find(|m| !all.contains(&m.name())) {
+            return Err(TrainError::Invalid(format!(
+                "a {} experiment does not run {} (its methods: {})",
+                spec.kind.name(),
+                m.name(),
+                all.join(", ")
+            )));
+        }
+        if chosen.is_empty() {
+            return Err(TrainError::Invalid("no method chosen".into()));
+        }
+        if spec.kind == ExperimentKind::Scatter {
+            return Err(TrainError::Invalid(
+                "a scatter experiment always runs both of its methods (a method filter applies to curves)".into(),
+            ));
+        }
+    }
+    let methods = spec.methods.as_ref().map(|_| {
+        spec.method_list()
+            .iter()
+            .map(|m| m.name().to_string())
+            .collect::<Vec<_>>()
+    });
     let p = &net.provenance;
     let mut results = ExperimentResults {
         format: RESULTS_FORMAT.into(),
@@ -155,6 +197,7 @@ pub fn run_experiment(
         shard: spec.shard,
         max_iter: spec.max_iter,
         start: spec.start,
+        methods,
         outcomes: Vec::new(),
     };
     let partial = partial_path(dir);
@@ -169,6 +212,7 @@ pub fn run_experiment(
             &done.model,
             done.max_iter,
             done.start,
+            &done.methods,
         ) != (
             results.kind,
             &results.scenario,
@@ -178,10 +222,11 @@ pub fn run_experiment(
             &results.model,
             results.max_iter,
             results.start,
+            &results.methods,
         ) {
             return Err(TrainError::File {
                 file: partial.display().to_string(),
-                reason: "it belongs to another experiment (kind, scenario, seed, tasks, shard or model differ)".into(),
+                reason: "it belongs to another experiment (kind, scenario, seed, tasks, shard, model, iteration cap, start protection or methods differ)".into(),
             });
         }
         results.outcomes = done.outcomes;
@@ -224,6 +269,7 @@ pub fn merge(parts: Vec<ExperimentResults>) -> Result<ExperimentResults, TrainEr
             &p.model,
             p.max_iter,
             p.start,
+            &p.methods,
         ) != (
             all.kind,
             &all.scenario,
@@ -232,6 +278,7 @@ pub fn merge(parts: Vec<ExperimentResults>) -> Result<ExperimentResults, TrainEr
             &all.model,
             all.max_iter,
             all.start,
+            &all.methods,
         ) {
             return Err(TrainError::Invalid(format!(
                 "cannot merge a {} {} experiment (seed {}, {} tasks, model {}) into a {} {} one (seed {}, {} tasks, model {})",

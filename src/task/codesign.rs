@@ -92,6 +92,10 @@ pub const TASK2MORPH_CONTROL_PHASE: usize = 0;
 /// "Task2Morph").
 pub const TASK2MORPH_MORPH_SCALE: f64 = 30.0;
 
+/// Joint-phase iterations of a `task2morph` run at [`TASK2MORPH_MORPH_SCALE`] before P moves
+/// unscaled (measured choice; README "Task2Morph"; `None`: scaled throughout).
+pub const TASK2MORPH_PROTECTED_ITERS: Option<usize> = None;
+
 /// Settings of a co-design run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CodesignOptions {
@@ -115,6 +119,10 @@ pub struct CodesignOptions {
     /// the morphology's share of the first quasi-Newton steps, whose gradient is orders of
     /// magnitude larger than the controls'.
     pub morph_scale: f64,
+    /// Joint-phase iterations at `morph_scale` before L-BFGS-B restarts with P unscaled for the
+    /// rest of the budget (`None`: the whole joint phase is scaled). The scaled iterations keep
+    /// the head start of a predicted P0; the unscaled ones let P move as freely as in `diffhand`.
+    pub protected_iters: Option<usize>,
 }
 
 impl CodesignOptions {
@@ -131,6 +139,11 @@ impl CodesignOptions {
             stop_at_fraction: None,
             control_phase_iters: if t2m { TASK2MORPH_CONTROL_PHASE } else { 0 },
             morph_scale: if t2m { TASK2MORPH_MORPH_SCALE } else { 1.0 },
+            protected_iters: if t2m {
+                TASK2MORPH_PROTECTED_ITERS
+            } else {
+                None
+            },
         }
     }
 }
@@ -430,31 +443,64 @@ pub fn codesign(
             )?;
             (held, res)
         } else {
-            let joint = Layout {
-                nc,
-                held: None,
-                scale,
-            };
-            let mut x0 = a_start;
-            x0.extend(p0.iter().map(|p| p * scale));
-            let mut lower = controls_lower;
-            let mut upper = controls_upper;
-            lower.extend(task.bounds.lower.iter().map(|v| v * scale));
-            upper.extend(task.bounds.upper.iter().map(|v| v * scale));
-            let mut lb = options.lbfgsb.clone();
-            lb.max_iter = remaining_iters;
-            lb.max_evals = options.lbfgsb.max_evals - used_evals;
-            let res = run_phase(
-                task,
-                &state,
-                joint,
-                &x0,
-                &lower,
-                &upper,
-                &lb,
-                options.stop_at_fraction,
-            )?;
-            (joint, res)
+            // The scaled joint phase, then (with `protected_iters`) an unscaled restart.
+            let protected = options
+                .protected_iters
+                .filter(|&k| scale != 1.0 && k < remaining_iters);
+            let mut phases = vec![(scale, protected.unwrap_or(remaining_iters))];
+            if let Some(k) = protected {
+                phases.push((1.0, remaining_iters - k));
+            }
+            let mut x_start = a_start;
+            let mut p_start = p0;
+            let mut done: Option<(Layout, crate::optim::LbfgsbResult)> = None;
+            for (phase_scale, iters) in phases {
+                if let Some((layout, prev)) = &done {
+                    let used = state.borrow().losses.len();
+                    if state.borrow().cancelled
+                        || matches!(
+                            prev.stop,
+                            StopReason::Callback
+                                | StopReason::NonFiniteObjective
+                                | StopReason::MaxEvaluations
+                        )
+                        || options.lbfgsb.max_evals <= used
+                    {
+                        break;
+                    }
+                    phase_iterations += prev.iterations;
+                    let (a, p) = layout.split(&prev.x);
+                    x_start = a.to_vec();
+                    p_start = p;
+                }
+                let used_evals = state.borrow().losses.len();
+                let joint = Layout {
+                    nc,
+                    held: None,
+                    scale: phase_scale,
+                };
+                let mut x0 = x_start.clone();
+                x0.extend(p_start.iter().map(|p| p * phase_scale));
+                let mut lower = controls_lower.clone();
+                let mut upper = controls_upper.clone();
+                lower.extend(task.bounds.lower.iter().map(|v| v * phase_scale));
+                upper.extend(task.bounds.upper.iter().map(|v| v * phase_scale));
+                let mut lb = options.lbfgsb.clone();
+                lb.max_iter = iters;
+                lb.max_evals = options.lbfgsb.max_evals - used_evals;
+                let res = run_phase(
+                    task,
+                    &state,
+                    joint,
+                    &x0,
+                    &lower,
+                    &upper,
+                    &lb,
+                    options.stop_at_fraction,
+                )?;
+                done = Some((joint, res));
+            }
+            done.expect("the joint phase ran")
         };
     let st = state.into_inner();
     // The first episode failed: there is no point to back off to.

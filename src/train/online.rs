@@ -149,6 +149,7 @@ pub fn run_options(
     if method == Method::Task2Morph {
         c.control_phase_iters = options.start.control_phase_iters;
         c.morph_scale = options.start.morph_scale;
+        c.protected_iters = options.start.protected_iters;
     }
     c
 }

@@ -91,6 +91,10 @@ pub struct StartProtection {
     pub control_phase_iters: usize,
     /// The optimiser sees `morph_scale · P`.
     pub morph_scale: f64,
+    /// Joint-phase iterations at `morph_scale` before P moves unscaled (`None`: scaled
+    /// throughout; absent in files written before the option existed).
+    #[serde(default)]
+    pub protected_iters: Option<usize>,
 }
 
 impl StartProtection {
@@ -100,6 +104,7 @@ impl StartProtection {
         Self {
             control_phase_iters: 0,
             morph_scale: 1.0,
+            protected_iters: None,
         }
     }
 }
@@ -110,6 +115,7 @@ impl Default for StartProtection {
         Self {
             control_phase_iters: crate::task::codesign::TASK2MORPH_CONTROL_PHASE,
             morph_scale: crate::task::codesign::TASK2MORPH_MORPH_SCALE,
+            protected_iters: crate::task::codesign::TASK2MORPH_PROTECTED_ITERS,
         }
     }
 }
