@@ -91,8 +91,8 @@ pub struct RunArgs {
     /// Morphology scale of the joint phase of task2morph runs.
     #[arg(long)]
     pub morph_scale: Option<f64>,
-    /// Joint-phase iterations of task2morph runs at the morphology scale before P moves
-    /// unscaled ("none": scaled throughout).
+    /// Joint-phase iterations of task2morph runs at the morphology scale before L-BFGS-B
+    /// restarts with P unscaled (default 50; "none": scaled throughout).
     #[arg(long, value_name = "N|none")]
     pub protect_iters: Option<String>,
     /// Only these methods, comma separated (curves; default: all four), e.g. a task2morph

@@ -94,7 +94,7 @@ pub const TASK2MORPH_MORPH_SCALE: f64 = 30.0;
 
 /// Joint-phase iterations of a `task2morph` run at [`TASK2MORPH_MORPH_SCALE`] before P moves
 /// unscaled (measured choice; README "Task2Morph"; `None`: scaled throughout).
-pub const TASK2MORPH_PROTECTED_ITERS: Option<usize> = None;
+pub const TASK2MORPH_PROTECTED_ITERS: Option<usize> = Some(50);
 
 /// Settings of a co-design run.
 #[derive(Clone, Debug, PartialEq)]
@@ -128,7 +128,7 @@ pub struct CodesignOptions {
 impl CodesignOptions {
     /// Defaults for `method`: P0 = 1, zero controls, scipy's L-BFGS-B settings with maxiter 100;
     /// a `task2morph` run protects its start ([`TASK2MORPH_CONTROL_PHASE`],
-    /// [`TASK2MORPH_MORPH_SCALE`]).
+    /// [`TASK2MORPH_MORPH_SCALE`] for [`TASK2MORPH_PROTECTED_ITERS`] iterations).
     pub fn new(method: Method) -> Self {
         let t2m = method == Method::Task2Morph;
         Self {
