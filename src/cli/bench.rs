@@ -1,7 +1,8 @@
 //! `task2morph bench`: per-episode timings of the simulator testbeds (hand-built models with a
 //! test loss: dL/du and dL/dS along 9 seeded directions), of the three scenarios' episodes
 //! (their losses, dL/da and dL/dP through the morphology), and of the README's Flip Box
-//! `design` command exactly as a user runs it.
+//! `design` command exactly as a user runs it; with `--task2morph` also Task2Morph's training and
+//! experiment commands as the README types them.
 //!
 //! Every timed call must succeed: a failing episode or run ends the bench with its error
 //! instead of being timed as a fast call.
@@ -49,6 +50,15 @@ pub struct BenchArgs {
     /// Timed runs of the co-design command (the median wall time is reported).
     #[arg(long, default_value_t = 3)]
     pub codesign_runs: usize,
+    /// Also time Task2Morph's commands once each, as the README types them: `train` on 150 tasks
+    /// of every scenario (each must reproduce its bundled model), `experiment curves` on 20 and
+    /// `experiment scatter` on 100 Flip Box tasks (about 11 minutes on 2 cores).
+    #[arg(long)]
+    pub task2morph: bool,
+    /// With `--task2morph`: this many tasks in every timed command instead of the README's (a
+    /// smoke run; the bundled-model check is skipped).
+    #[arg(long)]
+    pub task2morph_tasks: Option<usize>,
 }
 
 /// Runs the benchmarks and prints the figures.
@@ -116,8 +126,18 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         flip_codesign = time_design(args)?;
     }
     bar.inc(1);
+    let mut task2morph = Vec::new();
+    if args.task2morph {
+        bar.set_message("Task2Morph's train and experiment commands");
+        task2morph = time_task2morph(args)?;
+    }
     bar.finish_and_clear();
-    let report = json!({ "simulator": sim, "episodes": rows, "flip_codesign": flip_codesign });
+    let report = json!({
+        "simulator": sim,
+        "episodes": rows,
+        "flip_codesign": flip_codesign,
+        "task2morph": task2morph,
+    });
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
@@ -152,8 +172,91 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
                 flip_codesign["summary"].as_str().unwrap_or("?"),
             );
         }
+        for t in &task2morph {
+            println!(
+                "{:96} {:8.1} s (bar {:.0} s){}",
+                t["command"].as_str().unwrap_or("?"),
+                t["wall_time_s"].as_f64().unwrap_or(f64::NAN),
+                t["bar_s"].as_f64().unwrap_or(f64::NAN),
+                if t["reproduces_bundled_model"].as_bool() == Some(true) {
+                    "; the bundled model bit for bit"
+                } else {
+                    ""
+                }
+            );
+        }
     }
     Ok(())
+}
+
+// Task2Morph's commands as the README types them, each run once through the CLI and timed
+// (a failing command ends the bench); full-size trainings must reproduce the bundled models.
+fn time_task2morph(args: &BenchArgs) -> anyhow::Result<Vec<serde_json::Value>> {
+    let dir = std::env::temp_dir().join(format!("task2morph_bench_t2m_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let path = |name: &str| dir.join(name).display().to_string();
+    let tasks = |readme: usize| args.task2morph_tasks.unwrap_or(readme).to_string();
+    // (command after `task2morph`, bar in seconds, the bundled model it must reproduce)
+    type Timed = (Vec<String>, f64, Option<(Scenario, String)>);
+    let mut commands: Vec<Timed> = Vec::new();
+    for (s, bar_s) in [
+        (Scenario::FlipBox, 180.0),
+        (Scenario::RotatePlank, 240.0),
+        (Scenario::FingerReach, 600.0),
+    ] {
+        let out = path(&format!("{}.json", s.name()));
+        let argv = ["train", "--scenario", s.name(), "--tasks", &tasks(150)]
+            .into_iter()
+            .map(String::from)
+            .chain(["--seed", "1", "--out", &out, "--quiet"].map(String::from))
+            .collect();
+        commands.push((argv, bar_s, Some((s, out))));
+    }
+    for (kind, n, bar_s) in [("curves", 20, 120.0), ("scatter", 100, 180.0)] {
+        let argv = [
+            "experiment",
+            kind,
+            "--scenario",
+            "flip-box",
+            "--tasks",
+            &tasks(n),
+        ]
+        .into_iter()
+        .map(String::from)
+        .chain(["--seed", "2", "--out", &path(kind), "--quiet"].map(String::from))
+        .collect();
+        commands.push((argv, bar_s, None));
+    }
+    let mut rows = Vec::new();
+    for (argv, bar_s, model) in commands {
+        let typed = format!("task2morph {}", argv.join(" "));
+        let cli = Cli::try_parse_from(std::iter::once("task2morph".to_string()).chain(argv))
+            .with_context(|| format!("parsing {typed}"))?;
+        let start = Instant::now();
+        super::run(cli).with_context(|| format!("the timed command failed: {typed}"))?;
+        let wall = start.elapsed().as_secs_f64();
+        let mut reproduces = serde_json::Value::Null;
+        if let Some((s, out)) = model
+            && args.task2morph_tasks.is_none()
+        {
+            let trained = crate::net::MorphNet::load(std::path::Path::new(&out), Some(s))?;
+            let bundled = crate::net::bundled_model(s)
+                .with_context(|| format!("no bundled model for {s}"))??;
+            anyhow::ensure!(
+                trained.mlp == bundled.mlp,
+                "{typed} did not reproduce the bundled {s} model"
+            );
+            reproduces = true.into();
+        }
+        rows.push(json!({
+            "command": typed,
+            "wall_time_s": wall,
+            "bar_s": bar_s,
+            "reproduces_bundled_model": reproduces,
+        }));
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(rows)
 }
 
 // run the README's design command codesign_runs times (all must succeed and agree) and time it.

@@ -1,0 +1,59 @@
+//! The README's `task2morph bench --json` with short budgets (one repetition, a 2-iteration
+//! design, one task per Task2Morph command): every figure is there, finite and positive, and the
+//! Task2Morph commands are the README's, run and timed.
+
+use std::process::Command;
+
+#[test]
+fn bench_json_reports_every_figure_and_times_the_task2morph_commands() {
+    let out = Command::new(env!("CARGO_BIN_EXE_task2morph"))
+        .args([
+            "bench",
+            "--json",
+            "--reps",
+            "1",
+            "--codesign-runs",
+            "1",
+            "--max-iter",
+            "2",
+            "--task2morph",
+            "--task2morph-tasks",
+            "1",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("bench --json is JSON");
+    let positive = |x: &serde_json::Value, what: &str| {
+        let f = x
+            .as_f64()
+            .unwrap_or_else(|| panic!("{what} is not a number: {x}"));
+        assert!(f.is_finite() && f > 0.0, "{what} = {f}");
+    };
+    for (k, x) in v["simulator"].as_object().unwrap() {
+        positive(x, k);
+    }
+    let episodes = v["episodes"].as_array().unwrap();
+    assert_eq!(episodes.len(), 3);
+    for e in episodes {
+        positive(&e["forward_backward_dl_da_dl_dp_ms"], "episode");
+    }
+    positive(&v["flip_codesign"]["median_wall_time_s"], "design");
+    assert_eq!(v["flip_codesign"]["iterations"].as_u64().unwrap(), 2);
+    let t2m = v["task2morph"].as_array().unwrap();
+    let commands: Vec<&str> = t2m.iter().map(|t| t["command"].as_str().unwrap()).collect();
+    assert_eq!(commands.len(), 5, "{commands:?}");
+    assert!(commands[0].starts_with("task2morph train --scenario flip-box --tasks 1 --seed 1"));
+    assert!(commands[3].starts_with("task2morph experiment curves --scenario flip-box --tasks 1"));
+    assert!(commands[4].starts_with("task2morph experiment scatter --scenario flip-box --tasks 1"));
+    for t in t2m {
+        positive(&t["wall_time_s"], t["command"].as_str().unwrap());
+        positive(&t["bar_s"], "bar");
+        // A smoke run does not claim to reproduce the bundled models.
+        assert!(t["reproduces_bundled_model"].is_null());
+    }
+}
