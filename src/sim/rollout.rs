@@ -451,7 +451,7 @@ impl<const K: usize> Rollout<K> {
     }
 
     /// The world pose of every link's body frame at each state (states `0..=T`), for drawing:
-    /// [`world_link_poses`](crate::sim::kinematics::world_link_poses) of the states' positions.
+    /// [`world_link_poses`] of the states' positions.
     pub fn link_poses(&self, model: &Model) -> Vec<Vec<Transform<f64>>> {
         world_link_poses(model, self.states.iter().map(|s| s.q.as_slice()))
     }
