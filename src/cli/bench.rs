@@ -51,7 +51,8 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 3)]
     pub codesign_runs: usize,
     /// Also time Task2Morph's commands once each, as the README types them: `train` on 150 tasks
-    /// of every scenario (each must reproduce its bundled model), `experiment curves` on 20 and
+    /// of every scenario with a checkpoint after every task (each must reproduce its bundled
+    /// model), `experiment curves` on 20 and
     /// `experiment scatter` on 100 Flip Box tasks (about 11 minutes on 2 cores).
     #[arg(long)]
     pub task2morph: bool,
@@ -205,10 +206,22 @@ fn time_task2morph(args: &BenchArgs) -> anyhow::Result<Vec<serde_json::Value>> {
         (Scenario::FingerReach, 600.0),
     ] {
         let out = path(&format!("{}.json", s.name()));
+        let checkpoint = path(&format!("{}_ck", s.name()));
         let argv = ["train", "--scenario", s.name(), "--tasks", &tasks(150)]
             .into_iter()
             .map(String::from)
-            .chain(["--seed", "1", "--out", &out, "--quiet"].map(String::from))
+            .chain(
+                [
+                    "--seed",
+                    "1",
+                    "--out",
+                    &out,
+                    "--checkpoint",
+                    &checkpoint,
+                    "--quiet",
+                ]
+                .map(String::from),
+            )
             .collect();
         commands.push((argv, bar_s, Some((s, out))));
     }
