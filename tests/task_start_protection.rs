@@ -1,7 +1,7 @@
 //! How a `task2morph` co-design protects its predicted start: the controls-only phase holds P at
 //! P0, the scaled joint phase is the unprotected one's own path only when the scale is 1, and
 //! with `protected_iters` L-BFGS-B restarts unscaled at the scaled phase's last iterate within
-//! the same iteration budget.
+//! the same iteration budget, and observers count iterations across the phases.
 
 use std::ops::ControlFlow;
 
@@ -57,6 +57,9 @@ fn run(
     let r = codesign(&task, &o, &mut trace).expect("codesign");
     assert_eq!(r.episodes, trace.morphs.len());
     assert!(r.iterations <= MAX_ITER, "{} iterations", r.iterations);
+    // Observers count the run's iterations across its phases: 1, 2, ... without restarting.
+    let numbers: Vec<usize> = trace.iterations.iter().map(|t| t.0).collect();
+    assert_eq!(numbers, (1..=r.iterations).collect::<Vec<_>>());
     for (i, p) in r.morph.iter().enumerate() {
         assert!((task.bounds.lower[i]..=task.bounds.upper[i]).contains(p));
     }

@@ -251,7 +251,8 @@ impl Layout {
     }
 }
 
-// one L-BFGS-B phase of a run from x0 on the box [lower, upper].
+// one L-BFGS-B phase of a run from x0 on the box [lower, upper], after `iterations_before`
+// iterations of earlier phases.
 #[allow(clippy::too_many_arguments)]
 fn run_phase(
     task: &Task,
@@ -262,6 +263,7 @@ fn run_phase(
     upper: &[f64],
     lbfgsb: &LbfgsbOptions,
     stop_at_fraction: Option<f64>,
+    iterations_before: usize,
 ) -> Result<crate::optim::LbfgsbResult, TaskError> {
     let mode = if layout.held.is_some() {
         GradientMode::Controls
@@ -325,8 +327,10 @@ fn run_phase(
         let mut st = state.borrow_mut();
         let (_, p) = layout.split(info.x);
         let episodes = st.losses.len();
-        let a = st.observer.on_iteration(info.iteration, info.f, episodes);
-        let b = st.observer.on_iterate(task, info.iteration, &p, info.f);
+        // Observers count the run's iterations, across its phases.
+        let iteration = iterations_before + info.iteration;
+        let a = st.observer.on_iteration(iteration, info.f, episodes);
+        let b = st.observer.on_iterate(task, iteration, &p, info.f);
         st.cancelled |= a.is_break() || b.is_break();
         if st.cancelled {
             return ControlFlow::Break(());
@@ -419,6 +423,7 @@ pub fn codesign(
             &controls_upper,
             &lb,
             options.stop_at_fraction,
+            0,
         )?;
         a_start = res.x.clone();
         phase_iterations = res.iterations;
@@ -440,6 +445,7 @@ pub fn codesign(
                 &controls_upper,
                 &options.lbfgsb,
                 options.stop_at_fraction,
+                0,
             )?;
             (held, res)
         } else {
@@ -497,6 +503,7 @@ pub fn codesign(
                     &upper,
                     &lb,
                     options.stop_at_fraction,
+                    phase_iterations,
                 )?;
                 done = Some((joint, res));
             }
