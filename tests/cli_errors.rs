@@ -214,3 +214,41 @@ fn unknown_scenario_and_flag_are_one_line() {
     let line = one_error_line(&run(&["eval", "--scenario", "flip-box", "--fast"]));
     assert!(line.contains("--fast"), "{line}");
 }
+
+#[test]
+fn experiment_start_protection_and_method_filter_errors_name_the_flag() {
+    let dir = tmp("exp_flags");
+    let dir = dir.to_str().unwrap();
+    let base = [
+        "experiment",
+        "curves",
+        "--scenario",
+        "flip-box",
+        "--tasks",
+        "1",
+    ];
+    let with = |extra: &[&str]| {
+        let mut a = base.to_vec();
+        a.extend_from_slice(extra);
+        a.extend_from_slice(&["--out", dir, "--quiet"]);
+        one_error_line(&run(&a))
+    };
+    let e = with(&["--protect-iters", "lots"]);
+    assert!(e.contains("--protect-iters") && e.contains("none"), "{e}");
+    let e = with(&["--methods", "task2morph,bogus"]);
+    assert!(
+        e.contains("--methods") && e.contains("unknown method"),
+        "{e}"
+    );
+    let mut a = vec![
+        "experiment",
+        "scatter",
+        "--scenario",
+        "flip-box",
+        "--tasks",
+        "1",
+    ];
+    a.extend_from_slice(&["--methods", "task2morph-f", "--out", dir, "--quiet"]);
+    let e = one_error_line(&run(&a));
+    assert!(e.contains("both of its methods"), "{e}");
+}
