@@ -28,6 +28,20 @@ fn every_scenario_ships_a_model_with_its_provenance() {
             p.command
         );
         assert_eq!(p.tasks, 150, "{s}");
+        // the bundled recipe: the online training, then the ensemble refit on its log.
+        assert!(p.command.contains("&& task2morph refit"), "{}", p.command);
+        assert_eq!(net.num_members(), 5, "{s}");
+        let mid: Vec<f64> = s
+            .features()
+            .iter()
+            .map(|f| 0.5 * (f.range.0 + f.range.1))
+            .collect();
+        let (mean, spread) = net.predict_spread(&mid).unwrap();
+        assert_eq!(mean, net.predict(&mid).unwrap());
+        assert!(
+            spread.iter().any(|v| *v > 1e-3) && spread.iter().all(|v| v.is_finite()),
+            "{s}: the members disagree somewhere: {spread:?}"
+        );
         assert!(!p.project_version.is_empty());
         let scene = s.scene().unwrap();
         assert_eq!(net.bounds.lower, [scene.morph_bounds.0; 9], "{s}");

@@ -183,3 +183,81 @@ fn a_method_filter_runs_the_chosen_methods_as_the_full_experiment_does() {
     bad.methods = Some(vec![]);
     assert!(run_experiment(&bad, &n, "test-net", &tmp("none"), false, &|_| {}).is_err());
 }
+
+#[test]
+fn two_start_runs_never_end_above_their_controls_only_start_and_the_scatter_is_inside_the_curves() {
+    let n = net();
+    let dir = tmp("two_starts");
+    let curves = run_experiment(
+        &spec(ExperimentKind::Curves, None),
+        &n,
+        "test-net",
+        &dir,
+        false,
+        &|_| {},
+    )
+    .unwrap();
+    let names = curves.method_names();
+    assert_eq!(
+        names,
+        [
+            "task2morph",
+            "task2morph-f",
+            "diffhand",
+            "diffhand-f",
+            "schedule-p1"
+        ]
+    );
+    for o in &curves.outcomes {
+        let run = |m: &str| &o.runs[names.iter().position(|n| *n == m).unwrap()];
+        // the guarantee: a two-start run ends at most at its controls-only start's loss, and
+        // it holds both starts' episodes.
+        for (two, f) in [
+            ("task2morph", "task2morph-f"),
+            ("schedule-p1", "diffhand-f"),
+        ] {
+            let (two, f) = (run(two), run(f));
+            assert!(
+                two.final_loss <= f.final_loss,
+                "{} > {}",
+                two.final_loss,
+                f.final_loss
+            );
+            assert!(two.losses.len() > f.losses.len());
+            assert!(two.kept_start.is_some());
+            assert_eq!(two.p0, f.p0);
+        }
+        assert_eq!(run("schedule-p1").p0, [1.0; 9]);
+        assert_eq!(run("task2morph").p0, n.predict(&o.features).unwrap());
+    }
+    // the summary: every pair with a paired interval around its mean and a win rate interval.
+    let s = summarize(&curves);
+    assert_eq!(s.pairs.len(), 10);
+    assert_eq!(s.seed_role, "other");
+    for p in &s.pairs {
+        let d = &p.mean_difference;
+        assert!(d.lo <= d.value && d.value <= d.hi, "{p:?}");
+        assert!(p.a_wins.lo <= p.a_wins.value && p.a_wins.value <= p.a_wins.hi);
+    }
+    let p = s.pair("task2morph", "task2morph-f").unwrap();
+    assert!(p.mean_difference.hi <= 0.0, "{p:?}");
+    assert!(p.mean_difference_equal_episodes.is_some());
+    let (_, files) = write_outputs(&dir, &curves).unwrap();
+    let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+    assert!(md.contains("task2morph vs diffhand |"), "{md}");
+    assert!(files.iter().any(|f| f.ends_with("summary.md")));
+    // the scatter's runs are the curves' task2morph-f and diffhand-f runs.
+    let scatter = run_experiment(
+        &spec(ExperimentKind::Scatter, None),
+        &n,
+        "test-net",
+        &tmp("two_starts_scatter"),
+        false,
+        &|_| {},
+    )
+    .unwrap();
+    assert!(same(
+        &task2morph::experiment::scatter_of(&curves).unwrap(),
+        &scatter
+    ));
+}

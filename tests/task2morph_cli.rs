@@ -168,8 +168,6 @@ fn experiment_paper_writes_every_figure_and_the_summary_table() {
             "paper",
             "--curves-tasks",
             "1",
-            "--scatter-tasks",
-            "1",
             "--max-iter",
             "1",
             "--quiet",
@@ -178,7 +176,7 @@ fn experiment_paper_writes_every_figure_and_the_summary_table() {
         .arg(&dir));
     let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
     for s in ["finger-reach", "flip-box", "rotate-plank"] {
-        assert!(md.contains(&format!("| {s} | curves |")), "{md}");
+        assert!(md.contains(&format!("## {s} curves: 1 tasks")), "{md}");
         assert!(dir.join(s).join("scatter").join("scatter.png").exists());
     }
 }

@@ -270,3 +270,152 @@ fn admission_rules_parse_as_typed_on_the_command_line() {
         Scenario::FlipBox.admission().1
     );
 }
+
+// a short scale-recipe run: 6 flip-box tasks in rounds of 3, 2 starts of 3 iterations, a
+// 3-network ensemble with short fits.
+fn short_scale() -> TrainOptions {
+    let mut o = TrainOptions::scale(Scenario::FlipBox);
+    o.tasks = 6;
+    o.capacity = 6;
+    o.seed = 11;
+    o.max_iter = 3;
+    o.admission = AdmissionRule::All;
+    let sc = o.scale.as_mut().unwrap();
+    sc.round = 3;
+    sc.members = 3;
+    sc.round_epochs = 5;
+    sc.fit.max_epochs = 40;
+    sc.fit.patience = 10;
+    o
+}
+
+#[test]
+fn the_scale_recipe_fits_an_ensemble_reproducibly_and_resumes_at_a_round() {
+    let o = short_scale();
+    let a = run(&o);
+    assert_eq!(a.log.len(), 6);
+    assert_eq!(a.buffer.len(), 6, "every result kept (admission all)");
+    assert_eq!(a.net.num_members(), 3);
+    assert_eq!(a.fits.len(), 2, "one refit per round");
+    // the members differ, so the spread is positive, and the prediction is their mean.
+    let f = sample_task(Scenario::FlipBox, 3, TaskStream::Test, 0);
+    let (mean, spread) = a.net.predict_spread(&f).unwrap();
+    assert!(spread.iter().any(|s| *s > 1e-6), "{spread:?}");
+    assert_eq!(a.net.predict(&f).unwrap(), mean);
+    // the same seed gives the same model file, threads or not.
+    let b = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| run(&o));
+    assert_eq!(
+        a.net.to_json(),
+        b.net.to_json(),
+        "same seed, same model file"
+    );
+    // a run checkpointed after its first round resumes to the same model.
+    let dir = tmp("scale_resume");
+    let mut t = Trainer::new(o.clone()).unwrap();
+    t.step().unwrap();
+    assert_eq!(t.next_task, 3);
+    save_checkpoint(&dir, &t).unwrap();
+    let mut back = load_checkpoint(&dir, Some(&o)).unwrap();
+    while !back.is_done() {
+        back.step().unwrap();
+    }
+    assert_eq!(back.net.to_json(), a.net.to_json());
+    assert_eq!(back.fits, a.fits);
+    // the model file holds every member and loads back as the same ensemble.
+    let text = a.net.to_json();
+    let loaded = task2morph::net::MorphNet::from_json(&text, "m.json", None).unwrap();
+    assert_eq!(loaded, a.net);
+}
+
+#[test]
+fn the_relative_admission_rule_admits_by_loss_reduction() {
+    assert_eq!(
+        "relative:0.5".parse::<AdmissionRule>().unwrap(),
+        AdmissionRule::Relative(0.5)
+    );
+    assert!("relative:x".parse::<AdmissionRule>().is_err());
+    let mut o = short_scale();
+    o.admission = AdmissionRule::Relative(0.5);
+    assert!(o.admits(1e9, 4.0, 10.0).unwrap());
+    assert!(!o.admits(0.0, 6.0, 10.0).unwrap());
+    o.admission = AdmissionRule::Relative(0.0);
+    assert!(o.check().is_err());
+}
+
+#[test]
+fn a_refit_of_a_training_log_is_a_reproducible_ensemble_and_bad_logs_name_the_line() {
+    use task2morph::net::FitOptions;
+    use task2morph::train::{read_training_log, refit};
+    let log = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models/flip_box.online.train.csv");
+    let rows = read_training_log(&log, Scenario::FlipBox).unwrap();
+    assert_eq!(rows.len(), 150);
+    let fit = FitOptions {
+        max_epochs: 60,
+        patience: 10,
+        ..FitOptions::default()
+    };
+    let (a, fits, kept) = refit(
+        Scenario::FlipBox,
+        &rows,
+        AdmissionRule::All,
+        &[32, 32],
+        3,
+        &fit,
+        1,
+    )
+    .unwrap();
+    let (b, _, _) = refit(
+        Scenario::FlipBox,
+        &rows,
+        AdmissionRule::All,
+        &[32, 32],
+        3,
+        &fit,
+        1,
+    )
+    .unwrap();
+    assert_eq!(kept, 150);
+    assert_eq!(a.to_json(), b.to_json(), "same seed, same ensemble");
+    assert_eq!(a.num_members(), 3);
+    // each member held out its own 20% and stopped on it; the fit beats predicting P = 1.
+    let ones_mse = rows
+        .iter()
+        .map(|r| r.morph.iter().map(|p| (p - 1.0) * (p - 1.0)).sum::<f64>() / 9.0)
+        .sum::<f64>()
+        / rows.len() as f64;
+    for f in &fits {
+        assert_eq!(f.held_out, 30);
+        assert!(f.holdout_mse < ones_mse, "{f:?} vs {ones_mse}");
+    }
+    // the scenario's admission test keeps fewer results.
+    let (_, _, admitted) = refit(
+        Scenario::FlipBox,
+        &rows,
+        AdmissionRule::Scenario,
+        &[8],
+        1,
+        &fit,
+        1,
+    )
+    .unwrap();
+    assert!(admitted < 150);
+    // a malformed log is an error naming the file, the line and the column.
+    let dir = tmp("bad_log");
+    let text = std::fs::read_to_string(&log).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    lines[3] = lines[3].replacen(',', ",x", 1);
+    let bad = dir.join("bad.train.csv");
+    std::fs::write(&bad, lines.join("\n")).unwrap();
+    let e = read_training_log(&bad, Scenario::FlipBox)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("bad.train.csv") && e.contains("line 4"), "{e}");
+    let e = read_training_log(&log, Scenario::RotatePlank)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("no column"), "{e}");
+}

@@ -53,7 +53,7 @@ pub struct BenchArgs {
     /// Also time Task2Morph's commands once each, as the README types them: `train` on 150 tasks
     /// of every scenario with a checkpoint after every task (each must reproduce its bundled
     /// model), `experiment curves` on 20 and
-    /// `experiment scatter` on 100 Flip Box tasks (about 11 minutes on 2 cores).
+    /// `experiment scatter` on 100 Flip Box tasks; each training is the bundled recipe, `train` then `refit` on its log.
     #[arg(long)]
     pub task2morph: bool,
     /// With `--task2morph`: this many tasks in every timed command instead of the README's (a
@@ -197,56 +197,85 @@ fn time_task2morph(args: &BenchArgs) -> anyhow::Result<Vec<serde_json::Value>> {
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let path = |name: &str| dir.join(name).display().to_string();
     let tasks = |readme: usize| args.task2morph_tasks.unwrap_or(readme).to_string();
-    // (command after `task2morph`, bar in seconds, the bundled model it must reproduce)
-    type Timed = (Vec<String>, f64, Option<(Scenario, String)>);
+    // (commands after `task2morph`, timed together; bar in seconds; the bundled model the last
+    // one must reproduce)
+    type Timed = (Vec<Vec<String>>, f64, Option<(Scenario, String)>);
+    let argv = |words: &[&str]| words.iter().map(|w| w.to_string()).collect::<Vec<String>>();
     let mut commands: Vec<Timed> = Vec::new();
-    for (s, bar_s) in [
-        (Scenario::FlipBox, 180.0),
-        (Scenario::RotatePlank, 240.0),
-        (Scenario::FingerReach, 600.0),
+    for s in [
+        Scenario::FlipBox,
+        Scenario::RotatePlank,
+        Scenario::FingerReach,
     ] {
+        // the bundled recipe (docs/mapping.md): the paper's online training, then the offline
+        // ensemble refit on its log; 10 minutes per scenario is the bar.
         let out = path(&format!("{}.json", s.name()));
+        let log = path(&format!("{}.train.csv", s.name()));
+        let model = path(&format!("{}_ensemble.json", s.name()));
         let checkpoint = path(&format!("{}_ck", s.name()));
-        let argv = ["train", "--scenario", s.name(), "--tasks", &tasks(150)]
-            .into_iter()
-            .map(String::from)
-            .chain(
-                [
-                    "--seed",
-                    "1",
-                    "--out",
-                    &out,
-                    "--checkpoint",
-                    &checkpoint,
-                    "--quiet",
-                ]
-                .map(String::from),
-            )
-            .collect();
-        commands.push((argv, bar_s, Some((s, out))));
-    }
-    for (kind, n, bar_s) in [("curves", 20, 120.0), ("scatter", 100, 180.0)] {
-        let argv = [
-            "experiment",
-            kind,
+        let n = tasks(150);
+        let train = argv(&[
+            "train",
             "--scenario",
-            "flip-box",
+            s.name(),
             "--tasks",
-            &tasks(n),
-        ]
-        .into_iter()
-        .map(String::from)
-        .chain(["--seed", "2", "--out", &path(kind), "--quiet"].map(String::from))
-        .collect();
-        commands.push((argv, bar_s, None));
+            &n,
+            "--seed",
+            "1",
+            "--out",
+            &out,
+            "--checkpoint",
+            &checkpoint,
+            "--quiet",
+        ]);
+        let refit = argv(&[
+            "refit",
+            "--scenario",
+            s.name(),
+            "--from",
+            &log,
+            "--seed",
+            "1",
+            "--out",
+            &model,
+        ]);
+        commands.push((vec![train, refit], 600.0, Some((s, model))));
+    }
+    for (kind, n, bar_s) in [("curves", 20, 300.0), ("scatter", 100, 300.0)] {
+        let n = tasks(n);
+        let out = path(kind);
+        commands.push((
+            vec![argv(&[
+                "experiment",
+                kind,
+                "--scenario",
+                "flip-box",
+                "--tasks",
+                &n,
+                "--seed",
+                "1",
+                "--out",
+                &out,
+                "--quiet",
+            ])],
+            bar_s,
+            None,
+        ));
     }
     let mut rows = Vec::new();
-    for (argv, bar_s, model) in commands {
-        let typed = format!("task2morph {}", argv.join(" "));
-        let cli = Cli::try_parse_from(std::iter::once("task2morph".to_string()).chain(argv))
-            .with_context(|| format!("parsing {typed}"))?;
+    for (argvs, bar_s, model) in commands {
+        let typed = argvs
+            .iter()
+            .map(|a| format!("task2morph {}", a.join(" ")))
+            .collect::<Vec<_>>()
+            .join(" && ");
         let start = Instant::now();
-        super::run(cli).with_context(|| format!("the timed command failed: {typed}"))?;
+        for a in argvs {
+            let one = format!("task2morph {}", a.join(" "));
+            let cli = Cli::try_parse_from(std::iter::once("task2morph".to_string()).chain(a))
+                .with_context(|| format!("parsing {one}"))?;
+            super::run(cli).with_context(|| format!("the timed command failed: {one}"))?;
+        }
         let wall = start.elapsed().as_secs_f64();
         let mut reproduces = serde_json::Value::Null;
         if let Some((s, out)) = model
@@ -256,7 +285,7 @@ fn time_task2morph(args: &BenchArgs) -> anyhow::Result<Vec<serde_json::Value>> {
             let bundled = crate::net::bundled_model(s)
                 .with_context(|| format!("no bundled model for {s}"))??;
             anyhow::ensure!(
-                trained.mlp == bundled.mlp,
+                trained.mlp == bundled.mlp && trained.others == bundled.others,
                 "{typed} did not reproduce the bundled {s} model"
             );
             reproduces = true.into();

@@ -1,4 +1,4 @@
-//! `task2morph design`: a co-design run (diffhand / diffhand-f) written to a JSON file, with
+//! `task2morph design`: a co-design run (any of the five methods) written to a JSON file, with
 //! its per-episode table (CSV) and loss plot (PNG) beside it.
 
 use std::ops::ControlFlow;
@@ -12,7 +12,7 @@ use super::inputs::{load_task, parse_morph};
 use crate::report::{EpisodeLog, write_loss_plot};
 use crate::task::{
     CodesignOptions, CodesignResult, ControlInit, EpisodeObserver, EpisodeRecord, FanOut, Method,
-    Task, codesign,
+    Task, codesign_run,
 };
 
 /// The default `--seed`: the seeded uniform start `uniform:1` (see `--seed`).
@@ -27,8 +27,10 @@ pub struct DesignArgs {
     /// Task features, comma separated; default: the fixed test task.
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub task: Option<Vec<f64>>,
-    /// task2morph (co-design from the network's prediction), task2morph-f (controls only, P
-    /// frozen at the prediction), diffhand (co-design from P = 1) or diffhand-f (P frozen).
+    /// task2morph (co-design from the network's prediction: a protected joint start and a
+    /// controls-only start side by side, the lower kept), task2morph-f (controls only, P frozen
+    /// at the prediction), diffhand (co-design from P = 1), diffhand-f (P frozen at 1) or
+    /// schedule-p1 (task2morph's schedule from P = 1).
     #[arg(long, default_value = "diffhand")]
     pub method: String,
     /// The task-to-morphology model of the task2morph methods (default: the bundled one).
@@ -142,6 +144,7 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
         .map(|v| parse_morph("--init-morph", v))
         .transpose()?;
     let mut model_name = None;
+    let mut prediction_spread = None;
     if method.uses_network() {
         if options.init_morph.is_some() {
             anyhow::bail!(
@@ -150,7 +153,10 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
             );
         }
         let (net, name) = crate::net::model_for(task.scenario, args.model.as_deref())?;
-        options.init_morph = Some(net.predict(&task.features)?);
+        let (p, spread) = net.predict_spread(&task.features)?;
+        options.init_morph = Some(p);
+        eprintln!("{}", prediction_line(&p, &spread, net.num_members()));
+        prediction_spread = Some(spread);
         model_name = Some(name);
     } else if args.model.is_some() {
         anyhow::bail!(
@@ -195,8 +201,9 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
     if let Some(r) = &mut recorder {
         observers.push(r);
     }
-    let mut result = codesign(&task, &options, &mut observers)?;
+    let mut result = codesign_run(&task, &options, &mut observers)?;
     result.model = model_name;
+    result.prediction_spread = prediction_spread;
     drop(observers);
     progress.bar.finish_and_clear();
     #[cfg(feature = "rerun")]
@@ -218,6 +225,28 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
         written = format!("{written}, {} and {}", csv.display(), png.display());
     }
     Ok(DesignOutcome { result, written })
+}
+
+/// The prediction as one line: each component with the ensemble's spread ("P0 = 1.234 ±
+/// 0.056, …"), or without it for a single network.
+pub fn prediction_line(p: &[f64; 9], spread: &[f64; 9], members: usize) -> String {
+    let parts: Vec<String> = p
+        .iter()
+        .zip(spread)
+        .map(|(v, s)| {
+            if members > 1 {
+                format!("{v:.3} ± {s:.3}")
+            } else {
+                format!("{v:.3}")
+            }
+        })
+        .collect();
+    let what = if members > 1 {
+        format!("ensemble of {members}, mean ± spread")
+    } else {
+        "one network, no spread".to_string()
+    };
+    format!("predicted P ({what}): {}", parts.join(", "))
 }
 
 // the Rerun recorder of `--save`, `--spawn` or `--connect`, if one was asked for.

@@ -18,7 +18,7 @@ pub struct EvalArgs {
     /// Task features, comma separated (see `task2morph scenarios`); default: the fixed test task.
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub task: Option<Vec<f64>>,
-    /// The 9 (`NUM_PARAMS`) morphology parameters P, comma separated.
+    /// The 9 morphology parameters P, comma separated.
     #[arg(
         long,
         value_delimiter = ',',
@@ -26,6 +26,13 @@ pub struct EvalArgs {
         allow_hyphen_values = true
     )]
     pub morph: Vec<f64>,
+    /// Evaluate the network's prediction for the task instead of --morph (and print the
+    /// ensemble's spread of each component).
+    #[arg(long, conflicts_with = "morph")]
+    pub predict: bool,
+    /// The task-to-morphology model of --predict (default: the bundled one).
+    #[arg(long, requires = "predict")]
+    pub model: Option<PathBuf>,
     /// Controls a: zeros, uniform:SEED or a JSON file holding an array of numbers.
     #[arg(long, default_value = "zeros")]
     pub controls: String,
@@ -40,7 +47,13 @@ pub struct EvalArgs {
 /// Runs `eval`.
 pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
     let task = load_task(&args.scenario, &args.task, &args.scene)?;
-    let p = parse_morph("--morph", &args.morph)?;
+    let (p, spread) = if args.predict {
+        let (net, _) = crate::net::model_for(task.scenario, args.model.as_deref())?;
+        let (p, spread) = net.predict_spread(&task.features)?;
+        (p, Some((spread, net.num_members())))
+    } else {
+        (parse_morph("--morph", &args.morph)?, None)
+    };
     let init: ControlInit = args.controls.parse()?;
     let a = init
         .generate(task.control_dim())
@@ -58,10 +71,15 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
             "controls": a,
             "dl_dmorph": ep.dl_dp,
             "dl_dcontrols": ep.dl_da,
+            "morph": p,
+            "prediction_spread": spread.map(|(s, _)| s),
         });
         println!("{}", serde_json::to_string(&out)?);
     } else {
         println!("scenario {} task {:?}", task.scenario, task.features);
+        if let Some((s, members)) = &spread {
+            println!("{}", super::design::prediction_line(&p, s, *members));
+        }
         println!("loss {:.6}", ep.loss);
         for (n, v) in &ep.terms {
             println!("  {n} = {v:.6}");

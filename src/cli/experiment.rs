@@ -26,11 +26,11 @@ pub struct ExperimentArgs {
 /// The experiments.
 #[derive(Debug, Subcommand)]
 pub enum Which {
-    /// Fig. 3: the four methods' loss per episode on test tasks.
+    /// Fig. 3: the four methods' (and the schedule control's) loss per episode on test tasks.
     Curves(RunArgs),
     /// Fig. 5: controls only from the predicted P vs from P = 1 on test tasks.
     Scatter(RunArgs),
-    /// Every figure for all three scenarios and a summary.md table.
+    /// Every figure for all three scenarios (the scatter from the curves' runs) and summary.md.
     Paper(PaperArgs),
     /// Merge shard directories into one experiment.
     Merge(MergeArgs),
@@ -56,6 +56,14 @@ pub struct MappingArgs {
     /// The task-to-morphology model (default: the bundled one).
     #[arg(long)]
     pub model: Option<PathBuf>,
+    /// Ground truth at N evenly spaced feature values: the co-design optimum at each (the lower
+    /// of diffhand-style runs from the prediction and from P = 1), written to mapping_truth.csv
+    /// and drawn as markers (0: none).
+    #[arg(long, default_value_t = 0)]
+    pub truth: usize,
+    /// L-BFGS-B iterations of each ground-truth co-design.
+    #[arg(long, default_value_t = crate::experiment::mapping::TRUTH_MAX_ITER)]
+    pub truth_iters: usize,
     /// Output directory.
     #[arg(long)]
     pub out: PathBuf,
@@ -70,8 +78,9 @@ pub struct RunArgs {
     /// Number of test tasks (default: 20 for curves, 100 for scatter).
     #[arg(long)]
     pub tasks: Option<usize>,
-    /// Seed of the test-task stream (separate from every training stream).
-    #[arg(long, default_value_t = 1)]
+    /// Seed of the test-task stream (separate from every training stream): 1 and 2 validate
+    /// (choose there), 3 is the reported test.
+    #[arg(long, default_value_t = 3)]
     pub seed: u64,
     /// Output directory.
     #[arg(long)]
@@ -79,6 +88,11 @@ pub struct RunArgs {
     /// The task-to-morphology model (default: the bundled one).
     #[arg(long)]
     pub model: Option<PathBuf>,
+    /// The schedule of task2morph and schedule-p1 runs: two-starts (the protected joint start
+    /// and a controls-only start side by side, the lower kept), protected (the joint start
+    /// alone) or plain (the paper's: the joint run from P0, unprotected).
+    #[arg(long, default_value = "two-starts")]
+    pub schedule: String,
     /// Run only shard I of N (tasks with index % N == I); combine with `experiment merge`.
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
@@ -95,7 +109,7 @@ pub struct RunArgs {
     /// restarts with P unscaled (default 50; "none": scaled throughout).
     #[arg(long, value_name = "N|none")]
     pub protect_iters: Option<String>,
-    /// Only these methods, comma separated (curves; default: all four), e.g. a task2morph
+    /// Only these methods, comma separated (curves; default: all five), e.g. a task2morph
     /// variant against a baseline run once.
     #[arg(long, value_delimiter = ',')]
     pub methods: Option<Vec<String>>,
@@ -113,19 +127,21 @@ pub struct PaperArgs {
     /// Output directory (one subdirectory per scenario and figure).
     #[arg(long)]
     pub out: PathBuf,
-    /// Seed of the test-task stream.
-    #[arg(long, default_value_t = 1)]
+    /// Seed of the test-task stream: 3, the reported test (1 and 2 validate).
+    #[arg(long, default_value_t = 3)]
     pub seed: u64,
     /// Test tasks of each curves figure.
-    #[arg(long, default_value_t = 20)]
-    pub curves_tasks: usize,
-    /// Test tasks of each scatter figure.
     #[arg(long, default_value_t = 100)]
-    pub scatter_tasks: usize,
+    pub curves_tasks: usize,
+    /// Other task counts per scenario, e.g. `finger-reach=20` (its 500-iteration runs cost
+    /// about five times the others'), comma separated.
+    #[arg(long, value_delimiter = ',', value_name = "SCENARIO=N")]
+    pub scenario_tasks: Vec<String>,
     /// L-BFGS-B iteration cap of every run (default: 500 reach, 100 flip and rotate).
     #[arg(long)]
     pub max_iter: Option<usize>,
-    /// Continue a killed run (every figure resumes where it stopped).
+    /// Continue a killed run (every figure resumes where it stopped; a finished figure whose
+    /// results.json holds the same experiment is not run again).
     #[arg(long)]
     pub resume: bool,
     /// No progress bars.
@@ -208,7 +224,10 @@ fn run_one(
 
 // print an experiment's headline figures and files.
 fn report(s: &Summary, files: &[PathBuf]) {
-    let mut line = format!("{} {} on {} test tasks:", s.scenario, s.kind, s.tasks);
+    let mut line = format!(
+        "{} {} on {} tasks of the test stream of seed {} ({}):",
+        s.scenario, s.kind, s.tasks, s.test_seed, s.seed_role
+    );
     for (m, f) in &s.methods {
         let _ = write!(
             line,
@@ -216,11 +235,24 @@ fn report(s: &Summary, files: &[PathBuf]) {
             f.mean_final_loss, f.median_final_loss
         );
     }
-    if let Some(w) = s.task2morph_wins {
-        let _ = write!(line, " task2morph beats diffhand on {:.0}%;", 100.0 * w);
-    }
-    if let Some(w) = s.task2morph_f_wins {
-        let _ = write!(line, " task2morph-f beats diffhand-f on {:.0}%", 100.0 * w);
+    for (a, b) in [
+        ("task2morph", "diffhand"),
+        ("task2morph", "schedule-p1"),
+        ("task2morph", "task2morph-f"),
+        ("task2morph-f", "diffhand-f"),
+    ] {
+        if let Some(p) = s.pair(a, b) {
+            let _ = write!(
+                line,
+                "\n  {a} − {b}: mean {:.1} [{:.1}, {:.1}], lower on {:.0}% [{:.0}, {:.0}] of tasks",
+                p.mean_difference.value,
+                p.mean_difference.lo,
+                p.mean_difference.hi,
+                100.0 * p.a_wins.value,
+                100.0 * p.a_wins.lo,
+                100.0 * p.a_wins.hi
+            );
+        }
     }
     let names: Vec<String> = files.iter().map(|p| p.display().to_string()).collect();
     eprintln!("{line}\nwrote {}", names.join(", "));
@@ -241,6 +273,7 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
                 ExperimentKind::Scatter => 100,
             });
             let mut spec = ExperimentSpec::new(kind, scenario, tasks, a.seed);
+            spec.start = crate::train::StartProtection::from_schedule(&a.schedule)?;
             spec.shard = a.shard.as_deref().map(parse_shard).transpose()?;
             spec.max_iter = a.max_iter.unwrap_or(spec.max_iter);
             spec.start.control_phase_iters =
@@ -279,8 +312,36 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
             scenario.check_features(&task)?;
             let (net, _) = crate::net::model_for(scenario, a.model.as_deref())?;
             let sweep = crate::experiment::sweep_feature(&net, &task, feature, a.points)?;
-            let (csv, png) = crate::experiment::write_mapping(&a.out, &net, &task, &sweep)?;
-            eprintln!("wrote {} and {}", csv.display(), png.display());
+            let truth = if a.truth > 0 {
+                eprintln!(
+                    "ground truth: {} co-design optima, 2 runs of at most {} iterations each",
+                    a.truth, a.truth_iters
+                );
+                crate::experiment::mapping::truth_points(
+                    &net,
+                    &task,
+                    feature,
+                    a.truth,
+                    a.truth_iters,
+                )?
+            } else {
+                Vec::new()
+            };
+            std::fs::create_dir_all(&a.out)
+                .with_context(|| format!("creating {}", a.out.display()))?;
+            let (csv, png) = crate::experiment::write_mapping(&a.out, &net, &task, &sweep, &truth)?;
+            if truth.is_empty() {
+                eprintln!("wrote {} and {}", csv.display(), png.display());
+            } else {
+                let tcsv =
+                    crate::experiment::mapping::write_truth_csv(&a.out, &net, feature, &truth)?;
+                eprintln!(
+                    "wrote {}, {} and {}",
+                    csv.display(),
+                    tcsv.display(),
+                    png.display()
+                );
+            }
             Ok(())
         }
         Which::Merge(a) => {
@@ -305,60 +366,77 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
 
 // every figure for every scenario, then summary.md.
 fn paper(a: &PaperArgs) -> anyhow::Result<()> {
-    let mut md = String::from(
-        "# Task2Morph vs DiffHand on test tasks\n\n\
-         | scenario | figure | tasks | task2morph | task2morph-f | diffhand | diffhand-f | task2morph < diffhand | task2morph-f < diffhand-f | mean reduction (-F) |\n\
-         |---|---|---|---|---|---|---|---|---|---|\n",
+    let mut md = format!(
+        "# Task2Morph vs DiffHand on the test stream of seed {} ({})\n\n\
+         Each scenario: the curves experiment (Fig. 3); the scatter (Fig. 5) is made of the same \
+         tasks' task2morph-f and diffhand-f runs (the very runs a scatter experiment runs). \
+         Intervals: 95% percentile bootstrap over tasks (paired differences) and 95% Wilson (win \
+         rates); docs/evidence.md.\n\n",
+        a.seed,
+        crate::experiment::seed_role(a.seed),
     );
     let mut models = String::new();
-    for scenario in Scenario::ALL {
-        for (kind, tasks) in [
-            (ExperimentKind::Curves, a.curves_tasks),
-            (ExperimentKind::Scatter, a.scatter_tasks),
-        ] {
-            let dir = a.out.join(scenario.name()).join(kind.name());
-            let mut spec = ExperimentSpec::new(kind, scenario, tasks, a.seed);
-            spec.max_iter = a.max_iter.unwrap_or(spec.max_iter);
-            let s = run_one(&spec, &dir, None, a.resume, a.quiet)?
-                .expect("an unsharded run has a summary");
-            let cell = |m: &str| {
-                s.methods.get(m).map_or("—".to_string(), |f| {
-                    format!(
-                        "{:.2} (median {:.2})",
-                        f.mean_final_loss, f.median_final_loss
-                    )
-                })
-            };
-            let _ = writeln!(
-                md,
-                "| {} | {} | {} | {} | {} | {} | {} | {} | {:.0}% | {:.1}% |",
-                scenario,
-                kind.name(),
-                s.tasks,
-                cell("task2morph"),
-                cell("task2morph-f"),
-                cell("diffhand"),
-                cell("diffhand-f"),
-                s.task2morph_wins
-                    .map_or("—".into(), |w| format!("{:.0}%", 100.0 * w)),
-                100.0 * s.task2morph_f_wins.unwrap_or(f64::NAN),
-                100.0 * s.mean_loss_reduction_f.unwrap_or(f64::NAN)
-            );
-            if kind == ExperimentKind::Curves {
-                let _ = writeln!(
-                    models,
-                    "- {scenario}: `{}` — {}",
-                    s.model, s.model_provenance
-                );
-            }
-        }
+    let mut counts = std::collections::HashMap::new();
+    for st in &a.scenario_tasks {
+        let (name, n) = st
+            .split_once('=')
+            .with_context(|| format!("--scenario-tasks {st:?}: want SCENARIO=N"))?;
+        let n: usize = n
+            .trim()
+            .parse()
+            .with_context(|| format!("--scenario-tasks {st:?}: N is not a number"))?;
+        anyhow::ensure!(n > 0, "--scenario-tasks {st:?}: need at least 1 task");
+        counts.insert(Scenario::from_name(name.trim())?, n);
     }
-    let _ = write!(
-        md,
-        "\nMean final loss (median in brackets). Test tasks come from the test stream of seed {} \
-         (never a training task).\n\nModels:\n{models}",
-        a.seed
-    );
+    anyhow::ensure!(a.curves_tasks > 0, "--curves-tasks must be at least 1");
+    for scenario in Scenario::ALL {
+        let dir = a.out.join(scenario.name()).join("curves");
+        let tasks = counts.get(&scenario).copied().unwrap_or(a.curves_tasks);
+        let mut spec = ExperimentSpec::new(ExperimentKind::Curves, scenario, tasks, a.seed);
+        spec.max_iter = a.max_iter.unwrap_or(spec.max_iter);
+        let finished = a
+            .resume
+            .then(|| ExperimentResults::load(&results_path(&dir)).ok())
+            .flatten()
+            .filter(|r| {
+                (
+                    r.kind,
+                    r.scenario.as_str(),
+                    r.seed,
+                    r.tasks,
+                    r.max_iter,
+                    r.start,
+                    r.outcomes.len(),
+                ) == (
+                    spec.kind,
+                    scenario.name(),
+                    spec.seed,
+                    tasks,
+                    spec.max_iter,
+                    spec.start,
+                    tasks,
+                ) && r.methods.is_none()
+            });
+        let s = match finished {
+            Some(r) => crate::experiment::summarize(&r),
+            None => run_one(&spec, &dir, None, a.resume, a.quiet)?
+                .expect("an unsharded run has a summary"),
+        };
+        let curves = ExperimentResults::load(&results_path(&dir))?;
+        let scatter = crate::experiment::scatter_of(&curves)?;
+        let sdir = a.out.join(scenario.name()).join("scatter");
+        std::fs::create_dir_all(&sdir).with_context(|| format!("creating {}", sdir.display()))?;
+        let (ss, files) = write_outputs(&sdir, &scatter)?;
+        report(&ss, &files);
+        md.push_str(&crate::experiment::summary_markdown(&s));
+        md.push('\n');
+        let _ = writeln!(
+            models,
+            "- {scenario}: `{}` — {}",
+            s.model, s.model_provenance
+        );
+    }
+    let _ = write!(md, "Models:\n{models}");
     let path = a.out.join("summary.md");
     crate::fs::write_atomic(&path, md.as_bytes())
         .with_context(|| format!("writing {}", path.display()))?;

@@ -9,6 +9,7 @@ pub mod experiment;
 pub mod export;
 pub mod gen_assets;
 pub mod inputs;
+pub mod refit;
 pub mod scenarios;
 #[cfg(feature = "studio")]
 pub mod studio;
@@ -34,14 +35,17 @@ pub enum Commands {
     Export(export::ExportArgs),
     /// One episode: the loss and its exact gradient for a task, controls and morphology.
     Eval(eval::EvalArgs),
-    /// A co-design run (diffhand or diffhand-f) written to a JSON file.
+    /// A co-design run (task2morph, task2morph-f, diffhand, diffhand-f or schedule-p1) written to a
+    /// JSON file.
     Design(design::DesignArgs),
     /// List the scenarios, their task features and loss terms.
     Scenarios(scenarios::ScenariosArgs),
-    /// The paper's experiments on test tasks (curves, scatter, paper, merge).
+    /// The paper's experiments on test tasks (curves, scatter, paper, merge, mapping).
     Experiment(experiment::ExperimentArgs),
     /// Train the Task2Morph task-to-morphology network online over seeded tasks.
     Train(train::TrainArgs),
+    /// Fit a task-to-morphology ensemble offline on the results of training logs.
+    Refit(refit::RefitArgs),
     /// Open the design studio (the default when no subcommand is given).
     #[cfg(feature = "studio")]
     Studio(studio::StudioArgs),
@@ -59,6 +63,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         #[cfg(feature = "studio")]
         Some(Commands::Studio(args)) => studio::run(&args),
         Some(Commands::Train(args)) => train::run(&args),
+        Some(Commands::Refit(args)) => refit::run(&args),
         Some(Commands::Experiment(args)) => experiment::run(&args),
         #[cfg(feature = "studio")]
         None => studio::run(&studio::StudioArgs::default()),

@@ -20,9 +20,23 @@ pub struct TrainArgs {
     /// Scenario: finger-reach, flip-box or rotate-plank.
     #[arg(long)]
     pub scenario: String,
-    /// Number of training tasks (sampled from the scenario's feature ranges).
-    #[arg(long, default_value_t = 150)]
-    pub tasks: usize,
+    /// Training recipe: paper (Algorithm 1: online SGD, FIFO buffer of 100) or scale (rounds
+    /// co-designed on both cores, two starts per task, an ensemble refitted with early stopping;
+    /// docs/mapping.md).
+    #[arg(long, default_value = "paper")]
+    pub recipe: String,
+    /// Number of training tasks (default: 150 paper, 1000 scale).
+    #[arg(long)]
+    pub tasks: Option<usize>,
+    /// Ensemble members (scale recipe; default 5).
+    #[arg(long)]
+    pub members: Option<usize>,
+    /// Tasks co-designed at once from the same ensemble (scale recipe; default 50).
+    #[arg(long)]
+    pub round: Option<usize>,
+    /// Co-design starts per training task (scale recipe; default 2).
+    #[arg(long)]
+    pub starts: Option<usize>,
     /// Seed of the task stream, control starts, weight init and minibatches.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -88,8 +102,17 @@ impl TrainArgs {
     /// The training settings these arguments give (defaults per scenario).
     pub fn options(&self) -> anyhow::Result<TrainOptions> {
         let scenario = Scenario::from_name(&self.scenario)?;
-        let mut o = TrainOptions::new(scenario);
-        o.tasks = self.tasks;
+        let mut o = TrainOptions::recipe(scenario, &self.recipe)?;
+        o.tasks = self.tasks.unwrap_or(o.tasks);
+        if let Some(sc) = &mut o.scale {
+            sc.members = self.members.unwrap_or(sc.members);
+            sc.round = self.round.unwrap_or(sc.round);
+            sc.starts = self.starts.unwrap_or(sc.starts);
+            // every admitted result is kept: the buffer grows with the tasks.
+            o.capacity = o.tasks;
+        } else if self.members.is_some() || self.round.is_some() || self.starts.is_some() {
+            anyhow::bail!("--members, --round and --starts belong to --recipe scale");
+        }
         o.seed = self.seed;
         o.update = self.update.parse::<UpdateMode>()?;
         o.lr = self.lr.unwrap_or(o.lr);
@@ -106,6 +129,7 @@ impl TrainArgs {
             control_phase_iters: self.control_phase.unwrap_or(d.control_phase_iters),
             morph_scale: self.morph_scale.unwrap_or(d.morph_scale),
             protected_iters: d.protected_iters,
+            two_starts: false,
         };
         if let Some(a) = &self.admission {
             o.admission = a.parse::<AdmissionRule>()?;
@@ -143,17 +167,22 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
             .progress_chars("=> "),
     );
     bar.set_position(trainer.next_task as u64);
-    let mut loss_sum: f64 = trainer.log.iter().map(|r| r.final_loss).sum();
     while !trainer.is_done() {
         let row = trainer.step()?;
-        loss_sum += row.final_loss;
-        let msg = format!(
-            "buffer {}/{} last loss {:.4} mean {:.4}",
-            row.buffer_len,
+        let (buffer_len, last_loss) = (row.buffer_len, row.final_loss);
+        let mean_loss =
+            trainer.log.iter().map(|r| r.final_loss).sum::<f64>() / trainer.log.len() as f64;
+        let mut msg = format!(
+            "buffer {buffer_len}/{} last loss {last_loss:.4} mean {mean_loss:.4}",
             options.capacity,
-            row.final_loss,
-            loss_sum / (row.task + 1) as f64
         );
+        if let Some(fit) = trainer.fits.last() {
+            let held: Vec<f64> = fit.iter().map(|m| m.holdout_mse).collect();
+            msg.push_str(&format!(
+                " held-out MSE {:.4}",
+                held.iter().sum::<f64>() / held.len().max(1) as f64
+            ));
+        }
         if let Some(dir) = &dir {
             save_checkpoint(dir, &trainer)
                 .with_context(|| format!("checkpointing into {}", dir.display()))?;
@@ -178,7 +207,7 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
     eprintln!(
         "{scenario}: trained on {} tasks ({admitted} admitted, mean final loss {:.4}); wrote {}, {} and {}",
         trainer.log.len(),
-        loss_sum / trainer.log.len().max(1) as f64,
+        trainer.log.iter().map(|r| r.final_loss).sum::<f64>() / trainer.log.len().max(1) as f64,
         args.out.display(),
         csv.display(),
         png.display()

@@ -6,8 +6,14 @@ pub mod mapping;
 pub mod outputs;
 pub mod results;
 pub mod run;
+pub mod stats;
 
 pub use mapping::{MappingSweep, sweep_feature, write_mapping};
-pub use outputs::{MethodSummary, Summary, summarize, write_outputs};
+pub use outputs::{
+    MethodSummary, PairSummary, Summary, seed_role, summarize, summary_markdown, write_outputs,
+};
 pub use results::{ExperimentKind, ExperimentResults, MethodRun, TaskOutcome};
-pub use run::{ExperimentSpec, merge, partial_path, results_path, run_experiment, run_task};
+pub use run::{
+    ExperimentSpec, merge, partial_path, results_path, run_experiment, run_task, scatter_of,
+};
+pub use stats::{Interval, bootstrap_mean, wilson};

@@ -1,7 +1,8 @@
 //! What an experiment writes: `results.json`, a CSV of every curve or point, the figure (PNG)
-//! and `summary.json` (mean and median final loss per method, per-task wins, episodes and wall
-//! time; for the scatter the share of tasks where the prediction is better and the mean loss
-//! reduction).
+//! and `summary.json` + `summary.md` (per method: mean and median final loss, episodes, failures,
+//! wall time; per pair of methods: the paired mean difference and the win rate with 95% intervals,
+//! docs/evidence.md; for the scatter also the share of tasks where the prediction is better and
+//! the mean loss reduction).
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -10,6 +11,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 
 use super::results::{ExperimentKind, ExperimentResults};
+use super::stats::{BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED, Interval, bootstrap_mean, wilson};
 use crate::report::{Panel, Series, write_panels};
 use crate::train::TrainError;
 
@@ -20,10 +22,33 @@ pub struct MethodSummary {
     pub mean_final_loss: f64,
     /// Median final loss.
     pub median_final_loss: f64,
-    /// Mean number of episodes.
+    /// Mean number of episodes (both starts of a run with two).
     pub mean_episodes: f64,
-    /// Mean wall time per task run in seconds.
+    /// Mean number of failed episodes.
+    pub mean_failed_episodes: f64,
+    /// Mean wall time per task run in seconds (the longer start of a run with two, which run
+    /// side by side).
     pub mean_wall_time_s: f64,
+    /// For a method with two starts: the share of tasks whose controls-only start was kept.
+    pub controls_only_kept: Option<f64>,
+}
+
+/// One pair of methods compared task by task (docs/evidence.md).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PairSummary {
+    /// The first method.
+    pub a: String,
+    /// The second method.
+    pub b: String,
+    /// Mean over tasks of `final loss(a) − final loss(b)`, with its 95% bootstrap interval.
+    pub mean_difference: Interval,
+    /// Share of tasks where `a` ends strictly lower, with its 95% Wilson interval.
+    pub a_wins: Interval,
+    /// Tasks where both end at the same loss.
+    pub ties: usize,
+    /// When `a` spends more episodes than `b`: the mean difference of the best loss of `a`
+    /// within `b`'s episode count and the best loss of `b` (equal episodes), with its interval.
+    pub mean_difference_equal_episodes: Option<Interval>,
 }
 
 /// The `summary.json` of an experiment.
@@ -37,12 +62,17 @@ pub struct Summary {
     pub tasks: usize,
     /// Seed of the test-task stream (disjoint from every training stream).
     pub test_seed: u64,
+    /// What the seed is for: `validation` (seeds 1 and 2: choices are made there), `test` (seed
+    /// 3: reported once the method is fixed) or `other`.
+    pub seed_role: String,
     /// The model used and how it was made.
     pub model: String,
     /// Its provenance.
     pub model_provenance: String,
     /// Figures per method.
     pub methods: BTreeMap<String, MethodSummary>,
+    /// Every pair of methods (a before b in the experiment's order), task by task.
+    pub pairs: Vec<PairSummary>,
     /// Share of tasks where task2morph ends lower than diffhand (curves).
     pub task2morph_wins: Option<f64>,
     /// Share of tasks where task2morph-f ends lower than diffhand-f (both experiments, unless
@@ -50,6 +80,23 @@ pub struct Summary {
     pub task2morph_f_wins: Option<f64>,
     /// Mean of `1 − loss(task2morph-f) / loss(diffhand-f)` over tasks.
     pub mean_loss_reduction_f: Option<f64>,
+}
+
+impl Summary {
+    /// The comparison of methods `a` and `b`, if both ran.
+    pub fn pair(&self, a: &str, b: &str) -> Option<&PairSummary> {
+        self.pairs.iter().find(|p| p.a == a && p.b == b)
+    }
+}
+
+/// The role of a test-stream seed: seeds 1 and 2 validate (choices are made there), seed 3 is
+/// the reported test (docs/evidence.md).
+pub fn seed_role(seed: u64) -> &'static str {
+    match seed {
+        1 | 2 => "validation",
+        3 => "test",
+        _ => "other",
+    }
 }
 
 // the median of a list.
@@ -86,31 +133,77 @@ fn wins(r: &ExperimentResults, a: usize, b: usize) -> f64 {
         / n
 }
 
+// the mean of a list (NaN when empty).
+fn mean(v: impl Iterator<Item = f64>) -> f64 {
+    let (s, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x, n + 1));
+    if n == 0 { f64::NAN } else { s / n as f64 }
+}
+
+// the comparison of methods a and b over the tasks.
+fn pair_summary(r: &ExperimentResults, a: usize, b: usize) -> PairSummary {
+    let names = r.method_names();
+    let diffs: Vec<f64> = r
+        .outcomes
+        .iter()
+        .map(|o| o.runs[a].final_loss - o.runs[b].final_loss)
+        .collect();
+    let a_wins = diffs.iter().filter(|d| **d < 0.0).count();
+    let ties = diffs.iter().filter(|d| **d == 0.0).count();
+    let more_episodes = r
+        .outcomes
+        .iter()
+        .any(|o| o.runs[a].losses.len() > o.runs[b].losses.len());
+    let equal_episodes = more_episodes.then(|| {
+        let d: Vec<f64> = r
+            .outcomes
+            .iter()
+            .map(|o| {
+                let (ra, rb) = (&o.runs[a], &o.runs[b]);
+                let best = |l: &[f64]| l.iter().copied().fold(f64::INFINITY, f64::min);
+                best(&ra.losses[..rb.losses.len().min(ra.losses.len())]) - best(&rb.losses)
+            })
+            .collect();
+        bootstrap_mean(&d, BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED)
+    });
+    PairSummary {
+        a: names[a].to_string(),
+        b: names[b].to_string(),
+        mean_difference: bootstrap_mean(&diffs, BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED),
+        a_wins: wilson(a_wins, diffs.len()),
+        ties,
+        mean_difference_equal_episodes: equal_episodes,
+    }
+}
+
 /// The summary of a (merged) experiment.
 pub fn summarize(r: &ExperimentResults) -> Summary {
     let mut methods = BTreeMap::new();
-    for (k, name) in r.method_names().iter().enumerate() {
+    let names = r.method_names();
+    for (k, name) in names.iter().enumerate() {
         let f = finals(r, k);
-        let n = f.len().max(1) as f64;
+        let runs = || r.outcomes.iter().map(move |o| &o.runs[k]);
+        let two_starts = runs().any(|run| run.kept_start.is_some());
         methods.insert(
             (*name).to_string(),
             MethodSummary {
-                mean_final_loss: f.iter().sum::<f64>() / n,
+                mean_final_loss: mean(f.iter().copied()),
                 median_final_loss: median(f.clone()),
-                mean_episodes: r
-                    .outcomes
-                    .iter()
-                    .map(|o| o.runs[k].losses.len() as f64)
-                    .sum::<f64>()
-                    / n,
-                mean_wall_time_s: r
-                    .outcomes
-                    .iter()
-                    .map(|o| o.runs[k].wall_time_s)
-                    .sum::<f64>()
-                    / n,
+                mean_episodes: mean(runs().map(|run| run.losses.len() as f64)),
+                mean_failed_episodes: mean(runs().map(|run| run.failed_episodes as f64)),
+                mean_wall_time_s: mean(runs().map(|run| run.wall_time_s)),
+                controls_only_kept: two_starts.then(|| {
+                    mean(runs().map(|run| {
+                        f64::from(u8::from(run.kept_start.as_deref() == Some("controls-only")))
+                    }))
+                }),
             },
         );
+    }
+    let mut pairs = Vec::new();
+    for a in 0..names.len() {
+        for b in a + 1..names.len() {
+            pairs.push(pair_summary(r, a, b));
+        }
     }
     let t2m = method_index(r, "task2morph");
     let dh = method_index(r, "diffhand");
@@ -122,9 +215,11 @@ pub fn summarize(r: &ExperimentResults) -> Summary {
         scenario: r.scenario.clone(),
         tasks: r.outcomes.len(),
         test_seed: r.seed,
+        seed_role: seed_role(r.seed).into(),
         model: r.model.clone(),
         model_provenance: r.model_provenance.clone(),
         methods,
+        pairs,
         task2morph_wins: t2m.zip(dh).map(|(a, b)| wins(r, a, b)),
         task2morph_f_wins: t2mf.zip(dhf).map(|(a, b)| wins(r, a, b)),
         mean_loss_reduction_f: t2mf.zip(dhf).map(|(a, b)| {
@@ -137,19 +232,67 @@ pub fn summarize(r: &ExperimentResults) -> Summary {
     }
 }
 
+/// The summary as Markdown: one row per method, one per pair, with intervals.
+pub fn summary_markdown(s: &Summary) -> String {
+    let mut md = format!(
+        "## {} {}: {} tasks, test stream of seed {} ({})\n\n\
+         | method | mean final loss | median | mean episodes | failed episodes | wall time (s) | controls-only start kept |\n\
+         |---|---|---|---|---|---|---|\n",
+        s.scenario, s.kind, s.tasks, s.test_seed, s.seed_role
+    );
+    for (m, f) in &s.methods {
+        let _ = writeln!(
+            md,
+            "| {m} | {:.1} | {:.1} | {:.0} | {:.2} | {:.2} | {} |",
+            f.mean_final_loss,
+            f.median_final_loss,
+            f.mean_episodes,
+            f.mean_failed_episodes,
+            f.mean_wall_time_s,
+            f.controls_only_kept
+                .map_or("—".into(), |k| format!("{:.0}%", 100.0 * k))
+        );
+    }
+    md.push_str(
+        "\n| a vs b | mean(a − b) [95% bootstrap] | a lower on [95% Wilson] | ties | mean(a − b) at b's episodes |\n|---|---|---|---|---|\n",
+    );
+    for p in &s.pairs {
+        let _ = writeln!(
+            md,
+            "| {} vs {} | {:.1} [{:.1}, {:.1}] | {:.0}% [{:.0}, {:.0}] | {} | {} |",
+            p.a,
+            p.b,
+            p.mean_difference.value,
+            p.mean_difference.lo,
+            p.mean_difference.hi,
+            100.0 * p.a_wins.value,
+            100.0 * p.a_wins.lo,
+            100.0 * p.a_wins.hi,
+            p.ties,
+            p.mean_difference_equal_episodes
+                .map_or("—".into(), |i| format!(
+                    "{:.1} [{:.1}, {:.1}]",
+                    i.value, i.lo, i.hi
+                ))
+        );
+    }
+    md
+}
+
 /// Colours of the four methods in figures.
 pub fn method_color(name: &str) -> (u8, u8, u8) {
     match name {
         "task2morph" => (200, 40, 40),
         "task2morph-f" => (240, 140, 40),
         "diffhand" => (30, 80, 180),
+        "schedule-p1" => (120, 120, 120),
         _ => (90, 160, 220),
     }
 }
 
-// mean ± std of the best-so-far curves of method k, each held at its final value to the
-// longest run's length.
-fn mean_std_curve(r: &ExperimentResults, k: usize) -> Vec<(f64, f64, f64)> {
+// mean and the half width of its 95% normal interval (1.96 s/√n) of the best-so-far curves of
+// method k, each held at its final value to the longest run's length.
+fn mean_ci_curve(r: &ExperimentResults, k: usize) -> Vec<(f64, f64, f64)> {
     let curves: Vec<Vec<f64>> = r.outcomes.iter().map(|o| o.runs[k].best_curve()).collect();
     let len = curves.iter().map(Vec::len).max().unwrap_or(0);
     (0..len)
@@ -160,8 +303,8 @@ fn mean_std_curve(r: &ExperimentResults, k: usize) -> Vec<(f64, f64, f64)> {
                 .collect();
             let n = vals.len().max(1) as f64;
             let mean = vals.iter().sum::<f64>() / n;
-            let var = vals.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
-            (e as f64 + 1.0, mean, var.sqrt())
+            let var = vals.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+            (e as f64 + 1.0, mean, 1.96 * (var / n).sqrt())
         })
         .collect()
 }
@@ -178,11 +321,12 @@ pub fn write_outputs(
     written.push(results);
     let summary = summarize(r);
     let title = format!(
-        "{} {}: {} test tasks (seed {}), model {}",
+        "{} {}: {} tasks of the test stream of seed {} ({}), model {}",
         r.scenario,
         r.kind.name(),
         r.outcomes.len(),
         r.seed,
+        seed_role(r.seed),
         r.model
     );
     let mut csv = String::new();
@@ -201,7 +345,7 @@ pub fn write_outputs(
                 .iter()
                 .enumerate()
                 .map(|(k, m)| {
-                    let ms = mean_std_curve(r, k);
+                    let ms = mean_ci_curve(r, k);
                     let mut s =
                         Series::line(*m, method_color(m), ms.iter().map(|p| (p.0, p.1)).collect());
                     s.band = ms
@@ -212,8 +356,8 @@ pub fn write_outputs(
                 })
                 .collect();
             let panel = Panel {
-                caption: "best loss so far per episode: mean ± std over tasks".into(),
-                x_label: "episode".into(),
+                caption: "best loss so far: mean over tasks, band = 95% interval of the mean (±1.96 s/√n); two-start runs count both starts' episodes".into(),
+                x_label: "episodes".into(),
                 y_label: "loss (log scale)".into(),
                 log_y: true,
                 diagonal: false,
@@ -272,5 +416,9 @@ pub fn write_outputs(
         serde_json::to_string_pretty(&summary).map_err(|e| TrainError::Invalid(e.to_string()))?;
     crate::fs::write_atomic(&sp, text.as_bytes()).map_err(|e| TrainError::io(&sp, e))?;
     written.push(sp);
+    let md = dir.join("summary.md");
+    crate::fs::write_atomic(&md, summary_markdown(&summary).as_bytes())
+        .map_err(|e| TrainError::io(&md, e))?;
+    written.push(md);
     Ok((summary, written))
 }

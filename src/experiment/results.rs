@@ -28,8 +28,15 @@ pub struct MethodRun {
     pub losses: Vec<f64>,
     /// L-BFGS-B iterations.
     pub iterations: usize,
-    /// Wall time in seconds.
+    /// Wall time in seconds (of the longer start, for a run of two starts side by side).
     pub wall_time_s: f64,
+    /// Episodes that failed (the line search backed off from them); 0 in files written before
+    /// they were counted.
+    #[serde(default)]
+    pub failed_episodes: usize,
+    /// For a run of two starts: which start's result was kept (`joint` or `controls-only`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kept_start: Option<String>,
 }
 
 impl MethodRun {
@@ -62,7 +69,7 @@ pub struct TaskOutcome {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ExperimentKind {
-    /// The paper's Fig. 3: loss per episode of the four methods.
+    /// The paper's Fig. 3: loss per episode of the four methods and the schedule's control.
     Curves,
     /// The paper's Fig. 5: controls-only from the predicted P vs from P = 1.
     Scatter,
@@ -72,7 +79,13 @@ impl ExperimentKind {
     /// The methods it runs, in order.
     pub fn methods(self) -> &'static [&'static str] {
         match self {
-            ExperimentKind::Curves => &["task2morph", "task2morph-f", "diffhand", "diffhand-f"],
+            ExperimentKind::Curves => &[
+                "task2morph",
+                "task2morph-f",
+                "diffhand",
+                "diffhand-f",
+                "schedule-p1",
+            ],
             ExperimentKind::Scatter => &["task2morph-f", "diffhand-f"],
         }
     }

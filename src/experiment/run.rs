@@ -3,6 +3,7 @@
 //! not depend on the spreading), a deterministic shard of the tasks on request, and a partial
 //! results file after every task so that `--resume` continues a killed run.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -10,7 +11,10 @@ use rayon::prelude::*;
 
 use super::results::{ExperimentKind, ExperimentResults, MethodRun, RESULTS_FORMAT, TaskOutcome};
 use crate::net::MorphNet;
-use crate::task::{Method, NoObserver, Scenario, Task, codesign, default_max_iter};
+use crate::task::{
+    CodesignResult, Method, NoObserver, Scenario, Task, codesign, combine_starts,
+    controls_only_method, default_max_iter,
+};
 use crate::train::{
     StartProtection, TaskStream, TrainError, control_start, run_options, sample_task,
 };
@@ -77,14 +81,14 @@ pub fn results_path(dir: &Path) -> PathBuf {
     dir.join("results.json")
 }
 
-// one method's run on a task.
-fn run_method(
+// the single-start run of `method` on a task (its start protection, no second start).
+fn single_run(
     task: &Task,
     method: Method,
     predicted: &[f64; 9],
     spec: &ExperimentSpec,
     index: usize,
-) -> Result<MethodRun, TrainError> {
+) -> Result<CodesignResult, TrainError> {
     let p0 = if method.uses_network() {
         *predicted
     } else {
@@ -93,26 +97,36 @@ fn run_method(
     let mut train_like = crate::train::TrainOptions::new(spec.scenario);
     train_like.max_iter = spec.max_iter;
     train_like.start = spec.start;
-    let options = run_options(
+    let mut options = run_options(
         method,
         p0,
         &train_like,
         control_start(spec.seed, TaskStream::Test, index),
     );
-    let r = codesign(task, &options, &mut NoObserver)?;
-    Ok(MethodRun {
+    options.two_starts = false;
+    Ok(codesign(task, &options, &mut NoObserver)?)
+}
+
+// the file form of a run.
+fn method_run(method: Method, r: CodesignResult) -> MethodRun {
+    MethodRun {
         method: method.name().into(),
         p0: r.init_morph,
         morph: r.morph,
         initial_loss: r.initial_loss,
         final_loss: r.loss,
+        kept_start: r.starts.iter().find(|s| s.kept).map(|s| s.name.clone()),
+        failed_episodes: r.failed_episodes,
         losses: r.episode_losses,
         iterations: r.iterations,
         wall_time_s: r.wall_time_s,
-    })
+    }
 }
 
-/// Runs one test task with every method of the experiment.
+/// Runs one test task with every method of the experiment. A method with two starts
+/// (`task2morph`, `schedule-p1` under [`StartProtection::two_starts`]) is its joint run combined
+/// with the controls-only run at the same P0 ([`combine_starts`]); that controls-only run is the
+/// very run of `task2morph-f` (or `diffhand-f`), computed once per task.
 pub fn run_task(
     spec: &ExperimentSpec,
     net: &MorphNet,
@@ -121,11 +135,25 @@ pub fn run_task(
     let features = sample_task(spec.scenario, spec.seed, TaskStream::Test, index);
     let task = Task::new(spec.scenario, &features)?;
     let predicted = net.predict(&features)?;
-    let runs = spec
-        .method_list()
-        .into_iter()
-        .map(|m| run_method(&task, m, &predicted, spec, index))
-        .collect::<Result<Vec<_>, TrainError>>()?;
+    let mut done: BTreeMap<&'static str, CodesignResult> = BTreeMap::new();
+    let mut single = |m: Method| -> Result<CodesignResult, TrainError> {
+        if let Some(r) = done.get(m.name()) {
+            return Ok(r.clone());
+        }
+        let r = single_run(&task, m, &predicted, spec, index)?;
+        done.insert(m.name(), r.clone());
+        Ok(r)
+    };
+    let mut runs = Vec::new();
+    for m in spec.method_list() {
+        let r = if m.uses_schedule() && spec.start.two_starts {
+            let joint = single(m)?;
+            combine_starts(joint, single(controls_only_method(m))?)
+        } else {
+            single(m)?
+        };
+        runs.push(method_run(m, r));
+    }
     Ok(TaskOutcome {
         index,
         features,
@@ -305,4 +333,24 @@ pub fn merge(parts: Vec<ExperimentResults>) -> Result<ExperimentResults, TrainEr
     }
     all.shard = None;
     Ok(all)
+}
+
+/// The scatter experiment (Fig. 5) inside a curves experiment: its `task2morph-f` and
+/// `diffhand-f` runs, which are the very runs a scatter of the same tasks, seed and budget runs.
+pub fn scatter_of(curves: &ExperimentResults) -> Result<ExperimentResults, TrainError> {
+    let names = curves.method_names();
+    let find = |m: &str| {
+        names
+            .iter()
+            .position(|n| *n == m)
+            .ok_or_else(|| TrainError::Invalid(format!("the curves experiment did not run {m}")))
+    };
+    let (f, d) = (find("task2morph-f")?, find("diffhand-f")?);
+    let mut s = curves.clone();
+    s.kind = ExperimentKind::Scatter;
+    s.methods = None;
+    for o in &mut s.outcomes {
+        o.runs = vec![o.runs[f].clone(), o.runs[d].clone()];
+    }
+    Ok(s)
 }

@@ -15,12 +15,14 @@
 
 pub mod bundled;
 pub mod error;
+pub mod fit;
 pub mod mlp;
 pub mod model_file;
 pub mod morph_net;
 
 pub use bundled::{bundled_model, model_for};
 pub use error::NetError;
+pub use fit::{FitOptions, FitPair, MemberFit, fit_ensemble};
 pub use mlp::{Activations, Layer, Mlp};
 pub use model_file::{MODEL_FORMAT, MODEL_FORMAT_VERSION, ModelFile};
 pub use morph_net::{DEFAULT_HIDDEN, MorphNet, Prediction, Provenance};

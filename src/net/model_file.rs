@@ -16,8 +16,9 @@ use crate::task::Scenario;
 /// The `format` field of every model file.
 pub const MODEL_FORMAT: &str = "task2morph-morphnet";
 
-/// The model file format version this build reads and writes.
-pub const MODEL_FORMAT_VERSION: u32 = 1;
+/// The model file format version this build writes (version 2 added the ensemble's other
+/// members, `others`; version 1 files, a single network, still load).
+pub const MODEL_FORMAT_VERSION: u32 = 2;
 
 /// One feature as recorded in a model file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -61,14 +62,57 @@ pub struct ModelFile {
     pub hidden: Vec<usize>,
     /// Output mapping: always `sigmoid-into-bounds`.
     pub output: String,
-    /// The layers, input side first.
+    /// The layers of the (first) network, input side first.
     pub layers: Vec<LayerRecord>,
+    /// The layers of the ensemble's other members (version 2; empty for a single network).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub others: Vec<Vec<LayerRecord>>,
     /// How the network was made.
     pub provenance: Provenance,
 }
 
 // the output mapping this build implements.
 const OUTPUT_MAPPING: &str = "sigmoid-into-bounds";
+
+// the file form of one MLP's layers.
+fn layer_records(mlp: &Mlp) -> Vec<LayerRecord> {
+    mlp.layers
+        .iter()
+        .map(|l| LayerRecord {
+            weight: l
+                .weight
+                .row_iter()
+                .map(|r| r.iter().copied().collect())
+                .collect(),
+            bias: l.bias.iter().copied().collect(),
+        })
+        .collect()
+}
+
+// the MLP of a member's layer records, checked; `what` names the member in errors.
+fn mlp_of(records: &[LayerRecord], what: &str) -> Result<Mlp, String> {
+    let mut layers = Vec::with_capacity(records.len());
+    for (l, rec) in records.iter().enumerate() {
+        let n_out = rec.weight.len();
+        let n_in = rec.weight.first().map_or(0, Vec::len);
+        if n_out == 0 || n_in == 0 {
+            return Err(format!("{what}layer {l} has an empty weight matrix"));
+        }
+        if let Some(r) = rec.weight.iter().position(|row| row.len() != n_in) {
+            return Err(format!(
+                "{what}layer {l} weight row {r} has {} values, row 0 has {n_in}",
+                rec.weight[r].len()
+            ));
+        }
+        layers.push(Layer {
+            weight: DMatrix::from_fn(n_out, n_in, |i, j| rec.weight[i][j]),
+            bias: DVector::from_vec(rec.bias.clone()),
+        });
+    }
+    let mlp = Mlp { layers };
+    mlp.check().map_err(|e| format!("{what}{e}"))?;
+    Ok(mlp)
+}
 
 impl ModelFile {
     /// The file form of `net`.
@@ -91,19 +135,8 @@ impl ModelFile {
             morph_upper: net.bounds.upper.to_vec(),
             hidden: net.hidden(),
             output: OUTPUT_MAPPING.into(),
-            layers: net
-                .mlp
-                .layers
-                .iter()
-                .map(|l| LayerRecord {
-                    weight: l
-                        .weight
-                        .row_iter()
-                        .map(|r| r.iter().copied().collect())
-                        .collect(),
-                    bias: l.bias.iter().copied().collect(),
-                })
-                .collect(),
+            layers: layer_records(&net.mlp),
+            others: net.others.iter().map(layer_records).collect(),
             provenance: net.provenance.clone(),
         }
     }
@@ -121,11 +154,16 @@ impl ModelFile {
                 self.format
             )));
         }
-        if self.format_version != MODEL_FORMAT_VERSION {
+        if !(1..=MODEL_FORMAT_VERSION).contains(&self.format_version) {
             return Err(bad(format!(
-                "format version {} (this build reads version {MODEL_FORMAT_VERSION})",
+                "format version {} (this build reads versions 1 to {MODEL_FORMAT_VERSION})",
                 self.format_version
             )));
+        }
+        if self.format_version == 1 && !self.others.is_empty() {
+            return Err(bad(
+                "a version 1 file holds one network, but this one lists `others`".into(),
+            ));
         }
         let scenario = Scenario::from_name(&self.scenario).map_err(|e| bad(e.to_string()))?;
         if let Some(want) = expected
@@ -180,42 +218,33 @@ impl ModelFile {
                 )));
             }
         }
-        let mut layers = Vec::with_capacity(self.layers.len());
-        for (l, rec) in self.layers.iter().enumerate() {
-            let n_out = rec.weight.len();
-            let n_in = rec.weight.first().map_or(0, Vec::len);
-            if n_out == 0 || n_in == 0 {
-                return Err(bad(format!("layer {l} has an empty weight matrix")));
-            }
-            if let Some(r) = rec.weight.iter().position(|row| row.len() != n_in) {
-                return Err(bad(format!(
-                    "layer {l} weight row {r} has {} values, row 0 has {n_in}",
-                    rec.weight[r].len()
-                )));
-            }
-            layers.push(Layer {
-                weight: DMatrix::from_fn(n_out, n_in, |i, j| rec.weight[i][j]),
-                bias: DVector::from_vec(rec.bias.clone()),
-            });
-        }
-        let mlp = Mlp { layers };
-        mlp.check().map_err(bad)?;
+        let mlp = mlp_of(&self.layers, "").map_err(bad)?;
+        let others = self
+            .others
+            .iter()
+            .enumerate()
+            .map(|(k, m)| mlp_of(m, &format!("member {}: ", k + 1)))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(bad)?;
         let mut want = vec![feats.len()];
         want.extend_from_slice(&self.hidden);
         want.push(NUM_PARAMS);
-        if mlp.sizes() != want {
-            return Err(bad(format!(
-                "layer sizes {:?} do not match {} features, hidden {:?} and {NUM_PARAMS} outputs",
-                mlp.sizes(),
-                feats.len(),
-                self.hidden
-            )));
+        for (k, m) in std::iter::once(&mlp).chain(&others).enumerate() {
+            if m.sizes() != want {
+                return Err(bad(format!(
+                    "member {k}: layer sizes {:?} do not match {} features, hidden {:?} and {NUM_PARAMS} outputs",
+                    m.sizes(),
+                    feats.len(),
+                    self.hidden
+                )));
+            }
         }
         Ok(MorphNet {
             scenario,
             feature_ranges: self.features.iter().map(|f| (f.lo, f.hi)).collect(),
             bounds: DesignBounds { lower, upper },
             mlp,
+            others,
             provenance: self.provenance,
         })
     }

@@ -49,8 +49,12 @@ pub struct MorphNet {
     pub feature_ranges: Vec<(f64, f64)>,
     /// Bounds the outputs are mapped into.
     pub bounds: DesignBounds,
-    /// The MLP (normalised features -> pre-sigmoid outputs).
+    /// The MLP (normalised features -> pre-sigmoid outputs): the ensemble's first member, the
+    /// one online training steps ([`MorphNet::forward`] and its gradients use it alone).
     pub mlp: Mlp,
+    /// The ensemble's other members (empty for a single network); a prediction is the mean of
+    /// every member's P, their spread the mapping's own uncertainty (docs/mapping.md).
+    pub others: Vec<Mlp>,
     /// How it was made.
     pub provenance: Provenance,
 }
@@ -96,6 +100,7 @@ impl MorphNet {
             feature_ranges: feats.iter().map(|f| f.range).collect(),
             bounds,
             mlp,
+            others: Vec::new(),
             provenance: Provenance {
                 update: "untrained".into(),
                 seed,
@@ -160,9 +165,55 @@ impl MorphNet {
         })
     }
 
-    /// The predicted morphology P for `features`, always inside [`MorphNet::bounds`].
+    /// Every member of the ensemble, [`MorphNet::mlp`] first.
+    pub fn members(&self) -> impl Iterator<Item = &Mlp> {
+        std::iter::once(&self.mlp).chain(&self.others)
+    }
+
+    /// Number of ensemble members (1 for a single network).
+    pub fn num_members(&self) -> usize {
+        1 + self.others.len()
+    }
+
+    // P_i of one member's pre-sigmoid outputs z.
+    fn morph_of(&self, z: &DVector<f64>) -> [f64; NUM_PARAMS] {
+        std::array::from_fn(|i| {
+            let (lo, hi) = (self.bounds.lower[i], self.bounds.upper[i]);
+            (lo + (hi - lo) * sigmoid(z[i])).clamp(lo, hi)
+        })
+    }
+
+    // P̄ = (1/K) Σ_k P_k, s_i = √((1/K) Σ_k (P_k,i − P̄_i)²) over the K members.
+    /// The ensemble's mean prediction for `features` and the spread (standard deviation over
+    /// members, zero for a single network) of every component.
+    pub fn predict_spread(
+        &self,
+        features: &[f64],
+    ) -> Result<([f64; NUM_PARAMS], [f64; NUM_PARAMS]), NetError> {
+        let x = self.normalize(features)?;
+        let k = self.num_members() as f64;
+        let mut sum = [0.0; NUM_PARAMS];
+        let mut sq = [0.0; NUM_PARAMS];
+        for m in self.members() {
+            let p = self.morph_of(m.forward(&x).output());
+            for i in 0..NUM_PARAMS {
+                sum[i] += p[i];
+                sq[i] += p[i] * p[i];
+            }
+        }
+        let mean: [f64; NUM_PARAMS] =
+            std::array::from_fn(|i| (sum[i] / k).clamp(self.bounds.lower[i], self.bounds.upper[i]));
+        let spread = std::array::from_fn(|i| (sq[i] / k - (sum[i] / k).powi(2)).max(0.0).sqrt());
+        Ok((mean, spread))
+    }
+
+    /// The predicted morphology P for `features` (the ensemble's mean), always inside
+    /// [`MorphNet::bounds`].
     pub fn predict(&self, features: &[f64]) -> Result<[f64; NUM_PARAMS], NetError> {
-        Ok(self.forward(features)?.morph)
+        if self.others.is_empty() {
+            return Ok(self.forward(features)?.morph);
+        }
+        Ok(self.predict_spread(features)?.0)
     }
 
     // dL/dθ = (∂P/∂θ)ᵀ dL/dP with ∂P_i/∂z_i = (hi − lo) σ (1 − σ).

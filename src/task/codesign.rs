@@ -29,15 +29,19 @@ pub enum Method {
     DiffHand,
     /// Optimise the controls only, the morphology frozen at P = 1 (DiffHand-F).
     DiffHandF,
+    /// Task2Morph's schedule (start protection and starts) from P = 1 instead of the prediction:
+    /// the control that separates the schedule's gain from the prediction's (docs/evidence.md).
+    ScheduleP1,
 }
 
 impl Method {
     /// Every method, in the paper's order.
-    pub const ALL: [Method; 4] = [
+    pub const ALL: [Method; 5] = [
         Method::Task2Morph,
         Method::Task2MorphF,
         Method::DiffHand,
         Method::DiffHandF,
+        Method::ScheduleP1,
     ];
 
     /// CLI name.
@@ -47,7 +51,14 @@ impl Method {
             Method::Task2MorphF => "task2morph-f",
             Method::DiffHand => "diffhand",
             Method::DiffHandF => "diffhand-f",
+            Method::ScheduleP1 => "schedule-p1",
         }
+    }
+
+    /// Whether the run follows Task2Morph's schedule (start protection and, by default, a second
+    /// controls-only start): `task2morph` and its control `schedule-p1`.
+    pub fn uses_schedule(self) -> bool {
+        matches!(self, Method::Task2Morph | Method::ScheduleP1)
     }
 
     /// Whether the morphology is frozen.
@@ -66,10 +77,10 @@ impl std::str::FromStr for Method {
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         Method::ALL
             .into_iter()
-            .find(|m| m.name() == s)
+            .find(|m| m.name().eq_ignore_ascii_case(s.trim()))
             .ok_or_else(|| {
                 TaskError::Invalid(format!(
-                    "unknown method {s:?} (known: task2morph, task2morph-f, diffhand, diffhand-f)"
+                    "unknown method {s:?} (known: task2morph, task2morph-f, diffhand, diffhand-f, schedule-p1)"
                 ))
             })
     }
@@ -95,6 +106,11 @@ pub const TASK2MORPH_MORPH_SCALE: f64 = 30.0;
 /// Joint-phase iterations of a `task2morph` run at [`TASK2MORPH_MORPH_SCALE`] before P moves
 /// unscaled (measured choice; README "Task2Morph"; `None`: scaled throughout).
 pub const TASK2MORPH_PROTECTED_ITERS: Option<usize> = Some(50);
+
+/// Whether a `task2morph` run also runs a controls-only start at P0 beside its joint start and
+/// keeps the lower (measured choice; docs/evidence.md): the run then never ends above
+/// `task2morph-f` from the same P0.
+pub const TASK2MORPH_TWO_STARTS: bool = true;
 
 /// Settings of a co-design run.
 #[derive(Clone, Debug, PartialEq)]
@@ -123,6 +139,10 @@ pub struct CodesignOptions {
     /// rest of the budget (`None`: the whole joint phase is scaled). The scaled iterations keep
     /// the head start of a predicted P0; the unscaled ones let P move as freely as in `diffhand`.
     pub protected_iters: Option<usize>,
+    /// Beside the (joint) run, a controls-only start at P0 with the same budget, on a second
+    /// thread; the lower final loss is kept ([`crate::task::codesign_run`]). Ignored by
+    /// [`codesign`] itself, which runs one start.
+    pub two_starts: bool,
 }
 
 impl CodesignOptions {
@@ -130,7 +150,7 @@ impl CodesignOptions {
     /// a `task2morph` run protects its start ([`TASK2MORPH_CONTROL_PHASE`],
     /// [`TASK2MORPH_MORPH_SCALE`] for [`TASK2MORPH_PROTECTED_ITERS`] iterations).
     pub fn new(method: Method) -> Self {
-        let t2m = method == Method::Task2Morph;
+        let t2m = method.uses_schedule();
         Self {
             method,
             init_morph: None,
@@ -144,6 +164,7 @@ impl CodesignOptions {
             } else {
                 None
             },
+            two_starts: t2m && TASK2MORPH_TWO_STARTS,
         }
     }
 }
@@ -196,6 +217,13 @@ pub struct CodesignResult {
     /// The task-to-morphology model that gave P0 (task2morph methods): its file or bundled name.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub model: Option<String>,
+    /// The spread (standard deviation over the ensemble's members) of each component of the
+    /// predicted P0 (task2morph methods).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub prediction_spread: Option<[f64; NUM_PARAMS]>,
+    /// The starts of a run with several ([`crate::task::codesign_run`]); empty for one start.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub starts: Vec<crate::task::StartOutcome>,
 }
 
 impl CodesignResult {
@@ -412,6 +440,10 @@ pub fn codesign(
     let mut phase_iterations = 0;
     let mut last = None;
     if !frozen && options.control_phase_iters > 0 {
+        state
+            .borrow_mut()
+            .observer
+            .on_note("controls only at P0 (morphology held)");
         let mut lb = options.lbfgsb.clone();
         lb.max_iter = options.control_phase_iters.min(options.lbfgsb.max_iter);
         let res = run_phase(
@@ -480,6 +512,11 @@ pub fn codesign(
                     p_start = p;
                 }
                 let used_evals = state.borrow().losses.len();
+                state.borrow_mut().observer.on_note(&if phase_scale == 1.0 {
+                    "joint: controls and P".to_string()
+                } else {
+                    format!("joint, P protected (scaled ×{phase_scale}) for {iters} iterations")
+                });
                 let joint = Layout {
                     nc,
                     held: None,
@@ -554,5 +591,7 @@ pub fn codesign(
         },
         wall_time_s: start.elapsed().as_secs_f64(),
         model: None,
+        prediction_spread: None,
+        starts: Vec::new(),
     })
 }

@@ -16,6 +16,7 @@ pub mod controls;
 pub mod episode;
 pub mod error;
 pub mod instance;
+pub mod multistart;
 pub mod observer;
 pub mod scenarios;
 pub mod scene;
@@ -29,6 +30,9 @@ pub use controls::ControlInit;
 pub use episode::{Episode, GradientMode};
 pub use error::TaskError;
 pub use instance::Task;
+pub use multistart::{
+    StartOutcome, codesign_run, combine_starts, controls_only_method, controls_only_options,
+};
 pub use observer::{CancelFlag, EpisodeObserver, EpisodeRecord, FanOut, NoObserver};
 pub use scenarios::{Admission, Feature, LossEval, LossTerm, Scenario, ScenarioDef};
 pub use scene::Scene;

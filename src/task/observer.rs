@@ -59,6 +59,9 @@ pub trait EpisodeObserver {
     ) -> ControlFlow<()> {
         CONTINUE
     }
+    /// A change of phase or start, as a short line ("start 1 of 2: joint from P0, P scaled ×30"),
+    /// for a progress display.
+    fn on_note(&mut self, _note: &str) {}
 }
 
 /// An observer that does nothing.
@@ -134,6 +137,11 @@ impl EpisodeObserver for FanOut<'_> {
         loss: f64,
     ) -> ControlFlow<()> {
         self.each(|o| o.on_iterate(task, iteration, morph, loss))
+    }
+    fn on_note(&mut self, note: &str) {
+        for o in &mut self.observers {
+            o.on_note(note);
+        }
     }
 }
 

@@ -37,6 +37,9 @@ pub struct Checkpoint {
     pub buffer: Vec<Experience>,
     /// The log of the finished tasks.
     pub log: Vec<TrainRow>,
+    /// The scale recipe's refit reports, one list per round (absent before the recipe existed).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub fits: Vec<Vec<crate::net::MemberFit>>,
 }
 
 /// The checkpoint file inside a checkpoint directory.
@@ -54,6 +57,7 @@ pub fn save_checkpoint(dir: &Path, trainer: &Trainer) -> Result<(), TrainError> 
         model: ModelFile::from_net(&trainer.net),
         buffer: trainer.buffer.rows().cloned().collect(),
         log: trainer.log.clone(),
+        fits: trainer.fits.clone(),
     };
     let path = checkpoint_path(dir);
     let text = serde_json::to_string(&ck)
@@ -124,6 +128,7 @@ pub fn load_checkpoint(dir: &Path, expected: Option<&TrainOptions>) -> Result<Tr
         net,
         next_task: ck.next_task,
         log: ck.log,
+        fits: ck.fits,
         options: ck.options,
     })
 }

@@ -10,12 +10,17 @@ pub mod error;
 pub mod log;
 pub mod online;
 pub mod options;
+pub mod refit;
 pub mod sampling;
+pub mod scale;
 
 pub use buffer::{Experience, ExperienceBuffer};
 pub use checkpoint::{Checkpoint, checkpoint_path, load_checkpoint, save_checkpoint};
 pub use error::TrainError;
 pub use log::{log_csv, log_paths, write_training_log};
 pub use online::{TrainRow, Trainer, run_options, scenario_bounds};
-pub use options::{AdmissionRule, StartProtection, TRAIN_MAX_ITER, TrainOptions, UpdateMode};
+pub use options::{
+    AdmissionRule, ScaleOptions, StartProtection, TRAIN_MAX_ITER, TrainOptions, UpdateMode,
+};
+pub use refit::{LoggedResult, admitted, read_training_log, refit};
 pub use sampling::{TaskStream, control_start, derive_seed, sample_task};

@@ -59,6 +59,8 @@ pub struct Trainer {
     pub next_task: usize,
     /// The tasks done so far.
     pub log: Vec<TrainRow>,
+    /// The scale recipe's refit after each round: one report per ensemble member.
+    pub fits: Vec<Vec<crate::net::MemberFit>>,
 }
 
 // the regression observer: one SGD step per accepted L-BFGS-B iteration.
@@ -121,7 +123,7 @@ fn add_mse_grads<'e>(
 }
 
 // the mean squared difference of two morphologies, (1/9) Σ_i (a_i − b_i)².
-fn morph_mse(a: &[f64; NUM_PARAMS], b: &[f64; NUM_PARAMS]) -> f64 {
+pub(crate) fn morph_mse(a: &[f64; NUM_PARAMS], b: &[f64; NUM_PARAMS]) -> f64 {
     let n = NUM_PARAMS as f64;
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y) / n).sum()
 }
@@ -146,16 +148,17 @@ pub fn run_options(
     c.init_morph = Some(p0);
     c.controls = controls;
     c.lbfgsb.max_iter = options.max_iter;
-    if method == Method::Task2Morph {
+    if method.uses_schedule() {
         c.control_phase_iters = options.start.control_phase_iters;
         c.morph_scale = options.start.morph_scale;
         c.protected_iters = options.start.protected_iters;
+        c.two_starts = options.start.two_starts;
     }
     c
 }
 
 // the unweighted admission term of a run's final terms.
-fn task_term(scenario: Scenario, result: &CodesignResult) -> f64 {
+pub(crate) fn task_term(scenario: Scenario, result: &CodesignResult) -> f64 {
     let (name, _) = scenario.admission();
     result.terms.get(name).copied().unwrap_or(f64::INFINITY)
 }
@@ -177,6 +180,7 @@ impl Trainer {
             net,
             next_task: 0,
             log: Vec::new(),
+            fits: Vec::new(),
         })
     }
 
@@ -185,8 +189,12 @@ impl Trainer {
         self.next_task >= self.options.tasks
     }
 
-    /// Trains on the next task and returns its log row.
+    /// Trains on the next task (the scale recipe: the next round of tasks) and returns the last
+    /// log row.
     pub fn step(&mut self) -> Result<&TrainRow, TrainError> {
+        if self.options.scale.is_some() {
+            return self.scale_round();
+        }
         let scenario = self.options.scenario()?;
         let i = self.next_task;
         let seed = self.options.seed;
@@ -236,7 +244,9 @@ impl Trainer {
             return Err(e.into());
         }
         let term = task_term(task.scenario, &result);
-        let admitted = term <= self.options.admission_threshold()?;
+        let admitted = self
+            .options
+            .admits(term, result.loss, result.initial_loss)?;
         let net_mse = morph_mse(predicted, &result.morph);
         if admitted {
             self.buffer.push(Experience {
@@ -329,7 +339,11 @@ impl Trainer {
         net.provenance.command = command.to_string();
         net.provenance.seed = self.options.seed;
         net.provenance.tasks = self.next_task;
-        net.provenance.update = self.options.update.name().to_string();
+        net.provenance.update = if self.options.scale.is_some() {
+            "scale".to_string()
+        } else {
+            self.options.update.name().to_string()
+        };
         net.provenance.project_version = env!("CARGO_PKG_VERSION").to_string();
         net
     }

@@ -65,6 +65,9 @@ pub enum AdmissionRule {
     All,
     /// The scenario's task term under this threshold.
     Threshold(f64),
+    /// The final loss at most this fraction of the task's first-episode loss (admits results
+    /// in every scenario, whatever its loss scale).
+    Relative(f64),
 }
 
 impl std::str::FromStr for AdmissionRule {
@@ -73,11 +76,25 @@ impl std::str::FromStr for AdmissionRule {
         match s {
             "scenario" => Ok(AdmissionRule::Scenario),
             "all" => Ok(AdmissionRule::All),
-            _ => s.parse::<f64>().map(AdmissionRule::Threshold).map_err(|_| {
-                TrainError::Invalid(format!(
-                    "--admission {s:?}: want `scenario`, `all` or a threshold number"
-                ))
-            }),
+            _ => {
+                let bad = || {
+                    TrainError::Invalid(format!(
+                        "--admission {s:?}: want `scenario`, `all`, a threshold number or \
+                         `relative:F` (final loss <= F x first-episode loss)"
+                    ))
+                };
+                match s.strip_prefix("relative:") {
+                    Some(f) => f
+                        .trim()
+                        .parse::<f64>()
+                        .map(AdmissionRule::Relative)
+                        .map_err(|_| bad()),
+                    None => s
+                        .parse::<f64>()
+                        .map(AdmissionRule::Threshold)
+                        .map_err(|_| bad()),
+                }
+            }
         }
     }
 }
@@ -95,6 +112,10 @@ pub struct StartProtection {
     /// throughout; absent in files written before the option existed).
     #[serde(default)]
     pub protected_iters: Option<usize>,
+    /// Beside the joint run, a controls-only start at P0 with the same budget; the lower final
+    /// loss is kept (false in files written before the option existed).
+    #[serde(default)]
+    pub two_starts: bool,
 }
 
 impl StartProtection {
@@ -105,6 +126,24 @@ impl StartProtection {
             control_phase_iters: 0,
             morph_scale: 1.0,
             protected_iters: None,
+            two_starts: false,
+        }
+    }
+
+    /// A schedule by name: `plain` (the paper's: the joint run from P0, unprotected),
+    /// `protected` (one joint start with the default protection) or `two-starts` (the default:
+    /// the protected joint start and a controls-only start, the lower kept).
+    pub fn from_schedule(name: &str) -> Result<Self, TrainError> {
+        match name.trim().to_ascii_lowercase().as_str() {
+            "plain" => Ok(Self::none()),
+            "protected" => Ok(Self {
+                two_starts: false,
+                ..Self::default()
+            }),
+            "two-starts" => Ok(Self::default()),
+            _ => Err(TrainError::Invalid(format!(
+                "--schedule {name:?}: want plain, protected or two-starts"
+            ))),
         }
     }
 }
@@ -116,6 +155,40 @@ impl Default for StartProtection {
             control_phase_iters: crate::task::codesign::TASK2MORPH_CONTROL_PHASE,
             morph_scale: crate::task::codesign::TASK2MORPH_MORPH_SCALE,
             protected_iters: crate::task::codesign::TASK2MORPH_PROTECTED_ITERS,
+            two_starts: crate::task::codesign::TASK2MORPH_TWO_STARTS,
+        }
+    }
+}
+
+/// The scale recipe (docs/mapping.md): tasks co-designed `round` at a time from the current
+/// ensemble on both cores, several starts per task (the best final P is the target), every
+/// admitted result kept (replay over all), and an offline refit of the ensemble with a held-out
+/// split and early stopping after every round.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScaleOptions {
+    /// Ensemble members.
+    pub members: usize,
+    /// Tasks co-designed at once from the same network (a round).
+    pub round: usize,
+    /// Co-design starts per task: even starts from the prediction, odd ones from P = 1, each with
+    /// its own control start; the lowest final loss gives the target.
+    pub starts: usize,
+    /// Epoch cap of the warm refit after each round but the last.
+    pub round_epochs: usize,
+    /// The fit settings (the last round's refit starts from fresh weights with these).
+    pub fit: crate::net::FitOptions,
+}
+
+impl Default for ScaleOptions {
+    // the scale recipe's settings (validation numbers in docs/mapping.md).
+    fn default() -> Self {
+        Self {
+            members: 5,
+            round: 50,
+            starts: 2,
+            round_epochs: 60,
+            fit: crate::net::FitOptions::default(),
         }
     }
 }
@@ -161,11 +234,46 @@ pub struct TrainOptions {
     /// measurements that kept it off).
     #[serde(default)]
     pub consolidate_epochs: usize,
+    /// The scale recipe's settings (`None`: the paper's Algorithm 1, online SGD on a FIFO
+    /// buffer; absent in files written before the recipe existed).
+    #[serde(default)]
+    pub scale: Option<ScaleOptions>,
 }
 
 impl TrainOptions {
-    /// The defaults for `scenario` (chosen by measurement; README "Task2Morph").
+    /// The defaults for `scenario`: the paper's recipe ([`TrainOptions::paper`]) (chosen by
+    /// measurement; docs/mapping.md).
     pub fn new(scenario: Scenario) -> Self {
+        Self::paper(scenario)
+    }
+
+    /// A recipe by name: `paper` or `scale`.
+    pub fn recipe(scenario: Scenario, name: &str) -> Result<Self, TrainError> {
+        match name.trim().to_ascii_lowercase().as_str() {
+            "paper" => Ok(Self::paper(scenario)),
+            "scale" => Ok(Self::scale(scenario)),
+            _ => Err(TrainError::Invalid(format!(
+                "--recipe {name:?}: want paper or scale"
+            ))),
+        }
+    }
+
+    /// The scale recipe (docs/mapping.md): 1000 tasks in rounds of 50 on both cores, two starts
+    /// per task, every result under half its first-episode loss admitted, a 5-network ensemble
+    /// refitted offline after every round.
+    pub fn scale(scenario: Scenario) -> Self {
+        Self {
+            tasks: 1000,
+            capacity: 1000,
+            admission: AdmissionRule::Relative(0.5),
+            scale: Some(ScaleOptions::default()),
+            ..Self::paper(scenario)
+        }
+    }
+
+    /// The paper's Algorithm 1 with the project's measured settings (README "Task2Morph"): 150
+    /// tasks, online SGD per L-BFGS-B iteration, a FIFO buffer of 100.
+    pub fn paper(scenario: Scenario) -> Self {
         Self {
             scenario: scenario.name().into(),
             tasks: 150,
@@ -183,6 +291,7 @@ impl TrainOptions {
             start: StartProtection::none(),
             admission: AdmissionRule::Scenario,
             consolidate_epochs: 0,
+            scale: None,
         }
     }
 
@@ -197,6 +306,16 @@ impl TrainOptions {
             AdmissionRule::Scenario => self.scenario()?.admission().1,
             AdmissionRule::All => f64::INFINITY,
             AdmissionRule::Threshold(t) => t,
+            AdmissionRule::Relative(_) => f64::INFINITY,
+        })
+    }
+
+    /// Whether a result enters the buffer: its unweighted task term `term` under the threshold
+    /// in force, or (relative rule) its final loss at most the rule's fraction of its first.
+    pub fn admits(&self, term: f64, final_loss: f64, first_loss: f64) -> Result<bool, TrainError> {
+        Ok(match self.admission {
+            AdmissionRule::Relative(f) => final_loss <= f * first_loss,
+            _ => term <= self.admission_threshold()?,
         })
     }
 
@@ -235,6 +354,19 @@ impl TrainOptions {
             return bad(format!(
                 "--admission = {t} must be a finite number >= 0 (or `all`, or `scenario`)"
             ));
+        }
+        if let AdmissionRule::Relative(f) = self.admission
+            && !(f.is_finite() && f > 0.0)
+        {
+            return bad(format!(
+                "--admission relative:{f}: F must be a positive number"
+            ));
+        }
+        if let Some(sc) = &self.scale {
+            if sc.members == 0 || sc.round == 0 || sc.starts == 0 {
+                return bad("--members, --round and --starts must be at least 1".into());
+            }
+            sc.fit.check()?;
         }
         if self.start.morph_scale <= 0.0 {
             return bad("morph scale must be positive".into());

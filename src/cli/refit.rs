@@ -1,0 +1,106 @@
+//! `task2morph refit`: an ensemble fitted offline on the results of training logs, with a
+//! held-out split and early stopping per member (docs/mapping.md).
+
+use std::path::PathBuf;
+
+use anyhow::Context as _;
+use clap::Args;
+
+use crate::net::FitOptions;
+use crate::task::Scenario;
+use crate::train::{AdmissionRule, read_training_log, refit};
+
+/// Arguments of `refit`.
+#[derive(Debug, Args)]
+pub struct RefitArgs {
+    /// Scenario: finger-reach, flip-box or rotate-plank.
+    #[arg(long)]
+    pub scenario: String,
+    /// Training logs (`*.train.csv`, as `train` writes them); repeat for several.
+    #[arg(long = "from", required = true)]
+    pub from: Vec<PathBuf>,
+    /// Which results to fit: `all` (default), `scenario`, a threshold number or `relative:F`.
+    #[arg(long, default_value = "all", allow_hyphen_values = true)]
+    pub admission: String,
+    /// Ensemble members.
+    #[arg(long, default_value_t = 5)]
+    pub members: usize,
+    /// Hidden layer sizes, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "32,32")]
+    pub hidden: Vec<usize>,
+    /// Seed of the weights, the held-out splits and the minibatch orders.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Adam step size.
+    #[arg(long, default_value_t = FitOptions::default().lr)]
+    pub lr: f64,
+    /// Epoch cap of each member.
+    #[arg(long, default_value_t = FitOptions::default().max_epochs)]
+    pub max_epochs: usize,
+    /// Early stopping: epochs without a better held-out loss.
+    #[arg(long, default_value_t = FitOptions::default().patience)]
+    pub patience: usize,
+    /// Share of the results each member holds out.
+    #[arg(long, default_value_t = FitOptions::default().holdout)]
+    pub holdout: f64,
+    /// The model file to write (JSON, atomically).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Runs `refit`.
+pub fn run(args: &RefitArgs) -> anyhow::Result<()> {
+    let scenario = Scenario::from_name(&args.scenario)?;
+    let rule: AdmissionRule = args.admission.parse()?;
+    crate::fs::check_writable(&args.out)
+        .with_context(|| format!("cannot write --out {}", args.out.display()))?;
+    let mut results = Vec::new();
+    for f in &args.from {
+        results.extend(read_training_log(f, scenario)?);
+    }
+    let options = FitOptions {
+        lr: args.lr,
+        max_epochs: args.max_epochs,
+        patience: args.patience,
+        holdout: args.holdout,
+        ..FitOptions::default()
+    };
+    let (mut net, fits, kept) = refit(
+        scenario,
+        &results,
+        rule,
+        &args.hidden,
+        args.members,
+        &options,
+        args.seed,
+    )?;
+    // The provenance: the training commands of the logs (from the model file beside each log,
+    // when there is one), then this command.
+    let mut commands = Vec::new();
+    for f in &args.from {
+        let name = f.display().to_string();
+        if let Some(stem) = name.strip_suffix(".train.csv") {
+            let model = PathBuf::from(format!("{stem}.json"));
+            if let Ok(trained) = crate::net::MorphNet::load(&model, Some(scenario)) {
+                net.provenance.seed = trained.provenance.seed;
+                commands.push(trained.provenance.command);
+            }
+        }
+    }
+    let me: Vec<String> = std::env::args().skip(1).collect();
+    commands.push(format!("task2morph {}", me.join(" ")));
+    net.provenance.command = commands.join(" && ");
+    net.save(&args.out)?;
+    let held: Vec<String> = fits
+        .iter()
+        .map(|f| format!("{:.4} (epoch {})", f.holdout_mse, f.best_epoch))
+        .collect();
+    eprintln!(
+        "{scenario}: fitted {} members on {kept} of {} logged results; held-out MSE in P per member: {}; wrote {}",
+        fits.len(),
+        results.len(),
+        held.join(", "),
+        args.out.display()
+    );
+    Ok(())
+}

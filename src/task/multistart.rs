@@ -1,0 +1,283 @@
+//! Co-design runs with two starts (docs/evidence.md, "A fine-tune that never ends worse than its
+//! start"): the joint run from P0 on the calling thread, seen by the caller's observer, and a
+//! controls-only run at the same P0, controls and budget on a second thread. The lower final loss
+//! is kept, so the result is never above what optimising the controls of P0 alone gives.
+
+use std::ops::ControlFlow;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use serde::Serialize;
+
+use super::Task;
+use super::codesign::{CodesignOptions, CodesignResult, Method, codesign};
+use super::episode::GradientMode;
+use super::error::TaskError;
+use super::observer::{CONTINUE, EpisodeObserver, EpisodeRecord};
+use crate::morph::NUM_PARAMS;
+
+/// One start of a run with several, as its result file records it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StartOutcome {
+    /// What the start optimises: `joint` (controls and P) or `controls-only` (P held at P0).
+    pub name: String,
+    /// Its final loss.
+    pub loss: f64,
+    /// Its episodes (forward + backward simulations that gave a loss).
+    pub episodes: usize,
+    /// Its failed episodes.
+    pub failed_episodes: usize,
+    /// Its L-BFGS-B iterations.
+    pub iterations: usize,
+    /// Its wall time in seconds.
+    pub wall_time_s: f64,
+    /// Whether the run kept this start's result.
+    pub kept: bool,
+}
+
+impl StartOutcome {
+    // the outcome of one start's result.
+    fn of(name: &str, r: &CodesignResult, kept: bool) -> Self {
+        Self {
+            name: name.into(),
+            loss: r.loss,
+            episodes: r.episodes,
+            failed_episodes: r.failed_episodes,
+            iterations: r.iterations,
+            wall_time_s: r.wall_time_s,
+            kept,
+        }
+    }
+}
+
+/// The frozen-morphology method of a start at the same P0 as `method` (`task2morph` ->
+/// `task2morph-f`, `schedule-p1` and `diffhand` -> `diffhand-f`).
+pub fn controls_only_method(method: Method) -> Method {
+    match method {
+        Method::Task2Morph | Method::Task2MorphF => Method::Task2MorphF,
+        _ => Method::DiffHandF,
+    }
+}
+
+/// The settings of the controls-only start beside a joint run of `options` from `p0` (already
+/// inside the bounds): the same controls and budget, P held at `p0`.
+pub fn controls_only_options(options: &CodesignOptions, p0: [f64; NUM_PARAMS]) -> CodesignOptions {
+    let mut c = CodesignOptions::new(controls_only_method(options.method));
+    c.init_morph = Some(p0);
+    c.controls = options.controls.clone();
+    c.lbfgsb = options.lbfgsb.clone();
+    c.stop_at_fraction = options.stop_at_fraction;
+    c
+}
+
+// a, b interleaved: a0, b0, a1, b1, … (the episodes of two starts run side by side).
+fn interleave(a: &[f64], b: &[f64]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    for i in 0..a.len().max(b.len()) {
+        out.extend(a.get(i));
+        out.extend(b.get(i));
+    }
+    out
+}
+
+/// The run of two starts side by side: the lower final loss of `joint` and `controls_only`
+/// (the joint start on ties), with the episodes of both (`episode_losses` interleaved, as run in
+/// parallel), their iterations and failures summed, and the wall time of the longer one.
+pub fn combine_starts(joint: CodesignResult, controls_only: CodesignResult) -> CodesignResult {
+    let keep_second = controls_only.loss < joint.loss;
+    let starts = vec![
+        StartOutcome::of("joint", &joint, !keep_second),
+        StartOutcome::of("controls-only", &controls_only, keep_second),
+    ];
+    let losses = interleave(&joint.episode_losses, &controls_only.episode_losses);
+    let (best_episode, best_loss) =
+        losses
+            .iter()
+            .copied()
+            .enumerate()
+            .fold(
+                (0, f64::INFINITY),
+                |acc, (i, l)| {
+                    if l < acc.1 { (i, l) } else { acc }
+                },
+            );
+    let best_of = if controls_only.best_loss < joint.best_loss {
+        &controls_only
+    } else {
+        &joint
+    };
+    let (best_morph, best_controls) = (best_of.best_morph, best_of.best_controls.clone());
+    let episodes = joint.episodes + controls_only.episodes;
+    let failed = joint.failed_episodes + controls_only.failed_episodes;
+    let iterations = joint.iterations + controls_only.iterations;
+    let wall = joint.wall_time_s.max(controls_only.wall_time_s);
+    let (method, init_morph, initial_loss, model) = (
+        joint.method.clone(),
+        joint.init_morph,
+        joint.initial_loss,
+        joint.model.clone(),
+    );
+    let mut r = if keep_second { controls_only } else { joint };
+    r.stop_message = format!(
+        "{} start kept: {}",
+        if keep_second {
+            "controls-only"
+        } else {
+            "joint"
+        },
+        r.stop_message
+    );
+    CodesignResult {
+        method,
+        init_morph,
+        initial_loss,
+        model,
+        best_loss,
+        best_episode,
+        best_morph,
+        best_controls,
+        episode_losses: losses,
+        episodes,
+        failed_episodes: failed,
+        iterations,
+        wall_time_s: wall,
+        starts,
+        ..r
+    }
+}
+
+// the caller's observer, raising `stop` when it asks the run to stop.
+struct Watched<'a, 'o> {
+    inner: &'a mut (dyn EpisodeObserver + 'o),
+    stop: &'a AtomicBool,
+}
+
+impl Watched<'_, '_> {
+    // passes `flow` on, raising the flag on Break.
+    fn watch(&self, flow: ControlFlow<()>) -> ControlFlow<()> {
+        if flow.is_break() {
+            self.stop.store(true, Ordering::Relaxed);
+        }
+        flow
+    }
+}
+
+impl EpisodeObserver for Watched<'_, '_> {
+    fn on_episode(&mut self, task: &Task, ep: &EpisodeRecord<'_>) -> ControlFlow<()> {
+        let f = self.inner.on_episode(task, ep);
+        self.watch(f)
+    }
+    fn on_best(&mut self, task: &Task, ep: &EpisodeRecord<'_>) -> ControlFlow<()> {
+        let f = self.inner.on_best(task, ep);
+        self.watch(f)
+    }
+    fn on_iteration(&mut self, iteration: usize, loss: f64, episodes: usize) -> ControlFlow<()> {
+        let f = self.inner.on_iteration(iteration, loss, episodes);
+        self.watch(f)
+    }
+    fn on_iterate(
+        &mut self,
+        task: &Task,
+        iteration: usize,
+        morph: &[f64; NUM_PARAMS],
+        loss: f64,
+    ) -> ControlFlow<()> {
+        let f = self.inner.on_iterate(task, iteration, morph, loss);
+        self.watch(f)
+    }
+    fn on_note(&mut self, note: &str) {
+        self.inner.on_note(note);
+    }
+}
+
+// the second start's observer: stops once the first start's observer asked to.
+struct StopWhenRaised<'a>(&'a AtomicBool);
+
+impl EpisodeObserver for StopWhenRaised<'_> {
+    fn on_episode(&mut self, _task: &Task, _ep: &EpisodeRecord<'_>) -> ControlFlow<()> {
+        if self.0.load(Ordering::Relaxed) {
+            ControlFlow::Break(())
+        } else {
+            CONTINUE
+        }
+    }
+}
+
+/// A co-design run as the CLI and the studio run it: [`codesign`], or, with
+/// [`CodesignOptions::two_starts`] on an unfrozen method, the joint run (seen by `observer`) and a
+/// controls-only start at the same P0 on a second thread, combined by [`combine_starts`]. When the
+/// controls-only start wins, the observer sees its final point as one more episode and best (so
+/// a log, a recording or the studio ends on the kept design).
+pub fn codesign_run(
+    task: &Task,
+    options: &CodesignOptions,
+    observer: &mut dyn EpisodeObserver,
+) -> Result<CodesignResult, TaskError> {
+    if !options.two_starts || options.method.freezes_morphology() {
+        return codesign(task, options, observer);
+    }
+    let mut p0 = options.init_morph.unwrap_or([1.0; NUM_PARAMS]);
+    if p0.iter().any(|v| !v.is_finite()) {
+        return Err(TaskError::Invalid(format!(
+            "initial morphology {p0:?} is not finite"
+        )));
+    }
+    for (i, v) in p0.iter_mut().enumerate() {
+        *v = v.clamp(task.bounds.lower[i], task.bounds.upper[i]);
+    }
+    let second = controls_only_options(options, p0);
+    let stop = AtomicBool::new(false);
+    let (joint, controls_only) = std::thread::scope(|s| {
+        let handle = s.spawn(|| codesign(task, &second, &mut StopWhenRaised(&stop)));
+        observer.on_note(
+            "start 1 of 2: joint from P0 (start 2 of 2, controls only at P0, runs beside it)",
+        );
+        let mut watched = Watched {
+            inner: &mut *observer,
+            stop: &stop,
+        };
+        let joint = codesign(task, options, &mut watched);
+        if joint.is_err() {
+            stop.store(true, Ordering::Relaxed);
+        }
+        let second = handle.join().unwrap_or_else(|_| {
+            Err(TaskError::Invalid(
+                "the controls-only start panicked".into(),
+            ))
+        });
+        (joint, second)
+    });
+    let (joint, controls_only) = (joint?, controls_only?);
+    let joint_episodes = joint.episodes;
+    let r = combine_starts(joint, controls_only);
+    if r.starts.get(1).is_some_and(|s| s.kept) {
+        observer.on_note("start 2 of 2 (controls only at P0) ended lower: its design is kept");
+        let ep = task.episode(&r.controls, &r.morph, GradientMode::Controls)?;
+        let rec = EpisodeRecord {
+            index: joint_episodes,
+            loss: ep.loss,
+            terms: &ep.terms,
+            morph: &r.morph,
+            controls: &r.controls,
+            dl_dp: &ep.dl_dp,
+        };
+        let _ = observer.on_episode(task, &rec);
+        let _ = observer.on_best(task, &rec);
+    } else {
+        observer.on_note("start 1 of 2 (joint) ended lower: its design is kept");
+    }
+    Ok(r)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interleaving_keeps_every_episode_in_parallel_order() {
+        assert_eq!(
+            interleave(&[1.0, 2.0, 3.0], &[10.0]),
+            vec![1.0, 10.0, 2.0, 3.0]
+        );
+        assert_eq!(interleave(&[], &[4.0, 5.0]), vec![4.0, 5.0]);
+    }
+}

@@ -1,0 +1,158 @@
+//! The offline refit (docs/mapping.md): an ensemble fitted from scratch on the experiences of
+//! one or more training logs (`*.train.csv`, as `train` writes them), with a held-out split and
+//! early stopping per member. It turns the results of any training run — the paper recipe's
+//! online run included — into a mapping with its own uncertainty, at the cost of seconds.
+
+use std::path::Path;
+
+use super::error::TrainError;
+use super::online::scenario_bounds;
+use super::options::AdmissionRule;
+use crate::morph::NUM_PARAMS;
+use crate::net::{FitOptions, FitPair, MemberFit, MorphNet, fit_ensemble};
+use crate::task::Scenario;
+
+/// One row of a training log as the refit reads it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoggedResult {
+    /// Task features.
+    pub features: Vec<f64>,
+    /// The task's optimised morphology.
+    pub morph: [f64; NUM_PARAMS],
+    /// Loss of the first episode.
+    pub first_loss: f64,
+    /// Final loss.
+    pub final_loss: f64,
+    /// The unweighted admission term at the end.
+    pub task_term: f64,
+}
+
+/// Reads a training log CSV of `scenario` (the columns `train` writes: `task`, the feature
+/// names, `p0_*`, `p_*`, `first_loss`, `final_loss`, `task_term`, …); errors name the file, the
+/// line and the column.
+pub fn read_training_log(path: &Path, scenario: Scenario) -> Result<Vec<LoggedResult>, TrainError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| TrainError::io(path, e))?;
+    let bad = |reason: String| TrainError::File {
+        file: file.clone(),
+        reason,
+    };
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines
+        .next()
+        .ok_or_else(|| bad("the file is empty (no header line)".into()))?
+        .split(',')
+        .collect();
+    let col = |name: &str| {
+        header.iter().position(|h| *h == name).ok_or_else(|| {
+            bad(format!(
+                "line 1: no column {name:?} (is it a {scenario} training log?)"
+            ))
+        })
+    };
+    let feature_cols = scenario
+        .feature_names()
+        .iter()
+        .map(|n| col(n))
+        .collect::<Result<Vec<_>, _>>()?;
+    let p_cols = (0..NUM_PARAMS)
+        .map(|k| col(&format!("p_{k}")))
+        .collect::<Result<Vec<_>, _>>()?;
+    let (first, fin, term) = (col("first_loss")?, col("final_loss")?, col("task_term")?);
+    let mut out = Vec::new();
+    for (i, line) in lines.enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let cells: Vec<&str> = line.split(',').collect();
+        let num = |c: usize| -> Result<f64, TrainError> {
+            let cell = cells.get(c).ok_or_else(|| {
+                bad(format!(
+                    "line {}: {} cells, want {}",
+                    i + 2,
+                    cells.len(),
+                    header.len()
+                ))
+            })?;
+            let v: f64 = cell.trim().parse().map_err(|_| {
+                bad(format!(
+                    "line {}, column {}: {cell:?} is not a number",
+                    i + 2,
+                    header[c]
+                ))
+            })?;
+            Ok(v)
+        };
+        let features = feature_cols
+            .iter()
+            .map(|&c| num(c))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut morph = [0.0; NUM_PARAMS];
+        for (m, &c) in morph.iter_mut().zip(&p_cols) {
+            *m = num(c)?;
+            if !m.is_finite() {
+                return Err(bad(format!(
+                    "line {}, column {}: a morphology must be finite",
+                    i + 2,
+                    header[c]
+                )));
+            }
+        }
+        if let Some(v) = features.iter().find(|v| !v.is_finite()) {
+            return Err(bad(format!("line {}: feature {v} is not finite", i + 2)));
+        }
+        out.push(LoggedResult {
+            features,
+            morph,
+            first_loss: num(first)?,
+            final_loss: num(fin)?,
+            task_term: num(term)?,
+        });
+    }
+    Ok(out)
+}
+
+/// Whether a logged result passes `rule` (the scenario's threshold for [`AdmissionRule::Scenario`]).
+pub fn admitted(rule: AdmissionRule, scenario: Scenario, r: &LoggedResult) -> bool {
+    match rule {
+        AdmissionRule::Scenario => r.task_term <= scenario.admission().1,
+        AdmissionRule::All => true,
+        AdmissionRule::Threshold(t) => r.task_term <= t,
+        AdmissionRule::Relative(f) => r.final_loss <= f * r.first_loss,
+    }
+}
+
+/// An ensemble of `members` networks (hidden sizes `hidden`) fitted from scratch on the admitted
+/// results (`seed` draws the weights, splits and orders); returns it with one report per member.
+pub fn refit(
+    scenario: Scenario,
+    results: &[LoggedResult],
+    rule: AdmissionRule,
+    hidden: &[usize],
+    members: usize,
+    options: &FitOptions,
+    seed: u64,
+) -> Result<(MorphNet, Vec<MemberFit>, usize), TrainError> {
+    let kept: Vec<&LoggedResult> = results
+        .iter()
+        .filter(|r| admitted(rule, scenario, r))
+        .collect();
+    if kept.is_empty() {
+        return Err(TrainError::Invalid(format!(
+            "none of the {} logged results passes the admission rule; nothing to fit",
+            results.len()
+        )));
+    }
+    let pairs: Vec<FitPair<'_>> = kept
+        .iter()
+        .map(|r| FitPair {
+            features: &r.features,
+            morph: &r.morph,
+        })
+        .collect();
+    let base = MorphNet::new(scenario, scenario_bounds(scenario)?, hidden, seed)?;
+    let (mut net, fits) = fit_ensemble(&base, &pairs, members, false, options, seed)?;
+    net.provenance.tasks = results.len();
+    net.provenance.update = "refit".into();
+    Ok((net, fits, kept.len()))
+}
