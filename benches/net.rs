@@ -1,5 +1,6 @@
-//! Task2Morph network benchmarks: one prediction (task features -> P) with each bundled model,
-//! and a prediction followed by the predicted morphology's meshes, cages and S with dS/dP (what
+//! Task2Morph network benchmarks: one prediction (task features -> P, the 5-network ensemble's
+//! mean) with each bundled model, the prediction with the ensemble's spread (what `design`, `eval
+//! --predict` and the studio's sliders show), and a prediction followed by the predicted morphology's meshes, cages and S with dS/dP (what
 //! the studio does on every task change).
 use std::hint::black_box;
 
@@ -22,6 +23,13 @@ fn bench_net(c: &mut Criterion) {
                 k = k.wrapping_add(1);
                 f[0] = s.features()[0].range.0 + f64::from(k % 97) * 0.1;
                 black_box(net.predict(black_box(&f)).expect("a prediction"))
+            })
+        });
+        c.bench_function(&format!("net/predict_with_spread_{}", s.name()), |b| {
+            b.iter(|| {
+                k = k.wrapping_add(1);
+                f[0] = s.features()[0].range.0 + f64::from(k % 97) * 0.1;
+                black_box(net.predict_spread(black_box(&f)).expect("a prediction"))
             })
         });
         c.bench_function(

@@ -48,6 +48,11 @@ fn bench_json_reports_every_figure_and_times_the_task2morph_commands() {
     let commands: Vec<&str> = t2m.iter().map(|t| t["command"].as_str().unwrap()).collect();
     assert_eq!(commands.len(), 5, "{commands:?}");
     assert!(commands[0].starts_with("task2morph train --scenario flip-box --tasks 1 --seed 1"));
+    assert!(commands[0].contains("&& task2morph refit --scenario flip-box --from"));
+    for p in v["predictions"].as_array().unwrap() {
+        positive(&p["predict_with_spread_us"], "prediction");
+        assert_eq!(p["members"].as_u64(), Some(5));
+    }
     assert!(commands[3].starts_with("task2morph experiment curves --scenario flip-box --tasks 1"));
     assert!(commands[4].starts_with("task2morph experiment scatter --scenario flip-box --tasks 1"));
     for t in t2m {

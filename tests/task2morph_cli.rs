@@ -55,6 +55,17 @@ fn design_task2morph_starts_from_the_bundled_prediction() {
     let p0 = net.predict(&[-19.744, 2.779, 7.346, 3.785, 5.468]).unwrap();
     let init: Vec<f64> = serde_json::from_value(v["init_morph"].clone()).unwrap();
     assert_eq!(init, p0.to_vec());
+    // two starts side by side, the lower kept, and the ensemble's spread recorded.
+    assert_eq!(v["starts"].as_array().unwrap().len(), 2, "{v}");
+    let kept: Vec<&serde_json::Value> = v["starts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| s["kept"] == true)
+        .collect();
+    assert_eq!(kept.len(), 1);
+    assert!(kept[0]["loss"].as_f64().unwrap() <= v["starts"][1]["loss"].as_f64().unwrap());
+    assert_eq!(v["prediction_spread"].as_array().unwrap().len(), 9);
     // task2morph-f keeps the prediction frozen.
     let outf = dir.join("t2mf.json");
     ok(bin()
@@ -138,6 +149,16 @@ fn sharded_experiment_curves_merge_like_the_readme_says() {
         v
     };
     assert_eq!(summary("curves"), summary("whole"));
+    // the scatter (Fig. 5) made of a curves experiment's runs, as the README types it.
+    ok(bin()
+        .args(["experiment", "merge"])
+        .arg(dir.join("curves"))
+        .args(["--scatter", "--out"])
+        .arg(dir.join("scatter")));
+    let s = summary("scatter");
+    assert_eq!(s["kind"], "scatter");
+    assert_eq!(s["pairs"][0]["a"], "task2morph-f");
+    assert_eq!(s["seed_role"], "validation");
     for f in ["curves.png", "curves.csv", "results.json"] {
         assert!(dir.join("curves").join(f).exists(), "{f}");
     }
@@ -325,4 +346,92 @@ fn a_zero_iteration_cap_is_an_error_not_a_panic() {
         .unwrap();
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("max_iter 0 and max_evals"));
+}
+
+#[test]
+fn refit_and_eval_predict_run_as_the_readme_types_them() {
+    let dir = tmp("refit");
+    let model = dir.join("ensemble.json");
+    let log = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/models/flip_box.online.train.csv");
+    let out = ok(bin()
+        .args(["refit", "--scenario", "flip-box", "--from"])
+        .arg(&log)
+        .args(["--max-epochs", "30", "--out"])
+        .arg(&model));
+    let text = String::from_utf8_lossy(&out.stderr);
+    assert!(text.contains("fitted 5 members on 150 of 150"), "{text}");
+    let net = task2morph::net::MorphNet::load(&model, None).unwrap();
+    assert_eq!(net.num_members(), 5);
+    assert!(net.provenance.command.starts_with("task2morph train"));
+    assert!(net.provenance.command.contains("&& task2morph refit"));
+    // eval --predict evaluates the ensemble's mean and prints its spread.
+    let out = ok(bin().args([
+        "eval",
+        "--scenario",
+        "flip-box",
+        "--task",
+        "-19.744,2.779,7.346,3.785,5.468",
+        "--predict",
+        "--controls",
+        "uniform:1",
+        "--json",
+    ]));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let bundled = task2morph::net::bundled_model(task2morph::task::Scenario::FlipBox)
+        .unwrap()
+        .unwrap();
+    let (mean, spread) = bundled
+        .predict_spread(&[-19.744, 2.779, 7.346, 3.785, 5.468])
+        .unwrap();
+    let morph: Vec<f64> = serde_json::from_value(v["morph"].clone()).unwrap();
+    let s: Vec<f64> = serde_json::from_value(v["prediction_spread"].clone()).unwrap();
+    assert_eq!((morph, s), (mean.to_vec(), spread.to_vec()));
+    // --predict and --morph together are refused.
+    let bad = bin()
+        .args(["eval", "--scenario", "flip-box", "--predict", "--morph", "1,1,1,1,1,1,1,1,1"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+}
+
+#[test]
+fn train_with_the_scale_recipe_runs_as_the_readme_types_it() {
+    let dir = tmp("scale");
+    let out = dir.join("scale.json");
+    ok(bin()
+        .args([
+            "train",
+            "--scenario",
+            "flip-box",
+            "--recipe",
+            "scale",
+            "--tasks",
+            "2",
+            "--round",
+            "2",
+            "--starts",
+            "1",
+            "--members",
+            "2",
+            "--max-iter",
+            "2",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&out)
+        .arg("--checkpoint")
+        .arg(dir.join("ck2")));
+    let net = task2morph::net::MorphNet::load(&out, None).unwrap();
+    assert_eq!(net.num_members(), 2);
+    assert_eq!(net.provenance.update, "scale");
+    assert!(out.with_extension("train.csv").exists());
+    // the scale recipe's settings belong to it.
+    let bad = bin()
+        .args(["train", "--scenario", "flip-box", "--round", "3", "--out"])
+        .arg(dir.join("x.json"))
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--recipe scale"));
 }

@@ -121,6 +121,27 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             "forward_backward_dl_da_dl_dp_ms": full,
         }));
     }
+    // The bundled mapping's prediction with its ensemble spread (what `design`, `eval --predict`
+    // and the studio's sliders compute on every task change), µs per call.
+    let mut predictions = Vec::new();
+    for s in Scenario::ALL {
+        let net = crate::net::bundled_model(s)
+            .with_context(|| format!("no bundled model for {s}"))??;
+        let f = s.default_task();
+        const CALLS: u32 = 2000;
+        let ms = median_ms(reps, || {
+            for _ in 0..CALLS {
+                std::hint::black_box(net.predict_spread(std::hint::black_box(&f))?);
+            }
+            Ok::<(), crate::net::NetError>(())
+        })
+        .with_context(|| format!("timing the {s} prediction"))?;
+        predictions.push(json!({
+            "scenario": s.name(),
+            "members": net.num_members(),
+            "predict_with_spread_us": 1000.0 * ms / f64::from(CALLS),
+        }));
+    }
     let mut flip_codesign = serde_json::Value::Null;
     if !args.skip_codesign {
         bar.set_message("flip co-design (the README's design command)");
@@ -136,6 +157,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let report = json!({
         "simulator": sim,
         "episodes": rows,
+        "predictions": predictions,
         "flip_codesign": flip_codesign,
         "task2morph": task2morph,
     });
@@ -160,6 +182,14 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
                 r["forward_backward_dl_da_dl_dp_ms"]
                     .as_f64()
                     .unwrap_or(f64::NAN)
+            );
+        }
+        for p in &predictions {
+            println!(
+                "  {:14} prediction with the spread of its {} networks {:8.2} µs",
+                p["scenario"].as_str().unwrap_or("?"),
+                p["members"].as_u64().unwrap_or(0),
+                p["predict_with_spread_us"].as_f64().unwrap_or(f64::NAN)
             );
         }
         if !flip_codesign.is_null() {

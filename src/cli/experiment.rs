@@ -158,6 +158,10 @@ pub struct MergeArgs {
     /// Output directory of the merged experiment.
     #[arg(long)]
     pub out: PathBuf,
+    /// Write the scatter (Fig. 5) made of the merged curves experiment's task2morph-f and
+    /// diffhand-f runs instead of the curves.
+    #[arg(long)]
+    pub scatter: bool,
 }
 
 // "I/N" -> (I, N).
@@ -350,7 +354,10 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
                 .iter()
                 .map(|d| ExperimentResults::load(&results_path(d)))
                 .collect::<Result<Vec<_>, _>>()?;
-            let all = merge(parts)?;
+            let mut all = merge(parts)?;
+            if a.scatter {
+                all = crate::experiment::scatter_of(&all)?;
+            }
             anyhow::ensure!(
                 all.outcomes.len() == all.tasks,
                 "the shards hold {} of the experiment's {} tasks",

@@ -81,7 +81,8 @@ fn interleave(a: &[f64], b: &[f64]) -> Vec<f64> {
 
 /// The run of two starts side by side: the lower final loss of `joint` and `controls_only`
 /// (the joint start on ties), with the episodes of both (`episode_losses` interleaved, as run in
-/// parallel), their iterations and failures summed, and the wall time of the longer one.
+/// parallel), their iterations and failures summed, and the wall time of the longer one (what
+/// the two take side by side on idle cores; [`codesign_run`] records the measured wall time).
 pub fn combine_starts(joint: CodesignResult, controls_only: CodesignResult) -> CodesignResult {
     let keep_second = controls_only.loss < joint.loss;
     let starts = vec![
@@ -225,6 +226,7 @@ pub fn codesign_run(
         *v = v.clamp(task.bounds.lower[i], task.bounds.upper[i]);
     }
     let second = controls_only_options(options, p0);
+    let started = std::time::Instant::now();
     let stop = AtomicBool::new(false);
     let (joint, controls_only) = std::thread::scope(|s| {
         let handle = s.spawn(|| codesign(task, &second, &mut StopWhenRaised(&stop)));
@@ -248,7 +250,8 @@ pub fn codesign_run(
     });
     let (joint, controls_only) = (joint?, controls_only?);
     let joint_episodes = joint.episodes;
-    let r = combine_starts(joint, controls_only);
+    let mut r = combine_starts(joint, controls_only);
+    r.wall_time_s = started.elapsed().as_secs_f64();
     if r.starts.get(1).is_some_and(|s| s.kept) {
         observer.on_note("start 2 of 2 (controls only at P0) ended lower: its design is kept");
         let ep = task.episode(&r.controls, &r.morph, GradientMode::Controls)?;
