@@ -1,13 +1,15 @@
 //! Studio frame benchmarks: one frame of the full studio (Flip Box: 13 bodies, ~57k triangles,
 //! the box, the ground grid) in a headless egui_kittest harness (software, no GPU), including
 //! egui's tessellation; a task change (new task, prediction, deformation, scene) to its frame;
-//! frames while a fine-tune streams to an .rrd file (median and slowest printed); and the time
-//! from pressing Fine-tune to the first frame that shows an improvement.
+//! frames while a fine-tune streams to an .rrd file (median and slowest printed); frames of the
+//! mapping view while its ground truth (co-design optima) runs on its worker (median and slowest
+//! printed); and the time from pressing Fine-tune to the first frame that shows an improvement.
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use egui_kittest::Harness;
 use task2morph::studio::StudioApp;
+use task2morph::studio::app::RightView;
 
 // one frame: run the app, then tessellate what it painted (what a renderer would get).
 fn frame(h: &mut Harness<'_, StudioApp>) -> usize {
@@ -97,6 +99,53 @@ fn bench_frame_during_fine_tune(c: &mut Criterion) {
     std::fs::remove_file(&rrd).ok();
 }
 
+// frames of the mapping view (Flip Box along the box hinge x) while its ground truth runs on
+// the worker, 100 L-BFGS-B iterations per co-design (a new held task when a sweep completes);
+// prints the median and the slowest frame.
+fn bench_frame_during_mapping_truth(c: &mut Criterion) {
+    let Ok(app) = StudioApp::new() else {
+        return;
+    };
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_eframe(|_cc| app);
+    h.state_mut().set_right_view(RightView::Mapping);
+    h.state_mut().mapping_truth_mut().delay = 0.0;
+    for _ in 0..3 {
+        frame(&mut h);
+    }
+    let mut times = Vec::new();
+    let mut k = 0u32;
+    let mut points = 0;
+    c.bench_function("studio/frame_during_mapping_truth", |b| {
+        b.iter_custom(|n| {
+            let mut total = std::time::Duration::ZERO;
+            for _ in 0..n {
+                if !h.state().mapping_truth().is_running() {
+                    k = k.wrapping_add(1);
+                    let height = 2.0 + f64::from(k % 70) / 10.0;
+                    let _ = h.state_mut().set_features(&[15.0, 0.0, 5.0, 5.0, height]);
+                }
+                let t0 = std::time::Instant::now();
+                black_box(frame(&mut h));
+                let dt = t0.elapsed();
+                times.push(dt);
+                total += dt;
+            }
+            points = h.state().mapping_truth_entry().map_or(0, |e| e.count());
+            total
+        })
+    });
+    h.state_mut().set_right_view(RightView::Plots);
+    frame(&mut h);
+    eprintln!(
+        "studio/frame_during_mapping_truth: {} truth runs started, {points} points of the last \
+         sweep in",
+        h.state().mapping_truth().runs_started
+    );
+    report("studio/frame_during_mapping_truth", &mut times);
+}
+
 // prints the count, median and slowest of `times`.
 fn report(name: &str, times: &mut [std::time::Duration]) {
     times.sort();
@@ -162,6 +211,7 @@ criterion_group!(
     benches,
     bench_frame,
     bench_frame_during_fine_tune,
+    bench_frame_during_mapping_truth,
     bench_first_improvement
 );
 criterion_main!(benches);

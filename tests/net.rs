@@ -184,3 +184,38 @@ fn every_malformed_model_file_is_a_clear_error_naming_the_file() {
     let e = MorphNet::load(std::path::Path::new("/nonexistent/m.json"), None).unwrap_err();
     assert!(e.to_string().contains("/nonexistent/m.json"), "{e}");
 }
+
+#[test]
+fn an_ensemble_file_round_trips_and_its_members_are_checked() {
+    let mut net = flip_net(3);
+    net.others = vec![flip_net(4).mlp, flip_net(5).mlp];
+    let text = net.to_json();
+    let back = MorphNet::from_json(&text, "ens.json", Some(Scenario::FlipBox)).unwrap();
+    assert_eq!(back, net);
+    assert_eq!(back.num_members(), 3);
+    // the prediction is the members' mean, the spread their standard deviation.
+    let f = [3.0, 1.0, 2.5, 8.0, 4.0];
+    let members: Vec<[f64; 9]> = [3, 4, 5].map(|s| flip_net(s).predict(&f).unwrap()).to_vec();
+    let (mean, spread) = back.predict_spread(&f).unwrap();
+    for i in 0..9 {
+        let m = members.iter().map(|p| p[i]).sum::<f64>() / 3.0;
+        let v = members.iter().map(|p| (p[i] - m).powi(2)).sum::<f64>() / 3.0;
+        assert!((mean[i] - m).abs() < 1e-12 && (spread[i] - v.sqrt()).abs() < 1e-9);
+    }
+    assert!(spread.iter().any(|s| *s > 0.0));
+    // a single network has no spread.
+    assert_eq!(flip_net(3).predict_spread(&f).unwrap().1, [0.0; 9]);
+    // a member of the wrong shape, or members in a version 1 file, are errors naming the file.
+    let mut mf = ModelFile::from_net(&net);
+    mf.others[1][0].weight[2].push(0.5);
+    let e = mf.into_net("ens.json", None).unwrap_err().to_string();
+    assert!(e.contains("ens.json") && e.contains("member 2"), "{e}");
+    let mut mf = ModelFile::from_net(&net);
+    mf.format_version = 1;
+    let e = mf.into_net("old.json", None).unwrap_err().to_string();
+    assert!(e.contains("version 1"), "{e}");
+    // a version 1 file (one network) still loads.
+    let mut mf = ModelFile::from_net(&flip_net(3));
+    mf.format_version = 1;
+    assert_eq!(mf.into_net("v1.json", None).unwrap(), flip_net(3));
+}

@@ -2,7 +2,9 @@
 //! design sliders move the cages and meshes the viewport draws and reset buttons restore them;
 //! each scenario can be picked and shows its scene; a task slider re-predicts the design;
 //! Fine-tune runs a short co-design on the worker (plots fill, the best loss falls, the finger
-//! follows), Cancel stops it, a task change restarts it, and a worker error shows a message.
+//! follows, two starts and which one was kept), Cancel stops it, a task change restarts it, and a
+//! worker error shows a message; an ensemble shows its spread beside the design sliders; the
+//! mapping view's ground truth arrives point by point and a task change cancels it.
 
 use egui::accesskit::Role;
 use egui_kittest::Harness;
@@ -362,13 +364,28 @@ fn fine_tune_runs_on_the_worker_plots_and_lowers_the_best_loss() {
     let (first, best) = (pr.initial_loss().unwrap(), pr.best_loss().unwrap());
     assert!(best < first, "best {best} vs first {first}");
     let r = app.result().expect("a result");
-    assert_eq!(r.episodes, pr.points.len());
+    // from the predicted finger: the joint start (plotted) and a controls-only start at the same
+    // design beside it; the lower is kept, so the run never ends above the controls-only one.
+    assert_eq!(r.starts.len(), 2, "{:?}", r.starts);
+    let controls_only_kept = r.starts[1].kept;
+    assert_eq!(
+        r.starts[0].episodes + usize::from(controls_only_kept),
+        pr.points.len()
+    );
+    assert!(r.loss <= r.starts[1].loss && r.loss <= r.starts[0].loss);
     assert_eq!(
         app.design(),
-        &r.best_morph,
+        &pr.best.unwrap().1,
         "the finger shows the best design"
     );
+    if controls_only_kept {
+        assert_eq!(app.design(), &r.morph, "the kept design");
+    }
     let _ = h.get_by_label_contains("episodes · loss");
+    let _ = h.get_by_label_contains(&format!(
+        "kept start {} of 2",
+        if controls_only_kept { 2 } else { 1 }
+    ));
     // the best rollout plays back with its fingertip trail.
     step_until(&mut h, "playback", |a| a.playback_step().is_some());
     assert!(h.state().playback().is_some());
@@ -398,7 +415,7 @@ fn cancel_stops_a_run_and_a_task_change_restarts_it() {
     h.get_by_role_and_label(Role::Button, "Cancel").click();
     step_until(&mut h, "the cancel", |a| !a.progress().is_running());
     match &h.state().progress().status {
-        RunStatus::Finished(m) => assert!(m.starts_with("cancelled"), "{m}"),
+        RunStatus::Finished(m) => assert!(m.contains("cancelled"), "{m}"),
         other => panic!("{other:?}"),
     }
     assert!(h.state().result().unwrap().iterations < 1000);
@@ -682,7 +699,7 @@ fn compare_runs_task2morph_and_diffhand_side_by_side_and_cancel_stops_both() {
     step_until(&mut h, "the cancel", |a| !a.compare().unwrap().is_running());
     for (_, p) in &h.state().compare().unwrap().runs {
         match &p.status {
-            RunStatus::Finished(m) => assert!(m.starts_with("cancelled"), "{m}"),
+            RunStatus::Finished(m) => assert!(m.contains("cancelled"), "{m}"),
             other => panic!("{other:?}"),
         }
     }
@@ -713,4 +730,122 @@ fn the_stake_and_a_reach_target_can_be_dragged_too() {
     assert_eq!(&f1[3..], &f0[3..], "the other targets stay");
     let (expected, _) = Predictor::new().predict(Scenario::FingerReach, &f1, h.state().bounds());
     assert_eq!(h.state().design(), &expected);
+}
+
+#[test]
+fn an_ensemble_model_shows_its_spread_beside_each_design_slider() {
+    use task2morph::net::MorphNet;
+    use task2morph::studio::panels::design_panel::spread_text;
+    let mut h = harness();
+    let single = h.state().prediction_spread().is_none();
+    let s = Scenario::FlipBox;
+    let b = *h.state().bounds();
+    let mut net = MorphNet::new(s, b, &[8], 7).unwrap();
+    for seed in 8..12 {
+        net.others
+            .push(MorphNet::new(s, b, &[8], seed).unwrap().mlp);
+    }
+    // a single network shows no spread.
+    if single {
+        assert_eq!(h.get_all_by_label_contains("± ").count(), 0);
+    }
+    let (mean, spread) = net.predict_spread(h.state().features()).unwrap();
+    assert!(spread.iter().any(|v| *v > 0.0), "{spread:?}");
+    h.state_mut()
+        .set_predictor(Predictor::new().with_model(net.clone()))
+        .unwrap();
+    h.run();
+    assert_eq!(h.state().prediction_spread(), Some(&spread));
+    assert_eq!(h.state().design(), &mean);
+    for v in spread {
+        assert!(h.get_all_by_label(&spread_text(v)).count() >= 1, "{v}");
+    }
+    assert_eq!(h.get_all_by_label_contains("± ").count(), 9);
+    // beside each slider, with a changed parameter's delta, inside the left panel.
+    h.get_by_role_and_label(Role::Slider, "phalanx 0 length")
+        .set_value_accesskit(2.5);
+    h.run();
+    let delta = format!("{:+.2}", 2.5 - mean[6]);
+    let right = h.get_by_label(&delta).rect().max.x;
+    assert!(right <= 316.0, "the delta ends at {right}");
+    for n in h.get_all_by_label_contains("± ") {
+        assert!(n.rect().max.x < right, "{:?}", n.rect());
+    }
+    h.get_by_label("Reset design").click();
+    h.run();
+    // a task change computes the spread of the new task.
+    h.get_by_role_and_label(Role::Slider, "box hinge x")
+        .set_value_accesskit(20.0);
+    h.run();
+    let (_, spread2) = net.predict_spread(h.state().features()).unwrap();
+    assert_eq!(h.state().prediction_spread(), Some(&spread2));
+    assert_ne!(spread2, spread);
+    assert!(
+        h.state().timing().predict_ms < 5.0,
+        "{} ms",
+        h.state().timing().predict_ms
+    );
+}
+
+#[test]
+fn the_mapping_ground_truth_arrives_point_by_point_and_a_task_change_cancels_it() {
+    use task2morph::studio::truth::TRUTH_POINTS;
+    let t0 = std::time::Instant::now();
+    let mut h = harness();
+    {
+        // one L-BFGS-B iteration per co-design: the real runs, fast.
+        let t = h.state_mut().mapping_truth_mut();
+        t.max_iter = 1;
+        t.delay = 0.0;
+    }
+    h.get_by_label("Mapping").click();
+    h.step();
+    let key = h.state().mapping_key();
+    let count = |a: &StudioApp| a.mapping_truth_entry().map_or(0, |e| e.count());
+    // the points arrive one by one while the view keeps drawing: every count on the way.
+    let mut seen = vec![count(h.state())];
+    while count(h.state()) < 3 {
+        assert!(t0.elapsed().as_secs() < 60, "truth points: {seen:?}");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+        h.step();
+        let c = count(h.state());
+        if seen.last() != Some(&c) {
+            seen.push(c);
+        }
+    }
+    assert!(seen.len() >= 3, "{seen:?}");
+    assert_eq!(h.state().mapping_truth().running_key(), Some(&key));
+    let _ = h.get_by_label_contains("ground truth: ");
+    let entry = h.state().mapping_truth_entry().unwrap().clone();
+    assert_eq!(entry.values.len(), TRUTH_POINTS);
+    let (lo, hi) = Scenario::FlipBox.features()[0].range;
+    assert_eq!((entry.values[0], entry.values[TRUTH_POINTS - 1]), (lo, hi));
+    for p in entry.done() {
+        assert!(p.loss.is_finite() && p.morph.iter().all(|v| (0.5..=3.0).contains(v)));
+    }
+    // another held task (the box height; the sweep is along the hinge x): cancelled.
+    let before = count(h.state());
+    assert!(before < TRUTH_POINTS, "{before} points already");
+    let height = h.state().features()[4];
+    h.get_by_role_and_label(Role::Slider, "box height")
+        .set_value_accesskit(8.0);
+    h.step();
+    assert_ne!(h.state().mapping_key(), key);
+    assert_ne!(h.state().mapping_truth().running_key(), Some(&key));
+    step_until(&mut h, "a point of the new task", |a| count(a) >= 1);
+    let frozen = h.state().mapping_truth().entry(&key).unwrap().count();
+    assert!(frozen < TRUTH_POINTS && frozen >= before, "{frozen}");
+    // back to the first task: its points show at once and only the missing ones run.
+    h.get_by_role_and_label(Role::Slider, "box height")
+        .set_value_accesskit(height);
+    h.step();
+    assert_eq!(h.state().mapping_key(), key);
+    assert!(count(h.state()) >= frozen);
+    assert_eq!(h.state().mapping_truth().running_key(), Some(&key));
+    // leaving the view stops the worker.
+    h.get_by_label("Plots").click();
+    h.step();
+    h.step();
+    assert!(!h.state().mapping_truth().is_running());
+    assert!(t0.elapsed().as_secs() < 60, "{:?}", t0.elapsed());
 }

@@ -389,7 +389,14 @@ fn refit_and_eval_predict_run_as_the_readme_types_them() {
     assert_eq!((morph, s), (mean.to_vec(), spread.to_vec()));
     // --predict and --morph together are refused.
     let bad = bin()
-        .args(["eval", "--scenario", "flip-box", "--predict", "--morph", "1,1,1,1,1,1,1,1,1"])
+        .args([
+            "eval",
+            "--scenario",
+            "flip-box",
+            "--predict",
+            "--morph",
+            "1,1,1,1,1,1,1,1,1",
+        ])
         .output()
         .unwrap();
     assert_eq!(bad.status.code(), Some(2));

@@ -389,7 +389,7 @@ fn a_refit_of_a_training_log_is_a_reproducible_ensemble_and_bad_logs_name_the_li
         / rows.len() as f64;
     for f in &fits {
         assert_eq!(f.held_out, 30);
-        assert!(f.holdout_mse < ones_mse, "{f:?} vs {ones_mse}");
+        assert!(f.holdout_mse.unwrap() < ones_mse, "{f:?} vs {ones_mse}");
     }
     // the scenario's admission test keeps fewer results.
     let (_, _, admitted) = refit(
@@ -414,7 +414,7 @@ fn a_refit_of_a_training_log_is_a_reproducible_ensemble_and_bad_logs_name_the_li
         .unwrap_err()
         .to_string();
     assert!(e.contains("bad.train.csv") && e.contains("line 4"), "{e}");
-    let e = read_training_log(&log, Scenario::RotatePlank)
+    let e = read_training_log(&log, Scenario::FingerReach)
         .unwrap_err()
         .to_string();
     assert!(e.contains("no column"), "{e}");

@@ -125,8 +125,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     // and the studio's sliders compute on every task change), µs per call.
     let mut predictions = Vec::new();
     for s in Scenario::ALL {
-        let net = crate::net::bundled_model(s)
-            .with_context(|| format!("no bundled model for {s}"))??;
+        let net =
+            crate::net::bundled_model(s).with_context(|| format!("no bundled model for {s}"))??;
         let f = s.default_task();
         const CALLS: u32 = 2000;
         let ms = median_ms(reps, || {

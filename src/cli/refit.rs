@@ -93,7 +93,10 @@ pub fn run(args: &RefitArgs) -> anyhow::Result<()> {
     net.save(&args.out)?;
     let held: Vec<String> = fits
         .iter()
-        .map(|f| format!("{:.4} (epoch {})", f.holdout_mse, f.best_epoch))
+        .map(|f| match f.holdout_mse {
+            Some(m) => format!("{m:.4} (epoch {})", f.best_epoch),
+            None => format!("none held out (epoch {})", f.best_epoch),
+        })
         .collect();
     eprintln!(
         "{scenario}: fitted {} members on {kept} of {} logged results; held-out MSE in P per member: {}; wrote {}",

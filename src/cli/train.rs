@@ -177,7 +177,7 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
             options.capacity,
         );
         if let Some(fit) = trainer.fits.last() {
-            let held: Vec<f64> = fit.iter().map(|m| m.holdout_mse).collect();
+            let held: Vec<f64> = fit.iter().filter_map(|m| m.holdout_mse).collect();
             msg.push_str(&format!(
                 " held-out MSE {:.4}",
                 held.iter().sum::<f64>() / held.len().max(1) as f64

@@ -83,10 +83,11 @@ pub fn wilson(wins: usize, n: usize) -> Interval {
     let denom = 1.0 + z2 / nf;
     let centre = (p + z2 / (2.0 * nf)) / denom;
     let half = Z95 * (p * (1.0 - p) / nf + z2 / (4.0 * nf * nf)).sqrt() / denom;
+    // At p̂ = 0 or 1 one end equals p̂ exactly; round-off must not put p̂ outside.
     Interval {
         value: p,
-        lo: (centre - half).max(0.0),
-        hi: (centre + half).min(1.0),
+        lo: (centre - half).clamp(0.0, p),
+        hi: (centre + half).clamp(p, 1.0),
     }
 }
 

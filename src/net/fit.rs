@@ -89,8 +89,8 @@ pub struct MemberFit {
     pub train: usize,
     /// Experiences held out.
     pub held_out: usize,
-    /// MSE in P of the kept weights on the held-out experiences (NaN when none are held out).
-    pub holdout_mse: f64,
+    /// MSE in P of the kept weights on the held-out experiences (`None` when none are held out).
+    pub holdout_mse: Option<f64>,
     /// MSE in P of the kept weights on the training experiences.
     pub train_mse: f64,
 }
@@ -237,7 +237,7 @@ fn fit_member(
         best_epoch,
         train: train.len(),
         held_out: hold.len(),
-        holdout_mse: member_mse(net, &mlp, pairs, &hold),
+        holdout_mse: (!hold.is_empty()).then(|| member_mse(net, &mlp, pairs, &hold)),
         train_mse: member_mse(net, &mlp, pairs, &train),
     };
     (mlp, fit)

@@ -7,14 +7,15 @@ use std::time::Instant;
 use super::StudioError;
 use super::compare::Compare;
 use super::panels::{
-    FineTuneSettings, compare_panel_ui, design_panel_ui, fine_tune_panel_ui, mapping_panel_ui,
-    plots_panel_ui, task_panel_ui,
+    FineTuneSettings, TruthState, TruthView, compare_panel_ui, design_panel_ui, fine_tune_panel_ui,
+    mapping_panel_ui, plots_panel_ui, task_panel_ui,
 };
 use super::playback::{Playback, Player};
 use super::prediction::{PredictionSource, Predictor};
 use super::run_progress::{RunProgress, RunStatus};
 use super::scene_view::{FingerParts, Overlay, SceneView, Stage};
 use super::task_handles::{TaskDrag, TaskHandle, task_handles};
+use super::truth::{MappingTruth, TruthEntry, TruthKey};
 use super::viewport::{FrameStats, Viewport};
 use super::worker::{FineTune, FineTuneRequest, StartFrom, WorkerEvent};
 use crate::morph::design::NUM_PARAMS;
@@ -155,6 +156,7 @@ pub struct StudioApp {
     bounds: DesignBounds,
     p: [f64; NUM_PARAMS],
     predicted: [f64; NUM_PARAMS],
+    spread: Option<[f64; NUM_PARAMS]>,
     source: PredictionSource,
     manual: bool,
     predictor: Predictor,
@@ -183,6 +185,8 @@ pub struct StudioApp {
     right_view: RightView,
     mapping_feature: usize,
     compare: Option<Compare>,
+    sweep: Option<(TruthKey, crate::experiment::MappingSweep)>,
+    truth: MappingTruth,
 }
 
 impl StudioApp {
@@ -213,7 +217,7 @@ impl StudioApp {
             .map_err(|e| StudioError::Task(e.to_string()))?;
         let bounds = task.bounds;
         let mut predictor = Predictor::new();
-        let (p, source) = predictor.predict(scenario, &task.features, &bounds);
+        let (p, source, spread) = predictor.predict_with_spread(scenario, &task.features, &bounds);
         let geometry = finger_geometry(&p, lib, &bounds)?;
         let mut app = Self {
             lib,
@@ -223,6 +227,7 @@ impl StudioApp {
             bounds,
             p,
             predicted: p,
+            spread,
             source,
             manual: false,
             predictor,
@@ -251,6 +256,8 @@ impl StudioApp {
             right_view: memory.right_view,
             mapping_feature: memory.mapping_feature,
             compare: None,
+            sweep: None,
+            truth: MappingTruth::new(),
         };
         app.restage().map_err(StudioError::Task)?;
         app.viewport = Viewport::new(&app.view);
@@ -317,6 +324,23 @@ impl StudioApp {
     /// Where the prediction came from.
     pub fn prediction_source(&self) -> &PredictionSource {
         &self.source
+    }
+
+    /// The ensemble's spread around the prediction (per-component standard deviation over its
+    /// members; `None` for a single network or without one).
+    pub fn prediction_spread(&self) -> Option<&[f64; NUM_PARAMS]> {
+        self.spread.as_ref()
+    }
+
+    // a new predictor: its designs for the current task, the mapping caches forgotten.
+    /// Predicts with `predictor` from now on (a model file, or a test's network) and re-predicts
+    /// the current task; the mapping view's cached sweep and ground truth are forgotten.
+    pub fn set_predictor(&mut self, predictor: Predictor) -> Result<(), StudioError> {
+        self.predictor = predictor;
+        self.sweep = None;
+        self.truth.clear();
+        let features = self.task.features.clone();
+        self.apply_task(self.task.scenario, features)
     }
 
     /// The design bounds the sliders use.
@@ -387,11 +411,64 @@ impl StudioApp {
 
     // the sweep of the mapping feature at the current task with the scenario's network.
     /// Each predicted P as the mapping feature sweeps its range ([`MAPPING_POINTS`] values)
-    /// with the other features held at the current task; `None` without a trained model.
+    /// with the other features held at the current task, and its ensemble spread; `None`
+    /// without a trained model. Cached until the held task or the feature changes.
     pub fn mapping_sweep(&mut self) -> Option<crate::experiment::MappingSweep> {
-        let feature = self.mapping_feature();
-        let net = self.predictor.network(self.task.scenario)?;
-        crate::experiment::sweep_feature(net, &self.task.features, feature, MAPPING_POINTS).ok()
+        self.cached_sweep().cloned()
+    }
+
+    // the sweep of the current key, computed when the key changed.
+    fn cached_sweep(&mut self) -> Option<&crate::experiment::MappingSweep> {
+        let key = self.mapping_key();
+        if self.sweep.as_ref().is_none_or(|(k, _)| *k != key) {
+            let net = self.predictor.network(self.task.scenario)?;
+            let sweep = crate::experiment::sweep_feature(
+                net,
+                &self.task.features,
+                key.feature,
+                MAPPING_POINTS,
+            )
+            .ok()?;
+            self.sweep = Some((key, sweep));
+        }
+        self.sweep.as_ref().map(|(_, s)| s)
+    }
+
+    /// What the mapping view's sweep and ground truth depend on: the scenario, the feature and
+    /// the other features of the current task.
+    pub fn mapping_key(&self) -> TruthKey {
+        TruthKey::new(
+            self.task.scenario,
+            &self.task.features,
+            self.mapping_feature(),
+        )
+    }
+
+    /// The mapping view's ground truth: its cache and worker.
+    pub fn mapping_truth(&self) -> &MappingTruth {
+        &self.truth
+    }
+
+    /// The mapping view's ground truth, to change its settings (iterations, delay; tests).
+    pub fn mapping_truth_mut(&mut self) -> &mut MappingTruth {
+        &mut self.truth
+    }
+
+    /// The ground truth computed so far for the sweep the mapping view shows.
+    pub fn mapping_truth_entry(&self) -> Option<&TruthEntry> {
+        self.truth.entry(&self.mapping_key())
+    }
+
+    // keep the ground truth of the shown sweep coming (or cancel it when hidden).
+    fn update_truth(&mut self, now: f64) {
+        let key = self.mapping_key();
+        let net = if self.right_view == RightView::Mapping {
+            self.predictor.network(self.task.scenario)
+        } else {
+            None
+        };
+        let want = net.map(|n| (key, n, &self.task.features[..]));
+        self.truth.update(want, now, self.repaint.as_ref());
     }
 
     /// The comparison of task2morph and diffhand, if one was started for this task.
@@ -465,9 +542,9 @@ impl StudioApp {
         let task = Task::with_scene(scenario, self.scenes[&scenario].clone(), &features)
             .map_err(|e| StudioError::Task(e.to_string()))?;
         let t1 = Instant::now();
-        let (predicted, source) = self
-            .predictor
-            .predict(scenario, &task.features, &task.bounds);
+        let (predicted, source, spread) =
+            self.predictor
+                .predict_with_spread(scenario, &task.features, &task.bounds);
         let t2 = Instant::now();
         let p = if self.manual { self.p } else { predicted };
         let mut geometry = self.geometry.clone();
@@ -482,6 +559,7 @@ impl StudioApp {
         }
         self.bounds = self.task.bounds;
         self.predicted = predicted;
+        self.spread = spread;
         self.source = source;
         self.features.insert(scenario, features);
         self.error = None;
@@ -645,6 +723,8 @@ impl StudioApp {
             },
             max_iter: self.settings.max_iter.max(1),
             sink: self.settings.sink(),
+            // the spread belongs to the start only when it is the prediction.
+            prediction_spread: self.spread.filter(|_| self.p == self.predicted),
         };
         self.start_request(request);
     }
@@ -802,6 +882,7 @@ impl StudioApp {
                 ui.ctx().request_repaint();
             }
         }
+        self.update_truth(now);
         egui::Panel::right("plots_panel")
             .resizable(false)
             .exact_size(PLOT_WIDTH)
@@ -826,6 +907,7 @@ impl StudioApp {
         let mut features = self.task.features.clone();
         let mut p = self.p;
         let predicted = self.predicted;
+        let spread = self.spread;
         let mut manual = self.manual;
         let has_result = self.result.is_some();
         let (task_out, design_out, tune_out) = egui::Panel::left("side_panel")
@@ -836,8 +918,15 @@ impl StudioApp {
                     .show(ui, |ui| {
                         let task_out = task_panel_ui(ui, &mut scenario, &mut features);
                         ui.separator();
-                        let design_out =
-                            design_panel_ui(ui, &mut p, &predicted, &mut manual, &self.bounds);
+                        let design_out = design_panel_ui(
+                            ui,
+                            &mut p,
+                            &predicted,
+                            &predicted,
+                            spread.as_ref(),
+                            &mut manual,
+                            &self.bounds,
+                        );
                         ui.weak(self.source.message());
                         if let Some(e) = &self.error {
                             ui.colored_label(ui.visuals().error_fg_color, e);
@@ -912,15 +1001,38 @@ impl StudioApp {
         match self.right_view {
             RightView::Plots => plots_panel_ui(ui, &self.progress),
             RightView::Mapping => {
-                let sweep = self.mapping_sweep();
                 let message = self.source.message();
                 let mut feature = self.mapping_feature();
+                let key = self.mapping_key();
+                let state = if self.truth.running_key() == Some(&key) {
+                    TruthState::Running
+                } else if self.truth.is_pending() {
+                    TruthState::Pending
+                } else if self.truth.entry(&key).is_some_and(TruthEntry::is_complete) {
+                    TruthState::Done
+                } else {
+                    TruthState::Off
+                };
+                let bounds = self.bounds;
+                self.cached_sweep();
+                let sweep = self
+                    .sweep
+                    .as_ref()
+                    .filter(|(k, _)| *k == key)
+                    .map(|(_, s)| (s, &bounds));
+                let truth = TruthView {
+                    entry: self.truth.entry(&key),
+                    state,
+                    points: self.truth.points,
+                    max_iter: self.truth.max_iter,
+                };
                 mapping_panel_ui(
                     ui,
                     self.task.scenario,
                     &self.task.features,
                     &mut feature,
-                    sweep.as_ref(),
+                    sweep,
+                    &truth,
                     &message,
                 );
                 self.mapping_feature = feature;

@@ -37,6 +37,7 @@ impl Compare {
                 start,
                 max_iter: max_iter.max(1),
                 sink: None,
+                prediction_spread: None,
             };
             let mut progress = RunProgress::new(scenario);
             progress.status = RunStatus::Running;

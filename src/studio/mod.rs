@@ -9,7 +9,8 @@
 //! [`task_handles`] picks the box, stake, plank, targets and face handles under the mouse and
 //! turns a drag into new task features;
 //! [`worker`] runs co-design on its own thread and [`run_progress`] folds its events into what
-//! the plots show; [`compare`] runs task2morph and diffhand side by side; [`playback`] replays
+//! the plots show; [`compare`] runs task2morph and diffhand side by side; [`truth`] computes the
+//! mapping view's ground truth (co-design optima) in the background; [`playback`] replays
 //! the best rollout. [`run_native`] opens the studio window (its state persisted by eframe).
 
 pub mod app;
@@ -22,6 +23,7 @@ pub mod prediction;
 pub mod run_progress;
 pub mod scene_view;
 pub mod task_handles;
+pub mod truth;
 pub mod viewport;
 pub mod worker;
 

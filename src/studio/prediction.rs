@@ -1,5 +1,6 @@
-//! The design the studio proposes for a task: the Task2Morph network's prediction when a trained
-//! model for the scenario is bundled, else P = 1 (what DiffHand starts from), and why.
+//! The design the studio proposes for a task: the Task2Morph network's prediction (an
+//! ensemble's mean, with its members' spread) when a trained model for the scenario is bundled,
+//! else P = 1 (what DiffHand starts from), and why.
 
 use std::collections::HashMap;
 
@@ -73,17 +74,40 @@ impl Predictor {
         features: &[f64],
         bounds: &DesignBounds,
     ) -> ([f64; NUM_PARAMS], PredictionSource) {
+        let (p, source, _) = self.predict_with_spread(scenario, features, bounds);
+        (p, source)
+    }
+
+    // one forward per ensemble member (about 1 µs each): cheap enough for every task change.
+    /// [`Predictor::predict`] and the ensemble's spread around the design (standard deviation
+    /// over its members, per component): `Some` only for a network with several members.
+    pub fn predict_with_spread(
+        &mut self,
+        scenario: Scenario,
+        features: &[f64],
+        bounds: &DesignBounds,
+    ) -> (
+        [f64; NUM_PARAMS],
+        PredictionSource,
+        Option<[f64; NUM_PARAMS]>,
+    ) {
         match self.net(scenario) {
-            Ok(net) => match net.predict(features) {
-                Ok(p) => (clamp(p, bounds), PredictionSource::Network),
+            Ok(net) => match crate::experiment::mapping::predict_with_spread(net, features) {
+                Ok((p, spread)) => (
+                    clamp(p, bounds),
+                    PredictionSource::Network,
+                    (net.num_members() > 1).then_some(spread),
+                ),
                 Err(e) => (
                     clamp([1.0; NUM_PARAMS], bounds),
                     PredictionSource::Unit(format!("the network failed ({e})")),
+                    None,
                 ),
             },
             Err(reason) => (
                 clamp([1.0; NUM_PARAMS], bounds),
                 PredictionSource::Unit(reason.clone()),
+                None,
             ),
         }
     }
@@ -153,6 +177,29 @@ mod tests {
             "{}",
             source.message()
         );
+    }
+
+    #[test]
+    fn an_ensemble_predicts_its_mean_with_a_spread_and_a_single_network_without() {
+        let s = Scenario::FlipBox;
+        let b = DesignBounds::uniform(0.5, 3.0);
+        let single = MorphNet::new(s, b, &[8], 7).unwrap();
+        let mut ens = single.clone();
+        ens.others.push(MorphNet::new(s, b, &[8], 8).unwrap().mlp);
+        ens.others.push(MorphNet::new(s, b, &[8], 9).unwrap().mlp);
+        let f = s.default_task();
+        let (mean, spread) = ens.predict_spread(&f).unwrap();
+        let (p, source, sd) = Predictor::new()
+            .with_model(ens)
+            .predict_with_spread(s, &f, &b);
+        assert_eq!(source, PredictionSource::Network);
+        assert_eq!(p, mean);
+        assert_eq!(sd, Some(spread));
+        assert!(spread.iter().any(|v| *v > 0.0), "{spread:?}");
+        let (_, _, sd) = Predictor::new()
+            .with_model(single)
+            .predict_with_spread(s, &f, &b);
+        assert_eq!(sd, None);
     }
 
     #[test]

@@ -2,7 +2,10 @@
 //! plots), the iteration count, the best loss and design, and how the run ended.
 
 use super::worker::WorkerEvent;
-use crate::task::Scenario;
+use crate::task::{Scenario, StartOutcome};
+
+/// How the line naming the kept start begins (the fine-tune panel and the compare view).
+pub const KEPT_START: &str = "kept start";
 
 /// One plotted episode.
 #[derive(Clone, Debug, PartialEq)]
@@ -49,6 +52,10 @@ pub struct RunProgress {
     pub status: RunStatus,
     /// Warnings the run sent (kept until the next run).
     pub warnings: Vec<String>,
+    /// The run's last phase or start note ("start 1 of 2: joint from P0 …").
+    pub note: Option<String>,
+    /// The starts of the finished run (empty for a single start or while it runs).
+    pub starts: Vec<StartOutcome>,
 }
 
 impl RunProgress {
@@ -61,6 +68,8 @@ impl RunProgress {
             best: None,
             status: RunStatus::Idle,
             warnings: Vec::new(),
+            note: None,
+            starts: Vec::new(),
         }
     }
 
@@ -97,8 +106,10 @@ impl RunProgress {
             WorkerEvent::Iteration { iteration, .. } => self.iteration = *iteration,
             WorkerEvent::Best { loss, morph, .. } => self.best = Some((*loss, *morph)),
             WorkerEvent::Warning(w) => self.warnings.push(w.clone()),
+            WorkerEvent::Note(n) => self.note = Some(n.clone()),
             WorkerEvent::Finished(Ok(r)) => {
-                self.status = RunStatus::Finished(r.stop_message.clone())
+                self.status = RunStatus::Finished(r.stop_message.clone());
+                self.starts = r.starts.clone();
             }
             WorkerEvent::Finished(Err(e)) => self.status = RunStatus::Failed(e.clone()),
             WorkerEvent::Playback(_) => {}
@@ -118,6 +129,35 @@ impl RunProgress {
     /// The best loss so far.
     pub fn best_loss(&self) -> Option<f64> {
         self.best.map(|b| b.0)
+    }
+
+    // "kept start 2 of 2 (controls-only): loss 12.3 · start 1 (joint) ended at 14.0".
+    /// The phase line: while the run goes, its current start and phase; once it has ended with
+    /// several starts, which one was kept ([`KEPT_START`] …) and where the others ended.
+    pub fn phase_line(&self) -> Option<String> {
+        let n = self.starts.len();
+        if let Some(k) = self.starts.iter().position(|s| s.kept) {
+            let kept = &self.starts[k];
+            let others: Vec<String> = self
+                .starts
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| *i != k)
+                .map(|(i, s)| format!("start {} ({}) ended at {:.4}", i + 1, s.name, s.loss))
+                .collect();
+            let mut line = format!(
+                "{KEPT_START} {} of {n} ({}): loss {:.4}",
+                k + 1,
+                kept.name,
+                kept.loss
+            );
+            for o in others {
+                line.push_str(" · ");
+                line.push_str(&o);
+            }
+            return Some(line);
+        }
+        self.note.clone()
     }
 
     /// The progress line (also the accessible text): iteration, episodes, loss, best loss.
@@ -168,6 +208,12 @@ mod tests {
             p.summary().starts_with("iteration 2 · 3 episodes"),
             "{}",
             p.summary()
+        );
+        assert_eq!(p.phase_line(), None);
+        p.apply(&WorkerEvent::Note("start 1 of 2: joint from P0".into()));
+        assert_eq!(
+            p.phase_line().as_deref(),
+            Some("start 1 of 2: joint from P0")
         );
         p.apply(&WorkerEvent::Finished(Err("boom".into())));
         assert_eq!(p.status, RunStatus::Failed("boom".into()));

@@ -12,7 +12,7 @@ use super::playback::Playback;
 use crate::record::{Recorder, RunRecorder, Sink};
 use crate::task::{
     CancelFlag, CodesignOptions, CodesignResult, ControlInit, EpisodeObserver, EpisodeRecord,
-    FanOut, Method, Scenario, Task, codesign,
+    FanOut, Method, Scenario, Task, codesign_run,
 };
 
 /// Shortest wall time between two playback rollouts sent for new bests (each is a simulation).
@@ -40,6 +40,9 @@ pub struct FineTuneRequest {
     pub max_iter: usize,
     /// Also stream the run to Rerun.
     pub sink: Option<Sink>,
+    /// The ensemble's spread around the start design when it is the prediction (recorded in the
+    /// result as `prediction_spread`).
+    pub prediction_spread: Option<[f64; 9]>,
 }
 
 /// What the worker tells the UI.
@@ -76,6 +79,9 @@ pub enum WorkerEvent {
     },
     /// The rollout of a best episode, to play back.
     Playback(Box<Playback>),
+    /// The run changed phase or start ("start 1 of 2: joint from P0 …", "joint: controls and
+    /// P", which start was kept).
+    Note(String),
     /// Something went wrong that did not stop the run (e.g. the Rerun stream).
     Warning(String),
     /// The run ended: its result, or why it failed.
@@ -208,7 +214,9 @@ fn run(
 ) -> Result<CodesignResult, String> {
     let task = Task::new(req.scenario, &req.features).map_err(|e| e.to_string())?;
     // The same runs as `design --method task2morph|diffhand` with its default control start
-    // (`--seed 1`): from the design on screen with task2morph's start protection, or from P = 1.
+    // (`--seed 1`): from the design on screen with task2morph's start protection and its two
+    // starts (the joint run and a controls-only run at that design, the lower kept: it never ends
+    // above optimising the controls of the design on screen), or from P = 1.
     let (method, init_morph) = match req.start {
         StartFrom::Current(p) => (Method::Task2Morph, Some(p)),
         StartFrom::One => (Method::DiffHand, None),
@@ -234,7 +242,7 @@ fn run(
     if let Some(r) = &mut recorder {
         fan.push(r);
     }
-    let result = codesign(&task, &options, &mut fan);
+    let result = codesign_run(&task, &options, &mut fan);
     drop(fan);
     if let Some((index, loss, a, p)) = reporter.pending.take() {
         reporter.send_playback(&task, index, loss, &a, &p);
@@ -244,7 +252,14 @@ fn run(
     {
         events.send(WorkerEvent::Warning(format!("Rerun recording: {e}")));
     }
-    result.map_err(|e| e.to_string())
+    result
+        .map(|mut r| {
+            if matches!(req.start, StartFrom::Current(_)) {
+                r.prediction_spread = req.prediction_spread;
+            }
+            r
+        })
+        .map_err(|e| e.to_string())
 }
 
 // the observer that turns a run into worker events.
@@ -305,6 +320,10 @@ impl EpisodeObserver for Reporter<'_> {
         });
         ControlFlow::Continue(())
     }
+
+    fn on_note(&mut self, note: &str) {
+        self.events.send(WorkerEvent::Note(note.to_string()));
+    }
 }
 
 #[cfg(test)]
@@ -319,6 +338,7 @@ mod tests {
             start: StartFrom::One,
             max_iter: 2,
             sink: None,
+            prediction_spread: None,
         }
     }
 
@@ -346,6 +366,45 @@ mod tests {
             }
             other => panic!("last event {other:?}"),
         }
+    }
+
+    #[test]
+    fn a_run_from_a_design_runs_two_starts_reports_its_phases_and_never_ends_above_controls_only() {
+        let mut req = request();
+        let p0 = [1.3, 0.8, 1.1, 1.0, 0.9, 1.2, 1.0, 1.4, 0.7];
+        req.start = StartFrom::Current(p0);
+        req.max_iter = 3;
+        req.prediction_spread = Some([0.1; 9]);
+        let mut ft = FineTune::start(req, None);
+        let events = drain(&mut ft);
+        let notes: Vec<&str> = events
+            .iter()
+            .filter_map(|e| match e {
+                WorkerEvent::Note(n) => Some(n.as_str()),
+                _ => None,
+            })
+            .collect();
+        assert!(
+            notes.first().is_some_and(|n| n.starts_with("start 1 of 2")),
+            "{notes:?}"
+        );
+        assert!(
+            notes.last().is_some_and(|n| n.contains("kept")),
+            "{notes:?}"
+        );
+        let Some(WorkerEvent::Finished(Ok(r))) = events.last() else {
+            panic!("last event {:?}", events.last());
+        };
+        assert_eq!(r.starts.len(), 2);
+        assert_eq!(r.starts.iter().filter(|s| s.kept).count(), 1);
+        let controls_only = r.starts.iter().find(|s| s.name == "controls-only").unwrap();
+        assert!(
+            r.loss <= controls_only.loss,
+            "{} vs {}",
+            r.loss,
+            controls_only.loss
+        );
+        assert_eq!(r.prediction_spread, Some([0.1; 9]));
     }
 
     #[test]

@@ -1,5 +1,6 @@
-//! The compare view: start task2morph and diffhand on the current task side by side, both loss
-//! curves in one plot (log scale), and which design ends lower.
+//! The compare view: start task2morph and diffhand on the current task side by side, each arm's
+//! current start and phase (and which start task2morph kept), both loss curves in one plot (log
+//! scale), and which design ends lower.
 
 use egui_plot::{Legend, Line, Plot, PlotPoints};
 
@@ -50,6 +51,12 @@ pub fn compare_panel_ui(
         return out;
     };
     ui.label(c.verdict());
+    for ((_, progress), name) in c.runs.iter().zip(ARMS) {
+        if let Some(line) = progress.phase_line() {
+            let short = name.split(' ').next().unwrap_or(name);
+            ui.weak(format!("{short}: {line}"));
+        }
+    }
     ui.label(COMPARE_PLOT);
     let log = |v: f64| if v > 0.0 { v.log10() } else { f64::NAN };
     Plot::new("compare_plot")

@@ -1,5 +1,6 @@
 //! The fine-tune panel: where the run starts (the design on screen or P = 1), its iteration
-//! limit, Fine-tune and Cancel, the progress line, streaming to Rerun and the result buttons.
+//! limit, Fine-tune and Cancel, the progress line and the current start and phase (which start
+//! was kept, at the end), streaming to Rerun and the result buttons.
 
 use super::super::run_progress::{RunProgress, RunStatus};
 use crate::record::Sink;
@@ -126,6 +127,9 @@ pub fn fine_tune_panel_ui(
         }
     });
     ui.label(progress.summary());
+    if let Some(line) = progress.phase_line() {
+        ui.weak(line);
+    }
     if let RunStatus::Failed(e) = &progress.status {
         ui.colored_label(ui.visuals().error_fg_color, e);
     }
