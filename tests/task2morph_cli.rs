@@ -399,7 +399,8 @@ fn refit_and_eval_predict_run_as_the_readme_types_them() {
         ])
         .output()
         .unwrap();
-    assert_eq!(bad.status.code(), Some(2));
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("cannot be used with"));
 }
 
 #[test]

@@ -19,13 +19,9 @@ pub struct EvalArgs {
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub task: Option<Vec<f64>>,
     /// The 9 morphology parameters P, comma separated.
-    #[arg(
-        long,
-        value_delimiter = ',',
-        default_value = "1,1,1,1,1,1,1,1,1",
-        allow_hyphen_values = true
-    )]
-    pub morph: Vec<f64>,
+    /// (Default: all ones.)
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    pub morph: Option<Vec<f64>>,
     /// Evaluate the network's prediction for the task instead of --morph (and print the
     /// ensemble's spread of each component).
     #[arg(long, conflicts_with = "morph")]
@@ -52,7 +48,11 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
         let (p, spread) = net.predict_spread(&task.features)?;
         (p, Some((spread, net.num_members())))
     } else {
-        (parse_morph("--morph", &args.morph)?, None)
+        let ones = vec![1.0; 9];
+        (
+            parse_morph("--morph", args.morph.as_deref().unwrap_or(&ones))?,
+            None,
+        )
     };
     let init: ControlInit = args.controls.parse()?;
     let a = init
