@@ -1,5 +1,9 @@
-//! Shared helpers of the integration tests: a generic smooth loss and finite-difference checks.
+//! Shared helpers of the integration tests: the CLI binary, scratch directories, a generic smooth
+//! loss and finite-difference checks.
 #![allow(dead_code)]
+
+use std::path::PathBuf;
+use std::process::Command;
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -193,4 +197,25 @@ pub fn check_all_gradients(
         report(&format!("dL/dS ({kind:?})"), gd.ddesign[0], fd);
     }
     worst
+}
+
+/// The `task2morph` binary built for these tests.
+pub fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_task2morph"))
+}
+
+/// A fresh, empty scratch directory `t2m_<name>_<pid>` under the system temp directory.
+pub fn scratch_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("t2m_{name}_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The path `file` in the scratch directory `t2m_<area>_<pid>`, which is created but not emptied
+/// (several tests of one area share it; their file names differ).
+pub fn scratch_file(area: &str, file: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("t2m_{area}_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(file)
 }

@@ -3,9 +3,7 @@
 //! and BDF2: a pendulum, a four-joint finger chain striking the ground, and a finger pushing a
 //! box hinged about one edge (the Flip Box situation).
 
-mod common;
-
-use common::{check_all_gradients, random_controls};
+use crate::common::{check_all_gradients, random_controls};
 use task2morph::sim::testbeds::{finger_chain, flip_box, pendulum};
 use task2morph::sim::{Integrator, Model};
 

@@ -1,17 +1,13 @@
 //! The README's co-design example, run as a user types it: it must lower the Flip Box loss by at
 //! least 50% (from design's default start, the seeded controls `uniform:1`).
 
-use std::process::Command;
-
 fn tmp(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("t2m_readme_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    crate::common::scratch_file("readme", name)
 }
 
 // run `task2morph design ... --out OUT` and read its JSON result.
 fn design(args: &[&str], out: &std::path::Path) -> serde_json::Value {
-    let o = Command::new(env!("CARGO_BIN_EXE_task2morph"))
+    let o = crate::common::bin()
         .args(args)
         .arg("--out")
         .arg(out)

@@ -9,13 +9,11 @@ use std::time::{Duration, Instant};
 const LEFT_TASK: &str = "-19.744,2.779,7.346,3.785,5.468";
 
 fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_task2morph"))
+    crate::common::bin()
 }
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("t2m_cli_errors_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    crate::common::scratch_file("cli_errors", name)
 }
 
 fn run(args: &[&str]) -> Output {

@@ -259,7 +259,7 @@ fn a_design_recording_holds_display_meshes_and_stays_small() {
     std::fs::create_dir_all(&dir).unwrap();
     let rrd = dir.join("run.rrd");
     let out = dir.join("result.json");
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_task2morph"))
+    let o = crate::common::bin()
         .args([
             "design",
             "--scenario",

@@ -14,10 +14,7 @@ use task2morph::train::{
 };
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("t2m_train_{}_{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    crate::common::scratch_dir(&format!("train_{name}"))
 }
 
 // a short flip-box run: 4 tasks of at most 4 L-BFGS-B iterations.
@@ -127,7 +124,7 @@ fn a_resumed_checkpoint_ends_with_the_same_model() {
 }
 
 fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_task2morph"))
+    crate::common::bin()
 }
 
 fn train_cmd(out: &Path) -> Command {

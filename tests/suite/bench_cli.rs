@@ -2,11 +2,9 @@
 //! design, one task per Task2Morph command): every figure is there, finite and positive, and the
 //! Task2Morph commands are the README's, run and timed.
 
-use std::process::Command;
-
 #[test]
 fn bench_json_reports_every_figure_and_times_the_task2morph_commands() {
-    let out = Command::new(env!("CARGO_BIN_EXE_task2morph"))
+    let out = crate::common::bin()
         .args([
             "bench",
             "--json",

@@ -13,10 +13,7 @@ use task2morph::net::MorphNet;
 use task2morph::task::{Method, Scenario};
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("t2m_exp_{}_{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    crate::common::scratch_dir(&format!("exp_{name}"))
 }
 
 // a rotate-plank network whose predictions differ from P = 1.

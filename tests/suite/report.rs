@@ -8,9 +8,7 @@ use task2morph::task::{
 };
 
 fn tmp(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("t2m_report_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    crate::common::scratch_file("report", name)
 }
 
 // a flip-box episode record with the given loss and terms.

@@ -1,9 +1,7 @@
 //! Full-pipeline gradients (P → S → simulation → loss and a → u → simulation → loss) against
 //! central finite differences, for all three scenarios.
 
-mod common;
-
-use common::{central_difference, random_direction, rel_err};
+use crate::common::{central_difference, random_direction, rel_err};
 use task2morph::task::{ControlInit, GradientMode, Scenario, Task};
 
 fn check(scenario: Scenario, features: &[f64], bias: &[f64], horizon: Option<usize>) {

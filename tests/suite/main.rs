@@ -1,0 +1,32 @@
+//! The integration tests, one module per area, in one test binary: the library (with egui and
+//! Rerun) is linked once instead of once per file (docs/testing.md). Modules that need an optional
+//! feature are compiled with it only.
+
+mod common;
+
+mod bad_input;
+mod bench_cli;
+mod bundled_models;
+mod cli_errors;
+mod experiment;
+mod net;
+mod readme_design;
+#[cfg(feature = "rerun")]
+mod record_rrd;
+mod report;
+mod scene_values;
+mod sim_errors;
+mod sim_gradients;
+mod sim_partials;
+mod sim_physics;
+#[cfg(feature = "studio")]
+mod studio_ui;
+mod task2morph_cli;
+mod task_cli;
+mod task_codesign;
+mod task_codesign_failures;
+mod task_gradients;
+mod task_observer;
+mod task_scenes;
+mod task_start_protection;
+mod train;
