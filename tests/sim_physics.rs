@@ -56,7 +56,7 @@ fn undamped_pendulum_keeps_energy_under_bdf2() {
     );
 }
 
-// The analytic double pendulum of the simulator notes §6.5 (θ1 from x, θ2 relative).
+// The analytic double pendulum of docs/simulator.md §6.5 (θ1 from x, θ2 relative).
 struct Analytic {
     m1: f64,
     m2: f64,

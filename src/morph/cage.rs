@@ -4,7 +4,8 @@
 //!
 //! A box cage spans `x ∈ [x0, x0 + L]` with a `w₀ × h₀` rectangle (width along y, height along z)
 //! at the parent interface `x = x0` and a `w₁ × h₁` rectangle at the child interface `x = x0 + L`
-//! (scenarios.md §4.1; `x0 = 0` for every cage except the palm, which is centred, `x0 = −L/2`).
+//! (docs/scenarios.md §4.1; `x0 = 0` for every cage except the palm, which is centred,
+//! `x0 = −L/2`).
 //!
 //! | handle | position |
 //! |---|---|

@@ -13,10 +13,10 @@ use super::mesh::{TriMesh, norm, sub};
 /// Fraction by which every mesh is inset from its cage (vertices stay strictly inside).
 pub const INSET: f64 = 0.04;
 
-/// Knuckle hinge origin along x in the knuckle cage (scenarios.md §4.1).
+/// Knuckle hinge origin along x in the knuckle cage (docs/scenarios.md §4.1).
 pub const KNUCKLE_HINGE: f64 = 1.15;
 
-/// Joint hinge origin along x in the joint cage (scenarios.md §4.1).
+/// Joint hinge origin along x in the joint cage (docs/scenarios.md §4.1).
 pub const JOINT_HINGE: f64 = 1.08;
 
 /// Names of the 7 components, in library order.
@@ -30,7 +30,7 @@ pub const COMPONENT_NAMES: [&str; 7] = [
     "tip",
 ];
 
-/// Rest cage dimensions of a component (scenarios.md §4.1). `None` for an unknown name.
+/// Rest cage dimensions of a component (docs/scenarios.md §4.1). `None` for an unknown name.
 pub fn rest_dims(name: &str) -> Option<CageDims<f64>> {
     Some(match name {
         "palm" => CageDims {
@@ -45,7 +45,7 @@ pub fn rest_dims(name: &str) -> Option<CageDims<f64>> {
     })
 }
 
-/// Number of contact points of a component (scenarios.md §2.3). `None` for an unknown name.
+/// Number of contact points of a component (docs/scenarios.md §2.3). `None` for an unknown name.
 pub fn contact_count(name: &str) -> Option<usize> {
     Some(match name {
         "palm" => 4,

@@ -1,6 +1,6 @@
 //! Design parameters P → cage handles → deformed meshes → simulation parameters S.
 //!
-//! # The 9 parameters (scenarios.md §4.2)
+//! # The 9 parameters (docs/scenarios.md §4.2)
 //!
 //! Structures 0..8 are palm, knuckle k, j0, p0, j1, p1, j2, p2, tip. Each P scales a rest size:
 //!
@@ -16,7 +16,7 @@
 //!
 //! The palm, knuckle and j0 never change, nor do joint heights and the tip length.
 //!
-//! # Simulation parameters (scenarios.md §4.3)
+//! # Simulation parameters (docs/scenarios.md §4.3)
 //!
 //! Mass and inertia use §4.3's **box formulas** on the deformed cage dimensions (density 1):
 //! m = h̄ w̄ L, Ixx = m(w̄² + h̄²)/12, Iyy = m(h̄² + L²)/12, Izz = m(w̄² + L²)/12, with
@@ -80,11 +80,11 @@ pub struct FingerBody {
     pub structure: usize,
     /// Role in the cage.
     pub role: BodyRole,
-    /// Joint type to the parent body, as in scenarios.md §2.1.
+    /// Joint type to the parent body, as in docs/scenarios.md §2.1.
     pub joint: FingerJoint,
 }
 
-/// Joint between a body and its parent (scenarios.md §2.1).
+/// Joint between a body and its parent (docs/scenarios.md §2.1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FingerJoint {
     /// The root joint (joint0), defined by the scenario.
@@ -110,7 +110,7 @@ const fn body(
     }
 }
 
-/// The 13 bodies body0..body12 of scenarios.md §2.1.
+/// The 13 bodies body0..body12 of docs/scenarios.md §2.1.
 pub const BODIES: [FingerBody; NUM_BODIES] = {
     use BodyRole::*;
     use FingerJoint::*;
@@ -142,7 +142,7 @@ pub struct DesignBounds {
 }
 
 impl Default for DesignBounds {
-    // the default bounds [0.5, 3] of scenarios.md §4.2 / §12.8 (T2M training).
+    // the default bounds [0.5, 3] of docs/scenarios.md §4.2 / §12.8 (T2M training).
     fn default() -> Self {
         Self::uniform(0.5, 3.0)
     }
@@ -362,7 +362,7 @@ fn check_real<T: Scalar>(p: &[T; NUM_PARAMS], bounds: &DesignBounds) -> Result<(
     bounds.check(&p.map(|v| v.re()))
 }
 
-// S = F(P) of scenarios.md §4.3 (generic scalar): joint and body translations, box masses and
+// S = F(P) of docs/scenarios.md §4.3 (generic scalar): joint and body translations, box masses and
 // inertias, contact points in body frames, contact scales and end-effector points.
 /// Computes the simulation parameters S for design `p` (checked against `bounds`).
 ///

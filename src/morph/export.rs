@@ -3,9 +3,9 @@
 //! Layout of the output directory:
 //! - `meshes/body<i>_<component>.obj`, i = 0..12, the deformed mesh in body i's frame;
 //! - `finger.urdf`: links `body0`..`body12` plus a massless-ish `endeffector` link, joints
-//!   `joint1`..`joint12` (fixed or revolute as in scenarios.md §2.1) and `endeffector_joint`.
+//!   `joint1`..`joint12` (fixed or revolute as in docs/scenarios.md §2.1) and `endeffector_joint`.
 //!
-//! Each URDF link frame is its joint frame (scenarios.md §4.3 p1); the inertial, visual and
+//! Each URDF link frame is its joint frame (docs/scenarios.md §4.3 p1); the inertial, visual and
 //! collision origins are the body translation (cage centre). Units are the reference's
 //! (lengths in cm, masses in g, density 1), not SI. The root joint0 belongs to the scenario
 //! and is not exported: `body0` is the URDF root. The reference has no joint limits, so revolute
@@ -72,7 +72,7 @@ pub fn export_finger(
         let _ = writeln!(u, "    <collision>{origin}{mesh}</collision>");
         let _ = writeln!(u, "  </link>");
     }
-    // The end effector: a 0.1³ cuboid of density 0.1 (scenarios.md §2.1).
+    // The end effector: a 0.1³ cuboid of density 0.1 (docs/scenarios.md §2.1).
     let (m, side) = (1e-4, 0.1);
     let ie = m * 2.0 * side * side / 12.0;
     let _ = writeln!(

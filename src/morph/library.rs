@@ -5,7 +5,7 @@
 //! - `meshes/<name>.obj`: the rest mesh in cage coordinates, loaded through tobj (all objects
 //!   merged). Replace it with any mesh that lies strictly inside the rest cage.
 //! - `cages/<name>.txt`: a line `14`, then 14 lines `x y z`, the rest handles in the order of
-//!   [`super::cage`]. It must equal the rest cage of scenarios.md §4.1 (checked on load).
+//!   [`super::cage`]. It must equal the rest cage of docs/scenarios.md §4.1 (checked on load).
 //! - `contacts/<name>.txt`: a line `n`, then `n` lines `i x y z`: a 0-based vertex index into
 //!   the mesh as loaded by tobj and that vertex's rest position in cage coordinates. A line may
 //!   also hold only `i`. When the coordinates are given but the vertex at `i` is elsewhere (e.g.
@@ -32,7 +32,7 @@ pub struct Component {
     pub mesh: TriMesh,
     /// Rest cage.
     pub cage: Cage,
-    /// Rest cage dimensions (scenarios.md §4.1).
+    /// Rest cage dimensions (docs/scenarios.md §4.1).
     pub dims: CageDims<f64>,
     /// Contact points as vertex indices into `mesh`.
     pub contacts: Vec<u32>,
@@ -70,7 +70,7 @@ impl Component {
                 path: cage_file.to_owned(),
                 line: 0,
                 reason: format!(
-                    "cage of {name} differs from its rest cage (scenarios.md §4.1) by {worst}"
+                    "cage of {name} differs from its rest cage (docs/scenarios.md §4.1) by {worst}"
                 ),
             });
         }
@@ -330,7 +330,7 @@ impl ComponentLibrary {
         &self.components
     }
 
-    /// Whether every component has the reference number of contact points (scenarios.md §2.3).
+    /// Whether every component has the reference number of contact points (docs/scenarios.md §2.3).
     pub fn has_reference_contact_counts(&self) -> bool {
         self.components
             .iter()

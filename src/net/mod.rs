@@ -1,4 +1,4 @@
-//! The Task2Morph task-to-morphology network (scenarios.md §9): an MLP `n_in -> 32 -> 32 -> 9`
+//! The Task2Morph task-to-morphology network (docs/scenarios.md §9): an MLP `n_in -> 32 -> 32 -> 9`
 //! from task features (normalised by the scenario's feature ranges) to a morphology P (a sigmoid
 //! maps every output into the morphology bounds), with a hand-written backward pass, model files
 //! that carry their scenario, ranges, bounds and provenance, and the trained models bundled with

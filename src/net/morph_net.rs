@@ -1,6 +1,6 @@
-//! The task-to-morphology network of Task2Morph (scenarios.md §9): task features, normalised by
-//! the scenario's feature ranges, go through an MLP whose outputs are mapped into the scenario's
-//! morphology bounds by a sigmoid, so every prediction is a valid morphology P.
+//! The task-to-morphology network of Task2Morph (docs/scenarios.md §9): task features,
+//! normalised by the scenario's feature ranges, go through an MLP whose outputs are mapped into
+//! the scenario's morphology bounds by a sigmoid, so every prediction is a valid morphology P.
 
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};

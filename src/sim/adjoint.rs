@@ -1,6 +1,6 @@
 //! The adjoint (backward) pass: exact total derivatives of a loss
 //! `L = Σ_t l_t(q_t, qd_t, u_t, var_t)` with respect to every step's inputs, the initial state
-//! and the design directions (simulator notes §4, derived from the stage table).
+//! and the design directions (docs/simulator.md §4, derived from the stage table).
 //!
 //! For a stage producing point `p` with `r(q_p; q_j, qd_j, u, P) = 0`, after adding the explicit
 //! velocity formula's adjoint (`q̄_p += q̇̄_p/(βh)`, `q̄_j -= γ_j q̇̄_p/(βh)`):

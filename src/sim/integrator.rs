@@ -1,4 +1,4 @@
-//! Implicit integrators written once as a table (simulator notes §2, §7): a stage producing point
+//! Implicit integrators written once as a table (docs/simulator.md §2, §7): a stage producing point
 //! `p` solves `residual(q_p, qd_p, Δ_p / (c h²)) = 0` with
 //! `Δ_p = q_p - Σ_j a_j q_j - h Σ_j b_j qd_j` and `qd_p = (q_p - Σ_j γ_j q_j) / (β h)`.
 //! The Newton matrix and every adjoint coefficient derive from the same table.

@@ -1,7 +1,7 @@
 //! The adjoint tape of a rollout, computed stage by stage from the converged roots: the exact
 //! Newton matrix `H` (factorised transposed), `M`, `∂r/∂qd`, `∂r/∂S` and the variables'
-//! derivatives (simulator notes §4). The forward pass never reads the tape, so its jobs can run on
-//! a second thread while the forward pass goes on; results are identical either way.
+//! derivatives (docs/simulator.md §4). The forward pass never reads the tape, so its jobs can run
+//! on a second thread while the forward pass goes on; results are identical either way.
 
 use std::sync::{Mutex, mpsc};
 

@@ -174,12 +174,12 @@ pub fn finger_chain(
     b.build()
 }
 
-/// Contact point counts of the 13 finger bodies (scenarios §2.3).
+/// Contact point counts of the 13 finger bodies (docs/scenarios.md §2.3).
 pub const FINGER_POINT_COUNTS: [usize; 13] = [4, 6, 8, 8, 32, 57, 8, 32, 57, 8, 32, 57, 54];
 
 /// The Flip Box scene at P = 1 with box-shaped links: a 13-body finger (free2d root rotated
 /// 180° about x, knuckle abduction about z, three flexion joints about y; masses of
-/// scenarios §2.2), `points_scale` × the reference contact point counts sampled on the link
+/// docs/scenarios.md §2.2), `points_scale` × the reference contact point counts sampled on the link
 /// boxes, the ground at z = -10 and a box `(a, b, c)` hinged about its near bottom edge at
 /// `(x, y, -10)`. Inputs: 7 (root 3, four joints).
 pub fn flip_box(
@@ -245,7 +245,7 @@ pub fn finger_reach() -> Result<Model, SimError> {
     b.build()
 }
 
-/// Adds the 13-link finger (masses of scenarios §2.2, box-shaped contact point sets of
+/// Adds the 13-link finger (masses of docs/scenarios.md §2.2, box-shaped contact point sets of
 /// `points_scale` × the reference counts) with the given root joint and rest rotation, and
 /// motors of range `±torque` on every moving joint. Returns the link indices.
 fn add_finger(

@@ -1,5 +1,5 @@
-//! Co-design runs (scenarios.md §7): bounded L-BFGS-B over [C; P] (`diffhand`, from P = 1 or any
-//! P0) or over C alone with P frozen (`diffhand-f`). One episode is one forward + backward
+//! Co-design runs (docs/scenarios.md §7): bounded L-BFGS-B over [C; P] (`diffhand`, from P = 1 or
+//! any P0) or over C alone with P frozen (`diffhand-f`). One episode is one forward + backward
 //! simulation; every episode's loss is logged, and an [`EpisodeObserver`] sees each episode and
 //! each new best (the hook of the Rerun recorder) and can stop the run.
 
@@ -86,7 +86,7 @@ impl std::str::FromStr for Method {
     }
 }
 
-/// The L-BFGS-B iteration cap of a scenario's co-design runs (scenarios.md §7): 500 for Finger
+/// The L-BFGS-B iteration cap of a scenario's co-design runs (docs/scenarios.md §7): 500 for Finger
 /// Reach, 100 for Flip Box and Rotate Plank, as in DiffHand and the reference.
 pub fn default_max_iter(scenario: super::Scenario) -> usize {
     match scenario {

@@ -1,4 +1,4 @@
-//! Control parameterisation (scenarios.md §5): pre-tanh values a ∈ [−1, 1], one per actuated
+//! Control parameterisation (docs/scenarios.md §5): pre-tanh values a ∈ [−1, 1], one per actuated
 //! input per control step, u = tanh(a) held for `sub_steps` simulation steps.
 
 use std::path::{Path, PathBuf};

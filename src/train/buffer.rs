@@ -1,4 +1,4 @@
-//! The experience buffer of Task2Morph's online training (scenarios.md §9): a FIFO of
+//! The experience buffer of Task2Morph's online training (docs/scenarios.md §9): a FIFO of
 //! (task features, optimised morphology) pairs with a fixed capacity (the paper's 100). Unlike the
 //! reference, whose write pointer never wraps (a 101st admission crashes it), the oldest entry
 //! leaves when a new one arrives at capacity.

@@ -1,4 +1,4 @@
-//! Task2Morph's online training of the task-to-morphology network (scenarios.md §9) and the
+//! Task2Morph's online training of the task-to-morphology network (docs/scenarios.md §9) and the
 //! pieces the experiments share with it: seeded task streams ([`sampling`]), the FIFO experience
 //! buffer ([`buffer`]), the training loop ([`online`]) (admission thresholds:
 //! [`Scenario::admission`](crate::task::Scenario::admission)),

@@ -1,4 +1,4 @@
-//! Task2Morph's online training (Algorithm 1 of the paper, scenarios.md §9): tasks are sampled
+//! Task2Morph's online training (Algorithm 1 of the paper, docs/scenarios.md §9): tasks are sampled
 //! one by one; each is co-designed from the network's prediction while the network takes one SGD
 //! step per L-BFGS-B iteration, and the optimised design enters a FIFO experience buffer when it
 //! solves the task. The envelope update descends the control-optimal loss instead.

@@ -1,4 +1,4 @@
-//! The settings of a Task2Morph training run (scenarios.md §9) and of the start protection its
+//! The settings of a Task2Morph training run (docs/scenarios.md §9) and of the start protection its
 //! co-design runs use.
 
 use serde::{Deserialize, Serialize};
@@ -54,7 +54,7 @@ impl std::str::FromStr for UpdateMode {
 /// trained at 500 iterations beat DiffHand-F on 62–64% against 80% at 100 (README "Task2Morph").
 pub const TRAIN_MAX_ITER: usize = 100;
 
-/// Which training results enter the experience buffer (scenarios.md §6, §9).
+/// Which training results enter the experience buffer (docs/scenarios.md §6, §9).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum AdmissionRule {

@@ -1,7 +1,7 @@
-//! Seeded task sampling (scenarios.md §8): task features uniform over the scenario's feature ranges
-//! (the paper's Table I), rounded to 3 decimals as the reference does, and the seeded control
-//! start of each task. Training and test tasks come from separate streams, so a test task is
-//! never a training task whatever the two seeds are.
+//! Seeded task sampling (docs/scenarios.md §8): task features uniform over the scenario's feature
+//! ranges (the paper's Table I), rounded to 3 decimals as the reference does, and the seeded
+//! control start of each task. Training and test tasks come from separate streams, so a test task
+//! is never a training task whatever the two seeds are.
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;

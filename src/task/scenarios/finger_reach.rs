@@ -1,4 +1,4 @@
-//! Finger Reach: the fingertip visits 4 targets in turn (scenarios.md §3.1, §8).
+//! Finger Reach: the fingertip visits 4 targets in turn (docs/scenarios.md §3.1, §8).
 
 use super::{Admission, Feature, LossEval, LossTerm, ScenarioDef, effort, feat, norm3, sub3};
 use crate::sim::StepState;

@@ -1,4 +1,4 @@
-//! Flip Box: flip a box hinged about an edge by 90° (scenarios.md §3.2, §8).
+//! Flip Box: flip a box hinged about an edge by 90° (docs/scenarios.md §3.2, §8).
 
 use std::f64::consts::FRAC_PI_2;
 

@@ -1,4 +1,5 @@
-//! The scenario registry: Finger Reach, Flip Box and Rotate Plank (scenarios.md §3, §6, §8, §9).
+//! The scenario registry: Finger Reach, Flip Box and Rotate Plank
+//! (docs/scenarios.md §3, §6, §8, §9).
 //!
 //! Each scenario is one file holding everything that makes it that scenario: its task features
 //! (names, units, ranges: the paper's Table I), its loss terms and weights, its embedded scene
@@ -91,7 +92,7 @@ pub const fn effort(weight: f64) -> LossTerm {
     }
 }
 
-/// The admission test of Task2Morph training (scenarios.md §6): a design run's result enters
+/// The admission test of Task2Morph training (docs/scenarios.md §6): a design run's result enters
 /// the training buffer when its unweighted term `term` is at most `threshold`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Admission {
@@ -207,7 +208,7 @@ impl Scenario {
     }
 
     /// The admission test of Task2Morph training as `(term name, threshold)`: a result is
-    /// admitted when that unweighted term is at most the threshold (scenarios.md §6: flip
+    /// admitted when that unweighted term is at most the threshold (docs/scenarios.md §6: flip
     /// `f_flip ≤ 30`, rotate `f_rotate ≤ 2` as in the reference; reach `f_task ≤ 50`, the
     /// reference's 200 over 120 control steps rescaled to our 30).
     pub fn admission(self) -> (&'static str, f64) {

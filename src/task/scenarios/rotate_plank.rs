@@ -1,4 +1,4 @@
-//! Rotate Plank: rotate a plank on a stake by −90° (scenarios.md §3.3, §8).
+//! Rotate Plank: rotate a plank on a stake by −90° (docs/scenarios.md §3.3, §8).
 
 use std::f64::consts::FRAC_PI_2;
 
