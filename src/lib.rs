@@ -8,7 +8,6 @@
 //! `studio` subcommand) and `rerun` (Rerun recordings, module `record`, and `design
 //! --save/--spawn/--connect`). Without them (`--no-default-features`) the crate is the headless
 //! core: simulator, morphology, co-design, reports and the rest of the command line.
-#![warn(missing_docs)]
 
 pub mod cli;
 pub mod experiment;

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::morph::design::{NUM_PARAMS, PARAM_NAMES};
+use crate::morph::{NUM_PARAMS, PARAM_NAMES};
 use crate::net::MorphNet;
 use crate::report::{PARAM_COLORS, Panel, Series, write_panels};
 use crate::task::{
@@ -27,10 +27,10 @@ pub struct MappingSweep {
     /// The swept values.
     pub values: Vec<f64>,
     /// The prediction (the ensemble's mean) at each value.
-    pub morphs: Vec<[f64; 9]>,
+    pub morphs: Vec<[f64; NUM_PARAMS]>,
     /// The ensemble's spread (standard deviation over its members) of each component at each
     /// value; zeros for a single network.
-    pub spreads: Vec<[f64; 9]>,
+    pub spreads: Vec<[f64; NUM_PARAMS]>,
 }
 
 impl MappingSweep {

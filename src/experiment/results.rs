@@ -5,6 +5,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use crate::morph::NUM_PARAMS;
 use crate::train::TrainError;
 
 /// The `format` field of results files.
@@ -17,9 +18,9 @@ pub struct MethodRun {
     /// Method name.
     pub method: String,
     /// Start morphology.
-    pub p0: [f64; 9],
+    pub p0: [f64; NUM_PARAMS],
     /// Final morphology.
-    pub morph: [f64; 9],
+    pub morph: [f64; NUM_PARAMS],
     /// Loss of the first episode.
     pub initial_loss: f64,
     /// Loss at the end.

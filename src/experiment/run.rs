@@ -10,6 +10,7 @@ use std::sync::Mutex;
 use rayon::prelude::*;
 
 use super::results::{ExperimentKind, ExperimentResults, MethodRun, RESULTS_FORMAT, TaskOutcome};
+use crate::morph::NUM_PARAMS;
 use crate::net::MorphNet;
 use crate::task::{
     CodesignResult, Method, NoObserver, Scenario, Task, codesign, combine_starts,
@@ -85,7 +86,7 @@ pub fn results_path(dir: &Path) -> PathBuf {
 fn single_run(
     task: &Task,
     method: Method,
-    predicted: &[f64; 9],
+    predicted: &[f64; NUM_PARAMS],
     spec: &ExperimentSpec,
     index: usize,
 ) -> Result<CodesignResult, TrainError> {

@@ -36,29 +36,16 @@
 
 use num_dual::DualSVec64;
 
+use super::params::DesignBounds;
+// the parameters once lived here; the studio still names them by this path.
 use super::cage::{CageDims, NUM_HANDLES};
 use super::components::{JOINT_HINGE, KNUCKLE_HINGE, rest_dims};
+pub use super::params::{NUM_PARAMS, PARAM_NAMES};
 use super::scalar::{Scalar, c};
-use super::{ComponentLibrary, MorphError, TriMesh};
-
-/// Number of design parameters.
-pub const NUM_PARAMS: usize = 9;
+use super::{ComponentLibrary, MorphError};
 
 /// Number of finger bodies.
 pub const NUM_BODIES: usize = 13;
-
-/// Human-readable names of the 9 design parameters (for sliders and messages).
-pub const PARAM_NAMES: [&str; NUM_PARAMS] = [
-    "joint 1 width",
-    "joint 2 width",
-    "tip base height",
-    "tip base width",
-    "tip end height",
-    "tip end width",
-    "phalanx 0 length",
-    "phalanx 1 length",
-    "phalanx 2 length",
-];
 
 /// Which part of its cage a body is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -132,57 +119,6 @@ pub const BODIES: [FingerBody; NUM_BODIES] = {
     ]
 };
 
-/// Box bounds on the design parameters (default [0.5, 3] for all 9).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DesignBounds {
-    /// Lower bounds.
-    pub lower: [f64; NUM_PARAMS],
-    /// Upper bounds.
-    pub upper: [f64; NUM_PARAMS],
-}
-
-impl Default for DesignBounds {
-    // the default bounds [0.5, 3] of docs/scenarios.md §4.2 / §12.8 (T2M training).
-    fn default() -> Self {
-        Self::uniform(0.5, 3.0)
-    }
-}
-
-impl DesignBounds {
-    /// The same bounds `[lo, hi]` for every parameter.
-    pub fn uniform(lo: f64, hi: f64) -> Self {
-        Self {
-            lower: [lo; NUM_PARAMS],
-            upper: [hi; NUM_PARAMS],
-        }
-    }
-
-    /// Checks that every parameter is finite and inside its bounds; the error names the first
-    /// offending index and value.
-    pub fn check(&self, p: &[f64; NUM_PARAMS]) -> Result<(), MorphError> {
-        for (i, &v) in p.iter().enumerate() {
-            if !v.is_finite() {
-                return Err(MorphError::InvalidParameter {
-                    index: i,
-                    value: v,
-                    reason: format!("{} is not finite", PARAM_NAMES[i]),
-                });
-            }
-            if v < self.lower[i] || v > self.upper[i] {
-                return Err(MorphError::InvalidParameter {
-                    index: i,
-                    value: v,
-                    reason: format!(
-                        "{} is outside its bounds [{}, {}]",
-                        PARAM_NAMES[i], self.lower[i], self.upper[i]
-                    ),
-                });
-            }
-        }
-        Ok(())
-    }
-}
-
 /// Cage dimensions of the 9 structures (palm, k, j0, p0, j1, p1, j2, p2, tip) for design `p`.
 pub fn structure_dims<T: Scalar>(p: &[T; NUM_PARAMS]) -> [CageDims<T>; 9] {
     let rest = |n: &str| rest_dims(n).unwrap_or(CageDims::new(1.0, 1.0, 1.0, 1.0, 1.0));
@@ -239,7 +175,7 @@ fn hinge(structure: usize) -> f64 {
 }
 
 // x of a body's joint frame in its cage coordinates: the parent interface, or the hinge for a child.
-fn frame_x<T: Scalar>(b: &FingerBody, d: &CageDims<T>) -> T {
+pub(super) fn frame_x<T: Scalar>(b: &FingerBody, d: &CageDims<T>) -> T {
     match b.role {
         BodyRole::Child => d.x0 + hinge(b.structure),
         _ => d.x0,
@@ -248,7 +184,7 @@ fn frame_x<T: Scalar>(b: &FingerBody, d: &CageDims<T>) -> T {
 
 // x offset of body bi's joint frame in the previous joint frame: within a hinged cage the hinge;
 // across cages the rest of the previous cage plus the new frame's offset from its cage start.
-fn joint_offset<T: Scalar>(bi: usize, dims: &[CageDims<T>; 9]) -> T {
+pub(super) fn joint_offset<T: Scalar>(bi: usize, dims: &[CageDims<T>; 9]) -> T {
     if bi == 0 {
         return c(0.0);
     }
@@ -442,124 +378,10 @@ pub fn sim_params_with_jacobian(
     finger_sim_params(&pd, lib, bounds)
 }
 
-/// The deformed geometry of one body for design P (for rendering and export).
-#[derive(Clone, Debug, PartialEq)]
-pub struct BodyGeometry {
-    /// The body's place in the finger.
-    pub spec: FingerBody,
-    /// Deformed mesh in cage coordinates (shares the rest mesh's triangles).
-    pub mesh: TriMesh,
-    /// Deformed cage handles in cage coordinates (documented order).
-    pub cage: [[f64; 3]; NUM_HANDLES],
-    /// Position of the body's cage-coordinate origin in the finger (joint0) frame at q = 0.
-    pub origin: [f64; 3],
-    /// Position of the body frame (cage centre) in cage coordinates.
-    pub centre: [f64; 3],
-}
-
-impl BodyGeometry {
-    /// The deformed mesh in the finger (joint0) frame, all joints at q = 0.
-    pub fn mesh_in_finger_frame(&self) -> TriMesh {
-        self.mesh.translated(self.origin)
-    }
-
-    /// The deformed mesh in the body frame (cage centre at the origin).
-    pub fn mesh_in_body_frame(&self) -> TriMesh {
-        self.mesh.translated(self.centre.map(|v| -v))
-    }
-
-    /// Volume enclosed by the deformed mesh; an error naming the component when the mesh is not
-    /// closed and consistently oriented. (S uses §4.3's box formulas, not this volume.)
-    pub fn volume(&self) -> Result<f64, MorphError> {
-        self.mesh.volume(self.spec.component)
-    }
-
-    /// The deformed cage handles in the finger (joint0) frame, all joints at q = 0.
-    pub fn cage_in_finger_frame(&self) -> [[f64; 3]; NUM_HANDLES] {
-        self.cage.map(|h| {
-            [
-                h[0] + self.origin[0],
-                h[1] + self.origin[1],
-                h[2] + self.origin[2],
-            ]
-        })
-    }
-}
-
-/// All deformed meshes and cages of the finger for one design, plus S and dS/dP.
-#[derive(Clone, Debug, PartialEq)]
-pub struct FingerGeometry {
-    /// The 9 design parameters.
-    pub p: [f64; NUM_PARAMS],
-    /// The 13 bodies.
-    pub bodies: Vec<BodyGeometry>,
-}
-
-/// Deforms every body's mesh and cage for design `p` (checked against `bounds`).
-pub fn finger_geometry(
-    p: &[f64; NUM_PARAMS],
-    lib: &ComponentLibrary,
-    bounds: &DesignBounds,
-) -> Result<FingerGeometry, MorphError> {
-    let mut g = FingerGeometry {
-        p: *p,
-        bodies: Vec::with_capacity(NUM_BODIES),
-    };
-    g.update(p, lib, bounds)?;
-    Ok(g)
-}
-
-impl FingerGeometry {
-    /// Re-deforms every body for a new design `p`, reusing the existing vertex buffers (no
-    /// allocation after the first call). On error `self` is left unchanged.
-    pub fn update(
-        &mut self,
-        p: &[f64; NUM_PARAMS],
-        lib: &ComponentLibrary,
-        bounds: &DesignBounds,
-    ) -> Result<(), MorphError> {
-        bounds.check(p)?;
-        let comps = BODIES
-            .iter()
-            .map(|b| lib.get(b.component))
-            .collect::<Result<Vec<_>, _>>()?;
-        if self.bodies.len() != NUM_BODIES {
-            self.bodies = BODIES
-                .iter()
-                .zip(&comps)
-                .map(|(b, comp)| BodyGeometry {
-                    spec: *b,
-                    mesh: comp.mesh.clone(),
-                    cage: comp.cage.handles,
-                    origin: [0.0; 3],
-                    centre: [0.0; 3],
-                })
-                .collect();
-        }
-        let dims = structure_dims(p);
-        let mut joint_world = 0.0;
-        for (bi, (b, comp)) in BODIES.iter().zip(&comps).enumerate() {
-            let d = &dims[b.structure];
-            joint_world += joint_offset(bi, &dims);
-            let body = &mut self.bodies[bi];
-            if body.mesh.triangles.len() != comp.mesh.triangles.len() {
-                body.mesh.triangles.clone_from(&comp.mesh.triangles);
-            }
-            body.spec = *b;
-            body.cage = d.handles();
-            comp.weights
-                .deform_into(&body.cage, &mut body.mesh.positions);
-            body.origin = [joint_world - frame_x(b, d), 0.0, 0.0];
-            body.centre = [d.x0 + 0.5 * d.l, 0.0, 0.0];
-        }
-        self.p = *p;
-        Ok(())
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::morph::geometry::finger_geometry;
 
     fn lib() -> ComponentLibrary {
         ComponentLibrary::generated().unwrap()

@@ -15,8 +15,10 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::design::{BODIES, DesignBounds, FingerJoint, finger_geometry, finger_sim_params};
+use super::design::{BODIES, FingerJoint, finger_sim_params};
+use super::geometry::finger_geometry;
 use super::obj_io::write_obj;
+use super::params::DesignBounds;
 use super::{ComponentLibrary, MorphError, fs::write_atomic};
 
 /// Name of the URDF file written by [`export_finger`].

@@ -12,19 +12,20 @@ pub mod design;
 pub mod error;
 pub mod export;
 pub mod fs;
+pub mod geometry;
 pub mod library;
 pub mod mesh;
 pub mod mvc;
 pub mod obj_io;
+pub mod params;
 pub mod scalar;
 
 pub use cage::{Cage, CageDims, NUM_HANDLES};
-pub use design::{
-    DesignBounds, FingerGeometry, FingerSimParams, NUM_PARAMS, PARAM_NAMES, finger_geometry,
-    finger_sim_params, sim_params_with_jacobian,
-};
+pub use design::{FingerSimParams, finger_sim_params, sim_params_with_jacobian};
 pub use error::MorphError;
+pub use geometry::{BodyGeometry, FingerGeometry, finger_geometry};
 pub use library::{Component, ComponentLibrary};
 pub use mesh::TriMesh;
 pub use mvc::CageWeights;
+pub use params::{DesignBounds, NUM_PARAMS, PARAM_NAMES};
 pub use scalar::Scalar;

@@ -5,7 +5,7 @@ use basin::{
     LineSearch, LineSearchBounds, LineSearchOutcome, LineSearchResult, MoreThuente, Problem,
 };
 
-use super::lbfgsb::{Abort, Adapter};
+use super::adapter::{Abort, Adapter};
 
 /// Fraction of the failed trial step that bounds the next search.
 const SHRINK: f64 = 0.5;

@@ -72,6 +72,7 @@
 //! assert_eq!(result.stop, StopReason::ProjectedGradient);
 //! ```
 
+mod adapter;
 mod backoff;
 mod bounds;
 mod error;

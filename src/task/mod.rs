@@ -21,7 +21,6 @@ pub mod observer;
 pub mod scenarios;
 pub mod scene;
 pub mod scene_model;
-pub mod scene_values;
 
 pub use codesign::{
     CANCELLED, CodesignOptions, CodesignResult, Method, codesign, default_max_iter,

@@ -11,6 +11,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::Task;
+use crate::morph::NUM_PARAMS;
 
 /// Go on with the run (what every observer method returns by default).
 pub const CONTINUE: ControlFlow<()> = ControlFlow::Continue(());
@@ -25,11 +26,11 @@ pub struct EpisodeRecord<'a> {
     /// Unweighted loss terms.
     pub terms: &'a [(&'static str, f64)],
     /// The morphology P of the episode.
-    pub morph: &'a [f64; 9],
+    pub morph: &'a [f64; NUM_PARAMS],
     /// The controls a of the episode.
     pub controls: &'a [f64],
     /// dL/dP (zeros when the morphology is frozen).
-    pub dl_dp: &'a [f64; 9],
+    pub dl_dp: &'a [f64; NUM_PARAMS],
 }
 
 /// Watches a co-design run (progress bars, the Rerun recorder, the studio). All methods default
@@ -54,7 +55,7 @@ pub trait EpisodeObserver {
         &mut self,
         _task: &Task,
         _iteration: usize,
-        _morph: &[f64; 9],
+        _morph: &[f64; NUM_PARAMS],
         _loss: f64,
     ) -> ControlFlow<()> {
         CONTINUE
@@ -133,7 +134,7 @@ impl EpisodeObserver for FanOut<'_> {
         &mut self,
         task: &Task,
         iteration: usize,
-        morph: &[f64; 9],
+        morph: &[f64; NUM_PARAMS],
         loss: f64,
     ) -> ControlFlow<()> {
         self.each(|o| o.on_iterate(task, iteration, morph, loss))

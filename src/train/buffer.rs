@@ -5,6 +5,7 @@
 
 use std::collections::VecDeque;
 
+use crate::morph::NUM_PARAMS;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
@@ -15,7 +16,7 @@ pub struct Experience {
     /// Task features.
     pub features: Vec<f64>,
     /// The optimised morphology P.
-    pub morph: [f64; 9],
+    pub morph: [f64; NUM_PARAMS],
 }
 
 /// A FIFO experience buffer.

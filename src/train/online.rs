@@ -96,7 +96,7 @@ impl EpisodeObserver for Regress<'_> {
         &mut self,
         _task: &Task,
         iteration: usize,
-        morph: &[f64; 9],
+        morph: &[f64; NUM_PARAMS],
         _loss: f64,
     ) -> std::ops::ControlFlow<()> {
         if self.error.is_none()

@@ -4,6 +4,11 @@
 use crate::common::{central_difference, random_direction, rel_err};
 use task2morph::task::{ControlInit, GradientMode, Scenario, Task};
 
+/// The finite-difference step along a unit direction.
+const STEP: f64 = 1e-5;
+/// The largest relative difference allowed between the adjoint and the finite difference.
+const TOLERANCE: f64 = 1e-6;
+
 fn check(scenario: Scenario, features: &[f64], bias: &[f64], horizon: Option<usize>) {
     let mut scene = scenario.scene().expect("scene");
     if let Some(h) = horizon {
@@ -32,28 +37,27 @@ fn check(scenario: Scenario, features: &[f64], bias: &[f64], horizon: Option<usi
         assert!(active > 0, "the check should exercise contacts");
     }
     let loss = |a: &[f64], p: &[f64; 9]| task.episode(a, p, GradientMode::None).unwrap().loss;
-    let eps = [3e-5, 1e-5, 3e-6, 1e-6, 3e-7];
-    let best = |an: f64, f: &dyn Fn(f64) -> f64| -> f64 {
-        eps.iter()
-            .map(|&e| central_difference(f, e))
-            .min_by(|x, y| (x - an).abs().total_cmp(&(y - an).abs()))
-            .unwrap()
-    };
+    // One fixed step for every check: the 5-point central difference (error O(STEP⁴)) at 1e-5
+    // is far from round-off (loss ~1e2..1e4, f64) and from contact kinks; TOLERANCE is relative.
+    let fd_along = |f: &dyn Fn(f64) -> f64| -> f64 { central_difference(f, STEP) };
     // Controls: a random direction.
     let da = random_direction(a.len(), 21);
     let an: f64 = ep.dl_da.iter().zip(&da).map(|(g, d)| g * d).sum();
-    let fd = best(an, &|s| {
+    let fd = fd_along(&|s| {
         let x: Vec<f64> = a.iter().zip(&da).map(|(x, d)| x + s * d).collect();
         loss(&x, &p)
     });
     let e = rel_err(an, fd, 1e-8);
     eprintln!("{scenario} dL/da: adjoint {an:.12e} fd {fd:.12e} rel {e:.2e}");
-    assert!(e <= 1e-6, "{scenario} dL/da: {an} vs {fd} (rel {e:.3e})");
+    assert!(
+        e <= TOLERANCE,
+        "{scenario} dL/da: {an} vs {fd} (rel {e:.3e})"
+    );
     // Morphology: two random directions.
     for seed in [31, 32] {
         let dp = random_direction(9, seed);
         let an: f64 = ep.dl_dp.iter().zip(&dp).map(|(g, d)| g * d).sum();
-        let fd = best(an, &|s| {
+        let fd = fd_along(&|s| {
             let mut q = p;
             for i in 0..9 {
                 q[i] += s * dp[i];
@@ -62,7 +66,10 @@ fn check(scenario: Scenario, features: &[f64], bias: &[f64], horizon: Option<usi
         });
         let e = rel_err(an, fd, 1e-8);
         eprintln!("{scenario} dL/dP: adjoint {an:.12e} fd {fd:.12e} rel {e:.2e}");
-        assert!(e <= 1e-6, "{scenario} dL/dP: {an} vs {fd} (rel {e:.3e})");
+        assert!(
+            e <= TOLERANCE,
+            "{scenario} dL/dP: {an} vs {fd} (rel {e:.3e})"
+        );
     }
     // The controls-only mode gives the same dL/da.
     let ec = task.episode(&a, &p, GradientMode::Controls).unwrap();

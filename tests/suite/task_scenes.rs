@@ -125,3 +125,60 @@ fn features_move_the_scene() {
     assert_eq!([v.x, v.y, v.z], [4.0, 0.0, 4.0]);
     assert!((t.model.params.mass[b] - 120.0).abs() < 1e-12);
 }
+
+#[test]
+fn a_scene_for_another_scenario_or_with_a_foreign_name_is_refused() {
+    let dir = crate::common::scratch_dir("scene_for");
+    let plank = dir.join("rotate_plank.ron");
+    std::fs::write(&plank, Scenario::RotatePlank.scene_text()).unwrap();
+    // the plank scene uses only x and y, which Flip Box also has: only its name tells.
+    let msg = Scenario::FlipBox
+        .load_scene(&plank)
+        .unwrap_err()
+        .to_string();
+    let name_line = Scenario::RotatePlank
+        .scene_text()
+        .lines()
+        .position(|l| l.trim_start().starts_with("name:"))
+        .unwrap()
+        + 1;
+    assert!(
+        msg.contains("rotate_plank.ron")
+            && msg.contains(&format!("line {name_line}"))
+            && msg.contains("\"rotate_plank\" scene")
+            && msg.contains("\"flip_box\""),
+        "{msg}"
+    );
+    let foo = dir.join("foo.ron");
+    let text = Scenario::FlipBox
+        .scene_text()
+        .replacen("name: \"flip_box\"", "name: \"foo\"", 1);
+    std::fs::write(&foo, text).unwrap();
+    let msg = Scenario::FlipBox.load_scene(&foo).unwrap_err().to_string();
+    assert!(msg.contains("\"foo\" scene"), "{msg}");
+    for s in Scenario::ALL {
+        assert_eq!(s.scene().unwrap().name, s.scene_name(), "{s}");
+    }
+}
+
+#[test]
+fn an_error_is_located_at_the_field_not_at_a_comment_mentioning_it() {
+    let s = Scenario::FlipBox;
+    let text = s.scene_text().replacen(
+        "    horizon: 150,",
+        "    // the horizon: 150 steps\n    horizon: 151,",
+        1,
+    );
+    let line = text
+        .lines()
+        .position(|l| l.trim_start().starts_with("horizon: 151"))
+        .unwrap()
+        + 1;
+    let msg = task2morph::task::Scene::parse(&text, "x.ron", &s.feature_names())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains(&format!("line {line}")) && msg.contains("multiple of sub_steps"),
+        "{msg}"
+    );
+}

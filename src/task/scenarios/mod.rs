@@ -226,6 +226,11 @@ impl Scenario {
         self.def().scene_file
     }
 
+    /// The `name` its scene files carry: the scene file's stem (`flip_box`).
+    pub fn scene_name(self) -> &'static str {
+        self.scene_file().trim_end_matches(".ron")
+    }
+
     /// The embedded scene.
     pub fn scene(self) -> Result<Scene, TaskError> {
         Scene::parse(
@@ -235,9 +240,9 @@ impl Scenario {
         )
     }
 
-    /// A scene from a file.
+    /// A scene from a file; a scene written for another scenario is refused.
     pub fn load_scene(self, path: &Path) -> Result<Scene, TaskError> {
-        Scene::load(path, &self.feature_names())
+        Scene::load_for(path, self.scene_name(), &self.feature_names())
     }
 
     /// The fixed task of the reference's test scripts: reach DH's 4 targets, flip (15, 0, 5, 5, 5),

@@ -1,8 +1,10 @@
 //! Range checks of a scene file's numbers, run when the file is loaded (not deep in a rollout):
 //! every error names the field (`contacts[1].params.kn`), its value, and the line it is on.
 
-use super::error::TaskError;
-use super::scene::{Expr, Expr3, JointSpec, Scene};
+use super::expr::{Expr, Expr3};
+use super::locate::Locator;
+use super::types::{JointSpec, Scene};
+use crate::task::error::TaskError;
 
 /// Longest horizon a scene may ask for (simulation steps).
 pub const MAX_HORIZON: usize = 100_000;
@@ -39,25 +41,15 @@ impl Rule {
     }
 }
 
-/// The checker: the scene text (to find lines) and the file name.
+/// The checker: the located errors of one file.
 struct Checker<'a> {
-    text: &'a str,
-    file: &'a str,
+    at: &'a Locator<'a>,
 }
 
 impl Checker<'_> {
-    // an error about `path` (e.g. "objects[0].damping"), located at the `nth` occurrence of its
-    // last field name in the file.
+    // an error about `path` at the `nth` occurrence of its last field name.
     fn error(&self, path: &str, nth: usize, reason: String) -> TaskError {
-        let field = path.rsplit('.').next().unwrap_or(path);
-        let field = field.split('[').next().unwrap_or(field);
-        let (line, column) = locate(self.text, field, nth).unwrap_or((0, 0));
-        TaskError::Scene {
-            file: self.file.to_string(),
-            line,
-            column,
-            reason: format!("{path}: {reason}"),
-        }
+        self.at.at_field(path, nth, reason)
     }
 
     // check one number.
@@ -133,11 +125,11 @@ impl Checker<'_> {
     }
 }
 
-/// Checks every number of `scene` (parsed from `text` of `file`): the time step, horizon and
+/// Checks every number of `scene`: the time step, horizon and
 /// sub-steps, Newton cap, gravity, ground, damping, motor ranges, joint axes, cuboid sizes and
 /// densities, contact parameters and constant expression entries.
-pub fn check_scene_values(scene: &Scene, text: &str, file: &str) -> Result<(), TaskError> {
-    let c = Checker { text, file };
+pub(super) fn check_values(scene: &Scene, at: &Locator<'_>) -> Result<(), TaskError> {
+    let c = Checker { at };
     c.number("h", 0, scene.h, Rule::Positive)?;
     if scene.horizon == 0 || scene.horizon > MAX_HORIZON {
         return Err(c.error(
@@ -217,45 +209,4 @@ pub fn check_scene_values(scene: &Scene, text: &str, file: &str) -> Result<(), T
         c.expr3(&format!("variables[{i}].point"), i, &v.point, Rule::Finite)?;
     }
     Ok(())
-}
-
-// 1-based (line, column) of the `nth` (0-based) occurrence of `field` written as a RON field
-// (`field:`, not part of a longer name), outside `//` comments.
-fn locate(text: &str, field: &str, nth: usize) -> Option<(usize, usize)> {
-    let mut seen = 0;
-    for (ln, line) in text.lines().enumerate() {
-        let code = line.split("//").next().unwrap_or("");
-        let mut from = 0;
-        while let Some(off) = code[from..].find(field) {
-            let start = from + off;
-            let end = start + field.len();
-            let before_ok = code[..start]
-                .chars()
-                .next_back()
-                .is_none_or(|ch| !(ch.is_alphanumeric() || ch == '_'));
-            let after_ok = code[end..].trim_start().starts_with(':');
-            if before_ok && after_ok {
-                if seen == nth {
-                    return Some((ln + 1, start + 1));
-                }
-                seen += 1;
-            }
-            from = end;
-        }
-    }
-    None
-}
-
-#[cfg(test)]
-mod tests {
-    use super::locate;
-
-    #[test]
-    fn locate_finds_the_nth_field_not_a_longer_name() {
-        let text = "a: 1,\n// kn: 0\n(kn: 1, root_kn: 2)\n  kn : 3\n";
-        assert_eq!(locate(text, "kn", 0), Some((3, 2)));
-        assert_eq!(locate(text, "kn", 1), Some((4, 3)));
-        assert_eq!(locate(text, "kn", 2), None);
-        assert_eq!(locate(text, "a", 0), Some((1, 1)));
-    }
 }

@@ -1,0 +1,85 @@
+//! Scene description files (RON, `assets/scenes/*.ron`).
+//!
+//! A scene holds everything of a scenario that is data rather than code: the simulation options
+//! (time step, integrator, gravity, horizon, sub-steps), the finger's root joint and frame, its
+//! actuators and their ranges, the object links (joints, cuboid bodies), the contact pairs and
+//! their parameters, the variables read by the loss, and the bounds of the morphology
+//! parameters. Values that depend on the task features are small linear expressions in the
+//! feature names ([`expr`]: `"x"`, `"a/2"`, `"2*c/3"`, `"-10"`), parsed once when the file is read.
+//!
+//! Reading a file: RON syntax and types ([`types`]), then structure (`checks`: names, parents,
+//! horizon) and numbers (`values`: a time step `h <= 0`, horizon or sub-steps 0, negative damping
+//! or masses, non-positive contact stiffness, NaN anywhere). Unknown fields are rejected; every
+//! error names the file, line and column (one locator, `locate`).
+
+mod checks;
+pub mod expr;
+mod locate;
+pub mod types;
+mod values;
+
+use std::path::Path;
+
+pub use expr::{Expr, Expr3, LinExpr, eval3};
+pub use types::*;
+pub use values::MAX_HORIZON;
+
+use super::error::TaskError;
+use locate::Locator;
+
+impl Scene {
+    /// Parses a scene from RON text; `file` names the source in errors. Expressions must only
+    /// use `features`.
+    pub fn parse(text: &str, file: &str, features: &[&str]) -> Result<Scene, TaskError> {
+        let scene: Scene = ron::Options::default().from_str(text).map_err(|e| {
+            let p = e.span.start;
+            TaskError::Scene {
+                file: file.to_string(),
+                line: p.line,
+                column: p.col,
+                reason: e.code.to_string(),
+            }
+        })?;
+        let at = Locator { text, file };
+        values::check_values(&scene, &at)?;
+        checks::check_structure(&scene, &at, features)?;
+        Ok(scene)
+    }
+
+    /// Loads a scene file from `path`.
+    pub fn load(path: &Path, features: &[&str]) -> Result<Scene, TaskError> {
+        let text = read(path)?;
+        Self::parse(&text, &path.display().to_string(), features)
+    }
+
+    /// Loads the scene file `path` for the scenario whose scene is named `name`: a scene written
+    /// for another scenario (its `name` differs) is refused, naming both.
+    pub fn load_for(path: &Path, name: &str, features: &[&str]) -> Result<Scene, TaskError> {
+        let text = read(path)?;
+        let file = path.display().to_string();
+        let scene = Self::parse(&text, &file, features)?;
+        if scene.name != name {
+            let at = Locator {
+                text: &text,
+                file: &file,
+            };
+            return Err(at.at_field(
+                "name",
+                0,
+                format!(
+                    "this is a {:?} scene; the scenario needs a scene named {name:?}",
+                    scene.name
+                ),
+            ));
+        }
+        Ok(scene)
+    }
+}
+
+// the text of a scene file.
+fn read(path: &Path) -> Result<String, TaskError> {
+    std::fs::read_to_string(path).map_err(|source| TaskError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
