@@ -5,22 +5,9 @@ use super::error::NetError;
 use super::morph_net::MorphNet;
 use crate::task::Scenario;
 
-// the embedded model file text of a scenario, if one is bundled.
+// the embedded model file (name, text) of a scenario, if one is bundled (its definition says).
 fn bundled_text(scenario: Scenario) -> Option<(&'static str, &'static str)> {
-    match scenario {
-        Scenario::FingerReach => Some((
-            "finger_reach.json",
-            include_str!("../../assets/models/finger_reach.json"),
-        )),
-        Scenario::FlipBox => Some((
-            "flip_box.json",
-            include_str!("../../assets/models/flip_box.json"),
-        )),
-        Scenario::RotatePlank => Some((
-            "rotate_plank.json",
-            include_str!("../../assets/models/rotate_plank.json"),
-        )),
-    }
+    scenario.bundled_model().map(|m| (m.file, m.text))
 }
 
 /// The bundled trained model of `scenario`: `None` when none is shipped, an error if the embedded

@@ -5,7 +5,7 @@
 use std::ops::ControlFlow;
 
 use crate::morph::{FingerGeometry, NUM_PARAMS, finger_geometry};
-use crate::task::{EpisodeObserver, EpisodeRecord, Scenario, Task};
+use crate::task::{EpisodeObserver, EpisodeRecord, Task};
 
 use super::episode::EpisodeEntry;
 use super::error::RecordError;
@@ -71,14 +71,7 @@ impl RunRecorder {
         let rollout = task.rollout(a, p).map_err(|e| invalid(&e))?;
         let design = task.sim_params(p).map_err(|e| invalid(&e))?;
         let model = task.model.with_params(design).map_err(|e| invalid(&e))?;
-        let targets: Vec<[f64; 3]> = if task.scenario == Scenario::FingerReach {
-            task.features
-                .chunks(3)
-                .map(|c| [c[0], c[1], c[2]])
-                .collect()
-        } else {
-            Vec::new()
-        };
+        let targets = task.scenario.targets(&task.features);
         let mut record = rollout_record_from_sim(&model, &rollout, &targets)?;
         let geometry = finger_geometry(p, task.lib, &task.bounds).map_err(|e| invalid(&e))?;
         attach_finger_meshes(&mut record, &geometry);

@@ -613,29 +613,13 @@ impl StudioApp {
         let model = task.model.with_params(design).map_err(|e| e.to_string())?;
         let mut q = vec![0.0; model.ndof];
         self.rest_poses = poses_at(&model, &q);
-        let ghost = match task.scenario {
-            Scenario::FingerReach => None,
-            Scenario::FlipBox | Scenario::RotatePlank => {
-                let sign = if task.scenario == Scenario::FlipBox {
-                    1.0
-                } else {
-                    -1.0
-                };
-                if let Some(last) = q.last_mut() {
-                    *last = sign * std::f64::consts::FRAC_PI_2;
-                }
-                let poses = poses_at(&model, &q);
-                poses.last().map(|pose| (poses.len() - 1, *pose))
-            }
-        };
-        let targets = if task.scenario == Scenario::FingerReach {
-            task.features
-                .chunks(3)
-                .map(|c| [c[0], c[1], c[2]])
-                .collect()
-        } else {
-            Vec::new()
-        };
+        // the goal pose: the scene's last joint at the scenario's goal angle.
+        let ghost = task.scenario.goal_angle().and_then(|angle| {
+            *q.last_mut()? = angle;
+            let poses = poses_at(&model, &q);
+            poses.last().map(|pose| (poses.len() - 1, *pose))
+        });
+        let targets = task.scenario.targets(&task.features);
         self.stage = Stage::new(&model, targets, ghost);
         self.parts = FingerParts::new(&self.geometry);
         self.playback_step = None;

@@ -11,7 +11,7 @@ use egui::Pos2;
 
 use super::camera::{Projector, dot, normalize};
 use super::scene_view::SceneView;
-use crate::task::Scenario;
+use crate::task::{Scenario, StudioHandle};
 
 /// Screen radius (points) within which a point handle is picked.
 pub const POINT_PICK_RADIUS: f32 = 10.0;
@@ -125,27 +125,43 @@ pub struct TaskHandle {
     pub action: HandleAction,
 }
 
-// the handles of a scenario's task in the scene as assembled (boxes, targets, face handles).
-/// The task handles of `scenario` in `view`: Flip Box's box (move: hinge x, y) and its face
-/// handles (+x: size along x, ±y: size along y, top: height); Rotate Plank's stake and plank
-/// (move the stake); Finger Reach's four targets (move in the horizontal plane).
+// the handles of a scenario's task in the scene as assembled, from the scenario's handle table.
+/// The task handles of `scenario` in `view`, from its table ([`Scenario::studio_handles`]) with
+/// the feature names resolved: Flip Box's box (move: hinge x, y) and its face handles (+x: size
+/// along x, ±y: size along y, top: height); Rotate Plank's stake and plank (move the stake);
+/// Finger Reach's four targets (move in the horizontal plane).
 pub fn task_handles(scenario: Scenario, view: &SceneView) -> Vec<TaskHandle> {
+    let index = |name: &str| scenario.feature_index(name);
     let mut out = Vec::new();
-    match scenario {
-        Scenario::FlipBox => {
-            for (i, b) in view.boxes.iter().enumerate().filter(|(_, b)| !b.fixed) {
-                out.push(TaskHandle {
-                    shape: HandleShape::Box(i),
-                    action: HandleAction::Move { x: 0, y: 1 },
-                });
-                // (box axis, sign, feature, gain): the hinge side (-x) and the bottom stay.
-                for (axis, sign, feature, gain) in [
-                    (0, 1.0, 2, 1.0),
-                    (1, 1.0, 3, 2.0),
-                    (1, -1.0, 3, 2.0),
-                    (2, 1.0, 4, 1.0),
-                ] {
-                    let normal = [0, 1, 2].map(|r| sign * b.rotation[r][axis]);
+    for def in scenario.studio_handles() {
+        match *def {
+            StudioHandle::MoveBoxes { movable_only, x, y } => {
+                let (Some(x), Some(y)) = (index(x), index(y)) else {
+                    continue;
+                };
+                for (i, _) in view
+                    .boxes
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, b)| !(movable_only && b.fixed))
+                {
+                    out.push(TaskHandle {
+                        shape: HandleShape::Box(i),
+                        action: HandleAction::Move { x, y },
+                    });
+                }
+            }
+            StudioHandle::BoxFace {
+                axis,
+                sign,
+                feature,
+                gain,
+            } => {
+                let Some(feature) = index(feature) else {
+                    continue;
+                };
+                for b in view.boxes.iter().filter(|b| !b.fixed) {
+                    let normal = [0, 1, 2].map(|r| sign as f32 * b.rotation[r][axis]);
                     let at = [0, 1, 2].map(|r| b.centre[r] + b.half[axis] * normal[r]);
                     out.push(TaskHandle {
                         shape: HandleShape::Point { at, normal },
@@ -153,27 +169,16 @@ pub fn task_handles(scenario: Scenario, view: &SceneView) -> Vec<TaskHandle> {
                     });
                 }
             }
-        }
-        Scenario::RotatePlank => {
-            for i in 0..view.boxes.len() {
-                out.push(TaskHandle {
-                    shape: HandleShape::Box(i),
-                    action: HandleAction::Move { x: 0, y: 1 },
-                });
-            }
-        }
-        Scenario::FingerReach => {
-            for (i, d) in view.targets.iter().enumerate() {
-                out.push(TaskHandle {
-                    shape: HandleShape::Point {
-                        at: *d,
-                        normal: [0.0; 3],
-                    },
-                    action: HandleAction::Move {
-                        x: 3 * i,
-                        y: 3 * i + 1,
-                    },
-                });
+            StudioHandle::MoveTargets => {
+                for (d, [x, y, _]) in view.targets.iter().zip(scenario.target_indices()) {
+                    out.push(TaskHandle {
+                        shape: HandleShape::Point {
+                            at: *d,
+                            normal: [0.0; 3],
+                        },
+                        action: HandleAction::Move { x, y },
+                    });
+                }
             }
         }
     }

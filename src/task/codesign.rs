@@ -86,13 +86,11 @@ impl std::str::FromStr for Method {
     }
 }
 
-/// The L-BFGS-B iteration cap of a scenario's co-design runs (docs/scenarios.md §7): 500 for Finger
-/// Reach, 100 for Flip Box and Rotate Plank, as in DiffHand and the reference.
+/// The L-BFGS-B iteration cap of a scenario's co-design runs (docs/scenarios.md §7), from its
+/// definition: 500 for Finger Reach, 100 for Flip Box and Rotate Plank, as in DiffHand and the
+/// reference.
 pub fn default_max_iter(scenario: super::Scenario) -> usize {
-    match scenario {
-        super::Scenario::FingerReach => 500,
-        _ => 100,
-    }
+    scenario.max_iter()
 }
 
 /// Controls-only iterations at P0 before the joint phase of a `task2morph` run (measured

@@ -34,5 +34,7 @@ pub use multistart::{
     StartOutcome, codesign_run, combine_starts, controls_only_method, controls_only_options,
 };
 pub use observer::{CancelFlag, EpisodeObserver, EpisodeRecord, FanOut, NoObserver};
-pub use scenarios::{Admission, Feature, LossEval, LossTerm, Scenario, ScenarioDef};
+pub use scenarios::{
+    Admission, BundledModel, Feature, LossEval, LossTerm, Scenario, ScenarioDef, StudioHandle,
+};
 pub use scene::Scene;

@@ -29,4 +29,6 @@ mod task_gradients;
 mod task_observer;
 mod task_scenes;
 mod task_start_protection;
+#[cfg(feature = "test-scenario")]
+mod test_scenario;
 mod train;

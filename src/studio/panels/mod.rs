@@ -12,4 +12,4 @@ pub use design_panel::{DesignPanelOutput, design_panel_ui};
 pub use fine_tune_panel::{FineTunePanelOutput, FineTuneSettings, SinkKind, fine_tune_panel_ui};
 pub use mapping_panel::{TruthState, TruthView, mapping_panel_ui};
 pub use plots_panel::plots_panel_ui;
-pub use task_panel::{TaskPanelOutput, scenario_label, task_panel_ui};
+pub use task_panel::{TaskPanelOutput, task_panel_ui};

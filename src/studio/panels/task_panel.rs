@@ -1,5 +1,6 @@
-//! The task panel: the scenario picker and one slider per task feature (name, unit and range
-//! from the scenario table), each slider's accessible name the feature's description.
+//! The task panel: the scenario picker (each scenario's title) and one slider per task feature
+//! (name, unit and range from the scenario table), each slider's accessible name the feature's
+//! description.
 
 use crate::task::Scenario;
 
@@ -17,15 +18,6 @@ pub struct TaskPanelOutput {
 /// Label of the button that restores the scenario's default task.
 pub const DEFAULT_TASK: &str = "Default task";
 
-/// The picker's label of a scenario.
-pub fn scenario_label(s: Scenario) -> &'static str {
-    match s {
-        Scenario::FingerReach => "Finger Reach",
-        Scenario::FlipBox => "Flip Box",
-        Scenario::RotatePlank => "Rotate Plank",
-    }
-}
-
 // draw the scenario picker and the feature sliders of `scenario`.
 /// Draws the scenario picker (editing `scenario`) and the task feature sliders (editing
 /// `features`, which must have the scenario's feature count).
@@ -36,11 +28,9 @@ pub fn task_panel_ui(
 ) -> TaskPanelOutput {
     let mut out = TaskPanelOutput::default();
     ui.heading("Task");
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         for s in Scenario::ALL {
-            out.scenario_changed |= ui
-                .selectable_value(scenario, s, scenario_label(s))
-                .changed();
+            out.scenario_changed |= ui.selectable_value(scenario, s, s.title()).changed();
         }
     });
     if out.scenario_changed {

@@ -1,12 +1,13 @@
 //! Finger Reach: the fingertip visits 4 targets in turn (docs/scenarios.md §3.1, §8).
 
-use super::{Admission, Feature, LossEval, LossTerm, ScenarioDef, effort, feat, norm3, sub3};
+use super::{Admission, BundledModel, Feature, LossEval, LossTerm, ScenarioDef, StudioHandle, effort, feat, norm3, sub3};
 use crate::sim::StepState;
 use crate::task::Task;
 
 /// Finger Reach.
 pub(super) const DEF: ScenarioDef = ScenarioDef {
     name: "finger-reach",
+    title: "Finger Reach",
     aliases: &["reach"],
     features: &FEATURES,
     loss_terms: &LOSS_TERMS,
@@ -22,6 +23,14 @@ pub(super) const DEF: ScenarioDef = ScenarioDef {
         term: "f_task",
         threshold: 50.0,
     },
+    max_iter: 500,
+    model: Some(BundledModel {
+        file: "finger_reach.json",
+        text: include_str!("../../../assets/models/finger_reach.json"),
+    }),
+    targets: &TARGETS,
+    goal_angle: None,
+    handles: &[StudioHandle::MoveTargets],
     task_loss,
 };
 
@@ -39,6 +48,14 @@ const FEATURES: [Feature; 12] = [
     feat("t3x", "target 3 x", -5.0, 25.0),
     feat("t3y", "target 3 y", -25.0, 25.0),
     feat("t3z", "target 3 z", -25.0, 25.0),
+];
+
+/// The 4 targets by their features (the studio draws them and lets them be dragged).
+const TARGETS: [[&str; 3]; 4] = [
+    ["t0x", "t0y", "t0z"],
+    ["t1x", "t1y", "t1z"],
+    ["t2x", "t2y", "t2z"],
+    ["t3x", "t3y", "t3z"],
 ];
 
 const LOSS_TERMS: [LossTerm; 2] = [

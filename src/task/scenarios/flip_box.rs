@@ -2,13 +2,14 @@
 
 use std::f64::consts::FRAC_PI_2;
 
-use super::{Admission, Feature, LossEval, LossTerm, ScenarioDef, effort, feat, sub3};
+use super::{Admission, BundledModel, Feature, LossEval, LossTerm, ScenarioDef, StudioHandle, effort, feat, sub3};
 use crate::sim::StepState;
 use crate::task::Task;
 
 /// Flip Box.
 pub(super) const DEF: ScenarioDef = ScenarioDef {
     name: "flip-box",
+    title: "Flip Box",
     aliases: &["flip"],
     features: &FEATURES,
     loss_terms: &LOSS_TERMS,
@@ -19,6 +20,14 @@ pub(super) const DEF: ScenarioDef = ScenarioDef {
         term: "f_flip",
         threshold: 30.0,
     },
+    max_iter: 100,
+    model: Some(BundledModel {
+        file: "flip_box.json",
+        text: include_str!("../../../assets/models/flip_box.json"),
+    }),
+    targets: &[],
+    goal_angle: Some(FRAC_PI_2),
+    handles: &HANDLES,
     task_loss,
 };
 
@@ -30,6 +39,31 @@ const FEATURES: [Feature; 5] = [
     feat("b", "box size along y", 2.0, 9.0),
     feat("c", "box height", 2.0, 9.0),
 ];
+
+/// The box moves (hinge x, y); its face handles resize it: +x the size along x, ±y the size
+/// along y (both sides, so twice the displacement), the top its height. The hinge side (−x) and
+/// the bottom stay.
+const HANDLES: [StudioHandle; 5] = [
+    StudioHandle::MoveBoxes {
+        movable_only: true,
+        x: "x",
+        y: "y",
+    },
+    face(0, 1.0, "a", 1.0),
+    face(1, 1.0, "b", 2.0),
+    face(1, -1.0, "b", 2.0),
+    face(2, 1.0, "c", 1.0),
+];
+
+// a face handle of the box.
+const fn face(axis: usize, sign: f64, feature: &'static str, gain: f64) -> StudioHandle {
+    StudioHandle::BoxFace {
+        axis,
+        sign,
+        feature,
+        gain,
+    }
+}
 
 const LOSS_TERMS: [LossTerm; 3] = [
     effort(5.0),

@@ -8,25 +8,31 @@
 //! registry: it declares the [`Scenario`] enum, [`Scenario::ALL`] (what the CLI, the studio and the
 //! tests list) and the lookup of each scenario's definition.
 //!
-//! # Adding a fourth scenario
+//! # Adding a scenario
 //!
 //! One new file and one registry line. The file `src/task/scenarios/push_block.rs`:
 //!
 //! ```ignore
 //! //! Push Block: push a block along the ground to a target.
-//! use super::{Admission, Feature, LossEval, LossTerm, ScenarioDef, effort, feat};
+//! use super::{Admission, Feature, LossEval, LossTerm, ScenarioDef, StudioHandle, effort, feat};
 //! use crate::sim::StepState;
 //! use crate::task::Task;
 //!
 //! pub(super) const DEF: ScenarioDef = ScenarioDef {
 //!     name: "push-block",
+//!     title: "Push Block",
 //!     aliases: &["push"],
-//!     features: &[feat("x", "target x", 0.0, 20.0)],
+//!     features: &[feat("x", "block x", 0.0, 20.0), feat("y", "block y", -5.0, 5.0)],
 //!     loss_terms: &[effort(1.0), LossTerm { name: "f_push", weight: 10.0, description: "…" }],
 //!     scene_file: "push_block.ron",
 //!     scene_text: include_str!("../../../assets/scenes/push_block.ron"),
-//!     default_task: &[10.0],
+//!     default_task: &[10.0, 0.0],
 //!     admission: Admission { term: "f_push", threshold: 1.0 },
+//!     max_iter: 100,
+//!     model: None,
+//!     targets: &[],
+//!     goal_angle: None,
+//!     handles: &[StudioHandle::MoveBoxes { movable_only: true, x: "x", y: "y" }],
 //!     task_loss,
 //! };
 //!
@@ -35,8 +41,10 @@
 //! ```
 //!
 //! and in the table below the line `PushBlock => push_block,` (with its `///` doc line). The
-//! CLI (`--scenario push-block`, `task2morph scenarios`), the studio and the tests that iterate
-//! [`Scenario::ALL`] pick it up.
+//! CLI (`--scenario push-block`, `task2morph scenarios`, `design`'s iteration budget), the
+//! recorder (targets), the studio (picker title, targets, goal ghost, drag handles) and the tests
+//! that iterate [`Scenario::ALL`] pick it up. The test-only scenario `probe.rs` (feature
+//! `test-scenario`) is such a file, and `tests/suite/test_scenario.rs` checks the promise.
 
 use std::path::Path;
 
@@ -44,10 +52,6 @@ use super::Task;
 use super::error::TaskError;
 use super::scene::Scene;
 use crate::sim::StepState;
-
-mod finger_reach;
-mod flip_box;
-mod rotate_plank;
 
 /// A named task feature with its unit and admissible range (the paper's Table I).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -121,11 +125,54 @@ pub struct LossEval {
 /// partials `dq`, `dvar` to `out`, for the states of a rollout of `task`.
 pub type TaskLossFn = fn(task: &Task, states: &[StepState], out: &mut LossEval);
 
+/// A trained model shipped with the program for a scenario (`assets/models/`, made by
+/// `task2morph train`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BundledModel {
+    /// The file name under `assets/models/`.
+    pub file: &'static str,
+    /// The embedded file text.
+    pub text: &'static str,
+}
+
+/// A thing of the task the studio lets the user drag in the viewport, with the features it
+/// changes named (the studio resolves the names to indices).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StudioHandle {
+    /// Each of the scene's boxes (only the movable ones when `movable_only`) moves in the
+    /// horizontal plane: its world x and y displacements add to features `x` and `y`.
+    MoveBoxes {
+        /// Only the boxes of non-fixed objects.
+        movable_only: bool,
+        /// The feature of world x.
+        x: &'static str,
+        /// The feature of world y.
+        y: &'static str,
+    },
+    /// A point handle on one face of each movable box (box-frame axis `axis`, side `sign`);
+    /// moving it along the face's outward normal adds `gain` times the displacement to `feature`.
+    BoxFace {
+        /// The box-frame axis of the face normal (0, 1, 2).
+        axis: usize,
+        /// The side of the face (+1 or −1).
+        sign: f64,
+        /// The feature changed.
+        feature: &'static str,
+        /// Feature change per unit face displacement.
+        gain: f64,
+    },
+    /// Each target point of [`ScenarioDef::targets`] moves in the horizontal plane (its x and y
+    /// features; its height is held).
+    MoveTargets,
+}
+
 /// Everything that defines a scenario (one constant per scenario file).
 #[derive(Clone, Copy, Debug)]
 pub struct ScenarioDef {
     /// CLI name (`finger-reach`).
     pub name: &'static str,
+    /// Display name (`Finger Reach`: the studio's picker).
+    pub title: &'static str,
     /// Other accepted names (`reach`).
     pub aliases: &'static [&'static str],
     /// The task features.
@@ -140,27 +187,43 @@ pub struct ScenarioDef {
     pub default_task: &'static [f64],
     /// The admission test of Task2Morph training.
     pub admission: Admission,
+    /// The L-BFGS-B iteration cap of its co-design runs (docs/scenarios.md §7).
+    pub max_iter: usize,
+    /// The trained model shipped for it, if any.
+    pub model: Option<BundledModel>,
+    /// Target points the task places, each as the names of its x, y and z features (drawn by
+    /// the studio and the recorder).
+    pub targets: &'static [[&'static str; 3]],
+    /// The goal pose the studio draws as a ghost: the angle (rad) of the scene's last joint
+    /// (the object's hinge) that the task asks for; `None` for no ghost.
+    pub goal_angle: Option<f64>,
+    /// What the studio lets the user drag, in picking order.
+    pub handles: &'static [StudioHandle],
     /// The task terms of the loss.
     pub task_loss: TaskLossFn,
 }
 
-// the registry: declares `Scenario` with one variant per line, `Scenario::ALL` and `Scenario::def`.
+// the registry: declares each scenario's module, `Scenario` with one variant per line,
+// `Scenario::ALL` and `Scenario::def`; a line may carry a `#[cfg(...)]` after its docs.
 macro_rules! scenarios {
-    ($($(#[$doc:meta])* $variant:ident => $module:ident,)+) => {
+    ($($(#[doc = $doc:literal])* $(#[cfg($cfg:meta)])? $variant:ident => $module:ident,)+) => {
+        $($(#[cfg($cfg)])? mod $module;)+
+
         /// The scenarios (one file each under `task/scenarios/`).
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
         pub enum Scenario {
-            $($(#[$doc])* $variant,)+
+            $($(#[doc = $doc])* $(#[cfg($cfg)])? $variant,)+
         }
 
         impl Scenario {
             /// Every scenario, in registry order.
-            pub const ALL: [Scenario; [$(stringify!($variant)),+].len()] = [$(Scenario::$variant),+];
+            pub const ALL: [Scenario; [$($(#[cfg($cfg)])? stringify!($variant)),+].len()] =
+                [$($(#[cfg($cfg)])? Scenario::$variant),+];
 
             /// The definition of this scenario (its file's constant).
             pub fn def(self) -> &'static ScenarioDef {
                 match self {
-                    $(Scenario::$variant => &$module::DEF,)+
+                    $($(#[cfg($cfg)])? Scenario::$variant => &$module::DEF,)+
                 }
             }
         }
@@ -174,6 +237,10 @@ scenarios! {
     FlipBox => flip_box,
     /// Rotate Plank: rotate a plank on a stake by −90°.
     RotatePlank => rotate_plank,
+    /// Probe (tests only): the fingertip reaches a point above a post; it proves that a scenario
+    /// is one file and one registry line.
+    #[cfg(feature = "test-scenario")]
+    Probe => probe,
 }
 
 impl Scenario {
@@ -190,6 +257,58 @@ impl Scenario {
             .into_iter()
             .find(|s| s.def().name == n || s.def().aliases.contains(&n.as_str()))
             .ok_or_else(|| TaskError::UnknownScenario(name.to_string()))
+    }
+
+    /// Display name (the studio's picker).
+    pub fn title(self) -> &'static str {
+        self.def().title
+    }
+
+    /// The L-BFGS-B iteration cap of its co-design runs (docs/scenarios.md §7).
+    pub fn max_iter(self) -> usize {
+        self.def().max_iter
+    }
+
+    /// The trained model shipped for it, if any.
+    pub fn bundled_model(self) -> Option<BundledModel> {
+        self.def().model
+    }
+
+    /// The index of the feature named `name`.
+    pub fn feature_index(self, name: &str) -> Option<usize> {
+        self.features().iter().position(|f| f.name == name)
+    }
+
+    /// The target points the task `features` place (in the order of [`ScenarioDef::targets`]).
+    pub fn targets(self, features: &[f64]) -> Vec<[f64; 3]> {
+        self.target_indices()
+            .iter()
+            .filter_map(|&[x, y, z]| {
+                Some([*features.get(x)?, *features.get(y)?, *features.get(z)?])
+            })
+            .collect()
+    }
+
+    /// The feature indices of each target's x, y and z.
+    pub fn target_indices(self) -> Vec<[usize; 3]> {
+        self.def()
+            .targets
+            .iter()
+            .filter_map(|names| {
+                let [x, y, z] = names.map(|n| self.feature_index(n));
+                Some([x?, y?, z?])
+            })
+            .collect()
+    }
+
+    /// The goal angle (rad) of the scene's last joint that the studio's ghost shows, if any.
+    pub fn goal_angle(self) -> Option<f64> {
+        self.def().goal_angle
+    }
+
+    /// What the studio lets the user drag.
+    pub fn studio_handles(self) -> &'static [StudioHandle] {
+        self.def().handles
     }
 
     /// The task features.
@@ -322,7 +441,7 @@ pub(crate) fn norm3(d: &[f64; 3]) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::Scenario;
+    use super::{Scenario, StudioHandle};
 
     #[test]
     fn registry_names_aliases_and_admission_terms_are_consistent() {
@@ -336,11 +455,31 @@ mod tests {
             assert!(threshold > 0.0);
             assert_eq!(s.loss_terms()[0].name, "f_u");
             s.check_features(&s.default_task()).unwrap();
+            // every feature name the studio and recorder use is one of its features.
+            assert_eq!(s.target_indices().len(), s.def().targets.len(), "{s}");
+            for h in s.studio_handles() {
+                let names = match *h {
+                    StudioHandle::MoveBoxes { x, y, .. } => vec![x, y],
+                    StudioHandle::BoxFace { feature, .. } => vec![feature],
+                    StudioHandle::MoveTargets => vec![],
+                };
+                for n in names {
+                    assert!(s.feature_index(n).is_some(), "{s}: handle feature {n}");
+                }
+            }
+            assert!(s.max_iter() > 0 && !s.title().is_empty());
         }
         assert_eq!(Scenario::from_name("flip_box").unwrap(), Scenario::FlipBox);
         assert!(Scenario::from_name("push").is_err());
         assert_eq!(Scenario::FingerReach.admission(), ("f_task", 50.0));
         assert_eq!(Scenario::FlipBox.admission(), ("f_flip", 30.0));
         assert_eq!(Scenario::RotatePlank.admission(), ("f_rotate", 2.0));
+        let f = Scenario::FingerReach.default_task();
+        assert_eq!(Scenario::FingerReach.targets(&f)[1], [f[3], f[4], f[5]]);
+        assert!(
+            Scenario::FlipBox
+                .targets(&Scenario::FlipBox.default_task())
+                .is_empty()
+        );
     }
 }

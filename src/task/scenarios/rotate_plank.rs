@@ -2,13 +2,14 @@
 
 use std::f64::consts::FRAC_PI_2;
 
-use super::{Admission, Feature, LossEval, LossTerm, ScenarioDef, effort, feat, sub3};
+use super::{Admission, BundledModel, Feature, LossEval, LossTerm, ScenarioDef, StudioHandle, effort, feat, sub3};
 use crate::sim::StepState;
 use crate::task::Task;
 
 /// Rotate Plank.
 pub(super) const DEF: ScenarioDef = ScenarioDef {
     name: "rotate-plank",
+    title: "Rotate Plank",
     aliases: &["rotate"],
     features: &FEATURES,
     loss_terms: &LOSS_TERMS,
@@ -19,6 +20,18 @@ pub(super) const DEF: ScenarioDef = ScenarioDef {
         term: "f_rotate",
         threshold: 2.0,
     },
+    max_iter: 100,
+    model: Some(BundledModel {
+        file: "rotate_plank.json",
+        text: include_str!("../../../assets/models/rotate_plank.json"),
+    }),
+    targets: &[],
+    goal_angle: Some(-FRAC_PI_2),
+    handles: &[StudioHandle::MoveBoxes {
+        movable_only: false,
+        x: "x",
+        y: "y",
+    }],
     task_loss,
 };
 
