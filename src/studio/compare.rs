@@ -2,8 +2,9 @@
 //! diffhand (from P = 1) on the same task and the same control start, on two worker threads
 //! side by side, and which design ends lower.
 
-use super::run_progress::{RunProgress, RunStatus};
-use super::worker::{FineTune, FineTuneRequest, StartFrom};
+use super::run_progress::RunStatus;
+use super::run_slot::RunSlot;
+use super::worker::{FineTuneRequest, StartFrom};
 use crate::task::Scenario;
 
 /// The two arms of a comparison, in plot order.
@@ -15,8 +16,8 @@ pub struct Compare {
     pub scenario: Scenario,
     /// Its features.
     pub features: Vec<f64>,
-    /// Per arm ([`ARMS`] order): its worker while it runs, and its progress.
-    pub runs: [(Option<FineTune>, RunProgress); 2],
+    /// Per arm ([`ARMS`] order): its run slot (worker while it runs, and progress).
+    pub runs: [RunSlot; 2],
 }
 
 impl Compare {
@@ -39,9 +40,9 @@ impl Compare {
                 sink: None,
                 prediction_spread: None,
             };
-            let mut progress = RunProgress::new(scenario);
-            progress.status = RunStatus::Running;
-            (Some(FineTune::start(request, repaint.clone())), progress)
+            let mut slot = RunSlot::new(scenario);
+            slot.start(request, repaint.clone());
+            slot
         };
         Self {
             scenario,
@@ -52,37 +53,26 @@ impl Compare {
 
     /// Applies what both workers sent since the last call.
     pub fn poll(&mut self) {
-        for (run, progress) in &mut self.runs {
-            let Some(ft) = run else { continue };
-            for e in ft.events() {
-                progress.apply(&e);
-            }
-            if !progress.is_running() {
-                *run = None;
-            }
+        for slot in &mut self.runs {
+            slot.poll();
         }
     }
 
     /// Cancels both arms (their last events still arrive).
     pub fn cancel(&mut self) {
-        for (run, progress) in &mut self.runs {
-            if let Some(ft) = run {
-                ft.cancel();
-                if progress.is_running() {
-                    progress.status = RunStatus::Cancelling;
-                }
-            }
+        for slot in &mut self.runs {
+            slot.cancel();
         }
     }
 
     /// Whether either arm still runs.
     pub fn is_running(&self) -> bool {
-        self.runs.iter().any(|(_, p)| p.is_running())
+        self.runs.iter().any(RunSlot::is_running)
     }
 
     /// The best loss of each arm so far.
     pub fn best_losses(&self) -> [Option<f64>; 2] {
-        [self.runs[0].1.best_loss(), self.runs[1].1.best_loss()]
+        self.runs.each_ref().map(|slot| slot.progress.best_loss())
     }
 
     // which arm ends lower, once both have ended.
@@ -91,7 +81,7 @@ impl Compare {
     pub fn verdict(&self) -> String {
         let [a, b] = self.best_losses();
         if self.is_running() {
-            let [(_, pa), (_, pb)] = &self.runs;
+            let [pa, pb] = self.runs.each_ref().map(|slot| &slot.progress);
             return format!(
                 "comparing: task2morph {} episodes (best {:.1}), diffhand {} episodes (best {:.1})",
                 pa.points.len(),
@@ -111,10 +101,13 @@ impl Compare {
             ),
             (Some(a), Some(_)) => format!("both end at {a:.1}"),
             _ => {
-                let why = self.runs.iter().find_map(|(_, p)| match &p.status {
-                    RunStatus::Failed(e) => Some(e.clone()),
-                    _ => None,
-                });
+                let why = self
+                    .runs
+                    .iter()
+                    .find_map(|slot| match &slot.progress.status {
+                        RunStatus::Failed(e) => Some(e.clone()),
+                        _ => None,
+                    });
                 format!(
                     "no verdict: {}",
                     why.unwrap_or_else(|| "a run ended without episodes".into())

@@ -2,8 +2,12 @@
 //! predicted finger in the scenario's scene, fine-tunes it on a worker thread with live plots,
 //! and plays back the best rollout.
 //!
-//! [`StudioApp`] (in [`app`]) holds the task, the design and the run; each side panel lives in its
-//! own file under [`panels`]; [`prediction`] proposes a design for a task; [`scene_view`] poses
+//! [`StudioApp`] (in [`app`]) composes the parts and lays them out: [`design_state`] holds the
+//! task, the prediction and the design (no egui), [`staging`] the scene built from them,
+//! [`run_slot`] one worker run (the fine-tune, each compare arm), [`memory`] what is remembered
+//! between launches, [`mapping_view`] the mapping view's sweep and ground truth; each panel
+//! lives in its own file under [`panels`]; [`prediction`] proposes a design for a task;
+//! [`scene_view`] poses
 //! the deformed finger and the objects in world coordinates; [`viewport`] projects, culls, lights
 //! and depth-sorts them for egui's painter (no GPU needed), seen through the orbit [`camera`];
 //! [`task_handles`] picks the box, stake, plank, targets and face handles under the mouse and
@@ -16,20 +20,26 @@
 pub mod app;
 pub mod camera;
 pub mod compare;
+pub mod design_state;
 pub mod error;
+pub mod mapping_view;
+pub mod memory;
 pub mod panels;
 pub mod playback;
 pub mod prediction;
 pub mod run_progress;
+pub mod run_slot;
 pub mod scene_view;
+pub mod staging;
 pub mod task_handles;
 pub mod truth;
 pub mod viewport;
 pub mod worker;
 
-pub use app::{StudioApp, StudioMemory};
+pub use app::StudioApp;
 pub use camera::OrbitCamera;
 pub use error::StudioError;
+pub use memory::{RightView, StudioMemory};
 pub use prediction::{PredictionSource, Predictor};
 pub use viewport::{FrameStats, Viewport};
 

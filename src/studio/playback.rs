@@ -1,5 +1,6 @@
 //! The best rollout so far, ready to play back in the viewport: every link's pose at every step,
-//! the active contacts with their forces, and the fingertip path; and the player's clock.
+//! the active contacts with their forces, and the fingertip path; the player's clock; and what
+//! the viewport shows of it ([`PlaybackState`]).
 
 use crate::record::from_sim::{DEFAULT_MAX_ARROW, fingertip_variable, link_poses};
 use crate::record::{ContactSample, Pose, RolloutRecord};
@@ -131,6 +132,36 @@ impl Player {
         if self.time > duration {
             self.time = 0.0;
         }
+    }
+}
+
+/// The best rollout so far, whether the viewport shows it (else the rest pose), and the clock.
+#[derive(Clone, Debug, Default)]
+pub struct PlaybackState {
+    /// The best rollout so far.
+    pub best: Option<Playback>,
+    /// Show it instead of the rest pose.
+    pub show: bool,
+    /// The playback clock.
+    pub player: Player,
+}
+
+impl PlaybackState {
+    /// Takes a new best rollout; the first one is shown, from the start.
+    pub fn offer(&mut self, playback: Playback) {
+        self.best = Some(playback);
+        if !self.show {
+            self.show = true;
+            self.player = Player::default();
+        }
+    }
+
+    /// The rollout and the sim time to show (`None`: the rest pose).
+    pub fn frame(&self) -> Option<(&Playback, f64)> {
+        self.best
+            .as_ref()
+            .filter(|_| self.show)
+            .map(|pb| (pb, self.player.time))
     }
 }
 

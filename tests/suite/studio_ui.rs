@@ -664,13 +664,14 @@ fn compare_runs_task2morph_and_diffhand_side_by_side_and_cancel_stops_both() {
     });
     h.run_steps(3);
     let c = h.state().compare().unwrap();
-    for (_, p) in &c.runs {
+    for p in c.runs.iter().map(|slot| &slot.progress) {
         assert!(matches!(p.status, RunStatus::Finished(_)), "{:?}", p.status);
         assert!(p.points.len() >= 2, "{} points", p.points.len());
     }
     // the two arms start from different designs: the prediction and P = 1.
-    assert_ne!(c.runs[0].1.points[0].morph, c.runs[1].1.points[0].morph);
-    assert_eq!(c.runs[1].1.points[0].morph, [1.0; 9]);
+    let [t2m, dh] = c.runs.each_ref().map(|slot| &slot.progress.points);
+    assert_ne!(t2m[0].morph, dh[0].morph);
+    assert_eq!(dh[0].morph, [1.0; 9]);
     let [a, b] = c.best_losses().map(Option::unwrap);
     let verdict = if a < b {
         "task2morph ends lower"
@@ -692,13 +693,13 @@ fn compare_runs_task2morph_and_diffhand_side_by_side_and_cancel_stops_both() {
             .unwrap()
             .runs
             .iter()
-            .all(|(_, p)| !p.points.is_empty())
+            .all(|slot| !slot.progress.points.is_empty())
     });
     h.get_by_role_and_label(Role::Button, "Cancel compare")
         .click();
     step_until(&mut h, "the cancel", |a| !a.compare().unwrap().is_running());
-    for (_, p) in &h.state().compare().unwrap().runs {
-        match &p.status {
+    for slot in &h.state().compare().unwrap().runs {
+        match &slot.progress.status {
             RunStatus::Finished(m) => assert!(m.contains("cancelled"), "{m}"),
             other => panic!("{other:?}"),
         }

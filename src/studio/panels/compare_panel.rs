@@ -51,7 +51,8 @@ pub fn compare_panel_ui(
         return out;
     };
     ui.label(c.verdict());
-    for ((_, progress), name) in c.runs.iter().zip(ARMS) {
+    for (slot, name) in c.runs.iter().zip(ARMS) {
+        let progress = &slot.progress;
         if let Some(line) = progress.phase_line() {
             let short = name.split(' ').next().unwrap_or(name);
             ui.weak(format!("{short}: {line}"));
@@ -65,7 +66,8 @@ pub fn compare_panel_ui(
         .y_axis_label("log10 loss")
         .x_axis_label("episode")
         .show(ui, |plot| {
-            for ((_, progress), name) in c.runs.iter().zip(ARMS) {
+            for (slot, name) in c.runs.iter().zip(ARMS) {
+                let progress = &slot.progress;
                 let best = PlotPoints::from_iter(
                     progress
                         .points

@@ -1,9 +1,10 @@
-//! The studio's side panels, one per file.
+//! The studio's panels (side, right and the playback bar), one per file.
 
 pub mod compare_panel;
 pub mod design_panel;
 pub mod fine_tune_panel;
 pub mod mapping_panel;
+pub mod playback_bar;
 pub mod plots_panel;
 pub mod task_panel;
 
@@ -11,5 +12,6 @@ pub use compare_panel::{ComparePanelOutput, compare_panel_ui};
 pub use design_panel::{DesignPanelOutput, design_panel_ui};
 pub use fine_tune_panel::{FineTunePanelOutput, FineTuneSettings, SinkKind, fine_tune_panel_ui};
 pub use mapping_panel::{TruthState, TruthView, mapping_panel_ui};
+pub use playback_bar::playback_bar_ui;
 pub use plots_panel::plots_panel_ui;
 pub use task_panel::{TaskPanelOutput, task_panel_ui};
