@@ -2,6 +2,8 @@
 
 use egui::{Pos2, Rect};
 
+use super::geometry::{Ray, cross, dot, normalize};
+
 /// Smallest and largest distance from the target, as multiples of the initial distance.
 const ZOOM_RANGE: (f32, f32) = (0.05, 20.0);
 
@@ -167,12 +169,12 @@ impl Projector {
 
     // the eye ray through a screen point (inverse of project).
     /// The ray from the eye through screen position `pos`.
-    pub fn ray(&self, pos: Pos2) -> super::task_handles::Ray {
+    pub fn ray(&self, pos: Pos2) -> Ray {
         let (a, b) = (
             (pos.x - self.centre.x) / self.focal,
             (self.centre.y - pos.y) / self.focal,
         );
-        super::task_handles::Ray {
+        Ray {
             origin: self.eye,
             dir: normalize([0, 1, 2].map(|k| self.forward[k] + a * self.right[k] + b * self.up[k])),
         }
@@ -182,33 +184,6 @@ impl Projector {
     /// The unit viewing direction.
     pub fn forward(&self) -> [f32; 3] {
         self.forward
-    }
-}
-
-// dot product.
-#[inline]
-pub(crate) fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-// cross product.
-#[inline]
-pub(crate) fn cross(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-// unit vector along a (zero stays zero).
-#[inline]
-pub(crate) fn normalize(a: [f32; 3]) -> [f32; 3] {
-    let n = dot(a, a).sqrt();
-    if n > 1e-20 {
-        a.map(|c| c / n)
-    } else {
-        [0.0; 3]
     }
 }
 

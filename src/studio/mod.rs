@@ -7,7 +7,7 @@
 //! [`run_slot`] one worker run (the fine-tune, each compare arm), [`memory`] what is remembered
 //! between launches, [`mapping_view`] the mapping view's sweep and ground truth; each panel
 //! lives in its own file under [`panels`]; [`prediction`] proposes a design for a task;
-//! [`scene_view`] poses
+//! [`geometry`] holds the vector helpers and the picking ray; [`scene_view`] poses
 //! the deformed finger and the objects in world coordinates; [`viewport`] projects, culls, lights
 //! and depth-sorts them for egui's painter (no GPU needed), seen through the orbit [`camera`];
 //! [`task_handles`] picks the box, stake, plank, targets and face handles under the mouse and
@@ -22,6 +22,7 @@ pub mod camera;
 pub mod compare;
 pub mod design_state;
 pub mod error;
+pub mod geometry;
 pub mod mapping_view;
 pub mod memory;
 pub mod panels;

@@ -9,7 +9,7 @@
 
 use egui::Color32;
 
-use super::camera::{cross, normalize};
+use super::geometry::{cross, f32x3, normalize, rotate, sub};
 use crate::morph::FingerGeometry;
 use crate::morph::cage::NUM_HANDLES;
 use crate::record::{ContactSample, Pose};
@@ -440,22 +440,6 @@ fn pose_f32(p: &Pose) -> ([[f32; 3]; 3], [f32; 3]) {
 fn apply(r: &[[f32; 3]; 3], t: &[f32; 3], p: [f32; 3]) -> [f32; 3] {
     let q = rotate(r, p);
     [q[0] + t[0], q[1] + t[1], q[2] + t[2]]
-}
-
-// R p.
-#[inline]
-fn rotate(r: &[[f32; 3]; 3], p: [f32; 3]) -> [f32; 3] {
-    [0, 1, 2].map(|i| r[i][0] * p[0] + r[i][1] * p[1] + r[i][2] * p[2])
-}
-
-// f64 point to f32.
-fn f32x3(p: [f64; 3]) -> [f32; 3] {
-    p.map(|v| v as f32)
-}
-
-// a - b.
-fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
 // axis-aligned bounds of points (a unit box for no points).

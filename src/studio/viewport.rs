@@ -11,9 +11,10 @@ use std::sync::Arc;
 
 use egui::{Color32, Pos2, Rect, Sense, Shape, Stroke, epaint::Vertex};
 
-use super::camera::{OrbitCamera, Projected, dot, normalize};
+use super::camera::{OrbitCamera, Projected};
+use super::geometry::{Ray, dot, normalize, sub};
 use super::scene_view::{Line3, SceneView};
-use super::task_handles::{HandleShape, Ray, TaskHandle, pick};
+use super::task_handles::{HandleShape, TaskHandle, pick};
 use crate::morph::cage::{CAGE_FACES, NUM_HANDLES};
 
 /// Label of the button that restores the initial camera.
@@ -440,14 +441,9 @@ fn cage_edges() -> Vec<[usize; 2]> {
     edges
 }
 
-// a - b.
-fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
 #[cfg(test)]
 mod tests {
-    use super::super::camera::cross;
+    use super::super::geometry::cross;
     use super::*;
 
     #[test]
