@@ -30,3 +30,4 @@ mod task_observer;
 mod task_scenes;
 mod task_start_protection;
 mod train;
+mod urdf_si;
