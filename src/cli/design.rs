@@ -9,6 +9,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::inputs::{load_task, parse_morph};
+use super::result_file::{ResultFile, RunSpec, command_line, control_spec, scene_spec};
 use crate::report::{EpisodeLog, write_loss_plot};
 use crate::task::{
     CodesignOptions, CodesignResult, ControlInit, EpisodeObserver, EpisodeRecord, FanOut, Method,
@@ -19,11 +20,19 @@ use crate::task::{
 pub const DEFAULT_SEED: u64 = 1;
 
 /// Arguments of `design`.
-#[derive(Debug, Args)]
+#[derive(Clone, Debug, Args)]
 pub struct DesignArgs {
     /// Scenario: finger-reach, flip-box or rotate-plank.
-    #[arg(long)]
-    pub scenario: String,
+    #[arg(long, required_unless_present = "from")]
+    pub scenario: Option<String>,
+    /// Re-run the run recorded in this result file of `design --out` (its scenario, task, scene,
+    /// method, control start, budget and seed); the scene must be unchanged.
+    #[arg(
+        long,
+        value_name = "RESULT",
+        conflicts_with_all = ["scenario", "task", "method", "model", "init_morph", "max_iter", "seed", "controls", "scene"]
+    )]
+    pub from: Option<PathBuf>,
     /// Task features, comma separated; default: the fixed test task.
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub task: Option<Vec<f64>>,
@@ -135,7 +144,20 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
 /// Runs `design` without printing: the co-design run, its JSON file and (unless
 /// `--no-report`) the per-episode table and loss plot. `task2morph bench` times this.
 pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
-    let task = load_task(&args.scenario, &args.task, &args.scene)?;
+    let resolved;
+    let args = match &args.from {
+        Some(path) => {
+            resolved = from_result(args, path)?;
+            &resolved
+        }
+        None => args,
+    };
+    let scenario = args
+        .scenario
+        .as_deref()
+        .context("--scenario is required (or --from RESULT)")?;
+    let task = load_task(scenario, &args.task, &args.scene)?;
+    let scene = scene_spec(task.scenario, args.scene.as_deref())?;
     let method: Method = args.method.parse()?;
     let mut options = CodesignOptions::new(method);
     options.init_morph = args
@@ -210,7 +232,24 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
     if let Some(r) = recorder {
         r.finish(&task).context("writing the Rerun recording")?;
     }
-    let text = serde_json::to_string_pretty(&result)?;
+    let run = RunSpec {
+        command: command_line(),
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        scene,
+        controls: control_spec(&options.controls),
+        seed: args.seed,
+        max_iter,
+        init_morph: args
+            .init_morph
+            .as_deref()
+            .map(|v| parse_morph("--init-morph", v))
+            .transpose()?,
+        model_file: args.model.clone(),
+    };
+    let text = serde_json::to_string_pretty(&ResultOut {
+        result: &result,
+        run: &run,
+    })?;
     crate::fs::write_atomic(&args.out, text.as_bytes())
         .with_context(|| format!("writing {}", args.out.display()))?;
     let mut written = args.out.display().to_string();
@@ -225,6 +264,53 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
         written = format!("{written}, {} and {}", csv.display(), png.display());
     }
     Ok(DesignOutcome { result, written })
+}
+
+// the result file: the co-design result and, under `run`, how to make it again.
+#[derive(serde::Serialize)]
+struct ResultOut<'a> {
+    #[serde(flatten)]
+    result: &'a CodesignResult,
+    run: &'a RunSpec,
+}
+
+// the arguments of the run recorded in the result file `path`, writing to `args`' outputs.
+fn from_result(args: &DesignArgs, path: &Path) -> anyhow::Result<DesignArgs> {
+    let r = ResultFile::read(path)?;
+    let run = r.run.with_context(|| {
+        format!(
+            "{} records no run settings (written by an older version); re-run it with its flags",
+            path.display()
+        )
+    })?;
+    let scenario = crate::task::Scenario::from_name(&r.scenario)
+        .with_context(|| format!("result file {}", path.display()))?;
+    let now = scene_spec(scenario, run.scene.file.as_deref())?;
+    if now.hash != run.scene.hash {
+        let which = run.scene.file.as_ref().map_or_else(
+            || format!("the embedded {} scene", scenario.name()),
+            |f| format!("the scene file {}", f.display()),
+        );
+        anyhow::bail!(
+            "{which} changed since {} was written (hash {} now, {} then)",
+            path.display(),
+            now.hash,
+            run.scene.hash
+        );
+    }
+    Ok(DesignArgs {
+        scenario: Some(r.scenario),
+        task: Some(r.task),
+        method: r.method,
+        model: run.model_file,
+        init_morph: run.init_morph.map(|p| p.to_vec()),
+        max_iter: Some(run.max_iter),
+        seed: run.seed,
+        controls: Some(run.controls),
+        scene: run.scene.file,
+        from: None,
+        ..args.clone()
+    })
 }
 
 /// The prediction as one line: each component with the ensemble's spread ("P0 = 1.234 ±

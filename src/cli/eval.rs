@@ -29,7 +29,8 @@ pub struct EvalArgs {
     /// The task-to-morphology model of --predict (default: the bundled one).
     #[arg(long, requires = "predict")]
     pub model: Option<PathBuf>,
-    /// Controls a: zeros, uniform:SEED or a JSON file holding an array of numbers.
+    /// Controls a: zeros, uniform:SEED, a JSON file holding an array of numbers, or a result
+    /// file of `design --out` (its best_controls).
     #[arg(long, default_value = "zeros")]
     pub controls: String,
     /// A scene file replacing the embedded one.

@@ -6,7 +6,10 @@ use anyhow::Context as _;
 use clap::Args;
 
 use super::inputs::parse_morph;
+use super::result_file::ResultFile;
 use crate::morph::{ComponentLibrary, DesignBounds, export::export_finger};
+use crate::task::Scenario;
+use crate::train::scenario_bounds;
 
 /// Arguments of `export`.
 #[derive(Debug, Args)]
@@ -15,27 +18,49 @@ pub struct ExportArgs {
     #[arg(
         long,
         value_delimiter = ',',
-        required = true,
+        required_unless_present = "from",
         allow_hyphen_values = true
     )]
     pub morph: Vec<f64>,
+    /// The scenario whose design bounds P must lie in (finger-reach and rotate-plank allow up to
+    /// 4); default: [--lower, --upper].
+    #[arg(long, conflicts_with_all = ["lower", "upper"])]
+    pub scenario: Option<String>,
+    /// A result file of `design --out`: exports its best_morph within its scenario's bounds.
+    #[arg(long, value_name = "RESULT", conflicts_with_all = ["morph", "scenario", "lower", "upper"])]
+    pub from: Option<PathBuf>,
     /// Output directory.
     #[arg(long)]
     pub out: PathBuf,
     /// Component library directory (default: the embedded library).
     #[arg(long)]
     pub assets: Option<PathBuf>,
-    /// Lower bound of every design parameter.
+    /// Lower bound of every design parameter (without --scenario).
     #[arg(long, default_value_t = 0.5)]
     pub lower: f64,
-    /// Upper bound of every design parameter.
+    /// Upper bound of every design parameter (without --scenario).
     #[arg(long, default_value_t = 3.0)]
     pub upper: f64,
 }
 
-/// Exports the design `args.morph` into `args.out`.
+/// Exports the design `args.morph` (or the best design of `args.from`) into `args.out`.
 pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
-    let p = parse_morph("--morph", &args.morph)?;
+    let (p, bounds) = match &args.from {
+        Some(path) => {
+            let r = ResultFile::read(path)?;
+            let s = Scenario::from_name(&r.scenario)
+                .with_context(|| format!("result file {}", path.display()))?;
+            (r.best_morph, scenario_bounds(s)?)
+        }
+        None => {
+            let p = parse_morph("--morph", &args.morph)?;
+            let bounds = match &args.scenario {
+                Some(name) => scenario_bounds(Scenario::from_name(name)?)?,
+                None => DesignBounds::uniform(args.lower, args.upper),
+            };
+            (p, bounds)
+        }
+    };
     let owned;
     let lib = match &args.assets {
         Some(dir) => {
@@ -45,7 +70,6 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
         }
         None => ComponentLibrary::default_library()?,
     };
-    let bounds = DesignBounds::uniform(args.lower, args.upper);
     let urdf = export_finger(&p, lib, &bounds, &args.out)
         .with_context(|| format!("exporting to {}", args.out.display()))?;
     println!("wrote {}", urdf.display());

@@ -10,6 +10,7 @@ pub mod export;
 pub mod gen_assets;
 pub mod inputs;
 pub mod refit;
+pub mod result_file;
 pub mod scenarios;
 #[cfg(feature = "studio")]
 pub mod studio;

@@ -16,7 +16,8 @@ pub enum ControlInit {
     Zeros,
     /// Uniform in [−0.5, 0.5] from a ChaCha8 generator with this seed.
     Uniform(u64),
-    /// A JSON array of numbers (the `controls` of `eval --json`).
+    /// A JSON array of numbers (the `controls` of `eval --json`) or a result file of `design
+    /// --out` (its `best_controls`).
     File(PathBuf),
 }
 
@@ -50,7 +51,7 @@ impl ControlInit {
     }
 }
 
-/// Reads a JSON array of `n` finite numbers in [−1, 1].
+/// Reads a JSON array of `n` finite numbers in [−1, 1] (or a result file's `best_controls`).
 pub fn read_controls(path: &Path, n: usize) -> Result<Vec<f64>, TaskError> {
     let text = std::fs::read_to_string(path).map_err(|source| TaskError::Io {
         path: path.to_path_buf(),
@@ -59,17 +60,30 @@ pub fn read_controls(path: &Path, n: usize) -> Result<Vec<f64>, TaskError> {
     parse_controls(path, &text, n)
 }
 
-/// Parses the text of a controls file (a JSON array of `n` finite numbers in [−1, 1]); `path`
-/// names the file in errors.
+/// Parses the text of a controls file (a JSON array of `n` finite numbers in [−1, 1], or a
+/// result file of `design --out`, whose `best_controls` are used); `path` names the file in
+/// errors.
 pub fn parse_controls(path: &Path, text: &str, n: usize) -> Result<Vec<f64>, TaskError> {
-    let a: Vec<f64> = serde_json::from_str(text).map_err(|e| {
+    // a result file: only its best controls are read.
+    #[derive(serde::Deserialize)]
+    struct ResultControls {
+        best_controls: Vec<f64>,
+    }
+    let fail = |what: &str, e: serde_json::Error| {
         TaskError::Controls(format!(
-            "{} (line {}, column {}): expected a JSON array of numbers: {e}",
+            "{} (line {}, column {}): expected {what}: {e}",
             path.display(),
             e.line(),
             e.column()
         ))
-    })?;
+    };
+    let a = if text.trim_start().starts_with('{') {
+        serde_json::from_str::<ResultControls>(text)
+            .map_err(|e| fail("a result file with best_controls", e))?
+            .best_controls
+    } else {
+        serde_json::from_str::<Vec<f64>>(text).map_err(|e| fail("a JSON array of numbers", e))?
+    };
     check_controls(&a, n).map_err(|e| TaskError::Controls(format!("{}: {e}", path.display())))?;
     Ok(a)
 }

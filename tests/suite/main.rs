@@ -13,6 +13,7 @@ mod net;
 mod readme_design;
 #[cfg(feature = "rerun")]
 mod record_rrd;
+mod reliability;
 mod report;
 mod scene_values;
 mod sim_errors;

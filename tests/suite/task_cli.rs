@@ -95,6 +95,8 @@ fn design_is_reproducible() {
             serde_json::from_str(&std::fs::read_to_string(out).unwrap()).unwrap();
         assert!(v["wall_time_s"].as_f64().unwrap() > 0.0);
         v.as_object_mut().unwrap().remove("wall_time_s");
+        // The recorded command names its own --out.
+        v["run"].as_object_mut().unwrap().remove("command");
         v
     };
     let a = run(&tmp("a.json"));

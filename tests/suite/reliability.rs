@@ -1,0 +1,203 @@
+//! Issue 19 ("nothing lost, nothing silently wrong"): exports within a scenario's bounds, result
+//! files that reproduce themselves.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn bin() -> Command {
+    crate::common::bin()
+}
+
+fn tmp(name: &str) -> PathBuf {
+    crate::common::scratch_file("reliability", name)
+}
+
+// run a command that must succeed.
+fn ok(c: &mut Command) -> Output {
+    let o = c.output().unwrap();
+    assert!(
+        o.status.success(),
+        "{c:?} failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
+// run a command that must fail with a one-line error; returns that line.
+fn fails(c: &mut Command) -> String {
+    let o = c.output().unwrap();
+    assert!(!o.status.success(), "{c:?} succeeded");
+    let err = String::from_utf8_lossy(&o.stderr).trim().to_string();
+    assert_eq!(err.lines().count(), 1, "{c:?}: not one line: {err}");
+    err
+}
+
+fn read_json(path: &std::path::Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+// P as a --morph value.
+fn morph_arg(v: &Value) -> String {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap().to_string())
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
+// ---- item 4: export within a scenario's bounds, or from a result file ----
+
+#[test]
+fn export_takes_a_scenario_or_a_result_file() {
+    let reach = "1.2,0.8,1.1,0.9,0.7,1.3,3.28,0.9,2.0";
+    // Outside the default [0.5, 3]: refused, naming P6.
+    let e = fails(
+        bin()
+            .args(["export", "--morph", reach, "--out"])
+            .arg(tmp("x")),
+    );
+    assert!(e.contains("P6"), "{e}");
+    // Finger Reach allows up to 4.
+    let out = tmp("reach_export");
+    ok(bin()
+        .args([
+            "export",
+            "--scenario",
+            "finger-reach",
+            "--morph",
+            reach,
+            "--out",
+        ])
+        .arg(&out));
+    assert!(out.join("finger.urdf").is_file());
+    // Flip Box does not.
+    let e = fails(
+        bin()
+            .args([
+                "export",
+                "--scenario",
+                "flip-box",
+                "--morph",
+                reach,
+                "--out",
+            ])
+            .arg(tmp("y")),
+    );
+    assert!(e.contains("P6"), "{e}");
+    // A result file: its best_morph within its scenario's bounds, the same URDF.
+    let result = tmp("reach_result.json");
+    let p: Vec<f64> = reach.split(',').map(|x| x.parse().unwrap()).collect();
+    let r = serde_json::json!({
+        "scenario": "finger-reach", "task": [0.0], "method": "diffhand",
+        "best_loss": 1.0, "best_morph": p, "best_controls": [],
+    });
+    std::fs::write(&result, r.to_string()).unwrap();
+    let from = tmp("reach_from");
+    ok(bin()
+        .args(["export", "--from"])
+        .arg(&result)
+        .arg("--out")
+        .arg(&from));
+    assert_eq!(
+        std::fs::read_to_string(from.join("finger.urdf")).unwrap(),
+        std::fs::read_to_string(out.join("finger.urdf")).unwrap()
+    );
+    let e = fails(
+        bin()
+            .args(["export", "--from"])
+            .arg(tmp("missing.json"))
+            .arg("--out")
+            .arg(tmp("z")),
+    );
+    assert!(e.contains("missing.json"), "{e}");
+}
+
+// ---- item 5: self-describing results ----
+
+const FLIP: [&str; 9] = [
+    "--scenario",
+    "flip-box",
+    "--task",
+    "15,0,5,5,5",
+    "--method",
+    "diffhand",
+    "--max-iter",
+    "3",
+    "--quiet",
+];
+
+#[test]
+fn a_result_file_reproduces_itself() {
+    let first = tmp("first.json");
+    ok(bin().arg("design").args(FLIP).arg("--out").arg(&first));
+    let a = read_json(&first);
+    let run = &a["run"];
+    assert!(run["command"].as_str().unwrap().contains("design"), "{run}");
+    assert_eq!(run["version"], env!("CARGO_PKG_VERSION"));
+    assert!(run["scene"]["name"].as_str().is_some(), "{run}");
+    assert!(
+        run["scene"]["hash"]
+            .as_str()
+            .unwrap()
+            .starts_with("fnv1a64:"),
+        "{run}"
+    );
+    assert_eq!(run["controls"], "uniform:1");
+    assert_eq!(run["seed"], 1);
+    assert_eq!(run["max_iter"], 3);
+    assert_eq!(a["scenario"], "flip-box");
+    assert_eq!(a["method"], "diffhand");
+
+    // design --from re-runs it: the same losses.
+    let again = tmp("again.json");
+    ok(bin()
+        .args(["design", "--quiet", "--no-report", "--from"])
+        .arg(&first)
+        .arg("--out")
+        .arg(&again));
+    let b = read_json(&again);
+    for k in [
+        "loss",
+        "best_loss",
+        "episode_losses",
+        "best_morph",
+        "initial_loss",
+    ] {
+        assert_eq!(a[k], b[k], "{k}");
+    }
+    assert_eq!(a["run"]["scene"], b["run"]["scene"]);
+
+    // eval --controls result.json --morph <best_morph> gives best_loss.
+    let o = ok(bin()
+        .args([
+            "eval",
+            "--scenario",
+            "flip-box",
+            "--task",
+            "15,0,5,5,5",
+            "--json",
+        ])
+        .arg("--controls")
+        .arg(&first)
+        .arg("--morph")
+        .arg(morph_arg(&a["best_morph"])));
+    let e: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        e["loss"], a["best_loss"],
+        "eval {} vs best_loss {}",
+        e["loss"], a["best_loss"]
+    );
+
+    // --from with a flag it would override is refused.
+    let e = fails(
+        bin()
+            .args(["design", "--scenario", "flip-box", "--from"])
+            .arg(&first)
+            .arg("--out")
+            .arg(tmp("c.json")),
+    );
+    assert!(e.contains("--from"), "{e}");
+}
