@@ -56,6 +56,15 @@ pub fn check_writable(path: &Path) -> std::io::Result<()> {
     std::fs::remove_file(&tmp)
 }
 
+/// Checks, before a long run, that files can be written into the directory `dir`: creates it
+/// (and its parents), then creates and removes a temporary file in it.
+pub fn check_dir_writable(dir: &Path) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    let tmp = dir.join(format!(".write_check.tmp{}", std::process::id()));
+    std::fs::File::create(&tmp)?;
+    std::fs::remove_file(&tmp)
+}
+
 #[cfg(test)]
 mod tests {
     use super::{check_writable, write_atomic};

@@ -34,7 +34,7 @@ pub struct DesignArgs {
     )]
     pub from: Option<PathBuf>,
     /// Task features, comma separated; default: the fixed test task.
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = super::inputs::number)]
     pub task: Option<Vec<f64>>,
     /// task2morph (co-design from the network's prediction: a protected joint start and a
     /// controls-only start side by side, the lower kept), task2morph-f (controls only, P frozen
@@ -46,7 +46,7 @@ pub struct DesignArgs {
     #[arg(long)]
     pub model: Option<PathBuf>,
     /// Initial (diffhand) or frozen (diffhand-f) morphology, 9 values; default all ones.
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = super::inputs::number)]
     pub init_morph: Option<Vec<f64>>,
     /// Maximum L-BFGS-B iterations (default: 500 for finger-reach, 100 otherwise).
     #[arg(long)]
@@ -165,6 +165,12 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
         .as_deref()
         .map(|v| parse_morph("--init-morph", v))
         .transpose()?;
+    if let Some(p) = &options.init_morph {
+        // Out of bounds is an error, as for `eval --morph`, not silently projected.
+        task.bounds
+            .check(p)
+            .with_context(|| format!("--init-morph for {}", task.scenario))?;
+    }
     let mut model_name = None;
     let mut prediction_spread = None;
     if method.uses_network() {
@@ -198,6 +204,13 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
     // Fail now, not after the run, when the result cannot be written.
     crate::fs::check_writable(&args.out)
         .with_context(|| format!("cannot write --out {}", args.out.display()))?;
+    if !args.no_report {
+        let (csv, png) = report_paths(&args.out);
+        for path in [&csv, &png] {
+            crate::fs::check_writable(path)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+        }
+    }
     let bar = if args.quiet {
         ProgressBar::hidden()
     } else {

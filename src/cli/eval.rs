@@ -16,11 +16,11 @@ pub struct EvalArgs {
     #[arg(long)]
     pub scenario: String,
     /// Task features, comma separated (see `task2morph scenarios`); default: the fixed test task.
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = super::inputs::number)]
     pub task: Option<Vec<f64>>,
     /// The 9 morphology parameters P, comma separated.
     /// (Default: all ones.)
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = super::inputs::number)]
     pub morph: Option<Vec<f64>>,
     /// Evaluate the network's prediction for the task instead of --morph (and print the
     /// ensemble's spread of each component).

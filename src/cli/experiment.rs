@@ -27,7 +27,7 @@ pub struct ExperimentArgs {
 #[derive(Debug, Subcommand)]
 pub enum Which {
     /// Fig. 3: the four methods' (and the schedule control's) loss per episode on test tasks.
-    Curves(RunArgs),
+    Curves(CurvesArgs),
     /// Fig. 5: controls only from the predicted P vs from P = 1 on test tasks.
     Scatter(RunArgs),
     /// Every figure for all three scenarios (the scatter from the curves' runs) and summary.md.
@@ -48,9 +48,9 @@ pub struct MappingArgs {
     #[arg(long)]
     pub feature: String,
     /// The held task features, comma separated; default: the fixed test task.
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = super::inputs::number)]
     pub task: Option<Vec<f64>>,
-    /// Points of the sweep.
+    /// Points of the sweep (at least 2).
     #[arg(long, default_value_t = 60)]
     pub points: usize,
     /// The task-to-morphology model (default: the bundled one).
@@ -67,6 +67,18 @@ pub struct MappingArgs {
     /// Output directory.
     #[arg(long)]
     pub out: PathBuf,
+}
+
+/// Arguments of `curves`: those of `scatter` and `--methods`.
+#[derive(Debug, Args)]
+pub struct CurvesArgs {
+    /// The settings shared with `scatter`.
+    #[command(flatten)]
+    pub run: RunArgs,
+    /// Only these methods, comma separated (default: all five), e.g. a task2morph variant
+    /// against a baseline run once.
+    #[arg(long, value_delimiter = ',')]
+    pub methods: Option<Vec<String>>,
 }
 
 /// Arguments of `curves` and `scatter`.
@@ -109,10 +121,6 @@ pub struct RunArgs {
     /// restarts with P unscaled (default 50; "none": scaled throughout).
     #[arg(long, value_name = "N|none")]
     pub protect_iters: Option<String>,
-    /// Only these methods, comma separated (curves; default: all five), e.g. a task2morph
-    /// variant against a baseline run once.
-    #[arg(long, value_delimiter = ',')]
-    pub methods: Option<Vec<String>>,
     /// Continue a killed run in the same directory (skips the tasks already done).
     #[arg(long)]
     pub resume: bool,
@@ -191,6 +199,8 @@ fn run_one(
 ) -> anyhow::Result<Option<Summary>> {
     let (kind, scenario, tasks, shard) = (spec.kind, spec.scenario, spec.tasks, spec.shard);
     let (net, name) = crate::net::model_for(scenario, model)?;
+    crate::fs::check_dir_writable(dir)
+        .with_context(|| format!("cannot write --out {}", dir.display()))?;
     let mine = (0..tasks)
         .filter(|i| shard.is_none_or(|(k, n)| i % n == k))
         .count();
@@ -209,11 +219,12 @@ fn run_one(
     bar.finish_and_clear();
     let summary = if shard.is_some() {
         results.save(&results_path(dir))?;
+        let (k, n) = shard.unwrap_or((0, 1));
         eprintln!(
-            "{scenario} {} shard {:?}: {} tasks; wrote {}",
+            "{scenario} {} shard {} of {n}: {}; wrote {}",
             kind.name(),
-            shard,
-            results.outcomes.len(),
+            k + 1,
+            super::inputs::count(results.outcomes.len(), "task"),
             results_path(dir).display()
         );
         None
@@ -229,8 +240,12 @@ fn run_one(
 // print an experiment's headline figures and files.
 fn report(s: &Summary, files: &[PathBuf]) {
     let mut line = format!(
-        "{} {} on {} tasks of the test stream of seed {} ({}):",
-        s.scenario, s.kind, s.tasks, s.test_seed, s.seed_role
+        "{} {} on {} of the test stream of seed {} ({}):",
+        s.scenario,
+        s.kind,
+        super::inputs::count(s.tasks, "task"),
+        s.test_seed,
+        s.seed_role
     );
     for (m, f) in &s.methods {
         let _ = write!(
@@ -265,17 +280,17 @@ fn report(s: &Summary, files: &[PathBuf]) {
 /// Runs `experiment`.
 pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
     match &args.which {
-        Which::Curves(a) | Which::Scatter(a) => {
-            let kind = if matches!(args.which, Which::Curves(_)) {
-                ExperimentKind::Curves
-            } else {
-                ExperimentKind::Scatter
+        Which::Curves(CurvesArgs { run: a, .. }) | Which::Scatter(a) => {
+            let (kind, methods) = match &args.which {
+                Which::Curves(c) => (ExperimentKind::Curves, c.methods.as_ref()),
+                _ => (ExperimentKind::Scatter, None),
             };
             let scenario = Scenario::from_name(&a.scenario)?;
             let tasks = a.tasks.unwrap_or(match kind {
                 ExperimentKind::Curves => 20,
                 ExperimentKind::Scatter => 100,
             });
+            anyhow::ensure!(tasks > 0, "--tasks must be at least 1, got 0");
             let mut spec = ExperimentSpec::new(kind, scenario, tasks, a.seed);
             spec.start = crate::train::StartProtection::from_schedule(&a.schedule)?;
             spec.shard = a.shard.as_deref().map(parse_shard).transpose()?;
@@ -286,7 +301,7 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
             if let Some(k) = &a.protect_iters {
                 spec.start.protected_iters = parse_protect_iters(k)?;
             }
-            if let Some(names) = &a.methods {
+            if let Some(names) = methods {
                 spec.methods = Some(
                     names
                         .iter()
@@ -312,9 +327,16 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
                         scenario.feature_names().join(", ")
                     )
                 })?;
+            anyhow::ensure!(
+                a.points >= 2,
+                "--points must be at least 2 (the two ends of the range), got {}",
+                a.points
+            );
             let task = a.task.clone().unwrap_or_else(|| scenario.default_task());
             scenario.check_features(&task)?;
             let (net, _) = crate::net::model_for(scenario, a.model.as_deref())?;
+            crate::fs::check_dir_writable(&a.out)
+                .with_context(|| format!("cannot write --out {}", a.out.display()))?;
             let sweep = crate::experiment::sweep_feature(&net, &task, feature, a.points)?;
             let truth = if a.truth > 0 {
                 eprintln!(
@@ -396,6 +418,8 @@ fn paper(a: &PaperArgs) -> anyhow::Result<()> {
         counts.insert(Scenario::from_name(name.trim())?, n);
     }
     anyhow::ensure!(a.curves_tasks > 0, "--curves-tasks must be at least 1");
+    crate::fs::check_dir_writable(&a.out)
+        .with_context(|| format!("cannot write --out {}", a.out.display()))?;
     for scenario in Scenario::ALL {
         let dir = a.out.join(scenario.name()).join("curves");
         let tasks = counts.get(&scenario).copied().unwrap_or(a.curves_tasks);

@@ -19,7 +19,8 @@ pub struct ExportArgs {
         long,
         value_delimiter = ',',
         required_unless_present = "from",
-        allow_hyphen_values = true
+        allow_hyphen_values = true,
+        value_parser = super::inputs::number
     )]
     pub morph: Vec<f64>,
     /// The scenario whose design bounds P must lie in (finger-reach and rotate-plank allow up to

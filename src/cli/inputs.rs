@@ -6,6 +6,21 @@ use std::path::PathBuf;
 use crate::morph::NUM_PARAMS;
 use crate::task::{Scenario, Task};
 
+/// Parses one number of a comma-separated list (`--task "15, 0, 5, 5, 5"`): spaces around it
+/// are ignored.
+pub fn number(s: &str) -> Result<f64, String> {
+    s.trim().parse::<f64>().map_err(|e| e.to_string())
+}
+
+/// `n` followed by `noun`, plural unless `n` is 1: "1 task", "2 tasks".
+pub fn count(n: usize, noun: &str) -> String {
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
+    }
+}
+
 /// Parses a morphology flag (`--morph`, `--init-morph`: `flag` names it in the error): exactly
 /// [`NUM_PARAMS`] values.
 pub fn parse_morph(flag: &str, v: &[f64]) -> anyhow::Result<[f64; NUM_PARAMS]> {

@@ -28,13 +28,13 @@ pub struct TrainArgs {
     /// Number of training tasks (default: 150 paper, 1000 scale).
     #[arg(long)]
     pub tasks: Option<usize>,
-    /// Ensemble members (scale recipe; default 5).
+    /// Ensemble members (scale recipe; default: 5).
     #[arg(long)]
     pub members: Option<usize>,
-    /// Tasks co-designed at once from the same ensemble (scale recipe; default 50).
+    /// Tasks co-designed at once from the same ensemble (scale recipe; default: 50).
     #[arg(long)]
     pub round: Option<usize>,
-    /// Co-design starts per training task (scale recipe; default 2).
+    /// Co-design starts per training task (scale recipe; default: 2).
     #[arg(long)]
     pub starts: Option<usize>,
     /// Seed of the task stream, control starts, weight init and minibatches.
@@ -52,41 +52,42 @@ pub struct TrainArgs {
     /// Update rule: regress (the paper), envelope (descend the control-optimal loss) or both.
     #[arg(long, default_value = "regress")]
     pub update: String,
-    /// SGD learning rate of the regression steps.
+    /// SGD learning rate of the regression steps (default: 0.05).
     #[arg(long)]
     pub lr: Option<f64>,
-    /// SGD weight decay.
+    /// SGD weight decay (default: 0.0005).
     #[arg(long)]
     pub weight_decay: Option<f64>,
-    /// Warm-up tasks at P0 = 1 before predictions are used.
+    /// Warm-up tasks at P0 = 1 before predictions are used (default: 0).
     #[arg(long)]
     pub warmup: Option<usize>,
-    /// Weight of the current iterate in the regression loss.
+    /// Weight of the current iterate in the regression loss (default: 0.3).
     #[arg(long)]
     pub alpha: Option<f64>,
-    /// Replay minibatch size.
+    /// Replay minibatch size (default: 10).
     #[arg(long)]
     pub batch: Option<usize>,
-    /// Experience buffer capacity.
+    /// Experience buffer capacity (default: 100 paper; scale: every task).
     #[arg(long)]
     pub capacity: Option<usize>,
-    /// Hidden layer sizes, comma separated.
+    /// Hidden layer sizes, comma separated (default: 32,32).
     #[arg(long, value_delimiter = ',')]
     pub hidden: Option<Vec<usize>>,
     /// L-BFGS-B iteration cap per task (default: 100, every scenario).
     #[arg(long)]
     pub max_iter: Option<usize>,
-    /// SGD learning rate of the envelope steps.
+    /// SGD learning rate of the envelope steps (default: 0.05).
     #[arg(long)]
     pub envelope_lr: Option<f64>,
-    /// Controls-only iterations before the joint phase of runs from a prediction.
+    /// Controls-only iterations before the joint phase of runs from a prediction (default: 0).
     #[arg(long)]
     pub control_phase: Option<usize>,
-    /// Morphology scale of the joint phase of runs from a prediction.
+    /// Morphology scale of the joint phase of runs from a prediction (default: 1, unscaled).
     #[arg(long)]
     pub morph_scale: Option<f64>,
     /// Which results enter the buffer: `scenario` (its threshold on the task term), `all`, or
-    /// a threshold number on the scenario's task term.
+    /// a threshold number on the scenario's task term (default: scenario; scale: every result
+    /// under half its first-episode loss).
     #[arg(long, allow_hyphen_values = true)]
     pub admission: Option<String>,
     /// After the last task, this many epochs of minibatch SGD over the experience buffer
@@ -148,6 +149,17 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
         .map(|a| if a.contains(' ') { format!("{a:?}") } else { a })
         .collect::<Vec<_>>()
         .join(" ");
+    // Fail now, not after the training, when the model, its log or a checkpoint cannot be
+    // written.
+    let (csv, png) = crate::train::log_paths(&args.out);
+    for path in [&args.out, &csv, &png] {
+        crate::fs::check_writable(path)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    if let Some(dir) = args.checkpoint.as_ref().or(args.resume.as_ref()) {
+        crate::fs::check_dir_writable(dir)
+            .with_context(|| format!("cannot write checkpoints into {}", dir.display()))?;
+    }
     let (mut trainer, dir) = match &args.resume {
         Some(dir) => (
             load_checkpoint(dir, Some(&options))
@@ -205,8 +217,8 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
     let (csv, png) = write_training_log(&args.out, scenario, &trainer.log)?;
     let admitted = trainer.log.iter().filter(|r| r.admitted).count();
     eprintln!(
-        "{scenario}: trained on {} tasks ({admitted} admitted, mean final loss {:.4}); wrote {}, {} and {}",
-        trainer.log.len(),
+        "{scenario}: trained on {} ({admitted} admitted, mean final loss {:.4}); wrote {}, {} and {}",
+        super::inputs::count(trainer.log.len(), "task"),
         trainer.log.iter().map(|r| r.final_loss).sum::<f64>() / trainer.log.len().max(1) as f64,
         args.out.display(),
         csv.display(),

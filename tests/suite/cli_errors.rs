@@ -106,13 +106,22 @@ fn design_reads_negative_task_and_initial_morphology() {
         &["--task", LEFT_TASK, "--init-morph", "-1,1,1,1,1,1,1,1,1"],
         &out,
     );
+    // -1 is read as a number, not a flag, and refused as out of bounds, as `eval --morph` does
+    // (issue 19: it was projected onto the bound silently).
+    let line = one_error_line(&o);
+    assert!(
+        line.contains("--init-morph") && line.contains("P0 = -1"),
+        "{line}"
+    );
+    let o = design(
+        &["--task", LEFT_TASK, "--init-morph", "0.5,1,1,1,1,1,1,1,1"],
+        &out,
+    );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     assert_eq!(v["task"][0].as_f64(), Some(-19.744));
-    // the initial morphology -1 is projected onto the lower bound.
-    let p0 = v["init_morph"][0].as_f64().unwrap();
-    assert!(p0 > 0.0 && v["init_morph"][1].as_f64() == Some(1.0), "{p0}");
+    assert_eq!(v["init_morph"][0].as_f64(), Some(0.5));
 }
 
 #[test]
@@ -246,7 +255,8 @@ fn experiment_start_protection_and_method_filter_errors_name_the_flag() {
         "--tasks",
         "1",
     ];
+    // scatter takes no --methods (issue 19: its help offered it).
     a.extend_from_slice(&["--methods", "task2morph-f", "--out", dir, "--quiet"]);
     let e = one_error_line(&run(&a));
-    assert!(e.contains("both of its methods"), "{e}");
+    assert!(e.contains("unexpected argument '--methods'"), "{e}");
 }

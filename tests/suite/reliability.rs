@@ -1,5 +1,5 @@
 //! Issue 19 ("nothing lost, nothing silently wrong"): exports within a scenario's bounds, result
-//! files that reproduce themselves.
+//! files that reproduce themselves, outputs checked before the work, edge cases of the flags.
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
@@ -200,4 +200,254 @@ fn a_result_file_reproduces_itself() {
             .arg(tmp("c.json")),
     );
     assert!(e.contains("--from"), "{e}");
+}
+
+// ---- item 6: outputs are checked before the work starts ----
+
+// a path that cannot be written (its parent is a regular file; the tests may run as root).
+fn unwritable(name: &str) -> PathBuf {
+    let file = tmp("a_regular_file");
+    std::fs::write(&file, "not a directory").unwrap();
+    file.join(name)
+}
+
+#[test]
+fn unwritable_outputs_fail_at_once_with_one_line() {
+    let model = unwritable("m.json");
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (
+            [
+                "train",
+                "--scenario",
+                "flip-box",
+                "--tasks",
+                "1",
+                "--quiet",
+                "--out",
+            ]
+            .map(String::from)
+            .to_vec(),
+            "m.json",
+        ),
+        (
+            ["design", "--scenario", "flip-box", "--quiet", "--out"]
+                .map(String::from)
+                .to_vec(),
+            "m.json",
+        ),
+        (
+            [
+                "experiment",
+                "curves",
+                "--scenario",
+                "flip-box",
+                "--tasks",
+                "1",
+                "--quiet",
+                "--out",
+            ]
+            .map(String::from)
+            .to_vec(),
+            "m.json",
+        ),
+        (
+            [
+                "experiment",
+                "mapping",
+                "--scenario",
+                "flip-box",
+                "--feature",
+                "c",
+                "--out",
+            ]
+            .map(String::from)
+            .to_vec(),
+            "m.json",
+        ),
+        (
+            [
+                "experiment",
+                "paper",
+                "--curves-tasks",
+                "1",
+                "--quiet",
+                "--out",
+            ]
+            .map(String::from)
+            .to_vec(),
+            "m.json",
+        ),
+    ];
+    for (args, name) in cases {
+        let start = std::time::Instant::now();
+        let e = fails(bin().args(&args).arg(&model));
+        let secs = start.elapsed().as_secs_f64();
+        assert!(
+            e.contains("cannot write") && e.contains(name),
+            "{args:?}: {e}"
+        );
+        assert!(secs < 30.0, "{args:?}: failed only after {secs:.1} s");
+    }
+    // A checkpoint directory that cannot be written.
+    let e = fails(
+        bin()
+            .args([
+                "train",
+                "--scenario",
+                "flip-box",
+                "--tasks",
+                "1",
+                "--quiet",
+                "--out",
+            ])
+            .arg(tmp("ok_model.json"))
+            .arg("--checkpoint")
+            .arg(unwritable("ck")),
+    );
+    assert!(e.contains("cannot write checkpoints"), "{e}");
+    assert!(!tmp("ok_model.json").exists());
+    // refit checks its --out before it reads the logs.
+    let e = fails(
+        bin()
+            .args(["refit", "--scenario", "flip-box", "--from"])
+            .arg(tmp("no_such.train.csv"))
+            .arg("--out")
+            .arg(&model),
+    );
+    assert!(e.contains("cannot write"), "{e}");
+}
+
+// ---- item 8: edges ----
+
+#[test]
+fn edge_values_are_errors_or_accepted_as_typed() {
+    let e = fails(
+        bin()
+            .args([
+                "experiment",
+                "curves",
+                "--scenario",
+                "flip-box",
+                "--tasks",
+                "0",
+                "--out",
+            ])
+            .arg(tmp("zero_tasks")),
+    );
+    assert!(e.contains("--tasks"), "{e}");
+    assert!(!tmp("zero_tasks").join("summary.json").exists());
+    for points in ["0", "1"] {
+        let e = fails(
+            bin()
+                .args([
+                    "experiment",
+                    "mapping",
+                    "--scenario",
+                    "flip-box",
+                    "--feature",
+                    "c",
+                ])
+                .args(["--points", points, "--out"])
+                .arg(tmp("mapping_points")),
+        );
+        assert!(e.contains("--points"), "{e}");
+    }
+    // --init-morph out of bounds is refused as eval --morph is.
+    let e = fails(
+        bin()
+            .args(["design", "--scenario", "flip-box", "--quiet"])
+            .args(["--init-morph", "5,1,1,1,1,1,1,1,1", "--out"])
+            .arg(tmp("init_morph.json")),
+    );
+    assert!(e.contains("--init-morph") && e.contains("P0"), "{e}");
+    let e = fails(bin().args([
+        "eval",
+        "--scenario",
+        "flip-box",
+        "--morph",
+        "3.5,1,1,1,1,1,1,1,1",
+    ]));
+    assert!(e.contains("P0"), "{e}");
+    // Spaces after the commas.
+    let spaced = ok(bin().args([
+        "eval",
+        "--scenario",
+        "flip-box",
+        "--task",
+        "15, 0, 5, 5, 5",
+        "--json",
+    ]));
+    let plain = ok(bin().args([
+        "eval",
+        "--scenario",
+        "flip-box",
+        "--task",
+        "15,0,5,5,5",
+        "--json",
+    ]));
+    assert_eq!(spaced.stdout, plain.stdout);
+    // Method names in any case, like scenario names; "1 task" and "shard 1 of 2".
+    let o = ok(bin()
+        .args([
+            "experiment",
+            "curves",
+            "--scenario",
+            "Flip-Box",
+            "--tasks",
+            "1",
+        ])
+        .args([
+            "--methods",
+            "DiffHand-F",
+            "--max-iter",
+            "1",
+            "--quiet",
+            "--shard",
+            "0/2",
+            "--out",
+        ])
+        .arg(tmp("shard")));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("shard 1 of 2: 1 task;"), "{err}");
+    assert!(!err.contains("Some("), "{err}");
+}
+
+// ---- item 9: help text ----
+
+fn help(args: &[&str]) -> String {
+    String::from_utf8(ok(bin().args(args).arg("--help")).stdout).unwrap()
+}
+
+#[test]
+fn help_text_lists_what_the_commands_take() {
+    let design = help(&["design"]);
+    for m in task2morph::task::Method::ALL {
+        assert!(
+            design.contains(m.name()),
+            "design --help lacks {}",
+            m.name()
+        );
+    }
+    assert!(design.contains("--from"), "{design}");
+    assert!(help(&["experiment"]).contains("mapping"));
+    assert!(!help(&["experiment", "scatter"]).contains("--methods"));
+    assert!(help(&["experiment", "curves"]).contains("--methods"));
+    assert!(!help(&["eval"]).contains("NUM_PARAMS"));
+    let train = help(&["train"]);
+    let o = task2morph::train::TrainOptions::paper(task2morph::task::Scenario::FlipBox);
+    for (flag, value) in [
+        ("--lr", o.lr.to_string()),
+        ("--weight-decay", o.weight_decay.to_string()),
+        ("--warmup", o.warmup.to_string()),
+        ("--alpha", o.alpha.to_string()),
+        ("--batch", o.batch.to_string()),
+        ("--capacity", o.capacity.to_string()),
+        ("--envelope-lr", o.envelope_lr.to_string()),
+    ] {
+        let line = train
+            .lines()
+            .find(|l| l.trim_start().starts_with(&format!("{flag} ")))
+            .unwrap_or_else(|| panic!("train --help has no {flag}"));
+        assert!(line.contains(&format!("(default: {value}")), "{line}");
+    }
 }
