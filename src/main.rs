@@ -3,7 +3,8 @@ use std::process::ExitCode;
 
 use clap::Parser as _;
 
-// parse and run the command line; a usage error or a failure prints one line and exits with 1.
+// parse and run the command line; a usage error or a failure prints one line and exits with 1,
+// a run stopped by Ctrl-C with 130.
 fn main() -> ExitCode {
     let cli = match task2morph::cli::Cli::try_parse() {
         Ok(cli) => cli,
@@ -19,6 +20,11 @@ fn main() -> ExitCode {
     };
     match task2morph::cli::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
+        // Stopped by Ctrl-C after writing the best so far: one line saying what was written.
+        Err(e) if e.is::<task2morph::cli::interrupt::Interrupted>() => {
+            eprintln!("{e}");
+            ExitCode::from(task2morph::cli::interrupt::EXIT_INTERRUPTED)
+        }
         Err(e) => {
             eprintln!("error: {}", task2morph::cli::error_chain(&e));
             ExitCode::FAILURE

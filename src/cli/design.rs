@@ -12,8 +12,8 @@ use super::inputs::{load_task, parse_morph};
 use super::result_file::{ResultFile, RunSpec, command_line, control_spec, scene_spec};
 use crate::report::{EpisodeLog, write_loss_plot};
 use crate::task::{
-    CodesignOptions, CodesignResult, ControlInit, EpisodeObserver, EpisodeRecord, FanOut, Method,
-    Task, codesign_run,
+    CancelFlag, CodesignOptions, CodesignResult, ControlInit, EpisodeObserver, EpisodeRecord,
+    FanOut, Method, Task, codesign_run,
 };
 
 /// The default `--seed`: the seeded uniform start `uniform:1` (see `--seed`).
@@ -228,7 +228,9 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
     let mut log = (!args.no_report).then(|| EpisodeLog::new(task.scenario));
     #[cfg(feature = "rerun")]
     let mut recorder = open_recorder(args)?.map(crate::record::RunRecorder::new);
-    let mut observers = FanOut::new().with(&mut progress);
+    // Ctrl-C stops the run at the next episode; the best so far is written below.
+    let mut cancel = CancelFlag::from_shared(super::interrupt::install()?);
+    let mut observers = FanOut::new().with(&mut progress).with(&mut cancel);
     if let Some(l) = &mut log {
         observers.push(l);
     }
@@ -275,6 +277,13 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
         );
         write_loss_plot(&png, &title, log)?;
         written = format!("{written}, {} and {}", csv.display(), png.display());
+    }
+    if super::interrupt::requested() {
+        #[cfg(feature = "rerun")]
+        if let Some(rrd) = &args.save {
+            written = format!("{written}, and closed the recording {}", rrd.display());
+        }
+        return Err(super::interrupt::Interrupted { written }.into());
     }
     Ok(DesignOutcome { result, written })
 }

@@ -9,6 +9,7 @@ pub mod experiment;
 pub mod export;
 pub mod gen_assets;
 pub mod inputs;
+pub mod interrupt;
 pub mod refit;
 pub mod result_file;
 pub mod scenarios;

@@ -166,6 +166,11 @@ impl CancelFlag {
         self.0.load(Ordering::Relaxed)
     }
 
+    /// A flag raised when `flag` is set (by a signal handler, for example).
+    pub fn from_shared(flag: Arc<AtomicBool>) -> Self {
+        Self(flag)
+    }
+
     // Break once the flag is raised.
     fn flow(&self) -> ControlFlow<()> {
         if self.is_cancelled() {

@@ -451,3 +451,91 @@ fn help_text_lists_what_the_commands_take() {
         assert!(line.contains(&format!("(default: {value}")), "{line}");
     }
 }
+
+// ---- item 2: Ctrl-C keeps the work ----
+
+// send `sig` (INT, TERM) to process `pid`.
+#[cfg(unix)]
+fn signal(pid: u32, sig: &str) {
+    let s = Command::new("kill")
+        .args([&format!("-{sig}"), &pid.to_string()])
+        .status()
+        .unwrap();
+    assert!(s.success(), "kill -{sig} {pid}");
+}
+
+#[cfg(all(unix, feature = "rerun"))]
+#[test]
+fn ctrl_c_during_design_writes_the_best_so_far_and_a_valid_recording() {
+    use std::io::BufReader;
+    let (out, rrd) = (tmp("sigint.json"), tmp("sigint.rrd"));
+    let (csv, png) = (tmp("sigint.episodes.csv"), tmp("sigint.loss.png"));
+    for f in [&out, &rrd, &csv, &png] {
+        let _ = std::fs::remove_file(f);
+    }
+    let child = bin()
+        .args(["design", "--scenario", "finger-reach", "--quiet", "--out"])
+        .arg(&out)
+        .arg("--save")
+        .arg(&rrd)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_secs(3));
+    signal(child.id(), "INT");
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr).trim().to_string();
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.starts_with("interrupted:"), "{err}");
+    for f in [&out, &csv, &png, &rrd] {
+        assert!(
+            err.contains(&*f.to_string_lossy()),
+            "{err} does not name {}",
+            f.display()
+        );
+    }
+    // Every file opens: the JSON of the best so far, one CSV row per episode, the PNG, and the
+    // recording decodes to its end.
+    let r = read_json(&out);
+    assert_eq!(r["stop_reason"], "Cancelled");
+    let episodes = r["episodes"].as_u64().unwrap() as usize;
+    assert!(episodes >= 1);
+    assert!(r["best_loss"].as_f64().unwrap().is_finite());
+    let rows = std::fs::read_to_string(&csv).unwrap().lines().count();
+    assert_eq!(rows, episodes + 1, "CSV rows (with its header)");
+    let decoder = png::Decoder::new(BufReader::new(std::fs::File::open(&png).unwrap()));
+    assert!(decoder.read_info().unwrap().info().width > 0);
+    let mut messages = 0;
+    for msg in
+        re_log_encoding::DecoderApp::decode_lazy(BufReader::new(std::fs::File::open(&rrd).unwrap()))
+    {
+        let _msg = msg.expect("the recording decodes to its end");
+        messages += 1;
+    }
+    assert!(messages > 0);
+    eprintln!("SIGINT after 3 s: {episodes} episodes, {messages} recording messages; {err}");
+}
+
+#[cfg(unix)]
+#[test]
+fn a_second_ctrl_c_ends_at_once() {
+    let child = bin()
+        .args(["design", "--scenario", "finger-reach", "--quiet", "--out"])
+        .arg(tmp("twice.json"))
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_secs(2));
+    signal(child.id(), "INT");
+    signal(child.id(), "INT");
+    let start = std::time::Instant::now();
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(130),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(start.elapsed().as_secs_f64() < 5.0);
+}
