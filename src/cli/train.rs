@@ -49,6 +49,9 @@ pub struct TrainArgs {
     /// Continue the run checkpointed in DIR (same settings), checkpointing there.
     #[arg(long, value_name = "DIR", conflicts_with = "checkpoint")]
     pub resume: Option<PathBuf>,
+    /// Start a new run even though --checkpoint DIR already holds one (it is overwritten).
+    #[arg(long, requires = "checkpoint")]
+    pub force: bool,
     /// Update rule: regress (the paper), envelope (descend the control-optimal loss) or both.
     #[arg(long, default_value = "regress")]
     pub update: String,
@@ -155,6 +158,16 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
     for path in [&args.out, &csv, &png] {
         crate::fs::check_writable(path)
             .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    if let Some(dir) = &args.checkpoint
+        && !args.force
+        && crate::train::checkpoint_path(dir).exists()
+    {
+        anyhow::bail!(
+            "{} already holds a checkpoint: --resume {} continues it, --force starts over",
+            dir.display(),
+            dir.display()
+        );
     }
     if let Some(dir) = args.checkpoint.as_ref().or(args.resume.as_ref()) {
         crate::fs::check_dir_writable(dir)

@@ -65,6 +65,45 @@ pub fn save_checkpoint(dir: &Path, trainer: &Trainer) -> Result<(), TrainError> 
     crate::fs::write_atomic(&path, text.as_bytes()).map_err(|e| TrainError::io(&path, e))
 }
 
+// the settings that differ, each as "`name` X given, Y in the checkpoint" (nested settings as
+// `start.morph_scale`).
+fn differing_settings(given: &TrainOptions, saved: &TrainOptions) -> String {
+    fn walk(prefix: &str, a: &serde_json::Value, b: &serde_json::Value, out: &mut Vec<String>) {
+        use serde_json::Value;
+        match (a, b) {
+            (Value::Object(x), Value::Object(y)) => {
+                let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
+                keys.sort();
+                keys.dedup();
+                for k in keys {
+                    let name = if prefix.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{prefix}.{k}")
+                    };
+                    let (u, v) = (
+                        x.get(k).unwrap_or(&Value::Null),
+                        y.get(k).unwrap_or(&Value::Null),
+                    );
+                    walk(&name, u, v, out);
+                }
+            }
+            _ if a != b => out.push(format!("`{prefix}` {a} given, {b} in the checkpoint")),
+            _ => {}
+        }
+    }
+    let (Ok(a), Ok(b)) = (serde_json::to_value(given), serde_json::to_value(saved)) else {
+        return "settings differ".into();
+    };
+    let mut out = Vec::new();
+    walk("", &a, &b, &mut out);
+    if out.is_empty() {
+        "settings differ".into()
+    } else {
+        out.join("; ")
+    }
+}
+
 /// Loads `DIR/checkpoint.json`; when `expected` is given, the checkpoint must belong to a run
 /// with exactly these settings.
 pub fn load_checkpoint(dir: &Path, expected: Option<&TrainOptions>) -> Result<Trainer, TrainError> {
@@ -89,7 +128,7 @@ pub fn load_checkpoint(dir: &Path, expected: Option<&TrainOptions>) -> Result<Tr
         return Err(bad(format!(
             "it belongs to another run ({}); resume with the same settings or start a new \
              checkpoint directory",
-            serde_json::to_string(&ck.options).unwrap_or_default()
+            differing_settings(want, &ck.options)
         )));
     }
     ck.options.check()?;

@@ -539,3 +539,37 @@ fn a_second_ctrl_c_ends_at_once() {
     );
     assert!(start.elapsed().as_secs_f64() < 5.0);
 }
+
+// ---- item 7: resume ----
+
+#[test]
+fn a_new_run_keeps_an_existing_checkpoint_and_a_mismatch_names_the_setting() {
+    let dir = crate::common::scratch_dir("reliability_resume");
+    let ck = dir.join("ck");
+    let train = |extra: &[&str]| {
+        let mut c = bin();
+        c.args([
+            "train",
+            "--scenario",
+            "flip-box",
+            "--tasks",
+            "1",
+            "--max-iter",
+            "1",
+        ])
+        .args(["--quiet", "--out"])
+        .arg(dir.join("m.json"))
+        .args(extra);
+        c
+    };
+    let ck_arg = ck.to_str().unwrap();
+    ok(&mut train(&["--checkpoint", ck_arg]));
+    let e = fails(&mut train(&["--checkpoint", ck_arg]));
+    assert!(
+        e.contains("already holds a checkpoint") && e.contains("--force"),
+        "{e}"
+    );
+    let e = fails(&mut train(&["--resume", ck_arg, "--lr", "0.1"]));
+    assert!(e.contains("`lr` 0.1 given, 0.05 in the checkpoint"), "{e}");
+    ok(&mut train(&["--checkpoint", ck_arg, "--force"]));
+}
