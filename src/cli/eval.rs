@@ -16,11 +16,11 @@ pub struct EvalArgs {
     #[arg(long)]
     pub scenario: String,
     /// Task features, comma separated (see `task2morph scenarios`); default: the fixed test task.
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = super::inputs::number)]
     pub task: Option<Vec<f64>>,
     /// The 9 morphology parameters P, comma separated.
     /// (Default: all ones.)
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = super::inputs::number)]
     pub morph: Option<Vec<f64>>,
     /// Evaluate the network's prediction for the task instead of --morph (and print the
     /// ensemble's spread of each component).
@@ -29,7 +29,8 @@ pub struct EvalArgs {
     /// The task-to-morphology model of --predict (default: the bundled one).
     #[arg(long, requires = "predict")]
     pub model: Option<PathBuf>,
-    /// Controls a: zeros, uniform:SEED or a JSON file holding an array of numbers.
+    /// Controls a: zeros, uniform:SEED, a JSON file holding an array of numbers, or a result
+    /// file of `design --out` (its best_controls).
     #[arg(long, default_value = "zeros")]
     pub controls: String,
     /// A scene file replacing the embedded one.

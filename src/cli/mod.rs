@@ -9,7 +9,9 @@ pub mod experiment;
 pub mod export;
 pub mod gen_assets;
 pub mod inputs;
+pub mod interrupt;
 pub mod refit;
+pub mod result_file;
 pub mod scenarios;
 #[cfg(feature = "studio")]
 pub mod studio;

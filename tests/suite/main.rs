@@ -13,6 +13,7 @@ mod net;
 mod readme_design;
 #[cfg(feature = "rerun")]
 mod record_rrd;
+mod reliability;
 mod report;
 mod scene_values;
 mod sim_errors;
@@ -32,3 +33,4 @@ mod task_start_protection;
 #[cfg(feature = "test-scenario")]
 mod test_scenario;
 mod train;
+mod urdf_si;
