@@ -36,11 +36,9 @@
 
 use num_dual::DualSVec64;
 
-use super::params::DesignBounds;
-// the parameters once lived here; the studio still names them by this path.
 use super::cage::{CageDims, NUM_HANDLES};
 use super::components::{JOINT_HINGE, KNUCKLE_HINGE, rest_dims};
-pub use super::params::{NUM_PARAMS, PARAM_NAMES};
+use super::params::{DesignBounds, NUM_PARAMS};
 use super::scalar::{Scalar, c};
 use super::{ComponentLibrary, MorphError};
 

@@ -16,7 +16,7 @@ use super::staging::Staging;
 use super::task_handles::TaskDrag;
 use super::viewport::{Viewport, ViewportOutput};
 use super::worker::{FineTuneRequest, StartFrom, WorkerEvent};
-use crate::morph::design::NUM_PARAMS;
+use crate::morph::NUM_PARAMS;
 use crate::task::Scenario;
 
 mod queries;

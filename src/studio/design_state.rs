@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use super::error::StudioError;
 use super::prediction::{PredictionSource, Predictor};
-use crate::morph::design::NUM_PARAMS;
+use crate::morph::NUM_PARAMS;
 use crate::morph::{ComponentLibrary, DesignBounds, FingerGeometry, finger_geometry};
 use crate::net::MorphNet;
 use crate::sim::Model;

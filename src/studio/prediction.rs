@@ -5,7 +5,7 @@
 use std::collections::HashMap;
 
 use crate::morph::DesignBounds;
-use crate::morph::design::NUM_PARAMS;
+use crate::morph::NUM_PARAMS;
 use crate::net::{MorphNet, bundled_model};
 use crate::task::Scenario;
 

@@ -13,7 +13,7 @@ use super::super::truth::{MappingTruth, TruthEntry, TruthKey};
 use super::super::viewport::{FrameStats, Viewport};
 use super::{RightView, StudioApp};
 use crate::experiment::MappingSweep;
-use crate::morph::design::NUM_PARAMS;
+use crate::morph::NUM_PARAMS;
 use crate::morph::{DesignBounds, FingerGeometry};
 use crate::task::{CodesignResult, Scenario, Task};
 

@@ -3,7 +3,7 @@
 //! slider and a band on its rail), the "Keep manual design" toggle and a "Reset design" button.
 
 use crate::morph::DesignBounds;
-use crate::morph::design::{NUM_PARAMS, PARAM_NAMES};
+use crate::morph::{NUM_PARAMS, PARAM_NAMES};
 
 /// Label of the button that restores the predicted design.
 pub const RESET_DESIGN: &str = "Reset design";

@@ -9,7 +9,7 @@ use egui_plot::{FilledArea, Legend, Line, MarkerShape, Plot, PlotPoints, Points,
 use super::super::truth::TruthEntry;
 use crate::experiment::MappingSweep;
 use crate::morph::DesignBounds;
-use crate::morph::design::PARAM_NAMES;
+use crate::morph::PARAM_NAMES;
 use crate::report::PARAM_COLORS;
 use crate::task::Scenario;
 

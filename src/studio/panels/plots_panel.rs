@@ -4,7 +4,7 @@
 use egui_plot::{Legend, Line, Plot, PlotPoints};
 
 use super::super::run_progress::RunProgress;
-use crate::morph::design::PARAM_NAMES;
+use crate::morph::PARAM_NAMES;
 
 /// Accessible heading of the loss plot.
 pub const LOSS_PLOT: &str = "Loss per episode";
