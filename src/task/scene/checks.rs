@@ -13,8 +13,8 @@ pub(super) fn check_structure(
     at: &Locator<'_>,
     features: &[&str],
 ) -> Result<(), TaskError> {
-    if scene.sub_steps == 0 || scene.horizon == 0 || !scene.horizon.is_multiple_of(scene.sub_steps)
-    {
+    // a zero horizon or zero sub-steps are refused by the value checks, which run first.
+    if !scene.horizon.is_multiple_of(scene.sub_steps) {
         return Err(at.at_field(
             "horizon",
             0,

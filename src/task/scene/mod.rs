@@ -46,12 +46,6 @@ impl Scene {
         Ok(scene)
     }
 
-    /// Loads a scene file from `path`.
-    pub fn load(path: &Path, features: &[&str]) -> Result<Scene, TaskError> {
-        let text = read(path)?;
-        Self::parse(&text, &path.display().to_string(), features)
-    }
-
     /// Loads the scene file `path` for the scenario whose scene is named `name`: a scene written
     /// for another scenario (its `name` differs) is refused, naming both.
     pub fn load_for(path: &Path, name: &str, features: &[&str]) -> Result<Scene, TaskError> {
