@@ -2,7 +2,9 @@
 //! test loss: dL/du and dL/dS along 9 seeded directions), of the three scenarios' episodes
 //! (their losses, dL/da and dL/dP through the morphology), and of the README's Flip Box
 //! `design` command exactly as a user runs it; with `--task2morph` also Task2Morph's training and
-//! experiment commands as the README types them.
+//! experiment commands as the README types them. Per scenario it reports Newton iterations and
+//! exact Jacobians per stage, and with `--instructions` the instructions per co-design episode
+//! (callgrind, [`super::bench_instructions`]).
 //!
 //! Every timed call must succeed: a failing episode or run ends the bench with its error
 //! instead of being timed as a fast call.
@@ -56,6 +58,12 @@ pub struct BenchArgs {
     /// `experiment scatter` on 100 Flip Box tasks; each training is the bundled recipe, `train` then `refit` on its log.
     #[arg(long)]
     pub task2morph: bool,
+    /// Also count instructions per co-design episode of every scenario with valgrind's callgrind
+    /// (`design --method diffhand`, the difference of `--max-iter 25` and `5` over their episode
+    /// difference; needs `valgrind` on PATH; a few minutes). Instruction counts do not depend on
+    /// the machine's load, unlike the times.
+    #[arg(long)]
+    pub instructions: bool,
     /// With `--task2morph`: this many tasks in every timed command instead of the README's (a
     /// smoke run; the bundled-model check is skipped).
     #[arg(long)]
@@ -73,6 +81,10 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     if args.json {
         bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
+    anyhow::ensure!(
+        !args.instructions || super::bench_instructions::valgrind_available(),
+        "--instructions needs valgrind on PATH (e.g. `apt-get install valgrind`)"
+    );
     // Simulator benchmarks (issue: Flip Box rollout, 600-step reach rollout).
     let flip = flip_episode().context("building the Flip Box benchmark")?;
     let reach = reach_episode().context("building the reach benchmark")?;
@@ -114,11 +126,22 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         let forward = t(GradientMode::None, "forward")?;
         let controls = t(GradientMode::Controls, "forward+backward (dL/da)")?;
         let full = t(GradientMode::Full, "forward+backward (dL/da, dL/dP)")?;
+        let newton = task.episode(&a, &p, GradientMode::Full)?.newton;
+        let stages = newton.stages.max(1) as f64;
+        let instructions = if args.instructions {
+            bar.set_message(format!("{s} instructions per episode (callgrind)"));
+            Some(super::bench_instructions::instructions_per_episode(s)?)
+        } else {
+            None
+        };
         rows.push(json!({
             "scenario": s.name(),
             "forward_ms": forward,
             "forward_backward_dl_da_ms": controls,
             "forward_backward_dl_da_dl_dp_ms": full,
+            "newton_iterations_per_stage": newton.newton_iterations as f64 / stages,
+            "newton_jacobians_per_stage": newton.newton_jacobians as f64 / stages,
+            "instructions_per_codesign_episode": instructions,
         }));
     }
     // The bundled mapping's prediction with its ensemble spread (what `design`, `eval --predict`
@@ -175,13 +198,21 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         );
         for r in &rows {
             println!(
-                "  {:14} forward {:8.2}   +backward dL/da {:8.2}   +dL/dP {:8.2}",
+                "  {:14} forward {:8.2}   +backward dL/da {:8.2}   +dL/dP {:8.2}   Newton {:.2} iterations, {:.3} Jacobians per stage{}",
                 r["scenario"].as_str().unwrap_or("?"),
                 r["forward_ms"].as_f64().unwrap_or(f64::NAN),
                 r["forward_backward_dl_da_ms"].as_f64().unwrap_or(f64::NAN),
                 r["forward_backward_dl_da_dl_dp_ms"]
                     .as_f64()
-                    .unwrap_or(f64::NAN)
+                    .unwrap_or(f64::NAN),
+                r["newton_iterations_per_stage"]
+                    .as_f64()
+                    .unwrap_or(f64::NAN),
+                r["newton_jacobians_per_stage"].as_f64().unwrap_or(f64::NAN),
+                match r["instructions_per_codesign_episode"].as_f64() {
+                    Some(i) => format!("; {:.1} M instructions per co-design episode", i / 1e6),
+                    None => String::new(),
+                }
             );
         }
         for p in &predictions {

@@ -3,6 +3,7 @@
 use clap::{Parser, Subcommand};
 
 pub mod bench;
+pub mod bench_instructions;
 pub mod design;
 pub mod eval;
 pub mod experiment;

@@ -13,8 +13,16 @@ pub struct ScenariosArgs {
     pub json: bool,
 }
 
-/// Runs `scenarios`.
+/// Runs `scenarios`: prints [`render`].
 pub fn run(args: &ScenariosArgs) -> anyhow::Result<()> {
+    print!("{}", render(args)?);
+    Ok(())
+}
+
+/// The scenario table as `scenarios` prints it: a text table, or JSON with `--json`.
+pub fn render(args: &ScenariosArgs) -> anyhow::Result<String> {
+    use std::fmt::Write as _;
+    let mut text = String::new();
     let mut all = Vec::new();
     for s in Scenario::ALL {
         let scene = s.scene()?;
@@ -36,7 +44,8 @@ pub fn run(args: &ScenariosArgs) -> anyhow::Result<()> {
             }));
             continue;
         }
-        println!(
+        writeln!(
+            text,
             "{} (assets/scenes/{}; {} steps, sub_steps {}, P in [{}, {}])",
             s.name(),
             s.scene_file(),
@@ -44,22 +53,23 @@ pub fn run(args: &ScenariosArgs) -> anyhow::Result<()> {
             scene.sub_steps,
             scene.morph_bounds.0,
             scene.morph_bounds.1
-        );
+        )?;
         for f in s.features() {
-            println!(
+            writeln!(
+                text,
                 "  {:<4} {:<18} [{}, {}] {}",
                 f.name, f.description, f.range.0, f.range.1, f.unit
-            );
+            )?;
         }
         let terms: Vec<String> = s
             .loss_terms()
             .iter()
             .map(|t| format!("{}·{}", t.weight, t.name))
             .collect();
-        println!("  loss = {}", terms.join(" + "));
+        writeln!(text, "  loss = {}", terms.join(" + "))?;
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&all)?);
+        writeln!(text, "{}", serde_json::to_string_pretty(&all)?)?;
     }
-    Ok(())
+    Ok(text)
 }

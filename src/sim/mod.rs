@@ -35,4 +35,6 @@ pub use error::SimError;
 pub use joint::JointKind;
 pub use model::{ContactParams, Integrator, Model, NewtonOptions, SimOptions};
 pub use params::{SimParamKind, SimParams};
-pub use rollout::{RecordOptions, Rollout, StepState, simulate, simulate_with_params};
+pub use rollout::{
+    RecordOptions, Rollout, RolloutStats, StepState, simulate, simulate_with_params,
+};

@@ -7,7 +7,9 @@ use super::controls::check_controls;
 use super::error::TaskError;
 use crate::morph::{NUM_PARAMS, sim_params_with_jacobian};
 use crate::sim::scalar::Dual;
-use crate::sim::{LossPartials, RecordOptions, Rollout, SimParams, simulate, simulate_with_params};
+use crate::sim::{
+    LossPartials, RecordOptions, Rollout, RolloutStats, SimParams, simulate, simulate_with_params,
+};
 
 /// Which gradients an episode computes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -31,6 +33,8 @@ pub struct Episode {
     pub dl_da: Vec<f64>,
     /// dL/dP (zeros unless [`GradientMode::Full`]).
     pub dl_dp: [f64; NUM_PARAMS],
+    /// The rollout's Newton statistics (iterations and exact Jacobians per stage).
+    pub newton: RolloutStats,
 }
 
 impl Task {
@@ -124,6 +128,7 @@ impl Task {
             terms,
             dl_da: Vec::new(),
             dl_dp: [0.0; NUM_PARAMS],
+            newton: r.stats.clone(),
         };
         if mode == GradientMode::None {
             return Ok(ep);

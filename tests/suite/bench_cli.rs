@@ -39,6 +39,11 @@ fn bench_json_reports_every_figure_and_times_the_task2morph_commands() {
     assert_eq!(episodes.len(), 3);
     for e in episodes {
         positive(&e["forward_backward_dl_da_dl_dp_ms"], "episode");
+        // A BDF2 stage takes at least one Newton iteration; instructions only with --instructions.
+        let its = e["newton_iterations_per_stage"].as_f64().unwrap();
+        assert!((1.0..100.0).contains(&its), "{its}");
+        assert!(e["newton_jacobians_per_stage"].as_f64().unwrap() >= 0.0);
+        assert!(e["instructions_per_codesign_episode"].is_null());
     }
     positive(&v["flip_codesign"]["median_wall_time_s"], "design");
     assert_eq!(v["flip_codesign"]["iterations"].as_u64().unwrap(), 2);

@@ -30,7 +30,5 @@ mod task_gradients;
 mod task_observer;
 mod task_scenes;
 mod task_start_protection;
-#[cfg(feature = "test-scenario")]
-mod test_scenario;
 mod train;
 mod urdf_si;

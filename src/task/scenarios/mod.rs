@@ -43,8 +43,8 @@
 //! and in the table below the line `PushBlock => push_block,` (with its `///` doc line). The
 //! CLI (`--scenario push-block`, `task2morph scenarios`, `design`'s iteration budget), the
 //! recorder (targets), the studio (picker title, targets, goal ghost, drag handles) and the tests
-//! that iterate [`Scenario::ALL`] pick it up. The test-only scenario `probe.rs` (feature
-//! `test-scenario`) is such a file, and `tests/suite/test_scenario.rs` checks the promise.
+//! that iterate [`Scenario::ALL`] pick it up. The test-only scenario `probe.rs` (compiled into
+//! the library's unit tests only) is such a file, and its own tests check the promise.
 
 use std::path::Path;
 
@@ -239,7 +239,7 @@ scenarios! {
     RotatePlank => rotate_plank,
     /// Probe (tests only): the fingertip reaches a point above a post; it proves that a scenario
     /// is one file and one registry line.
-    #[cfg(feature = "test-scenario")]
+    #[cfg(test)]
     Probe => probe,
 }
 

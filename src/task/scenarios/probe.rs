@@ -1,7 +1,8 @@
-//! Probe, a scenario for tests only (feature `test-scenario`): the fingertip reaches a point
-//! above a post. It exists to prove that a scenario is this one file and one registry line: the
-//! CLI lists it and runs `design` on it, and the studio shows it with its target, post and drag
-//! handles (`tests/suite/test_scenario.rs`). Its scene is inline; it ships no trained model.
+//! Probe, a scenario for tests only (compiled into the library's unit tests, `cfg(test)`): the
+//! fingertip reaches a point above a post. It exists to prove that a scenario is this one file and
+//! one registry line: the CLI lists it and runs `design` on it, and the studio shows it with its
+//! target, post and drag handles (the tests at the end of this file). Its scene is inline; it
+//! ships no trained model.
 
 use super::{Admission, Feature, LossEval, LossTerm, ScenarioDef, StudioHandle, effort, feat};
 use super::{norm3, sub3};
@@ -103,5 +104,112 @@ fn task_loss(task: &Task, states: &[StepState], out: &mut LossEval) {
         out.terms[1] += dist;
         let s = w / dist.max(1e-5);
         out.dvar[t][0] = [s * d[0], s * d[1], s * d[2]];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::task::Scenario;
+
+    #[test]
+    fn the_probe_scenario_is_listed_with_its_features() {
+        let args = crate::cli::scenarios::ScenariosArgs { json: false };
+        let s = crate::cli::scenarios::render(&args).unwrap();
+        for name in [
+            "probe",
+            "probe.ron",
+            "probe point x",
+            "probe point z",
+            "f_task",
+        ] {
+            assert!(s.contains(name), "{name} missing from\n{s}");
+        }
+        assert_eq!(Scenario::ALL.last(), Some(&Scenario::Probe));
+    }
+
+    #[test]
+    fn design_runs_on_the_probe_scenario_within_its_iteration_budget() {
+        use clap::Parser as _;
+        let dir = std::env::temp_dir().join(format!("t2m_probe_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let out = dir.join("probe.json");
+        let cli = crate::cli::Cli::try_parse_from([
+            "task2morph",
+            "design",
+            "--scenario",
+            "probe",
+            "--task",
+            "14,2,1",
+            "--quiet",
+            "--no-report",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .unwrap();
+        crate::cli::run(cli).unwrap();
+        let r: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        let iterations = r["iterations"].as_u64().unwrap() as usize;
+        assert!(iterations <= Scenario::Probe.max_iter(), "{iterations}");
+        assert_eq!(crate::task::default_max_iter(Scenario::Probe), 20);
+        assert_eq!(r["morph"].as_array().unwrap().len(), 9);
+        // 200 steps at sub-steps 20: 10 control steps of the finger's 4 motors.
+        assert_eq!(r["controls"].as_array().unwrap().len(), 40);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[cfg(feature = "studio")]
+    #[test]
+    fn the_studio_shows_the_probe_scenario_with_its_handles() {
+        use egui::accesskit::Role;
+        use egui_kittest::Harness;
+        use egui_kittest::kittest::Queryable as _;
+        use crate::studio::StudioApp;
+        use crate::studio::task_handles::{HandleAction, HandleShape};
+
+        let mut h = Harness::builder()
+            .with_size(egui::vec2(1200.0, 800.0))
+            .build_eframe(|_cc| StudioApp::new().expect("the built-in finger library loads"));
+        h.run();
+        let finger = h.state().last_frame_stats().triangles_total - 12;
+        h.get_by_label("Probe").click();
+        h.run();
+        assert_eq!(h.state().scenario(), Scenario::Probe);
+        for f in Scenario::Probe.features() {
+            let _ = h.get_by_role_and_label(Role::Slider, f.description);
+        }
+        let _ = h.get_by_label("no trained model for this scenario: starting from P = 1");
+        let st = h.state().last_frame_stats();
+        assert_eq!(st.dots, 1, "the probe point");
+        assert_eq!(st.triangles_total, finger + 12, "the post");
+        assert_eq!(st.lines, 0, "no goal ghost");
+        // the table's two handles, their features resolved by name: the point and the post move
+        // (px, py).
+        let handles = h.state().task_handles();
+        assert_eq!(handles.len(), 2, "{handles:?}");
+        assert!(matches!(handles[0].shape, HandleShape::Point { .. }));
+        assert!(matches!(handles[1].shape, HandleShape::Box(0)));
+        for handle in handles {
+            assert_eq!(handle.action, HandleAction::Move { x: 0, y: 1 });
+        }
+        assert_eq!(h.state().last_frame_stats().task_handles.len(), 2);
+        // dragging the point moves the task in the horizontal plane.
+        let f0 = h.state().features().to_vec();
+        let p = h.state().last_frame_stats().task_handles[0];
+        let from = egui::pos2(p[0], p[1]);
+        let to = from + egui::vec2(0.0, 40.0);
+        h.hover_at(from);
+        h.run();
+        h.drag_at(from);
+        h.run();
+        for k in 1..=6 {
+            h.hover_at(from + (to - from) * (k as f32 / 6.0));
+            h.run();
+        }
+        h.drop_at(to);
+        h.run();
+        let f1 = h.state().features().to_vec();
+        assert_ne!(&f1[..2], &f0[..2], "the drag moved the point");
+        assert_eq!(f1[2], f0[2], "the point's height is held");
     }
 }

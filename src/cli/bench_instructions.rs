@@ -1,0 +1,114 @@
+//! Instructions per co-design episode, counted from outside with valgrind's callgrind: the
+//! difference of two `design` runs that differ only in `--max-iter`, divided by the difference
+//! of their episode counts, so start-up (parsing the scene, loading the finger library, the
+//! first Jacobian) cancels. Instruction counts do not depend on the machine's load, unlike times.
+
+use std::path::Path;
+use std::process::Command;
+
+use anyhow::Context as _;
+
+use crate::task::Scenario;
+
+/// The two iteration budgets whose difference is counted.
+pub const MAX_ITERS: [usize; 2] = [5, 25];
+
+/// Whether `valgrind` can be run (it is on `PATH` and answers `--version`).
+pub fn valgrind_available() -> bool {
+    Command::new("valgrind")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success())
+}
+
+/// Reads the total instruction count from callgrind's summary line (`==pid== Collected : N`).
+pub fn parse_collected(stderr: &str) -> Option<u64> {
+    stderr.lines().find_map(|line| {
+        let (_, rest) = line.split_once("Collected :")?;
+        rest.trim().parse().ok()
+    })
+}
+
+/// Counts the instructions of one `design` run of this executable under callgrind; returns
+/// `(instructions, episodes)`.
+fn count_design(scenario: Scenario, max_iter: usize, dir: &Path) -> anyhow::Result<(u64, u64)> {
+    let exe = std::env::current_exe().context("locating this executable")?;
+    let out = dir.join(format!("{}_{max_iter}.json", scenario.name()));
+    let o = Command::new("valgrind")
+        .arg("--tool=callgrind")
+        .arg(format!(
+            "--callgrind-out-file={}",
+            dir.join("callgrind.out").display()
+        ))
+        .arg(&exe)
+        .args([
+            "design",
+            "--scenario",
+            scenario.name(),
+            "--method",
+            "diffhand",
+        ])
+        .args([
+            "--max-iter",
+            &max_iter.to_string(),
+            "--quiet",
+            "--no-report",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .context("running valgrind")?;
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    anyhow::ensure!(
+        o.status.success(),
+        "the counted design run failed: {}",
+        stderr.lines().last().unwrap_or("")
+    );
+    let instructions = parse_collected(&stderr)
+        .with_context(|| "callgrind printed no `Collected :` line".to_string())?;
+    let text =
+        std::fs::read_to_string(&out).with_context(|| format!("reading {}", out.display()))?;
+    let r: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("parsing {}", out.display()))?;
+    let episodes = r["episodes"]
+        .as_u64()
+        .with_context(|| format!("{} has no episode count", out.display()))?;
+    Ok((instructions, episodes))
+}
+
+/// Instructions per `diffhand` co-design episode of `scenario` (loss, dL/da and dL/dP), from the
+/// runs at [`MAX_ITERS`]; an error if a run fails or both runs have the same episode count.
+pub fn instructions_per_episode(scenario: Scenario) -> anyhow::Result<f64> {
+    let dir = std::env::temp_dir().join(format!(
+        "task2morph_bench_callgrind_{}_{}",
+        scenario.name(),
+        std::process::id()
+    ));
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let short = count_design(scenario, MAX_ITERS[0], &dir);
+    let long = count_design(scenario, MAX_ITERS[1], &dir);
+    let _ = std::fs::remove_dir_all(&dir);
+    let ((i0, e0), (i1, e1)) = (short?, long?);
+    anyhow::ensure!(
+        e1 > e0,
+        "{scenario}: --max-iter {} and {} ran the same number of episodes ({e0})",
+        MAX_ITERS[0],
+        MAX_ITERS[1]
+    );
+    Ok((i1 as f64 - i0 as f64) / (e1 - e0) as f64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_collected;
+
+    #[test]
+    fn the_collected_line_is_read_and_other_output_is_not() {
+        let stderr = "==750== Callgrind, a call-graph generating cache profiler\n\
+                      ==750== Events    : Ir\n==750== Collected : 1298796764\n\
+                      ==750==\n==750== I   refs:      1,298,796,764\n";
+        assert_eq!(parse_collected(stderr), Some(1_298_796_764));
+        assert_eq!(parse_collected("==1== Events : Ir\n"), None);
+        assert_eq!(parse_collected("==1== Collected : many\n"), None);
+    }
+}
