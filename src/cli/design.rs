@@ -10,6 +10,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use super::inputs::{load_task, parse_morph};
 use super::result_file::{ResultFile, RunSpec, command_line, control_spec, scene_spec};
+use crate::morph::NUM_PARAMS;
 use crate::report::{EpisodeLog, write_loss_plot};
 use crate::task::{
     CancelFlag, CodesignOptions, CodesignResult, ControlInit, EpisodeObserver, EpisodeRecord,
@@ -141,9 +142,26 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Runs `design` without printing: the co-design run, its JSON file and (unless
-/// `--no-report`) the per-episode table and loss plot. `task2morph bench` times this.
-pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
+/// A `design` run set up from its arguments and checked, before it runs: the task, the
+/// co-design options, the network's prediction (task2morph methods) and the run description of
+/// the result file. [`execute`] adds the progress bar, the report files, the Rerun recorder and
+/// Ctrl-C; a language binding adds its own observer ([`Prepared::run`]).
+#[derive(Debug)]
+pub struct Prepared {
+    /// The task.
+    pub task: Task,
+    /// The co-design options (method, P0, controls, budget).
+    pub options: CodesignOptions,
+    /// The model that gave P0 (task2morph methods): its file or bundled name.
+    pub model: Option<String>,
+    /// The prediction P0 ± spread and the ensemble's size (task2morph methods).
+    pub prediction: Option<([f64; NUM_PARAMS], [f64; NUM_PARAMS], usize)>,
+    /// How the run was made (the result file's `run`).
+    pub run: RunSpec,
+}
+
+/// Sets up the run of `args` (resolving `--from`), checking every input; writes nothing.
+pub fn prepare(args: &DesignArgs) -> anyhow::Result<Prepared> {
     let resolved;
     let args = match &args.from {
         Some(path) => {
@@ -171,8 +189,8 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
             .check(p)
             .with_context(|| format!("--init-morph for {}", task.scenario))?;
     }
-    let mut model_name = None;
-    let mut prediction_spread = None;
+    let mut model = None;
+    let mut prediction = None;
     if method.uses_network() {
         if options.init_morph.is_some() {
             anyhow::bail!(
@@ -183,9 +201,8 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
         let (net, name) = crate::net::model_for(task.scenario, args.model.as_deref())?;
         let (p, spread) = net.predict_spread(&task.features)?;
         options.init_morph = Some(p);
-        eprintln!("{}", prediction_line(&p, &spread, net.num_members()));
-        prediction_spread = Some(spread);
-        model_name = Some(name);
+        prediction = Some((p, spread, net.num_members()));
+        model = Some(name);
     } else if args.model.is_some() {
         anyhow::bail!(
             "--model is used by the task2morph methods only, not by {}",
@@ -201,6 +218,58 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
         None if args.seed == 0 => ControlInit::Zeros,
         None => ControlInit::Uniform(args.seed),
     };
+    let run = RunSpec {
+        command: command_line(),
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        scene,
+        controls: control_spec(&options.controls),
+        seed: args.seed,
+        max_iter,
+        init_morph: args
+            .init_morph
+            .as_deref()
+            .map(|v| parse_morph("--init-morph", v))
+            .transpose()?,
+        model_file: args.model.clone(),
+    };
+    Ok(Prepared {
+        task,
+        options,
+        model,
+        prediction,
+        run,
+    })
+}
+
+impl Prepared {
+    /// Runs the co-design ([`codesign_run`]) with `observer` watching; the result names the
+    /// model and the prediction's spread.
+    pub fn run(&self, observer: &mut dyn EpisodeObserver) -> anyhow::Result<CodesignResult> {
+        let mut result = codesign_run(&self.task, &self.options, observer)?;
+        result.model = self.model.clone();
+        result.prediction_spread = self.prediction.map(|(_, s, _)| s);
+        Ok(result)
+    }
+
+    /// The text of the result file (`design --out`) of `result`: its fields and, under `run`,
+    /// how to make it again.
+    pub fn result_json(&self, result: &CodesignResult) -> anyhow::Result<String> {
+        Ok(serde_json::to_string_pretty(&ResultOut {
+            result,
+            run: &self.run,
+        })?)
+    }
+}
+
+/// Runs `design` without printing: the co-design run, its JSON file and (unless
+/// `--no-report`) the per-episode table and loss plot. `task2morph bench` times this.
+pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
+    let prepared = prepare(args)?;
+    if let Some((p, spread, members)) = &prepared.prediction {
+        eprintln!("{}", prediction_line(p, spread, *members));
+    }
+    let task = &prepared.task;
+    let max_iter = prepared.run.max_iter;
     // Fail now, not after the run, when the result cannot be written.
     crate::fs::check_writable(&args.out)
         .with_context(|| format!("cannot write --out {}", args.out.display()))?;
@@ -238,33 +307,14 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
     if let Some(r) = &mut recorder {
         observers.push(r);
     }
-    let mut result = codesign_run(&task, &options, &mut observers)?;
-    result.model = model_name;
-    result.prediction_spread = prediction_spread;
+    let result = prepared.run(&mut observers)?;
     drop(observers);
     progress.bar.finish_and_clear();
     #[cfg(feature = "rerun")]
     if let Some(r) = recorder {
-        r.finish(&task).context("writing the Rerun recording")?;
+        r.finish(task).context("writing the Rerun recording")?;
     }
-    let run = RunSpec {
-        command: command_line(),
-        version: env!("CARGO_PKG_VERSION").to_string(),
-        scene,
-        controls: control_spec(&options.controls),
-        seed: args.seed,
-        max_iter,
-        init_morph: args
-            .init_morph
-            .as_deref()
-            .map(|v| parse_morph("--init-morph", v))
-            .transpose()?,
-        model_file: args.model.clone(),
-    };
-    let text = serde_json::to_string_pretty(&ResultOut {
-        result: &result,
-        run: &run,
-    })?;
+    let text = prepared.result_json(&result)?;
     crate::fs::write_atomic(&args.out, text.as_bytes())
         .with_context(|| format!("writing {}", args.out.display()))?;
     let mut written = args.out.display().to_string();

@@ -277,39 +277,46 @@ fn report(s: &Summary, files: &[PathBuf]) {
     eprintln!("{line}\nwrote {}", names.join(", "));
 }
 
+/// The experiment a `curves` or `scatter` command line asks for, checked (scenario, task count,
+/// shard, schedule, methods); `None` for the other experiments. Runs nothing.
+pub fn spec_of(which: &Which) -> anyhow::Result<Option<ExperimentSpec>> {
+    let (kind, methods, a) = match which {
+        Which::Curves(c) => (ExperimentKind::Curves, c.methods.as_ref(), &c.run),
+        Which::Scatter(a) => (ExperimentKind::Scatter, None, a),
+        _ => return Ok(None),
+    };
+    let scenario = Scenario::from_name(&a.scenario)?;
+    let tasks = a.tasks.unwrap_or(match kind {
+        ExperimentKind::Curves => 20,
+        ExperimentKind::Scatter => 100,
+    });
+    anyhow::ensure!(tasks > 0, "--tasks must be at least 1, got 0");
+    let mut spec = ExperimentSpec::new(kind, scenario, tasks, a.seed);
+    spec.start = crate::train::StartProtection::from_schedule(&a.schedule)?;
+    spec.shard = a.shard.as_deref().map(parse_shard).transpose()?;
+    spec.max_iter = a.max_iter.unwrap_or(spec.max_iter);
+    spec.start.control_phase_iters = a.control_phase.unwrap_or(spec.start.control_phase_iters);
+    spec.start.morph_scale = a.morph_scale.unwrap_or(spec.start.morph_scale);
+    if let Some(k) = &a.protect_iters {
+        spec.start.protected_iters = parse_protect_iters(k)?;
+    }
+    if let Some(names) = methods {
+        spec.methods = Some(
+            names
+                .iter()
+                .map(|n| n.trim().parse::<crate::task::Method>())
+                .collect::<Result<Vec<_>, _>>()
+                .context("--methods")?,
+        );
+    }
+    Ok(Some(spec))
+}
+
 /// Runs `experiment`.
 pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
     match &args.which {
         Which::Curves(CurvesArgs { run: a, .. }) | Which::Scatter(a) => {
-            let (kind, methods) = match &args.which {
-                Which::Curves(c) => (ExperimentKind::Curves, c.methods.as_ref()),
-                _ => (ExperimentKind::Scatter, None),
-            };
-            let scenario = Scenario::from_name(&a.scenario)?;
-            let tasks = a.tasks.unwrap_or(match kind {
-                ExperimentKind::Curves => 20,
-                ExperimentKind::Scatter => 100,
-            });
-            anyhow::ensure!(tasks > 0, "--tasks must be at least 1, got 0");
-            let mut spec = ExperimentSpec::new(kind, scenario, tasks, a.seed);
-            spec.start = crate::train::StartProtection::from_schedule(&a.schedule)?;
-            spec.shard = a.shard.as_deref().map(parse_shard).transpose()?;
-            spec.max_iter = a.max_iter.unwrap_or(spec.max_iter);
-            spec.start.control_phase_iters =
-                a.control_phase.unwrap_or(spec.start.control_phase_iters);
-            spec.start.morph_scale = a.morph_scale.unwrap_or(spec.start.morph_scale);
-            if let Some(k) = &a.protect_iters {
-                spec.start.protected_iters = parse_protect_iters(k)?;
-            }
-            if let Some(names) = methods {
-                spec.methods = Some(
-                    names
-                        .iter()
-                        .map(|n| n.trim().parse::<crate::task::Method>())
-                        .collect::<Result<Vec<_>, _>>()
-                        .context("--methods")?,
-                );
-            }
+            let spec = spec_of(&args.which)?.context("curves and scatter have a spec")?;
             run_one(&spec, &a.out, a.model.as_deref(), a.resume, a.quiet)?;
             Ok(())
         }
