@@ -6,7 +6,14 @@
 //! boundary and raised as that error too.
 //!
 //! The Python package around it (`python/task2morph/__init__.py`) converts numpy arrays and
-//! keyword arguments; this module takes and returns plain lists, strings and JSON text.
+//! keyword arguments; this module takes positional arguments and returns plain lists, strings
+//! and JSON text.
+//!
+//! PyO3 is used without its `macros` feature: its proc-macro crates would turn on syn features
+//! that the headless core's build does not have, and with them every crate built by a proc
+//! macro (serde, clap, thiserror, ...) and the core itself would be compiled a second time for
+//! the extension. The functions are closures ([`PyCFunction::new_closure`]) and the module is
+//! made by hand in `PyInit__core`.
 
 use std::ops::ControlFlow;
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -14,24 +21,44 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
 use clap::Parser as _;
+use pyo3::BoundObject as _;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyCFunction, PyDict, PyList, PyTuple, PyType};
 use serde_json::json;
 
 use task2morph::cli::{Cli, Commands, error_chain, usage_error_line};
 use task2morph::morph::NUM_PARAMS;
 use task2morph::task::{ControlInit, EpisodeObserver, EpisodeRecord, GradientMode, Scenario, Task};
 
-pyo3::create_exception!(
-    task2morph,
-    Task2MorphError,
-    pyo3::exceptions::PyValueError,
-    "A task2morph input or run failed; the message is the command line's one-line error."
-);
+// `task2morph.Task2MorphError`, a ValueError, made when the module is imported.
+static ERROR: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+
+// the exception type (made on first use).
+fn error_type(py: Python<'_>) -> PyResult<&Py<PyType>> {
+    ERROR.get_or_try_init(py, || {
+        PyErr::new_type(
+            py,
+            c"task2morph.Task2MorphError",
+            Some(c"A task2morph input or run failed; the message is the command line's one-line error."),
+            Some(&py.get_type::<pyo3::exceptions::PyValueError>()),
+            None,
+        )
+    })
+}
+
+// a Task2MorphError with `msg`.
+fn error(msg: impl Into<String>) -> PyErr {
+    let msg = msg.into();
+    Python::attach(|py| match error_type(py) {
+        Ok(t) => PyErr::from_type(t.bind(py).clone(), msg),
+        Err(e) => e,
+    })
+}
 
 // the Python error of a library or CLI error: its one-line chain of causes.
 fn to_py(e: &anyhow::Error) -> PyErr {
-    Task2MorphError::new_err(error_chain(e))
+    error(error_chain(e))
 }
 
 // runs `f` with the GIL released; an error or a panic becomes a Task2MorphError.
@@ -39,7 +66,7 @@ fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> anyhow::Result<T> + Sen
     match py.detach(|| catch_unwind(AssertUnwindSafe(f))) {
         Ok(Ok(v)) => Ok(v),
         Ok(Err(e)) => Err(to_py(&e)),
-        Err(panic) => Err(Task2MorphError::new_err(format!(
+        Err(panic) => Err(error(format!(
             "internal error (a panic; please report it): {}",
             panic_message(panic.as_ref())
         ))),
@@ -63,10 +90,10 @@ fn parse(argv: &[String]) -> PyResult<Cli> {
     Cli::try_parse_from(full).map_err(|e| {
         if e.use_stderr() {
             let line = usage_error_line(&e);
-            Task2MorphError::new_err(line.trim_start_matches("error: ").to_string())
+            error(line.trim_start_matches("error: ").to_string())
         } else {
             // --help or --version: the text is the "error".
-            Task2MorphError::new_err(e.render().to_string())
+            error(e.render().to_string())
         }
     })
 }
@@ -74,7 +101,6 @@ fn parse(argv: &[String]) -> PyResult<Cli> {
 /// The scenario table as JSON text: what `task2morph scenarios --json` prints (names, task
 /// features with units and ranges, loss terms, default task, horizon, morphology bounds), and
 /// each scenario's control-vector length `control_dim` at its default task.
-#[pyfunction]
 fn scenarios_json(py: Python<'_>) -> PyResult<String> {
     detached(py, || {
         let mut all = Vec::new();
@@ -113,7 +139,6 @@ fn load_task(
 
 /// Controls: a list of numbers, or a spelling of `eval --controls` (`zeros`, `uniform:SEED`,
 /// a JSON file, a result file of `design --out`).
-#[derive(FromPyObject)]
 enum Controls {
     /// The control vector a.
     Values(Vec<f64>),
@@ -126,8 +151,6 @@ type EpisodeOut = (f64, Vec<(String, f64)>, Vec<f64>, Vec<f64>);
 
 /// One episode (`task2morph eval --json`): `(loss, [(term, value)], dl_dmorph, dl_dcontrols)`
 /// for the scenario's task features, the 9 morphology parameters and the controls.
-#[pyfunction]
-#[pyo3(signature = (scenario, task, morph, controls, scene=None))]
 fn episode(
     py: Python<'_>,
     scenario: String,
@@ -154,8 +177,6 @@ fn episode(
 
 /// The network's prediction for a task (`eval --predict`): `(P, spread, members, model name)`;
 /// `model` is a model file (default: the bundled ensemble).
-#[pyfunction]
-#[pyo3(signature = (scenario, task, model=None))]
 fn predict(
     py: Python<'_>,
     scenario: String,
@@ -223,8 +244,6 @@ impl EpisodeObserver for PyObserver {
 /// file `design --out` would write. `on_episode(dict)` is called after every episode
 /// (`index`, `loss`, `terms`, `morph`, `dl_dmorph`, `controls`); returning `False` stops the run
 /// at that episode, an exception stops it and is raised here.
-#[pyfunction]
-#[pyo3(signature = (argv, on_episode=None))]
 fn design_json(
     py: Python<'_>,
     argv: Vec<String>,
@@ -235,7 +254,7 @@ fn design_json(
     // `--out` is required by the CLI but nothing is written here.
     full.extend(["--out".to_string(), "-".to_string(), "--quiet".to_string()]);
     let Some(Commands::Design(args)) = parse(&full)?.command else {
-        return Err(Task2MorphError::new_err("not a design command line"));
+        return Err(error("not a design command line"));
     };
     let mut observer = PyObserver {
         callback: on_episode,
@@ -271,11 +290,10 @@ fn command_line(sub: &str, argv: &[String]) -> String {
 /// Runs a command line of the CLI (`task2morph ARGV`: `train`, `experiment`, `refit`, `export`,
 /// ...) exactly as the program does, with the GIL released; its messages go to stderr and
 /// stdout as the program's do. `--help` raises with the help text.
-#[pyfunction]
 fn run_cli(py: Python<'_>, argv: Vec<String>) -> PyResult<()> {
     let cli = parse(&argv)?;
     if cli.command.is_none() {
-        return Err(Task2MorphError::new_err(
+        return Err(error(
             "a subcommand is needed (the studio is not part of the Python module)",
         ));
     }
@@ -285,12 +303,11 @@ fn run_cli(py: Python<'_>, argv: Vec<String>) -> PyResult<()> {
 /// Checks an `experiment curves|scatter ARGV` command line without running it (scenario, task
 /// count, shard, schedule, methods, model file, writable `--out`) and returns the experiment as
 /// JSON text: `kind`, `scenario`, `tasks` (with its default resolved), `seed`, `shard`.
-#[pyfunction]
 fn experiment_check(py: Python<'_>, argv: Vec<String>) -> PyResult<String> {
     let mut full = vec!["experiment".to_string()];
     full.extend(argv);
     let Some(Commands::Experiment(args)) = parse(&full)?.command else {
-        return Err(Task2MorphError::new_err("not an experiment command line"));
+        return Err(error("not an experiment command line"));
     };
     detached(py, move || {
         let spec = task2morph::cli::experiment::spec_of(&args.which)?
@@ -317,8 +334,6 @@ fn experiment_check(py: Python<'_>, argv: Vec<String>) -> PyResult<String> {
 /// Writes the finger of morphology `morph` as OBJ meshes plus a URDF into `out`
 /// (`task2morph export`), within the scenario's P bounds or [lower, upper]; returns the URDF's
 /// path.
-#[pyfunction]
-#[pyo3(signature = (morph, out, scenario=None, lower=0.5, upper=3.0))]
 fn export(
     py: Python<'_>,
     morph: Vec<f64>,
@@ -340,17 +355,166 @@ fn export(
     })
 }
 
-/// The extension module `task2morph._core`.
-#[pymodule]
-fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add("Task2MorphError", m.py().get_type::<Task2MorphError>())?;
+// positional argument `i` of a call: `None` when missing or Python's None.
+fn arg<'py, T>(args: &Bound<'py, PyTuple>, i: usize) -> PyResult<Option<T>>
+where
+    T: for<'a> FromPyObject<'a, 'py>,
+{
+    match args.get_item(i) {
+        Ok(v) if !v.is_none() => v.extract::<T>().map(Some).map_err(Into::into),
+        _ => Ok(None),
+    }
+}
+
+// positional argument `i`, required.
+fn req<'py, T>(args: &Bound<'py, PyTuple>, i: usize, name: &str) -> PyResult<T>
+where
+    T: for<'a> FromPyObject<'a, 'py>,
+{
+    arg(args, i)?.ok_or_else(|| {
+        pyo3::exceptions::PyTypeError::new_err(format!("missing argument {i} ({name})"))
+    })
+}
+
+// a Python object of a Rust value.
+fn obj<'py, T: IntoPyObject<'py>>(py: Python<'py>, v: T) -> PyResult<Py<PyAny>>
+where
+    T::Error: Into<PyErr>,
+{
+    v.into_pyobject(py)
+        .map(|b| b.into_any().unbind())
+        .map_err(Into::into)
+}
+
+// the controls argument: a string spelling or a sequence of numbers.
+fn controls_arg(args: &Bound<'_, PyTuple>, i: usize) -> PyResult<Controls> {
+    let v = args.get_item(i)?;
+    if let Ok(s) = v.extract::<String>() {
+        return Ok(Controls::Spec(s));
+    }
+    Ok(Controls::Values(v.extract::<Vec<f64>>()?))
+}
+
+type Call = fn(&Bound<'_, PyTuple>) -> PyResult<Py<PyAny>>;
+
+// (name, doc, the call) of every function of the module; the arguments are positional.
+const FUNCTIONS: &[(&std::ffi::CStr, &std::ffi::CStr, Call)] = &[
+    (
+        c"scenarios_json",
+        c"scenarios_json() -> str: the scenario table as JSON text.",
+        |a| obj(a.py(), scenarios_json(a.py())?),
+    ),
+    (
+        c"episode",
+        c"episode(scenario, task, morph, controls, scene) -> (loss, terms, dl_dmorph, dl_dcontrols)",
+        |a| {
+            let out = episode(
+                a.py(),
+                req(a, 0, "scenario")?,
+                arg(a, 1)?,
+                req(a, 2, "morph")?,
+                controls_arg(a, 3)?,
+                arg(a, 4)?,
+            )?;
+            obj(a.py(), out)
+        },
+    ),
+    (
+        c"predict",
+        c"predict(scenario, task, model) -> (P, spread, members, model name)",
+        |a| {
+            let out = predict(a.py(), req(a, 0, "scenario")?, arg(a, 1)?, arg(a, 2)?)?;
+            obj(a.py(), out)
+        },
+    ),
+    (
+        c"design_json",
+        c"design_json(argv, on_episode) -> str: the result file's text of `design ARGV`.",
+        |a| {
+            let cb: Option<Bound<'_, PyAny>> = arg(a, 1)?;
+            let out = design_json(a.py(), req(a, 0, "argv")?, cb.map(Bound::unbind))?;
+            obj(a.py(), out)
+        },
+    ),
+    (
+        c"run_cli",
+        c"run_cli(argv): runs `task2morph ARGV`.",
+        |a| {
+            run_cli(a.py(), req(a, 0, "argv")?)?;
+            Ok(a.py().None())
+        },
+    ),
+    (
+        c"experiment_check",
+        c"experiment_check(argv) -> str: checks `experiment ARGV` without running it.",
+        |a| obj(a.py(), experiment_check(a.py(), req(a, 0, "argv")?)?),
+    ),
+    (
+        c"export",
+        c"export(morph, out, scenario, lower, upper) -> str: the URDF's path.",
+        |a| {
+            let out = export(
+                a.py(),
+                req(a, 0, "morph")?,
+                req(a, 1, "out")?,
+                arg(a, 2)?,
+                arg(a, 3)?.unwrap_or(0.5),
+                arg(a, 4)?.unwrap_or(3.0),
+            )?;
+            obj(a.py(), out)
+        },
+    ),
+];
+
+// The module's definition (CPython keeps a pointer to it for the life of the process).
+static mut MODULE_DEF: pyo3::ffi::PyModuleDef = pyo3::ffi::PyModuleDef {
+    m_base: pyo3::ffi::PyModuleDef_HEAD_INIT,
+    m_name: c"task2morph._core".as_ptr(),
+    m_doc: c"The task2morph extension module (see the task2morph package).".as_ptr(),
+    m_size: -1,
+    m_methods: std::ptr::null_mut(),
+    m_slots: std::ptr::null_mut(),
+    m_traverse: None,
+    m_clear: None,
+    m_free: None,
+};
+
+// the module object with its functions, exception type and version.
+fn make_module(py: Python<'_>) -> PyResult<Bound<'_, PyModule>> {
+    // SAFETY: the definition is a static that outlives the module; CPython initialises its
+    // base once, here, with the GIL held.
+    let ptr = unsafe { pyo3::ffi::PyModule_Create(&raw mut MODULE_DEF) };
+    // SAFETY: a new reference (or null with an exception set).
+    let m = unsafe { Bound::from_owned_ptr_or_err(py, ptr)? }.cast_into::<PyModule>()?;
+    m.add("Task2MorphError", error_type(py)?.clone_ref(py))?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add_function(wrap_pyfunction!(scenarios_json, m)?)?;
-    m.add_function(wrap_pyfunction!(episode, m)?)?;
-    m.add_function(wrap_pyfunction!(predict, m)?)?;
-    m.add_function(wrap_pyfunction!(design_json, m)?)?;
-    m.add_function(wrap_pyfunction!(run_cli, m)?)?;
-    m.add_function(wrap_pyfunction!(experiment_check, m)?)?;
-    m.add_function(wrap_pyfunction!(export, m)?)?;
-    Ok(())
+    for &(name, doc, call) in FUNCTIONS {
+        let f =
+            PyCFunction::new_closure(py, Some(name), Some(doc), move |args, _kwargs| call(args))?;
+        m.add(name.to_str().unwrap_or("?"), f)?;
+    }
+    Ok(m)
+}
+
+/// The entry point CPython calls on `import task2morph._core` (single-phase initialisation).
+///
+/// # Safety
+///
+/// Called by the interpreter only, with the GIL held.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn PyInit__core() -> *mut pyo3::ffi::PyObject {
+    // SAFETY: CPython holds the GIL while it initialises an extension module.
+    let py = unsafe { Python::assume_attached() };
+    match catch_unwind(AssertUnwindSafe(|| make_module(py))) {
+        Ok(Ok(m)) => m.into_ptr(),
+        Ok(Err(e)) => {
+            e.restore(py);
+            std::ptr::null_mut()
+        }
+        Err(_) => {
+            pyo3::exceptions::PySystemError::new_err("task2morph._core: a panic during import")
+                .restore(py);
+            std::ptr::null_mut()
+        }
+    }
 }
