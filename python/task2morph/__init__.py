@@ -65,8 +65,9 @@ def _number(v: Any) -> str:
 
 
 def _flags(options: Dict[str, Any]) -> List[str]:
-    """Keyword arguments as command-line flags: ``max_iter=20`` is ``--max-iter 20``, ``True``
-    a bare flag, ``None`` and ``False`` nothing, a sequence comma separated."""
+    """Keyword arguments as command-line flags: ``max_iter=20`` is ``--max-iter=20`` (so a
+    negative value is never taken for a flag), ``True`` a bare flag, ``None`` and ``False``
+    nothing, a sequence comma separated."""
     argv: List[str] = []
     for key, v in options.items():
         if v is None or v is False:
@@ -75,11 +76,11 @@ def _flags(options: Dict[str, Any]) -> List[str]:
         if v is True:
             argv.append(flag)
         elif isinstance(v, (list, tuple, np.ndarray)):
-            argv += [flag, ",".join(_number(x) if not isinstance(x, str) else x for x in v)]
+            argv.append(flag + "=" + ",".join(x if isinstance(x, str) else _number(x) for x in v))
         elif isinstance(v, (int, float, np.integer, np.floating)):
-            argv += [flag, _number(v)]
+            argv.append(flag + "=" + _number(v))
         else:
-            argv += [flag, os.fspath(v) if isinstance(v, os.PathLike) else str(v)]
+            argv.append(flag + "=" + (os.fspath(v) if isinstance(v, os.PathLike) else str(v)))
     return argv
 
 
@@ -209,7 +210,7 @@ def train(scenario: str, out: PathLike, *, quiet: bool = True, **options: Any) -
 def refit(scenario: str, from_: Union[PathLike, Sequence[PathLike]], out: PathLike, **options: Any) -> str:
     """Fits an ensemble offline on training logs (``task2morph refit``); returns ``out``."""
     logs = [from_] if isinstance(from_, (str, os.PathLike)) else list(from_)
-    cli(["refit", "--scenario", scenario, "--from", *[os.fspath(p) for p in logs]]
+    cli(["refit", "--scenario", scenario] + [f"--from={os.fspath(p)}" for p in logs]
         + _flags({"out": out, **options}))
     return os.fspath(out)
 
