@@ -317,7 +317,8 @@ fn experiment_check(py: Python<'_>, argv: Vec<String>) -> PyResult<String> {
             task2morph::cli::experiment::Which::Scatter(a) => a,
             _ => anyhow::bail!("only curves and scatter experiments can be checked"),
         };
-        task2morph::net::model_for(spec.scenario, run.model.as_deref())?;
+        let (net, _) = task2morph::net::model_for(spec.scenario, run.model.as_deref())?;
+        task2morph::experiment::check_spec(&spec, &net)?;
         task2morph::fs::check_dir_writable(&run.out)
             .with_context(|| format!("cannot write --out {}", run.out.display()))?;
         Ok(json!({

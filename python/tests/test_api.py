@@ -3,6 +3,7 @@
 and two threads in parallel (the GIL is released)."""
 
 import json
+import os
 import threading
 import time
 
@@ -112,9 +113,31 @@ def test_predict_and_export(tmp_path):
     assert urdf.endswith("finger.urdf") and (tmp_path / "finger" / "meshes").is_dir()
 
 
+def test_long_calls_release_the_gil():
+    """While a design runs on another thread, this thread keeps running Python code: the
+    longest pause between its loop iterations is a small part of the design's time."""
+    done = []
+    th = threading.Thread(
+        target=lambda: done.append(t2m.design(FLIP, TASK, method="diffhand-f", max_iter=6))
+    )
+    t0 = time.perf_counter()
+    th.start()
+    last, gap = t0, 0.0
+    while th.is_alive():
+        now = time.perf_counter()
+        gap, last = max(gap, now - last), now
+        sum(range(100))
+    th.join()
+    duration = time.perf_counter() - t0
+    assert done and gap < 0.25 * duration, (gap, duration)
+
+
 def test_two_threads_run_in_parallel():
-    """Two designs on two threads take less than 0.9x the time of one after the other (the GIL
-    is released). Timing on a shared machine is noisy: the best of three attempts counts."""
+    """Two designs on two threads take less than 0.9x the time of one after the other. Timing
+    on a shared machine is noisy: the best of three attempts counts, and the test is skipped
+    when other work already keeps every core busy (the load average above the core count)."""
+    if os.getloadavg()[0] > (os.cpu_count() or 1) + 0.5:
+        pytest.skip(f"the machine is busy (load {os.getloadavg()[0]:.1f}): no free core to time")
     kw = dict(method="diffhand-f", max_iter=6)
     tasks = [TASK, [10.0, 0.0, 5.0, 5.0, 5.0]]
     ratios = []

@@ -14,6 +14,7 @@ pub use outputs::{
 };
 pub use results::{ExperimentKind, ExperimentResults, MethodRun, TaskOutcome};
 pub use run::{
-    ExperimentSpec, merge, partial_path, results_path, run_experiment, run_task, scatter_of,
+    ExperimentSpec, check_spec, merge, partial_path, results_path, run_experiment, run_task,
+    scatter_of,
 };
 pub use stats::{Interval, bootstrap_mean, wilson};

@@ -162,17 +162,10 @@ pub fn run_task(
     })
 }
 
-/// Runs the experiment (its shard) into `dir`: after every task the outcomes so far go to
-/// `results.partial.json`; with `resume`, tasks already there are not run again. `progress` is
-/// called once per finished task.
-pub fn run_experiment(
-    spec: &ExperimentSpec,
-    net: &MorphNet,
-    model: &str,
-    dir: &Path,
-    resume: bool,
-    progress: &(dyn Fn(usize) + Sync),
-) -> Result<ExperimentResults, TrainError> {
+/// Checks an experiment before it runs: the model is for its scenario, the shard is valid and
+/// the chosen methods belong to the experiment. [`run_experiment`] calls it first; a driver
+/// that schedules shards elsewhere calls it before scheduling any.
+pub fn check_spec(spec: &ExperimentSpec, net: &MorphNet) -> Result<(), TrainError> {
     if net.scenario != spec.scenario {
         return Err(TrainError::Invalid(format!(
             "the model is for {}, the experiment for {}",
@@ -205,6 +198,21 @@ pub fn run_experiment(
             ));
         }
     }
+    Ok(())
+}
+
+/// Runs the experiment (its shard) into `dir`: after every task the outcomes so far go to
+/// `results.partial.json`; with `resume`, tasks already there are not run again. `progress` is
+/// called once per finished task.
+pub fn run_experiment(
+    spec: &ExperimentSpec,
+    net: &MorphNet,
+    model: &str,
+    dir: &Path,
+    resume: bool,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<ExperimentResults, TrainError> {
+    check_spec(spec, net)?;
     let methods = spec.methods.as_ref().map(|_| {
         spec.method_list()
             .iter()
