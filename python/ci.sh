@@ -14,6 +14,8 @@ venv=${T2M_VENV:-target/python-venv}
 python=${PYTHON:-python3}
 "$python" -c 'import sys; assert sys.version_info >= (3, 9), "task2morph needs Python >= 3.9"'
 [ -x "$venv/bin/python" ] || "$python" -m venv "$venv"
+# maturin's build backend runs `maturin` from PATH.
+export VIRTUAL_ENV="$PWD/$venv" PATH="$PWD/$venv/bin:$PATH"
 packages=(maturin==1.16.0 numpy==2.4.6 pytest==9.2.0)
 if [ "${T2M_RAY:-1}" != 0 ]; then
     packages+=(ray==2.61.0)
