@@ -332,6 +332,22 @@ fn experiment_check(py: Python<'_>, argv: Vec<String>) -> PyResult<String> {
     })
 }
 
+/// Checks a `train ARGV` command line without running it (every setting, a writable `--out`)
+/// and returns the settings' scenario and task count as JSON text.
+fn train_check(py: Python<'_>, argv: Vec<String>) -> PyResult<String> {
+    let mut full = vec!["train".to_string()];
+    full.extend(argv);
+    let Some(Commands::Train(args)) = parse(&full)?.command else {
+        return Err(error("not a train command line"));
+    };
+    detached(py, move || {
+        let options = args.options()?;
+        task2morph::fs::check_writable(&args.out)
+            .with_context(|| format!("cannot write {}", args.out.display()))?;
+        Ok(json!({"scenario": options.scenario()?.name(), "tasks": options.tasks}).to_string())
+    })
+}
+
 /// Writes the finger of morphology `morph` as OBJ meshes plus a URDF into `out`
 /// (`task2morph export`), within the scenario's P bounds or [lower, upper]; returns the URDF's
 /// path.
@@ -449,6 +465,11 @@ const FUNCTIONS: &[(&std::ffi::CStr, &std::ffi::CStr, Call)] = &[
         c"experiment_check",
         c"experiment_check(argv) -> str: checks `experiment ARGV` without running it.",
         |a| obj(a.py(), experiment_check(a.py(), req(a, 0, "argv")?)?),
+    ),
+    (
+        c"train_check",
+        c"train_check(argv) -> str: checks `train ARGV` without running it.",
+        |a| obj(a.py(), train_check(a.py(), req(a, 0, "argv")?)?),
     ),
     (
         c"export",

@@ -10,6 +10,12 @@ Every option after the driver's own (``--shards``, ``--address``, ``--max-retrie
 ``--num-cpus``) goes to the experiment unchanged (``--max-iter``, ``--methods``, ``--model``,
 ``--schedule``, ...). The whole command line is checked before any task is scheduled.
 
+A seed sweep trains one model per seed as Ray tasks, then evaluates each on the same test
+tasks and writes a table with the mean over seeds and its 95% interval:
+
+    python -m task2morph.ray train-sweep --scenario flip-box --seeds 1..5 --tasks 150 \
+        --test-tasks 20 --out sweep [--address ADDR] [other train options]
+
 Fault tolerance: a shard whose worker dies is retried (Ray's ``max_retries``) and continues
 from the tasks it had finished (the experiment's ``--resume`` in a per-shard scratch
 directory on the worker's machine); a finished shard is kept in ``OUT/shards/`` and not run
@@ -25,7 +31,7 @@ import os
 import sys
 import tempfile
 from pathlib import Path
-from typing import List, Optional, Sequence
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from . import Task2MorphError, _core
 
@@ -123,6 +129,147 @@ def experiment(
     return json.loads(summary.read_text()) if summary.exists() else None
 
 
+def parse_seeds(text: str) -> List[int]:
+    """``1..5`` (inclusive) or ``1,3,7``: the seeds of a sweep."""
+    try:
+        if ".." in text:
+            a, b = text.split("..", 1)
+            seeds = list(range(int(a), int(b) + 1))
+        else:
+            seeds = [int(x) for x in text.split(",")]
+    except ValueError:
+        raise Task2MorphError(f"--seeds {text!r}: expected A..B or a comma-separated list") from None
+    if not seeds or len(set(seeds)) != len(seeds):
+        raise Task2MorphError(f"--seeds {text!r}: no seeds, or a seed twice")
+    return seeds
+
+
+def train_model(argv: Sequence[str], seed: int) -> Dict[str, bytes]:
+    """Trains one model (``train ARGV --seed SEED``) on this machine; returns its files' bytes
+    (the model and its log, by suffix: ``.json``, ``.train.csv``, ``.train.png``)."""
+    with tempfile.TemporaryDirectory(prefix="task2morph-ray-") as d:
+        out = Path(d) / "model.json"
+        _core.run_cli(["train", *argv, f"--seed={seed}", f"--out={out}", "--quiet"])
+        return {
+            ".json": out.read_bytes(),
+            ".train.csv": out.with_suffix(".train.csv").read_bytes(),
+            ".train.png": out.with_suffix(".train.png").read_bytes(),
+        }
+
+
+# two-sided 95% Student t quantiles by degrees of freedom (1..30); 1.96 beyond.
+_T95 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179,
+        2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064,
+        2.060, 2.056, 2.052, 2.048, 2.045, 2.042]
+
+
+def mean_interval(values: Sequence[float]) -> Tuple[float, float, float]:
+    """The mean of ``values`` and its 95% Student t interval (the mean twice for one value)."""
+    n = len(values)
+    m = sum(values) / n
+    if n < 2:
+        return m, m, m
+    sd = (sum((v - m) ** 2 for v in values) / (n - 1)) ** 0.5
+    h = (_T95[n - 2] if n - 1 <= len(_T95) else 1.96) * sd / n ** 0.5
+    return m, m - h, m + h
+
+
+def train_sweep(
+    scenario: str,
+    seeds: Sequence[int],
+    train_argv: Sequence[str],
+    test_tasks: int,
+    out: Path,
+    test_seed: int = 3,
+    max_iter: Optional[int] = None,
+    address: Optional[str] = None,
+    max_retries: int = 3,
+    num_cpus: Optional[int] = None,
+) -> Dict[str, Any]:
+    """Trains one model per seed (``train --scenario S ARGV --seed K``) as Ray tasks, evaluates
+    every model on the same test tasks (``experiment curves --methods task2morph-f
+    --model``, the test stream of ``test_seed``) and writes ``out/seed-K/`` (the model, its
+    log, its experiment's files) and ``out/sweep.csv``/``out/sweep.md``: each seed's mean and
+    median final loss, then their mean over seeds with a 95% t interval. Returns the table.
+    Every argument is checked before anything is scheduled."""
+    bad = [a for a in train_argv if a.split("=", 1)[0] in ("--seed", "--out", "--resume",
+                                                           "--checkpoint", "--quiet")]
+    if bad:
+        raise Task2MorphError(f"{bad[0]} is set by the sweep (see --help)")
+    it = [] if max_iter is None else [f"--max-iter={max_iter}"]
+    train_argv = [f"--scenario={scenario}", *train_argv, *it]
+    out.mkdir(parents=True, exist_ok=True)
+    for k in seeds:
+        _core.train_check([*train_argv, f"--seed={k}", f"--out={out / f'seed-{k}' / 'model.json'}"])
+    eval_argv = [f"--scenario={scenario}", f"--tasks={test_tasks}", f"--seed={test_seed}",
+                 "--methods=task2morph-f", *it]
+    _core.experiment_check(["curves", *eval_argv, f"--out={out}"])
+
+    import ray
+
+    if not ray.is_initialized():
+        ray.init(address=address, num_cpus=num_cpus if address is None else None)
+    trainer = ray.remote(train_model).options(max_retries=max_retries, retry_exceptions=False)
+    models = {}
+    pending = {}
+    for k in seeds:
+        model = out / f"seed-{k}" / "model.json"
+        if model.exists():  # trained by an earlier run of the driver
+            models[k] = model
+        else:
+            pending[trainer.remote(train_argv, k)] = k
+    while pending:
+        done, _ = ray.wait(list(pending), num_returns=1)
+        k = pending.pop(done[0])
+        files = ray.get(done[0])
+        model = out / f"seed-{k}" / "model.json"
+        for suffix in (".train.csv", ".train.png", ".json"):  # the model last: it marks done
+            path = model.with_suffix(suffix)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_name(path.name + ".tmp")
+            tmp.write_bytes(files[suffix])
+            os.replace(tmp, path)
+        models[k] = model
+        print(f"seed {k}: trained", file=sys.stderr)
+    # Every model on the same test tasks; the model travels as text to the workers.
+    evaluator = ray.remote(_evaluate).options(max_retries=max_retries, retry_exceptions=False)
+    refs = {evaluator.remote(eval_argv, models[k].read_text()): k for k in seeds}
+    rows = []
+    while refs:
+        done, _ = ray.wait(list(refs), num_returns=1)
+        k = refs.pop(done[0])
+        d = out / f"seed-{k}"
+        _write(d / "eval-shard" / "results.json", ray.get(done[0]))
+        _core.run_cli(["experiment", "merge", str(d / "eval-shard"), f"--out={d / 'eval'}"])
+        s = json.loads((d / "eval" / "summary.json").read_text())
+        f = s["methods"]["task2morph-f"]
+        rows.append((k, f["mean_final_loss"], f["median_final_loss"]))
+    rows.sort()
+    mean, lo, hi = mean_interval([r[1] for r in rows])
+    csv = "seed,mean_final_loss,median_final_loss\n" + "".join(f"{k},{m!r},{md!r}\n" for k, m, md in rows)
+    _write(out / "sweep.csv", csv)
+    md = (
+        f"# {scenario}: one model per seed, task2morph-f on {test_tasks} test tasks of seed {test_seed}\n\n"
+        "| seed | mean final loss | median final loss |\n|---|---|---|\n"
+        + "".join(f"| {k} | {m:.4f} | {md_:.4f} |\n" for k, m, md_ in rows)
+        + f"\nmean over {len(rows)} seeds: {mean:.4f} [95% t interval {lo:.4f}, {hi:.4f}]\n"
+    )
+    _write(out / "sweep.md", md)
+    print(md, file=sys.stderr)
+    return {"seeds": [r[0] for r in rows], "mean_final_loss": [r[1] for r in rows],
+            "median_final_loss": [r[2] for r in rows], "mean": mean, "interval": (lo, hi)}
+
+
+def _evaluate(eval_argv: Sequence[str], model_text: str) -> str:
+    """The evaluation experiment of one model (given as its file's text) on this machine;
+    returns its results.json text."""
+    with tempfile.TemporaryDirectory(prefix="task2morph-ray-") as d:
+        model = Path(d) / "model.json"
+        model.write_text(model_text)
+        _core.run_cli(["experiment", "curves", *eval_argv, f"--model={model}", f"--out={d}", "--quiet"])
+        return (Path(d) / "results.json").read_text()
+
+
 def main(args: Optional[Sequence[str]] = None) -> int:
     """``python -m task2morph.ray``: parses the command line and runs it; returns the exit
     code (1 with the CLI's one-line message on an error)."""
@@ -142,11 +289,29 @@ def main(args: Optional[Sequence[str]] = None) -> int:
     e.add_argument("--max-retries", type=int, default=3, help="retries of a shard whose worker died")
     e.add_argument("--num-cpus", type=int, help="CPUs of the local Ray instance")
     e.add_argument("--scratch", type=Path, help="the workers' scratch root (default: their temp dir)")
+    t = sub.add_parser(
+        "train-sweep",
+        help="one model per seed, each evaluated on the same test tasks; other options go to train",
+    )
+    t.add_argument("--scenario", required=True)
+    t.add_argument("--seeds", required=True, help="A..B (inclusive) or a comma-separated list")
+    t.add_argument("--test-tasks", type=int, default=20, help="test tasks of the evaluation")
+    t.add_argument("--test-seed", type=int, default=3, help="seed of the test-task stream")
+    t.add_argument("--max-iter", type=int, help="L-BFGS-B cap of training and evaluation runs")
+    t.add_argument("--out", type=Path, required=True, help="output directory")
+    t.add_argument("--address", help="a running Ray cluster (default: a local one)")
+    t.add_argument("--max-retries", type=int, default=3)
+    t.add_argument("--num-cpus", type=int, help="CPUs of the local Ray instance")
     ns, rest = p.parse_known_args(args)
     try:
-        experiment(
-            ns.kind, rest, ns.shards, ns.out, ns.address, ns.max_retries, ns.num_cpus, ns.scratch
-        )
+        if ns.command == "train-sweep":
+            train_sweep(ns.scenario, parse_seeds(ns.seeds), rest, ns.test_tasks, ns.out,
+                        ns.test_seed, ns.max_iter, ns.address, ns.max_retries, ns.num_cpus)
+        else:
+            experiment(
+                ns.kind, rest, ns.shards, ns.out, ns.address, ns.max_retries, ns.num_cpus,
+                ns.scratch
+            )
     except Task2MorphError as err:
         print(f"error: {err}", file=sys.stderr)
         return 1

@@ -111,3 +111,23 @@ def test_a_killed_worker_is_retried(single, local_ray, tmp_path):
     (d,) = scratch.glob("task2morph-ray/*-0-of-2")
     assert int((d / "worker.pid").read_text()) != killed[0], "the shard was not retried"
     _same_experiment(single, out)
+
+
+def test_train_sweep(local_ray, tmp_path):
+    """Two seeds, two training tasks each, evaluated on the same two test tasks; each seed's
+    model equals the model `train` makes with that seed, and the table has both."""
+    with pytest.raises(t2m.Task2MorphError, match="unknown recipe|nope"):
+        t2m_ray.train_sweep("flip-box", [1, 2], ["--tasks=2", "--recipe=nope"], 2, tmp_path / "bad")
+    with pytest.raises(t2m.Task2MorphError, match="--seeds"):
+        t2m_ray.parse_seeds("1..x")
+    out = tmp_path / "sweep"
+    table = t2m_ray.train_sweep("flip-box", t2m_ray.parse_seeds("1..2"), ["--tasks=2"], 2, out,
+                                max_iter=3)
+    assert table["seeds"] == [1, 2] and table["interval"][0] <= table["mean"] <= table["interval"][1]
+    assert (out / "sweep.md").is_file() and len((out / "sweep.csv").read_text().splitlines()) == 3
+    local = tmp_path / "local.json"
+    t2m.train("flip-box", local, tasks=2, seed=2, max_iter=3)
+    a, b = json.loads(local.read_text()), json.loads((out / "seed-2" / "model.json").read_text())
+    a.pop("provenance", None), b.pop("provenance", None)
+    assert a == b
+    assert (out / "seed-1" / "eval" / "curves.csv").is_file()

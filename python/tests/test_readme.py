@@ -31,7 +31,7 @@ def test_the_readme_lines_are_the_tested_ones():
     assert cmds[0] == "pip install ./python"
     assert "./python\n" in (REPO / "python" / "ci.sh").read_text()  # ci.sh runs it
     assert any(c.startswith("python -c ") for c in cmds)
-    assert any(c.startswith("python -m task2morph.ray ") for c in cmds)
+    assert sum(c.startswith("python -m task2morph.ray ") for c in cmds) == 2
 
 
 def test_readme_design_line_prints_the_cli_loss(tmp_path, run_cli):
@@ -44,11 +44,14 @@ def test_readme_design_line_prints_the_cli_loss(tmp_path, run_cli):
     assert float(out.stdout) == json.loads(r.read_text())["loss"]
 
 
-def test_readme_ray_line(tmp_path):
+def test_readme_ray_lines(tmp_path):
     pytest.importorskip("ray")
-    (line,) = [c for c in _commands() if c.startswith("python -m task2morph.ray ")]
-    argv = shlex.split(line)
-    subprocess.run([sys.executable] + argv[1:], cwd=tmp_path, check=True,
-                   capture_output=True, text=True)
+    lines = [c for c in _commands() if c.startswith("python -m task2morph.ray ")]
+    assert len(lines) == 2
+    for line in lines:
+        argv = shlex.split(line)
+        subprocess.run([sys.executable] + argv[1:], cwd=tmp_path, check=True,
+                       capture_output=True, text=True)
     for name in ("results.json", "scatter.csv", "scatter.png", "summary.json", "summary.md"):
         assert (tmp_path / "ray-scatter" / name).is_file(), name
+    assert (tmp_path / "sweep" / "sweep.md").is_file()
