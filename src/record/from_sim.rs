@@ -79,9 +79,14 @@ pub fn rollout_record_from_sim<const K: usize>(
             });
         } else {
             link_index.push(i);
+            // A convex object is drawn by its hull's triangles (body frame).
+            let mesh = link.convex.as_ref().and_then(|h| {
+                crate::morph::TriMesh::new(&link.name, h.triangle_points(), h.triangles().to_vec())
+                    .ok()
+            });
             links.push(LinkVisual {
                 name: link.name.clone(),
-                mesh: None,
+                mesh,
                 box_size: link.cuboid,
                 points: model.params.contact_points[i]
                     .iter()

@@ -1,11 +1,15 @@
 //! Building models in code.
 
+use std::sync::Arc;
+
 use nalgebra::Vector3;
 
+use super::convex::ConvexHull;
 use super::error::{SimError, check_finite};
 use super::joint::JointKind;
 use super::model::{
-    ContactParams, CuboidContact, Ground, GroundContact, Link, Model, Motor, SimOptions, Variable,
+    ContactParams, ConvexContact, CuboidContact, Ground, GroundContact, Link, Model, Motor,
+    SimOptions, Variable,
 };
 use super::params::SimParams;
 
@@ -139,6 +143,8 @@ pub struct ModelBuilder {
     ground: Option<([f64; 3], [f64; 3])>,
     ground_contacts: Vec<(usize, ContactParams)>,
     cuboid_contacts: Vec<(usize, usize, ContactParams)>,
+    convex_shapes: Vec<(usize, Arc<ConvexHull>)>,
+    convex_contacts: Vec<(usize, usize, ContactParams)>,
     variables: Vec<(String, usize, [f64; 3])>,
     options: SimOptions,
 }
@@ -187,6 +193,23 @@ impl ModelBuilder {
         params: ContactParams,
     ) -> &mut Self {
         self.cuboid_contacts.push((point_link, box_link, params));
+        self
+    }
+
+    /// Gives `link`'s body a convex hull shape (body coordinates).
+    pub fn set_convex(&mut self, link: usize, hull: Arc<ConvexHull>) -> &mut Self {
+        self.convex_shapes.push((link, hull));
+        self
+    }
+
+    /// Adds contact of `point_link`'s points with `hull_link`'s convex hull.
+    pub fn add_convex_contact(
+        &mut self,
+        point_link: usize,
+        hull_link: usize,
+        params: ContactParams,
+    ) -> &mut Self {
+        self.convex_contacts.push((point_link, hull_link, params));
         self
     }
 
@@ -246,6 +269,7 @@ impl ModelBuilder {
                 rest: vec![0.0; nd],
                 dof_offset: ndof,
                 cuboid: s.body.cuboid,
+                convex: None,
             });
             ndof += nd;
         }
@@ -349,6 +373,31 @@ impl ModelBuilder {
                 params: p,
             });
         }
+        for (l, hull) in &self.convex_shapes {
+            check_link("a convex shape", *l)?;
+            hull.check()?;
+            links[*l].convex = Some(hull.clone());
+        }
+        let mut convex_contacts = Vec::new();
+        for &(a, b, p) in &self.convex_contacts {
+            check_link("a convex contact", a)?;
+            check_link("a convex contact", b)?;
+            if links[b].convex.is_none() {
+                return bad(format!(
+                    "convex contact {a} -> {b}: link {b} ({}) has no convex shape",
+                    links[b].name
+                ));
+            }
+            if a == b {
+                return bad(format!("convex contact of link {a} with itself"));
+            }
+            check_contact(&p, &format!("convex contact {a} -> {b}"))?;
+            convex_contacts.push(ConvexContact {
+                point_link: a,
+                hull_link: b,
+                params: p,
+            });
+        }
         let mut variables = Vec::new();
         for (name, l, _) in &self.variables {
             check_link(&format!("variable {name}"), *l)?;
@@ -373,6 +422,7 @@ impl ModelBuilder {
             ground,
             ground_contacts,
             cuboid_contacts,
+            convex_contacts,
             variables,
             options: *o,
             ndof,

@@ -54,7 +54,7 @@ fn friction<T: Real>(a: &Vector3<T>, lam: T, kt: T, mu: f64) -> Vector3<T> {
 }
 
 /// Computes the contact force on the point body: normal `λ n` plus friction; `None` if `λ ≤ 0`.
-fn contact_force<P: Real, T: Real + Mixed<P>>(
+pub(super) fn contact_force<P: Real, T: Real + Mixed<P>>(
     pen: P,
     n: &Vector3<P>,
     rel_vel: &Vector3<T>,
@@ -246,4 +246,5 @@ pub fn apply_contacts<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>
             }
         }
     }
+    super::convex_contact::apply_convex_contacts(model, prep, ws, report);
 }

@@ -11,6 +11,8 @@ pub mod adjoint;
 pub mod benchmarks;
 pub mod builder;
 pub mod contact;
+pub mod convex;
+pub mod convex_contact;
 pub mod crba;
 pub mod data;
 pub mod dual;

@@ -1,9 +1,12 @@
 //! The read-only model: a joint tree with one body per joint, forces, actuators, contacts,
 //! variables and options. Built once (see [`super::builder::ModelBuilder`]), shared by rollouts.
 
+use std::sync::Arc;
+
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
+use super::convex::ConvexHull;
 use super::error::{SimError, check_finite};
 use super::joint::JointKind;
 use super::params::SimParams;
@@ -27,6 +30,8 @@ pub struct Link {
     pub dof_offset: usize,
     /// Optional cuboid shape of the body: full side lengths, centred on the body frame.
     pub cuboid: Option<[f64; 3]>,
+    /// Optional convex hull shape of the body, in body coordinates.
+    pub convex: Option<Arc<ConvexHull>>,
 }
 
 impl Link {
@@ -89,6 +94,17 @@ pub struct CuboidContact {
     pub point_link: usize,
     /// The link whose cuboid shape is the obstacle.
     pub box_link: usize,
+    /// Parameters; `kn`, `kt` are multiplied by the point link's contact scale.
+    pub params: ContactParams,
+}
+
+/// Contact of a link's point set with another link's convex hull.
+#[derive(Clone, Debug)]
+pub struct ConvexContact {
+    /// The link carrying the points.
+    pub point_link: usize,
+    /// The link whose convex hull is the obstacle.
+    pub hull_link: usize,
     /// Parameters; `kn`, `kt` are multiplied by the point link's contact scale.
     pub params: ContactParams,
 }
@@ -182,6 +198,8 @@ pub struct Model {
     pub ground_contacts: Vec<GroundContact>,
     /// Point-vs-cuboid contacts.
     pub cuboid_contacts: Vec<CuboidContact>,
+    /// Point-vs-convex-hull contacts.
+    pub convex_contacts: Vec<ConvexContact>,
     /// Variables.
     pub variables: Vec<Variable>,
     /// Options.
@@ -260,6 +278,9 @@ impl Model {
             c.params.onset = onset;
         }
         for c in &mut self.cuboid_contacts {
+            c.params.onset = onset;
+        }
+        for c in &mut self.convex_contacts {
             c.params.onset = onset;
         }
     }

@@ -55,6 +55,14 @@ pub enum TaskError {
         /// What is wrong.
         reason: String,
     },
+    /// A user's object mesh is refused (open, flipped, not convex, no faces).
+    #[error("object mesh {path}: {reason}")]
+    Object {
+        /// The OBJ file.
+        path: PathBuf,
+        /// What is wrong (with the line where there is one).
+        reason: String,
+    },
     /// A control vector is malformed (length, non-finite entry).
     #[error("invalid controls: {0}")]
     Controls(String),

@@ -17,6 +17,7 @@ pub mod episode;
 pub mod error;
 pub mod instance;
 pub mod multistart;
+pub mod object;
 pub mod observer;
 pub mod scenarios;
 pub mod scene;

@@ -1,13 +1,19 @@
 //! The simulation model of a scene with its task features: the finger's 13 bodies at P = 1
 //! with the scene's root joint and motors, the objects, contacts and variables.
 
+use std::sync::Arc;
+
+use nalgebra::Vector3;
+
 use super::error::TaskError;
+use super::object::shape_points;
 use super::scenarios::Scenario;
 use super::scene::{
     ContactSpec, EndEffector, IntegratorSpec, JointSpec, PointSide, Scene, Surface, eval3,
 };
 use crate::morph::design::{BODIES, FingerJoint, NUM_BODIES};
 use crate::morph::{ComponentLibrary, DesignBounds, NUM_PARAMS, finger_sim_params};
+use crate::sim::convex::{ConvexHull, rotation_vector};
 use crate::sim::{
     BodySpec, ContactParams, Integrator, JointKind, LinkSpec, Model, ModelBuilder, NewtonOptions,
     SimOptions,
@@ -125,6 +131,7 @@ pub(super) fn build_model(
         parent = Some(idx);
     }
     let mut objects: Vec<(String, usize)> = Vec::new();
+    let mut hulls: Vec<usize> = Vec::new();
     let find = |objects: &[(String, usize)], n: &str| -> Result<usize, TaskError> {
         objects
             .iter()
@@ -144,8 +151,15 @@ pub(super) fn build_model(
                 o.name
             )));
         }
-        let body =
-            BodySpec::cuboid(size, o.cuboid.density).at(eval3(&o.cuboid.at, &names, features)?);
+        let at = eval3(&o.cuboid.at, &names, features)?;
+        let (body, hull) = match shape_points(&o.cuboid.shape, size, at, &o.name)? {
+            None => (BodySpec::cuboid(size, o.cuboid.density).at(at), None),
+            Some(points) => {
+                let (body, hull) = convex_body(&points, size, o.cuboid.density)
+                    .map_err(|e| TaskError::Invalid(format!("object {:?}: {e}", o.name)))?;
+                (body, Some(hull))
+            }
+        };
         let t = eval3(&o.translation, &names, features)?;
         let joint = joint_kind(&o.joint);
         let has_dof = joint.ndof() > 0;
@@ -154,6 +168,10 @@ pub(super) fn build_model(
             link = link.damping(o.damping);
         }
         let idx = b.add_link(link);
+        if let Some(hull) = hull {
+            b.set_convex(idx, Arc::new(hull));
+            hulls.push(idx);
+        }
         objects.push((o.name.clone(), idx));
     }
     for c in &scene.contacts {
@@ -169,7 +187,11 @@ pub(super) fn build_model(
                 }
                 Surface::Object(n) => {
                     let o = find(&objects, n)?;
-                    b.add_cuboid_contact(l, o, params);
+                    if hulls.contains(&o) {
+                        b.add_convex_contact(l, o, params);
+                    } else {
+                        b.add_cuboid_contact(l, o, params);
+                    }
                 }
             }
         }
@@ -184,4 +206,35 @@ pub(super) fn build_model(
         b.add_variable(&v.name, o, eval3(&v.point, &names, features)?);
     }
     Ok(b.build()?)
+}
+
+// the body of a solid convex hull of `points` (joint-frame coordinates) and `density`: its frame
+// at the centre of mass along the principal axes, the hull's vertices as its contact points, and
+// the hull in body coordinates, smoothed like the cuboid path (τ = 0.1 × the smallest half side
+// of its box, docs/simulator.md §3).
+fn convex_body(
+    points: &[[f64; 3]],
+    size: [f64; 3],
+    density: f64,
+) -> Result<(BodySpec, ConvexHull), crate::sim::SimError> {
+    let hull = ConvexHull::from_points(points)?;
+    let (mass, com, rot, inertia) = hull.principal_frame(density);
+    let tau = 0.1 * 0.5 * size.iter().copied().fold(f64::INFINITY, f64::min);
+    let body_hull = hull
+        .transformed(&com, &rot.transpose())?
+        .with_smoothing(tau);
+    let body = BodySpec {
+        mass,
+        inertia,
+        translation: com.into(),
+        rotation: rotation_vector(&rot),
+        contact_points: body_hull
+            .vertices()
+            .iter()
+            .map(|v: &Vector3<f64>| (*v).into())
+            .collect(),
+        contact_scale: 1.0,
+        cuboid: None,
+    };
+    Ok((body, body_hull))
 }

@@ -8,6 +8,7 @@ mod bad_input;
 mod bench_cli;
 mod bundled_models;
 mod cli_errors;
+mod convex_contact;
 mod experiment;
 mod net;
 mod readme_design;

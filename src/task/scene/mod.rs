@@ -68,6 +68,27 @@ impl Scene {
         }
         Ok(scene)
     }
+
+    /// This scene with the shape of its first movable object (an object whose joint has dofs:
+    /// Flip Box's box) replaced by the convex OBJ mesh `path`, fitted into that object's box on
+    /// the same joint (`--object`). The mesh is read and checked now, so a bad file is refused
+    /// before any simulation, naming it.
+    pub fn with_object_mesh(mut self, path: &Path) -> Result<Scene, TaskError> {
+        super::object::ObjectMesh::load(path)?;
+        let Some(o) = self
+            .objects
+            .iter_mut()
+            .find(|o| !matches!(o.joint, JointSpec::Fixed))
+        else {
+            return Err(TaskError::Invalid(format!(
+                "--object {}: scene {:?} has no movable object to replace",
+                path.display(),
+                self.name
+            )));
+        };
+        o.cuboid.shape = ShapeSpec::Obj(path.to_owned());
+        Ok(self)
+    }
 }
 
 // the text of a scene file.

@@ -5,6 +5,7 @@
 use serde::Deserialize;
 
 use super::expr::Expr3;
+pub use crate::task::object::ShapeSpec;
 
 /// Integrator of a scene.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
@@ -74,7 +75,7 @@ pub struct FingerScene {
     pub contact_points: bool,
 }
 
-/// A cuboid body.
+/// An object's body: its box and what fills it.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct CuboidSpec {
@@ -84,6 +85,9 @@ pub struct CuboidSpec {
     pub density: f64,
     /// Centre in the joint frame.
     pub at: Expr3,
+    /// The shape fitted into the box (default: the box itself).
+    #[serde(default)]
+    pub shape: ShapeSpec,
 }
 
 /// An object link.
