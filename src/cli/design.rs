@@ -30,7 +30,7 @@ pub struct DesignArgs {
     #[arg(
         long,
         value_name = "RESULT",
-        conflicts_with_all = ["scenario", "task", "method", "model", "init_morph", "max_iter", "seed", "controls", "scene"]
+        conflicts_with_all = ["scenario", "task", "method", "model", "init_morph", "max_iter", "seed", "controls", "scene", "object"]
     )]
     pub from: Option<PathBuf>,
     /// Task features, comma separated; default: the fixed test task.
@@ -62,6 +62,11 @@ pub struct DesignArgs {
     /// A scene file replacing the embedded one.
     #[arg(long)]
     pub scene: Option<PathBuf>,
+    /// A convex OBJ mesh replacing the scene's movable object (Flip Box's box) on the same
+    /// joint, fitted into the object's box (the task's size features); it must be closed,
+    /// outward oriented and convex.
+    #[arg(long, value_name = "FILE.obj")]
+    pub object: Option<PathBuf>,
     /// Output JSON file (written atomically).
     #[arg(long)]
     pub out: PathBuf,
@@ -156,7 +161,7 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
         .scenario
         .as_deref()
         .context("--scenario is required (or --from RESULT)")?;
-    let task = load_task(scenario, &args.task, &args.scene)?;
+    let task = load_task(scenario, &args.task, &args.scene, &args.object)?;
     let scene = scene_spec(task.scenario, args.scene.as_deref())?;
     let method: Method = args.method.parse()?;
     let mut options = CodesignOptions::new(method);
@@ -260,6 +265,7 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
             .map(|v| parse_morph("--init-morph", v))
             .transpose()?,
         model_file: args.model.clone(),
+        object_file: args.object.clone(),
     };
     let text = serde_json::to_string_pretty(&ResultOut {
         result: &result,
@@ -330,6 +336,7 @@ fn from_result(args: &DesignArgs, path: &Path) -> anyhow::Result<DesignArgs> {
         seed: run.seed,
         controls: Some(run.controls),
         scene: run.scene.file,
+        object: run.object_file,
         from: None,
         ..args.clone()
     })

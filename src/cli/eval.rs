@@ -36,6 +36,9 @@ pub struct EvalArgs {
     /// A scene file replacing the embedded one.
     #[arg(long)]
     pub scene: Option<PathBuf>,
+    /// A convex OBJ mesh replacing the scene's movable object (as for `design --object`).
+    #[arg(long, value_name = "FILE.obj")]
+    pub object: Option<PathBuf>,
     /// Print JSON (loss, terms, controls, dl_dmorph, dl_dcontrols).
     #[arg(long)]
     pub json: bool,
@@ -43,7 +46,7 @@ pub struct EvalArgs {
 
 /// Runs `eval`.
 pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
-    let task = load_task(&args.scenario, &args.task, &args.scene)?;
+    let task = load_task(&args.scenario, &args.task, &args.scene, &args.object)?;
     let (p, spread) = if args.predict {
         let (net, _) = crate::net::model_for(task.scenario, args.model.as_deref())?;
         let (p, spread) = net.predict_spread(&task.features)?;

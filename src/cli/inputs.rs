@@ -1,5 +1,5 @@
 //! The inputs several subcommands share, parsed in one place: the morphology P (`--morph`) and
-//! the task (`--scenario`, `--task`, `--scene`).
+//! the task (`--scenario`, `--task`, `--scene`, `--object`).
 
 use std::path::PathBuf;
 
@@ -28,19 +28,24 @@ pub fn parse_morph(flag: &str, v: &[f64]) -> anyhow::Result<[f64; NUM_PARAMS]> {
         .map_err(|_| anyhow::anyhow!("{flag} needs {NUM_PARAMS} values, got {}", v.len()))
 }
 
-/// Builds the task of `--scenario`, `--task` and `--scene`. Features outside their ranges are
-/// allowed with a warning on stderr (extrapolation).
+/// Builds the task of `--scenario`, `--task`, `--scene` and `--object` (a convex OBJ mesh in
+/// place of the scene's movable object). Features outside their ranges are allowed with a
+/// warning on stderr (extrapolation).
 pub fn load_task(
     scenario: &str,
     task: &Option<Vec<f64>>,
     scene: &Option<PathBuf>,
+    object: &Option<PathBuf>,
 ) -> anyhow::Result<Task> {
     let s = Scenario::from_name(scenario)?;
     let features = task.clone().unwrap_or_else(|| s.default_task());
-    let scene = match scene {
+    let mut scene = match scene {
         Some(p) => s.load_scene(p)?,
         None => s.scene()?,
     };
+    if let Some(p) = object {
+        scene = scene.with_object_mesh(p)?;
+    }
     for w in s.extrapolated_features(&features) {
         eprintln!("warning: {w}");
     }

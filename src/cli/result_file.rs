@@ -77,6 +77,9 @@ pub struct RunSpec {
     pub init_morph: Option<[f64; NUM_PARAMS]>,
     /// The `--model` file, if given (`None`: the bundled model, for the task2morph methods).
     pub model_file: Option<PathBuf>,
+    /// The `--object` mesh, if given.
+    #[serde(default)]
+    pub object_file: Option<PathBuf>,
 }
 
 /// A control start as its command-line spelling.

@@ -11,6 +11,7 @@ mod cli_errors;
 mod convex_contact;
 mod experiment;
 mod net;
+mod object_files;
 mod readme_design;
 #[cfg(feature = "rerun")]
 mod record_rrd;
