@@ -8,8 +8,10 @@ mod bad_input;
 mod bench_cli;
 mod bundled_models;
 mod cli_errors;
+mod convex_contact;
 mod experiment;
 mod net;
+mod object_files;
 mod readme_design;
 #[cfg(feature = "rerun")]
 mod record_rrd;
