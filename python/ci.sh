@@ -11,11 +11,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 start=$(date +%s)
 venv=${T2M_VENV:-target/python-venv}
+case $venv in /*) ;; *) venv=$PWD/$venv ;; esac
 python=${PYTHON:-python3}
 "$python" -c 'import sys; assert sys.version_info >= (3, 9), "task2morph needs Python >= 3.9"'
 [ -x "$venv/bin/python" ] || "$python" -m venv "$venv"
 # maturin's build backend runs `maturin` from PATH.
-export VIRTUAL_ENV="$PWD/$venv" PATH="$PWD/$venv/bin:$PATH"
+export VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH"
 packages=(maturin==1.16.0 numpy==2.4.6 pytest==9.2.0)
 if [ "${T2M_RAY:-1}" != 0 ]; then
     packages+=(ray==2.61.0)
@@ -28,5 +29,5 @@ MATURIN_PEP517_ARGS="--profile dev" "$venv/bin/pip" install --quiet --disable-pi
 # The CLI the tests compare with: the one `cargo test` built, if there.
 export T2M_BIN=${T2M_BIN:-$PWD/target/debug/task2morph}
 [ -x "$T2M_BIN" ] || unset T2M_BIN
-(cd python && "../$venv/bin/python" -m pytest -q tests)
+(cd python && "$venv/bin/python" -m pytest -q tests)
 echo "python/ci.sh: $(($(date +%s) - start)) s wall"
