@@ -134,7 +134,7 @@ fn load_task(
     task: Option<Vec<f64>>,
     scene: Option<PathBuf>,
 ) -> anyhow::Result<Task> {
-    task2morph::cli::inputs::load_task(scenario, &task, &scene)
+    task2morph::cli::inputs::load_task(scenario, &task, &scene, &None)
 }
 
 /// Controls: a list of numbers, or a spelling of `eval --controls` (`zeros`, `uniform:SEED`,
