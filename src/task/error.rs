@@ -31,8 +31,8 @@ pub enum TaskError {
         reason: String,
     },
     /// No scenario of that name.
-    #[error("unknown scenario {0:?} (known: finger-reach, flip-box, rotate-plank)")]
-    UnknownScenario(String),
+    #[error("unknown scenario {0:?} (known: {1})")]
+    UnknownScenario(String, String),
     /// A task feature vector has the wrong length.
     #[error("scenario {scenario} takes {expected} task features ({names}), got {found}")]
     FeatureCount {

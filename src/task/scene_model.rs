@@ -234,7 +234,9 @@ fn convex_body(
             .map(|v: &Vector3<f64>| (*v).into())
             .collect(),
         contact_scale: 1.0,
-        cuboid: None,
+        // The object's box, for what draws and drags boxes (the studio), when the body frame is
+        // the box's (a prism, a symmetric mesh); the contact is the hull's.
+        cuboid: (rot == nalgebra::Matrix3::identity()).then_some(size),
     };
     Ok((body, body_hull))
 }

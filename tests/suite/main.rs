@@ -35,4 +35,5 @@ mod task_start_protection;
 #[cfg(feature = "test-scenario")]
 mod test_scenario;
 mod train;
+mod turn_wheel;
 mod urdf_si;

@@ -237,6 +237,8 @@ scenarios! {
     FlipBox => flip_box,
     /// Rotate Plank: rotate a plank on a stake by −90°.
     RotatePlank => rotate_plank,
+    /// Turn Wheel: turn a 12-sided wheel on a fixed axle by 90° through friction.
+    TurnWheel => turn_wheel,
     /// Probe (tests only): the fingertip reaches a point above a post; it proves that a scenario
     /// is one file and one registry line.
     #[cfg(feature = "test-scenario")]
@@ -256,7 +258,10 @@ impl Scenario {
         Scenario::ALL
             .into_iter()
             .find(|s| s.def().name == n || s.def().aliases.contains(&n.as_str()))
-            .ok_or_else(|| TaskError::UnknownScenario(name.to_string()))
+            .ok_or_else(|| {
+                let known: Vec<&str> = Scenario::ALL.iter().map(|s| s.name()).collect();
+                TaskError::UnknownScenario(name.to_string(), known.join(", "))
+            })
     }
 
     /// Display name (the studio's picker).
