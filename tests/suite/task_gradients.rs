@@ -10,22 +10,20 @@ const STEP: f64 = 1e-5;
 const TOLERANCE: f64 = 1e-6;
 
 fn check(scenario: Scenario, features: &[f64], bias: &[f64], horizon: Option<usize>) {
-    check_scene(
-        scenario,
-        scenario.scene().expect("scene"),
-        features,
-        bias,
-        horizon,
-    )
+    check_with(scenario, features, bias, horizon, TOLERANCE, 1e-9)
 }
 
-fn check_scene(
+// `check` with the adjoint's tolerance `tol` and the tolerance `mode_tol` between the full and
+// the controls-only mode's dL/da.
+fn check_with(
     scenario: Scenario,
-    mut scene: task2morph::task::Scene,
     features: &[f64],
     bias: &[f64],
     horizon: Option<usize>,
+    tol: f64,
+    mode_tol: f64,
 ) {
+    let mut scene = scenario.scene().expect("scene");
     if let Some(h) = horizon {
         scene.horizon = h;
     }
