@@ -72,8 +72,17 @@ fn a_box_hull_gives_the_cuboid_rollout() {
         ..RecordOptions::default()
     };
     let n = cuboid.ndof;
+    let clock = std::time::Instant::now();
     let a = simulate(&cuboid, &vec![0.0; n], &vec![0.0; n], &controls, opts).unwrap();
+    let cuboid_s = clock.elapsed().as_secs_f64();
+    let clock = std::time::Instant::now();
     let b = simulate(&hull, &vec![0.0; n], &vec![0.0; n], &controls, opts).unwrap();
+    // For information only (a test build, one run each): the hull path's cost against the
+    // cuboid's.
+    eprintln!(
+        "rollout: cuboid {cuboid_s:.4} s, box hull {:.4} s",
+        clock.elapsed().as_secs_f64()
+    );
     let touches: usize = b
         .contacts
         .iter()
