@@ -33,4 +33,5 @@ mod task_observer;
 mod task_scenes;
 mod task_start_protection;
 mod train;
+mod turn_wheel;
 mod urdf_si;
