@@ -1,8 +1,10 @@
 //! `task2morph bench`: per-episode timings of the simulator testbeds (hand-built models with a
-//! test loss: dL/du and dL/dS along 9 seeded directions), of the three scenarios' episodes
-//! (their losses, dL/da and dL/dP through the morphology), and of the README's Flip Box
-//! `design` command exactly as a user runs it; with `--task2morph` also Task2Morph's training and
-//! experiment commands as the README types them. Per scenario it reports Newton iterations and
+//! test loss: dL/du and dL/dS along 9 seeded directions), of every scenario's episodes (their
+//! losses, dL/da and dL/dP through the morphology), of a Flip Box episode whose box is a
+//! box-shaped convex hull (`--object`, the convex contact path) against the cuboid's, of the
+//! README's Flip Box `design` command exactly as a user runs it and of every scenario's default
+//! `design`; with `--task2morph` also Task2Morph's training and experiment commands as the README
+//! types them. Per scenario it reports Newton iterations and
 //! exact Jacobians per stage, and with `--instructions` the instructions per co-design episode
 //! (callgrind, [`super::bench_instructions`]).
 //!
@@ -43,12 +45,13 @@ pub struct BenchArgs {
     /// Timed repetitions per figure, after a 0.2 s warm-up (the median is reported).
     #[arg(long, default_value_t = 31)]
     pub reps: usize,
-    /// Skip the flip co-design runs.
+    /// Skip the co-design runs (the README's Flip Box design and every scenario's default design).
     #[arg(long)]
     pub skip_codesign: bool,
-    /// Maximum L-BFGS-B iterations of the co-design run (`design --max-iter`; its default).
-    #[arg(long, default_value_t = 100)]
-    pub max_iter: usize,
+    /// Maximum L-BFGS-B iterations of every timed design run (`design --max-iter`); by default
+    /// each runs its scenario's own budget.
+    #[arg(long)]
+    pub max_iter: Option<usize>,
     /// Timed runs of the co-design command (the median wall time is reported).
     #[arg(long, default_value_t = 3)]
     pub codesign_runs: usize,
@@ -73,7 +76,7 @@ pub struct BenchArgs {
 /// Runs the benchmarks and prints the figures.
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let reps = args.reps.max(1);
-    let bar = indicatif::ProgressBar::new(4 + 3 * Scenario::ALL.len() as u64 + 1);
+    let bar = indicatif::ProgressBar::new(4 + 3 * Scenario::ALL.len() as u64 + 2);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
@@ -144,6 +147,10 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             "instructions_per_codesign_episode": instructions,
         }));
     }
+    // The convex contact path against the cuboid's on the same task: Flip Box's box replaced by
+    // a box-shaped hull, as `--object` with a cube OBJ does (docs/simulator.md §3).
+    let object_episode = time_box_hull_episode(reps, &rows)?;
+    bar.inc(1);
     // The bundled mapping's prediction with its ensemble spread (what `design`, `eval --predict`
     // and the studio's sliders compute on every task change), µs per call.
     let mut predictions = Vec::new();
@@ -166,9 +173,14 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         }));
     }
     let mut flip_codesign = serde_json::Value::Null;
+    let mut designs = Vec::new();
     if !args.skip_codesign {
         bar.set_message("flip co-design (the README's design command)");
         flip_codesign = time_design(args)?;
+        for s in Scenario::ALL {
+            bar.set_message(format!("{s} default design"));
+            designs.push(time_scenario_design(args, s)?);
+        }
     }
     bar.inc(1);
     let mut task2morph = Vec::new();
@@ -180,8 +192,10 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let report = json!({
         "simulator": sim,
         "episodes": rows,
+        "object_episode": object_episode,
         "predictions": predictions,
         "flip_codesign": flip_codesign,
+        "designs": designs,
         "task2morph": task2morph,
     });
     if args.json {
@@ -215,6 +229,16 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
                 }
             );
         }
+        println!(
+            "  {:14} +dL/dP {:8.2} with the box as a box-shaped convex hull (--object), {:.2}x the cuboid's",
+            "flip-box",
+            object_episode["forward_backward_dl_da_dl_dp_ms"]
+                .as_f64()
+                .unwrap_or(f64::NAN),
+            object_episode["ratio_to_cuboid"]
+                .as_f64()
+                .unwrap_or(f64::NAN),
+        );
         for p in &predictions {
             println!(
                 "  {:14} prediction with the spread of its {} networks {:8.2} µs",
@@ -232,6 +256,14 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
                     .unwrap_or(f64::NAN),
                 flip_codesign["runs"].as_u64().unwrap_or(0),
                 flip_codesign["summary"].as_str().unwrap_or("?"),
+            );
+        }
+        for d in &designs {
+            println!(
+                "design: task2morph {}: median {:.3} s; {}",
+                d["command"].as_str().unwrap_or("?"),
+                d["median_wall_time_s"].as_f64().unwrap_or(f64::NAN),
+                d["summary"].as_str().unwrap_or("?"),
             );
         }
         for t in &task2morph {
@@ -263,13 +295,12 @@ fn time_task2morph(args: &BenchArgs) -> anyhow::Result<Vec<serde_json::Value>> {
     type Timed = (Vec<Vec<String>>, f64, Option<(Scenario, String)>);
     let argv = |words: &[&str]| words.iter().map(|w| w.to_string()).collect::<Vec<String>>();
     let mut commands: Vec<Timed> = Vec::new();
-    for s in [
-        Scenario::FlipBox,
-        Scenario::RotatePlank,
-        Scenario::FingerReach,
-    ] {
+    for s in Scenario::ALL {
         // the bundled recipe (docs/mapping.md): the paper's online training, then the offline
-        // ensemble refit on its log; 10 minutes per scenario is the bar.
+        // ensemble refit on its log; 10 minutes per scenario is the bar. Each training task is
+        // capped at the scenario's design budget, at most the paper's 100 iterations
+        // (assets/models/README.md).
+        let cap = s.max_iter().min(100).to_string();
         let out = path(&format!("{}.json", s.name()));
         let log = path(&format!("{}.train.csv", s.name()));
         let model = path(&format!("{}_ensemble.json", s.name()));
@@ -283,6 +314,8 @@ fn time_task2morph(args: &BenchArgs) -> anyhow::Result<Vec<serde_json::Value>> {
             &n,
             "--seed",
             "1",
+            "--max-iter",
+            &cap,
             "--out",
             &out,
             "--checkpoint",
@@ -362,38 +395,106 @@ fn time_task2morph(args: &BenchArgs) -> anyhow::Result<Vec<serde_json::Value>> {
     Ok(rows)
 }
 
-// run the README's design command codesign_runs times (all must succeed and agree) and time it.
+// The README's Flip Box design command (its budget, or `--max-iter`), timed.
 fn time_design(args: &BenchArgs) -> anyhow::Result<serde_json::Value> {
-    let dir = std::env::temp_dir().join(format!("task2morph_bench_{}", std::process::id()));
+    let max_iter = args
+        .max_iter
+        .unwrap_or(Scenario::FlipBox.max_iter())
+        .to_string();
+    let mut words: Vec<&str> = DESIGN_COMMAND.to_vec();
+    words.extend_from_slice(&["FILE", "--max-iter", &max_iter]);
+    time_design_command(args, &words)
+}
+
+// A Flip Box episode (default task, P = 1, controls `uniform:1`, dL/da and dL/dP) with the box
+// replaced by a box-shaped convex hull read from a cube OBJ, as `design --object cube.obj` does,
+// and its ratio to the cuboid episode of the same task (`rows`).
+fn time_box_hull_episode(
+    reps: usize,
+    rows: &[serde_json::Value],
+) -> anyhow::Result<serde_json::Value> {
+    let dir = std::env::temp_dir().join(format!("task2morph_bench_obj_{}", std::process::id()));
+    let cube = dir.join("cube.obj");
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    // A 4-sided prism has its faces on the box's axes: the cube.
+    let mesh = crate::task::object::prism_mesh(4)?;
+    crate::morph::obj_io::write_obj(&cube, &mesh, "a cube: the 4-sided prism")?;
+    let s = Scenario::FlipBox;
+    let scene = s.scene()?.with_object_mesh(&cube)?;
+    let task = Task::with_scene(s, scene, &s.default_task())?;
+    let _ = std::fs::remove_dir_all(&dir);
+    let a = ControlInit::Uniform(1).generate(task.control_dim())?;
+    let p = [1.0; NUM_PARAMS];
+    let ms = median_ms(reps, || task.episode(&a, &p, GradientMode::Full))
+        .context("timing a Flip Box episode on a box-shaped hull")?;
+    let cuboid = rows
+        .iter()
+        .find(|r| r["scenario"].as_str() == Some(s.name()))
+        .and_then(|r| r["forward_backward_dl_da_dl_dp_ms"].as_f64())
+        .context("no Flip Box episode row")?;
+    Ok(json!({
+        "scenario": s.name(),
+        "object": "a box-shaped convex hull (--object with a cube OBJ)",
+        "forward_backward_dl_da_dl_dp_ms": ms,
+        "cuboid_forward_backward_dl_da_dl_dp_ms": cuboid,
+        "ratio_to_cuboid": ms / cuboid,
+    }))
+}
+
+// `design --scenario S --method diffhand` on the scenario's default task in its own budget (or
+// `--max-iter`), timed.
+fn time_scenario_design(args: &BenchArgs, s: Scenario) -> anyhow::Result<serde_json::Value> {
+    let mut words = vec![
+        "design",
+        "--scenario",
+        s.name(),
+        "--method",
+        "diffhand",
+        "--quiet",
+        "--no-report",
+        "--out",
+        "FILE",
+    ];
+    let max_iter = args.max_iter.map(|m| m.to_string());
+    if let Some(m) = &max_iter {
+        words.extend_from_slice(&["--max-iter", m]);
+    }
+    let mut row = time_design_command(args, &words)?;
+    row["scenario"] = s.name().into();
+    Ok(row)
+}
+
+// Runs the design command `words` (after `task2morph`; `FILE` stands for a temporary output)
+// `codesign_runs` times — all must succeed and agree — and reports its median wall time and
+// its result.
+fn time_design_command(args: &BenchArgs, words: &[&str]) -> anyhow::Result<serde_json::Value> {
+    let command = words.join(" ");
+    let dir = std::env::temp_dir().join(format!("task2morph_bench_design_{}", std::process::id()));
     let out = dir.join("design.json");
-    let max_iter = args.max_iter.to_string();
-    let mut argv: Vec<&str> = vec!["task2morph"];
-    argv.extend_from_slice(&DESIGN_COMMAND);
-    argv.push(out.to_str().context("temporary directory is not UTF-8")?);
-    argv.extend_from_slice(&["--max-iter", &max_iter]);
-    let Some(Commands::Design(design)) = Cli::try_parse_from(argv.clone())?.command else {
-        anyhow::bail!("the bench's design command did not parse as `design`");
+    let out = out.to_str().context("temporary directory is not UTF-8")?;
+    let argv = std::iter::once("task2morph")
+        .chain(words.iter().map(|w| if *w == "FILE" { out } else { w }));
+    let Some(Commands::Design(design)) = Cli::try_parse_from(argv)?.command else {
+        anyhow::bail!("the bench's command {command} did not parse as `design`");
     };
     let mut times = Vec::new();
     let mut first: Option<crate::task::CodesignResult> = None;
     for _ in 0..args.codesign_runs.max(1) {
         let start = Instant::now();
-        let outcome = super::design::execute(&design).context("the timed design run failed")?;
+        let outcome = super::design::execute(&design)
+            .with_context(|| format!("the timed design run failed: {command}"))?;
         times.push(start.elapsed().as_secs_f64());
         let r = outcome.result;
         if let Some(f) = &first
             && (f.episode_losses != r.episode_losses || f.loss != r.loss)
         {
-            anyhow::bail!(
-                "two runs of the same design command differ: the bench is not timing one thing"
-            );
+            anyhow::bail!("two runs of {command} differ: the bench is not timing one thing");
         }
         first.get_or_insert(r);
     }
     let _ = std::fs::remove_dir_all(&dir);
     let r = first.context("no design run")?;
     times.sort_by(f64::total_cmp);
-    let command = format!("{} FILE --max-iter {max_iter}", DESIGN_COMMAND.join(" "));
     Ok(json!({
         "command": command,
         "runs": times.len(),

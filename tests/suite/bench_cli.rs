@@ -36,7 +36,8 @@ fn bench_json_reports_every_figure_and_times_the_task2morph_commands() {
         positive(x, k);
     }
     let episodes = v["episodes"].as_array().unwrap();
-    assert_eq!(episodes.len(), 3);
+    let scenarios = task2morph::task::Scenario::ALL;
+    assert_eq!(episodes.len(), scenarios.len());
     for e in episodes {
         positive(&e["forward_backward_dl_da_dl_dp_ms"], "episode");
         // A BDF2 stage takes at least one Newton iteration; instructions only with --instructions.
@@ -45,19 +46,49 @@ fn bench_json_reports_every_figure_and_times_the_task2morph_commands() {
         assert!(e["newton_jacobians_per_stage"].as_f64().unwrap() >= 0.0);
         assert!(e["instructions_per_codesign_episode"].is_null());
     }
+    // The convex path's episode on a box-shaped hull, against the cuboid's.
+    let hull = &v["object_episode"];
+    positive(&hull["forward_backward_dl_da_dl_dp_ms"], "hull episode");
+    positive(&hull["ratio_to_cuboid"], "hull ratio");
     positive(&v["flip_codesign"]["median_wall_time_s"], "design");
     assert_eq!(v["flip_codesign"]["iterations"].as_u64().unwrap(), 2);
+    // Every scenario's default design, in the --max-iter budget.
+    let designs = v["designs"].as_array().unwrap();
+    assert_eq!(designs.len(), scenarios.len());
+    for (d, s) in designs.iter().zip(scenarios) {
+        assert_eq!(d["scenario"].as_str(), Some(s.name()));
+        assert!(
+            d["command"]
+                .as_str()
+                .unwrap()
+                .starts_with(&format!("design --scenario {} --method diffhand", s.name()))
+        );
+        positive(&d["median_wall_time_s"], "scenario design");
+        assert!(d["iterations"].as_u64().unwrap() <= 2);
+    }
     let t2m = v["task2morph"].as_array().unwrap();
     let commands: Vec<&str> = t2m.iter().map(|t| t["command"].as_str().unwrap()).collect();
-    assert_eq!(commands.len(), 5, "{commands:?}");
+    assert_eq!(commands.len(), scenarios.len() + 2, "{commands:?}");
+    for (c, s) in commands.iter().zip(scenarios) {
+        assert!(
+            c.starts_with(&format!(
+                "task2morph train --scenario {} --tasks 1",
+                s.name()
+            )),
+            "{c}"
+        );
+    }
     assert!(commands[0].starts_with("task2morph train --scenario flip-box --tasks 1 --seed 1"));
     assert!(commands[0].contains("&& task2morph refit --scenario flip-box --from"));
     for p in v["predictions"].as_array().unwrap() {
         positive(&p["predict_with_spread_us"], "prediction");
         assert_eq!(p["members"].as_u64(), Some(5));
     }
-    assert!(commands[3].starts_with("task2morph experiment curves --scenario flip-box --tasks 1"));
-    assert!(commands[4].starts_with("task2morph experiment scatter --scenario flip-box --tasks 1"));
+    let n = scenarios.len();
+    assert!(commands[n].starts_with("task2morph experiment curves --scenario flip-box --tasks 1"));
+    assert!(
+        commands[n + 1].starts_with("task2morph experiment scatter --scenario flip-box --tasks 1")
+    );
     for t in t2m {
         positive(&t["wall_time_s"], t["command"].as_str().unwrap());
         positive(&t["bar_s"], "bar");
