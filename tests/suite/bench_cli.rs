@@ -78,8 +78,12 @@ fn bench_json_reports_every_figure_and_times_the_task2morph_commands() {
             "{c}"
         );
     }
-    assert!(commands[0].starts_with("task2morph train --scenario flip-box --tasks 1 --seed 1"));
-    assert!(commands[0].contains("&& task2morph refit --scenario flip-box --from"));
+    let flip = commands
+        .iter()
+        .find(|c| c.starts_with("task2morph train --scenario flip-box --tasks 1 --seed 1"))
+        .expect("the Flip Box training");
+    assert!(flip.contains("--max-iter 100 "), "{flip}");
+    assert!(flip.contains("&& task2morph refit --scenario flip-box --from"));
     for p in v["predictions"].as_array().unwrap() {
         positive(&p["predict_with_spread_us"], "prediction");
         assert_eq!(p["members"].as_u64(), Some(5));
