@@ -29,5 +29,7 @@ MATURIN_PEP517_ARGS="--profile dev" "$venv/bin/pip" install --quiet --disable-pi
 # The CLI the tests compare with: the one `cargo test` built, if there.
 export T2M_BIN=${T2M_BIN:-$PWD/target/debug/task2morph}
 [ -x "$T2M_BIN" ] || unset T2M_BIN
-(cd python && "$venv/bin/python" -m pytest -q tests)
+# From the repository root, by pytest's own script: `python -m` run inside python/ would put the
+# source package python/task2morph (no built extension in a fresh clone) ahead of the installed one.
+"$venv/bin/pytest" -q python/tests
 echo "python/ci.sh: $(($(date +%s) - start)) s wall"

@@ -16,9 +16,12 @@ FLIP = "flip-box"
 TASK = [15.0, 0.0, 5.0, 5.0, 5.0]
 
 
-def test_scenarios_table():
+def test_scenarios_table(run_cli):
     s = {x["name"]: x for x in t2m.scenarios()}
-    assert set(s) == {"finger-reach", "flip-box", "rotate-plank"}
+    # the registry's scenarios, as the CLI lists them
+    listed = json.loads(run_cli("scenarios", "--json").stdout)
+    assert list(s) == [x["name"] for x in listed]
+    assert {"finger-reach", "flip-box", "rotate-plank", "turn-wheel"} <= set(s)
     f = s[FLIP]
     assert [x["name"] for x in f["features"]] == ["x", "y", "a", "b", "c"]
     assert all("unit" in x and len(x["range"]) == 2 for x in f["features"])
