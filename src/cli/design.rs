@@ -12,6 +12,7 @@ use super::inputs::{load_task, parse_morph};
 use super::result_file::{ResultFile, RunSpec, command_line, control_spec, scene_spec};
 use crate::morph::NUM_PARAMS;
 use crate::report::{EpisodeLog, write_loss_plot};
+use crate::task::design_check::check_task_design;
 use crate::task::{
     CancelFlag, CodesignOptions, CodesignResult, ControlInit, EpisodeObserver, EpisodeRecord,
     FanOut, Method, Task, codesign_run,
@@ -122,11 +123,17 @@ pub struct DesignOutcome {
     pub result: CodesignResult,
     /// The files written, as a readable list.
     pub written: String,
+    /// The design check's warnings on the best design (also the result file's `warnings`).
+    pub warnings: Vec<String>,
 }
 
 /// Runs `design` and prints its one-line summary.
 pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
-    let DesignOutcome { result, written } = execute(args)?;
+    let DesignOutcome {
+        result,
+        written,
+        warnings,
+    } = execute(args)?;
     let failed = match result.failed_episodes {
         0 => String::new(),
         n => format!(" ({n} failed, backed off)"),
@@ -144,6 +151,9 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
         result.wall_time_s,
         written
     );
+    for w in &warnings {
+        eprintln!("warning: the best design: {w}");
+    }
     Ok(())
 }
 
@@ -257,13 +267,23 @@ impl Prepared {
         Ok(result)
     }
 
-    /// The text of the result file (`design --out`) of `result`: its fields and, under `run`,
-    /// how to make it again.
+    /// The text of the result file (`design --out`) of `result`: its fields, the design
+    /// check's `warnings` on its best design and, under `run`, how to make it again.
     pub fn result_json(&self, result: &CodesignResult) -> anyhow::Result<String> {
         Ok(serde_json::to_string_pretty(&ResultOut {
             result,
+            warnings: self.warnings(&result.best_morph)?,
             run: &self.run,
         })?)
+    }
+
+    /// The design check's warnings on design `p` of the task, one line each.
+    pub fn warnings(&self, p: &[f64; NUM_PARAMS]) -> anyhow::Result<Vec<String>> {
+        Ok(check_task_design(&self.task, p)
+            .context("the design check")?
+            .iter()
+            .map(ToString::to_string)
+            .collect())
     }
 }
 
@@ -276,6 +296,10 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
     }
     let task = &prepared.task;
     let max_iter = prepared.run.max_iter;
+    let start = prepared.options.init_morph.unwrap_or([1.0; NUM_PARAMS]);
+    for w in prepared.warnings(&start)? {
+        eprintln!("warning: the start design: {w}");
+    }
     // Fail now, not after the run, when the result cannot be written.
     crate::fs::check_writable(&args.out)
         .with_context(|| format!("cannot write --out {}", args.out.display()))?;
@@ -341,7 +365,12 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
         }
         return Err(super::interrupt::Interrupted { written }.into());
     }
-    Ok(DesignOutcome { result, written })
+    let warnings = prepared.warnings(&result.best_morph)?;
+    Ok(DesignOutcome {
+        result,
+        written,
+        warnings,
+    })
 }
 
 // the result file: the co-design result and, under `run`, how to make it again.
@@ -349,6 +378,7 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
 struct ResultOut<'a> {
     #[serde(flatten)]
     result: &'a CodesignResult,
+    warnings: Vec<String>,
     run: &'a RunSpec,
 }
 

@@ -7,6 +7,7 @@ use clap::Args;
 use serde_json::json;
 
 use super::inputs::{load_task, parse_morph};
+use crate::task::design_check::check_task_design;
 use crate::task::{ControlInit, GradientMode};
 
 /// Arguments of `eval`.
@@ -63,6 +64,10 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
         .generate(task.control_dim())
         .context("initialising the controls")?;
     let ep = task.episode(&a, &p, GradientMode::Full)?;
+    let warnings: Vec<String> = check_task_design(&task, &p)?
+        .iter()
+        .map(ToString::to_string)
+        .collect();
     if args.json {
         let terms: serde_json::Map<String, serde_json::Value> = ep
             .terms
@@ -77,6 +82,7 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
             "dl_dcontrols": ep.dl_da,
             "morph": p,
             "prediction_spread": spread.map(|(s, _)| s),
+            "warnings": warnings,
         });
         println!("{}", serde_json::to_string(&out)?);
     } else {
@@ -91,6 +97,9 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
         println!("dL/dP {:?}", ep.dl_dp);
         let gn = ep.dl_da.iter().map(|x| x * x).sum::<f64>().sqrt();
         println!("|dL/da| {gn:.6e} ({} controls)", ep.dl_da.len());
+        for w in &warnings {
+            println!("warning: {w}");
+        }
     }
     Ok(())
 }

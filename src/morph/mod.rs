@@ -13,6 +13,7 @@ pub mod error;
 pub mod export;
 pub mod fs;
 pub mod geometry;
+pub mod handle_map;
 pub mod library;
 pub mod mesh;
 pub mod mvc;

@@ -166,6 +166,12 @@ impl ConvexHull {
         Ok(())
     }
 
+    /// parry's polyhedron of the (sharp) hull, for queries such as ray casts and intersection
+    /// tests.
+    pub fn polyhedron(&self) -> &ConvexPolyhedron {
+        &self.shape
+    }
+
     /// The faces, in parry's order.
     pub fn faces(&self) -> &[HullFace] {
         &self.faces

@@ -51,6 +51,8 @@ pub struct StudioApp {
     right_view: RightView,
     mapping: MappingView,
     compare: Option<Compare>,
+    object_path: String,
+    selected_link: Option<usize>,
 }
 
 impl StudioApp {
@@ -78,6 +80,8 @@ impl StudioApp {
             right_view: memory.right_view,
             mapping: MappingView::new(memory.mapping_feature),
             compare: None,
+            object_path: String::new(),
+            selected_link: None,
         };
         app.restage();
         app.viewport = Viewport::new(&app.staging.view);
@@ -136,8 +140,9 @@ impl StudioApp {
         let (scenario, features) = (task.scenario, &task.features);
         let (predicted, max_iter) = (*self.design.predicted(), self.settings.max_iter);
         let repaint = self.repaint.clone();
+        let object = self.design.object_file();
         self.compare = Some(Compare::start(
-            scenario, features, predicted, max_iter, repaint,
+            scenario, features, object, predicted, max_iter, repaint,
         ));
     }
 
@@ -182,6 +187,21 @@ impl StudioApp {
         self.design.set_design(p)?;
         self.changed();
         Ok(())
+    }
+
+    // the OBJ hull in place of the movable object; a running fine-tune restarts on it.
+    /// Replaces the current scenario's movable object by the convex hull of the OBJ file `path`
+    /// (what "Load object..." does, as `design --object`); a bad file shows its one-line error and
+    /// keeps the previous object.
+    pub fn load_object(&mut self, path: &std::path::Path) {
+        let was_running = self.fine_tune.is_active();
+        match self.design.load_object(path) {
+            Ok(()) => {
+                self.changed();
+                self.fine_tune.restart_later(was_running);
+            }
+            Err(e) => self.error = Some(e.to_string()),
+        }
     }
 
     /// Restores the predicted design (what "Reset design" does).
@@ -241,6 +261,9 @@ impl StudioApp {
         if out.released {
             self.drag = None;
         }
+        if let Some(link) = out.clicked {
+            self.selected_link = link;
+        }
     }
 
     // start a fine-tune of the current task from the current design or P = 1.
@@ -250,6 +273,7 @@ impl StudioApp {
         let request = FineTuneRequest {
             scenario: self.scenario(),
             features: self.design.task().features.clone(),
+            object: self.design.object_file().map(std::path::Path::to_path_buf),
             start: if self.settings.from_current {
                 StartFrom::Current(p)
             } else {
@@ -273,8 +297,11 @@ impl StudioApp {
     /// Applies what the worker sent since the last frame (the UI calls it every frame).
     pub fn poll_worker(&mut self) {
         let task = self.design.task();
-        let same_task = (self.fine_tune.request())
-            .is_some_and(|r| r.scenario == task.scenario && r.features == task.features);
+        let same_task = (self.fine_tune.request()).is_some_and(|r| {
+            r.scenario == task.scenario
+                && r.features == task.features
+                && r.object.as_deref() == self.design.object_file()
+        });
         let mut best = None;
         for e in self.fine_tune.poll() {
             match e {
@@ -357,10 +384,9 @@ impl StudioApp {
             }
         });
         let (view, revision) = (&self.staging.view, self.staging.revision);
+        let (handles, pick) = (&self.staging.handles, &self.staging.pick);
         let out = egui::CentralPanel::no_frame()
-            .show(ui, |ui| {
-                self.viewport.ui(ui, view, revision, &self.staging.handles)
-            })
+            .show(ui, |ui| self.viewport.ui(ui, view, revision, handles, pick))
             .inner;
         self.apply_viewport(out);
         if self.fine_tune.is_running() {

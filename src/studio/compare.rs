@@ -22,11 +22,13 @@ pub struct Compare {
 
 impl Compare {
     // two workers on the same task: from the predicted P and from P = 1.
-    /// Starts both arms on `features` of `scenario`, task2morph from `predicted`, with at most
-    /// `max_iter` L-BFGS-B iterations each; `repaint` is woken on their events.
+    /// Starts both arms on `features` of `scenario` (with the OBJ file `object` in place of its
+    /// movable object, if any), task2morph from `predicted`, with at most `max_iter` L-BFGS-B
+    /// iterations each; `repaint` is woken on their events.
     pub fn start(
         scenario: Scenario,
         features: &[f64],
+        object: Option<&std::path::Path>,
         predicted: [f64; 9],
         max_iter: usize,
         repaint: Option<egui::Context>,
@@ -35,6 +37,7 @@ impl Compare {
             let request = FineTuneRequest {
                 scenario,
                 features: features.to_vec(),
+                object: object.map(std::path::Path::to_path_buf),
                 start,
                 max_iter: max_iter.max(1),
                 sink: None,

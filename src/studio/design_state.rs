@@ -1,9 +1,11 @@
 //! What the studio designs, without egui: the scene of every scenario and the task features last
 //! used in each, the current task, the predictor and its prediction (with spread and source), the
-//! design P (the prediction, or manual), its deformed finger geometry and simulator model, and
-//! what the last change cost ([`UpdateTiming`]). A change that fails leaves everything as it was.
+//! design P (the prediction, or manual), its deformed finger geometry and simulator model, the
+//! object file loaded in place of a scenario's movable object, and what the last change cost
+//! ([`UpdateTiming`]). A change that fails leaves everything as it was.
 
 use std::collections::HashMap;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::error::StudioError;
@@ -38,6 +40,7 @@ impl UpdateTiming {
 pub struct DesignState {
     lib: &'static ComponentLibrary,
     scenes: HashMap<Scenario, Scene>,
+    objects: HashMap<Scenario, PathBuf>,
     features: HashMap<Scenario, Vec<f64>>,
     task: Task,
     bounds: DesignBounds,
@@ -80,6 +83,7 @@ impl DesignState {
         Ok(Self {
             lib,
             scenes,
+            objects: HashMap::new(),
             features,
             task,
             bounds,
@@ -151,6 +155,42 @@ impl DesignState {
             scene_ms: self.timing.scene_ms,
         };
         Ok(())
+    }
+
+    // the scene with the OBJ hull in place of the movable object, as `design --object` builds it.
+    /// Replaces the current scenario's movable object (Flip Box's box) by the convex hull of the
+    /// OBJ file `path`, on the same joint and fitted into the task's box, exactly as `design
+    /// --object` does ([`Scene::with_object_mesh`]), and rebuilds the task. A bad file (missing,
+    /// open, flipped, not convex, NaN) is an error and changes nothing.
+    pub fn load_object(&mut self, path: &Path) -> Result<(), StudioError> {
+        let scenario = self.task.scenario;
+        let scene = (self.scenes[&scenario].clone())
+            .with_object_mesh(path)
+            .map_err(task_error)?;
+        let previous = self.scenes.insert(scenario, scene);
+        let features = self.task.features.clone();
+        if let Err(e) = self.set_task(scenario, features) {
+            if let Some(old) = previous {
+                self.scenes.insert(scenario, old);
+            }
+            return Err(e);
+        }
+        self.objects.insert(scenario, path.to_owned());
+        Ok(())
+    }
+
+    /// The OBJ file loaded in place of the current scenario's movable object, if any.
+    pub fn object_file(&self) -> Option<&Path> {
+        self.objects.get(&self.task.scenario).map(PathBuf::as_path)
+    }
+
+    /// Whether the current scenario's scene has a movable object an OBJ file can replace.
+    pub fn has_movable_object(&self) -> bool {
+        self.task
+            .scene
+            .objects
+            .iter()
+            .any(|o| !matches!(o.joint, crate::task::scene::JointSpec::Fixed))
     }
 
     /// Predicts with `predictor` from now on and re-predicts the current task.

@@ -1,6 +1,6 @@
 //! The studio's 3D vector helpers on `[f32; 3]` (what the viewport, the camera, the scene and
-//! the task handles compute with) and the ray they pick with: [`Ray`] and the ray/box slab test
-//! [`ray_box`].
+//! the task handles compute with) and the mouse ray they pick with ([`Ray`]; the ray casts
+//! themselves are parry3d's, [`super::task_handles::pick`]).
 
 /// `a · b`.
 #[inline]
@@ -72,81 +72,5 @@ impl Ray {
         }
         let t = dot(sub(point, self.origin), normal) / denom;
         (t > 0.0).then(|| self.at(t))
-    }
-}
-
-// slab test in the box frame; returns the entry distance and the face entered (axis, sign).
-/// Intersects `ray` with the box of half sides `half` centred at `centre` with row-major
-/// rotation `rotation` (box frame to world): the distance to the entry point and the face
-/// entered, as (box-frame axis, sign); `None` when it misses (or starts inside).
-pub fn ray_box(
-    ray: &Ray,
-    centre: [f32; 3],
-    rotation: &[[f32; 3]; 3],
-    half: [f32; 3],
-) -> Option<(f32, usize, f32)> {
-    // the ray in the box frame: R^T (o - c), R^T d.
-    let d0 = sub(ray.origin, centre);
-    let col = |k: usize| [rotation[0][k], rotation[1][k], rotation[2][k]];
-    let o = [0, 1, 2].map(|k| dot(col(k), d0));
-    let d = [0, 1, 2].map(|k| dot(col(k), ray.dir));
-    let (mut t_in, mut t_out) = (f32::NEG_INFINITY, f32::INFINITY);
-    let mut face = (0, 1.0);
-    for k in 0..3 {
-        if d[k].abs() < 1e-9 {
-            if o[k].abs() > half[k] {
-                return None;
-            }
-            continue;
-        }
-        let (ta, tb) = ((-half[k] - o[k]) / d[k], (half[k] - o[k]) / d[k]);
-        let (near, far, sign) = if ta < tb {
-            (ta, tb, -1.0)
-        } else {
-            (tb, ta, 1.0)
-        };
-        if near > t_in {
-            t_in = near;
-            face = (k, sign);
-        }
-        t_out = t_out.min(far);
-    }
-    (t_in <= t_out && t_in > 0.0).then_some((t_in, face.0, face.1))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    const I: [[f32; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-
-    #[test]
-    fn a_ray_enters_a_box_through_the_face_it_faces() {
-        let ray = Ray {
-            origin: [-10.0, 0.2, 0.1],
-            dir: [1.0, 0.0, 0.0],
-        };
-        let (t, axis, sign) = ray_box(&ray, [0.0; 3], &I, [1.0, 2.0, 3.0]).unwrap();
-        assert!((t - 9.0).abs() < 1e-5);
-        assert_eq!((axis, sign), (0, -1.0));
-        let down = Ray {
-            origin: [0.5, 0.5, 10.0],
-            dir: [0.0, 0.0, -1.0],
-        };
-        assert_eq!(ray_box(&down, [0.0; 3], &I, [1.0; 3]).unwrap().1, 2);
-        let miss = Ray {
-            origin: [-10.0, 5.0, 0.0],
-            dir: [1.0, 0.0, 0.0],
-        };
-        assert!(ray_box(&miss, [0.0; 3], &I, [1.0; 3]).is_none());
-        // a box turned 90° about z: its +x face now faces +y.
-        let rz = [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]];
-        let from_y = Ray {
-            origin: [0.0, 10.0, 0.0],
-            dir: [0.0, -1.0, 0.0],
-        };
-        let (t, axis, sign) = ray_box(&from_y, [0.0; 3], &rz, [3.0, 1.0, 1.0]).unwrap();
-        assert!((t - 7.0).abs() < 1e-5, "{t}");
-        assert_eq!((axis, sign), (0, 1.0));
     }
 }

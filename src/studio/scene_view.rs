@@ -1,11 +1,14 @@
 //! What the viewport draws, in world coordinates: the deformed finger posed by the simulator, the
-//! scenario's objects (box, stake, plank) as shaded boxes, the ground as a grid, the reach
-//! targets, the object's target pose as a wireframe ghost, and during playback the contact points
-//! with force arrows and the fingertip trail.
+//! scenario's objects (box, stake, plank) as shaded boxes and convex objects (a prism, a wedge, an
+//! OBJ hull, Turn Wheel's wheel) as their hull's triangles (the mesh the simulator's contact
+//! uses), the ground as a grid, the reach targets, the object's target pose as a wireframe ghost,
+//! and during playback the contact points with force arrows and the fingertip trail.
 //!
 //! [`FingerParts`] caches the deformed meshes in their body frames (rebuilt when the design
 //! changes); [`SceneView::assemble`] poses them for one set of link poses (rest pose or one step
 //! of a rollout), so a playback frame only transforms vertices.
+
+use std::sync::Arc;
 
 use egui::Color32;
 
@@ -14,6 +17,7 @@ use crate::morph::FingerGeometry;
 use crate::morph::cage::NUM_HANDLES;
 use crate::record::{ContactSample, Pose};
 use crate::sim::Model;
+use crate::sim::convex::ConvexHull;
 
 /// Colour of object boxes (linear 0..1).
 const OBJECT_COLOUR: [f32; 3] = [0.35, 0.55, 0.86];
@@ -107,11 +111,59 @@ impl FingerParts {
     }
 }
 
-/// The fixed parts of a scenario's scene: link boxes, ground, targets, the target pose.
-#[derive(Clone, Debug, Default, PartialEq)]
+/// How an object link is drawn: its box (body frame, centred at `centre`) and, for a convex
+/// object, the hull drawn in its place.
+#[derive(Clone, Debug)]
+pub struct StageObject {
+    /// Side lengths of the object's box (a hull's: its body-frame bounding box).
+    pub size: [f64; 3],
+    /// Centre of that box in the body frame (zero for a cuboid).
+    pub centre: [f64; 3],
+    /// Whether the link is fixed (the stake).
+    pub fixed: bool,
+    /// The convex hull drawn instead of the box (body frame), if the object is convex.
+    pub hull: Option<Arc<ConvexHull>>,
+}
+
+impl StageObject {
+    // a link's drawn object: its hull (with its bounding box) or its cuboid, if it has either.
+    /// The drawn object of a model link: its convex hull (boxed by the hull's bounding box, or by
+    /// the object's box when the body frame is the box's) or its cuboid; `None` for neither.
+    pub fn of_link(link: &crate::sim::model::Link) -> Option<Self> {
+        let fixed = link.joint.ndof() == 0;
+        match (&link.convex, link.cuboid) {
+            (Some(hull), cuboid) => {
+                let (lo, hi) = hull.aabb();
+                let (size, centre) = match cuboid {
+                    Some(size) => (size, [0.0; 3]),
+                    None => (
+                        [0, 1, 2].map(|k| hi[k] - lo[k]),
+                        [0, 1, 2].map(|k| 0.5 * (hi[k] + lo[k])),
+                    ),
+                };
+                Some(Self {
+                    size,
+                    centre,
+                    fixed,
+                    hull: Some(hull.clone()),
+                })
+            }
+            (None, Some(size)) => Some(Self {
+                size,
+                centre: [0.0; 3],
+                fixed,
+                hull: None,
+            }),
+            (None, None) => None,
+        }
+    }
+}
+
+/// The fixed parts of a scenario's scene: link objects, ground, targets, the target pose.
+#[derive(Clone, Debug, Default)]
 pub struct Stage {
-    /// Per model link: its box size if it is drawn as a box (objects), and whether it is fixed.
-    pub boxes: Vec<Option<([f64; 3], bool)>>,
+    /// Per model link: how it is drawn if it is an object (a box or a convex hull).
+    pub boxes: Vec<Option<StageObject>>,
     /// The ground plane `(origin, normal)`.
     pub ground: Option<([f64; 3], [f64; 3])>,
     /// Reach targets (world).
@@ -121,14 +173,10 @@ pub struct Stage {
 }
 
 impl Stage {
-    // the boxes of every cuboid link and the ground of a model.
+    // the objects (cuboids, hulls) of every link and the ground of a model.
     /// The stage of `model` with `targets` and an optional target-pose ghost.
     pub fn new(model: &Model, targets: Vec<[f64; 3]>, ghost: Option<(usize, Pose)>) -> Self {
-        let boxes = model
-            .links
-            .iter()
-            .map(|l| l.cuboid.map(|s| (s, l.joint.ndof() == 0)))
-            .collect();
+        let boxes = model.links.iter().map(StageObject::of_link).collect();
         let ground = model.ground.as_ref().map(|g| {
             (
                 [g.origin.x, g.origin.y, g.origin.z],
@@ -177,11 +225,14 @@ pub struct Overlay<'a> {
     pub trail: &'a [[f64; 3]],
 }
 
-/// A drawn box (an object link's cuboid) as posed in this frame.
+/// A drawn object's box (an object link's cuboid, or a convex object's bounding box) as posed
+/// in this frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PosedBox {
     /// The model link it belongs to.
     pub link: usize,
+    /// Whether the object is drawn as a convex hull (its box is then only its bounds).
+    pub hull: bool,
     /// Centre (world).
     pub centre: [f32; 3],
     /// Row-major rotation, box frame to world.
@@ -195,7 +246,7 @@ pub struct PosedBox {
 /// The whole scene of one frame in world coordinates, ready to project.
 #[derive(Clone, Debug, Default)]
 pub struct SceneView {
-    /// All shaded vertices (finger bodies, then boxes).
+    /// All shaded vertices (finger bodies, then objects).
     pub positions: Vec<[f32; 3]>,
     /// Unit vertex normals.
     pub normals: Vec<[f32; 3]>,
@@ -215,6 +266,8 @@ pub struct SceneView {
     pub dots: Vec<Dot3>,
     /// The object boxes drawn, as posed.
     pub boxes: Vec<PosedBox>,
+    /// Per drawn object (in [`SceneView::boxes`] order), the range of its triangles.
+    pub object_triangles: Vec<std::ops::Range<usize>>,
     /// The reach targets (world).
     pub targets: Vec<[f32; 3]>,
     /// Centroid of the finger vertices.
@@ -244,6 +297,7 @@ impl SceneView {
         self.lines.clear();
         self.dots.clear();
         self.boxes.clear();
+        self.object_triangles.clear();
         self.targets.clear();
         for (body, pose) in finger.bodies.iter().zip(poses) {
             let (r, t) = pose_f32(pose);
@@ -271,23 +325,33 @@ impl SceneView {
             .fold([0.0f32; 3], |s, p| [s[0] + p[0], s[1] + p[1], s[2] + p[2]]);
         self.finger_centroid = sum.map(|v| v / count);
         for (k, b) in stage.boxes.iter().enumerate() {
-            if let (Some((size, fixed)), Some(pose)) = (b, poses.get(k)) {
-                let colour = if *fixed { FIXED_COLOUR } else { OBJECT_COLOUR };
-                self.add_box(*size, pose, colour);
-                let (rotation, centre) = pose_f32(pose);
+            if let (Some(o), Some(pose)) = (b, poses.get(k)) {
+                let colour = if o.fixed { FIXED_COLOUR } else { OBJECT_COLOUR };
+                let first = self.triangles.len();
+                match &o.hull {
+                    Some(hull) => self.add_hull(hull, pose, colour),
+                    None => self.add_box(o.size, pose, colour),
+                }
+                self.object_triangles.push(first..self.triangles.len());
+                let (rotation, t) = pose_f32(pose);
                 self.boxes.push(PosedBox {
                     link: k,
-                    centre,
+                    hull: o.hull.is_some(),
+                    centre: apply(&rotation, &t, f32x3(o.centre)),
                     rotation,
-                    half: size.map(|s| 0.5 * s as f32),
-                    fixed: *fixed,
+                    half: o.size.map(|s| 0.5 * s as f32),
+                    fixed: o.fixed,
                 });
             }
         }
         if let Some((k, pose)) = &stage.ghost
-            && let Some(Some((size, _))) = stage.boxes.get(*k)
+            && let Some(Some(o)) = stage.boxes.get(*k)
         {
-            for ends in box_edges(*size, pose) {
+            let edges = match &o.hull {
+                Some(hull) => hull_edges(hull, pose),
+                None => box_edges(o.size, pose),
+            };
+            for ends in edges {
                 self.lines.push(Line3 {
                     ends,
                     colour: GHOST,
@@ -365,6 +429,23 @@ impl SceneView {
         }
     }
 
+    // the hull's boundary triangles, flat shaded (3 vertices each with the face normal), posed.
+    fn add_hull(&mut self, hull: &ConvexHull, pose: &Pose, colour: [f32; 3]) {
+        let (r, t) = pose_f32(pose);
+        let points: Vec<[f32; 3]> = hull.triangle_points().into_iter().map(f32x3).collect();
+        for tri in hull.triangles() {
+            let [a, b, c] = tri.map(|i| points[i as usize]);
+            let n = rotate(&r, normalize(cross(sub(b, a), sub(c, a))));
+            let base = self.positions.len() as u32;
+            for p in [a, b, c] {
+                self.positions.push(apply(&r, &t, p));
+                self.normals.push(n);
+                self.colours.push(colour);
+            }
+            self.triangles.push([base, base + 1, base + 2]);
+        }
+    }
+
     // a square grid in the ground plane around the scene's footprint.
     fn add_ground(&mut self, origin: [f64; 3], normal: [f64; 3]) {
         let n = normalize(f32x3(normal));
@@ -414,6 +495,16 @@ fn box_edges(size: [f64; 3], pose: &Pose) -> Vec<[[f32; 3]; 2]> {
         }
     }
     edges
+}
+
+// the edges of a posed hull.
+fn hull_edges(hull: &ConvexHull, pose: &Pose) -> Vec<[[f32; 3]; 2]> {
+    let (r, t) = pose_f32(pose);
+    let v = hull.vertices();
+    hull.edges()
+        .iter()
+        .map(|e| e.map(|i| apply(&r, &t, [v[i].x as f32, v[i].y as f32, v[i].z as f32])))
+        .collect()
 }
 
 // area-weighted unit vertex normals.

@@ -1,16 +1,20 @@
 //! The scene the viewport shows for the design state: the finger's body-frame parts, the
 //! scenario's objects, targets and goal ghost ([`Stage`]), the rest poses, and the scene
-//! assembled at the rest pose or at one step of the best rollout, with its task handles.
+//! assembled at the rest pose or at one step of the best rollout, with its task handles; and per
+//! design change the parry3d shapes of the links (what picking ray-casts, posed like the frame
+//! shown) and the design check's warnings.
 
 use std::time::Instant;
 
 use super::design_state::{DesignState, ms};
 use super::playback::Playback;
 use super::scene_view::{FingerParts, Overlay, SceneView, Stage};
-use super::task_handles::{TaskHandle, task_handles};
+use super::task_handles::{PickScene, TaskHandle, task_handles};
 use crate::record::Pose;
 use crate::record::from_sim::poses_at;
 use crate::task::Scenario;
+use crate::task::design_check::{DesignWarning, check_shapes};
+use crate::task::link_shapes::LinkShapes;
 
 /// The staged scene of the current task and design.
 #[derive(Default)]
@@ -26,6 +30,12 @@ pub struct Staging {
     pub revision: u64,
     /// The rollout step shown (`None`: the rest pose).
     pub step: Option<usize>,
+    /// The links' parry3d shapes, posed like the frame shown (what picking ray-casts).
+    pub pick: PickScene,
+    /// The design check's warnings for the current task and design.
+    pub warnings: Vec<DesignWarning>,
+    /// Why the links' shapes could not be built, if they could not (picking then finds nothing).
+    pub shape_error: Option<String>,
 }
 
 impl Staging {
@@ -46,6 +56,18 @@ impl Staging {
         let targets = task.scenario.targets(&task.features);
         self.stage = Stage::new(model, targets, ghost);
         self.parts = FingerParts::new(design.geometry());
+        match LinkShapes::new(model, design.geometry()) {
+            Ok(shapes) => {
+                self.warnings = check_shapes(model, &shapes);
+                self.pick.shapes = Some(shapes);
+                self.shape_error = None;
+            }
+            Err(e) => {
+                self.warnings.clear();
+                self.pick.shapes = None;
+                self.shape_error = Some(e.to_string());
+            }
+        }
         self.step = None;
         ms(t0.elapsed())
     }
@@ -64,6 +86,7 @@ impl Staging {
                 };
                 self.view
                     .assemble(&self.parts, &self.stage, &pb.poses[t], &overlay);
+                self.pick.set_poses(&pb.poses[t]);
                 self.step = Some(t);
             }
             _ => {
@@ -73,6 +96,7 @@ impl Staging {
                     &self.rest_poses,
                     &Overlay::default(),
                 );
+                self.pick.set_poses(&self.rest_poses);
                 self.step = None;
             }
         }

@@ -1,21 +1,32 @@
 //! Direct manipulation of the task in the viewport: which drawn things carry task features (the
-//! box, the stake and plank, the reach targets, the box's face handles), picking them with a ray
-//! from the mouse, and turning a drag into new feature values.
+//! box or convex object, the stake and plank, the reach targets, the box's face handles),
+//! picking what is under the mouse, and turning a drag into new feature values.
 //!
-//! Picking is a hand-written ray/oriented-box slab test ([`super::geometry::ray_box`]) and a screen-distance test for point
-//! handles. The card names parry3d for it, but the shapes here are a handful of boxes and points
-//! and parry3d 0.31 (with glam/glamx and its own math stack) would add minutes to every clean
-//! build of the dev and release profiles on the 2-core build machine for two 20-line tests.
+//! Picking casts the mouse ray with parry3d against the shapes drawn ([`PickScene`]: the finger's
+//! deformed link meshes as triangle meshes, each object's cuboid or convex hull, the reach
+//! targets as small balls), posed like the frame shown; the face handles, rings drawn over the
+//! meshes, are picked by their screen distance. What the ray hits first among the objects and
+//! the finger links wins, so a link in front of the box is what a click there selects. The shapes
+//! are the headless core's [`LinkShapes`] (also what the design check tests), built once per
+//! design change; parry3d is a dependency of the core already (convex contact), so the studio
+//! adds no build time for it.
 
 use egui::Pos2;
+use parry3d_f64::math::{Pose as PPose, Vector as PVec};
+use parry3d_f64::query::{Ray as PRay, RayCast};
+use parry3d_f64::shape::Ball;
 
 use super::camera::Projector;
-use super::geometry::{Ray, dot, normalize, ray_box, sub};
+use super::geometry::{Ray, dot, normalize, sub};
 use super::scene_view::SceneView;
+use crate::record::Pose;
+use crate::task::link_shapes::{LinkShapes, parry_pose};
 use crate::task::{Scenario, StudioHandle};
 
 /// Screen radius (points) within which a point handle is picked.
 pub const POINT_PICK_RADIUS: f32 = 10.0;
+/// Radius (scene units, cm) of the ball a reach target is picked by.
+pub const TARGET_PICK_RADIUS: f64 = 0.8;
 
 /// What dragging a handle changes.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -36,11 +47,14 @@ pub enum HandleAction {
     },
 }
 
-/// Where a handle is: a drawn box (picked by a ray) or a point (picked on screen).
+/// Where a handle is: a drawn object (picked by a ray), a reach target (a ray against a small
+/// ball) or a point (picked on screen).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum HandleShape {
-    /// A drawn box of the scene ([`SceneView::boxes`] index).
+    /// A drawn object of the scene ([`SceneView::boxes`] index).
     Box(usize),
+    /// A reach target ([`SceneView::targets`] index).
+    Target(usize),
     /// A point in the world, with the outward normal of the face it sits on (zero for none).
     Point {
         /// Position.
@@ -104,12 +118,9 @@ pub fn task_handles(scenario: Scenario, view: &SceneView) -> Vec<TaskHandle> {
                 }
             }
             StudioHandle::MoveTargets => {
-                for (d, [x, y, _]) in view.targets.iter().zip(scenario.target_indices()) {
+                for (k, [x, y, _]) in (0..view.targets.len()).zip(scenario.target_indices()) {
                     out.push(TaskHandle {
-                        shape: HandleShape::Point {
-                            at: *d,
-                            normal: [0.0; 3],
-                        },
+                        shape: HandleShape::Target(k),
                         action: HandleAction::Move { x, y },
                     });
                 }
@@ -119,15 +130,78 @@ pub fn task_handles(scenario: Scenario, view: &SceneView) -> Vec<TaskHandle> {
     out
 }
 
-// pick: point handles within POINT_PICK_RADIUS first (nearest on screen), then the nearest box.
-/// The handle under screen position `pos` and the world point grabbed: point handles within
-/// [`POINT_PICK_RADIUS`] points win (nearest first), then the nearest box the ray enters.
+/// The parry3d shapes picking casts against: the links' shapes (per design change) posed like
+/// the frame shown.
+#[derive(Clone, Debug, Default)]
+pub struct PickScene {
+    /// The links' shapes in their body frames (`None` until staged, or when they failed).
+    pub shapes: Option<LinkShapes>,
+    poses: Vec<PPose>,
+}
+
+impl PickScene {
+    /// Poses the shapes like a frame: one pose per model link.
+    pub fn set_poses(&mut self, poses: &[Pose]) {
+        self.poses.clear();
+        self.poses.extend(poses.iter().map(|p| {
+            let r = nalgebra::Matrix3::from_fn(|i, j| p.rotation[i][j]);
+            parry_pose(&r, &nalgebra::Vector3::from(p.translation))
+        }));
+    }
+
+    // the nearest link the ray enters, among those `only` accepts.
+    /// The nearest link `ray` enters and the distance, among the links `only` accepts.
+    pub fn cast(&self, ray: &Ray, only: impl Fn(usize) -> bool) -> Option<(usize, f32)> {
+        let shapes = self.shapes.as_ref()?;
+        let (o, d) = (ray.origin.map(f64::from), ray.dir.map(f64::from));
+        (shapes.cast_ray(&self.poses, o, d, only)).map(|(link, t)| (link, t as f32))
+    }
+
+    /// Whether `link` is a finger link (the first links).
+    pub fn is_finger(&self, link: usize) -> bool {
+        self.shapes
+            .as_ref()
+            .is_some_and(|s| link < s.finger_links())
+    }
+}
+
+/// What is under the mouse.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Picked {
+    /// A task handle (index into the handles) and the world point grabbed.
+    Handle(usize, [f32; 3]),
+    /// A finger link (model link index).
+    Link(usize),
+}
+
+// the ray's distance to a target ball, if it hits it.
+fn cast_target(ray: &Ray, at: [f32; 3]) -> Option<f32> {
+    let r = PRay::new(
+        PVec::new(
+            ray.origin[0].into(),
+            ray.origin[1].into(),
+            ray.origin[2].into(),
+        ),
+        PVec::new(ray.dir[0].into(), ray.dir[1].into(), ray.dir[2].into()),
+    );
+    let pose = PPose::from_translation(PVec::new(at[0].into(), at[1].into(), at[2].into()));
+    Ball::new(TARGET_PICK_RADIUS)
+        .cast_ray(&pose, &r, f64::MAX, true)
+        .map(|t| t as f32)
+}
+
+// pick: face handles on screen, then targets, then the nearest object or finger link hit.
+/// What is under screen position `pos`: a face handle within [`POINT_PICK_RADIUS`] points
+/// (nearest first; drawn over the meshes), else the nearest reach target ball the ray hits (drawn
+/// over the meshes too), else the nearest of the objects carrying a handle and the finger links
+/// the ray enters (parry3d ray casts on `scene`).
 pub fn pick(
     handles: &[TaskHandle],
     view: &SceneView,
+    scene: &PickScene,
     proj: &Projector,
     pos: Pos2,
-) -> Option<(usize, [f32; 3])> {
+) -> Option<Picked> {
     let mut best_point: Option<(usize, f32, [f32; 3])> = None;
     for (i, h) in handles.iter().enumerate() {
         if let HandleShape::Point { at, .. } = h.shape
@@ -140,20 +214,36 @@ pub fn pick(
         }
     }
     if let Some((i, _, at)) = best_point {
-        return Some((i, at));
+        return Some(Picked::Handle(i, at));
     }
     let ray = proj.ray(pos);
-    let mut best: Option<(usize, f32)> = None;
+    let mut best_target: Option<(usize, f32)> = None;
     for (i, h) in handles.iter().enumerate() {
-        if let HandleShape::Box(k) = h.shape
-            && let Some(b) = view.boxes.get(k)
-            && let Some((t, _, _)) = ray_box(&ray, b.centre, &b.rotation, b.half)
-            && best.is_none_or(|(_, bt)| t < bt)
+        if let HandleShape::Target(k) = h.shape
+            && let Some(&at) = view.targets.get(k)
+            && let Some(t) = cast_target(&ray, at)
+            && best_target.is_none_or(|(_, bt)| t < bt)
         {
-            best = Some((i, t));
+            best_target = Some((i, t));
         }
     }
-    best.map(|(i, t)| (i, ray.at(t)))
+    if let Some((i, _)) = best_target {
+        let HandleShape::Target(k) = handles[i].shape else {
+            return None;
+        };
+        return Some(Picked::Handle(i, view.targets[k]));
+    }
+    // the objects' handles by link, and every finger link.
+    let handle_of_link = |link: usize| {
+        handles.iter().position(|h| {
+            matches!(h.shape, HandleShape::Box(k) if view.boxes.get(k).is_some_and(|b| b.link == link))
+        })
+    };
+    let (link, t) = scene.cast(&ray, |l| scene.is_finger(l) || handle_of_link(l).is_some())?;
+    if scene.is_finger(link) {
+        return Some(Picked::Link(link));
+    }
+    handle_of_link(link).map(|i| Picked::Handle(i, ray.at(t)))
 }
 
 /// A drag in progress: the handle, the plane the mouse moves on and the task when it started.

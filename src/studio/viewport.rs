@@ -14,7 +14,7 @@ use egui::{Color32, Pos2, Rect, Sense, Shape, Stroke, epaint::Vertex};
 use super::camera::{OrbitCamera, Projected};
 use super::geometry::{Ray, dot, normalize, sub};
 use super::scene_view::{Line3, SceneView};
-use super::task_handles::{HandleShape, TaskHandle, pick};
+use super::task_handles::{HandleShape, PickScene, Picked, TaskHandle, pick};
 use crate::morph::cage::{CAGE_FACES, NUM_HANDLES};
 
 /// Label of the button that restores the initial camera.
@@ -49,6 +49,9 @@ pub struct ViewportOutput {
     pub drag_ray: Option<Ray>,
     /// The dragged handle was let go.
     pub released: bool,
+    /// A click (no drag): the finger link under the mouse (model link index), or `None` for
+    /// anything else (which clears a selection).
+    pub clicked: Option<Option<usize>>,
 }
 
 /// What the viewport drew in its last frame (for tests and diagnostics).
@@ -173,24 +176,36 @@ impl Viewport {
 
     // allocate the rest of `ui`, handle picking, orbit/zoom/reset and paint revision `rev`.
     /// Shows the viewport in the remaining space of `ui`: a drag that starts on one of
-    /// `handles` drags it (see the returned [`ViewportOutput`]), any other drag orbits, scroll
-    /// zooms, a "Reset view" button. `rev` must change whenever `view` does.
+    /// `handles` drags it (see the returned [`ViewportOutput`]), any other drag orbits, a click
+    /// on a finger link selects it, scroll zooms, a "Reset view" button. Picking ray-casts
+    /// `scene`'s shapes. `rev` must change whenever `view` does.
     pub fn ui(
         &mut self,
         ui: &mut egui::Ui,
         view: &SceneView,
         rev: u64,
         handles: &[TaskHandle],
+        scene: &PickScene,
     ) -> ViewportOutput {
         let mut out = ViewportOutput::default();
         let (rect, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
         let proj = self.camera.projector(rect);
         if response.drag_started() {
             let origin = ui.input(|i| i.pointer.press_origin());
-            if let Some((i, at)) = origin.and_then(|p| pick(handles, view, &proj, p)) {
+            if let Some(Picked::Handle(i, at)) =
+                origin.and_then(|p| pick(handles, view, scene, &proj, p))
+            {
                 self.grabbing = true;
                 out.grabbed = Some((i, at, proj.forward()));
             }
+        }
+        if response.clicked()
+            && let Some(p) = response.interact_pointer_pos()
+        {
+            out.clicked = Some(match pick(handles, view, scene, &proj, p) {
+                Some(Picked::Link(link)) => Some(link),
+                _ => None,
+            });
         }
         if response.dragged() {
             if self.grabbing {
@@ -245,12 +260,13 @@ impl Viewport {
             .map(|h| {
                 let at = match h.shape {
                     HandleShape::Box(k) => view.boxes.get(k).map(|b| b.centre),
+                    HandleShape::Target(k) => view.targets.get(k).copied(),
                     HandleShape::Point { at, .. } => Some(at),
                 };
                 let Some(q) = at.and_then(|p| proj.project(p)) else {
                     return nan;
                 };
-                if matches!(h.shape, HandleShape::Point { .. }) {
+                if !matches!(h.shape, HandleShape::Box(_)) {
                     painter.circle_stroke(q.pos, 5.0, Stroke::new(1.5, TASK_HANDLE));
                 }
                 [q.pos.x, q.pos.y]

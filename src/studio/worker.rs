@@ -34,6 +34,8 @@ pub struct FineTuneRequest {
     pub scenario: Scenario,
     /// Its task features.
     pub features: Vec<f64>,
+    /// The OBJ file replacing the scene's movable object (the studio's "Load object..."), if any.
+    pub object: Option<std::path::PathBuf>,
     /// The start design.
     pub start: StartFrom,
     /// L-BFGS-B iterations at most.
@@ -212,7 +214,11 @@ fn run(
     events: &Events,
     cancel: &CancelFlag,
 ) -> Result<CodesignResult, String> {
-    let task = Task::new(req.scenario, &req.features).map_err(|e| e.to_string())?;
+    let mut scene = req.scenario.scene().map_err(|e| e.to_string())?;
+    if let Some(path) = &req.object {
+        scene = scene.with_object_mesh(path).map_err(|e| e.to_string())?;
+    }
+    let task = Task::with_scene(req.scenario, scene, &req.features).map_err(|e| e.to_string())?;
     // The same runs as `design --method task2morph|diffhand` with its default control start
     // (`--seed 1`): from the design on screen with task2morph's start protection and its two
     // starts (the joint run and a controls-only run at that design, the lower kept: it never ends

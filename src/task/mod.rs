@@ -13,9 +13,11 @@
 
 pub mod codesign;
 pub mod controls;
+pub mod design_check;
 pub mod episode;
 pub mod error;
 pub mod instance;
+pub mod link_shapes;
 pub mod multistart;
 pub mod object;
 pub mod observer;

@@ -9,6 +9,7 @@ mod bench_cli;
 mod bundled_models;
 mod cli_errors;
 mod convex_contact;
+mod design_check;
 mod experiment;
 mod net;
 mod object_files;
@@ -22,6 +23,8 @@ mod sim_errors;
 mod sim_gradients;
 mod sim_partials;
 mod sim_physics;
+#[cfg(feature = "studio")]
+mod studio_objects;
 #[cfg(feature = "studio")]
 mod studio_ui;
 mod task2morph_cli;

@@ -14,7 +14,9 @@ use super::super::viewport::{FrameStats, Viewport};
 use super::{RightView, StudioApp};
 use crate::experiment::MappingSweep;
 use crate::morph::NUM_PARAMS;
+use crate::morph::handle_map::params_moving_body;
 use crate::morph::{DesignBounds, FingerGeometry};
+use crate::task::design_check::DesignWarning;
 use crate::task::{CodesignResult, Scenario, Task};
 
 impl StudioApp {
@@ -83,6 +85,41 @@ impl StudioApp {
     /// How long the last task or design update took.
     pub fn timing(&self) -> UpdateTiming {
         self.design.timing()
+    }
+
+    /// The finger link selected by a click in the viewport (model link index), if any.
+    pub fn selected_link(&self) -> Option<usize> {
+        self.selected_link
+    }
+
+    /// The name of the selected finger link ("link 12 (tip)"), if any.
+    pub fn selected_link_name(&self) -> Option<String> {
+        let link = self.selected_link?;
+        let name = &self.design.model().links.get(link)?.name;
+        Some(format!("link {link} ({name})"))
+    }
+
+    /// The design parameters highlighted in the design panel: those that move the selected
+    /// link's cage ([`params_moving_body`]); empty without a selection.
+    pub fn highlighted_params(&self) -> Vec<usize> {
+        self.selected_link
+            .map(|l| params_moving_body(l, self.design.design()))
+            .unwrap_or_default()
+    }
+
+    /// The design check's warnings for the current task and design (shown in the side panel).
+    pub fn design_warnings(&self) -> &[DesignWarning] {
+        &self.staging.warnings
+    }
+
+    /// The OBJ file loaded in place of the current scenario's movable object, if any.
+    pub fn object_file(&self) -> Option<&std::path::Path> {
+        self.design.object_file()
+    }
+
+    /// Sets the text of the object path field (tests; the user types it).
+    pub fn set_object_path(&mut self, path: &str) {
+        self.object_path = path.to_string();
     }
 
     /// The last error shown (a bad design, a failed update).

@@ -2,7 +2,8 @@
 //! and what their outputs change) and the right panel (run plots, mapping or compare).
 
 use super::super::panels::{
-    compare_panel_ui, design_panel_ui, fine_tune_panel_ui, plots_panel_ui, task_panel_ui,
+    compare_panel_ui, design_panel_ui, fine_tune_panel_ui, object_panel_ui, plots_panel_ui,
+    task_panel_ui,
 };
 use super::{PANEL_WIDTH, RightView, StudioApp};
 
@@ -16,13 +17,19 @@ impl StudioApp {
         let mut manual = self.design.manual;
         let has_result = self.fine_tune.result.is_some();
         let panel = egui::Panel::left("side_panel").resizable(false);
-        let (task_out, design_out, tune_out) = (panel.exact_size(PANEL_WIDTH))
+        let (task_out, object_out, design_out, tune_out) = (panel.exact_size(PANEL_WIDTH))
             .show(ui, |ui| {
                 egui::ScrollArea::vertical()
                     .show(ui, |ui| {
                         let task_out = task_panel_ui(ui, &mut scenario, &mut features);
+                        let object_out = (self.design.has_movable_object()).then(|| {
+                            let current = self.design.object_file();
+                            object_panel_ui(ui, &mut self.object_path, current)
+                        });
                         ui.separator();
                         let (spread, bounds) = (self.design.spread(), self.design.bounds());
+                        let highlight = self.highlighted_params();
+                        let selected = self.selected_link_name();
                         let design_out = design_panel_ui(
                             ui,
                             &mut p,
@@ -31,8 +38,12 @@ impl StudioApp {
                             spread,
                             &mut manual,
                             bounds,
+                            (selected.as_deref(), &highlight),
                         );
                         ui.weak(self.design.source().message());
+                        for w in &self.staging.warnings {
+                            ui.colored_label(ui.visuals().warn_fg_color, format!("warning: {w}"));
+                        }
                         if let Some(e) = &self.error {
                             ui.colored_label(ui.visuals().error_fg_color, e);
                         }
@@ -52,7 +63,7 @@ impl StudioApp {
                             st.triangles_total,
                             self.design.timing().total_ms()
                         ));
-                        (task_out, design_out, tune_out)
+                        (task_out, object_out, design_out, tune_out)
                     })
                     .inner
             })
@@ -64,6 +75,10 @@ impl StudioApp {
             self.report(|app| app.set_features(&scenario.default_task()));
         } else if task_out.features_changed && features != self.design.task().features {
             self.report(|app| app.set_features(&features));
+        }
+        if object_out.is_some_and(|o| o.load) {
+            let path = std::path::PathBuf::from(self.object_path.trim());
+            self.load_object(&path);
         }
         if design_out.reset {
             self.reset_design();

@@ -1,6 +1,8 @@
 //! The design panel: one slider per design parameter with its change from the predicted design
 //! and, for an ensemble model, the members' spread around the prediction ("± 0.12" beside the
 //! slider and a band on its rail), the "Keep manual design" toggle and a "Reset design" button.
+//! The sliders of the parameters that move a finger link clicked in the viewport are highlighted
+//! (a tinted row, the name in bold), with a line naming the link.
 
 use crate::morph::DesignBounds;
 use crate::morph::{NUM_PARAMS, PARAM_NAMES};
@@ -16,12 +18,30 @@ const UP: egui::Color32 = egui::Color32::from_rgb(110, 200, 120);
 const DOWN: egui::Color32 = egui::Color32::from_rgb(230, 120, 90);
 /// Width of a design slider's rail when the spread is shown beside it (egui's default is 100).
 const SPREAD_SLIDER_WIDTH: f32 = 80.0;
+/// Tint behind a highlighted slider's row.
+const HIGHLIGHT: egui::Color32 = egui::Color32::from_rgba_premultiplied(90, 70, 20, 90);
+/// Colour of a highlighted slider's name.
+const HIGHLIGHT_TEXT: egui::Color32 = egui::Color32::from_rgb(250, 200, 90);
 /// Colour of the spread band on a slider's rail.
 const BAND: egui::Color32 = egui::Color32::from_rgba_premultiplied(60, 110, 170, 110);
 
 /// The text beside a slider for the ensemble's spread `s` around the prediction.
 pub fn spread_text(s: f64) -> String {
     format!("± {s:.2}")
+}
+
+/// The line above the sliders for a clicked finger link `link` whose cage the parameters
+/// `params` move.
+pub fn selection_text(link: &str, params: &[usize]) -> String {
+    if params.is_empty() {
+        format!("{link}: no design parameter changes it")
+    } else {
+        let names: Vec<&str> = params
+            .iter()
+            .filter_map(|&i| PARAM_NAMES.get(i).copied())
+            .collect();
+        format!("{link}: moved by {}", names.join(", "))
+    }
 }
 
 /// What the user did in the design panel this frame.
@@ -83,7 +103,9 @@ fn band_shape(
 /// the ensemble's spread around the prediction (`spread`: the per-component standard deviation
 /// over its members, `None` for a single network; also a band on the rail around `predicted`)
 /// and its change from `reference` (the predicted or start design); the "Keep manual design"
-/// toggle (`manual`) and a "Reset design" button (the caller performs the reset).
+/// toggle (`manual`) and a "Reset design" button (the caller performs the reset). The sliders
+/// of `highlight` (parameter indices) are highlighted for the clicked link `selected` (its name).
+#[allow(clippy::too_many_arguments)]
 pub fn design_panel_ui(
     ui: &mut egui::Ui,
     p: &mut [f64; NUM_PARAMS],
@@ -92,12 +114,17 @@ pub fn design_panel_ui(
     spread: Option<&[f64; NUM_PARAMS]>,
     manual: &mut bool,
     bounds: &DesignBounds,
+    (selected, highlight): (Option<&str>, &[usize]),
 ) -> DesignPanelOutput {
     let mut out = DesignPanelOutput::default();
     ui.heading("Design");
     ui.label("Finger morphology parameters P (scale factors of the rest cages).");
+    if let Some(link) = selected {
+        ui.colored_label(HIGHLIGHT_TEXT, selection_text(link, highlight));
+    }
     for (i, name) in PARAM_NAMES.iter().enumerate() {
         let (lo, hi) = (bounds.lower[i], bounds.upper[i]);
+        let lit = highlight.contains(&i);
         ui.horizontal(|ui| {
             if spread.is_some() {
                 // room for the spread and the delta beside the slider in the panel.
@@ -105,13 +132,24 @@ pub fn design_panel_ui(
             }
             // painted under the slider once its place is known.
             let band = ui.painter().add(egui::Shape::Noop);
+            let tint = ui.painter().add(egui::Shape::Noop);
+            let text = if lit {
+                egui::RichText::new(*name).strong().color(HIGHLIGHT_TEXT)
+            } else {
+                egui::RichText::new(*name)
+            };
             let slider = egui::Slider::new(&mut p[i], lo..=hi)
-                .text(*name)
+                .text(text)
                 // shown rounded, kept exact (fixed decimals would round the value every frame).
                 .custom_formatter(|v, _| format!("{v:.2}"))
                 .clamping(egui::SliderClamping::Always);
             let response = ui.add(slider);
             out.changed |= response.changed();
+            if lit {
+                let row = response.rect.expand(2.0);
+                ui.painter()
+                    .set(tint, egui::Shape::rect_filled(row, 3.0, HIGHLIGHT));
+            }
             if let Some(s) = spread.map(|s| s[i]) {
                 ui.painter().set(
                     band,
