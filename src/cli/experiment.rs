@@ -121,6 +121,11 @@ pub struct RunArgs {
     /// restarts with P unscaled (default 50; "none": scaled throughout).
     #[arg(long, value_name = "N|none")]
     pub protect_iters: Option<String>,
+    /// A convex OBJ mesh replacing the scene's movable object (Flip Box's box) in every task, on
+    /// the same joint and fitted into the task's box, as `design --object`; recorded in
+    /// results.json and the summary.
+    #[arg(long, value_name = "FILE.obj")]
+    pub object: Option<PathBuf>,
     /// Continue a killed run in the same directory (skips the tasks already done).
     #[arg(long)]
     pub resume: bool,
@@ -239,8 +244,9 @@ fn run_one(
 
 // print an experiment's headline figures and files.
 fn report(s: &Summary, files: &[PathBuf]) {
+    let object = (s.object.as_ref()).map_or(String::new(), |o| format!(", object {o}"));
     let mut line = format!(
-        "{} {} on {} of the test stream of seed {} ({}):",
+        "{} {} on {} of the test stream of seed {} ({}{object}):",
         s.scenario,
         s.kind,
         super::inputs::count(s.tasks, "task"),
@@ -295,6 +301,7 @@ pub fn spec_of(which: &Which) -> anyhow::Result<Option<ExperimentSpec>> {
     spec.start = crate::train::StartProtection::from_schedule(&a.schedule)?;
     spec.shard = a.shard.as_deref().map(parse_shard).transpose()?;
     spec.max_iter = a.max_iter.unwrap_or(spec.max_iter);
+    spec.object = a.object.clone();
     spec.start.control_phase_iters = a.control_phase.unwrap_or(spec.start.control_phase_iters);
     spec.start.morph_scale = a.morph_scale.unwrap_or(spec.start.morph_scale);
     if let Some(k) = &a.protect_iters {

@@ -69,6 +69,9 @@ pub struct Summary {
     pub model: String,
     /// Its provenance.
     pub model_provenance: String,
+    /// The OBJ file whose convex hull replaced the scene's movable object (`--object`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub object: Option<String>,
     /// Figures per method.
     pub methods: BTreeMap<String, MethodSummary>,
     /// Every pair of methods (a before b in the experiment's order), task by task.
@@ -218,6 +221,7 @@ pub fn summarize(r: &ExperimentResults) -> Summary {
         seed_role: seed_role(r.seed).into(),
         model: r.model.clone(),
         model_provenance: r.model_provenance.clone(),
+        object: r.object.clone(),
         methods,
         pairs,
         task2morph_wins: t2m.zip(dh).map(|(a, b)| wins(r, a, b)),
@@ -234,8 +238,12 @@ pub fn summarize(r: &ExperimentResults) -> Summary {
 
 /// The summary as Markdown: one row per method, one per pair, with intervals.
 pub fn summary_markdown(s: &Summary) -> String {
+    let object = match &s.object {
+        Some(o) => format!("The movable object is the convex hull of `{o}` (`--object`).\n\n"),
+        None => String::new(),
+    };
     let mut md = format!(
-        "## {} {}: {} tasks, test stream of seed {} ({})\n\n\
+        "## {} {}: {} tasks, test stream of seed {} ({})\n\n{object}\
          | method | mean final loss | median | mean episodes | failed episodes | wall time (s) | controls-only start kept |\n\
          |---|---|---|---|---|---|---|\n",
         s.scenario, s.kind, s.tasks, s.test_seed, s.seed_role

@@ -128,6 +128,10 @@ pub struct ExperimentResults {
     /// the experiment's methods).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub methods: Option<Vec<String>>,
+    /// The OBJ file whose convex hull replaced the scene's movable object in every task
+    /// (`--object`); absent for the scene's own object.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub object: Option<String>,
     /// The outcomes, by task index.
     pub outcomes: Vec<TaskOutcome>,
 }

@@ -40,6 +40,9 @@ pub struct ExperimentSpec {
     /// Only these of the experiment's methods (`None`: all), e.g. to compare a task2morph
     /// variant with a baseline run once.
     pub methods: Option<Vec<Method>>,
+    /// A convex OBJ mesh replacing the scene's movable object in every task (`--object`, as
+    /// `design --object`).
+    pub object: Option<PathBuf>,
 }
 
 impl ExperimentSpec {
@@ -54,6 +57,7 @@ impl ExperimentSpec {
             max_iter: default_max_iter(scenario),
             start: StartProtection::default(),
             methods: None,
+            object: None,
         }
     }
 
@@ -134,7 +138,7 @@ pub fn run_task(
     index: usize,
 ) -> Result<TaskOutcome, TrainError> {
     let features = sample_task(spec.scenario, spec.seed, TaskStream::Test, index);
-    let task = Task::new(spec.scenario, &features)?;
+    let task = Task::with_scene(spec.scenario, task_scene(spec)?, &features)?;
     let predicted = net.predict(&features)?;
     let mut done: BTreeMap<&'static str, CodesignResult> = BTreeMap::new();
     let mut single = |m: Method| -> Result<CodesignResult, TrainError> {
@@ -162,10 +166,22 @@ pub fn run_task(
     })
 }
 
-/// Checks an experiment before it runs: the model is for its scenario, the shard is valid and
-/// the chosen methods belong to the experiment. [`run_experiment`] calls it first; a driver
-/// that schedules shards elsewhere calls it before scheduling any.
+/// The scene of every task of `spec`: the scenario's, with the `--object` mesh in place of its
+/// movable object ([`crate::task::Scene::with_object_mesh`], what `design --object` uses).
+pub fn task_scene(spec: &ExperimentSpec) -> Result<crate::task::Scene, TrainError> {
+    let scene = spec.scenario.scene()?;
+    Ok(match &spec.object {
+        Some(path) => scene.with_object_mesh(path)?,
+        None => scene,
+    })
+}
+
+/// Checks an experiment before it runs: the model is for its scenario, the shard is valid, the
+/// chosen methods belong to the experiment and the `--object` mesh is a convex object for its
+/// scene. [`run_experiment`] calls it first; a driver that schedules shards elsewhere calls it
+/// before scheduling any.
 pub fn check_spec(spec: &ExperimentSpec, net: &MorphNet) -> Result<(), TrainError> {
+    task_scene(spec)?;
     if net.scenario != spec.scenario {
         return Err(TrainError::Invalid(format!(
             "the model is for {}, the experiment for {}",
@@ -235,6 +251,7 @@ pub fn run_experiment(
         max_iter: spec.max_iter,
         start: spec.start,
         methods,
+        object: spec.object.as_ref().map(|p| p.display().to_string()),
         outcomes: Vec::new(),
     };
     let partial = partial_path(dir);
@@ -250,6 +267,7 @@ pub fn run_experiment(
             done.max_iter,
             done.start,
             &done.methods,
+            &done.object,
         ) != (
             results.kind,
             &results.scenario,
@@ -260,10 +278,11 @@ pub fn run_experiment(
             results.max_iter,
             results.start,
             &results.methods,
+            &results.object,
         ) {
             return Err(TrainError::File {
                 file: partial.display().to_string(),
-                reason: "it belongs to another experiment (kind, scenario, seed, tasks, shard, model, iteration cap, start protection or methods differ)".into(),
+                reason: "it belongs to another experiment (kind, scenario, seed, tasks, shard, model, iteration cap, start protection, methods or object differ)".into(),
             });
         }
         results.outcomes = done.outcomes;
@@ -307,6 +326,7 @@ pub fn merge(parts: Vec<ExperimentResults>) -> Result<ExperimentResults, TrainEr
             p.max_iter,
             p.start,
             &p.methods,
+            &p.object,
         ) != (
             all.kind,
             &all.scenario,
@@ -316,19 +336,22 @@ pub fn merge(parts: Vec<ExperimentResults>) -> Result<ExperimentResults, TrainEr
             all.max_iter,
             all.start,
             &all.methods,
+            &all.object,
         ) {
             return Err(TrainError::Invalid(format!(
-                "cannot merge a {} {} experiment (seed {}, {} tasks, model {}) into a {} {} one (seed {}, {} tasks, model {})",
+                "cannot merge a {} {} experiment (seed {}, {} tasks, model {}, object {}) into a {} {} one (seed {}, {} tasks, model {}, object {})",
                 p.kind.name(),
                 p.scenario,
                 p.seed,
                 p.tasks,
                 p.model,
+                p.object.as_deref().unwrap_or("the scene's"),
                 all.kind.name(),
                 all.scenario,
                 all.seed,
                 all.tasks,
-                all.model
+                all.model,
+                all.object.as_deref().unwrap_or("the scene's")
             )));
         }
         all.outcomes.extend(p.outcomes);

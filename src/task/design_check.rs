@@ -14,6 +14,7 @@
 //! the cages end to end, so no design within the bounds makes two links intersect there: the
 //! link test speaks when the finger is posed (joints bent until links fold into each other).
 
+use parry3d_f64::bounding_volume::BoundingVolume;
 use parry3d_f64::math::Pose;
 use parry3d_f64::query::intersection_test;
 
@@ -79,13 +80,24 @@ pub fn check_shapes_at(model: &Model, shapes: &LinkShapes, q: &[f64]) -> Vec<Des
     let name = |i: usize| (i, model.links[i].name.clone());
     let joined =
         |a: usize, b: usize| model.links[b].parent == Some(a) || model.links[a].parent == Some(b);
-    let hit =
-        |a: usize, b: usize| match (shapes.shape(a), shapes.shape(b), poses.get(a), poses.get(b)) {
-            (Some(sa), Some(sb), Some(pa), Some(pb)) => {
+    // boxes first: a finger link's mesh is only built when its box overlaps the other's.
+    let hit = |a: usize, b: usize| {
+        let (Some(pa), Some(pb)) = (poses.get(a), poses.get(b)) else {
+            return false;
+        };
+        let (Some(ba), Some(bb)) = (shapes.world_aabb(a, pa), shapes.world_aabb(b, pb)) else {
+            return false;
+        };
+        if !ba.intersects(&bb) {
+            return false;
+        }
+        match (shapes.shape(a), shapes.shape(b)) {
+            (Ok(Some(sa)), Ok(Some(sb))) => {
                 intersection_test(pa, &**sa, pb, &**sb).is_ok_and(|r| r.intersecting)
             }
             _ => false,
-        };
+        }
+    };
     let finger = shapes.finger_links().min(model.links.len());
     let mut out = Vec::new();
     for a in 0..finger {

@@ -258,3 +258,93 @@ fn two_start_runs_never_end_above_their_controls_only_start_and_the_scatter_is_i
         &scatter
     ));
 }
+
+/// The README's `experiment --object` line, up to `--out`, typed in the repository.
+const README_OBJECT: [&str; 11] = [
+    "experiment",
+    "curves",
+    "--scenario",
+    "flip-box",
+    "--tasks",
+    "2",
+    "--max-iter",
+    "3",
+    "--object",
+    "assets/objects/hex_prism.obj",
+    "--out",
+];
+
+#[test]
+fn experiment_object_runs_every_task_on_the_hull_and_records_it() {
+    use task2morph::experiment::run_task;
+    let dir = tmp("object");
+    let o = crate::common::bin()
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(README_OBJECT)
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("object assets/objects/hex_prism.obj"), "{err}");
+    let results = ExperimentResults::load(&dir.join("results.json")).unwrap();
+    assert_eq!(
+        results.object.as_deref(),
+        Some("assets/objects/hex_prism.obj")
+    );
+    assert_eq!(results.outcomes.len(), 2);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["object"], "assets/objects/hex_prism.obj");
+    let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+    assert!(
+        md.contains("convex hull of `assets/objects/hex_prism.obj`"),
+        "{md}"
+    );
+    // the runs are the hull's: the same task without --object starts elsewhere, with it exactly
+    // where the command's run did.
+    let net = task2morph::net::bundled_model(Scenario::FlipBox)
+        .unwrap()
+        .unwrap();
+    let mut s = ExperimentSpec::new(ExperimentKind::Curves, Scenario::FlipBox, 2, 3);
+    s.max_iter = 3;
+    s.methods = Some(vec![Method::DiffHand]);
+    let plain = run_task(&s, &net, 0).unwrap();
+    s.object =
+        Some(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/objects/hex_prism.obj"));
+    let hull = run_task(&s, &net, 0).unwrap();
+    let dh = results
+        .method_names()
+        .iter()
+        .position(|m| *m == "diffhand")
+        .unwrap();
+    assert_eq!(hull.runs[0].losses, results.outcomes[0].runs[dh].losses);
+    assert_ne!(plain.runs[0].initial_loss, hull.runs[0].initial_loss);
+    // a missing file and a scenario with no movable object are refused before any run.
+    for (scenario, object, want) in [
+        ("flip-box", "no_such.obj", "no_such.obj"),
+        (
+            "finger-reach",
+            "assets/objects/hex_prism.obj",
+            "no movable object",
+        ),
+    ] {
+        let o = crate::common::bin()
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .args([
+                "experiment",
+                "curves",
+                "--scenario",
+                scenario,
+                "--tasks",
+                "1",
+            ])
+            .args(["--object", object, "--out"])
+            .arg(tmp("object_bad"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success());
+        assert!(err.contains(want), "{err}");
+    }
+}
