@@ -6,12 +6,15 @@
 //! task, the prediction and the design (no egui), [`staging`] the scene built from them,
 //! [`run_slot`] one worker run (the fine-tune, each compare arm), [`memory`] what is remembered
 //! between launches, [`mapping_view`] the mapping view's sweep and ground truth; each panel
-//! lives in its own file under [`panels`]; [`prediction`] proposes a design for a task;
+//! lives in its own file under [`panels`] (the object panel loads an OBJ hull in place of the
+//! movable object); [`staging`] also holds the links' parry3d shapes and the design check's
+//! warnings; [`prediction`] proposes a design for a task;
 //! [`geometry`] holds the vector helpers and the picking ray; [`scene_view`] poses
 //! the deformed finger and the objects in world coordinates; [`viewport`] projects, culls, lights
 //! and depth-sorts them for egui's painter (no GPU needed), seen through the orbit [`camera`];
-//! [`task_handles`] picks the box, stake, plank, targets and face handles under the mouse and
-//! turns a drag into new task features;
+//! [`task_handles`] picks what is under the mouse with parry3d ray casts (the finger's links, the
+//! box, stake, plank or convex object, the targets; face handles on screen) and turns a drag into
+//! new task features, a click on a finger link into the design parameters highlighted;
 //! [`worker`] runs co-design on its own thread and [`run_progress`] folds its events into what
 //! the plots show; [`compare`] runs task2morph and diffhand side by side; [`truth`] computes the
 //! mapping view's ground truth (co-design optima) in the background; [`playback`] replays

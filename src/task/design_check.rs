@@ -80,7 +80,8 @@ pub fn check_shapes_at(model: &Model, shapes: &LinkShapes, q: &[f64]) -> Vec<Des
     let name = |i: usize| (i, model.links[i].name.clone());
     let joined =
         |a: usize, b: usize| model.links[b].parent == Some(a) || model.links[a].parent == Some(b);
-    // boxes first: a finger link's mesh is only built when its box overlaps the other's.
+    // boxes first: a finger link's mesh is only built when its world box overlaps the other's
+    // and its oriented box touches the other's (or the object itself).
     let hit = |a: usize, b: usize| {
         let (Some(pa), Some(pb)) = (poses.get(a), poses.get(b)) else {
             return false;
@@ -89,6 +90,10 @@ pub fn check_shapes_at(model: &Model, shapes: &LinkShapes, q: &[f64]) -> Vec<Des
             return false;
         };
         if !ba.intersects(&bb) {
+            return false;
+        }
+        // oriented boxes (an object as itself) before a finger link's mesh is built.
+        if !shapes.bounds_intersect(a, pa, b, pb) {
             return false;
         }
         match (shapes.shape(a), shapes.shape(b)) {

@@ -36,6 +36,22 @@ enum LinkShape {
     Solid(SharedShape),
 }
 
+/// What a bounds test uses for a link: a finger link's box, an object's own shape.
+enum Bounding<'a> {
+    Box(parry3d_f64::shape::Cuboid),
+    Solid(&'a SharedShape),
+}
+
+impl Bounding<'_> {
+    // the shape tested.
+    fn shape(&self) -> &dyn parry3d_f64::shape::Shape {
+        match self {
+            Self::Box(c) => c,
+            Self::Solid(s) => &***s,
+        }
+    }
+}
+
 /// The shapes of a model's links (body frames), one slot per link.
 #[derive(Clone)]
 pub struct LinkShapes {
@@ -158,6 +174,28 @@ impl LinkShapes {
             LinkShape::Mesh { aabb, .. } => Some(aabb.transform_by(pose)),
             LinkShape::Solid(s) => Some(s.compute_aabb(pose)),
         }
+    }
+
+    // a finger link's box as a posed cuboid (an object as itself): what is tested before meshes.
+    fn bounding(&self, link: usize, pose: &Pose) -> Option<(Bounding<'_>, Pose)> {
+        match self.shapes.get(link)?.as_ref()? {
+            LinkShape::Mesh { aabb, .. } => Some((
+                Bounding::Box(parry3d_f64::shape::Cuboid::new(aabb.half_extents())),
+                *pose * Pose::from_translation(aabb.center()),
+            )),
+            LinkShape::Solid(s) => Some((Bounding::Solid(s), *pose)),
+        }
+    }
+
+    /// Whether links `a` and `b` posed by `pa` and `pb` may intersect: a finger link counts as
+    /// its (oriented) bounding box, an object as itself. The cheap test that decides whether a
+    /// finger link's mesh is worth building; `true` when either has no shape to test.
+    pub fn bounds_intersect(&self, a: usize, pa: &Pose, b: usize, pb: &Pose) -> bool {
+        let (Some((sa, qa)), Some((sb, qb))) = (self.bounding(a, pa), self.bounding(b, pb)) else {
+            return true;
+        };
+        parry3d_f64::query::intersection_test(&qa, sa.shape(), &qb, sb.shape())
+            .is_ok_and(|r| r.intersecting)
     }
 
     /// The number of links.
