@@ -64,6 +64,10 @@ pub struct MappingArgs {
     /// L-BFGS-B iterations of each ground-truth co-design.
     #[arg(long, default_value_t = crate::experiment::mapping::TRUTH_MAX_ITER)]
     pub truth_iters: usize,
+    /// A convex OBJ mesh replacing the scene's movable object in the ground-truth co-designs
+    /// (as `design --object`; needs `--truth`: the network's sweep does not see the object).
+    #[arg(long, value_name = "FILE.obj")]
+    pub object: Option<PathBuf>,
     /// Output directory.
     #[arg(long)]
     pub out: PathBuf,
@@ -352,13 +356,25 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
             crate::fs::check_dir_writable(&a.out)
                 .with_context(|| format!("cannot write --out {}", a.out.display()))?;
             let sweep = crate::experiment::sweep_feature(&net, &task, feature, a.points)?;
+            anyhow::ensure!(
+                a.object.is_none() || a.truth > 0,
+                "--object changes only the ground truth (--truth N): the network's sweep does not see the object"
+            );
+            let mut scene = scenario.scene()?;
+            if let Some(p) = &a.object {
+                scene = scene.with_object_mesh(p)?;
+            }
             let truth = if a.truth > 0 {
+                let on = (a.object.as_ref()).map_or(String::new(), |p| {
+                    format!(" on the convex hull of {}", p.display())
+                });
                 eprintln!(
-                    "ground truth: {} co-design optima, 2 runs of at most {} iterations each",
+                    "ground truth: {} co-design optima, 2 runs of at most {} iterations each{on}",
                     a.truth, a.truth_iters
                 );
-                crate::experiment::mapping::truth_points(
+                crate::experiment::mapping::truth_points_in(
                     &net,
+                    &scene,
                     &task,
                     feature,
                     a.truth,

@@ -177,10 +177,25 @@ pub fn truth_point_observed(
     max_iter: usize,
     observer: &mut dyn EpisodeObserver,
 ) -> Result<TruthPoint, TrainError> {
+    let scene = net.scenario.scene()?;
+    truth_point_in(net, &scene, task, feature, value, max_iter, observer)
+}
+
+/// [`truth_point_observed`] in `scene` (the scenario's scene, or one with an OBJ hull in place
+/// of its movable object: `experiment mapping --object`).
+pub fn truth_point_in(
+    net: &MorphNet,
+    scene: &crate::task::Scene,
+    task: &[f64],
+    feature: usize,
+    value: f64,
+    max_iter: usize,
+    observer: &mut dyn EpisodeObserver,
+) -> Result<TruthPoint, TrainError> {
     checked_range(net, task, feature)?;
     let mut f = task.to_vec();
     f[feature] = value;
-    let t = Task::new(net.scenario, &f)?;
+    let t = Task::with_scene(net.scenario, scene.clone(), &f)?;
     let predicted = net.predict(&f)?;
     let a = truth_run(&t, Some(predicted), max_iter, observer)?;
     let b = truth_run(&t, None, max_iter, observer)?;
@@ -206,10 +221,22 @@ pub fn truth_points(
     n: usize,
     max_iter: usize,
 ) -> Result<Vec<TruthPoint>, TrainError> {
+    truth_points_in(net, &net.scenario.scene()?, task, feature, n, max_iter)
+}
+
+/// [`truth_points`] in `scene` (as [`truth_point_in`]).
+pub fn truth_points_in(
+    net: &MorphNet,
+    scene: &crate::task::Scene,
+    task: &[f64],
+    feature: usize,
+    n: usize,
+    max_iter: usize,
+) -> Result<Vec<TruthPoint>, TrainError> {
     let range = checked_range(net, task, feature)?;
     truth_values(range, n)
         .into_par_iter()
-        .map(|v| truth_point(net, task, feature, v, max_iter))
+        .map(|v| truth_point_in(net, scene, task, feature, v, max_iter, &mut NoObserver))
         .collect()
 }
 

@@ -341,6 +341,7 @@ mod tests {
         FineTuneRequest {
             scenario: s,
             features: s.default_task(),
+            object: None,
             start: StartFrom::One,
             max_iter: 2,
             sink: None,

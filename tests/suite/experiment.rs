@@ -348,3 +348,53 @@ fn experiment_object_runs_every_task_on_the_hull_and_records_it() {
         assert!(err.contains(want), "{err}");
     }
 }
+
+#[test]
+fn mapping_object_puts_the_ground_truth_on_the_hull() {
+    use task2morph::experiment::mapping::{truth_points, truth_points_in};
+    let root = env!("CARGO_MANIFEST_DIR");
+    let dir = tmp("mapping_object");
+    let run = |extra: &[&str]| {
+        crate::common::bin()
+            .current_dir(root)
+            .args([
+                "experiment",
+                "mapping",
+                "--scenario",
+                "flip-box",
+                "--feature",
+                "c",
+            ])
+            .args(["--points", "2", "--object", "assets/objects/hex_prism.obj"])
+            .args(extra)
+            .arg("--out")
+            .arg(&dir)
+            .output()
+            .unwrap()
+    };
+    let o = run(&["--truth", "2", "--truth-iters", "1"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("on the convex hull of assets/objects/hex_prism.obj"),
+        "{err}"
+    );
+    assert!(dir.join("mapping_truth.csv").is_file());
+    // without --truth the object would change nothing: refused.
+    let o = run(&[]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--object changes only the ground truth"));
+    // the hull's ground truth is not the box's.
+    let net = task2morph::net::bundled_model(Scenario::FlipBox)
+        .unwrap()
+        .unwrap();
+    let task = Scenario::FlipBox.default_task();
+    let hull_scene = Scenario::FlipBox
+        .scene()
+        .unwrap()
+        .with_object_mesh(&std::path::Path::new(root).join("assets/objects/hex_prism.obj"))
+        .unwrap();
+    let on_box = truth_points(&net, &task, 4, 2, 1).unwrap();
+    let on_hull = truth_points_in(&net, &hull_scene, &task, 4, 2, 1).unwrap();
+    assert_ne!(on_box[0].loss, on_hull[0].loss);
+}
