@@ -64,6 +64,10 @@ pub struct MappingArgs {
     /// L-BFGS-B iterations of each ground-truth co-design.
     #[arg(long, default_value_t = crate::experiment::mapping::TRUTH_MAX_ITER)]
     pub truth_iters: usize,
+    /// A convex OBJ mesh replacing the scene's movable object in the ground-truth co-designs
+    /// (as `design --object`; needs `--truth`: the network's sweep does not see the object).
+    #[arg(long, value_name = "FILE.obj")]
+    pub object: Option<PathBuf>,
     /// Output directory.
     #[arg(long)]
     pub out: PathBuf,
@@ -121,6 +125,11 @@ pub struct RunArgs {
     /// restarts with P unscaled (default 50; "none": scaled throughout).
     #[arg(long, value_name = "N|none")]
     pub protect_iters: Option<String>,
+    /// A convex OBJ mesh replacing the scene's movable object (Flip Box's box) in every task, on
+    /// the same joint and fitted into the task's box, as `design --object`; recorded in
+    /// results.json and the summary.
+    #[arg(long, value_name = "FILE.obj")]
+    pub object: Option<PathBuf>,
     /// Continue a killed run in the same directory (skips the tasks already done).
     #[arg(long)]
     pub resume: bool,
@@ -239,8 +248,9 @@ fn run_one(
 
 // print an experiment's headline figures and files.
 fn report(s: &Summary, files: &[PathBuf]) {
+    let object = (s.object.as_ref()).map_or(String::new(), |o| format!(", object {o}"));
     let mut line = format!(
-        "{} {} on {} of the test stream of seed {} ({}):",
+        "{} {} on {} of the test stream of seed {} ({}{object}):",
         s.scenario,
         s.kind,
         super::inputs::count(s.tasks, "task"),
@@ -295,6 +305,7 @@ pub fn spec_of(which: &Which) -> anyhow::Result<Option<ExperimentSpec>> {
     spec.start = crate::train::StartProtection::from_schedule(&a.schedule)?;
     spec.shard = a.shard.as_deref().map(parse_shard).transpose()?;
     spec.max_iter = a.max_iter.unwrap_or(spec.max_iter);
+    spec.object = a.object.clone();
     spec.start.control_phase_iters = a.control_phase.unwrap_or(spec.start.control_phase_iters);
     spec.start.morph_scale = a.morph_scale.unwrap_or(spec.start.morph_scale);
     if let Some(k) = &a.protect_iters {
@@ -345,13 +356,25 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
             crate::fs::check_dir_writable(&a.out)
                 .with_context(|| format!("cannot write --out {}", a.out.display()))?;
             let sweep = crate::experiment::sweep_feature(&net, &task, feature, a.points)?;
+            anyhow::ensure!(
+                a.object.is_none() || a.truth > 0,
+                "--object changes only the ground truth (--truth N): the network's sweep does not see the object"
+            );
+            let mut scene = scenario.scene()?;
+            if let Some(p) = &a.object {
+                scene = scene.with_object_mesh(p)?;
+            }
             let truth = if a.truth > 0 {
+                let on = (a.object.as_ref()).map_or(String::new(), |p| {
+                    format!(" on the convex hull of {}", p.display())
+                });
                 eprintln!(
-                    "ground truth: {} co-design optima, 2 runs of at most {} iterations each",
+                    "ground truth: {} co-design optima, 2 runs of at most {} iterations each{on}",
                     a.truth, a.truth_iters
                 );
-                crate::experiment::mapping::truth_points(
+                crate::experiment::mapping::truth_points_in(
                     &net,
+                    &scene,
                     &task,
                     feature,
                     a.truth,

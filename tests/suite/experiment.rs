@@ -258,3 +258,143 @@ fn two_start_runs_never_end_above_their_controls_only_start_and_the_scatter_is_i
         &scatter
     ));
 }
+
+/// The README's `experiment --object` line, up to `--out`, typed in the repository.
+const README_OBJECT: [&str; 11] = [
+    "experiment",
+    "curves",
+    "--scenario",
+    "flip-box",
+    "--tasks",
+    "2",
+    "--max-iter",
+    "3",
+    "--object",
+    "assets/objects/hex_prism.obj",
+    "--out",
+];
+
+#[test]
+fn experiment_object_runs_every_task_on_the_hull_and_records_it() {
+    use task2morph::experiment::run_task;
+    let dir = tmp("object");
+    let o = crate::common::bin()
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(README_OBJECT)
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("object assets/objects/hex_prism.obj"), "{err}");
+    let results = ExperimentResults::load(&dir.join("results.json")).unwrap();
+    assert_eq!(
+        results.object.as_deref(),
+        Some("assets/objects/hex_prism.obj")
+    );
+    assert_eq!(results.outcomes.len(), 2);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["object"], "assets/objects/hex_prism.obj");
+    let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+    assert!(
+        md.contains("convex hull of `assets/objects/hex_prism.obj`"),
+        "{md}"
+    );
+    // the runs are the hull's: the same task without --object starts elsewhere, with it exactly
+    // where the command's run did.
+    let net = task2morph::net::bundled_model(Scenario::FlipBox)
+        .unwrap()
+        .unwrap();
+    let mut s = ExperimentSpec::new(ExperimentKind::Curves, Scenario::FlipBox, 2, 3);
+    s.max_iter = 3;
+    s.methods = Some(vec![Method::DiffHand]);
+    let plain = run_task(&s, &net, 0).unwrap();
+    s.object =
+        Some(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/objects/hex_prism.obj"));
+    let hull = run_task(&s, &net, 0).unwrap();
+    let dh = results
+        .method_names()
+        .iter()
+        .position(|m| *m == "diffhand")
+        .unwrap();
+    assert_eq!(hull.runs[0].losses, results.outcomes[0].runs[dh].losses);
+    assert_ne!(plain.runs[0].initial_loss, hull.runs[0].initial_loss);
+    // a missing file and a scenario with no movable object are refused before any run.
+    for (scenario, object, want) in [
+        ("flip-box", "no_such.obj", "no_such.obj"),
+        (
+            "finger-reach",
+            "assets/objects/hex_prism.obj",
+            "no movable object",
+        ),
+    ] {
+        let o = crate::common::bin()
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .args([
+                "experiment",
+                "curves",
+                "--scenario",
+                scenario,
+                "--tasks",
+                "1",
+            ])
+            .args(["--object", object, "--out"])
+            .arg(tmp("object_bad"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success());
+        assert!(err.contains(want), "{err}");
+    }
+}
+
+#[test]
+fn mapping_object_puts_the_ground_truth_on_the_hull() {
+    use task2morph::experiment::mapping::{truth_points, truth_points_in};
+    let root = env!("CARGO_MANIFEST_DIR");
+    let dir = tmp("mapping_object");
+    let run = |extra: &[&str]| {
+        crate::common::bin()
+            .current_dir(root)
+            .args([
+                "experiment",
+                "mapping",
+                "--scenario",
+                "flip-box",
+                "--feature",
+                "c",
+            ])
+            .args(["--points", "2", "--object", "assets/objects/hex_prism.obj"])
+            .args(extra)
+            .arg("--out")
+            .arg(&dir)
+            .output()
+            .unwrap()
+    };
+    let o = run(&["--truth", "2", "--truth-iters", "1"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("on the convex hull of assets/objects/hex_prism.obj"),
+        "{err}"
+    );
+    assert!(dir.join("mapping_truth.csv").is_file());
+    // without --truth the object would change nothing: refused.
+    let o = run(&[]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--object changes only the ground truth"));
+    // the hull's ground truth is not the box's.
+    let net = task2morph::net::bundled_model(Scenario::FlipBox)
+        .unwrap()
+        .unwrap();
+    let task = Scenario::FlipBox.default_task();
+    let hull_scene = Scenario::FlipBox
+        .scene()
+        .unwrap()
+        .with_object_mesh(&std::path::Path::new(root).join("assets/objects/hex_prism.obj"))
+        .unwrap();
+    let on_box = truth_points(&net, &task, 4, 2, 1).unwrap();
+    let on_hull = truth_points_in(&net, &hull_scene, &task, 4, 2, 1).unwrap();
+    assert_ne!(on_box[0].loss, on_hull[0].loss);
+}
