@@ -34,10 +34,14 @@ impl ResultFile {
     pub fn read(path: &Path) -> anyhow::Result<ResultFile> {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("reading the result file {}", path.display()))?;
-        serde_json::from_str(&text).map_err(|e| {
+        Self::parse(&text, &path.display().to_string())
+    }
+
+    /// Parses result file text; `file` names the source in errors.
+    pub fn parse(text: &str, file: &str) -> anyhow::Result<ResultFile> {
+        serde_json::from_str(text).map_err(|e| {
             anyhow::anyhow!(
-                "{} (line {}, column {}) is not a result file of `design --out`: {e}",
-                path.display(),
+                "{file} (line {}, column {}) is not a result file of `design --out`: {e}",
                 e.line(),
                 e.column()
             )

@@ -150,9 +150,15 @@ impl ExperimentResults {
 
     /// Loads and checks a results file.
     pub fn load(path: &Path) -> Result<ExperimentResults, TrainError> {
-        let file = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|e| TrainError::io(path, e))?;
-        let r: ExperimentResults = serde_json::from_str(&text).map_err(|e| TrainError::File {
+        Self::parse(&text, &path.display().to_string())
+    }
+
+    /// Parses and checks results file text (what [`ExperimentResults::load`] reads); `file`
+    /// names the source in errors.
+    pub fn parse(text: &str, file: &str) -> Result<ExperimentResults, TrainError> {
+        let file = file.to_string();
+        let r: ExperimentResults = serde_json::from_str(text).map_err(|e| TrainError::File {
             file: file.clone(),
             reason: format!("line {}, column {}: {e}", e.line(), e.column()),
         })?;

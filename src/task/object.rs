@@ -11,7 +11,7 @@ use serde::Deserialize;
 
 use super::error::TaskError;
 use crate::morph::TriMesh;
-use crate::morph::obj_io::load_obj;
+use crate::morph::obj_io::load_obj_str;
 use crate::sim::convex::ConvexHull;
 
 /// What fills an object's box.
@@ -49,22 +49,27 @@ impl ObjectMesh {
     /// error names the line), at least one face, closed, consistently outward oriented, convex
     /// (its volume equals its hull's to 1e-6 relative). Every error names the file.
     pub fn load(path: &Path) -> Result<Self, TaskError> {
-        let refuse = |reason: String| TaskError::Object {
-            path: path.to_owned(),
-            reason,
-        };
         let text = std::fs::read_to_string(path).map_err(|e| TaskError::Io {
             path: path.to_owned(),
             source: e,
         })?;
+        Self::parse(path, &text)
+    }
+
+    /// Checks OBJ text held in memory as [`ObjectMesh::load`] checks a file; `path` names it.
+    pub fn parse(path: &Path, text: &str) -> Result<Self, TaskError> {
+        let refuse = |reason: String| TaskError::Object {
+            path: path.to_owned(),
+            reason,
+        };
         if !text.lines().any(|l| l.trim_start().starts_with("f ")) {
             return Err(refuse(format!(
                 "line {} (end of file): no faces; an object needs a closed triangle mesh",
                 text.lines().count()
             )));
         }
-        let mesh = load_obj(path)?;
         let name = path.display().to_string();
+        let mesh = load_obj_str(&name, text)?;
         mesh.check_closed_oriented(&name)
             .map_err(|e| refuse(format!("{e}; an object must be a closed mesh")))?;
         let volume = mesh.signed_volume();

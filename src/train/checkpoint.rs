@@ -40,6 +40,10 @@ pub struct Checkpoint {
     /// The scale recipe's refit reports, one list per round (absent before the recipe existed).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub fits: Vec<Vec<crate::net::MemberFit>>,
+    /// The run's model file (`train --out`, absolute), so that `--resume DIR` alone finishes
+    /// the run (absent in checkpoints written before it was recorded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub out: Option<PathBuf>,
 }
 
 /// The checkpoint file inside a checkpoint directory.
@@ -49,6 +53,19 @@ pub fn checkpoint_path(dir: &Path) -> PathBuf {
 
 /// Writes the state of `trainer` to `DIR/checkpoint.json` atomically.
 pub fn save_checkpoint(dir: &Path, trainer: &Trainer) -> Result<(), TrainError> {
+    save_run_checkpoint(dir, trainer, None)
+}
+
+/// Writes the state of `trainer` to `DIR/checkpoint.json` atomically, recording the run's model
+/// file `out` (made absolute) for `train --resume DIR`.
+pub fn save_run_checkpoint(
+    dir: &Path,
+    trainer: &Trainer,
+    out: Option<&Path>,
+) -> Result<(), TrainError> {
+    let out = out
+        .map(|p| std::path::absolute(p).map_err(|e| TrainError::io(p, e)))
+        .transpose()?;
     let ck = Checkpoint {
         format: CHECKPOINT_FORMAT.into(),
         version: CHECKPOINT_VERSION,
@@ -58,6 +75,7 @@ pub fn save_checkpoint(dir: &Path, trainer: &Trainer) -> Result<(), TrainError> 
         buffer: trainer.buffer.rows().cloned().collect(),
         log: trainer.log.clone(),
         fits: trainer.fits.clone(),
+        out,
     };
     let path = checkpoint_path(dir);
     let text = serde_json::to_string(&ck)
@@ -104,17 +122,39 @@ fn differing_settings(given: &TrainOptions, saved: &TrainOptions) -> String {
     }
 }
 
+/// The settings and the model file (`--out`, when recorded) of the run checkpointed in `DIR`,
+/// read without checking the rest (what `train --resume DIR` starts from).
+pub fn checkpoint_settings(dir: &Path) -> Result<(TrainOptions, Option<PathBuf>), TrainError> {
+    let path = checkpoint_path(dir);
+    let text = std::fs::read_to_string(&path).map_err(|e| TrainError::io(&path, e))?;
+    let ck: Checkpoint = serde_json::from_str(&text).map_err(|e| TrainError::File {
+        file: path.display().to_string(),
+        reason: format!("line {}, column {}: {e}", e.line(), e.column()),
+    })?;
+    Ok((ck.options, ck.out))
+}
+
 /// Loads `DIR/checkpoint.json`; when `expected` is given, the checkpoint must belong to a run
 /// with exactly these settings.
 pub fn load_checkpoint(dir: &Path, expected: Option<&TrainOptions>) -> Result<Trainer, TrainError> {
     let path = checkpoint_path(dir);
-    let file = path.display().to_string();
+    let text = std::fs::read_to_string(&path).map_err(|e| TrainError::io(&path, e))?;
+    parse_checkpoint(&text, &path.display().to_string(), expected)
+}
+
+/// Parses and checks checkpoint text (what [`load_checkpoint`] reads); `file` names the source
+/// in errors, `expected` as in [`load_checkpoint`].
+pub fn parse_checkpoint(
+    text: &str,
+    file: &str,
+    expected: Option<&TrainOptions>,
+) -> Result<Trainer, TrainError> {
+    let file = file.to_string();
     let bad = |reason: String| TrainError::File {
         file: file.clone(),
         reason,
     };
-    let text = std::fs::read_to_string(&path).map_err(|e| TrainError::io(&path, e))?;
-    let ck: Checkpoint = serde_json::from_str(&text)
+    let ck: Checkpoint = serde_json::from_str(text)
         .map_err(|e| bad(format!("line {}, column {}: {e}", e.line(), e.column())))?;
     if ck.format != CHECKPOINT_FORMAT || ck.version != CHECKPOINT_VERSION {
         return Err(bad(format!(
@@ -126,8 +166,8 @@ pub fn load_checkpoint(dir: &Path, expected: Option<&TrainOptions>) -> Result<Tr
         && *want != ck.options
     {
         return Err(bad(format!(
-            "it belongs to another run ({}); resume with the same settings or start a new \
-             checkpoint directory",
+            "it belongs to another run ({}); resume with the same settings (or none: \
+             `--resume DIR` alone takes the checkpoint's) or start a new checkpoint directory",
             differing_settings(want, &ck.options)
         )));
     }

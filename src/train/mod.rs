@@ -15,12 +15,15 @@ pub mod sampling;
 pub mod scale;
 
 pub use buffer::{Experience, ExperienceBuffer};
-pub use checkpoint::{Checkpoint, checkpoint_path, load_checkpoint, save_checkpoint};
+pub use checkpoint::{
+    Checkpoint, checkpoint_path, checkpoint_settings, load_checkpoint, parse_checkpoint,
+    save_checkpoint, save_run_checkpoint,
+};
 pub use error::TrainError;
 pub use log::{log_csv, log_paths, write_training_log};
 pub use online::{TrainRow, Trainer, run_options, scenario_bounds};
 pub use options::{
     AdmissionRule, ScaleOptions, StartProtection, TRAIN_MAX_ITER, TrainOptions, UpdateMode,
 };
-pub use refit::{LoggedResult, admitted, read_training_log, refit};
+pub use refit::{LoggedResult, admitted, parse_training_log, read_training_log, refit};
 pub use sampling::{TaskStream, control_start, derive_seed, sample_task};

@@ -31,8 +31,18 @@ pub struct LoggedResult {
 /// names, `p0_*`, `p_*`, `first_loss`, `final_loss`, `task_term`, …); errors name the file, the
 /// line and the column.
 pub fn read_training_log(path: &Path, scenario: Scenario) -> Result<Vec<LoggedResult>, TrainError> {
-    let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| TrainError::io(path, e))?;
+    parse_training_log(&text, &path.display().to_string(), scenario)
+}
+
+/// Parses the text of a training log CSV of `scenario` (format of [`read_training_log`]);
+/// `file` names the source in errors.
+pub fn parse_training_log(
+    text: &str,
+    file: &str,
+    scenario: Scenario,
+) -> Result<Vec<LoggedResult>, TrainError> {
+    let file = file.to_string();
     let bad = |reason: String| TrainError::File {
         file: file.clone(),
         reason,

@@ -369,6 +369,11 @@ impl Scenario {
         Scene::load_for(path, self.scene_name(), &self.feature_names())
     }
 
+    /// A scene from text, checked as [`Scenario::load_scene`] checks a file (`file` names it).
+    pub fn parse_scene(self, text: &str, file: &str) -> Result<Scene, TaskError> {
+        Scene::parse_for(text, file, self.scene_name(), &self.feature_names())
+    }
+
     /// The fixed task of the reference's test scripts: reach DH's 4 targets, flip (15, 0, 5, 5, 5),
     /// rotate the seed-9 stake (8.52, −4.4).
     pub fn default_task(self) -> Vec<f64> {

@@ -50,13 +50,20 @@ impl Scene {
     /// for another scenario (its `name` differs) is refused, naming both.
     pub fn load_for(path: &Path, name: &str, features: &[&str]) -> Result<Scene, TaskError> {
         let text = read(path)?;
-        let file = path.display().to_string();
-        let scene = Self::parse(&text, &file, features)?;
+        Self::parse_for(&text, &path.display().to_string(), name, features)
+    }
+
+    /// Parses scene text as [`Scene::load_for`] checks a file (`file` names it): a scene
+    /// written for another scenario (its `name` differs from `name`) is refused.
+    pub fn parse_for(
+        text: &str,
+        file: &str,
+        name: &str,
+        features: &[&str],
+    ) -> Result<Scene, TaskError> {
+        let scene = Self::parse(text, file, features)?;
         if scene.name != name {
-            let at = Locator {
-                text: &text,
-                file: &file,
-            };
+            let at = Locator { text, file };
             return Err(at.at_field(
                 "name",
                 0,
