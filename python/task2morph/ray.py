@@ -124,7 +124,8 @@ def experiment(
             # A finished shard goes to disk at once: a restarted driver does not run it again.
             _write(dirs[i] / "results.json", ray.get(done[0]))
             print(f"shard {i + 1} of {shards} done", file=sys.stderr)
-    _core.run_cli(["experiment", "merge", *map(str, dirs), f"--out={out}"])
+    # The driver owns `out`: a restarted driver merges the same shards into it again.
+    _core.run_cli(["experiment", "merge", *map(str, dirs), f"--out={out}", "--force"])
     summary = out / "summary.json"
     return json.loads(summary.read_text()) if summary.exists() else None
 
@@ -240,7 +241,9 @@ def train_sweep(
         k = refs.pop(done[0])
         d = out / f"seed-{k}"
         _write(d / "eval-shard" / "results.json", ray.get(done[0]))
-        _core.run_cli(["experiment", "merge", str(d / "eval-shard"), f"--out={d / 'eval'}"])
+        _core.run_cli(
+            ["experiment", "merge", str(d / "eval-shard"), f"--out={d / 'eval'}", "--force"]
+        )
         s = json.loads((d / "eval" / "summary.json").read_text())
         f = s["methods"]["task2morph-f"]
         rows.append((k, f["mean_final_loss"], f["median_final_loss"]))

@@ -370,7 +370,8 @@ fn time_design(args: &BenchArgs) -> anyhow::Result<serde_json::Value> {
     let mut argv: Vec<&str> = vec!["task2morph"];
     argv.extend_from_slice(&DESIGN_COMMAND);
     argv.push(out.to_str().context("temporary directory is not UTF-8")?);
-    argv.extend_from_slice(&["--max-iter", &max_iter]);
+    // each timed run replaces the previous one's files.
+    argv.extend_from_slice(&["--max-iter", &max_iter, "--force"]);
     let Some(Commands::Design(design)) = Cli::try_parse_from(argv.clone())?.command else {
         anyhow::bail!("the bench's design command did not parse as `design`");
     };

@@ -71,6 +71,9 @@ pub struct DesignArgs {
     /// Output JSON file (written atomically).
     #[arg(long)]
     pub out: PathBuf,
+    /// Overwrite the files of a previous run (--out, its report files, the --save recording).
+    #[arg(long)]
+    pub force: bool,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -276,7 +279,11 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
     }
     let task = &prepared.task;
     let max_iter = prepared.run.max_iter;
-    // Fail now, not after the run, when the result cannot be written.
+    // Fail now, not after the run, when the result cannot be written or would replace a
+    // previous run's.
+    let outputs = output_files(args);
+    let outputs: Vec<&Path> = outputs.iter().map(PathBuf::as_path).collect();
+    super::overwrite::refuse_existing(&outputs, args.force)?;
     crate::fs::check_writable(&args.out)
         .with_context(|| format!("cannot write --out {}", args.out.display()))?;
     if !args.no_report {
@@ -339,7 +346,7 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
         if let Some(rrd) = &args.save {
             written = format!("{written}, and closed the recording {}", rrd.display());
         }
-        return Err(super::interrupt::Interrupted { written }.into());
+        return Err(super::interrupt::Interrupted::best_so_far(&written).into());
     }
     Ok(DesignOutcome { result, written })
 }
@@ -421,6 +428,18 @@ fn open_recorder(args: &DesignArgs) -> anyhow::Result<Option<crate::record::Reco
         crate::record::Sink::from_options(args.save.clone(), args.spawn, args.connect.clone());
     sink.map(|sink| crate::record::Recorder::open(&sink).with_context(|| sink.to_string()))
         .transpose()
+}
+
+// the files a run writes: --out, its report files (unless --no-report), the --save recording.
+fn output_files(args: &DesignArgs) -> Vec<PathBuf> {
+    let mut files = vec![args.out.clone()];
+    if !args.no_report {
+        let (csv, png) = report_paths(&args.out);
+        files.extend([csv, png]);
+    }
+    #[cfg(feature = "rerun")]
+    files.extend(args.save.clone());
+    files
 }
 
 /// The per-episode CSV and the loss plot beside a result file: `run.json` gives

@@ -11,7 +11,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::experiment::{
     ExperimentKind, ExperimentResults, ExperimentSpec, Summary, merge, results_path,
-    run_experiment, write_outputs,
+    run_experiment_until, write_outputs,
 };
 use crate::task::Scenario;
 
@@ -67,6 +67,9 @@ pub struct MappingArgs {
     /// Output directory.
     #[arg(long)]
     pub out: PathBuf,
+    /// Overwrite a previous sweep's files in --out.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Arguments of `curves`: those of `scatter` and `--methods`.
@@ -124,6 +127,9 @@ pub struct RunArgs {
     /// Continue a killed run in the same directory (skips the tasks already done).
     #[arg(long)]
     pub resume: bool,
+    /// Overwrite a previous run's files in --out (another experiment's or shard's too).
+    #[arg(long, conflicts_with = "resume")]
+    pub force: bool,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -152,6 +158,9 @@ pub struct PaperArgs {
     /// results.json holds the same experiment is not run again).
     #[arg(long)]
     pub resume: bool,
+    /// Overwrite a previous run's files in --out.
+    #[arg(long, conflicts_with = "resume")]
+    pub force: bool,
     /// No progress bars.
     #[arg(long)]
     pub quiet: bool,
@@ -170,6 +179,9 @@ pub struct MergeArgs {
     /// diffhand-f runs instead of the curves.
     #[arg(long)]
     pub scatter: bool,
+    /// Overwrite a previous experiment's files in --out.
+    #[arg(long)]
+    pub force: bool,
 }
 
 // "I/N" -> (I, N).
@@ -189,18 +201,64 @@ fn parse_shard(s: &str) -> anyhow::Result<(usize, usize)> {
     Ok((i, n))
 }
 
-// run one experiment into `dir`, with a progress bar; writes the outputs unless sharded.
+// refuse an output directory holding another run's results: another experiment or shard
+// (unless --force), or a previous run of this one (unless --resume or --force).
+fn check_out_dir(
+    dir: &Path,
+    ours: &ExperimentResults,
+    resume: bool,
+    force: bool,
+) -> anyhow::Result<()> {
+    if force {
+        return Ok(());
+    }
+    for path in [results_path(dir), crate::experiment::partial_path(dir)] {
+        if !path.exists() {
+            continue;
+        }
+        let there = ExperimentResults::load(&path)
+            .with_context(|| format!("{} is in the way (--force overwrites it)", path.display()))?;
+        let differ = crate::experiment::differing_identity(&there, ours);
+        anyhow::ensure!(
+            differ.is_empty(),
+            "{} holds {}, not {} (its {} differ): give each shard and each experiment its own \
+             --out, or --force overwrites it",
+            path.display(),
+            crate::experiment::describe(&there),
+            crate::experiment::describe(ours),
+            differ.join(", ")
+        );
+        anyhow::ensure!(
+            resume,
+            "{} holds a previous run of this experiment: --resume continues it, --force \
+             overwrites it",
+            path.display()
+        );
+    }
+    Ok(())
+}
+
+// run one experiment into `dir`, with a progress bar; writes the outputs unless sharded. Ctrl-C
+// stops it after the tasks running (their results and a partial summary are written).
 fn run_one(
     spec: &ExperimentSpec,
     dir: &Path,
     model: Option<&Path>,
-    resume: bool,
+    (resume, force): (bool, bool),
     quiet: bool,
 ) -> anyhow::Result<Option<Summary>> {
     let (kind, scenario, tasks, shard) = (spec.kind, spec.scenario, spec.tasks, spec.shard);
     let (net, name) = crate::net::model_for(scenario, model)?;
     crate::fs::check_dir_writable(dir)
         .with_context(|| format!("cannot write --out {}", dir.display()))?;
+    let _lock = crate::experiment::DirLock::acquire(dir)?;
+    check_out_dir(
+        dir,
+        &crate::experiment::results_header(spec, &net, &name),
+        resume,
+        force,
+    )?;
+    let cancel = crate::task::CancelFlag::from_shared(super::interrupt::install()?);
     let mine = (0..tasks)
         .filter(|i| shard.is_none_or(|(k, n)| i % n == k))
         .count();
@@ -215,8 +273,14 @@ fn run_one(
             .progress_chars("=> "),
     );
     bar.set_message(format!("{scenario} {}", kind.name()));
-    let results = run_experiment(spec, &net, &name, dir, resume, &|_| bar.inc(1))?;
+    let results = run_experiment_until(spec, &net, &name, dir, resume, &|_| bar.inc(1), &cancel)?;
     bar.finish_and_clear();
+    if results.outcomes.len() < mine {
+        return Err(interrupted(dir, &results, mine)?.into());
+    }
+    for stale in [PARTIAL_SUMMARY_JSON, PARTIAL_SUMMARY_MD] {
+        let _ = std::fs::remove_file(dir.join(stale));
+    }
     let summary = if shard.is_some() {
         results.save(&results_path(dir))?;
         let (k, n) = shard.unwrap_or((0, 1));
@@ -235,6 +299,54 @@ fn run_one(
     };
     let _ = std::fs::remove_file(crate::experiment::partial_path(dir));
     Ok(summary)
+}
+
+/// The partial summary (JSON) of an experiment stopped by Ctrl-C, beside `results.partial.json`.
+pub const PARTIAL_SUMMARY_JSON: &str = "summary.partial.json";
+
+/// The partial summary (Markdown) of an experiment stopped by Ctrl-C.
+pub const PARTIAL_SUMMARY_MD: &str = "summary.partial.md";
+
+// what an experiment stopped by Ctrl-C writes besides results.partial.json (already written
+// after every task): a summary of the finished tasks marked partial; the message says how to go on.
+fn interrupted(
+    dir: &Path,
+    results: &ExperimentResults,
+    mine: usize,
+) -> anyhow::Result<super::interrupt::Interrupted> {
+    let done = results.outcomes.len();
+    let partial = crate::experiment::partial_path(dir);
+    if done == 0 {
+        return Ok(super::interrupt::Interrupted {
+            what: format!("stopped before any of {mine} tasks finished; wrote nothing"),
+        });
+    }
+    let summary = crate::experiment::summarize(results);
+    let json = serde_json::json!({
+        "partial": true,
+        "tasks_done": done,
+        "tasks_planned": mine,
+        "results": partial.file_name().map(|n| n.to_string_lossy().to_string()),
+        "summary": summary,
+    });
+    let (jpath, mpath) = (dir.join(PARTIAL_SUMMARY_JSON), dir.join(PARTIAL_SUMMARY_MD));
+    crate::fs::write_atomic(&jpath, serde_json::to_string_pretty(&json)?.as_bytes())
+        .with_context(|| format!("writing {}", jpath.display()))?;
+    let md = format!(
+        "**Partial**: {done} of {mine} tasks finished (stopped by Ctrl-C; `--resume` continues \
+         the run).\n\n{}",
+        crate::experiment::summary_markdown(&summary)
+    );
+    crate::fs::write_atomic(&mpath, md.as_bytes())
+        .with_context(|| format!("writing {}", mpath.display()))?;
+    Ok(super::interrupt::Interrupted {
+        what: format!(
+            "stopped after {done} of {mine} tasks; wrote {}, {} and {} (`--resume` continues)",
+            partial.display(),
+            jpath.display(),
+            mpath.display()
+        ),
+    })
 }
 
 // print an experiment's headline figures and files.
@@ -317,7 +429,13 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
     match &args.which {
         Which::Curves(CurvesArgs { run: a, .. }) | Which::Scatter(a) => {
             let spec = spec_of(&args.which)?.context("curves and scatter have a spec")?;
-            run_one(&spec, &a.out, a.model.as_deref(), a.resume, a.quiet)?;
+            run_one(
+                &spec,
+                &a.out,
+                a.model.as_deref(),
+                (a.resume, a.force),
+                a.quiet,
+            )?;
             Ok(())
         }
         Which::Paper(a) => paper(a),
@@ -344,6 +462,12 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
             let (net, _) = crate::net::model_for(scenario, a.model.as_deref())?;
             crate::fs::check_dir_writable(&a.out)
                 .with_context(|| format!("cannot write --out {}", a.out.display()))?;
+            super::overwrite::refuse_previous_run(
+                &a.out,
+                &["mapping.csv", "mapping.png", "mapping_truth.csv"],
+                a.force,
+                false,
+            )?;
             let sweep = crate::experiment::sweep_feature(&net, &task, feature, a.points)?;
             let truth = if a.truth > 0 {
                 eprintln!(
@@ -383,6 +507,12 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
                 .iter()
                 .map(|d| ExperimentResults::load(&results_path(d)))
                 .collect::<Result<Vec<_>, _>>()?;
+            super::overwrite::refuse_previous_run(
+                &a.out,
+                &["results.json", "summary.json"],
+                a.force,
+                false,
+            )?;
             let mut all = merge(parts)?;
             if a.scatter {
                 all = crate::experiment::scatter_of(&all)?;
@@ -427,6 +557,7 @@ fn paper(a: &PaperArgs) -> anyhow::Result<()> {
     anyhow::ensure!(a.curves_tasks > 0, "--curves-tasks must be at least 1");
     crate::fs::check_dir_writable(&a.out)
         .with_context(|| format!("cannot write --out {}", a.out.display()))?;
+    super::overwrite::refuse_previous_run(&a.out, &["summary.md"], a.force || a.resume, true)?;
     for scenario in Scenario::ALL {
         let dir = a.out.join(scenario.name()).join("curves");
         let tasks = counts.get(&scenario).copied().unwrap_or(a.curves_tasks);
@@ -457,7 +588,7 @@ fn paper(a: &PaperArgs) -> anyhow::Result<()> {
             });
         let s = match finished {
             Some(r) => crate::experiment::summarize(&r),
-            None => run_one(&spec, &dir, None, a.resume, a.quiet)?
+            None => run_one(&spec, &dir, None, (a.resume, a.force), a.quiet)?
                 .expect("an unsharded run has a summary"),
         };
         let curves = ExperimentResults::load(&results_path(&dir))?;

@@ -33,6 +33,9 @@ pub struct ExportArgs {
     /// Output directory.
     #[arg(long)]
     pub out: PathBuf,
+    /// Overwrite a previous export in --out.
+    #[arg(long)]
+    pub force: bool,
     /// Component library directory (default: the embedded library).
     #[arg(long)]
     pub assets: Option<PathBuf>,
@@ -62,6 +65,7 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
             (p, bounds)
         }
     };
+    super::overwrite::refuse_previous_run(&args.out, &["finger.urdf"], args.force, false)?;
     let owned;
     let lib = match &args.assets {
         Some(dir) => {

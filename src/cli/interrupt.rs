@@ -39,8 +39,17 @@ pub fn requested() -> bool {
 /// What a command returns when it stopped on a signal after writing its outputs; the program
 /// prints it as its one line and exits with [`EXIT_INTERRUPTED`].
 #[derive(Debug, thiserror::Error)]
-#[error("interrupted: stopped at an episode boundary and wrote the best so far to {written}")]
+#[error("interrupted: {what}")]
 pub struct Interrupted {
-    /// The files written, as a readable list.
-    pub written: String,
+    /// Where the command stopped and what it wrote, as one readable clause.
+    pub what: String,
+}
+
+impl Interrupted {
+    /// A co-design run stopped at an episode boundary after writing `written` (a readable list).
+    pub fn best_so_far(written: &str) -> Self {
+        Self {
+            what: format!("stopped at an episode boundary and wrote the best so far to {written}"),
+        }
+    }
 }

@@ -11,6 +11,7 @@ pub mod export;
 pub mod gen_assets;
 pub mod inputs;
 pub mod interrupt;
+pub mod overwrite;
 pub mod refit;
 pub mod result_file;
 pub mod scenarios;

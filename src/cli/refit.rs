@@ -46,12 +46,16 @@ pub struct RefitArgs {
     /// The model file to write (JSON, atomically).
     #[arg(long)]
     pub out: PathBuf,
+    /// Overwrite an existing --out file.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Runs `refit`.
 pub fn run(args: &RefitArgs) -> anyhow::Result<()> {
     let scenario = Scenario::from_name(&args.scenario)?;
     let rule: AdmissionRule = args.admission.parse()?;
+    super::overwrite::refuse_existing(&[&args.out], args.force)?;
     crate::fs::check_writable(&args.out)
         .with_context(|| format!("cannot write --out {}", args.out.display()))?;
     let mut results = Vec::new();

@@ -2,7 +2,7 @@
 //! seeded tasks, with a checkpoint after every task, `--resume`, and the training log (CSV, PNG)
 //! beside the model.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
 use clap::Args;
@@ -10,21 +10,21 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::task::Scenario;
 use crate::train::{
-    AdmissionRule, StartProtection, TrainOptions, Trainer, UpdateMode, load_checkpoint,
-    save_checkpoint, write_training_log,
+    AdmissionRule, StartProtection, TrainOptions, Trainer, UpdateMode, checkpoint_settings,
+    load_checkpoint, save_run_checkpoint, write_training_log,
 };
 
 /// Arguments of `train`.
 #[derive(Debug, Args)]
 pub struct TrainArgs {
-    /// Scenario: finger-reach, flip-box or rotate-plank.
+    /// Scenario: finger-reach, flip-box or rotate-plank (with --resume: the checkpoint's).
+    #[arg(long, required_unless_present = "resume")]
+    pub scenario: Option<String>,
+    /// Training recipe: paper (the default; Algorithm 1: online SGD, FIFO buffer of 100) or
+    /// scale (rounds co-designed on both cores, two starts per task, an ensemble refitted with
+    /// early stopping; docs/mapping.md).
     #[arg(long)]
-    pub scenario: String,
-    /// Training recipe: paper (Algorithm 1: online SGD, FIFO buffer of 100) or scale (rounds
-    /// co-designed on both cores, two starts per task, an ensemble refitted with early stopping;
-    /// docs/mapping.md).
-    #[arg(long, default_value = "paper")]
-    pub recipe: String,
+    pub recipe: Option<String>,
     /// Number of training tasks (default: 150 paper, 1000 scale).
     #[arg(long)]
     pub tasks: Option<usize>,
@@ -37,24 +37,28 @@ pub struct TrainArgs {
     /// Co-design starts per training task (scale recipe; default: 2).
     #[arg(long)]
     pub starts: Option<usize>,
-    /// Seed of the task stream, control starts, weight init and minibatches.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// The trained model file (JSON, written atomically); the log goes beside it.
+    /// Seed of the task stream, control starts, weight init and minibatches (default: 1).
     #[arg(long)]
-    pub out: PathBuf,
+    pub seed: Option<u64>,
+    /// The trained model file (JSON, written atomically); the log goes beside it (with
+    /// --resume: the checkpoint's).
+    #[arg(long, required_unless_present = "resume")]
+    pub out: Option<PathBuf>,
     /// Write a checkpoint after every task into this directory.
     #[arg(long, value_name = "DIR")]
     pub checkpoint: Option<PathBuf>,
-    /// Continue the run checkpointed in DIR (same settings), checkpointing there.
+    /// Continue the run checkpointed in DIR, checkpointing there: its settings and --out come
+    /// from the checkpoint (a flag given must agree with it).
     #[arg(long, value_name = "DIR", conflicts_with = "checkpoint")]
     pub resume: Option<PathBuf>,
-    /// Start a new run even though --checkpoint DIR already holds one (it is overwritten).
-    #[arg(long, requires = "checkpoint")]
+    /// Start a new run even though the checkpoint directory (--checkpoint DIR, or OUT.checkpoint
+    /// of an interrupted run) already holds one (it is overwritten).
+    #[arg(long, conflicts_with = "resume")]
     pub force: bool,
-    /// Update rule: regress (the paper), envelope (descend the control-optimal loss) or both.
-    #[arg(long, default_value = "regress")]
-    pub update: String,
+    /// Update rule: regress (the default, the paper's), envelope (descend the control-optimal
+    /// loss) or both.
+    #[arg(long)]
+    pub update: Option<String>,
     /// SGD learning rate of the regression steps (default: 0.05).
     #[arg(long)]
     pub lr: Option<f64>,
@@ -105,20 +109,54 @@ pub struct TrainArgs {
 impl TrainArgs {
     /// The training settings these arguments give (defaults per scenario).
     pub fn options(&self) -> anyhow::Result<TrainOptions> {
-        let scenario = Scenario::from_name(&self.scenario)?;
-        let mut o = TrainOptions::recipe(scenario, &self.recipe)?;
+        let name = self
+            .scenario
+            .as_deref()
+            .context("--scenario is required (or --resume DIR)")?;
+        let scenario = Scenario::from_name(name)?;
+        let recipe = TrainOptions::recipe(scenario, self.recipe.as_deref().unwrap_or("paper"))?;
+        self.apply(recipe, true)
+    }
+
+    /// The settings of a resumed run: the checkpoint's `saved` ones with the flags given on
+    /// top (a flag that differs from the checkpoint is refused when the checkpoint is loaded).
+    pub fn resumed_options(&self, saved: &TrainOptions) -> anyhow::Result<TrainOptions> {
+        let mut o = saved.clone();
+        if let Some(name) = &self.scenario {
+            o.scenario = Scenario::from_name(name)?.name().to_string();
+        }
+        if let Some(r) = &self.recipe {
+            let given = TrainOptions::recipe(o.scenario()?, r)?;
+            let name = |x: &TrainOptions| if x.scale.is_some() { "scale" } else { "paper" };
+            anyhow::ensure!(
+                given.scale.is_some() == saved.scale.is_some(),
+                "`recipe` {} given, {} in the checkpoint",
+                name(&given),
+                name(saved)
+            );
+        }
+        self.apply(o, false)
+    }
+
+    // the flags given on top of `o` (a recipe for a new run, a checkpoint's settings for a
+    // resumed one, where only the flags given count).
+    fn apply(&self, mut o: TrainOptions, fresh: bool) -> anyhow::Result<TrainOptions> {
         o.tasks = self.tasks.unwrap_or(o.tasks);
         if let Some(sc) = &mut o.scale {
             sc.members = self.members.unwrap_or(sc.members);
             sc.round = self.round.unwrap_or(sc.round);
             sc.starts = self.starts.unwrap_or(sc.starts);
             // every admitted result is kept: the buffer grows with the tasks.
-            o.capacity = o.tasks;
+            if fresh || self.tasks.is_some() {
+                o.capacity = o.tasks;
+            }
         } else if self.members.is_some() || self.round.is_some() || self.starts.is_some() {
             anyhow::bail!("--members, --round and --starts belong to --recipe scale");
         }
-        o.seed = self.seed;
-        o.update = self.update.parse::<UpdateMode>()?;
+        o.seed = self.seed.unwrap_or(o.seed);
+        if let Some(u) = &self.update {
+            o.update = u.parse::<UpdateMode>()?;
+        }
         o.lr = self.lr.unwrap_or(o.lr);
         o.weight_decay = self.weight_decay.unwrap_or(o.weight_decay);
         o.warmup = self.warmup.unwrap_or(o.warmup);
@@ -128,12 +166,16 @@ impl TrainArgs {
         o.hidden = self.hidden.clone().unwrap_or(o.hidden);
         o.max_iter = self.max_iter.unwrap_or(o.max_iter);
         o.envelope_lr = self.envelope_lr.unwrap_or(o.envelope_lr);
-        let d = StartProtection::none();
+        // a new run's co-designs are unprotected unless asked (training explores P).
+        let base = if fresh {
+            StartProtection::none()
+        } else {
+            o.start
+        };
         o.start = StartProtection {
-            control_phase_iters: self.control_phase.unwrap_or(d.control_phase_iters),
-            morph_scale: self.morph_scale.unwrap_or(d.morph_scale),
-            protected_iters: d.protected_iters,
-            two_starts: false,
+            control_phase_iters: self.control_phase.unwrap_or(base.control_phase_iters),
+            morph_scale: self.morph_scale.unwrap_or(base.morph_scale),
+            ..base
         };
         if let Some(a) = &self.admission {
             o.admission = a.parse::<AdmissionRule>()?;
@@ -144,9 +186,53 @@ impl TrainArgs {
     }
 }
 
+/// Where a run without `--checkpoint` writes its checkpoint when Ctrl-C stops it:
+/// `OUT.checkpoint` beside the model file.
+pub fn interrupt_checkpoint_dir(out: &Path) -> PathBuf {
+    out.with_extension("checkpoint")
+}
+
+// the settings, model file and trainer of a run: a new one, or the one checkpointed in
+// --resume DIR (its settings and --out unless given, and then they must agree).
+fn start(args: &TrainArgs) -> anyhow::Result<(TrainOptions, PathBuf, Trainer)> {
+    let Some(dir) = &args.resume else {
+        let out = args
+            .out
+            .clone()
+            .context("--out is required (or --resume DIR)")?;
+        let options = args.options()?;
+        return Ok((options.clone(), out, Trainer::new(options)?));
+    };
+    let resuming = || format!("resuming from {}", dir.display());
+    let (saved, saved_out) = checkpoint_settings(dir).with_context(resuming)?;
+    let out = match (&args.out, saved_out) {
+        (Some(given), Some(saved)) => {
+            let abs =
+                std::path::absolute(given).with_context(|| format!("--out {}", given.display()))?;
+            anyhow::ensure!(
+                abs == saved,
+                "resuming from {}: `--out` {} given, {} in the checkpoint",
+                dir.display(),
+                given.display(),
+                saved.display()
+            );
+            given.clone()
+        }
+        (Some(given), None) => given.clone(),
+        (None, Some(saved)) => saved,
+        (None, None) => anyhow::bail!(
+            "resuming from {}: its checkpoint does not record the model file; give --out",
+            dir.display()
+        ),
+    };
+    let options = args.resumed_options(&saved).with_context(resuming)?;
+    let trainer = load_checkpoint(dir, Some(&options)).with_context(resuming)?;
+    Ok((options, out, trainer))
+}
+
 /// Runs `train`.
 pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
-    let options = args.options()?;
+    let (options, out, mut trainer) = start(args)?;
     let scenario = options.scenario()?;
     let command = std::env::args()
         .map(|a| if a.contains(' ') { format!("{a:?}") } else { a })
@@ -154,12 +240,18 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
         .join(" ");
     // Fail now, not after the training, when the model, its log or a checkpoint cannot be
     // written.
-    let (csv, png) = crate::train::log_paths(&args.out);
-    for path in [&args.out, &csv, &png] {
+    let (csv, png) = crate::train::log_paths(&out);
+    for path in [&out, &csv, &png] {
         crate::fs::check_writable(path)
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
-    if let Some(dir) = &args.checkpoint
+    let interrupt_dir = interrupt_checkpoint_dir(&out);
+    let new_dir = match (&args.resume, &args.checkpoint) {
+        (Some(_), _) => None,
+        (None, Some(dir)) => Some(dir),
+        (None, None) => Some(&interrupt_dir),
+    };
+    if let Some(dir) = new_dir
         && !args.force
         && crate::train::checkpoint_path(dir).exists()
     {
@@ -173,14 +265,8 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
         crate::fs::check_dir_writable(dir)
             .with_context(|| format!("cannot write checkpoints into {}", dir.display()))?;
     }
-    let (mut trainer, dir) = match &args.resume {
-        Some(dir) => (
-            load_checkpoint(dir, Some(&options))
-                .with_context(|| format!("resuming from {}", dir.display()))?,
-            Some(dir.clone()),
-        ),
-        None => (Trainer::new(options.clone())?, args.checkpoint.clone()),
-    };
+    let dir = args.checkpoint.clone().or_else(|| args.resume.clone());
+    super::interrupt::install()?;
     let bar = if args.quiet {
         ProgressBar::hidden()
     } else {
@@ -209,11 +295,21 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
             ));
         }
         if let Some(dir) = &dir {
-            save_checkpoint(dir, &trainer)
+            save_run_checkpoint(dir, &trainer, Some(&out))
                 .with_context(|| format!("checkpointing into {}", dir.display()))?;
         }
         bar.set_message(msg);
         bar.set_position(trainer.next_task as u64);
+        if super::interrupt::requested() && !trainer.is_done() {
+            bar.finish_and_clear();
+            return Err(interrupted(
+                &trainer,
+                dir.as_deref(),
+                &interrupt_dir,
+                &out,
+                scenario,
+            ));
+        }
     }
     bar.finish_and_clear();
     if let Some(mse) = trainer.consolidate()?
@@ -226,16 +322,48 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
         );
     }
     let net = trainer.finished_net(&command);
-    net.save(&args.out)?;
-    let (csv, png) = write_training_log(&args.out, scenario, &trainer.log)?;
+    net.save(&out)?;
+    let (csv, png) = write_training_log(&out, scenario, &trainer.log)?;
     let admitted = trainer.log.iter().filter(|r| r.admitted).count();
     eprintln!(
         "{scenario}: trained on {} ({admitted} admitted, mean final loss {:.4}); wrote {}, {} and {}",
         super::inputs::count(trainer.log.len(), "task"),
         trainer.log.iter().map(|r| r.final_loss).sum::<f64>() / trainer.log.len().max(1) as f64,
-        args.out.display(),
+        out.display(),
         csv.display(),
         png.display()
     );
     Ok(())
+}
+
+// what a run stopped by Ctrl-C writes: the checkpoint (into its checkpoint directory, or
+// `fallback` when it has none) and the log so far; the message says how to continue.
+fn interrupted(
+    trainer: &Trainer,
+    dir: Option<&Path>,
+    fallback: &Path,
+    out: &Path,
+    scenario: Scenario,
+) -> anyhow::Error {
+    let dir = dir.unwrap_or(fallback);
+    if let Err(e) = save_run_checkpoint(dir, trainer, Some(out)) {
+        return anyhow::Error::new(e).context(format!("checkpointing into {}", dir.display()));
+    }
+    let (csv, png) = match write_training_log(out, scenario, &trainer.log) {
+        Ok(paths) => paths,
+        Err(e) => return anyhow::Error::new(e).context("writing the training log"),
+    };
+    super::interrupt::Interrupted {
+        what: format!(
+            "stopped after task {} of {}; wrote {} (`task2morph train --resume {}` continues), \
+             {} and {}",
+            trainer.next_task,
+            trainer.options.tasks,
+            crate::train::checkpoint_path(dir).display(),
+            dir.display(),
+            csv.display(),
+            png.display()
+        ),
+    }
+    .into()
 }

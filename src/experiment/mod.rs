@@ -3,18 +3,20 @@
 //! the predicted P vs from P = 1), `mapping` (each predicted P along one feature), their outputs (results, CSV, PNG, summary), shards and merging.
 
 pub mod mapping;
+pub mod out_dir;
 pub mod outputs;
 pub mod results;
 pub mod run;
 pub mod stats;
 
 pub use mapping::{MappingSweep, sweep_feature, write_mapping};
+pub use out_dir::{DirLock, describe, differing_identity};
 pub use outputs::{
     MethodSummary, PairSummary, Summary, seed_role, summarize, summary_markdown, write_outputs,
 };
 pub use results::{ExperimentKind, ExperimentResults, MethodRun, TaskOutcome};
 pub use run::{
-    ExperimentSpec, check_spec, merge, partial_path, results_path, run_experiment, run_task,
-    scatter_of,
+    ExperimentSpec, check_spec, merge, partial_path, results_header, results_path, run_experiment,
+    run_experiment_until, run_task, scatter_of,
 };
 pub use stats::{Interval, bootstrap_mean, wilson};

@@ -13,7 +13,7 @@ use super::results::{ExperimentKind, ExperimentResults, MethodRun, RESULTS_FORMA
 use crate::morph::NUM_PARAMS;
 use crate::net::MorphNet;
 use crate::task::{
-    CodesignResult, Method, NoObserver, Scenario, Task, codesign, combine_starts,
+    CancelFlag, CodesignResult, Method, NoObserver, Scenario, Task, codesign, combine_starts,
     controls_only_method, default_max_iter,
 };
 use crate::train::{
@@ -201,18 +201,9 @@ pub fn check_spec(spec: &ExperimentSpec, net: &MorphNet) -> Result<(), TrainErro
     Ok(())
 }
 
-/// Runs the experiment (its shard) into `dir`: after every task the outcomes so far go to
-/// `results.partial.json`; with `resume`, tasks already there are not run again. `progress` is
-/// called once per finished task.
-pub fn run_experiment(
-    spec: &ExperimentSpec,
-    net: &MorphNet,
-    model: &str,
-    dir: &Path,
-    resume: bool,
-    progress: &(dyn Fn(usize) + Sync),
-) -> Result<ExperimentResults, TrainError> {
-    check_spec(spec, net)?;
+/// The results file of `spec` run with `net` (named `model`) before any task: the settings
+/// that identify the experiment and its shard, no outcomes.
+pub fn results_header(spec: &ExperimentSpec, net: &MorphNet, model: &str) -> ExperimentResults {
     let methods = spec.methods.as_ref().map(|_| {
         spec.method_list()
             .iter()
@@ -220,7 +211,7 @@ pub fn run_experiment(
             .collect::<Vec<_>>()
     });
     let p = &net.provenance;
-    let mut results = ExperimentResults {
+    ExperimentResults {
         format: RESULTS_FORMAT.into(),
         kind: spec.kind,
         scenario: spec.scenario.name().into(),
@@ -236,7 +227,37 @@ pub fn run_experiment(
         start: spec.start,
         methods,
         outcomes: Vec::new(),
-    };
+    }
+}
+
+/// Runs the experiment (its shard) into `dir`: after every task the outcomes so far go to
+/// `results.partial.json`; with `resume`, tasks already there are not run again. `progress` is
+/// called once per finished task.
+pub fn run_experiment(
+    spec: &ExperimentSpec,
+    net: &MorphNet,
+    model: &str,
+    dir: &Path,
+    resume: bool,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<ExperimentResults, TrainError> {
+    run_experiment_until(spec, net, model, dir, resume, progress, &CancelFlag::new())
+}
+
+/// [`run_experiment`] that starts no further task once `cancel` is raised (Ctrl-C): the tasks
+/// running finish, and the results hold the finished ones (also in `results.partial.json`, which
+/// `resume` continues).
+pub fn run_experiment_until(
+    spec: &ExperimentSpec,
+    net: &MorphNet,
+    model: &str,
+    dir: &Path,
+    resume: bool,
+    progress: &(dyn Fn(usize) + Sync),
+    cancel: &CancelFlag,
+) -> Result<ExperimentResults, TrainError> {
+    check_spec(spec, net)?;
+    let mut results = results_header(spec, net, model);
     let partial = partial_path(dir);
     if resume && partial.exists() {
         let done = ExperimentResults::load(&partial)?;
@@ -275,6 +296,9 @@ pub fn run_experiment(
     let shared = Mutex::new(results);
     todo.par_iter()
         .try_for_each(|&i| -> Result<(), TrainError> {
+            if cancel.is_cancelled() {
+                return Ok(());
+            }
             let outcome = run_task(spec, net, i)?;
             let mut r = shared
                 .lock()

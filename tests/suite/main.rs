@@ -9,8 +9,10 @@ mod bench_cli;
 mod bundled_models;
 mod cli_errors;
 mod convex_contact;
+mod ctrl_c_runs;
 mod experiment;
 mod net;
+mod no_overwrite;
 mod object_files;
 mod readme_design;
 #[cfg(feature = "rerun")]

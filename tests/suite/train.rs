@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use task2morph::task::Scenario;
 use task2morph::train::{
     AdmissionRule, TaskStream, TrainOptions, Trainer, UpdateMode, load_checkpoint, sample_task,
-    save_checkpoint,
+    save_checkpoint, save_run_checkpoint,
 };
 
 fn tmp(name: &str) -> PathBuf {
@@ -189,6 +189,62 @@ fn train_resumes_after_kill_9_with_the_same_model() {
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("--alpha = 2"), "{err}");
+}
+
+// a model file with its provenance's command left out (it differs between a whole run and a
+// resumed one; everything else must be identical).
+fn model_without_command(path: &Path) -> serde_json::Value {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    v["provenance"]["command"] = serde_json::Value::Null;
+    v
+}
+
+// run `train ARGS` expecting failure; returns its one-line error.
+fn train_fails(args: &[&std::ffi::OsStr]) -> String {
+    let out = bin().arg("train").args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).trim().to_string();
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert_eq!(err.lines().count(), 1, "not one line: {err}");
+    err
+}
+
+#[test]
+fn resume_alone_takes_the_checkpoints_settings_and_a_differing_flag_is_named() {
+    let dir = tmp("resume_alone");
+    let whole = dir.join("whole.json");
+    assert!(train_cmd(&whole).status().unwrap().success());
+    // The same run (train_cmd's settings) stopped after 2 of its 5 tasks, as its checkpoint.
+    let mut o = TrainOptions::new(Scenario::FlipBox);
+    o.tasks = 5;
+    o.seed = 3;
+    o.max_iter = 4;
+    let mut t = Trainer::new(o).unwrap();
+    t.step().unwrap();
+    t.step().unwrap();
+    let (ck, cut) = (dir.join("ck"), dir.join("cut.json"));
+    save_run_checkpoint(&ck, &t, Some(&cut)).unwrap();
+    let (resume, ck_os) = (std::ffi::OsStr::new("--resume"), ck.as_os_str());
+    let e = train_fails(&[resume, ck_os, "--seed".as_ref(), "4".as_ref()]);
+    assert!(e.contains("`seed` 4 given, 3 in the checkpoint"), "{e}");
+    let e = train_fails(&[resume, ck_os, "--recipe".as_ref(), "scale".as_ref()]);
+    assert!(
+        e.contains("`recipe` scale given, paper in the checkpoint"),
+        "{e}"
+    );
+    let other = dir.join("other.json");
+    let e = train_fails(&[resume, ck_os, "--out".as_ref(), other.as_os_str()]);
+    assert!(e.contains("`--out`") && e.contains("cut.json"), "{e}");
+    assert!(!cut.exists() && !other.exists());
+    // Only --resume DIR: the settings and the model file come from the checkpoint.
+    let st = bin()
+        .args(["train", "--quiet", "--resume"])
+        .arg(&ck)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    assert_eq!(model_without_command(&whole), model_without_command(&cut));
+    assert!(dir.join("cut.train.csv").exists());
 }
 
 #[test]
