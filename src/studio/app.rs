@@ -264,6 +264,15 @@ impl StudioApp {
         self.fine_tune.start(request, self.repaint.clone());
     }
 
+    /// Closing the studio: cancels every worker (fine-tune, comparison, ground truth) and waits
+    /// at most [`EXIT_WAIT`] for the fine-tune to end its episode and close its Rerun recording;
+    /// whether it did.
+    pub fn shut_down(&mut self) -> bool {
+        self.cancel_compare();
+        self.mapping.forget();
+        self.fine_tune.shut_down(EXIT_WAIT)
+    }
+
     /// Cancels the running fine-tune (what "Cancel" does); its last events still arrive.
     pub fn cancel_fine_tune(&mut self) {
         self.fine_tune.cancel();
@@ -379,4 +388,13 @@ impl eframe::App for StudioApp {
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         storage.set_string(StudioMemory::KEY, self.memory().to_ron());
     }
+
+    // the window closes: stop the workers and let a recording be closed.
+    fn on_exit(&mut self, _gl: Option<&eframe::glow::Context>) {
+        self.shut_down();
+    }
 }
+
+/// How long closing the studio waits for a cancelled fine-tune to end its current episode and
+/// close its recording.
+pub const EXIT_WAIT: std::time::Duration = std::time::Duration::from_secs(10);

@@ -76,6 +76,13 @@ impl RunSlot {
         }
     }
 
+    /// Cancels the run and waits at most `timeout` for its worker to end (the studio closing);
+    /// whether no worker runs any more.
+    pub fn shut_down(&mut self, timeout: std::time::Duration) -> bool {
+        self.cancel();
+        self.worker.as_mut().is_none_or(|w| w.wait(timeout))
+    }
+
     /// Stops the run and forgets it all: no restart, fresh progress for `scenario`, no result.
     pub fn clear(&mut self, scenario: Scenario) {
         self.stop();

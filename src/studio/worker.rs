@@ -170,6 +170,20 @@ impl FineTune {
             let _ = h.join();
         }
     }
+
+    /// Waits at most `timeout` for the worker thread to end (the studio closing: a cancelled
+    /// run ends after its current episode and closes its recording); whether it ended.
+    pub fn wait(&mut self, timeout: Duration) -> bool {
+        let deadline = Instant::now() + timeout;
+        while self.handle.as_ref().is_some_and(|h| !h.is_finished()) {
+            if Instant::now() >= deadline {
+                return false;
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        self.join();
+        true
+    }
 }
 
 impl Drop for FineTune {

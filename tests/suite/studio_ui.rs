@@ -850,3 +850,35 @@ fn the_mapping_ground_truth_arrives_point_by_point_and_a_task_change_cancels_it(
     assert!(!h.state().mapping_truth().is_running());
     assert!(t0.elapsed().as_secs() < 60, "{:?}", t0.elapsed());
 }
+
+#[test]
+fn closing_the_window_cancels_the_run_and_closes_its_recording() {
+    use std::io::BufReader;
+    let rrd = std::env::temp_dir().join(format!("t2m_studio_exit_{}.rrd", std::process::id()));
+    let _ = std::fs::remove_file(&rrd);
+    let mut h = harness();
+    {
+        let s = h.state_mut().settings_mut();
+        s.stream = true;
+        s.rrd_path = rrd.to_string_lossy().into_owned();
+        s.max_iter = 1000;
+    }
+    h.get_by_role_and_label(Role::Button, "Fine-tune").click();
+    step_until(&mut h, "an episode", |a| !a.progress().points.is_empty());
+    // what eframe calls when the window closes.
+    let start = std::time::Instant::now();
+    eframe::App::on_exit(h.state_mut(), None);
+    let waited = start.elapsed();
+    assert!(waited < task2morph::studio::app::EXIT_WAIT, "{waited:?}");
+    // the worker has ended (a second shut-down finds nothing running).
+    assert!(h.state_mut().shut_down(), "the fine-tune worker still runs");
+    let mut messages = 0;
+    for msg in
+        re_log_encoding::DecoderApp::decode_lazy(BufReader::new(std::fs::File::open(&rrd).unwrap()))
+    {
+        let _msg = msg.expect("the recording decodes to its end");
+        messages += 1;
+    }
+    assert!(messages > 0);
+    let _ = std::fs::remove_file(&rrd);
+}
