@@ -35,8 +35,11 @@ assets_of() {
     esac
 }
 
-# Inputs are text files of a few KB; longer seeds are cut at this length.
+# Inputs are text files of a few KB; longer seeds are cut at this length. The committed corpus
+# keeps inputs of at most corpus_max_len bytes (a few hundred KB per target); the seeds bring the
+# longer valid files back at the start of every run.
 max_len=16384
+corpus_max_len=2048
 for t in "${targets[@]}"; do
     work="$root/fuzz/work/$t"
     corpus="$root/fuzz/corpus/$t"
@@ -60,11 +63,12 @@ for t in "${targets[@]}"; do
     grep -hE "DONE|Done [0-9]+ runs|ERROR|panicked" "$root/fuzz/work/$t.log" \
         "$root/fuzz/work/$t.driver.log" 2>/dev/null | tail -3 || true
     echo "fuzz: $t exit status $status, crashes: $(ls "$root/fuzz/artifacts/$t" | wc -l)"
-    # minimise: the smallest inputs that keep the coverage of the work dir and the old corpus.
+    # minimise: the smallest inputs (cut at corpus_max_len) that keep the coverage of the work
+    # dir and the old corpus.
     mkdir -p "$work.min"
     cargo +nightly fuzz run --debug-assertions "$t" "$work.min" "$work" "$corpus" -- \
-        -merge=1 -max_len="$max_len" >"$root/fuzz/work/$t.merge.log" 2>&1
+        -merge=1 -max_len="$corpus_max_len" >"$root/fuzz/work/$t.merge.log" 2>&1
     rm -rf "$corpus"
     mv "$work.min" "$corpus"
-    echo "fuzz: $t corpus $(ls "$corpus" | wc -l) files, $(du -sh "$corpus" | cut -f1)"
+    echo "fuzz: $t corpus $(ls "$corpus" | wc -l) files, $(cat "$corpus"/* | wc -c) bytes"
 done

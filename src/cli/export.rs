@@ -134,6 +134,8 @@ mod tests {
             out.to_str().unwrap(),
             "--assets",
             assets.to_str().unwrap(),
+            // the first export above wrote into the same directory.
+            "--force",
         ];
         // --assets must be read: shrink the tip mesh of the generated library by 10% about its
         // centre (still inside its cage); the exported tip then differs from the embedded
