@@ -39,7 +39,7 @@ assets_of() {
 # keeps inputs of at most corpus_max_len bytes (a few hundred KB per target); the seeds bring the
 # longer valid files back at the start of every run.
 max_len=16384
-corpus_max_len=2048
+corpus_max_len=1024
 for t in "${targets[@]}"; do
     work="$root/fuzz/work/$t"
     corpus="$root/fuzz/corpus/$t"

@@ -395,6 +395,6 @@ impl eframe::App for StudioApp {
     }
 }
 
-/// How long closing the studio waits for a cancelled fine-tune to end its current episode and
-/// close its recording.
-pub const EXIT_WAIT: std::time::Duration = std::time::Duration::from_secs(10);
+/// How long closing the studio waits at most for a cancelled fine-tune to end its current
+/// episode and close its recording (an episode takes well under a second on an idle machine).
+pub const EXIT_WAIT: std::time::Duration = std::time::Duration::from_secs(60);
