@@ -472,8 +472,10 @@ fn time_design_command(args: &BenchArgs, words: &[&str]) -> anyhow::Result<serde
     let dir = std::env::temp_dir().join(format!("task2morph_bench_design_{}", std::process::id()));
     let out = dir.join("design.json");
     let out = out.to_str().context("temporary directory is not UTF-8")?;
+    // each timed run replaces the previous one's files (`--force`).
     let argv = std::iter::once("task2morph")
-        .chain(words.iter().map(|w| if *w == "FILE" { out } else { w }));
+        .chain(words.iter().map(|w| if *w == "FILE" { out } else { w }))
+        .chain(["--force"]);
     let Some(Commands::Design(design)) = Cli::try_parse_from(argv)?.command else {
         anyhow::bail!("the bench's command {command} did not parse as `design`");
     };
