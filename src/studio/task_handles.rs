@@ -7,9 +7,10 @@
 //! targets as small balls), posed like the frame shown; the face handles, rings drawn over the
 //! meshes, are picked by their screen distance. What the ray hits first among the objects and
 //! the finger links wins, so a link in front of the box is what a click there selects. The shapes
-//! are the headless core's [`LinkShapes`] (also what the design check tests), built once per
-//! design change; parry3d is a dependency of the core already (convex contact), so the studio
-//! adds no build time for it.
+//! are the headless core's [`LinkShapes`] (also what the design check tests), made once per
+//! design change, a finger link's triangle mesh only when a ray first enters its bounding box;
+//! parry3d is a dependency of the core already (convex contact), so the studio adds no build
+//! time for it.
 
 use egui::Pos2;
 use parry3d_f64::math::{Pose as PPose, Vector as PVec};

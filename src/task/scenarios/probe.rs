@@ -187,7 +187,7 @@ mod tests {
         // (px, py).
         let handles = h.state().task_handles();
         assert_eq!(handles.len(), 2, "{handles:?}");
-        assert!(matches!(handles[0].shape, HandleShape::Point { .. }));
+        assert!(matches!(handles[0].shape, HandleShape::Target(0)));
         assert!(matches!(handles[1].shape, HandleShape::Box(0)));
         for handle in handles {
             assert_eq!(handle.action, HandleAction::Move { x: 0, y: 1 });
