@@ -11,6 +11,7 @@ mod cli_errors;
 mod convex_contact;
 mod ctrl_c_runs;
 mod experiment;
+mod fuzz_corpus;
 mod net;
 mod no_overwrite;
 mod object_files;
