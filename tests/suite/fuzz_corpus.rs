@@ -109,14 +109,8 @@ fn the_model_checkpoint_result_controls_and_log_corpora_parse_or_are_refused_in_
             }
         }),
     ] {
-        if Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("fuzz/corpus")
-            .join(target)
-            .is_dir()
-        {
-            for text in corpus(target) {
-                parse(&text);
-            }
+        for text in corpus(target) {
+            parse(&text);
         }
     }
 }
