@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Screenshots of the studio under a virtual X server (software OpenGL: Mesa llvmpipe), driven with
 # xdotool at the 1280x800 layout: each scenario, a Flip Box fine-tune in progress (plots and
-# playback), the mapping view and Compare. Writes screenshots/studio*.png.
+# playback), the mapping view and Compare; then the studio started on Turn Wheel and on Flip Box
+# with the hexagonal prism OBJ on the box's hinge (`studio --scenario ... --object ...`).
+# Writes screenshots/studio*.png.
 # Needs: apt-get install -y xvfb xdotool imagemagick.
 # Usage: scripts/screenshot_studio.sh [path/to/task2morph]   (default: target/release/task2morph)
 set -euo pipefail
@@ -47,3 +49,16 @@ shot studio_mapping
 click 1133 12 1     # Compare tab
 click 1040 50 "${COMPARE_WAIT:-12}"    # Start compare
 shot studio_compare
+
+# The studio started from the command line: Turn Wheel, and a user's OBJ on Flip Box's hinge.
+relaunch() {
+    kill "$app_pid" 2>/dev/null || true
+    wait "$app_pid" 2>/dev/null || true
+    HOME="$home" XDG_DATA_HOME="$home/data" LIBGL_ALWAYS_SOFTWARE=1 WINIT_UNIX_BACKEND=x11 "$bin" studio "$@" &
+    app_pid=$!
+    sleep "${SCREENSHOT_WAIT:-6}"
+}
+relaunch --scenario turn-wheel
+shot studio_turn_wheel
+relaunch --scenario flip-box --object assets/objects/hex_prism.obj
+shot studio_hex_prism_object

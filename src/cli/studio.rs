@@ -1,12 +1,52 @@
-//! `task2morph studio`: open the design studio (also what `task2morph` with no subcommand does).
+//! `task2morph studio`: open the design studio (also what `task2morph` with no subcommand does),
+//! optionally on a given scenario, task and object (`--scenario`, `--task`, `--object`): what a
+//! demo or a screenshot script starts from.
 
-/// Arguments of `task2morph studio` (none yet).
+use std::path::PathBuf;
+
+use crate::studio::StudioStart;
+use crate::task::Scenario;
+
+/// Arguments of `task2morph studio`.
 #[derive(Debug, Default, clap::Args)]
-pub struct StudioArgs {}
+pub struct StudioArgs {
+    /// Open on this scenario (default: the one the studio was left on).
+    #[arg(long)]
+    pub scenario: Option<String>,
+    /// Open on these task features, comma separated (needs --scenario).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = super::inputs::number, requires = "scenario")]
+    pub task: Option<Vec<f64>>,
+    /// A convex OBJ mesh in place of the scenario's movable object, as `design --object` (what
+    /// the studio's "Load object..." does).
+    #[arg(long)]
+    pub object: Option<PathBuf>,
+}
 
-// open the studio window and block until it closes.
+/// Checks the start options (an unknown scenario, features out of range, a bad OBJ: one line,
+/// before a window opens) and the studio start they describe.
+pub fn start_of(args: &StudioArgs) -> anyhow::Result<StudioStart> {
+    let scenario = args
+        .scenario
+        .as_deref()
+        .map(Scenario::from_name)
+        .transpose()?;
+    if let (Some(s), Some(f)) = (scenario, &args.task) {
+        s.check_features(f)?;
+    }
+    if let Some(path) = &args.object {
+        let s = scenario.unwrap_or(Scenario::FlipBox);
+        s.scene()?.with_object_mesh(path)?;
+    }
+    Ok(StudioStart {
+        scenario,
+        features: args.task.clone(),
+        object: args.object.clone(),
+    })
+}
+
 /// Opens the studio window and blocks until it is closed.
-pub fn run(_args: &StudioArgs) -> anyhow::Result<()> {
-    crate::studio::run_native()?;
+pub fn run(args: &StudioArgs) -> anyhow::Result<()> {
+    let start = start_of(args)?;
+    crate::studio::run_native(start)?;
     Ok(())
 }

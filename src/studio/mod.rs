@@ -35,6 +35,7 @@ pub mod run_progress;
 pub mod run_slot;
 pub mod scene_view;
 pub mod staging;
+pub mod start;
 pub mod task_handles;
 pub mod truth;
 pub mod viewport;
@@ -45,6 +46,7 @@ pub use camera::OrbitCamera;
 pub use error::StudioError;
 pub use memory::{RightView, StudioMemory};
 pub use prediction::{PredictionSource, Predictor};
+pub use start::StudioStart;
 pub use viewport::{FrameStats, Viewport};
 
 /// Title of the studio window.
@@ -55,7 +57,7 @@ pub const WINDOW_TITLE: &str = "task2morph studio";
 /// the window is closed. The studio comes back as it was left (scenario, task features, view,
 /// fine-tune settings and the window: eframe persistence); stored values that no longer make
 /// sense fall back to the defaults.
-pub fn run_native() -> Result<(), StudioError> {
+pub fn run_native(start: StudioStart) -> Result<(), StudioError> {
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title(WINDOW_TITLE)
@@ -67,8 +69,11 @@ pub fn run_native() -> Result<(), StudioError> {
         WINDOW_TITLE,
         options,
         Box::new(move |cc| {
-            let memory = StudioMemory::from_storage(cc.storage);
+            let memory = start.applied_to(StudioMemory::from_storage(cc.storage));
             let mut app = StudioApp::with_memory(&memory)?;
+            if let Some(path) = &start.object {
+                app.load_object(path);
+            }
             app.set_repaint_context(cc.egui_ctx.clone());
             Ok(Box::new(app) as Box<dyn eframe::App>)
         }),

@@ -28,6 +28,8 @@ mod sim_physics;
 #[cfg(feature = "studio")]
 mod studio_objects;
 #[cfg(feature = "studio")]
+mod studio_start;
+#[cfg(feature = "studio")]
 mod studio_ui;
 mod task2morph_cli;
 mod task_cli;
