@@ -42,21 +42,18 @@ fn bad_start_options_are_refused_before_a_window() {
 }
 
 #[test]
-fn good_start_options_get_to_the_window() {
+fn the_readme_studio_lines_get_to_the_window() {
     let obj = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/objects/hex_prism.obj");
+    // the README's two lines, and a task vector that starts with a negative number.
+    let readme = format!("--scenario flip-box --task 15,0,5,5,5 --object {obj}");
     for args in [
-        vec!["--scenario", "turn-wheel"],
-        vec![
-            "--scenario",
-            "flip-box",
-            "--task",
-            "-15,0,5,5,5",
-            "--object",
-            obj,
-        ],
+        "--scenario turn-wheel",
+        &readme,
+        "--scenario flip-box --task -15,0,5,5,5",
     ] {
-        let (ok, err) = studio(&args);
-        assert!(!ok && err.contains(WINDOW), "{args:?}: {err}");
+        let argv: Vec<&str> = args.split(' ').collect();
+        let (ok, err) = studio(&argv);
+        assert!(!ok && err.contains(WINDOW), "{args}: {err}");
     }
 }
 
