@@ -14,6 +14,7 @@ pub mod experiment;
 pub mod fs;
 pub mod morph;
 pub mod net;
+pub mod one_line;
 pub mod optim;
 #[cfg(feature = "rerun")]
 pub mod record;

@@ -41,9 +41,10 @@ impl ResultFile {
     pub fn parse(text: &str, file: &str) -> anyhow::Result<ResultFile> {
         serde_json::from_str(text).map_err(|e| {
             anyhow::anyhow!(
-                "{file} (line {}, column {}) is not a result file of `design --out`: {e}",
+                "{file} (line {}, column {}) is not a result file of `design --out`: {}",
                 e.line(),
-                e.column()
+                e.column(),
+                crate::one_line::one_line(&e.to_string())
             )
         })
     }

@@ -71,10 +71,11 @@ pub fn parse_controls(path: &Path, text: &str, n: usize) -> Result<Vec<f64>, Tas
     }
     let fail = |what: &str, e: serde_json::Error| {
         TaskError::Controls(format!(
-            "{} (line {}, column {}): expected {what}: {e}",
+            "{} (line {}, column {}): expected {what}: {}",
             path.display(),
             e.line(),
-            e.column()
+            e.column(),
+            crate::one_line::one_line(&e.to_string())
         ))
     };
     let a = if text.trim_start().starts_with('{') {

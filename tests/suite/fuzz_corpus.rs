@@ -114,3 +114,37 @@ fn the_model_checkpoint_result_controls_and_log_corpora_parse_or_are_refused_in_
         }
     }
 }
+
+// Found by replaying the result_file corpus: a JSON key holding an escaped newline made serde's
+// "unknown field" message two lines. Every JSON parser now escapes it.
+#[test]
+fn an_unknown_key_with_a_newline_is_refused_in_one_line() {
+    let text = "{\n \"sc\\naio\"ip-\nds\n";
+    one_line(
+        ExperimentResults::parse(text, "fuzz.json"),
+        "fuzz.json",
+        text,
+    );
+    let key = "{\"format\\n\": 1}";
+    one_line(ExperimentResults::parse(key, "fuzz.json"), "fuzz.json", key);
+    one_line(
+        MorphNet::from_json(key, "fuzz.json", None),
+        "fuzz.json",
+        key,
+    );
+    one_line(
+        parse_checkpoint(key, "fuzz/checkpoint.json", None),
+        "fuzz/checkpoint.json",
+        key,
+    );
+    let ron = "Scene(\n na\\nme: 1)";
+    one_line(
+        Scenario::FlipBox.parse_scene(ron, "fuzz.ron"),
+        "fuzz.ron",
+        ron,
+    );
+    let e = ExperimentResults::parse(key, "fuzz.json")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("format\\n"), "{e}");
+}

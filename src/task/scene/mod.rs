@@ -37,7 +37,7 @@ impl Scene {
                 file: file.to_string(),
                 line: p.line,
                 column: p.col,
-                reason: e.code.to_string(),
+                reason: crate::one_line::one_line(&e.code.to_string()),
             }
         })?;
         let at = Locator { text, file };
