@@ -354,7 +354,7 @@ fn mapping_object_puts_the_ground_truth_on_the_hull() {
     use task2morph::experiment::mapping::{truth_points, truth_points_in};
     let root = env!("CARGO_MANIFEST_DIR");
     let dir = tmp("mapping_object");
-    let run = |extra: &[&str]| {
+    let run = |extra: &[&str], dir: &std::path::Path| {
         crate::common::bin()
             .current_dir(root)
             .args([
@@ -368,11 +368,11 @@ fn mapping_object_puts_the_ground_truth_on_the_hull() {
             .args(["--points", "2", "--object", "assets/objects/hex_prism.obj"])
             .args(extra)
             .arg("--out")
-            .arg(&dir)
+            .arg(dir)
             .output()
             .unwrap()
     };
-    let o = run(&["--truth", "2", "--truth-iters", "1"]);
+    let o = run(&["--truth", "2", "--truth-iters", "1"], &dir);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
     assert!(
@@ -381,7 +381,8 @@ fn mapping_object_puts_the_ground_truth_on_the_hull() {
     );
     assert!(dir.join("mapping_truth.csv").is_file());
     // without --truth the object would change nothing: refused.
-    let o = run(&[]);
+    // (into a fresh directory: the first run's files would be refused first, without --force)
+    let o = run(&[], &tmp("mapping_object_no_truth"));
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("--object changes only the ground truth"));
     // the hull's ground truth is not the box's.
