@@ -342,8 +342,13 @@ fn train_check(py: Python<'_>, argv: Vec<String>) -> PyResult<String> {
     };
     detached(py, move || {
         let options = args.options()?;
-        task2morph::fs::check_writable(&args.out)
-            .with_context(|| format!("cannot write {}", args.out.display()))?;
+        // (a sweep always names --out; resuming from a checkpoint alone is the CLI's)
+        let out = args
+            .out
+            .as_deref()
+            .context("train needs --out here (the model file)")?;
+        task2morph::fs::check_writable(out)
+            .with_context(|| format!("cannot write {}", out.display()))?;
         Ok(json!({"scenario": options.scenario()?.name(), "tasks": options.tasks}).to_string())
     })
 }
