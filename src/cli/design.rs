@@ -24,7 +24,7 @@ pub const DEFAULT_SEED: u64 = 1;
 /// Arguments of `design`.
 #[derive(Clone, Debug, Args)]
 pub struct DesignArgs {
-    /// Scenario: finger-reach, flip-box or rotate-plank.
+    /// Scenario: finger-reach, flip-box, rotate-plank or turn-wheel (`task2morph scenarios` lists them).
     #[arg(long, required_unless_present = "from")]
     pub scenario: Option<String>,
     /// Re-run the run recorded in this result file of `design --out` (its scenario, task, scene,
@@ -50,7 +50,7 @@ pub struct DesignArgs {
     /// Initial (diffhand) or frozen (diffhand-f) morphology, 9 values; default all ones.
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = super::inputs::number)]
     pub init_morph: Option<Vec<f64>>,
-    /// Maximum L-BFGS-B iterations (default: 500 for finger-reach, 100 otherwise).
+    /// Maximum L-BFGS-B iterations (default: the scenario's design budget: 500 for finger-reach, 40 for turn-wheel, 100 otherwise).
     #[arg(long)]
     pub max_iter: Option<usize>,
     /// Control initialisation seed: 0 = zeros, otherwise uniform in [-0.5, 0.5]. The default

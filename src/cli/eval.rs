@@ -13,7 +13,7 @@ use crate::task::{ControlInit, GradientMode};
 /// Arguments of `eval`.
 #[derive(Debug, Args)]
 pub struct EvalArgs {
-    /// Scenario: finger-reach, flip-box or rotate-plank.
+    /// Scenario: finger-reach, flip-box, rotate-plank or turn-wheel (`task2morph scenarios` lists them).
     #[arg(long)]
     pub scenario: String,
     /// Task features, comma separated (see `task2morph scenarios`); default: the fixed test task.

@@ -41,7 +41,7 @@ pub enum Which {
 /// Arguments of `mapping`.
 #[derive(Debug, Args)]
 pub struct MappingArgs {
-    /// Scenario: finger-reach, flip-box or rotate-plank.
+    /// Scenario: finger-reach, flip-box, rotate-plank or turn-wheel (`task2morph scenarios` lists them).
     #[arg(long)]
     pub scenario: String,
     /// The swept feature, by name (see `task2morph scenarios`).
@@ -91,7 +91,7 @@ pub struct CurvesArgs {
 /// Arguments of `curves` and `scatter`.
 #[derive(Debug, Args)]
 pub struct RunArgs {
-    /// Scenario: finger-reach, flip-box or rotate-plank.
+    /// Scenario: finger-reach, flip-box, rotate-plank or turn-wheel (`task2morph scenarios` lists them).
     #[arg(long)]
     pub scenario: String,
     /// Number of test tasks (default: 20 for curves, 100 for scatter).
@@ -115,7 +115,7 @@ pub struct RunArgs {
     /// Run only shard I of N (tasks with index % N == I); combine with `experiment merge`.
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
-    /// L-BFGS-B iteration cap of every run (default: 500 reach, 100 flip and rotate).
+    /// L-BFGS-B iteration cap of every run (default: the scenario's design budget: 500 reach, 100 flip and rotate, 40 wheel).
     #[arg(long)]
     pub max_iter: Option<usize>,
     /// Controls-only iterations before the joint phase of task2morph runs.
@@ -160,7 +160,7 @@ pub struct PaperArgs {
     /// about five times the others'), comma separated.
     #[arg(long, value_delimiter = ',', value_name = "SCENARIO=N")]
     pub scenario_tasks: Vec<String>,
-    /// L-BFGS-B iteration cap of every run (default: 500 reach, 100 flip and rotate).
+    /// L-BFGS-B iteration cap of every run (default: the scenario's design budget: 500 reach, 100 flip and rotate, 40 wheel).
     #[arg(long)]
     pub max_iter: Option<usize>,
     /// Continue a killed run (every figure resumes where it stopped; a finished figure whose

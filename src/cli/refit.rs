@@ -13,7 +13,7 @@ use crate::train::{AdmissionRule, read_training_log, refit};
 /// Arguments of `refit`.
 #[derive(Debug, Args)]
 pub struct RefitArgs {
-    /// Scenario: finger-reach, flip-box or rotate-plank.
+    /// Scenario: finger-reach, flip-box, rotate-plank or turn-wheel (`task2morph scenarios` lists them).
     #[arg(long)]
     pub scenario: String,
     /// Training logs (`*.train.csv`, as `train` writes them); repeat for several.

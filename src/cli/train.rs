@@ -17,7 +17,7 @@ use crate::train::{
 /// Arguments of `train`.
 #[derive(Debug, Args)]
 pub struct TrainArgs {
-    /// Scenario: finger-reach, flip-box or rotate-plank (with --resume: the checkpoint's).
+    /// Scenario: finger-reach, flip-box, rotate-plank or turn-wheel (with --resume: the checkpoint's).
     #[arg(long, required_unless_present = "resume")]
     pub scenario: Option<String>,
     /// Training recipe: paper (the default; Algorithm 1: online SGD, FIFO buffer of 100) or

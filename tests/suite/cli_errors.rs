@@ -260,3 +260,35 @@ fn experiment_start_protection_and_method_filter_errors_name_the_flag() {
     let e = one_error_line(&run(&a));
     assert!(e.contains("unexpected argument '--methods'"), "{e}");
 }
+
+#[test]
+fn every_scenario_flag_names_every_registered_scenario() {
+    // The `--scenario` help is a doc comment; a scenario added to the registry must be named there.
+    for cmd in [
+        &["design"][..],
+        &["eval"],
+        &["train"],
+        &["refit"],
+        &["experiment", "curves"],
+        &["experiment", "scatter"],
+        &["experiment", "mapping"],
+    ] {
+        let mut args = cmd.to_vec();
+        args.push("--help");
+        let out = run(&args);
+        assert!(out.status.success(), "{cmd:?} --help failed");
+        let help = String::from_utf8_lossy(&out.stdout);
+        let line = help
+            .lines()
+            .skip_while(|l| !l.trim_start().starts_with("--scenario"))
+            .take(2)
+            .collect::<String>();
+        for s in task2morph::task::Scenario::ALL {
+            assert!(
+                line.contains(s.name()),
+                "{cmd:?}: the --scenario help does not name {}: {line}",
+                s.name()
+            );
+        }
+    }
+}
