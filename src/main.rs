@@ -6,6 +6,7 @@ use clap::Parser as _;
 // parse and run the command line; a usage error or a failure prints one line and exits with 1,
 // a run stopped by Ctrl-C with 130.
 fn main() -> ExitCode {
+    restore_default_sigpipe();
     let cli = match task2morph::cli::Cli::try_parse() {
         Ok(cli) => cli,
         // --help and --version print to stdout and succeed.
@@ -29,5 +30,15 @@ fn main() -> ExitCode {
             eprintln!("error: {}", task2morph::cli::error_chain(&e));
             ExitCode::FAILURE
         }
+    }
+}
+
+// Rust's runtime ignores SIGPIPE, so writing to a closed pipe (`task2morph eval --json | head`)
+// makes `println!` panic; the default action ends the program quietly, as for any Unix filter.
+fn restore_default_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: called first in `main`, before any other thread exists; SIG_DFL is a valid action.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }

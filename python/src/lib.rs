@@ -128,13 +128,15 @@ fn scenarios_json(py: Python<'_>) -> PyResult<String> {
     })
 }
 
-// the task of `eval`/`design`: scenario, features (None: the default task), scene file.
+// the task of `eval`/`design`: scenario, features (None: the default task), scene file, and a
+// convex OBJ replacing the scene's movable object (`--object`).
 fn load_task(
     scenario: &str,
     task: Option<Vec<f64>>,
     scene: Option<PathBuf>,
+    object: Option<PathBuf>,
 ) -> anyhow::Result<Task> {
-    task2morph::cli::inputs::load_task(scenario, &task, &scene, &None)
+    task2morph::cli::inputs::load_task(scenario, &task, &scene, &object)
 }
 
 /// Controls: a list of numbers, or a spelling of `eval --controls` (`zeros`, `uniform:SEED`,
@@ -150,7 +152,8 @@ enum Controls {
 type EpisodeOut = (f64, Vec<(String, f64)>, Vec<f64>, Vec<f64>);
 
 /// One episode (`task2morph eval --json`): `(loss, [(term, value)], dl_dmorph, dl_dcontrols)`
-/// for the scenario's task features, the 9 morphology parameters and the controls.
+/// for the scenario's task features, the 9 morphology parameters and the controls (and, when
+/// `object` is given, its convex OBJ as the movable object, as `eval --object`).
 fn episode(
     py: Python<'_>,
     scenario: String,
@@ -158,9 +161,10 @@ fn episode(
     morph: Vec<f64>,
     controls: Controls,
     scene: Option<PathBuf>,
+    object: Option<PathBuf>,
 ) -> PyResult<EpisodeOut> {
     detached(py, move || {
-        let task = load_task(&scenario, task, scene)?;
+        let task = load_task(&scenario, task, scene, object)?;
         let p = task2morph::cli::inputs::parse_morph("morph", &morph)?;
         let a = match controls {
             Controls::Values(a) => a,
@@ -428,7 +432,7 @@ const FUNCTIONS: &[(&std::ffi::CStr, &std::ffi::CStr, Call)] = &[
     ),
     (
         c"episode",
-        c"episode(scenario, task, morph, controls, scene) -> (loss, terms, dl_dmorph, dl_dcontrols)",
+        c"episode(scenario, task, morph, controls, scene, object) -> (loss, terms, dl_dmorph, dl_dcontrols)",
         |a| {
             let out = episode(
                 a.py(),
@@ -437,6 +441,7 @@ const FUNCTIONS: &[(&std::ffi::CStr, &std::ffi::CStr, Call)] = &[
                 req(a, 2, "morph")?,
                 controls_arg(a, 3)?,
                 arg(a, 4)?,
+                arg(a, 5)?,
             )?;
             obj(a.py(), out)
         },

@@ -98,11 +98,13 @@ def episode(
     morph: ArrayLike,
     controls: Union[ArrayLike, str],
     scene: Optional[PathLike] = None,
+    object_file: Optional[PathLike] = None,
 ) -> Dict[str, Any]:
     """One episode (``task2morph eval --json``): the forward simulation of task features
     ``task`` (None: the scenario's default task), morphology ``morph`` (9 values P) and
     controls ``controls`` (``control_dim`` values a in [-1, 1], or ``"zeros"``,
     ``"uniform:SEED"``, a controls or result file), and its exact backward pass.
+    ``object_file`` is a convex OBJ mesh replacing the scene's movable object (``--object``).
 
     Returns ``loss`` (float), ``terms`` (dict of the unweighted loss terms), ``dl_dmorph``
     (shape (9,)) and ``dl_dcontrols`` (shape (control_dim,)).
@@ -115,6 +117,7 @@ def episode(
         _vec("morph", morph),
         a,
         None if scene is None else os.fspath(scene),
+        None if object_file is None else os.fspath(object_file),
     )
     return {
         "loss": loss,
@@ -136,6 +139,7 @@ def design(
     controls: Optional[str] = None,
     init_morph: Optional[ArrayLike] = None,
     scene: Optional[PathLike] = None,
+    object_file: Optional[PathLike] = None,
     from_result: Optional[PathLike] = None,
 ) -> Dict[str, Any]:
     """A co-design run (``task2morph design``), with the same options and defaults, without
@@ -146,7 +150,8 @@ def design(
     ``on_episode(ep)`` is called after every episode with a dict (``index``, ``loss``,
     ``terms``, ``morph``, ``dl_dmorph``, ``controls``, arrays as numpy); returning ``False``
     stops the run there (stop reason ``Cancelled``), an exception stops it and is raised.
-    Ctrl-C stops it too (KeyboardInterrupt). ``from_result`` re-runs a result file.
+    Ctrl-C stops it too (KeyboardInterrupt). ``from_result`` re-runs a result file;
+    ``object_file`` is a convex OBJ mesh replacing the scene's movable object (``--object``).
     """
     cb = None
     if on_episode is not None:
@@ -168,6 +173,7 @@ def design(
             "seed": None if from_result is not None else seed,
             "controls": controls,
             "scene": scene,
+            "object": object_file,
             "from": from_result,
         }
     )

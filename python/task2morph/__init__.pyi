@@ -24,6 +24,7 @@ def episode(
     morph: ArrayLike,
     controls: Union[ArrayLike, str],
     scene: Optional[PathLike] = ...,
+    object_file: Optional[PathLike] = ...,
 ) -> Dict[str, Any]:
     """loss (float), terms (dict), dl_dmorph (9,), dl_dcontrols (control_dim,)."""
 
@@ -39,6 +40,7 @@ def design(
     controls: Optional[str] = ...,
     init_morph: Optional[ArrayLike] = ...,
     scene: Optional[PathLike] = ...,
+    object_file: Optional[PathLike] = ...,
     from_result: Optional[PathLike] = ...,
 ) -> Dict[str, Any]:
     """The fields of the `design --out` JSON file."""

@@ -98,6 +98,9 @@ def test_design_equals_the_cli(tmp_path, run_cli):
         (lambda: t2m.export([1] * 9 + [1], "/tmp/x"), "morph needs 9 values, got 10"),
         (lambda: t2m.train("flip-box", "/tmp/m.json", tasks=1, recipe="nope"), "nope"),
         (lambda: t2m.experiment("curves", scenario=FLIP, tasks=0, out="/tmp/e"), "--tasks must be at least 1"),
+        (lambda: t2m.episode(FLIP, TASK, [1] * 9, "zeros", object_file="/no/such/hull.obj"),
+         "/no/such/hull.obj"),
+        (lambda: t2m.design(FLIP, TASK, object_file="/no/such/hull.obj"), "/no/such/hull.obj"),
     ],
 )
 def test_bad_inputs_raise_the_cli_message(call, message):
@@ -166,3 +169,21 @@ def test_two_threads_run_in_parallel():
         if ratios[-1] < 0.9:
             break
     assert min(ratios) < 0.9, ratios
+
+
+HEX = os.path.join(os.path.dirname(__file__), "..", "..", "assets", "objects", "hex_prism.obj")
+
+
+def test_object_file_is_the_clis_object(tmp_path, run_cli):
+    # episode with a convex OBJ = `eval --object --json`, and it differs from the box's episode
+    p = [1.0] * 9
+    ep = t2m.episode(FLIP, TASK, p, "uniform:1", object_file=HEX)
+    cli = json.loads(run_cli("eval", "--scenario", FLIP, "--task", "15,0,5,5,5", "--controls",
+                             "uniform:1", "--object", HEX, "--json").stdout)
+    assert ep["loss"] == cli["loss"]
+    assert ep["loss"] != t2m.episode(FLIP, TASK, p, "uniform:1")["loss"]
+    out = tmp_path / "r.json"
+    run_cli("design", "--scenario", FLIP, "--task", "15,0,5,5,5", "--max-iter", "5",
+            "--object", HEX, "--out", out, "--quiet", "--no-report")
+    py = t2m.design(FLIP, TASK, max_iter=5, object_file=HEX)
+    assert py["episode_losses"] == json.loads(out.read_text())["episode_losses"]

@@ -292,3 +292,35 @@ fn every_scenario_flag_names_every_registered_scenario() {
         }
     }
 }
+
+#[test]
+fn a_closed_stdout_ends_the_program_without_a_panic() {
+    // `task2morph eval --json | head -c 1`: the reader goes away before the JSON is written.
+    use std::io::Read as _;
+    use std::process::Stdio;
+    let mut child = bin()
+        .args(["eval", "--scenario", "flip-box", "--json"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let mut err = String::new();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut err)
+        .unwrap();
+    let status = child.wait().unwrap();
+    assert!(!err.contains("panicked"), "stderr: {err}");
+    #[cfg(unix)]
+    {
+        use std::os::unix::process::ExitStatusExt as _;
+        assert_eq!(
+            status.signal(),
+            Some(libc::SIGPIPE),
+            "status {status:?}, stderr: {err}"
+        );
+    }
+}
