@@ -136,7 +136,13 @@ fn draw_panel(
                 .x_desc(panel.x_label.as_str())
                 .y_desc(panel.y_label.as_str())
                 .light_line_style(RGBColor(238, 238, 238))
-                .x_label_formatter(&|v| tick_label(*v))
+                .x_label_formatter(&|v| {
+                    if panel.diagonal && panel.log_y {
+                        log_axis_label(*v)
+                    } else {
+                        tick_label(*v)
+                    }
+                })
                 .y_label_formatter(&|v| tick_label(*v))
                 .label_style((FONT, 14))
                 .draw()
@@ -222,6 +228,23 @@ fn draw_panel(
     Ok(())
 }
 
+// A tick label of a horizontal log axis: only at 1, 2 and 5 times a power of ten, so the labels
+// of a decade's upper ticks (7000, 8000, 9000, 10000) do not run into each other.
+fn log_axis_label(v: f64) -> String {
+    if v <= 0.0 || !v.is_finite() {
+        return tick_label(v);
+    }
+    let lead = v / 10f64.powf(v.log10().floor());
+    if [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .any(|d| (lead - d).abs() < 1e-6)
+    {
+        tick_label(v)
+    } else {
+        String::new()
+    }
+}
+
 /// Renders `panels` stacked top to bottom under `title` as an RGB8 buffer of `size` pixels.
 pub fn render_panels(
     title: &str,
@@ -237,7 +260,9 @@ pub fn render_panels(
     {
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
-        let root = root.titled(title, (FONT, 22)).map_err(draw_err)?;
+        let root = root
+            .titled(title, (FONT, title_font_size(&root, title, w)?))
+            .map_err(draw_err)?;
         let areas = root.split_evenly((panels.len(), 1));
         for (area, panel) in areas.iter().zip(panels) {
             draw_panel(area, panel)?;
@@ -245,6 +270,26 @@ pub fn render_panels(
         root.present().map_err(draw_err)?;
     }
     Ok(buf)
+}
+
+// The title's font size: 22 px, smaller (down to 12) when a long title (a scenario, seed and
+// model file name) would not fit the picture's width with a margin.
+fn title_font_size<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    width: u32,
+) -> Result<f64, ReportError> {
+    let mut size = 22.0;
+    while size > 12.0 {
+        let (tw, _) = area
+            .estimate_text_size(title, &(FONT, size).into_text_style(area))
+            .map_err(draw_err)?;
+        if tw + 24 <= width {
+            break;
+        }
+        size -= 1.0;
+    }
+    Ok(size)
 }
 
 /// Renders `panels` (see [`render_panels`]) and writes them to `path` as a PNG, atomically.
@@ -259,4 +304,52 @@ pub fn write_panels(
         path: path.to_path_buf(),
         source,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_log_axis_is_labelled_at_one_two_and_five_only() {
+        for v in [1000.0, 2000.0, 5000.0, 10000.0, 0.02] {
+            assert_eq!(log_axis_label(v), tick_label(v), "{v}");
+        }
+        for v in [3000.0, 7000.0, 8000.0, 9000.0, 0.09] {
+            assert!(log_axis_label(v).is_empty(), "{v}");
+        }
+    }
+
+    #[test]
+    fn a_long_title_shrinks_to_fit_the_picture() {
+        // An experiment title naming the scenario, seed and model file: at 22 px it is wider than
+        // an 820-pixel scatter and used to be cut at both edges.
+        let title = "finger-reach scatter: 100 tasks of the test stream of seed 3 (test), model \
+                     bundled:finger_reach.json";
+        let panel = Panel {
+            caption: "controls only".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            log_y: true,
+            diagonal: true,
+            series: vec![Series::points(
+                "a",
+                (200, 30, 30),
+                vec![(1000.0, 2000.0), (3000.0, 2500.0)],
+            )],
+        };
+        let (w, h) = (820u32, 780u32);
+        let buf = render_panels(title, &[panel], (w, h)).unwrap();
+        let white = |x: u32, y: u32| {
+            let i = ((y * w + x) * 3) as usize;
+            buf[i..i + 3] == [255, 255, 255]
+        };
+        // The title band: the leftmost and rightmost 6 columns stay white, and the title is drawn.
+        let band = 0..28u32;
+        assert!(
+            band.clone()
+                .all(|y| (0..6).all(|x| white(x, y) && white(w - 1 - x, y)))
+        );
+        assert!(band.clone().any(|y| (0..w).any(|x| !white(x, y))));
+    }
 }

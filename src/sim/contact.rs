@@ -13,10 +13,10 @@ use nalgebra::Vector3;
 
 use super::data::{Prepared, Workspace};
 use super::mixed::{
-    apply_dt, apply_td, compose_td, dot_dt, force_at_point_dt, lift, mtv_dt, mul_d, mv_dt,
-    point_velocity_td, scale3_dt,
+    apply_td, dot_dt, force_at_point_dt, lift, mtv_dt, mv_dt, point_velocity_td, scale3_dt,
 };
 use super::model::{ContactParams, Model};
+use super::object_pair::{PairFrames, PairValues};
 use super::scalar::{Mixed, Real};
 use super::spatial::{add3, dot, mtv, mv, scale3, sub3};
 
@@ -136,48 +136,25 @@ pub fn apply_contacts<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>
         }
     }
     for cc in &model.cuboid_contacts {
-        let (a, b) = (cc.point_link, cc.box_link);
-        let (ga, gb) = (prep.link_group[a], prep.link_group[b]);
-        // The cuboid lives in b's body frame, `W_gb G_b`; G_b is the identity for group roots.
-        let box_is_root = prep.group_root[gb] == b;
-        let size = model.links[b].cuboid.unwrap_or([0.0; 3]);
+        let pair = PairValues::new(prep, world_from_group_re, cc.point_link, cc.box_link);
+        let size = model.links[pair.b].cuboid.unwrap_or([0.0; 3]);
         let half = Vector3::new(size[0] * 0.5, size[1] * 0.5, size[2] * 0.5);
-        let wa_re = &world_from_group_re[ga];
-        let wb_re_composed;
-        let wb_re = if box_is_root {
-            &world_from_group_re[gb]
-        } else {
-            wb_re_composed = world_from_group_re[gb].compose(&prep.group_from_body[b].re());
-            &wb_re_composed
-        };
-        let (c, r) = prep.bounds[a];
-        let cb = wb_re.apply_inverse(&wa_re.apply(&c));
+        let cb = pair.bound_centre_in_object(prep);
+        let r = prep.bounds[pair.a].1;
         let slab = (0..3)
             .map(|k| cb[k].abs() - half[k])
             .fold(f64::NEG_INFINITY, f64::max);
         if slab > r {
             continue;
         }
-        let wa = &world_from_group[ga];
-        let wg = &world_from_group[gb];
-        let wb_composed;
-        let wb = if box_is_root {
-            wg
-        } else {
-            wb_composed = compose_td(wg, &prep.group_from_body[b]);
-            &wb_composed
-        };
-        let (va, vb) = (&velocity[ga], &velocity[gb]);
-        let scale = prep.contact_scale[a];
-        let kn = mul_d(T::cst(cc.params.kn), scale);
-        let kt = mul_d(T::cst(cc.params.kt), scale);
+        let frames = PairFrames::new(prep, &pair, world_from_group, velocity, &cc.params);
         // Smooth box distance: d = τ log Σ_faces exp(d_face / τ) (log-sum-exp of the six face
         // distances), so the normal blends continuously across edges instead of jumping.
         let tau = 0.1 * half.min();
         // Box-from-point-group transform, once per pair; points outside a face slab are skipped
         // before any further work.
-        let box_from_a = wb_re.inverse().compose(wa_re);
-        for (j, x_re) in prep.group_contact_points_re[a].iter().enumerate() {
+        let box_from_a = pair.object_from_a_re();
+        for (j, x_re) in prep.group_contact_points_re[pair.a].iter().enumerate() {
             let xb_re = box_from_a.apply(x_re);
             if (0..3).any(|k| xb_re[k].abs() >= half[k]) {
                 continue;
@@ -191,9 +168,9 @@ pub fn apply_contacts<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>
             if m >= 0.0 {
                 continue;
             }
-            let x = &prep.group_contact_points[a][j];
-            let xw = apply_td(wa, x);
-            let xb = wb.apply_inverse(&xw);
+            let x = &prep.group_contact_points[pair.a][j];
+            let xw = apply_td(frames.wa, x);
+            let xb = frames.wb.apply_inverse(&xw);
             let itau = P::cst(1.0 / tau);
             let mut weights = [P::zero(); 6];
             let mut total = P::zero();
@@ -217,33 +194,17 @@ pub fn apply_contacts<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>
                 (weights[4] - weights[5]) / total,
             );
             let gnorm = dot(&gn, &gn).sqrt();
-            let n = mv(&wb.rot, &scale3(&gn, P::one() / gnorm));
-            // The box point in group gb coordinates (velocity and reaction wrench live there).
-            let xg_composed;
-            let xg = if box_is_root {
-                &xb
-            } else {
-                xg_composed = apply_dt(&prep.group_from_body[b], &xb);
-                &xg_composed
-            };
-            let rel = sub3(
-                &mv_dt(&wa.rot, &point_velocity_td(va, x)),
-                &mv_dt(&wg.rot, &point_velocity_td(vb, xg)),
+            let n = mv(&frames.wb.rot, &scale3(&gn, P::one() / gnorm));
+            frames.apply_point(
+                prep,
+                &pair,
+                &cc.params,
+                (x, &xw, &xb),
+                pen,
+                &n,
+                external,
+                &mut report,
             );
-            if let Some(f) = contact_force(pen, &n, &rel, kn, kt, &cc.params) {
-                let fa = mtv_dt(&wa.rot, &f);
-                let fb = -mtv_dt(&wg.rot, &f);
-                external[ga] = external[ga].add(&force_at_point_dt(x, &fa));
-                external[gb] = external[gb].add(&force_at_point_dt(xg, &fb));
-                if let Some(rep) = report.as_deref_mut() {
-                    rep.push(ContactForce {
-                        link: a,
-                        other: Some(b),
-                        point: xw.map(|e| e.re()).into(),
-                        force: f.map(|e| e.re()).into(),
-                    });
-                }
-            }
         }
     }
     super::convex_contact::apply_convex_contacts(model, prep, ws, report);

@@ -24,6 +24,7 @@ pub mod kinematics;
 pub mod mixed;
 pub mod model;
 pub mod newton;
+mod object_pair;
 pub mod params;
 pub mod rollout;
 pub mod scalar;
