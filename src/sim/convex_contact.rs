@@ -1,5 +1,5 @@
 //! Penalty contact of link point sets against convex hulls (docs/simulator.md §3, "Convex
-//! objects"): the same force law and pair frames as the cuboid path ([`super::object_pair`]),
+//! objects"): the same force law and pair frames as the cuboid path (`sim/object_pair.rs`),
 //! with the signed distance and normal of the hull feature that [`ConvexHull::feature`] picks for
 //! each point.
 //!
