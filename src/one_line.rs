@@ -14,9 +14,28 @@ pub fn one_line(text: &str) -> String {
     out
 }
 
+/// The reason of a JSON parse error on one line: `line L, column C: message` (the position in
+/// the file, then the parser's message with its control characters escaped).
+pub fn json_error_reason(e: &serde_json::Error) -> String {
+    format!(
+        "line {}, column {}: {}",
+        e.line(),
+        e.column(),
+        one_line(&e.to_string())
+    )
+}
+
 #[cfg(test)]
 mod tests {
-    use super::one_line;
+    use super::{json_error_reason, one_line};
+
+    #[test]
+    fn a_json_error_names_its_position_on_one_line() {
+        let e = serde_json::from_str::<serde_json::Value>("{\n  \"a\": tru\n}").unwrap_err();
+        let r = json_error_reason(&e);
+        assert!(r.starts_with("line 2, column "), "{r}");
+        assert!(!r.contains('\n'), "{r}");
+    }
 
     #[test]
     fn control_characters_are_escaped_and_the_rest_kept() {

@@ -164,12 +164,7 @@ impl ExperimentResults {
         let file = file.to_string();
         let r: ExperimentResults = serde_json::from_str(text).map_err(|e| TrainError::File {
             file: file.clone(),
-            reason: format!(
-                "line {}, column {}: {}",
-                e.line(),
-                e.column(),
-                crate::one_line::one_line(&e.to_string())
-            ),
+            reason: crate::one_line::json_error_reason(&e),
         })?;
         if r.format != RESULTS_FORMAT {
             return Err(TrainError::File {

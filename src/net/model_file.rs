@@ -266,12 +266,7 @@ impl MorphNet {
     ) -> Result<MorphNet, NetError> {
         let mf: ModelFile = serde_json::from_str(text).map_err(|e| NetError::ModelFile {
             file: file.to_string(),
-            reason: format!(
-                "line {}, column {}: {}",
-                e.line(),
-                e.column(),
-                crate::one_line::one_line(&e.to_string())
-            ),
+            reason: crate::one_line::json_error_reason(&e),
         })?;
         mf.into_net(file, expected)
     }

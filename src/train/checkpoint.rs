@@ -129,12 +129,7 @@ pub fn checkpoint_settings(dir: &Path) -> Result<(TrainOptions, Option<PathBuf>)
     let text = std::fs::read_to_string(&path).map_err(|e| TrainError::io(&path, e))?;
     let ck: Checkpoint = serde_json::from_str(&text).map_err(|e| TrainError::File {
         file: path.display().to_string(),
-        reason: format!(
-            "line {}, column {}: {}",
-            e.line(),
-            e.column(),
-            crate::one_line::one_line(&e.to_string())
-        ),
+        reason: crate::one_line::json_error_reason(&e),
     })?;
     Ok((ck.options, ck.out))
 }
@@ -159,14 +154,8 @@ pub fn parse_checkpoint(
         file: file.clone(),
         reason,
     };
-    let ck: Checkpoint = serde_json::from_str(text).map_err(|e| {
-        bad(format!(
-            "line {}, column {}: {}",
-            e.line(),
-            e.column(),
-            crate::one_line::one_line(&e.to_string())
-        ))
-    })?;
+    let ck: Checkpoint =
+        serde_json::from_str(text).map_err(|e| bad(crate::one_line::json_error_reason(&e)))?;
     if ck.format != CHECKPOINT_FORMAT || ck.version != CHECKPOINT_VERSION {
         return Err(bad(format!(
             "format {:?} version {} is not a {CHECKPOINT_FORMAT:?} version {CHECKPOINT_VERSION}",
