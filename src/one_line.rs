@@ -31,7 +31,7 @@ mod tests {
 
     #[test]
     fn a_json_error_names_its_position_on_one_line() {
-        let e = serde_json::from_str::<serde_json::Value>("{\n  \"a\": tru\n}").unwrap_err();
+        let e = serde_json::from_str::<serde_json::Value>("{\n  \"a\": x}").unwrap_err();
         let r = json_error_reason(&e);
         assert!(r.starts_with("line 2, column "), "{r}");
         assert!(!r.contains('\n'), "{r}");
