@@ -48,8 +48,10 @@ pub struct BenchArgs {
     /// Skip the co-design runs (the README's Flip Box design and every scenario's default design).
     #[arg(long)]
     pub skip_codesign: bool,
-    /// Maximum L-BFGS-B iterations of every timed design run (`design --max-iter`); by default
-    /// each runs its scenario's own budget.
+    /// Maximum L-BFGS-B iterations of every timed design run (`design --max-iter`), and with
+    /// `--task2morph` of every co-design of its `train` and `experiment` commands (their
+    /// `--max-iter`; the bundled-model check is then skipped); by default each runs its
+    /// scenario's own budget.
     #[arg(long)]
     pub max_iter: Option<usize>,
     /// Timed runs of the co-design command (the median wall time is reported).
@@ -300,7 +302,11 @@ fn time_task2morph(args: &BenchArgs) -> anyhow::Result<Vec<serde_json::Value>> {
         // ensemble refit on its log; 10 minutes per scenario is the bar. Each training task is
         // capped at the scenario's design budget, at most the paper's 100 iterations
         // (assets/models/README.md).
-        let cap = s.max_iter().min(100).to_string();
+        let cap = s
+            .max_iter()
+            .min(100)
+            .min(args.max_iter.unwrap_or(usize::MAX))
+            .to_string();
         let out = path(&format!("{}.json", s.name()));
         let log = path(&format!("{}.train.csv", s.name()));
         let model = path(&format!("{}_ensemble.json", s.name()));
@@ -338,23 +344,24 @@ fn time_task2morph(args: &BenchArgs) -> anyhow::Result<Vec<serde_json::Value>> {
     for (kind, n, bar_s) in [("curves", 20, 300.0), ("scatter", 100, 300.0)] {
         let n = tasks(n);
         let out = path(kind);
-        commands.push((
-            vec![argv(&[
-                "experiment",
-                kind,
-                "--scenario",
-                "flip-box",
-                "--tasks",
-                &n,
-                "--seed",
-                "1",
-                "--out",
-                &out,
-                "--quiet",
-            ])],
-            bar_s,
-            None,
-        ));
+        let mut words = vec![
+            "experiment",
+            kind,
+            "--scenario",
+            "flip-box",
+            "--tasks",
+            &n,
+            "--seed",
+            "1",
+            "--out",
+            &out,
+            "--quiet",
+        ];
+        let cap = args.max_iter.map(|m| m.to_string());
+        if let Some(cap) = &cap {
+            words.extend_from_slice(&["--max-iter", cap]);
+        }
+        commands.push((vec![argv(&words)], bar_s, None));
     }
     let mut rows = Vec::new();
     for (argvs, bar_s, model) in commands {
@@ -372,8 +379,11 @@ fn time_task2morph(args: &BenchArgs) -> anyhow::Result<Vec<serde_json::Value>> {
         }
         let wall = start.elapsed().as_secs_f64();
         let mut reproduces = serde_json::Value::Null;
+        // Only the README's commands (every task, every scenario's own budget) can reproduce
+        // the bundled models.
         if let Some((s, out)) = model
             && args.task2morph_tasks.is_none()
+            && args.max_iter.is_none()
         {
             let trained = crate::net::MorphNet::load(std::path::Path::new(&out), Some(s))?;
             let bundled = crate::net::bundled_model(s)

@@ -1,6 +1,6 @@
-//! The README's `task2morph bench --json` with short budgets (one repetition, a 2-iteration
-//! design, one task per Task2Morph command): every figure is there, finite and positive, and the
-//! Task2Morph commands are the README's, run and timed.
+//! The README's `task2morph bench --json` with short budgets (one repetition, 2-iteration
+//! co-designs, one task per Task2Morph command): every figure is there, finite and positive, and
+//! the Task2Morph commands are the README's with those budgets, run and timed.
 
 #[test]
 fn bench_json_reports_every_figure_and_times_the_task2morph_commands() {
@@ -82,7 +82,8 @@ fn bench_json_reports_every_figure_and_times_the_task2morph_commands() {
         .iter()
         .find(|c| c.starts_with("task2morph train --scenario flip-box --tasks 1 --seed 1"))
         .expect("the Flip Box training");
-    assert!(flip.contains("--max-iter 100 "), "{flip}");
+    // `--max-iter` caps the Task2Morph commands' co-designs too.
+    assert!(flip.contains("--max-iter 2 "), "{flip}");
     assert!(flip.contains("&& task2morph refit --scenario flip-box --from"));
     for p in v["predictions"].as_array().unwrap() {
         positive(&p["predict_with_spread_us"], "prediction");
@@ -93,6 +94,9 @@ fn bench_json_reports_every_figure_and_times_the_task2morph_commands() {
     assert!(
         commands[n + 1].starts_with("task2morph experiment scatter --scenario flip-box --tasks 1")
     );
+    for c in &commands[n..] {
+        assert!(c.ends_with("--quiet --max-iter 2"), "{c}");
+    }
     for t in t2m {
         positive(&t["wall_time_s"], t["command"].as_str().unwrap());
         positive(&t["bar_s"], "bar");
