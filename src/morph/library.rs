@@ -222,6 +222,22 @@ const EMBEDDED: [(&str, &str, &str, &str); 7] = [
     embedded!("tip"),
 ];
 
+/// Builds one component from its embedded `(name, obj, cage, contacts)` texts.
+fn embedded_component(
+    (name, obj, cage, contacts): (&str, &str, &str, &str),
+) -> Result<Component, MorphError> {
+    let base = PathBuf::from("<embedded>/assets/finger");
+    let cage_path = base.join("cages").join(format!("{name}.txt"));
+    let mesh = load_obj_str(&format!("<embedded>/assets/finger/meshes/{name}.obj"), obj)?;
+    let cage = Cage::parse(&cage_path, cage)?;
+    let contacts = parse_contacts(
+        &base.join("contacts").join(format!("{name}.txt")),
+        contacts,
+        &mesh,
+    )?;
+    Component::new(name, mesh, cage, contacts, &cage_path)
+}
+
 impl ComponentLibrary {
     /// Loads the library from `dir` (layout in the module docs), meshes through tobj.
     pub fn load(dir: &Path) -> Result<Self, MorphError> {
@@ -249,20 +265,24 @@ impl ComponentLibrary {
     }
 
     /// Builds the library from the embedded copy of the committed `assets/finger` files.
+    ///
+    /// The components are independent (each its mesh, cage weights and contact points), so each
+    /// is built on its own scoped thread, in their fixed order; the result is the same as one by
+    /// one. Plain threads, not rayon's pool: this runs inside [`Self::default_library`]'s
+    /// `OnceLock`, and a pool thread waiting here could pick up a job that asks for the library
+    /// again (a re-entrant initialisation).
     pub fn from_embedded() -> Result<Self, MorphError> {
-        let mut components = Vec::with_capacity(EMBEDDED.len());
-        for (name, obj, cage, contacts) in EMBEDDED {
-            let base = PathBuf::from("<embedded>/assets/finger");
-            let cage_path = base.join("cages").join(format!("{name}.txt"));
-            let mesh = load_obj_str(&format!("<embedded>/assets/finger/meshes/{name}.obj"), obj)?;
-            let cage = Cage::parse(&cage_path, cage)?;
-            let contacts = parse_contacts(
-                &base.join("contacts").join(format!("{name}.txt")),
-                contacts,
-                &mesh,
-            )?;
-            components.push(Component::new(name, mesh, cage, contacts, &cage_path)?);
-        }
+        let built: Vec<Result<Component, MorphError>> = std::thread::scope(|scope| {
+            let workers: Vec<_> = EMBEDDED
+                .iter()
+                .map(|&files| scope.spawn(move || embedded_component(files)))
+                .collect();
+            workers
+                .into_iter()
+                .map(|w| w.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+                .collect()
+        });
+        let components = built.into_iter().collect::<Result<Vec<_>, _>>()?;
         Ok(Self { components })
     }
 
