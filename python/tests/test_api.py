@@ -139,36 +139,33 @@ def test_long_calls_release_the_gil():
 
 
 def test_two_threads_run_in_parallel():
-    """Two designs on two threads take less than 0.9x the time of one after the other. Timing
-    on a shared machine is noisy: the best of three attempts counts, and the test is skipped
-    when other work already keeps every core busy (the load average above the core count)."""
-    if os.getloadavg()[0] > (os.cpu_count() or 1) + 0.5:
-        pytest.skip(f"the machine is busy (load {os.getloadavg()[0]:.1f}): no free core to time")
-    kw = dict(method="diffhand-f", max_iter=6)
-    tasks = [TASK, [10.0, 0.0, 5.0, 5.0, 5.0]]
-    ratios = []
-    for _ in range(3):
-        t0 = time.perf_counter()
-        seq = [t2m.design(FLIP, t, **kw)["loss"] for t in tasks]
-        sequential = time.perf_counter() - t0
-        par = [None, None]
+    """Two designs on two threads run at the same time: a short design started while a long one
+    runs ends before the long one does. Held GIL or a lock shared by the calls would make the
+    short one wait for the long one to end. (A wall-time ratio is no test here: one design
+    already keeps both of this machine's cores busy with its tape thread.) Both return what they
+    return one after the other."""
+    long_kw = dict(method="diffhand-f", max_iter=60)
+    short_kw = dict(method="diffhand-f", max_iter=2)
+    short_task = [10.0, 0.0, 5.0, 5.0, 5.0]
+    seq = (t2m.design(FLIP, TASK, **long_kw)["loss"], t2m.design(FLIP, short_task, **short_kw)["loss"])
+    ends = {}
 
-        def work(i):
-            par[i] = t2m.design(FLIP, tasks[i], **kw)["loss"]
+    def work(name, task, kw):
+        loss = t2m.design(FLIP, task, **kw)["loss"]
+        ends[name] = (time.perf_counter(), loss)
 
-        threads = [threading.Thread(target=work, args=(i,)) for i in range(2)]
-        t0 = time.perf_counter()
-        for th in threads:
-            th.start()
-        for th in threads:
-            th.join()
-        parallel = time.perf_counter() - t0
-        assert par == seq
-        ratios.append(parallel / sequential)
-        print(f"two designs: sequential {sequential:.2f} s, parallel {parallel:.2f} s")
-        if ratios[-1] < 0.9:
-            break
-    assert min(ratios) < 0.9, ratios
+    long_th = threading.Thread(target=work, args=("long", TASK, long_kw))
+    t0 = time.perf_counter()
+    long_th.start()
+    time.sleep(0.05)  # the long design is inside the extension by now
+    short_th = threading.Thread(target=work, args=("short", short_task, short_kw))
+    short_th.start()
+    short_th.join()
+    long_th.join()
+    times = {k: round(v[0] - t0, 3) for k, v in ends.items()}
+    print(f"ends after the long design's start (s): {times}")
+    assert ends["short"][0] < ends["long"][0], times
+    assert (ends["long"][1], ends["short"][1]) == seq
 
 
 HEX = os.path.join(os.path.dirname(__file__), "..", "..", "assets", "objects", "hex_prism.obj")
