@@ -2,22 +2,12 @@
 //! co-designs, one task per Task2Morph command): every figure is there, finite and positive, and
 //! the Task2Morph commands are the README's with those budgets, run and timed.
 
+use crate::common::words;
+
 #[test]
 fn bench_json_reports_every_figure_and_times_the_task2morph_commands() {
     let out = crate::common::bin()
-        .args([
-            "bench",
-            "--json",
-            "--reps",
-            "1",
-            "--codesign-runs",
-            "1",
-            "--max-iter",
-            "2",
-            "--task2morph",
-            "--task2morph-tasks",
-            "1",
-        ])
+        .args(words("bench --json --reps 1 --codesign-runs 1 --max-iter 2 --task2morph --task2morph-tasks 1"))
         .output()
         .unwrap();
     assert!(

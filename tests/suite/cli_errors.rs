@@ -1,16 +1,13 @@
 //! The command line as a user types it: number lists that start with a minus sign, and every
 //! flag with a bad value ending with exit code 1 and one readable line on stderr.
 
+use crate::common::bin;
 use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::Output;
 use std::time::{Duration, Instant};
 
 /// The Flip Box task of issue 12: the box left of the finger (a negative first feature).
 const LEFT_TASK: &str = "-19.744,2.779,7.346,3.785,5.468";
-
-fn bin() -> Command {
-    crate::common::bin()
-}
 
 fn tmp(name: &str) -> PathBuf {
     crate::common::scratch_file("cli_errors", name)

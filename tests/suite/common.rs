@@ -2,8 +2,8 @@
 //! loss and finite-difference checks.
 #![allow(dead_code)]
 
-use std::path::PathBuf;
-use std::process::Command;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -199,9 +199,56 @@ pub fn check_all_gradients(
     worst
 }
 
+/// Asserts that the one prismatic dof of `m` (a body of `mass` on four contact points of
+/// stiffness `kn`, released at rest) sinks to the static depth `m g / (4 kn)` within 1% after
+/// 600 steps.
+pub fn assert_rests_on_four_points(m: &Model, mass: f64, kn: f64) {
+    let r = simulate(
+        m,
+        &[0.0],
+        &[0.0],
+        &vec![vec![]; 600],
+        RecordOptions::default(),
+    )
+    .unwrap();
+    let sink = -r.states.last().unwrap().q[0];
+    let expected = mass * 980.0 / (4.0 * kn);
+    eprintln!("resting depth {sink:.6e}, m g / (N kn) = {expected:.6e}");
+    assert!(
+        ((sink - expected) / expected).abs() < 0.01,
+        "sink {sink} vs {expected}"
+    );
+}
+
 /// The `task2morph` binary built for these tests.
 pub fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_task2morph"))
+}
+
+/// The words of a command line as a person types it (split at whitespace), for `Command::args`.
+pub fn words(line: &str) -> std::str::SplitWhitespace<'_> {
+    line.split_whitespace()
+}
+
+/// The model file at `path` as JSON without its provenance's command (a resumed run's command
+/// differs from a whole run's; everything else must match).
+pub fn model_without_command(path: &Path) -> serde_json::Value {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    v["provenance"]["command"] = serde_json::Value::Null;
+    v
+}
+
+/// Runs `c`, which must succeed (else the test fails with the command and its stderr), and
+/// returns its output.
+pub fn ok(c: &mut Command) -> Output {
+    let o = c.output().unwrap();
+    assert!(
+        o.status.success(),
+        "{c:?} failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
 }
 
 /// A fresh, empty scratch directory `t2m_<name>_<pid>` under the system temp directory.

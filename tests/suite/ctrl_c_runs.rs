@@ -10,12 +10,9 @@ use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+use crate::common::{bin, model_without_command, words};
 use task2morph::experiment::ExperimentResults;
 use task2morph::train::load_checkpoint;
-
-fn bin() -> Command {
-    crate::common::bin()
-}
 
 // send SIGINT to process `pid`.
 fn sigint(pid: u32) {
@@ -54,26 +51,10 @@ fn interrupted_line(o: &Output, files: &[&Path]) -> String {
 // `train` on 12 short flip-box tasks into `out`.
 fn train(out: &Path) -> Command {
     let mut c = bin();
-    c.args([
-        "train",
-        "--scenario",
-        "flip-box",
-        "--tasks",
-        "12",
-        "--seed",
-        "5",
-    ])
-    .args(["--max-iter", "3", "--quiet", "--out"])
-    .arg(out);
+    c.args(words("train --scenario flip-box --tasks 12 --seed 5"))
+        .args(["--max-iter", "3", "--quiet", "--out"])
+        .arg(out);
     c
-}
-
-// a model file without its provenance's command (a resumed run's differs).
-fn model_without_command(path: &Path) -> serde_json::Value {
-    let mut v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    v["provenance"]["command"] = serde_json::Value::Null;
-    v
 }
 
 #[test]
@@ -119,17 +100,9 @@ fn ctrl_c_during_train_without_a_checkpoint_directory_writes_one_beside_the_mode
     let dir = crate::common::scratch_dir("ctrl_c_train_fallback");
     let out = dir.join("m.json");
     let mut c = bin();
-    c.args([
-        "train",
-        "--scenario",
-        "flip-box",
-        "--tasks",
-        "500",
-        "--max-iter",
-        "3",
-    ])
-    .args(["--quiet", "--out"])
-    .arg(&out);
+    c.args(words("train --scenario flip-box --tasks 500 --max-iter 3"))
+        .args(["--quiet", "--out"])
+        .arg(&out);
     let child = c.stderr(Stdio::piped()).spawn().unwrap();
     // the log is written only at the end or on Ctrl-C: give the run time to start its tasks.
     std::thread::sleep(Duration::from_secs(3));
@@ -153,23 +126,9 @@ fn ctrl_c_during_train_without_a_checkpoint_directory_writes_one_beside_the_mode
 // a curves experiment of 16 tasks (diffhand, 2 iterations each) into `out`.
 fn curves(out: &Path) -> Command {
     let mut c = bin();
-    c.args([
-        "experiment",
-        "curves",
-        "--scenario",
-        "flip-box",
-        "--tasks",
-        "16",
-    ])
-    .args([
-        "--max-iter",
-        "2",
-        "--methods",
-        "diffhand",
-        "--quiet",
-        "--out",
-    ])
-    .arg(out);
+    c.args(words("experiment curves --scenario flip-box --tasks 16"))
+        .args(words("--max-iter 2 --methods diffhand --quiet --out"))
+        .arg(out);
     c
 }
 

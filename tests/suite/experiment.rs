@@ -4,6 +4,7 @@
 
 use std::path::PathBuf;
 
+use crate::common::words;
 use task2morph::experiment::{
     ExperimentKind, ExperimentResults, ExperimentSpec, merge, run_experiment, summarize,
     write_outputs,
@@ -357,14 +358,7 @@ fn mapping_object_puts_the_ground_truth_on_the_hull() {
     let run = |extra: &[&str], dir: &std::path::Path| {
         crate::common::bin()
             .current_dir(root)
-            .args([
-                "experiment",
-                "mapping",
-                "--scenario",
-                "flip-box",
-                "--feature",
-                "c",
-            ])
+            .args(words("experiment mapping --scenario flip-box --feature c"))
             .args(["--points", "2", "--object", "assets/objects/hex_prism.obj"])
             .args(extra)
             .arg("--out")

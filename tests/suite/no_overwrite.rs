@@ -2,22 +2,9 @@
 //! previous run's files unless `--force` (one line naming the path and the flag); `--resume`
 //! reuses an experiment's directory; two shards given one `--out` are refused.
 
+use crate::common::{bin, ok, words};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn bin() -> Command {
-    crate::common::bin()
-}
-
-// run a command that must succeed.
-fn ok(c: &mut Command) {
-    let o = c.output().unwrap();
-    assert!(
-        o.status.success(),
-        "{c:?} failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-}
 
 // run a command that must fail with one line naming `path` and `flag`; returns the line.
 fn refused(c: &mut Command, path: &Path, flag: &str) -> String {
@@ -84,24 +71,10 @@ fn design_refuses_to_replace_a_previous_result_unless_forced() {
 // a one-task curves run of diffhand at one iteration into `out`.
 fn curves(out: &Path, extra: &[&str]) -> Command {
     let mut c = bin();
-    c.args([
-        "experiment",
-        "curves",
-        "--scenario",
-        "flip-box",
-        "--tasks",
-        "2",
-    ])
-    .args([
-        "--max-iter",
-        "1",
-        "--methods",
-        "diffhand",
-        "--quiet",
-        "--out",
-    ])
-    .arg(out)
-    .args(extra);
+    c.args(words("experiment curves --scenario flip-box --tasks 2"))
+        .args(words("--max-iter 1 --methods diffhand --quiet --out"))
+        .arg(out)
+        .args(extra);
     c
 }
 
@@ -133,16 +106,9 @@ fn an_experiment_directory_is_reused_by_resume_or_force_only() {
     let mapping = dir.join("mapping");
     let sweep = || {
         let mut c = bin();
-        c.args([
-            "experiment",
-            "mapping",
-            "--scenario",
-            "flip-box",
-            "--feature",
-            "c",
-        ])
-        .args(["--points", "2", "--out"])
-        .arg(&mapping);
+        c.args(words("experiment mapping --scenario flip-box --feature c"))
+            .args(["--points", "2", "--out"])
+            .arg(&mapping);
         c
     };
     ok(&mut sweep());
@@ -203,15 +169,7 @@ fn refit_and_export_refuse_to_replace_their_outputs_unless_forced() {
         let mut c = bin();
         c.args(["refit", "--scenario", "flip-box", "--from"])
             .arg(&log)
-            .args([
-                "--members",
-                "1",
-                "--max-epochs",
-                "2",
-                "--hidden",
-                "4",
-                "--out",
-            ])
+            .args(words("--members 1 --max-epochs 2 --hidden 4 --out"))
             .arg(&model);
         c
     };

@@ -4,6 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::common::words;
 use task2morph::morph::obj_io::obj_string;
 use task2morph::task::object::{ObjectMesh, prism_mesh};
 
@@ -132,16 +133,9 @@ fn readme_object_design_runs_on_flip_box() {
     let out = tmp("hex.json");
     let o = crate::common::bin()
         .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args([
-            "design",
-            "--scenario",
-            "flip-box",
-            "--object",
-            "assets/objects/hex_prism.obj",
-            "--max-iter",
-            "5",
-            "--out",
-        ])
+        .args(words(
+            "design --scenario flip-box --object assets/objects/hex_prism.obj --max-iter 5 --out",
+        ))
         .arg(&out)
         .output()
         .unwrap();

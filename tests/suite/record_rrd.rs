@@ -4,6 +4,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::io::BufReader;
 
+use crate::common::words;
 use rerun::StoreKind;
 use rerun::external::arrow::array::Array as _;
 use rerun::log::{Chunk, LogMsg};
@@ -260,20 +261,7 @@ fn a_design_recording_holds_display_meshes_and_stays_small() {
     let rrd = dir.join("run.rrd");
     let out = dir.join("result.json");
     let o = crate::common::bin()
-        .args([
-            "design",
-            "--scenario",
-            "flip-box",
-            "--task",
-            "15,0,5,5,5",
-            "--method",
-            "diffhand",
-            "--max-iter",
-            "8",
-            "--quiet",
-            "--no-report",
-            "--out",
-        ])
+        .args(words("design --scenario flip-box --task 15,0,5,5,5 --method diffhand --max-iter 8 --quiet --no-report --out"))
         .arg(&out)
         .arg("--save")
         .arg(&rrd)

@@ -2,27 +2,13 @@
 //! files that reproduce themselves, outputs checked before the work, edge cases of the flags.
 
 use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::Command;
 
+use crate::common::{bin, ok, words};
 use serde_json::Value;
-
-fn bin() -> Command {
-    crate::common::bin()
-}
 
 fn tmp(name: &str) -> PathBuf {
     crate::common::scratch_file("reliability", name)
-}
-
-// run a command that must succeed.
-fn ok(c: &mut Command) -> Output {
-    let o = c.output().unwrap();
-    assert!(
-        o.status.success(),
-        "{c:?} failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    o
 }
 
 // run a command that must fail with a one-line error; returns that line.
@@ -172,14 +158,7 @@ fn a_result_file_reproduces_itself() {
 
     // eval --controls result.json --morph <best_morph> gives best_loss.
     let o = ok(bin()
-        .args([
-            "eval",
-            "--scenario",
-            "flip-box",
-            "--task",
-            "15,0,5,5,5",
-            "--json",
-        ])
+        .args(words("eval --scenario flip-box --task 15,0,5,5,5 --json"))
         .arg("--controls")
         .arg(&first)
         .arg("--morph")
@@ -291,15 +270,7 @@ fn unwritable_outputs_fail_at_once_with_one_line() {
     // A checkpoint directory that cannot be written.
     let e = fails(
         bin()
-            .args([
-                "train",
-                "--scenario",
-                "flip-box",
-                "--tasks",
-                "1",
-                "--quiet",
-                "--out",
-            ])
+            .args(words("train --scenario flip-box --tasks 1 --quiet --out"))
             .arg(tmp("ok_model.json"))
             .arg("--checkpoint")
             .arg(unwritable("ck")),
@@ -323,15 +294,9 @@ fn unwritable_outputs_fail_at_once_with_one_line() {
 fn edge_values_are_errors_or_accepted_as_typed() {
     let e = fails(
         bin()
-            .args([
-                "experiment",
-                "curves",
-                "--scenario",
-                "flip-box",
-                "--tasks",
-                "0",
-                "--out",
-            ])
+            .args(words(
+                "experiment curves --scenario flip-box --tasks 0 --out",
+            ))
             .arg(tmp("zero_tasks")),
     );
     assert!(e.contains("--tasks"), "{e}");
@@ -339,14 +304,7 @@ fn edge_values_are_errors_or_accepted_as_typed() {
     for points in ["0", "1"] {
         let e = fails(
             bin()
-                .args([
-                    "experiment",
-                    "mapping",
-                    "--scenario",
-                    "flip-box",
-                    "--feature",
-                    "c",
-                ])
+                .args(words("experiment mapping --scenario flip-box --feature c"))
                 .args(["--points", points, "--out"])
                 .arg(tmp("mapping_points")),
         );
@@ -360,13 +318,9 @@ fn edge_values_are_errors_or_accepted_as_typed() {
             .arg(tmp("init_morph.json")),
     );
     assert!(e.contains("--init-morph") && e.contains("P0"), "{e}");
-    let e = fails(bin().args([
-        "eval",
-        "--scenario",
-        "flip-box",
-        "--morph",
-        "3.5,1,1,1,1,1,1,1,1",
-    ]));
+    let e = fails(bin().args(words(
+        "eval --scenario flip-box --morph 3.5,1,1,1,1,1,1,1,1",
+    )));
     assert!(e.contains("P0"), "{e}");
     // Spaces after the commas.
     let spaced = ok(bin().args([
@@ -377,35 +331,14 @@ fn edge_values_are_errors_or_accepted_as_typed() {
         "15, 0, 5, 5, 5",
         "--json",
     ]));
-    let plain = ok(bin().args([
-        "eval",
-        "--scenario",
-        "flip-box",
-        "--task",
-        "15,0,5,5,5",
-        "--json",
-    ]));
+    let plain = ok(bin().args(words("eval --scenario flip-box --task 15,0,5,5,5 --json")));
     assert_eq!(spaced.stdout, plain.stdout);
     // Method names in any case, like scenario names; "1 task" and "shard 1 of 2".
     let o = ok(bin()
-        .args([
-            "experiment",
-            "curves",
-            "--scenario",
-            "Flip-Box",
-            "--tasks",
-            "1",
-        ])
-        .args([
-            "--methods",
-            "DiffHand-F",
-            "--max-iter",
-            "1",
-            "--quiet",
-            "--shard",
-            "0/2",
-            "--out",
-        ])
+        .args(words("experiment curves --scenario Flip-Box --tasks 1"))
+        .args(words(
+            "--methods DiffHand-F --max-iter 1 --quiet --shard 0/2 --out",
+        ))
         .arg(tmp("shard")));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("shard 1 of 2: 1 task;"), "{err}");
@@ -548,18 +481,10 @@ fn a_new_run_keeps_an_existing_checkpoint_and_a_mismatch_names_the_setting() {
     let ck = dir.join("ck");
     let train = |extra: &[&str]| {
         let mut c = bin();
-        c.args([
-            "train",
-            "--scenario",
-            "flip-box",
-            "--tasks",
-            "1",
-            "--max-iter",
-            "1",
-        ])
-        .args(["--quiet", "--out"])
-        .arg(dir.join("m.json"))
-        .args(extra);
+        c.args(words("train --scenario flip-box --tasks 1 --max-iter 1"))
+            .args(["--quiet", "--out"])
+            .arg(dir.join("m.json"))
+            .args(extra);
         c
     };
     let ck_arg = ck.to_str().unwrap();

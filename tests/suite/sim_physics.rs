@@ -267,21 +267,7 @@ fn box_resting_on_ground_sinks_mg_over_n_kn() {
         },
     );
     let m = b.build().unwrap();
-    let r = simulate(
-        &m,
-        &[0.0],
-        &[0.0],
-        &vec![vec![]; 600],
-        RecordOptions::default(),
-    )
-    .unwrap();
-    let sink = -r.states.last().unwrap().q[0];
-    let expected = mass * 980.0 / (4.0 * kn);
-    eprintln!("resting depth {sink:.6e}, m g / (N kn) = {expected:.6e}");
-    assert!(
-        ((sink - expected) / expected).abs() < 0.01,
-        "sink {sink} vs {expected}"
-    );
+    crate::common::assert_rests_on_four_points(&m, mass, kn);
 }
 
 /// One body of the fixed-joint test below: its joint rest frame in the parent joint frame and

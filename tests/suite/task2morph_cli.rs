@@ -1,25 +1,11 @@
 //! The README's Task2Morph command lines, run as a person types them (a task vector that starts
 //! with a negative number, the bundled model by default), with short budgets.
 
+use crate::common::{bin, ok, words};
 use std::path::PathBuf;
-use std::process::Command;
-
-fn bin() -> Command {
-    crate::common::bin()
-}
 
 fn tmp(name: &str) -> PathBuf {
     crate::common::scratch_dir(&format!("t2mcli_{name}"))
-}
-
-fn ok(c: &mut Command) -> std::process::Output {
-    let out = c.output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
 }
 
 #[test]
@@ -27,20 +13,7 @@ fn design_task2morph_starts_from_the_bundled_prediction() {
     let dir = tmp("design");
     let out = dir.join("t2m.json");
     ok(bin()
-        .args([
-            "design",
-            "--scenario",
-            "flip-box",
-            "--task",
-            "-19.744,2.779,7.346,3.785,5.468",
-            "--method",
-            "task2morph",
-            "--max-iter",
-            "3",
-            "--quiet",
-            "--no-report",
-            "--out",
-        ])
+        .args(words("design --scenario flip-box --task -19.744,2.779,7.346,3.785,5.468 --method task2morph --max-iter 3 --quiet --no-report --out"))
         .arg(&out));
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
@@ -66,20 +39,7 @@ fn design_task2morph_starts_from_the_bundled_prediction() {
     // task2morph-f keeps the prediction frozen.
     let outf = dir.join("t2mf.json");
     ok(bin()
-        .args([
-            "design",
-            "--scenario",
-            "flip-box",
-            "--task",
-            "-19.744,2.779,7.346,3.785,5.468",
-            "--method",
-            "task2morph-f",
-            "--max-iter",
-            "2",
-            "--quiet",
-            "--no-report",
-            "--out",
-        ])
+        .args(words("design --scenario flip-box --task -19.744,2.779,7.346,3.785,5.468 --method task2morph-f --max-iter 2 --quiet --no-report --out"))
         .arg(&outf));
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&outf).unwrap()).unwrap();
@@ -87,16 +47,9 @@ fn design_task2morph_starts_from_the_bundled_prediction() {
     assert_eq!(morph, p0.to_vec());
     // --init-morph with a network method is refused in one line.
     let bad = bin()
-        .args([
-            "design",
-            "--scenario",
-            "flip-box",
-            "--method",
-            "task2morph",
-            "--init-morph",
-            "1,1,1,1,1,1,1,1,1",
-            "--out",
-        ])
+        .args(words(
+            "design --scenario flip-box --method task2morph --init-morph 1,1,1,1,1,1,1,1,1 --out",
+        ))
         .arg(dir.join("x.json"))
         .output()
         .unwrap();
@@ -109,20 +62,7 @@ fn sharded_experiment_curves_merge_like_the_readme_says() {
     let dir = tmp("curves");
     let run = |extra: &[&str], out: &str| {
         ok(bin()
-            .args([
-                "experiment",
-                "curves",
-                "--scenario",
-                "flip-box",
-                "--tasks",
-                "2",
-                "--seed",
-                "2",
-                "--max-iter",
-                "2",
-                "--quiet",
-                "--out",
-            ])
+            .args(words("experiment curves --scenario flip-box --tasks 2 --seed 2 --max-iter 2 --quiet --out"))
             .arg(dir.join(out))
             .args(extra));
     };
@@ -161,15 +101,9 @@ fn sharded_experiment_curves_merge_like_the_readme_says() {
     }
     // A bad shard is one readable line.
     let out = bin()
-        .args([
-            "experiment",
-            "scatter",
-            "--scenario",
-            "flip-box",
-            "--shard",
-            "2/2",
-            "--out",
-        ])
+        .args(words(
+            "experiment scatter --scenario flip-box --shard 2/2 --out",
+        ))
         .arg(dir.join("bad"))
         .output()
         .unwrap();
@@ -181,16 +115,9 @@ fn sharded_experiment_curves_merge_like_the_readme_says() {
 fn experiment_paper_writes_every_figure_and_the_summary_table() {
     let dir = tmp("paper");
     ok(bin()
-        .args([
-            "experiment",
-            "paper",
-            "--curves-tasks",
-            "1",
-            "--max-iter",
-            "1",
-            "--quiet",
-            "--out",
-        ])
+        .args(words(
+            "experiment paper --curves-tasks 1 --max-iter 1 --quiet --out",
+        ))
         .arg(&dir));
     let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
     for s in ["finger-reach", "flip-box", "rotate-plank"] {
@@ -203,15 +130,9 @@ fn experiment_paper_writes_every_figure_and_the_summary_table() {
 fn experiment_mapping_sweeps_one_feature() {
     let dir = tmp("mapping");
     ok(bin()
-        .args([
-            "experiment",
-            "mapping",
-            "--scenario",
-            "flip-box",
-            "--feature",
-            "c",
-            "--out",
-        ])
+        .args(words(
+            "experiment mapping --scenario flip-box --feature c --out",
+        ))
         .arg(&dir));
     let csv = std::fs::read_to_string(dir.join("mapping.csv")).unwrap();
     let rows: Vec<&str> = csv.lines().collect();
@@ -225,15 +146,9 @@ fn experiment_mapping_sweeps_one_feature() {
     );
     assert!(dir.join("mapping.png").exists());
     let out = bin()
-        .args([
-            "experiment",
-            "mapping",
-            "--scenario",
-            "flip-box",
-            "--feature",
-            "zz",
-            "--out",
-        ])
+        .args(words(
+            "experiment mapping --scenario flip-box --feature zz --out",
+        ))
         .arg(&dir)
         .output()
         .unwrap();
@@ -245,20 +160,7 @@ fn experiment_mapping_sweeps_one_feature() {
 fn design_extrapolates_outside_the_training_ranges_with_a_warning() {
     let dir = tmp("extrapolate");
     let out = ok(bin()
-        .args([
-            "design",
-            "--scenario",
-            "flip-box",
-            "--task",
-            "27,0,5,5,5",
-            "--method",
-            "task2morph-f",
-            "--max-iter",
-            "1",
-            "--quiet",
-            "--no-report",
-            "--out",
-        ])
+        .args(words("design --scenario flip-box --task 27,0,5,5,5 --method task2morph-f --max-iter 1 --quiet --no-report --out"))
         .arg(dir.join("x.json")));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
@@ -279,20 +181,7 @@ fn experiment_resumes_after_kill_9_with_the_same_results() {
     let dir = tmp("expkill");
     let cmd = |out: &std::path::Path| {
         let mut c = bin();
-        c.args([
-            "experiment",
-            "scatter",
-            "--scenario",
-            "rotate-plank",
-            "--tasks",
-            "6",
-            "--seed",
-            "4",
-            "--max-iter",
-            "3",
-            "--quiet",
-            "--out",
-        ])
+        c.args(words("experiment scatter --scenario rotate-plank --tasks 6 --seed 4 --max-iter 3 --quiet --out"))
         .arg(out);
         c
     };
@@ -328,16 +217,9 @@ fn experiment_resumes_after_kill_9_with_the_same_results() {
 #[test]
 fn a_zero_iteration_cap_is_an_error_not_a_panic() {
     let out = bin()
-        .args([
-            "design",
-            "--scenario",
-            "flip-box",
-            "--max-iter",
-            "0",
-            "--quiet",
-            "--no-report",
-            "--out",
-        ])
+        .args(words(
+            "design --scenario flip-box --max-iter 0 --quiet --no-report --out",
+        ))
         .arg(tmp("maxiter0").join("x.json"))
         .output()
         .unwrap();
@@ -363,17 +245,7 @@ fn refit_and_eval_predict_run_as_the_readme_types_them() {
     assert!(net.provenance.command.starts_with("task2morph train"));
     assert!(net.provenance.command.contains("&& task2morph refit"));
     // eval --predict evaluates the ensemble's mean and prints its spread.
-    let out = ok(bin().args([
-        "eval",
-        "--scenario",
-        "flip-box",
-        "--task",
-        "-19.744,2.779,7.346,3.785,5.468",
-        "--predict",
-        "--controls",
-        "uniform:1",
-        "--json",
-    ]));
+    let out = ok(bin().args(words("eval --scenario flip-box --task -19.744,2.779,7.346,3.785,5.468 --predict --controls uniform:1 --json")));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let bundled = task2morph::net::bundled_model(task2morph::task::Scenario::FlipBox)
         .unwrap()
@@ -386,14 +258,9 @@ fn refit_and_eval_predict_run_as_the_readme_types_them() {
     assert_eq!((morph, s), (mean.to_vec(), spread.to_vec()));
     // --predict and --morph together are refused.
     let bad = bin()
-        .args([
-            "eval",
-            "--scenario",
-            "flip-box",
-            "--predict",
-            "--morph",
-            "1,1,1,1,1,1,1,1,1",
-        ])
+        .args(words(
+            "eval --scenario flip-box --predict --morph 1,1,1,1,1,1,1,1,1",
+        ))
         .output()
         .unwrap();
     assert!(!bad.status.success());
@@ -405,25 +272,7 @@ fn train_with_the_scale_recipe_runs_as_the_readme_types_it() {
     let dir = tmp("scale");
     let out = dir.join("scale.json");
     ok(bin()
-        .args([
-            "train",
-            "--scenario",
-            "flip-box",
-            "--recipe",
-            "scale",
-            "--tasks",
-            "2",
-            "--round",
-            "2",
-            "--starts",
-            "1",
-            "--members",
-            "2",
-            "--max-iter",
-            "2",
-            "--quiet",
-            "--out",
-        ])
+        .args(words("train --scenario flip-box --recipe scale --tasks 2 --round 2 --starts 1 --members 2 --max-iter 2 --quiet --out"))
         .arg(&out)
         .arg("--checkpoint")
         .arg(dir.join("ck2")));

@@ -1,10 +1,6 @@
 //! The `eval`, `design` and `scenarios` commands.
 
-use std::process::Command;
-
-fn bin() -> Command {
-    crate::common::bin()
-}
+use crate::common::{bin, words};
 
 fn tmp(name: &str) -> std::path::PathBuf {
     crate::common::scratch_file("cli", name)
@@ -13,18 +9,7 @@ fn tmp(name: &str) -> std::path::PathBuf {
 #[test]
 fn eval_json_has_loss_terms_and_gradients() {
     let out = bin()
-        .args([
-            "eval",
-            "--scenario",
-            "flip-box",
-            "--task",
-            "15,0,5,5,5",
-            "--morph",
-            "1,1,1,1,1,1,1,1,1",
-            "--controls",
-            "uniform:3",
-            "--json",
-        ])
+        .args(words("eval --scenario flip-box --task 15,0,5,5,5 --morph 1,1,1,1,1,1,1,1,1 --controls uniform:3 --json"))
         .output()
         .unwrap();
     assert!(
@@ -74,19 +59,7 @@ fn eval_rejects_bad_features() {
 fn design_is_reproducible() {
     let run = |out: &std::path::Path| {
         let o = bin()
-            .args([
-                "design",
-                "--scenario",
-                "finger-reach",
-                "--method",
-                "diffhand",
-                "--max-iter",
-                "2",
-                "--seed",
-                "5",
-                "--quiet",
-                "--out",
-            ])
+            .args(words("design --scenario finger-reach --method diffhand --max-iter 2 --seed 5 --quiet --out"))
             .arg(out)
             .output()
             .unwrap();
@@ -148,16 +121,9 @@ fn scenarios_lists_names_and_features() {
 fn design_no_report_writes_only_the_json() {
     let out = tmp("bare.json");
     let o = bin()
-        .args([
-            "design",
-            "--scenario",
-            "finger-reach",
-            "--max-iter",
-            "1",
-            "--quiet",
-            "--no-report",
-            "--out",
-        ])
+        .args(words(
+            "design --scenario finger-reach --max-iter 1 --quiet --no-report --out",
+        ))
         .arg(&out)
         .output()
         .unwrap();

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
+use crate::common::{bin, model_without_command, words};
 use task2morph::task::Scenario;
 use task2morph::train::{
     AdmissionRule, TaskStream, TrainOptions, Trainer, UpdateMode, load_checkpoint, sample_task,
@@ -123,25 +124,11 @@ fn a_resumed_checkpoint_ends_with_the_same_model() {
     assert!(e.contains("checkpoint.json") && e.contains("line 1"), "{e}");
 }
 
-fn bin() -> Command {
-    crate::common::bin()
-}
-
 fn train_cmd(out: &Path) -> Command {
     let mut c = bin();
-    c.args([
-        "train",
-        "--scenario",
-        "flip-box",
-        "--tasks",
-        "5",
-        "--seed",
-        "3",
-        "--max-iter",
-        "4",
-        "--quiet",
-        "--out",
-    ])
+    c.args(words(
+        "train --scenario flip-box --tasks 5 --seed 3 --max-iter 4 --quiet --out",
+    ))
     .arg(out);
     c
 }
@@ -192,14 +179,6 @@ fn train_resumes_after_kill_9_with_the_same_model() {
 }
 
 // a model file with its provenance's command left out (it differs between a whole run and a
-// resumed one; everything else must be identical).
-fn model_without_command(path: &Path) -> serde_json::Value {
-    let mut v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    v["provenance"]["command"] = serde_json::Value::Null;
-    v
-}
-
 // run `train ARGS` expecting failure; returns its one-line error.
 fn train_fails(args: &[&std::ffi::OsStr]) -> String {
     let out = bin().arg("train").args(args).output().unwrap();

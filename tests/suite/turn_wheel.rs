@@ -1,18 +1,15 @@
 //! Turn Wheel, the scenario on a convex object (docs/scenarios.md §3.4): `design` in its default
 //! budget lowers the loss by at least 50%, and the wheel is a hull in the model.
 
+use crate::common::words;
+
 #[test]
 fn design_turns_the_wheel_in_its_default_budget() {
     let out = crate::common::scratch_file("wheel", "wheel.json");
     let o = crate::common::bin()
-        .args([
-            "design",
-            "--scenario",
-            "turn-wheel",
-            "--quiet",
-            "--no-report",
-            "--out",
-        ])
+        .args(words(
+            "design --scenario turn-wheel --quiet --no-report --out",
+        ))
         .arg(&out)
         .output()
         .unwrap();
