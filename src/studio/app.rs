@@ -83,6 +83,17 @@ impl StudioApp {
             object_path: String::new(),
             selected_link: None,
         };
+        // remembered objects, in scenario order; a file that no longer loads leaves the
+        // scenario's own object and says so.
+        let mut failed = Vec::new();
+        for s in Scenario::ALL {
+            if let Some(path) = memory.objects.get(s.name())
+                && let Err(e) = app.design.load_object_into(s, path)
+            {
+                failed.push(format!("the remembered object of {s} was not loaded: {e}"));
+            }
+        }
+        app.error = (!failed.is_empty()).then(|| failed.join("; "));
         app.restage();
         app.viewport = Viewport::new(&app.staging.view);
         if let Some([yaw, pitch, distance]) = memory.view {
@@ -110,6 +121,9 @@ impl StudioApp {
             view: Some([cam.yaw, cam.pitch, cam.distance]),
             right_view: self.right_view,
             mapping_feature: self.mapping.feature,
+            objects: (self.design.object_files().iter())
+                .map(|(s, path)| (s.name().to_string(), path.clone()))
+                .collect(),
         }
     }
 
@@ -196,6 +210,20 @@ impl StudioApp {
     pub fn load_object(&mut self, path: &std::path::Path) {
         let was_running = self.fine_tune.is_active();
         match self.design.load_object(path) {
+            Ok(()) => {
+                self.changed();
+                self.fine_tune.restart_later(was_running);
+            }
+            Err(e) => self.error = Some(e.to_string()),
+        }
+    }
+
+    // the scene's own object back; a running fine-tune restarts on it.
+    /// Puts the current scenario's own movable object back in place of a loaded hull (what
+    /// "Scene's object" does).
+    pub fn unload_object(&mut self) {
+        let was_running = self.fine_tune.is_active();
+        match self.design.unload_object() {
             Ok(()) => {
                 self.changed();
                 self.fine_tune.restart_later(was_running);

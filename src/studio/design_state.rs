@@ -163,10 +163,37 @@ impl DesignState {
     /// --object` does ([`Scene::with_object_mesh`]), and rebuilds the task. A bad file (missing,
     /// open, flipped, not convex, NaN) is an error and changes nothing.
     pub fn load_object(&mut self, path: &Path) -> Result<(), StudioError> {
-        let scenario = self.task.scenario;
+        self.load_object_into(self.task.scenario, path)
+    }
+
+    // the OBJ hull in `scenario`'s scene; the task is rebuilt when it is the current one.
+    /// Replaces the movable object of `scenario` (current or not) by the convex hull of the OBJ
+    /// file `path`, like [`Self::load_object`]; the current task is rebuilt when `scenario` is
+    /// its scenario, the others take the hull when they are chosen. A bad file is an error and
+    /// changes nothing.
+    pub fn load_object_into(&mut self, scenario: Scenario, path: &Path) -> Result<(), StudioError> {
         let scene = (self.scenes[&scenario].clone())
             .with_object_mesh(path)
             .map_err(task_error)?;
+        let previous = self.scenes.insert(scenario, scene);
+        if scenario == self.task.scenario {
+            let features = self.task.features.clone();
+            if let Err(e) = self.set_task(scenario, features) {
+                if let Some(old) = previous {
+                    self.scenes.insert(scenario, old);
+                }
+                return Err(e);
+            }
+        }
+        self.objects.insert(scenario, path.to_owned());
+        Ok(())
+    }
+
+    /// Puts the current scenario's own movable object back (its scene as shipped) and rebuilds
+    /// the task; on error nothing changes.
+    pub fn unload_object(&mut self) -> Result<(), StudioError> {
+        let scenario = self.task.scenario;
+        let scene = scenario.scene().map_err(task_error)?;
         let previous = self.scenes.insert(scenario, scene);
         let features = self.task.features.clone();
         if let Err(e) = self.set_task(scenario, features) {
@@ -175,8 +202,13 @@ impl DesignState {
             }
             return Err(e);
         }
-        self.objects.insert(scenario, path.to_owned());
+        self.objects.remove(&scenario);
         Ok(())
+    }
+
+    /// The OBJ files loaded in place of the movable objects, by scenario.
+    pub fn object_files(&self) -> &HashMap<Scenario, PathBuf> {
+        &self.objects
     }
 
     /// The OBJ file loaded in place of the current scenario's movable object, if any.

@@ -2,6 +2,7 @@
 //! RON) and the right panel's view ([`RightView`]), which is part of it.
 
 use std::collections::HashMap;
+use std::path::PathBuf;
 
 use super::panels::FineTuneSettings;
 use crate::task::Scenario;
@@ -48,6 +49,8 @@ pub struct StudioMemory {
     pub right_view: RightView,
     /// The feature the mapping view sweeps.
     pub mapping_feature: usize,
+    /// The OBJ file loaded in place of the movable object, per scenario name ("Load object...").
+    pub objects: HashMap<String, PathBuf>,
 }
 
 impl StudioMemory {
@@ -84,6 +87,7 @@ impl Default for StudioMemory {
             view: None,
             right_view: RightView::Plots,
             mapping_feature: 0,
+            objects: HashMap::new(),
         }
     }
 }

@@ -1,5 +1,5 @@
 //! Headless UI tests of the studio's objects (egui_kittest): a convex object (Turn Wheel's wheel,
-//! an OBJ hull) is drawn as its hull's triangles.
+//! an OBJ hull) is drawn as its hull's triangles; a loaded object is remembered between launches.
 
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
@@ -225,4 +225,52 @@ fn the_studio_shows_the_design_checks_warning() {
     h.run();
     assert!(h.state().design_warnings().is_empty());
     assert!(h.query_by_label_contains("warning: finger link").is_none());
+}
+
+#[test]
+fn a_loaded_object_is_remembered_between_launches_and_the_scenes_object_comes_back() {
+    use egui::accesskit::Role;
+    use task2morph::studio::StudioMemory;
+    use task2morph::studio::panels::object_panel::SCENE_OBJECT;
+    let hex = repo("assets/objects/hex_prism.obj");
+    let mut h = harness();
+    h.state_mut().load_object(&hex);
+    h.run();
+    let memory = h.state().memory();
+    assert_eq!(memory.objects.get("flip-box"), Some(&hex));
+    // the next launch, through the stored text: the hull is back on Flip Box.
+    let memory = StudioMemory::from_ron(&memory.to_ron());
+    let mut h2 = Harness::builder()
+        .with_size(egui::vec2(1200.0, 800.0))
+        .build_eframe(move |_cc| StudioApp::with_memory(&memory).unwrap());
+    h2.run();
+    let app = h2.state();
+    assert_eq!(app.error(), None);
+    assert_eq!(app.object_file(), Some(hex.as_path()));
+    assert!(app.scene_view().boxes[0].hull);
+    assert_eq!(
+        object_triangles(app),
+        object_triangles(h.state()),
+        "the same hull"
+    );
+    // "Scene's object": the box again, and nothing to remember.
+    h2.get_by_role_and_label(Role::Button, SCENE_OBJECT).click();
+    h2.run();
+    let app = h2.state();
+    assert_eq!(app.object_file(), None);
+    assert_eq!(object_triangles(app), 12, "the box");
+    assert!(app.memory().objects.is_empty());
+    let _ = h2.get_by_label("object: the scene's own");
+    // a remembered file that is gone: the scene's own box and one line naming the file.
+    let mut memory = StudioMemory::default();
+    let gone = repo("assets/objects/no_longer_here.obj");
+    memory.objects.insert("flip-box".into(), gone);
+    let app = StudioApp::with_memory(&memory).unwrap();
+    let e = app.error().expect("an error line");
+    assert!(
+        e.contains("flip-box") && e.contains("no_longer_here.obj") && !e.contains('\n'),
+        "{e}"
+    );
+    assert_eq!(app.object_file(), None);
+    assert_eq!(object_triangles(&app), 12);
 }

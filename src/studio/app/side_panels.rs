@@ -79,6 +79,8 @@ impl StudioApp {
         if object_out.is_some_and(|o| o.load) {
             let path = std::path::PathBuf::from(self.object_path.trim());
             self.load_object(&path);
+        } else if object_out.is_some_and(|o| o.unload) {
+            self.unload_object();
         }
         if design_out.reset {
             self.reset_design();

@@ -1,9 +1,11 @@
 //! The object panel: a path field and "Load object..." that replaces the scenario's movable
 //! object (Flip Box's box) by the convex hull of an OBJ file, as `design --object` does, and the
-//! object file in use. A typed path, not a file dialog: it works without a display and in tests.
+//! object file in use, with a button that puts the scene's own object back. A typed path, not a file dialog: it works without a display and in tests.
 
 /// Label of the button that loads the OBJ file named in the path field.
 pub const LOAD_OBJECT: &str = "Load object...";
+/// Label of the button that puts the scene's own object back in place of a loaded hull.
+pub const SCENE_OBJECT: &str = "Scene's object";
 /// Accessible name of the OBJ path field.
 pub const OBJECT_PATH: &str = "object file (OBJ)";
 
@@ -12,6 +14,8 @@ pub const OBJECT_PATH: &str = "object file (OBJ)";
 pub struct ObjectPanelOutput {
     /// "Load object..." was clicked (or Enter pressed in the path field).
     pub load: bool,
+    /// "Scene's object" was clicked: the loaded hull gives way to the scene's own object.
+    pub unload: bool,
 }
 
 // the path field, the load button and which object is in use.
@@ -39,9 +43,17 @@ pub fn object_panel_ui(
             .clicked();
         out.load = (clicked || entered) && !path.trim().is_empty();
     });
-    ui.weak(match current {
-        Some(p) => format!("object: convex hull of {}", p.display()),
-        None => "object: the scene's own".to_string(),
-    });
+    match current {
+        Some(p) => {
+            ui.weak(format!("object: convex hull of {}", p.display()));
+            out.unload = ui
+                .button(SCENE_OBJECT)
+                .on_hover_text("put the scene's own object back")
+                .clicked();
+        }
+        None => {
+            ui.weak("object: the scene's own");
+        }
+    }
     out
 }
