@@ -129,7 +129,9 @@ fn wheel_gradient_matches_finite_differences() {
     assert!(!r.convex_contacts.is_empty());
     // The bar is 1e-5 relative; measured: 2.2e-7. The two gradient modes' dL/da differ
     // by up to 4.4e-9 relative on the hull (a component of 0.019), where the cuboid path stays
-    // under 1e-9 (the same scene with `shape: Box`); the cause is not found yet.
+    // under 1e-9 (the same scene with `shape: Box`). The cause: the modes simulate designs that
+    // differ by one ulp in three contact scales (the test below), and contact on the hull's
+    // faces amplifies that more than the smooth box does.
     check_with(
         Scenario::TurnWheel,
         &[14.0, 0.0, 3.0, 4.0],
@@ -137,5 +139,51 @@ fn wheel_gradient_matches_finite_differences() {
         None,
         1e-5,
         1e-8,
+    );
+}
+
+#[test]
+fn the_f64_and_the_dual_design_paths_differ_only_by_one_ulp_in_the_contact_scales() {
+    // `GradientMode::Full` simulates the real parts of S computed on dual numbers, the other
+    // modes S computed in f64, by the same generic code. num_dual divides as `a * (1/b)`, f64 as
+    // `a / b`: the contact scales (a ratio of cage areas) may differ by one ulp, nothing else.
+    use task2morph::morph::{ComponentLibrary, finger_sim_params, sim_params_with_jacobian};
+    let lib = ComponentLibrary::default_library().unwrap();
+    let task = Task::new(Scenario::FlipBox, &Scenario::FlipBox.default_task()).unwrap();
+    let p = [1.2, 0.9, 1.1, 1.3, 0.8, 1.05, 1.4, 0.95, 1.15];
+    let f = finger_sim_params(&p, lib, &task.bounds).unwrap();
+    let d = sim_params_with_jacobian(&p, lib, &task.bounds).unwrap();
+    let three = |a: &[[f64; 3]], b: &[[num_dual::DualSVec64<9>; 3]]| {
+        a.iter()
+            .zip(b)
+            .all(|(x, y)| (0..3).all(|c| x[c] == y[c].re))
+    };
+    for i in 0..f.mass.len() {
+        assert_eq!(f.mass[i], d.mass[i].re, "mass {i}");
+        assert!(three(&f.inertia[i..=i], &d.inertia[i..=i]), "inertia {i}");
+        assert!(three(
+            &f.joint_translation[i..=i],
+            &d.joint_translation[i..=i]
+        ));
+        assert!(three(
+            &f.body_translation[i..=i],
+            &d.body_translation[i..=i]
+        ));
+        assert!(
+            three(&f.contact_points[i], &d.contact_points[i]),
+            "points {i}"
+        );
+        let (a, b) = (f.contact_scale[i], d.contact_scale[i].re);
+        assert!(
+            a.to_bits().abs_diff(b.to_bits()) <= 1,
+            "contact scale {i}: {a} vs {b}"
+        );
+    }
+    let ulp_apart = (0..f.mass.len())
+        .filter(|&i| f.contact_scale[i] != d.contact_scale[i].re)
+        .count();
+    eprintln!(
+        "contact scales one ulp apart: {ulp_apart} of {}",
+        f.mass.len()
     );
 }
