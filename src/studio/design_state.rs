@@ -175,6 +175,13 @@ impl DesignState {
         let scene = (self.scenes[&scenario].clone())
             .with_object_mesh(path)
             .map_err(task_error)?;
+        self.replace_scene(scenario, scene)?;
+        self.objects.insert(scenario, path.to_owned());
+        Ok(())
+    }
+
+    // `scene` for `scenario`, the task rebuilt on it when current; on error the old scene stays.
+    fn replace_scene(&mut self, scenario: Scenario, scene: Scene) -> Result<(), StudioError> {
         let previous = self.scenes.insert(scenario, scene);
         if scenario == self.task.scenario {
             let features = self.task.features.clone();
@@ -185,7 +192,6 @@ impl DesignState {
                 return Err(e);
             }
         }
-        self.objects.insert(scenario, path.to_owned());
         Ok(())
     }
 
@@ -194,14 +200,7 @@ impl DesignState {
     pub fn unload_object(&mut self) -> Result<(), StudioError> {
         let scenario = self.task.scenario;
         let scene = scenario.scene().map_err(task_error)?;
-        let previous = self.scenes.insert(scenario, scene);
-        let features = self.task.features.clone();
-        if let Err(e) = self.set_task(scenario, features) {
-            if let Some(old) = previous {
-                self.scenes.insert(scenario, old);
-            }
-            return Err(e);
-        }
+        self.replace_scene(scenario, scene)?;
         self.objects.remove(&scenario);
         Ok(())
     }

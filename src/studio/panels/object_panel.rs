@@ -1,6 +1,7 @@
 //! The object panel: a path field and "Load object..." that replaces the scenario's movable
 //! object (Flip Box's box) by the convex hull of an OBJ file, as `design --object` does, and the
-//! object file in use, with a button that puts the scene's own object back. A typed path, not a file dialog: it works without a display and in tests.
+//! object file in use, with a button that puts the scene's own object back. A typed path, not a
+//! file dialog: it works without a display and in tests.
 
 /// Label of the button that loads the OBJ file named in the path field.
 pub const LOAD_OBJECT: &str = "Load object...";
