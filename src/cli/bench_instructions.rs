@@ -21,6 +21,18 @@ pub fn valgrind_available() -> bool {
         .is_ok_and(|o| o.status.success())
 }
 
+/// The version line of the `valgrind` on `PATH` (e.g. `valgrind-3.24.0`).
+fn valgrind_version() -> Option<String> {
+    let o = Command::new("valgrind").arg("--version").output().ok()?;
+    Some(String::from_utf8_lossy(&o.stdout).trim().to_string())
+}
+
+/// Whether valgrind stopped on an instruction it cannot decode (its `unhandled instruction
+/// bytes` report), as an older valgrind does on a build for a newer vector unit.
+pub fn cannot_decode(stderr: &str) -> bool {
+    stderr.contains("unhandled instruction bytes") || stderr.contains("Unrecognised instruction")
+}
+
 /// Reads the total instruction count from callgrind's summary line (`==pid== Collected : N`).
 pub fn parse_collected(stderr: &str) -> Option<u64> {
     stderr.lines().find_map(|line| {
@@ -59,6 +71,13 @@ fn count_design(scenario: Scenario, max_iter: usize, dir: &Path) -> anyhow::Resu
         .output()
         .context("running valgrind")?;
     let stderr = String::from_utf8_lossy(&o.stderr);
+    anyhow::ensure!(
+        !cannot_decode(&stderr),
+        "valgrind ({}) cannot decode an instruction of this build, which targets this machine's \
+         CPU (.cargo/config.toml): valgrind 3.19 lacks some AVX2 forms that 3.24 decodes; use a \
+         newer valgrind, or count a baseline build (`RUSTFLAGS=\"\" cargo build --release`)",
+        valgrind_version().unwrap_or_else(|| "version unknown".into())
+    );
     anyhow::ensure!(
         o.status.success(),
         "the counted design run failed: {}",
@@ -100,7 +119,7 @@ pub fn instructions_per_episode(scenario: Scenario) -> anyhow::Result<f64> {
 
 #[cfg(test)]
 mod tests {
-    use super::parse_collected;
+    use super::{cannot_decode, parse_collected};
 
     #[test]
     fn the_collected_line_is_read_and_other_output_is_not() {
@@ -110,5 +129,16 @@ mod tests {
         assert_eq!(parse_collected(stderr), Some(1_298_796_764));
         assert_eq!(parse_collected("==1== Events : Ir\n"), None);
         assert_eq!(parse_collected("==1== Collected : many\n"), None);
+    }
+
+    #[test]
+    fn an_undecodable_instruction_is_told_apart_from_a_failed_run() {
+        let stderr = "==2109== For interactive control, run 'callgrind_control -h'.\n\
+                      vex amd64->IR: unhandled instruction bytes: 0xC5 0x79 0xD6 0xD9 0xC5\n\
+                      ==2109== valgrind: Unrecognised instruction at address 0x5ec974.\n";
+        assert!(cannot_decode(stderr));
+        assert!(!cannot_decode(
+            "==1== Collected : 12\nerror: the task file is missing\n"
+        ));
     }
 }

@@ -120,6 +120,11 @@ impl<const K: usize> Rollout<K> {
             ubar[t].copy_from_slice(r);
         }
         let h = self.h;
+        // Scratch vectors reused by every stage (no allocation per stage).
+        let mut w = DVector::<f64>::zeros(n);
+        let mut lam = DVector::<f64>::zeros(n);
+        let mut m_lam = DVector::<f64>::zeros(n);
+        let mut rqd_lam = DVector::<f64>::zeros(n);
         for st in self.stages.iter().rev() {
             let p = st.point;
             let tb = &st.table;
@@ -127,25 +132,41 @@ impl<const K: usize> Rollout<K> {
             let bh = tb.beta * h;
             let ch2 = tb.c * h * h;
             // Explicit velocity formula qd_p = (q_p - Σ γ_j q_j)/(βh).
-            let w = &qdbar[p] / bh;
+            for i in 0..n {
+                w[i] = qdbar[p][i] / bh;
+            }
             qbar[p] += &w;
             for &(j, g) in &tb.gamma {
-                qbar[j] -= &w * g;
+                for i in 0..n {
+                    qbar[j][i] -= w[i] * g;
+                }
             }
             // Implicit position: λ = H^-T q̄_p.
-            let lam = st.lu_t.solve(&qbar[p]).ok_or(SimError::Singular {
-                step: st.control + 1,
-            })?;
-            let m_lam = st.mass.tr_mul(&lam);
-            let rqd_lam = st.r_qd.tr_mul(&lam);
+            lam.copy_from(&qbar[p]);
+            if !st.lu_t.solve_mut(&mut lam) {
+                return Err(SimError::Singular {
+                    step: st.control + 1,
+                });
+            }
+            st.mass.tr_mul_to(&lam, &mut m_lam);
+            st.r_qd.tr_mul_to(&lam, &mut rqd_lam);
             for &(j, a) in &tb.a {
-                qbar[j] += &m_lam * (a / ch2);
+                let c = a / ch2;
+                for i in 0..n {
+                    qbar[j][i] += m_lam[i] * c;
+                }
             }
             for &(j, g) in &tb.gamma {
-                qbar[j] += &rqd_lam * (g / bh);
+                let c = g / bh;
+                for i in 0..n {
+                    qbar[j][i] += rqd_lam[i] * c;
+                }
             }
             for &(j, b) in &tb.b {
-                qdbar[j] += &m_lam * (h * b / ch2);
+                let c = h * b / ch2;
+                for i in 0..n {
+                    qdbar[j][i] += m_lam[i] * c;
+                }
             }
             let u = &self.controls[st.control];
             for (k, ub) in ubar[st.control].iter_mut().enumerate() {
