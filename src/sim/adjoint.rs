@@ -80,11 +80,14 @@ impl<const K: usize> Rollout<K> {
             ("du", &partials.du),
         ] {
             for (t, r) in rows.iter().enumerate() {
-                super::error::check_finite(&format!("loss partials {what}[{t}]"), r)?;
+                super::error::check_finite_named(|| format!("loss partials {what}[{t}]"), r)?;
             }
         }
         for (t, r) in partials.dvar.iter().enumerate() {
-            super::error::check_finite(&format!("loss partials dvar[{t}]"), r.as_flattened())?;
+            super::error::check_finite_named(
+                || format!("loss partials dvar[{t}]"),
+                r.as_flattened(),
+            )?;
         }
         let mut qbar = vec![DVector::<f64>::zeros(n); self.npoints];
         let mut qdbar = vec![DVector::<f64>::zeros(n); self.npoints];

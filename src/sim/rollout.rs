@@ -4,7 +4,7 @@
 use super::contact::ContactForce;
 use super::data::{Prepared, Workspace};
 use super::dynamics::{EvalFlags, residual};
-use super::error::{SimError, check_finite};
+use super::error::{SimError, check_finite, check_finite_named};
 use super::integrator::StageTable;
 use super::kinematics::{kinematics, variables, world_link_poses};
 use super::model::{Integrator, Model};
@@ -156,7 +156,7 @@ fn validate_inputs(
                 expected: model.nu,
             });
         }
-        check_finite(&format!("controls of step {}", t + 1), u)?;
+        check_finite_named(|| format!("controls of step {}", t + 1), u)?;
     }
     Ok(())
 }
@@ -247,9 +247,10 @@ fn forward_pass<const N: usize>(
         contacts.push(Vec::new());
     }
     let mut nstages = 0usize;
+    let (motor_bias, motor_map) = model.motor_map();
     for (t, u) in controls.iter().enumerate() {
         let step = t + 1;
-        let tau_motor = model.motor_forces(u);
+        let tau_motor = model.motor_forces_with(&motor_bias, &motor_map, u);
         let mut tables: Vec<StageTable> = match model.options.integrator {
             Integrator::Bdf1 => vec![StageTable::bdf1(pq.len() - 1)],
             Integrator::Bdf2 if t == 0 => vec![StageTable::sdirk_a(0), StageTable::sdirk_1(0, 1)],
