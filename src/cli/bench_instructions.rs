@@ -75,7 +75,9 @@ fn count_design(scenario: Scenario, max_iter: usize, dir: &Path) -> anyhow::Resu
         !cannot_decode(&stderr),
         "valgrind ({}) cannot decode an instruction of this build, which targets this machine's \
          CPU (.cargo/config.toml): valgrind 3.19 lacks some AVX2 forms that 3.24 decodes; use a \
-         newer valgrind, or count a baseline build (`RUSTFLAGS=\"\" cargo build --release`)",
+         newer valgrind, or count a build for a fixed instruction set \
+         (`RUSTFLAGS=\"-C target-cpu=x86-64-v3\" cargo build --release`, or `RUSTFLAGS=\"\"` for \
+         baseline x86-64)",
         valgrind_version().unwrap_or_else(|| "version unknown".into())
     );
     anyhow::ensure!(
