@@ -45,7 +45,7 @@ impl EvalFlags {
 }
 
 /// Computes the residual `out = ID(q, qd, acc) - tau_passive - tau_motor` (`tau_motor`: the
-/// generalized motor forces of the step, see [`Model::motor_forces`]) by RNEA over groups
+/// generalized motor forces of the step, see [`Model::motor_forces_with`]) by RNEA over groups
 /// (RBDA eq. 5.7–5.12 with the composite inertias of eq. 2.62) and returns the force scale
 /// `Σ_j |ID_j| + |tau_passive_j + tau_motor_j|` used by the relative Newton test.
 #[allow(clippy::too_many_arguments)]

@@ -291,14 +291,7 @@ impl Model {
     }
 
     /// Computes the generalized motor forces `tau = bias + B clamp(u, -1, 1)` of inputs `u`
-    /// (the map of [`Model::motor_map`]).
-    pub fn motor_forces(&self, u: &[f64]) -> Vec<f64> {
-        let (bias, b) = self.motor_map();
-        self.motor_forces_with(&bias, &b, u)
-    }
-
-    /// Computes `tau = bias + B clamp(u, -1, 1)` with the map `(bias, B)` of
-    /// [`Model::motor_map`] computed once (a rollout's steps share it).
+    /// with the map `(bias, B)` of [`Model::motor_map`], computed once per rollout.
     pub fn motor_forces_with(&self, bias: &[f64], b: &[f64], u: &[f64]) -> Vec<f64> {
         let mut tau = bias.to_vec();
         for (dof, t) in tau.iter_mut().enumerate() {

@@ -183,6 +183,8 @@ struct Forward {
     contacts: Vec<Vec<ContactForce>>,
     step_point: Vec<usize>,
     npoints: usize,
+    /// The input map `B` (row-major `n × nu`) the steps' motor forces were computed with.
+    motor_b: Vec<f64>,
 }
 
 impl Forward {
@@ -191,7 +193,6 @@ impl Forward {
         self,
         model: &Model,
         controls: &[Vec<f64>],
-        motor_b: Vec<f64>,
         stages: Vec<StageTape<K>>,
         var_tape: Vec<VariableTape<K>>,
     ) -> Rollout<K> {
@@ -208,7 +209,7 @@ impl Forward {
             stages,
             step_point: self.step_point,
             var_tape,
-            motor_b,
+            motor_b: self.motor_b,
             npoints: self.npoints,
         }
     }
@@ -247,10 +248,10 @@ fn forward_pass<const N: usize>(
         contacts.push(Vec::new());
     }
     let mut nstages = 0usize;
-    let (motor_bias, motor_map) = model.motor_map();
+    let (motor_bias, motor_b) = model.motor_map();
     for (t, u) in controls.iter().enumerate() {
         let step = t + 1;
-        let tau_motor = model.motor_forces_with(&motor_bias, &motor_map, u);
+        let tau_motor = model.motor_forces_with(&motor_bias, &motor_b, u);
         let mut tables: Vec<StageTable> = match model.options.integrator {
             Integrator::Bdf1 => vec![StageTable::bdf1(pq.len() - 1)],
             Integrator::Bdf2 if t == 0 => vec![StageTable::sdirk_a(0), StageTable::sdirk_1(0, 1)],
@@ -381,6 +382,7 @@ fn forward_pass<const N: usize>(
         contacts,
         step_point,
         npoints: pq.len(),
+        motor_b,
     })
 }
 
@@ -404,13 +406,12 @@ fn simulate_impl<const N: usize, const K: usize>(
         None => model.params.clone(),
     };
     let prep_f = Prepared::new(model, &design_f);
-    let (_, motor_b) = model.motor_map();
     let forward = |submit: &mut dyn FnMut(TapeJob)| {
         forward_pass::<N>(model, &prep_f, q0, qd0, controls, record, submit)
     };
     if !record.tape {
         let fwd = forward(&mut |_| {})?;
-        return Ok(fwd.into_rollout(model, controls, motor_b, Vec::new(), Vec::new()));
+        return Ok(fwd.into_rollout(model, controls, Vec::new(), Vec::new()));
     }
     // The tape's scalars: positions (or velocities) seeded in directions 0..n of `N`; the
     // design tangents in `K`.
@@ -442,7 +443,7 @@ fn simulate_impl<const N: usize, const K: usize>(
         }
         stages.push(e.stage);
     }
-    Ok(fwd.into_rollout(model, controls, motor_b, stages, var_tape))
+    Ok(fwd.into_rollout(model, controls, stages, var_tape))
 }
 
 impl<const K: usize> Rollout<K> {
