@@ -1,10 +1,11 @@
 //! `task2morph studio`: open the design studio (also what `task2morph` with no subcommand does),
-//! optionally on a given scenario, task and object (`--scenario`, `--task`, `--object`): what a
-//! demo or a screenshot script starts from.
+//! optionally on a given scenario, task and object (`--scenario`, `--task`, `--object`) or on a
+//! result file reopened (`--from`): what a demo or a screenshot script starts from.
 
 use std::path::PathBuf;
 
 use crate::studio::StudioStart;
+use crate::studio::result_file::SavedResult;
 use crate::task::Scenario;
 
 /// Arguments of `task2morph studio`.
@@ -20,10 +21,14 @@ pub struct StudioArgs {
     /// the studio's "Load object..." does).
     #[arg(long)]
     pub object: Option<PathBuf>,
+    /// Reopen this result file (of "Save result JSON" or `design --out`): its scenario, task,
+    /// object and best design, its loss curve in Plots and its best rollout playing.
+    #[arg(long, value_name = "RESULT", conflicts_with_all = ["scenario", "task", "object"])]
+    pub from: Option<PathBuf>,
 }
 
-/// Checks the start options (an unknown scenario, features out of range, a bad OBJ: one line,
-/// before a window opens) and the studio start they describe.
+/// Checks the start options (an unknown scenario, features out of range, a bad OBJ, a missing
+/// or bad result file: one line, before a window opens) and the studio start they describe.
 pub fn start_of(args: &StudioArgs) -> anyhow::Result<StudioStart> {
     let scenario = args
         .scenario
@@ -37,10 +42,14 @@ pub fn start_of(args: &StudioArgs) -> anyhow::Result<StudioStart> {
         let s = scenario.unwrap_or(Scenario::FlipBox);
         s.scene()?.with_object_mesh(path)?;
     }
+    if let Some(path) = &args.from {
+        SavedResult::read(path)?.checked_task(path)?;
+    }
     Ok(StudioStart {
         scenario,
         features: args.task.clone(),
         object: args.object.clone(),
+        from: args.from.clone(),
     })
 }
 

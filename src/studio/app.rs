@@ -2,31 +2,36 @@
 //! design), the staged scene and its viewport, the fine-tune run slot, playback, the mapping and
 //! compare views, and the side, right and bottom panels; what the studio remembers is in
 //! [`super::memory`], its read access for tests and benches in `queries`, the side panels'
-//! layout in `side_panels`.
+//! layout in `side_panels`, undo and redo in `undo`, the files it saves, reopens and exports in
+//! `files`.
 
 use super::compare::Compare;
 use super::design_state::DesignState;
 use super::error::StudioError;
+use super::history::History;
 use super::mapping_view::MappingView;
-use super::panels::{FineTuneSettings, playback_bar_ui};
+use super::panels::{FineTuneSettings, history_bar_ui, playback_bar_ui, replace_dialog_ui};
 use super::playback::PlaybackState;
 use super::run_slot::{Restart, RunSlot};
 use super::scene_view::SceneView;
 use super::staging::Staging;
 use super::task_handles::TaskDrag;
 use super::viewport::{Viewport, ViewportOutput};
-use super::worker::{FineTuneRequest, StartFrom, WorkerEvent};
 use crate::morph::NUM_PARAMS;
 use crate::task::Scenario;
 
+mod files;
 mod queries;
+mod runs;
 mod side_panels;
+mod undo;
 
 pub use super::design_state::UpdateTiming;
 pub use super::mapping_view::MAPPING_POINTS;
 pub use super::memory::{RightView, StudioMemory};
 pub use super::panels::playback_bar::{PAUSE, PLAY, SHOW_PLAYBACK, SIM_TIME};
 pub use super::run_slot::RESTART_DELAY;
+pub use undo::DesignSnapshot;
 
 /// Width of the side panel in points.
 const PANEL_WIDTH: f32 = 320.0;
@@ -53,6 +58,10 @@ pub struct StudioApp {
     compare: Option<Compare>,
     object_path: String,
     selected_link: Option<usize>,
+    history: History<DesignSnapshot>,
+    // the state the last undo step ends in (`None` until the first frame).
+    settled: Option<DesignSnapshot>,
+    pending_replace: Option<std::path::PathBuf>,
 }
 
 impl StudioApp {
@@ -82,6 +91,9 @@ impl StudioApp {
             compare: None,
             object_path: String::new(),
             selected_link: None,
+            history: History::default(),
+            settled: None,
+            pending_replace: None,
         };
         // remembered objects, in scenario order; a file that no longer loads leaves the
         // scenario's own object and says so.
@@ -143,28 +155,6 @@ impl StudioApp {
         self.design.set_predictor(predictor)?;
         self.changed();
         Ok(())
-    }
-
-    // both arms on the current task: from the predicted P and from P = 1.
-    /// Starts comparing task2morph (from the predicted P) and diffhand (from P = 1) on the
-    /// current task, [`FineTuneSettings::max_iter`] iterations each (cancelling one running).
-    pub fn start_compare(&mut self) {
-        self.cancel_compare();
-        let task = self.design.task();
-        let (scenario, features) = (task.scenario, &task.features);
-        let (predicted, max_iter) = (*self.design.predicted(), self.settings.max_iter);
-        let repaint = self.repaint.clone();
-        let object = self.design.object_file();
-        self.compare = Some(Compare::start(
-            scenario, features, object, predicted, max_iter, repaint,
-        ));
-    }
-
-    /// Cancels both arms of the comparison.
-    pub fn cancel_compare(&mut self) {
-        if let Some(c) = &mut self.compare {
-            c.cancel();
-        }
     }
 
     // switch scenario: its remembered features, a new prediction and scene.
@@ -294,105 +284,16 @@ impl StudioApp {
         }
     }
 
-    // start a fine-tune of the current task from the current design or P = 1.
-    /// Starts a fine-tune of the current task (cancelling one that runs).
-    pub fn start_fine_tune(&mut self) {
-        let p = *self.design.design();
-        let request = FineTuneRequest {
-            scenario: self.scenario(),
-            features: self.design.task().features.clone(),
-            object: self.design.object_file().map(std::path::Path::to_path_buf),
-            start: if self.settings.from_current {
-                StartFrom::Current(p)
-            } else {
-                StartFrom::One
-            },
-            max_iter: self.settings.max_iter.max(1),
-            sink: self.settings.sink(),
-            // the spread belongs to the start only when it is the prediction.
-            prediction_spread: (self.design.spread().copied())
-                .filter(|_| p == *self.design.predicted()),
-        };
-        self.fine_tune.start(request, self.repaint.clone());
-    }
-
-    /// Closing the studio: cancels every worker (fine-tune, comparison, ground truth) and waits
-    /// at most [`EXIT_WAIT`] for the fine-tune to end its episode and close its Rerun recording;
-    /// whether it did.
-    pub fn shut_down(&mut self) -> bool {
-        self.cancel_compare();
-        self.mapping.forget();
-        self.fine_tune.shut_down(EXIT_WAIT)
-    }
-
-    /// Cancels the running fine-tune (what "Cancel" does); its last events still arrive.
-    pub fn cancel_fine_tune(&mut self) {
-        self.fine_tune.cancel();
-    }
-
-    // drain the worker's events; the finger follows each new best.
-    /// Applies what the worker sent since the last frame (the UI calls it every frame).
-    pub fn poll_worker(&mut self) {
-        let task = self.design.task();
-        let same_task = (self.fine_tune.request()).is_some_and(|r| {
-            r.scenario == task.scenario
-                && r.features == task.features
-                && r.object.as_deref() == self.design.object_file()
-        });
-        let mut best = None;
-        for e in self.fine_tune.poll() {
-            match e {
-                WorkerEvent::Best { morph, .. } => best = Some(morph),
-                WorkerEvent::Playback(pb) if same_task => self.playback.offer(*pb),
-                _ => {}
-            }
-        }
-        if let Some(p) = best.filter(|_| same_task) {
-            self.report(|app| app.set_design(p));
-        }
-    }
-
-    /// Saves the last result as JSON to the chosen file (atomically).
-    pub fn save_result(&mut self) {
-        let Some(r) = &self.fine_tune.result else {
-            return;
-        };
-        let path = std::path::PathBuf::from(&self.settings.result_path);
-        let outcome = serde_json::to_string_pretty(r)
-            .map_err(|e| e.to_string())
-            .and_then(|text| {
-                crate::fs::write_atomic(&path, text.as_bytes()).map_err(|e| e.to_string())
-            });
-        self.notice = Some(match outcome {
-            Ok(()) => format!("wrote {}", path.display()),
-            Err(e) => format!("could not write {}: {e}", path.display()),
-        });
-    }
-
-    /// Exports the current design (OBJ meshes + URDF) to the chosen folder.
-    pub fn export_design(&mut self) {
-        let dir = std::path::PathBuf::from(&self.settings.export_dir);
-        let (p, lib, bounds) = (
-            self.design.design(),
-            self.design.lib(),
-            self.design.bounds(),
-        );
-        self.notice = Some(
-            match crate::morph::export::export_finger(p, lib, bounds, &dir) {
-                Ok(_) => format!("exported the design to {}", dir.display()),
-                Err(e) => format!("could not export to {}: {e}", dir.display()),
-            },
-        );
-    }
-
     // one frame: worker events, panels, restart timer, playback clock and the viewport.
     /// Draws the whole studio into `ui`: task, design and fine-tune on the left, the plots on
-    /// the right, the viewport with the playback bar in the middle.
+    /// the right, the viewport in the middle between Undo and Redo above and the playback bar
+    /// below.
     pub fn show(&mut self, ui: &mut egui::Ui) {
         if self.repaint.is_none() {
             self.repaint = Some(ui.ctx().clone());
         }
         self.poll_worker();
+        self.history_shortcuts(ui);
         let now = ui.input(|i| i.time);
         self.side_panel_ui(ui);
         if self.fine_tune.restart != Restart::Off {
@@ -420,12 +321,27 @@ impl StudioApp {
                 self.assemble();
             }
         });
+        let (can_undo, can_redo) = (self.can_undo(), self.can_redo());
+        let history = egui::Panel::top("history_bar")
+            .show(ui, |ui| history_bar_ui(ui, can_undo, can_redo))
+            .inner;
+        if history.undo {
+            self.undo();
+        } else if history.redo {
+            self.redo();
+        }
         let (view, revision) = (&self.staging.view, self.staging.revision);
         let (handles, pick) = (&self.staging.handles, &self.staging.pick);
         let out = egui::CentralPanel::no_frame()
             .show(ui, |ui| self.viewport.ui(ui, view, revision, handles, pick))
             .inner;
         self.apply_viewport(out);
+        if let Some(path) = &self.pending_replace
+            && let Some(replace) = replace_dialog_ui(ui.ctx(), path)
+        {
+            self.answer_replace(replace);
+        }
+        self.commit_change(ui.input(|i| i.pointer.any_down()));
         if self.fine_tune.is_running() {
             ui.ctx().request_repaint();
         }

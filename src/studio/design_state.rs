@@ -198,7 +198,12 @@ impl DesignState {
     /// Puts the current scenario's own movable object back (its scene as shipped) and rebuilds
     /// the task; on error nothing changes.
     pub fn unload_object(&mut self) -> Result<(), StudioError> {
-        let scenario = self.task.scenario;
+        self.unload_object_of(self.task.scenario)
+    }
+
+    /// Puts the own movable object of `scenario` (current or not) back, like
+    /// [`Self::unload_object`]; on error nothing changes.
+    pub fn unload_object_of(&mut self, scenario: Scenario) -> Result<(), StudioError> {
         let scene = scenario.scene().map_err(task_error)?;
         self.replace_scene(scenario, scene)?;
         self.objects.remove(&scenario);

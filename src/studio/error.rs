@@ -1,5 +1,7 @@
 //! Errors of the studio.
 
+use std::path::PathBuf;
+
 use crate::morph::MorphError;
 
 /// Why the studio could not start or update.
@@ -14,4 +16,33 @@ pub enum StudioError {
     /// The native window could not be opened.
     #[error("cannot open the studio window: {0}")]
     Window(String),
+    /// A result file could not be read.
+    #[error("cannot read the result file {}: {source}", path.display())]
+    ReadResult {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A result file is not the JSON of a result.
+    #[error("{} is not a result file of `design --out` or the studio ({reason})", path.display())]
+    ParseResult {
+        /// The file.
+        path: PathBuf,
+        /// Where and why, on one line.
+        reason: String,
+        /// The parser's error.
+        #[source]
+        source: serde_json::Error,
+    },
+    /// A result file does not fit the studio (unknown scenario, features out of range, controls
+    /// or design that do not fit its task).
+    #[error("the result file {}: {reason}", path.display())]
+    ResultMismatch {
+        /// The file.
+        path: PathBuf,
+        /// What does not fit.
+        reason: String,
+    },
 }

@@ -1,6 +1,6 @@
 //! The design studio: an eframe app where a designer picks a scenario, edits its task, sees the
 //! predicted finger in the scenario's scene, fine-tunes it on a worker thread with live plots,
-//! and plays back the best rollout.
+//! and plays back the best rollout; undo and redo, and a saved result reopened.
 //!
 //! [`StudioApp`] (in [`app`]) composes the parts and lays them out: [`design_state`] holds the
 //! task, the prediction and the design (no egui), [`staging`] the scene built from them,
@@ -18,7 +18,8 @@
 //! [`worker`] runs co-design on its own thread and [`run_progress`] folds its events into what
 //! the plots show; [`compare`] runs task2morph and diffhand side by side; [`truth`] computes the
 //! mapping view's ground truth (co-design optima) in the background; [`playback`] replays
-//! the best rollout. [`run_native`] opens the studio window (its state persisted by eframe).
+//! the best rollout; [`history`] keeps the undo steps; [`result_file`] writes a result and reads
+//! one back to reopen it. [`run_native`] opens the studio window (its state persisted by eframe).
 
 pub mod app;
 pub mod camera;
@@ -26,11 +27,13 @@ pub mod compare;
 pub mod design_state;
 pub mod error;
 pub mod geometry;
+pub mod history;
 pub mod mapping_view;
 pub mod memory;
 pub mod panels;
 pub mod playback;
 pub mod prediction;
+pub mod result_file;
 pub mod run_progress;
 pub mod run_slot;
 pub mod scene_view;
@@ -69,11 +72,7 @@ pub fn run_native(start: StudioStart) -> Result<(), StudioError> {
         WINDOW_TITLE,
         options,
         Box::new(move |cc| {
-            let memory = start.applied_to(StudioMemory::from_storage(cc.storage));
-            let mut app = StudioApp::with_memory(&memory)?;
-            if let Some(path) = &start.object {
-                app.load_object(path);
-            }
+            let mut app = start.open(StudioMemory::from_storage(cc.storage))?;
             app.set_repaint_context(cc.egui_ctx.clone());
             Ok(Box::new(app) as Box<dyn eframe::App>)
         }),

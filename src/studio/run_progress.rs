@@ -1,6 +1,7 @@
 //! What the UI knows about a fine-tune: every episode's loss, weighted terms and P (for the
 //! plots), the iteration count, the best loss and design, and how the run ended.
 
+use super::result_file::SavedResult;
 use super::worker::WorkerEvent;
 use crate::task::{Scenario, StartOutcome};
 
@@ -70,6 +71,36 @@ impl RunProgress {
             warnings: Vec::new(),
             note: None,
             starts: Vec::new(),
+        }
+    }
+
+    // the episode losses of a result file, as points without terms or morphology.
+    /// The progress of a finished run read back from a result file (`file` names it in the
+    /// status): its episode losses and running best (no loss terms or morphology per episode:
+    /// the file does not keep them), its iterations, best loss and design.
+    pub fn reopened(scenario: Scenario, r: &SavedResult, file: &str) -> Self {
+        let mut best_loss = f64::INFINITY;
+        let points = (r.episode_losses.iter().enumerate())
+            .map(|(index, &loss)| {
+                best_loss = best_loss.min(loss);
+                EpisodePoint {
+                    index,
+                    loss,
+                    best_loss,
+                    weighted_terms: Vec::new(),
+                    morph: [f64::NAN; 9],
+                }
+            })
+            .collect();
+        Self {
+            points,
+            iteration: r.iterations,
+            best: Some((r.best_loss, r.best_morph)),
+            status: RunStatus::Finished(match r.stop_message.as_str() {
+                "" => format!("reopened {file}"),
+                m => format!("reopened {file}: {m}"),
+            }),
+            ..Self::new(scenario)
         }
     }
 

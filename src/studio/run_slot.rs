@@ -29,6 +29,8 @@ pub struct RunSlot {
     pub progress: RunProgress,
     /// The result of the last run that finished.
     pub result: Option<Box<CodesignResult>>,
+    /// The OBJ file that run used in place of the movable object, if any.
+    pub result_object: Option<std::path::PathBuf>,
     /// When the run starts again after a task change.
     pub restart: Restart,
 }
@@ -40,6 +42,7 @@ impl RunSlot {
             worker: None,
             progress: RunProgress::new(scenario),
             result: None,
+            result_object: None,
             restart: Restart::Off,
         }
     }
@@ -133,6 +136,7 @@ impl RunSlot {
             return Vec::new();
         };
         let events = worker.events();
+        let object = worker.request.object.clone();
         let mut finished = false;
         for e in &events {
             self.progress.apply(e);
@@ -140,6 +144,7 @@ impl RunSlot {
                 finished = true;
                 if let Ok(r) = r {
                     self.result = Some(r.clone());
+                    self.result_object = object.clone();
                 }
             }
         }

@@ -63,7 +63,7 @@ fn the_start_sets_the_scenario_and_its_task() {
     let start = StudioStart {
         scenario: Some(Scenario::FlipBox),
         features: Some(task.clone()),
-        object: None,
+        ..StudioStart::default()
     };
     let memory = start.applied_to(StudioMemory {
         scenario: Scenario::RotatePlank.name().to_string(),

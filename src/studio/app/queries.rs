@@ -127,6 +127,11 @@ impl StudioApp {
         self.error.as_deref()
     }
 
+    /// The last status line of a file action (saved, reopened, exported, or why not).
+    pub fn notice(&self) -> Option<&str> {
+        self.notice.as_deref()
+    }
+
     /// The fine-tune settings.
     pub fn settings_mut(&mut self) -> &mut FineTuneSettings {
         &mut self.settings

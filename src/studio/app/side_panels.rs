@@ -98,6 +98,10 @@ impl StudioApp {
         if tune_out.save_result {
             self.save_result();
         }
+        if tune_out.reopen {
+            let path = std::path::PathBuf::from(self.settings.result_path.trim());
+            self.reopen_result(&path);
+        }
         if tune_out.export {
             self.export_design();
         }

@@ -1,6 +1,6 @@
 //! The fine-tune panel: where the run starts (the design on screen or P = 1), its iteration
 //! limit, Fine-tune and Cancel, the progress line and the current start and phase (which start
-//! was kept, at the end), streaming to Rerun and the result buttons.
+//! was kept, at the end), streaming to Rerun and the result buttons (save, reopen, export).
 
 use super::super::run_progress::{RunProgress, RunStatus};
 use crate::record::Sink;
@@ -13,6 +13,8 @@ pub const CANCEL: &str = "Cancel";
 pub const STREAM: &str = "Stream to Rerun";
 /// Label of the button that saves the last result as JSON.
 pub const SAVE_RESULT: &str = "Save result JSON";
+/// Label of the button that reopens the result file named in the result file field.
+pub const REOPEN_RESULT: &str = "Reopen result";
 /// Label of the button that exports the design as OBJ + URDF.
 pub const EXPORT: &str = "Export OBJ + URDF";
 
@@ -88,6 +90,8 @@ pub struct FineTunePanelOutput {
     pub cancel: bool,
     /// "Save result JSON" was clicked.
     pub save_result: bool,
+    /// "Reopen result" was clicked.
+    pub reopen: bool,
     /// "Export OBJ + URDF" was clicked.
     pub export: bool,
 }
@@ -156,9 +160,18 @@ pub fn fine_tune_panel_ui(
         }
     });
     labelled_text(ui, "result file", &mut settings.result_path);
-    out.save_result = ui
-        .add_enabled(has_result, egui::Button::new(SAVE_RESULT))
-        .clicked();
+    ui.horizontal(|ui| {
+        out.save_result = ui
+            .add_enabled(has_result, egui::Button::new(SAVE_RESULT))
+            .clicked();
+        out.reopen = ui
+            .button(REOPEN_RESULT)
+            .on_hover_text(
+                "restore the scenario, task, object and best design of this result file \
+                 (the studio's or design --out's), its loss curve and its best rollout",
+            )
+            .clicked();
+    });
     labelled_text(ui, "export folder", &mut settings.export_dir);
     out.export = ui.button(EXPORT).clicked();
     out
