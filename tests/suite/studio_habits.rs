@@ -254,7 +254,7 @@ const WINDOW: &str = "cannot open the studio window";
 
 #[test]
 fn studio_from_restores_a_design_result_and_a_bad_file_is_one_line() {
-    let file = design_result("design.json");
+    let file = design_result("result.json");
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
     let h = opened(StudioStart {
@@ -281,7 +281,8 @@ fn studio_from_restores_a_design_result_and_a_bad_file_is_one_line() {
         "same version"
     );
 
-    // the command line: offered by --help, a good file gets to the window, bad ones do not.
+    // the command line: offered by --help, the README's `studio --from result.json` gets to the
+    // window, bad files do not.
     let help = crate::common::ok(crate::common::bin().args(["studio", "--help"]));
     assert!(String::from_utf8_lossy(&help.stdout).contains("--from"));
     let (ok, err) = studio(&["--from", file.to_str().unwrap()]);

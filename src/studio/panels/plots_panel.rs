@@ -29,7 +29,9 @@ pub fn plots_panel_ui(ui: &mut egui::Ui, progress: &RunProgress) {
             };
             plot.line(Line::new("loss", series(&|p| p.loss)));
             plot.line(Line::new("best loss", series(&|p| p.best_loss)));
-            for (k, t) in terms.iter().enumerate() {
+            // a reopened result keeps no terms per episode: no empty series in the legend.
+            let has_terms = progress.points.iter().any(|p| !p.weighted_terms.is_empty());
+            for (k, t) in terms.iter().enumerate().filter(|_| has_terms) {
                 let name = format!("{} × {}", t.weight, t.name);
                 plot.line(Line::new(
                     name,
@@ -43,7 +45,8 @@ pub fn plots_panel_ui(ui: &mut egui::Ui, progress: &RunProgress) {
         .legend(Legend::default())
         .x_axis_label("episode")
         .show(ui, |plot| {
-            for (k, name) in PARAM_NAMES.iter().enumerate() {
+            let has_morph = progress.points.iter().any(|p| p.morph[0].is_finite());
+            for (k, name) in PARAM_NAMES.iter().enumerate().filter(|_| has_morph) {
                 let pts = PlotPoints::from_iter(
                     progress.points.iter().map(|p| [p.index as f64, p.morph[k]]),
                 );
