@@ -31,7 +31,7 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Commands {
-    /// Time the simulator benchmarks (Flip Box and reach episodes).
+    /// Time the simulator and the co-design: testbeds, every scenario's episode and design.
     Bench(bench::BenchArgs),
     /// Generate the finger component library (OBJ meshes, cages, contacts).
     GenAssets(gen_assets::GenAssetsArgs),

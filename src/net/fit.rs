@@ -243,20 +243,21 @@ fn fit_member(
     (mlp, fit)
 }
 
-/// Fits an ensemble of `members` networks of `net`'s shape on `pairs`. With `warm`, member k
-/// starts from `net`'s member k (when it has one); otherwise from fresh weights drawn from
-/// `seed` (the last layer as [`MorphNet::new`] sets it: P ≈ 1). Returns the fitted network (its
-/// provenance kept) and a report per member. With no pairs, `net` is returned unchanged.
+/// Fits an ensemble of networks of `net`'s shape on `pairs`, one per seed of `member_seeds` (the
+/// caller derives them: `train::member_seeds`). With `warm`, member k starts from `net`'s member
+/// k (when it has one); otherwise from fresh weights drawn from its seed (the last layer as
+/// [`MorphNet::new`] sets it: P ≈ 1); its split and minibatch order are drawn from its seed too.
+/// Returns the fitted network (its provenance kept) and a report per member. With no pairs, `net`
+/// is returned unchanged.
 pub fn fit_ensemble(
     net: &MorphNet,
     pairs: &[FitPair<'_>],
-    members: usize,
+    member_seeds: &[u64],
     warm: bool,
     options: &FitOptions,
-    seed: u64,
 ) -> Result<(MorphNet, Vec<MemberFit>), NetError> {
     options.check()?;
-    if members == 0 {
+    if member_seeds.is_empty() {
         return Err(NetError::Invalid(
             "an ensemble needs at least 1 member".into(),
         ));
@@ -282,17 +283,14 @@ pub fn fit_ensemble(
         .map(|p| logit_target(net, p.morph, options.clip))
         .collect();
     let current: Vec<&Mlp> = net.members().collect();
-    let starts = (0..members)
-        .map(|k| {
-            let member_seed =
-                crate::train::derive_seed(seed, crate::train::TaskStream::Train, 0xF17, k as u64);
-            match current.get(k) {
-                Some(m) if warm => Ok(((*m).clone(), member_seed)),
-                _ => {
-                    let fresh =
-                        MorphNet::new(net.scenario, net.bounds, &net.hidden(), member_seed)?;
-                    Ok((fresh.mlp, member_seed))
-                }
+    let starts = member_seeds
+        .iter()
+        .enumerate()
+        .map(|(k, &member_seed)| match current.get(k) {
+            Some(m) if warm => Ok(((*m).clone(), member_seed)),
+            _ => {
+                let fresh = MorphNet::new(net.scenario, net.bounds, &net.hidden(), member_seed)?;
+                Ok((fresh.mlp, member_seed))
             }
         })
         .collect::<Result<Vec<_>, NetError>>()?;

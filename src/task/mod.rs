@@ -1,8 +1,8 @@
-//! Tasks: the scenario registry (Finger Reach, Flip Box, Rotate Plank; one file each under
-//! [`scenarios`]), scene description files and the model they build ([`scene_model`]),
-//! control parameterisation, episodes (loss and exact gradients), co-design runs and their
-//! observers ([`observer`]), the links' parry3d shapes ([`link_shapes`]) and the design check on
-//! them ([`design_check`]).
+//! Tasks: the scenario registry (Finger Reach, Flip Box, Rotate Plank, Turn Wheel; one file
+//! each under [`scenarios`]), scene description files and the model they build
+//! ([`scene_model`]), control parameterisation, episodes (loss and exact gradients), co-design
+//! runs and their observers ([`observer`]), the links' parry3d shapes ([`link_shapes`]) and the
+//! design check on them ([`design_check`]).
 //!
 //! ```no_run
 //! use task2morph::task::{GradientMode, Scenario, Task};

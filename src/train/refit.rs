@@ -8,6 +8,7 @@ use std::path::Path;
 use super::error::TrainError;
 use super::online::scenario_bounds;
 use super::options::AdmissionRule;
+use super::sampling::member_seeds;
 use crate::morph::NUM_PARAMS;
 use crate::net::{FitOptions, FitPair, MemberFit, MorphNet, fit_ensemble};
 use crate::task::Scenario;
@@ -161,7 +162,8 @@ pub fn refit(
         })
         .collect();
     let base = MorphNet::new(scenario, scenario_bounds(scenario)?, hidden, seed)?;
-    let (mut net, fits) = fit_ensemble(&base, &pairs, members, false, options, seed)?;
+    let (mut net, fits) =
+        fit_ensemble(&base, &pairs, &member_seeds(seed, members), false, options)?;
     net.provenance.tasks = results.len();
     net.provenance.update = "refit".into();
     Ok((net, fits, kept.len()))

@@ -41,6 +41,14 @@ pub fn derive_seed(seed: u64, stream: TaskStream, what: u64, index: u64) -> u64 
     mix(mix(mix(seed) ^ stream.word(what)) ^ index)
 }
 
+/// The seeds of an ensemble's `members` networks fitted under `seed` (`net::fit_ensemble`): one
+/// derived seed per member, so member k is the same whatever the member count.
+pub fn member_seeds(seed: u64, members: usize) -> Vec<u64> {
+    (0..members as u64)
+        .map(|k| derive_seed(seed, TaskStream::Train, 0xF17, k))
+        .collect()
+}
+
 // stream words of the uses.
 const FEATURES: u64 = 1;
 const CONTROLS: u64 = 2;

@@ -11,7 +11,7 @@ use super::buffer::Experience;
 use super::error::TrainError;
 use super::online::{TrainRow, Trainer, morph_mse, run_options, task_term};
 use super::options::ScaleOptions;
-use super::sampling::{TaskStream, control_start, derive_seed, sample_task};
+use super::sampling::{TaskStream, control_start, derive_seed, member_seeds, sample_task};
 use crate::morph::NUM_PARAMS;
 use crate::net::{FitPair, MemberFit, fit_ensemble};
 use crate::task::{CodesignResult, ControlInit, Method, NoObserver, Task, codesign};
@@ -154,7 +154,13 @@ impl Trainer {
                 self.next_task as u64
             },
         );
-        let (net, report) = fit_ensemble(&self.net, &pairs, sc.members, !last, &fit, seed)?;
+        let (net, report) = fit_ensemble(
+            &self.net,
+            &pairs,
+            &member_seeds(seed, sc.members),
+            !last,
+            &fit,
+        )?;
         self.net = net;
         self.fits.push(report.clone());
         Ok(report)

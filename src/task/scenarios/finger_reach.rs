@@ -1,6 +1,9 @@
 //! Finger Reach: the fingertip visits 4 targets in turn (docs/scenarios.md §3.1, §8).
 
-use super::{Admission, BundledModel, Feature, LossEval, LossTerm, ScenarioDef, StudioHandle, effort, feat, norm3, sub3};
+use super::{
+    Admission, BundledModel, Feature, LossEval, LossTerm, ScenarioDef, StudioHandle, effort, feat,
+    norm3, sub3,
+};
 use crate::sim::StepState;
 use crate::task::Task;
 

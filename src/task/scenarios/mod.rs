@@ -1,4 +1,4 @@
-//! The scenario registry: Finger Reach, Flip Box and Rotate Plank
+//! The scenario registry: Finger Reach, Flip Box, Rotate Plank and Turn Wheel
 //! (docs/scenarios.md §3, §6, §8, §9).
 //!
 //! Each scenario is one file holding everything that makes it that scenario: its task features
@@ -10,7 +10,7 @@
 //!
 //! # Adding a scenario
 //!
-//! One new file and one registry line. The file `src/task/scenarios/push_block.rs`:
+//! One new file, its `mod` line and one registry line. The file `src/task/scenarios/push_block.rs`:
 //!
 //! ```ignore
 //! //! Push Block: push a block along the ground to a target.
@@ -40,7 +40,8 @@
 //! fn task_loss(task: &Task, states: &[StepState], out: &mut LossEval) { /* … */ }
 //! ```
 //!
-//! and in the table below the line `PushBlock => push_block,` (with its `///` doc line). The
+//! the line `mod push_block;` beside the other scenario modules, and in the table below the line
+//! `PushBlock => push_block,` (with its `///` doc line). The
 //! CLI (`--scenario push-block`, `task2morph scenarios`, `design`'s iteration budget), the
 //! recorder (targets), the studio (picker title, targets, goal ghost, drag handles) and the tests
 //! that iterate [`Scenario::ALL`] pick it up. The test-only scenario `probe.rs` (compiled into
@@ -203,12 +204,18 @@ pub struct ScenarioDef {
     pub task_loss: TaskLossFn,
 }
 
-// the registry: declares each scenario's module, `Scenario` with one variant per line,
+// The scenario files: ordinary modules, so that `cargo fmt` and every tool read them.
+mod finger_reach;
+mod flip_box;
+#[cfg(test)]
+mod probe;
+mod rotate_plank;
+mod turn_wheel;
+
+// the registry: declares `Scenario` with one variant per line (naming its module above),
 // `Scenario::ALL` and `Scenario::def`; a line may carry a `#[cfg(...)]` after its docs.
 macro_rules! scenarios {
     ($($(#[doc = $doc:literal])* $(#[cfg($cfg:meta)])? $variant:ident => $module:ident,)+) => {
-        $($(#[cfg($cfg)])? mod $module;)+
-
         /// The scenarios (one file each under `task/scenarios/`).
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
         pub enum Scenario {

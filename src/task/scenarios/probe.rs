@@ -161,11 +161,11 @@ mod tests {
     #[cfg(feature = "studio")]
     #[test]
     fn the_studio_shows_the_probe_scenario_with_its_handles() {
+        use crate::studio::StudioApp;
+        use crate::studio::task_handles::{HandleAction, HandleShape};
         use egui::accesskit::Role;
         use egui_kittest::Harness;
         use egui_kittest::kittest::Queryable as _;
-        use crate::studio::StudioApp;
-        use crate::studio::task_handles::{HandleAction, HandleShape};
 
         let mut h = Harness::builder()
             .with_size(egui::vec2(1200.0, 800.0))

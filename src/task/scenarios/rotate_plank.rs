@@ -2,7 +2,10 @@
 
 use std::f64::consts::FRAC_PI_2;
 
-use super::{Admission, BundledModel, Feature, LossEval, LossTerm, ScenarioDef, StudioHandle, effort, feat, sub3};
+use super::{
+    Admission, BundledModel, Feature, LossEval, LossTerm, ScenarioDef, StudioHandle, effort, feat,
+    sub3,
+};
 use crate::sim::StepState;
 use crate::task::Task;
 

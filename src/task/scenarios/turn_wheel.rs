@@ -22,7 +22,9 @@ pub(super) const DEF: ScenarioDef = ScenarioDef {
     features: &FEATURES,
     loss_terms: &LOSS_TERMS,
     scene_file: "turn_wheel.ron",
-    scene_text: SCENE,
+    // Flip Box's finger and ground; a 12-sided wheel of density 1 on a revolute axle along y at
+    // `(x, y, r − 9)`, its rim 1 cm above the ground, damping 1e4.
+    scene_text: include_str!("../../../assets/scenes/turn_wheel.ron"),
     default_task: &[15.0, 0.0, 3.0, 4.0],
     admission: Admission {
         term: "f_turn",
@@ -88,52 +90,6 @@ const LOSS_TERMS: [LossTerm; 3] = [
         description: "Σ_i (θ(i) − π/2)²",
     },
 ];
-
-/// Flip Box's finger and ground; a 12-sided wheel of density 1 on a revolute axle along y at
-/// `(x, y, r − 9)`, its rim 1 cm above the ground, damping 1e4.
-const SCENE: &str = r#"Scene(
-    name: "turn_wheel",
-    h: 0.005,
-    integrator: Bdf2,
-    gravity: (0.0, 0.0, -980.0),
-    horizon: 100,
-    sub_steps: 5,
-    newton_max_iter: Some(160),
-    morph_bounds: (0.5, 3.0),
-    ground: Some((origin: (0.0, 0.0, -10.0), normal: (0.0, 0.0, 1.0))),
-    finger: (
-        root_joint: Free2d,
-        root_translation: (0.0, 0.0, 0.0),
-        root_rotation: (3.141592653589793, 0.0, 0.0),
-        root_damping: 1e4,
-        root_motor: Some(1e6),
-        joint_damping: 1e5,
-        abduction_motor: Some(1e6),
-        flexion_motor: 1e6,
-        end_effector: TipCentreTop,
-        contact_points: true,
-    ),
-    objects: [
-        (
-            name: "wheel",
-            parent: None,
-            joint: Revolute(axis: (0.0, 1.0, 0.0)),
-            translation: ("x", "y", "r-9"),
-            damping: 1e4,
-            cuboid: (
-                size: ("2*r", "w", "2*r"),
-                density: 1.0,
-                at: (0.0, 0.0, 0.0),
-                shape: Prism(sides: 12, axis: 1),
-            ),
-        ),
-    ],
-    contacts: [
-        (points: Finger, with: Ground, params: (kn: 1e6, kt: 5e3, mu: 1.5, kd: 30.0, onset: 0.01)),
-        (points: Finger, with: Object("wheel"), params: (kn: 5e5, kt: 2.5e3, mu: 1.5, kd: 300.0, onset: 0.01)),
-    ],
-    variables: [],
-)"#;
 
 // f_touch = Σ_{i<n/2} |x_ee(i) − x_top|², f_turn = Σ_i (θ(i) − π/2)², and their partials.
 fn task_loss(task: &Task, states: &[StepState], out: &mut LossEval) {
