@@ -94,15 +94,16 @@ pub fn default_max_iter(scenario: super::Scenario) -> usize {
 }
 
 /// Controls-only iterations at P0 before the joint phase of a `task2morph` run (measured
-/// choice; README "Task2Morph").
+/// choice; docs/decisions.md, "The start protection").
 pub const TASK2MORPH_CONTROL_PHASE: usize = 0;
 
-/// The morphology scale of a `task2morph` run's joint phase (measured choice; README
-/// "Task2Morph").
+/// The morphology scale of a `task2morph` run's joint phase (measured choice;
+/// docs/decisions.md, "The start protection").
 pub const TASK2MORPH_MORPH_SCALE: f64 = 30.0;
 
 /// Joint-phase iterations of a `task2morph` run at [`TASK2MORPH_MORPH_SCALE`] before P moves
-/// unscaled (measured choice; README "Task2Morph"; `None`: scaled throughout).
+/// unscaled (measured choice; docs/decisions.md, "The start protection"; `None`: scaled
+/// throughout).
 pub const TASK2MORPH_PROTECTED_ITERS: Option<usize> = Some(50);
 
 /// Whether a `task2morph` run also runs a controls-only start at P0 beside its joint start and

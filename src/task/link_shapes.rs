@@ -2,7 +2,8 @@
 //! deformed mesh as a triangle mesh (the mesh the studio draws), each object as its cuboid or its
 //! sharp convex hull. Made once per design change and posed per query; what the design check
 //! ([`super::design_check`]) and the studio's picking ray casts run on. parry works in glam
-//! types: points and poses are converted here, at the boundary (README: why parry3d-f64 0.31).
+//! types: points and poses are converted here, at the boundary (docs/dependencies.md: why
+//! parry3d-f64 0.31).
 //!
 //! A finger's meshes hold about 60 000 triangles, and building their bounding-volume trees is
 //! most of what a query would cost. So a finger link keeps its vertices and its bounding box, and

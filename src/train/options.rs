@@ -51,7 +51,8 @@ impl std::str::FromStr for UpdateMode {
 /// The L-BFGS-B iteration cap of a training task's co-design, every scenario (the runs of
 /// `design` and `experiment` use [`crate::task::default_max_iter`]: 500 for Finger Reach). A
 /// training run only makes regression targets; on 50 Finger Reach validation tasks a mapping
-/// trained at 500 iterations beat DiffHand-F on 62–64% against 80% at 100 (README "Task2Morph").
+/// trained at 500 iterations beat DiffHand-F on 62–64% against 80% at 100 (docs/decisions.md,
+/// "Training").
 pub const TRAIN_MAX_ITER: usize = 100;
 
 /// Which training results enter the experience buffer (docs/scenarios.md §6, §9).
@@ -100,7 +101,7 @@ impl std::str::FromStr for AdmissionRule {
 }
 
 /// How a co-design run from a predicted P0 protects its head start (measured choice: see
-/// README, "Task2Morph").
+/// docs/decisions.md, "The start protection").
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StartProtection {
@@ -230,7 +231,7 @@ pub struct TrainOptions {
     #[serde(default)]
     pub admission: AdmissionRule,
     /// After the last task, this many epochs of minibatch SGD over the experience buffer
-    /// (0, the default: none, the paper's online rule alone; README "Task2Morph" has the
+    /// (0, the default: none, the paper's online rule alone; docs/decisions.md, "Training", has the
     /// measurements that kept it off).
     #[serde(default)]
     pub consolidate_epochs: usize,
@@ -271,7 +272,7 @@ impl TrainOptions {
         }
     }
 
-    /// The paper's Algorithm 1 with the project's measured settings (README "Task2Morph"): 150
+    /// The paper's Algorithm 1 with the project's measured settings (docs/decisions.md): 150
     /// tasks, online SGD per L-BFGS-B iteration, a FIFO buffer of 100.
     pub fn paper(scenario: Scenario) -> Self {
         Self {
