@@ -80,7 +80,7 @@ pub const fn feat(name: &'static str, description: &'static str, lo: f64, hi: f6
 /// A named loss term: its weight in the total loss.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LossTerm {
-    /// Name (`f_u`, `f_task`, `f_touch`, `f_flip`, `f_rotate`).
+    /// Name (`f_u`, `f_task`, `f_touch`, `f_flip`, `f_rotate`, `f_turn`).
     pub name: &'static str,
     /// Weight in the loss (the reported term is unweighted).
     pub weight: f64,
@@ -341,7 +341,7 @@ impl Scenario {
     /// The admission test of Task2Morph training as `(term name, threshold)`: a result is
     /// admitted when that unweighted term is at most the threshold (docs/scenarios.md §6: flip
     /// `f_flip ≤ 30`, rotate `f_rotate ≤ 2` as in the reference; reach `f_task ≤ 50`, the
-    /// reference's 200 over 120 control steps rescaled to our 30).
+    /// reference's 200 over 120 control steps rescaled to our 30; wheel, ours, `f_turn ≤ 10`).
     pub fn admission(self) -> (&'static str, f64) {
         let a = self.def().admission;
         (a.term, a.threshold)
