@@ -20,20 +20,26 @@ pub struct TrainArgs {
     /// Scenario: finger-reach, flip-box, rotate-plank or turn-wheel (with --resume: the checkpoint's).
     #[arg(long, required_unless_present = "resume")]
     pub scenario: Option<String>,
-    /// Training recipe: paper (the default; Algorithm 1: online SGD, FIFO buffer of 100) or
-    /// scale (rounds co-designed on both cores, two starts per task, an ensemble refitted with
-    /// early stopping; docs/mapping.md).
+    /// Training recipe: paper (the default; Algorithm 1: online SGD, FIFO buffer of 100), scale
+    /// (rounds co-designed on both cores, two starts per task, an ensemble refitted with early
+    /// stopping) or objective (the bundled ensemble trained on its controls-only outcome: judged
+    /// trust-region steps along the envelope gradient dL/dP; docs/mapping.md).
     #[arg(long)]
     pub recipe: Option<String>,
-    /// Number of training tasks (default: 150 paper, 1000 scale).
+    /// Number of training tasks (default: 150 paper, 1000 scale, 150 objective).
     #[arg(long)]
     pub tasks: Option<usize>,
-    /// Ensemble members (scale recipe; default: 5).
+    /// Ensemble members (scale and objective recipes; default: 5).
     #[arg(long)]
     pub members: Option<usize>,
-    /// Tasks co-designed at once from the same ensemble (scale recipe; default: 50).
+    /// Tasks co-designed at once from the same ensemble (scale recipe; default: 50; objective:
+    /// tasks judged at once, 25).
     #[arg(long)]
     pub round: Option<usize>,
+    /// The objective recipe's step length in the network's pre-sigmoid output space (default:
+    /// 0.5; 0 judges only the prediction and P = 1).
+    #[arg(long)]
+    pub trust: Option<f64>,
     /// Co-design starts per training task (scale recipe; default: 2).
     #[arg(long)]
     pub starts: Option<usize>,
@@ -127,12 +133,11 @@ impl TrainArgs {
         }
         if let Some(r) = &self.recipe {
             let given = TrainOptions::recipe(o.scenario()?, r)?;
-            let name = |x: &TrainOptions| if x.scale.is_some() { "scale" } else { "paper" };
             anyhow::ensure!(
-                given.scale.is_some() == saved.scale.is_some(),
+                given.recipe_name() == saved.recipe_name(),
                 "`recipe` {} given, {} in the checkpoint",
-                name(&given),
-                name(saved)
+                given.recipe_name(),
+                saved.recipe_name()
             );
         }
         self.apply(o, false)
@@ -150,8 +155,20 @@ impl TrainArgs {
             if fresh || self.tasks.is_some() {
                 o.capacity = o.tasks;
             }
+        } else if let Some(ob) = &mut o.objective {
+            ob.members = self.members.unwrap_or(ob.members);
+            ob.round = self.round.unwrap_or(ob.round);
+            ob.trust = self.trust.unwrap_or(ob.trust);
+            anyhow::ensure!(self.starts.is_none(), "--starts belongs to --recipe scale");
+            // every task's target is kept: the buffer grows with the tasks.
+            if fresh || self.tasks.is_some() {
+                o.capacity = o.tasks;
+            }
         } else if self.members.is_some() || self.round.is_some() || self.starts.is_some() {
             anyhow::bail!("--members, --round and --starts belong to --recipe scale");
+        }
+        if o.objective.is_none() && self.trust.is_some() {
+            anyhow::bail!("--trust belongs to --recipe objective");
         }
         o.seed = self.seed.unwrap_or(o.seed);
         if let Some(u) = &self.update {

@@ -8,6 +8,7 @@ pub mod buffer;
 pub mod checkpoint;
 pub mod error;
 pub mod log;
+mod objective;
 pub mod online;
 pub mod options;
 pub mod refit;
@@ -23,7 +24,8 @@ pub use error::TrainError;
 pub use log::{log_csv, log_paths, write_training_log};
 pub use online::{TrainRow, Trainer, run_options, scenario_bounds};
 pub use options::{
-    AdmissionRule, ScaleOptions, StartProtection, TRAIN_MAX_ITER, TrainOptions, UpdateMode,
+    AdmissionRule, ObjectiveOptions, ScaleOptions, StartProtection, TRAIN_MAX_ITER, TrainOptions,
+    UpdateMode,
 };
 pub use refit::{LoggedResult, admitted, parse_training_log, read_training_log, refit};
 pub use sampling::{TaskStream, control_start, derive_seed, sample_task};

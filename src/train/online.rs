@@ -128,6 +128,25 @@ pub(crate) fn morph_mse(a: &[f64; NUM_PARAMS], b: &[f64; NUM_PARAMS]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y) / n).sum()
 }
 
+// the objective recipe's warm start: the scenario's bundled ensemble, within its scene's bounds.
+fn warm_start(scenario: Scenario) -> Result<MorphNet, TrainError> {
+    let net = crate::net::bundled_model(scenario)
+        .ok_or_else(|| {
+            TrainError::Invalid(format!(
+                "--recipe objective starts from the bundled model, and {} has none",
+                scenario.name()
+            ))
+        })?
+        .map_err(TrainError::from)?;
+    if net.bounds != scenario_bounds(scenario)? {
+        return Err(TrainError::Invalid(format!(
+            "the bundled {} model's design bounds differ from its scene's",
+            scenario.name()
+        )));
+    }
+    Ok(net)
+}
+
 /// The morphology bounds of a scenario's embedded scene (the network maps into them).
 pub fn scenario_bounds(scenario: Scenario) -> Result<DesignBounds, TrainError> {
     let scene = scenario.scene()?;
@@ -164,16 +183,21 @@ pub(crate) fn task_term(scenario: Scenario, result: &CodesignResult) -> f64 {
 }
 
 impl Trainer {
-    /// A new run: a fresh network (weights from the seed) and an empty buffer.
+    /// A new run and an empty buffer: a fresh network (weights from the seed), or for the
+    /// objective recipe the scenario's bundled ensemble (its warm start).
     pub fn new(options: TrainOptions) -> Result<Trainer, TrainError> {
         options.check()?;
         let scenario = options.scenario()?;
-        let net = MorphNet::new(
-            scenario,
-            scenario_bounds(scenario)?,
-            &options.hidden,
-            options.seed,
-        )?;
+        let net = if options.objective.is_some() {
+            warm_start(scenario)?
+        } else {
+            MorphNet::new(
+                scenario,
+                scenario_bounds(scenario)?,
+                &options.hidden,
+                options.seed,
+            )?
+        };
         Ok(Trainer {
             buffer: ExperienceBuffer::new(options.capacity),
             options,
@@ -194,6 +218,9 @@ impl Trainer {
     pub fn step(&mut self) -> Result<&TrainRow, TrainError> {
         if self.options.scale.is_some() {
             return self.scale_round();
+        }
+        if self.options.objective.is_some() {
+            return self.objective_round();
         }
         let scenario = self.options.scenario()?;
         let i = self.next_task;
@@ -339,10 +366,9 @@ impl Trainer {
         net.provenance.command = command.to_string();
         net.provenance.seed = self.options.seed;
         net.provenance.tasks = self.next_task;
-        net.provenance.update = if self.options.scale.is_some() {
-            "scale".to_string()
-        } else {
-            self.options.update.name().to_string()
+        net.provenance.update = match self.options.recipe_name() {
+            "paper" => self.options.update.name().to_string(),
+            recipe => recipe.to_string(),
         };
         net.provenance.project_version = env!("CARGO_PKG_VERSION").to_string();
         net

@@ -194,6 +194,45 @@ impl Default for ScaleOptions {
     }
 }
 
+/// The objective recipe (docs/mapping.md, "The objective recipe"; issue 31): the network, warm
+/// started from the bundled ensemble, is trained on the outcome it is judged by, the final loss
+/// of the controls-only run at its prediction (`task2morph-f`). Per task: that run, a step of
+/// length `trust` in the pre-sigmoid space against its envelope gradient dL/dP, the run at the
+/// stepped P, and (with `with_p1`) the run at P = 1, all from the task's control start; the
+/// lowest of the judged candidates is the task's target. After every round the ensemble is
+/// refitted warm on every target so far.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectiveOptions {
+    /// Ensemble members (the warm start's members; more are drawn fresh).
+    pub members: usize,
+    /// Tasks judged at once from the same network (a round).
+    pub round: usize,
+    /// The step's length in the pre-sigmoid space z of `P = lo + (hi − lo) σ(z)` (a trust
+    /// region around the prediction: 0 judges the prediction and P = 1 alone).
+    pub trust: f64,
+    /// Whether P = 1 is a candidate (the outcome `diffhand-f` reaches on the task).
+    pub with_p1: bool,
+    /// Epoch cap of the warm refit after each round but the last.
+    pub round_epochs: usize,
+    /// The fit settings (the last round's refit, warm, runs to these).
+    pub fit: crate::net::FitOptions,
+}
+
+impl Default for ObjectiveOptions {
+    // first settings, to be chosen on validation (docs/mapping.md, "The objective recipe").
+    fn default() -> Self {
+        Self {
+            members: 5,
+            round: 25,
+            trust: 0.5,
+            with_p1: true,
+            round_epochs: 60,
+            fit: crate::net::FitOptions::default(),
+        }
+    }
+}
+
 /// Settings of a training run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -239,6 +278,10 @@ pub struct TrainOptions {
     /// buffer; absent in files written before the recipe existed).
     #[serde(default)]
     pub scale: Option<ScaleOptions>,
+    /// The objective recipe's settings (`None` for the other recipes; absent in files written
+    /// before the recipe existed).
+    #[serde(default)]
+    pub objective: Option<ObjectiveOptions>,
 }
 
 impl TrainOptions {
@@ -248,14 +291,39 @@ impl TrainOptions {
         Self::paper(scenario)
     }
 
-    /// A recipe by name: `paper` or `scale`.
+    /// A recipe by name: `paper`, `scale` or `objective`.
     pub fn recipe(scenario: Scenario, name: &str) -> Result<Self, TrainError> {
         match name.trim().to_ascii_lowercase().as_str() {
             "paper" => Ok(Self::paper(scenario)),
             "scale" => Ok(Self::scale(scenario)),
+            "objective" => Ok(Self::objective(scenario)),
             _ => Err(TrainError::Invalid(format!(
-                "--recipe {name:?}: want paper or scale"
+                "--recipe {name:?}: want paper, scale or objective"
             ))),
+        }
+    }
+
+    /// The recipe's name: `paper`, `scale` or `objective`.
+    pub fn recipe_name(&self) -> &'static str {
+        if self.scale.is_some() {
+            "scale"
+        } else if self.objective.is_some() {
+            "objective"
+        } else {
+            "paper"
+        }
+    }
+
+    /// The objective recipe (docs/mapping.md, "The objective recipe"): 150 tasks in rounds of
+    /// 25 on both cores, each judged by controls-only runs of the scenario's design budget (the
+    /// protocol of Fig. 5), the bundled ensemble as the warm start.
+    pub fn objective(scenario: Scenario) -> Self {
+        Self {
+            capacity: 150,
+            max_iter: scenario.max_iter(),
+            admission: AdmissionRule::All,
+            objective: Some(ObjectiveOptions::default()),
+            ..Self::paper(scenario)
         }
     }
 
@@ -293,6 +361,7 @@ impl TrainOptions {
             admission: AdmissionRule::Scenario,
             consolidate_epochs: 0,
             scale: None,
+            objective: None,
         }
     }
 
@@ -368,6 +437,21 @@ impl TrainOptions {
                 return bad("--members, --round and --starts must be at least 1".into());
             }
             sc.fit.check()?;
+        }
+        if let Some(ob) = &self.objective {
+            if ob.members == 0 || ob.round == 0 {
+                return bad("--members and --round must be at least 1".into());
+            }
+            if !(ob.trust.is_finite() && ob.trust >= 0.0) {
+                return bad(format!(
+                    "--trust = {} must be a finite number >= 0",
+                    ob.trust
+                ));
+            }
+            if self.scale.is_some() {
+                return bad("the scale and objective recipes exclude each other".into());
+            }
+            ob.fit.check()?;
         }
         if self.start.morph_scale <= 0.0 {
             return bad("morph scale must be positive".into());

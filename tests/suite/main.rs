@@ -41,5 +41,6 @@ mod task_observer;
 mod task_scenes;
 mod task_start_protection;
 mod train;
+mod train_objective;
 mod turn_wheel;
 mod urdf_si;

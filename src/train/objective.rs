@@ -1,0 +1,275 @@
+//! The objective recipe of Task2Morph training (docs/mapping.md, "The objective recipe"; issue
+//! 31): the mapping is trained on the outcome it is judged by, not on co-design optima. The
+//! objective of a prediction P = f(T) is L*(P), the final loss of the controls-only run at P from
+//! the task's control start with the scenario's design budget (exactly a `task2morph-f` run).
+//!
+//! Its gradient is the envelope theorem's dL*/dP = ∂L/∂P at the optimised controls: the control
+//! bounds do not depend on P, so this holds with bounds active as long as the active set stays
+//! (and the run converged; with a capped budget it is a direction, not an exact derivative). The
+//! re-optimised outcome is rugged in P (a small step can land the controls in another basin), so
+//! a step is never taken blindly: each task judges candidates by their own controls-only runs —
+//! the prediction, the prediction moved by `trust` against the gradient in the pre-sigmoid space,
+//! and P = 1 — and the lowest is its target. The ensemble, warm started from the bundled one,
+//! is refitted warm on every target so far after each round; a target equal to the prediction
+//! anchors the network where it is already good. Tasks run in parallel and are collected in task
+//! order, so a seed gives one model bit for bit; a run resumes at any round boundary.
+
+use rayon::prelude::*;
+
+use super::buffer::Experience;
+use super::error::TrainError;
+use super::online::{TrainRow, Trainer, morph_mse, run_options, task_term};
+use super::options::ObjectiveOptions;
+use super::sampling::{TaskStream, control_start, derive_seed, member_seeds, sample_task};
+use crate::morph::{DesignBounds, NUM_PARAMS};
+use crate::net::{FitPair, MemberFit, fit_ensemble};
+use crate::task::{CodesignResult, ControlInit, GradientMode, Method, NoObserver, Task, codesign};
+
+// the clip of the normalised design before its logit (as the fit's targets, docs/mapping.md).
+const LOGIT_CLIP: f64 = 1e-6;
+
+/// The morphology `p` moved by `radius` against `dl_dp` in the pre-sigmoid space of the network's
+/// output, `P = lo + (hi − lo) σ(z)`: `z' = z − radius · g / |g|` with `g = dL/dz`, so the step
+/// has the same length for every task and scenario whatever the loss scale, and stays inside the
+/// bounds. A zero or non-finite gradient leaves `p` where it is.
+pub(crate) fn trust_step(
+    p: &[f64; NUM_PARAMS],
+    dl_dp: &[f64; NUM_PARAMS],
+    bounds: &DesignBounds,
+    radius: f64,
+) -> [f64; NUM_PARAMS] {
+    let mut u = [0.0; NUM_PARAMS];
+    let mut dl_dz = [0.0; NUM_PARAMS];
+    for i in 0..NUM_PARAMS {
+        let width = bounds.upper[i] - bounds.lower[i];
+        u[i] = ((p[i] - bounds.lower[i]) / width).clamp(LOGIT_CLIP, 1.0 - LOGIT_CLIP);
+        dl_dz[i] = dl_dp[i] * width * u[i] * (1.0 - u[i]);
+    }
+    let norm = dl_dz.iter().map(|g| g * g).sum::<f64>().sqrt();
+    if !(norm.is_finite() && norm > 0.0) || radius == 0.0 {
+        return *p;
+    }
+    let mut out = [0.0; NUM_PARAMS];
+    for i in 0..NUM_PARAMS {
+        let z = (u[i] / (1.0 - u[i])).ln() - radius * dl_dz[i] / norm;
+        let width = bounds.upper[i] - bounds.lower[i];
+        out[i] = bounds.lower[i] + width / (1.0 + (-z).exp());
+    }
+    out
+}
+
+// one judged candidate: its morphology and its controls-only run.
+struct Judged {
+    morph: [f64; NUM_PARAMS],
+    result: CodesignResult,
+}
+
+// the judged candidates of one training task.
+struct TaskOutcome {
+    task: Task,
+    predicted: Judged,
+    target: Judged,
+    episodes: usize,
+}
+
+impl Trainer {
+    // the controls-only run of `task` at `morph` from `controls` (a `task2morph-f` run).
+    fn judge(
+        &self,
+        task: &Task,
+        morph: [f64; NUM_PARAMS],
+        controls: &ControlInit,
+    ) -> Result<Judged, TrainError> {
+        let options = run_options(Method::Task2MorphF, morph, &self.options, controls.clone());
+        let result = codesign(task, &options, &mut NoObserver)?;
+        Ok(Judged { morph, result })
+    }
+
+    // training task `i` judged at the prediction, at the trust step against its envelope
+    // gradient and (optionally) at P = 1; the lowest final loss is the target.
+    fn objective_task(
+        &self,
+        ob: &ObjectiveOptions,
+        i: usize,
+        predicted: [f64; NUM_PARAMS],
+    ) -> Result<TaskOutcome, TrainError> {
+        let scenario = self.options.scenario()?;
+        let features = sample_task(scenario, self.options.seed, TaskStream::Train, i);
+        let task = Task::new(scenario, &features)?;
+        let controls = control_start(self.options.seed, TaskStream::Train, i);
+        let at_prediction = self.judge(&task, predicted, &controls)?;
+        let envelope = task.episode(
+            &at_prediction.result.controls,
+            &predicted,
+            GradientMode::Full,
+        )?;
+        let mut episodes = at_prediction.result.episodes + 1;
+        let mut candidates = Vec::new();
+        let stepped = trust_step(&predicted, &envelope.dl_dp, &self.net.bounds, ob.trust);
+        if stepped != predicted {
+            candidates.push(stepped);
+        }
+        if ob.with_p1 && predicted != [1.0; NUM_PARAMS] {
+            candidates.push([1.0; NUM_PARAMS]);
+        }
+        let mut target: Option<Judged> = None;
+        for morph in candidates {
+            let judged = self.judge(&task, morph, &controls)?;
+            episodes += judged.result.episodes;
+            let best = target
+                .as_ref()
+                .map_or(at_prediction.result.loss, |t| t.result.loss);
+            if judged.result.loss < best {
+                target = Some(judged);
+            }
+        }
+        let target = target.unwrap_or_else(|| Judged {
+            morph: at_prediction.morph,
+            result: at_prediction.result.clone(),
+        });
+        Ok(TaskOutcome {
+            task,
+            predicted: at_prediction,
+            target,
+            episodes,
+        })
+    }
+
+    /// The next round of the objective recipe: its tasks judged in parallel from the current
+    /// ensemble, their log rows and targets appended in task order, then the warm refit on every
+    /// target so far (after the last round with the full fit settings). Returns the round's last
+    /// row.
+    pub(crate) fn objective_round(&mut self) -> Result<&TrainRow, TrainError> {
+        let ob = self
+            .options
+            .objective
+            .ok_or_else(|| TrainError::Invalid("not an objective-recipe run".into()))?;
+        let scenario = self.options.scenario()?;
+        let (first, end) = (
+            self.next_task,
+            (self.next_task + ob.round).min(self.options.tasks),
+        );
+        let predicted = (first..end)
+            .map(|i| {
+                let features = sample_task(scenario, self.options.seed, TaskStream::Train, i);
+                self.net.predict(&features)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let this = &*self;
+        let outcomes = (first..end)
+            .into_par_iter()
+            .zip(predicted.par_iter())
+            .map(|(i, p)| this.objective_task(&ob, i, *p).map(|r| (i, r)))
+            .collect::<Result<Vec<_>, TrainError>>()?;
+        for (i, outcome) in outcomes {
+            self.log_objective_task(i, outcome);
+        }
+        self.next_task = end;
+        let last = self.is_done();
+        self.objective_refit(&ob, last)?;
+        Ok(self.log.last().expect("a round has at least one task"))
+    }
+
+    // the task's log row (P0: the prediction and its loss; P: the target and its loss) and its
+    // target in the buffer.
+    fn log_objective_task(&mut self, i: usize, outcome: TaskOutcome) {
+        let TaskOutcome {
+            task,
+            predicted,
+            target,
+            episodes,
+        } = outcome;
+        let scenario = task.scenario;
+        self.buffer.push(Experience {
+            features: task.features.clone(),
+            morph: target.morph,
+        });
+        self.log.push(TrainRow {
+            task: i,
+            features: task.features,
+            p0: predicted.morph,
+            morph: target.morph,
+            first_loss: predicted.result.loss,
+            final_loss: target.result.loss,
+            task_term: task_term(scenario, &target.result),
+            admitted: true,
+            net_mse: morph_mse(&predicted.morph, &target.morph),
+            buffer_len: self.buffer.len(),
+            episodes,
+        });
+    }
+
+    // the ensemble refitted warm on every target (at most `round_epochs` epochs after a round,
+    // the full fit settings after the last).
+    fn objective_refit(
+        &mut self,
+        ob: &ObjectiveOptions,
+        last: bool,
+    ) -> Result<Vec<MemberFit>, TrainError> {
+        let rows: Vec<&Experience> = self.buffer.rows().collect();
+        let pairs: Vec<FitPair<'_>> = rows
+            .iter()
+            .map(|e| FitPair {
+                features: &e.features,
+                morph: &e.morph,
+            })
+            .collect();
+        let mut fit = ob.fit;
+        if !last {
+            fit.max_epochs = ob.round_epochs;
+        }
+        let seed = derive_seed(
+            self.options.seed,
+            TaskStream::Train,
+            0x0B7,
+            self.next_task as u64,
+        );
+        let seeds = member_seeds(seed, ob.members);
+        let (net, report) = fit_ensemble(&self.net, &pairs, &seeds, true, &fit)?;
+        self.net = net;
+        self.fits.push(report.clone());
+        Ok(report)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn bounds() -> DesignBounds {
+        DesignBounds::uniform(0.5, 3.0)
+    }
+
+    #[test]
+    fn a_trust_step_has_its_length_in_the_pre_sigmoid_space_and_descends() {
+        let p = [1.0, 1.2, 0.7, 2.0, 1.0, 1.0, 2.9, 0.6, 1.5];
+        let g = [3.0, -1.0, 0.5, 0.0, 2.0, -4.0, 1.0, -1.0, 0.25];
+        let b = bounds();
+        let q = trust_step(&p, &g, &b, 0.5);
+        let logit = |x: f64, i: usize| {
+            let u = (x - b.lower[i]) / (b.upper[i] - b.lower[i]);
+            (u / (1.0 - u)).ln()
+        };
+        let len = (0..NUM_PARAMS)
+            .map(|i| (logit(q[i], i) - logit(p[i], i)).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        assert!((len - 0.5).abs() < 1e-9, "step length {len}");
+        // against the gradient: the first-order change of L is negative.
+        let change: f64 = (0..NUM_PARAMS).map(|i| g[i] * (q[i] - p[i])).sum();
+        assert!(change < 0.0, "first-order change {change}");
+        assert!(q.iter().all(|&x| x > 0.5 && x < 3.0), "{q:?}");
+        assert_eq!(q[3], p[3], "a zero partial leaves its parameter");
+    }
+
+    #[test]
+    fn a_zero_or_broken_gradient_or_radius_leaves_the_design() {
+        let p = [1.0; NUM_PARAMS];
+        let b = bounds();
+        assert_eq!(trust_step(&p, &[0.0; NUM_PARAMS], &b, 0.5), p);
+        let mut nan = [0.0; NUM_PARAMS];
+        nan[2] = f64::NAN;
+        assert_eq!(trust_step(&p, &nan, &b, 0.5), p);
+        assert_eq!(trust_step(&p, &[1.0; NUM_PARAMS], &b, 0.0), p);
+    }
+}

@@ -1,0 +1,107 @@
+//! The objective recipe (`train --recipe objective`, docs/mapping.md "The objective recipe"):
+//! every task's target is judged by the controls-only outcome it is trained for, so no target is
+//! worse than the prediction it replaces or than P = 1 on that task; a seed gives one model bit
+//! for bit, threads or not, and a run resumes at a round boundary to the same model.
+
+use task2morph::task::{CodesignOptions, Method, NoObserver, Scenario, Task, codesign};
+use task2morph::train::{
+    TaskStream, TrainOptions, Trainer, control_start, load_checkpoint, sample_task, save_checkpoint,
+};
+
+// 4 flip-box tasks in rounds of 2, controls-only runs of 3 iterations, short refits.
+fn short_objective() -> TrainOptions {
+    let mut o = TrainOptions::objective(Scenario::FlipBox);
+    o.tasks = 4;
+    o.capacity = 4;
+    o.seed = 5;
+    o.max_iter = 3;
+    let ob = o.objective.as_mut().unwrap();
+    ob.round = 2;
+    ob.round_epochs = 5;
+    ob.fit.max_epochs = 30;
+    ob.fit.patience = 10;
+    o
+}
+
+fn run(o: &TrainOptions) -> Trainer {
+    let mut t = Trainer::new(o.clone()).unwrap();
+    while !t.is_done() {
+        t.step().unwrap();
+    }
+    t
+}
+
+// the controls-only outcome at P = 1 of training task `i` (what `diffhand-f` reaches there).
+fn outcome_at_p1(o: &TrainOptions, i: usize) -> f64 {
+    let features = sample_task(Scenario::FlipBox, o.seed, TaskStream::Train, i);
+    let task = Task::new(Scenario::FlipBox, &features).unwrap();
+    let mut c = CodesignOptions::new(Method::DiffHandF);
+    c.controls = control_start(o.seed, TaskStream::Train, i);
+    c.lbfgsb.max_iter = o.max_iter;
+    codesign(&task, &c, &mut NoObserver).unwrap().loss
+}
+
+#[test]
+fn objective_targets_never_lose_to_the_prediction_or_p1_and_the_run_reproduces() {
+    let o = short_objective();
+    let bundled = task2morph::net::bundled_model(Scenario::FlipBox)
+        .unwrap()
+        .unwrap();
+    let a = run(&o);
+    assert_eq!(a.log.len(), 4);
+    assert_eq!(a.fits.len(), 2, "one refit per round");
+    for row in &a.log {
+        assert!(
+            row.final_loss <= row.first_loss,
+            "task {}: target {} above its prediction's {}",
+            row.task,
+            row.final_loss,
+            row.first_loss
+        );
+        let p1 = outcome_at_p1(&o, row.task);
+        assert!(
+            row.final_loss <= p1,
+            "task {}: target {} above P = 1's {p1}",
+            row.task,
+            row.final_loss
+        );
+    }
+    // the warm start moved, and the predictions before each task were the network's.
+    assert_ne!(a.net.to_json(), bundled.to_json());
+    let f0 = sample_task(Scenario::FlipBox, o.seed, TaskStream::Train, 0);
+    assert_eq!(a.log[0].p0, bundled.predict(&f0).unwrap());
+    // one thread or two: the same model file.
+    let b = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| run(&o));
+    assert_eq!(a.net.to_json(), b.net.to_json(), "same seed, same model");
+    // checkpointed after its first round, it resumes to the same model.
+    let dir = crate::common::scratch_dir("train_objective_resume");
+    let mut t = Trainer::new(o.clone()).unwrap();
+    t.step().unwrap();
+    assert_eq!(t.next_task, 2);
+    save_checkpoint(&dir, &t).unwrap();
+    let mut back = load_checkpoint(&dir, Some(&o)).unwrap();
+    while !back.is_done() {
+        back.step().unwrap();
+    }
+    assert_eq!(back.net.to_json(), a.net.to_json());
+    assert_eq!(back.log, a.log);
+}
+
+#[test]
+fn objective_settings_are_checked_and_named() {
+    let mut o = short_objective();
+    o.objective.as_mut().unwrap().trust = f64::NAN;
+    assert!(o.check().unwrap_err().to_string().contains("--trust"));
+    let mut o = short_objective();
+    o.objective.as_mut().unwrap().round = 0;
+    assert!(o.check().unwrap_err().to_string().contains("--round"));
+    assert_eq!(short_objective().recipe_name(), "objective");
+    assert_eq!(
+        TrainOptions::recipe(Scenario::FlipBox, "objective").unwrap(),
+        TrainOptions::objective(Scenario::FlipBox)
+    );
+}
