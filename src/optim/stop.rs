@@ -28,6 +28,21 @@ pub enum StopReason {
 }
 
 impl StopReason {
+    /// The reason's stable name, as result files record it (`stop_reason`): the variant's name,
+    /// spelt out here so that renaming a variant cannot change a file format.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::ProjectedGradient => "ProjectedGradient",
+            Self::RelativeReduction => "RelativeReduction",
+            Self::MaxIterations => "MaxIterations",
+            Self::MaxEvaluations => "MaxEvaluations",
+            Self::LineSearchFailure => "LineSearchFailure",
+            Self::ModelFailure => "ModelFailure",
+            Self::NonFiniteObjective => "NonFiniteObjective",
+            Self::Callback => "Callback",
+        }
+    }
+
     /// Whether the run stopped because a convergence test passed.
     pub fn is_converged(self) -> bool {
         matches!(self, Self::ProjectedGradient | Self::RelativeReduction)
@@ -54,5 +69,27 @@ impl fmt::Display for StopReason {
             Self::Callback => "stopped: the callback asked to stop",
         };
         f.write_str(text)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::StopReason::*;
+
+    #[test]
+    fn stop_reason_names_are_the_recorded_ones() {
+        for r in [
+            ProjectedGradient,
+            RelativeReduction,
+            MaxIterations,
+            MaxEvaluations,
+            LineSearchFailure,
+            ModelFailure,
+            NonFiniteObjective,
+            Callback,
+        ] {
+            // result files written before `name` existed hold the Debug form.
+            assert_eq!(r.name(), format!("{r:?}"));
+        }
     }
 }

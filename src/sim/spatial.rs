@@ -248,15 +248,6 @@ pub fn mm<T: Real>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
     Matrix3::from_columns(&[c0, c1, c2])
 }
 
-/// Computes `a^T b` for 3×3 matrices.
-#[inline(always)]
-pub fn mtm<T: Real>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
-    let c0 = mtv(a, &Vector3::new(b[(0, 0)], b[(1, 0)], b[(2, 0)]));
-    let c1 = mtv(a, &Vector3::new(b[(0, 1)], b[(1, 1)], b[(2, 1)]));
-    let c2 = mtv(a, &Vector3::new(b[(0, 2)], b[(1, 2)], b[(2, 2)]));
-    Matrix3::from_columns(&[c0, c1, c2])
-}
-
 /// Computes the cross product `a × b`.
 #[inline(always)]
 pub fn cross<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {

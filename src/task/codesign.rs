@@ -581,7 +581,7 @@ pub fn codesign(
         stop_reason: if st.cancelled {
             CANCELLED.to_string()
         } else {
-            format!("{:?}", res.stop)
+            res.stop.name().to_string()
         },
         stop_message: if st.cancelled {
             "cancelled: an observer stopped the run".to_string()
