@@ -9,7 +9,9 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::inputs::{load_task, parse_morph};
-use super::result_file::{ResultFile, RunSpec, command_line, control_spec, scene_spec};
+use super::result_file::{
+    ResultFile, RunSpec, absolute, command_line, file_hash, recorded_control_spec, scene_spec,
+};
 use crate::morph::NUM_PARAMS;
 use crate::report::{EpisodeLog, write_loss_plot};
 use crate::task::design_check::check_task_design;
@@ -240,7 +242,7 @@ pub fn prepare(args: &DesignArgs) -> anyhow::Result<Prepared> {
         command: command_line(),
         version: env!("CARGO_PKG_VERSION").to_string(),
         scene,
-        controls: control_spec(&options.controls),
+        controls: recorded_control_spec(&options.controls)?,
         seed: args.seed,
         max_iter,
         init_morph: args
@@ -248,8 +250,9 @@ pub fn prepare(args: &DesignArgs) -> anyhow::Result<Prepared> {
             .as_deref()
             .map(|v| parse_morph("--init-morph", v))
             .transpose()?,
-        model_file: args.model.clone(),
-        object_file: args.object.clone(),
+        model_file: args.model.as_deref().map(absolute).transpose()?,
+        object_file: args.object.as_deref().map(absolute).transpose()?,
+        object_hash: args.object.as_deref().map(file_hash).transpose()?,
     };
     Ok(Prepared {
         task,
@@ -306,17 +309,8 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
     // Fail now, not after the run, when the result cannot be written or would replace a
     // previous run's.
     let outputs = output_files(args);
-    let outputs: Vec<&Path> = outputs.iter().map(PathBuf::as_path).collect();
-    super::overwrite::refuse_existing(&outputs, args.force)?;
-    crate::fs::check_writable(&args.out)
-        .with_context(|| format!("cannot write --out {}", args.out.display()))?;
-    if !args.no_report {
-        let (csv, png) = report_paths(&args.out);
-        for path in [&csv, &png] {
-            crate::fs::check_writable(path)
-                .with_context(|| format!("cannot write {}", path.display()))?;
-        }
-    }
+    let outputs: Vec<(&str, &Path)> = outputs.iter().map(|(n, p)| (*n, p.as_path())).collect();
+    super::overwrite::check_outputs(&outputs, args.force)?;
     let bar = if args.quiet {
         ProgressBar::hidden()
     } else {
@@ -358,18 +352,15 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
     if let Some(log) = &log {
         let (csv, png) = report_paths(&args.out);
         log.write_csv(&csv)?;
-        let title = format!(
-            "{} {}: loss {:.4} -> {:.4} in {} episodes",
-            result.scenario, result.method, result.initial_loss, result.loss, result.episodes
-        );
+        let title = plot_title(&result);
         write_loss_plot(&png, &title, log)?;
         written = format!("{written}, {} and {}", csv.display(), png.display());
     }
+    #[cfg(feature = "rerun")]
+    if let Some(rrd) = &args.save {
+        written = format!("{written}, and the recording {}", rrd.display());
+    }
     if super::interrupt::requested() {
-        #[cfg(feature = "rerun")]
-        if let Some(rrd) = &args.save {
-            written = format!("{written}, and closed the recording {}", rrd.display());
-        }
         return Err(super::interrupt::Interrupted::best_so_far(&written).into());
     }
     let warnings = prepared.warnings(&result.best_morph)?;
@@ -400,33 +391,34 @@ fn from_result(args: &DesignArgs, path: &Path) -> anyhow::Result<DesignArgs> {
     })?;
     let scenario = crate::task::Scenario::from_name(&r.scenario)
         .with_context(|| format!("result file {}", path.display()))?;
-    let now = scene_spec(scenario, run.scene.file.as_deref())?;
-    if now.hash != run.scene.hash {
-        let which = run.scene.file.as_ref().map_or_else(
-            || format!("the embedded {} scene", scenario.name()),
-            |f| format!("the scene file {}", f.display()),
-        );
-        anyhow::bail!(
-            "{which} changed since {} was written (hash {} now, {} then)",
-            path.display(),
-            now.hash,
-            run.scene.hash
-        );
-    }
+    let files = run.recorded_files(scenario, path)?;
     Ok(DesignArgs {
         scenario: Some(r.scenario),
         task: Some(r.task),
         method: r.method,
-        model: run.model_file,
+        model: files.model,
         init_morph: run.init_morph.map(|p| p.to_vec()),
         max_iter: Some(run.max_iter),
         seed: run.seed,
-        controls: Some(run.controls),
-        scene: run.scene.file,
-        object: run.object_file,
+        controls: Some(files.controls),
+        scene: files.scene,
+        object: files.object,
         from: None,
         ..args.clone()
     })
+}
+
+// the loss plot's title: the run's losses and episodes (and, for two starts, which was kept;
+// the plot dims the other).
+fn plot_title(r: &CodesignResult) -> String {
+    let kept = match r.starts.iter().find(|s| s.kept) {
+        Some(s) => format!(" of {} starts, {} kept", r.starts.len(), s.name),
+        None => String::new(),
+    };
+    format!(
+        "{} {}: loss {:.4} -> {:.4} in {} episodes{kept}",
+        r.scenario, r.method, r.initial_loss, r.loss, r.episodes
+    )
 }
 
 /// The prediction as one line: each component with the ensemble's spread ("P0 = 1.234 ±
@@ -454,21 +446,28 @@ pub fn prediction_line(p: &[f64; 9], spread: &[f64; 9], members: usize) -> Strin
 // the Rerun recorder of `--save`, `--spawn` or `--connect`, if one was asked for.
 #[cfg(feature = "rerun")]
 fn open_recorder(args: &DesignArgs) -> anyhow::Result<Option<crate::record::Recorder>> {
+    // the recording's folder is made as --out's is (checked before the run).
+    if let Some(dir) = args.save.as_deref().and_then(Path::parent)
+        && !dir.as_os_str().is_empty()
+    {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
     let sink =
         crate::record::Sink::from_options(args.save.clone(), args.spawn, args.connect.clone());
     sink.map(|sink| crate::record::Recorder::open(&sink).with_context(|| sink.to_string()))
         .transpose()
 }
 
-// the files a run writes: --out, its report files (unless --no-report), the --save recording.
-fn output_files(args: &DesignArgs) -> Vec<PathBuf> {
-    let mut files = vec![args.out.clone()];
+// the files a run writes, each with what names it: --out, its report files (unless
+// --no-report), the --save recording.
+fn output_files(args: &DesignArgs) -> Vec<(&'static str, PathBuf)> {
+    let mut files = vec![("--out", args.out.clone())];
     if !args.no_report {
         let (csv, png) = report_paths(&args.out);
-        files.extend([csv, png]);
+        files.extend([("the episode table", csv), ("the loss plot", png)]);
     }
     #[cfg(feature = "rerun")]
-    files.extend(args.save.clone());
+    files.extend(args.save.clone().map(|p| ("--save", p)));
     files
 }
 

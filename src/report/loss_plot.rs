@@ -44,6 +44,10 @@ pub(super) fn tick_label(v: f64) -> String {
     }
 }
 
+// the colours of a start the run did not keep (its loss, its best so far, its P).
+const DIMMED: RGBColor = RGBColor(215, 215, 215);
+const DIMMED_BEST: RGBColor = RGBColor(170, 170, 170);
+
 // one plotted curve: a label, a colour, a stroke width and its (episode, value) points.
 struct Curve {
     label: String,
@@ -52,24 +56,43 @@ struct Curve {
     points: Vec<(f64, f64)>,
 }
 
-// the curves of a log: loss, best so far, weight × term for each term.
+// the curves of a log: loss, best so far, weight × term for each term (of the kept start; the
+// loss and best so far of another start first, dimmed).
 fn curves(log: &EpisodeLog) -> Vec<Curve> {
-    let curve = |label: String, color, width, value: &dyn Fn(&EpisodeRow) -> f64| Curve {
-        label,
-        color,
-        width,
-        points: log
-            .rows
-            .iter()
-            .map(|r| (r.episode as f64, value(r)))
-            .collect(),
-    };
-    let mut out = vec![
-        curve("loss".into(), RGBColor(150, 180, 230), 1, &|r| r.loss),
-        curve("best so far".into(), RGBColor(20, 50, 160), 3, &|r| {
+    let curve =
+        |label: String, color, width, kept: bool, value: &dyn Fn(&EpisodeRow) -> f64| Curve {
+            label,
+            color,
+            width,
+            points: log
+                .rows
+                .iter()
+                .filter(|r| log.is_kept(r) == kept)
+                .map(|r| (r.episode as f64, value(r)))
+                .collect(),
+        };
+    let mut out = Vec::new();
+    if let Some(other) = log.rows.iter().find(|r| !log.is_kept(r)) {
+        let name = other.start.unwrap_or_default();
+        out.extend([
+            curve(format!("{name} start (not kept)"), DIMMED, 1, false, &|r| {
+                r.loss
+            }),
+            curve(
+                format!("{name}: best so far"),
+                DIMMED_BEST,
+                2,
+                false,
+                &|r| r.best_loss,
+            ),
+        ]);
+    }
+    out.extend([
+        curve("loss".into(), RGBColor(150, 180, 230), 1, true, &|r| r.loss),
+        curve("best so far".into(), RGBColor(20, 50, 160), 3, true, &|r| {
             r.best_loss
         }),
-    ];
+    ]);
     let palette = [
         RGBColor(220, 110, 20),
         RGBColor(30, 150, 60),
@@ -79,7 +102,7 @@ fn curves(log: &EpisodeLog) -> Vec<Curve> {
     for (k, term) in log.scenario.loss_terms().iter().enumerate() {
         let label = format!("{} × {}", tick_label(term.weight), term.name);
         let color = palette[k % palette.len()];
-        out.push(curve(label, color, 1, &|r| term.weight * r.terms[k]));
+        out.push(curve(label, color, 1, true, &|r| term.weight * r.terms[k]));
     }
     out
 }
@@ -192,14 +215,24 @@ fn draw_morph_panel(area: &Area<'_>, log: &EpisodeLog, x_max: f64) -> Result<(),
         .build_cartesian_2d(0.0..x_max, lo - pad..hi + pad)
         .map_err(draw_err)?;
     draw_mesh(&mut chart, "morphology P")?;
-    for (k, &(r, g, b)) in PARAM_COLORS.iter().enumerate() {
-        let pts = log
-            .rows
-            .iter()
-            .map(|row| (row.episode as f64, row.morph[k]));
-        chart
-            .draw_series(LineSeries::new(pts, RGBColor(r, g, b).stroke_width(2)))
-            .map_err(draw_err)?;
+    // a start the run did not keep first, its colours faded; then the kept start.
+    for kept in [false, true] {
+        for (k, &(r, g, b)) in PARAM_COLORS.iter().enumerate() {
+            let pts = log
+                .rows
+                .iter()
+                .filter(|row| log.is_kept(row) == kept)
+                .map(|row| (row.episode as f64, row.morph[k]));
+            let color = RGBColor(r, g, b);
+            let style = if kept {
+                color.stroke_width(2)
+            } else {
+                color.mix(0.25).stroke_width(1)
+            };
+            chart
+                .draw_series(LineSeries::new(pts, style))
+                .map_err(draw_err)?;
+        }
     }
     for (k, (&(r, g, b), name)) in PARAM_COLORS.iter().zip(PARAM_NAMES).enumerate() {
         let y = 24 + 22 * k as i32;

@@ -25,6 +25,7 @@ pub mod observer;
 pub mod scenarios;
 pub mod scene;
 pub mod scene_model;
+pub mod start_episodes;
 
 pub use codesign::{
     CANCELLED, CodesignOptions, CodesignResult, Method, codesign, default_max_iter,
@@ -41,3 +42,4 @@ pub use scenarios::{
     Admission, BundledModel, Feature, LossEval, LossTerm, Scenario, ScenarioDef, StudioHandle,
 };
 pub use scene::Scene;
+pub use start_episodes::{StartEpisode, StartEpisodes};

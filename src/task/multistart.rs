@@ -3,7 +3,6 @@
 //! controls-only run at the same P0, controls and budget on a second thread. The lower final loss
 //! is kept, so the result is never above what optimising the controls of P0 alone gives.
 
-use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use serde::Serialize;
@@ -12,7 +11,8 @@ use super::Task;
 use super::codesign::{CodesignOptions, CodesignResult, Method, codesign};
 use super::episode::GradientMode;
 use super::error::TaskError;
-use super::observer::{CONTINUE, EpisodeObserver, EpisodeRecord};
+use super::observer::{EpisodeObserver, EpisodeRecord};
+use super::start_episodes::{CONTROLS_ONLY, JOINT, StartEpisodes, StartObserver, interleave};
 use crate::morph::NUM_PARAMS;
 
 /// One start of a run with several, as its result file records it.
@@ -32,6 +32,8 @@ pub struct StartOutcome {
     pub wall_time_s: f64,
     /// Whether the run kept this start's result.
     pub kept: bool,
+    /// The loss of each of its episodes, in order.
+    pub episode_losses: Vec<f64>,
 }
 
 impl StartOutcome {
@@ -45,6 +47,7 @@ impl StartOutcome {
             iterations: r.iterations,
             wall_time_s: r.wall_time_s,
             kept,
+            episode_losses: r.episode_losses.clone(),
         }
     }
 }
@@ -69,25 +72,15 @@ pub fn controls_only_options(options: &CodesignOptions, p0: [f64; NUM_PARAMS]) -
     c
 }
 
-// a, b interleaved: a0, b0, a1, b1, … (the episodes of two starts run side by side).
-fn interleave(a: &[f64], b: &[f64]) -> Vec<f64> {
-    let mut out = Vec::with_capacity(a.len() + b.len());
-    for i in 0..a.len().max(b.len()) {
-        out.extend(a.get(i));
-        out.extend(b.get(i));
-    }
-    out
-}
-
 /// The run of two starts side by side: the lower final loss of `joint` and `controls_only`
 /// (the joint start on ties), with the episodes of both (`episode_losses` interleaved, as run in
-/// parallel), their iterations and failures summed, and the wall time of the longer one (what
+/// parallel: a0, b0, a1, b1, …; each start's own in `starts`), their iterations and failures summed, and the wall time of the longer one (what
 /// the two take side by side on idle cores; [`codesign_run`] records the measured wall time).
 pub fn combine_starts(joint: CodesignResult, controls_only: CodesignResult) -> CodesignResult {
     let keep_second = controls_only.loss < joint.loss;
     let starts = vec![
-        StartOutcome::of("joint", &joint, !keep_second),
-        StartOutcome::of("controls-only", &controls_only, keep_second),
+        StartOutcome::of(JOINT, &joint, !keep_second),
+        StartOutcome::of(CONTROLS_ONLY, &controls_only, keep_second),
     ];
     let losses = interleave(&joint.episode_losses, &controls_only.episode_losses);
     let (best_episode, best_loss) =
@@ -120,11 +113,7 @@ pub fn combine_starts(joint: CodesignResult, controls_only: CodesignResult) -> C
     let mut r = if keep_second { controls_only } else { joint };
     r.stop_message = format!(
         "{} start kept: {}",
-        if keep_second {
-            "controls-only"
-        } else {
-            "joint"
-        },
+        if keep_second { CONTROLS_ONLY } else { JOINT },
         r.stop_message
     );
     CodesignResult {
@@ -146,68 +135,12 @@ pub fn combine_starts(joint: CodesignResult, controls_only: CodesignResult) -> C
     }
 }
 
-// the caller's observer, raising `stop` when it asks the run to stop.
-struct Watched<'a, 'o> {
-    inner: &'a mut (dyn EpisodeObserver + 'o),
-    stop: &'a AtomicBool,
-}
-
-impl Watched<'_, '_> {
-    // passes `flow` on, raising the flag on Break.
-    fn watch(&self, flow: ControlFlow<()>) -> ControlFlow<()> {
-        if flow.is_break() {
-            self.stop.store(true, Ordering::Relaxed);
-        }
-        flow
-    }
-}
-
-impl EpisodeObserver for Watched<'_, '_> {
-    fn on_episode(&mut self, task: &Task, ep: &EpisodeRecord<'_>) -> ControlFlow<()> {
-        let f = self.inner.on_episode(task, ep);
-        self.watch(f)
-    }
-    fn on_best(&mut self, task: &Task, ep: &EpisodeRecord<'_>) -> ControlFlow<()> {
-        let f = self.inner.on_best(task, ep);
-        self.watch(f)
-    }
-    fn on_iteration(&mut self, iteration: usize, loss: f64, episodes: usize) -> ControlFlow<()> {
-        let f = self.inner.on_iteration(iteration, loss, episodes);
-        self.watch(f)
-    }
-    fn on_iterate(
-        &mut self,
-        task: &Task,
-        iteration: usize,
-        morph: &[f64; NUM_PARAMS],
-        loss: f64,
-    ) -> ControlFlow<()> {
-        let f = self.inner.on_iterate(task, iteration, morph, loss);
-        self.watch(f)
-    }
-    fn on_note(&mut self, note: &str) {
-        self.inner.on_note(note);
-    }
-}
-
-// the second start's observer: stops once the first start's observer asked to.
-struct StopWhenRaised<'a>(&'a AtomicBool);
-
-impl EpisodeObserver for StopWhenRaised<'_> {
-    fn on_episode(&mut self, _task: &Task, _ep: &EpisodeRecord<'_>) -> ControlFlow<()> {
-        if self.0.load(Ordering::Relaxed) {
-            ControlFlow::Break(())
-        } else {
-            CONTINUE
-        }
-    }
-}
-
 /// A co-design run as the CLI and the studio run it: [`codesign`], or, with
 /// [`CodesignOptions::two_starts`] on an unfrozen method, the joint run (seen by `observer`) and a
 /// controls-only start at the same P0 on a second thread, combined by [`combine_starts`]. When the
 /// controls-only start wins, the observer sees its final point as one more episode and best (so
-/// a log, a recording or the studio ends on the kept design).
+/// a recording or the studio ends on the kept design). Last, the observer gets every episode of
+/// both starts ([`EpisodeObserver::on_starts`]; an episode log holds them instead of what it saw).
 pub fn codesign_run(
     task: &Task,
     options: &CodesignOptions,
@@ -229,15 +162,15 @@ pub fn codesign_run(
     let started = std::time::Instant::now();
     let stop = AtomicBool::new(false);
     let (joint, controls_only) = std::thread::scope(|s| {
-        let handle = s.spawn(|| codesign(task, &second, &mut StopWhenRaised(&stop)));
+        let handle = s.spawn(|| {
+            let mut watch = StartObserver::new(CONTROLS_ONLY, None, &stop);
+            codesign(task, &second, &mut watch).map(|r| (r, watch.episodes))
+        });
         observer.on_note(
             "start 1 of 2: joint from P0 (start 2 of 2, controls only at P0, runs beside it)",
         );
-        let mut watched = Watched {
-            inner: &mut *observer,
-            stop: &stop,
-        };
-        let joint = codesign(task, options, &mut watched);
+        let mut watch = StartObserver::new(JOINT, Some(&mut *observer), &stop);
+        let joint = codesign(task, options, &mut watch).map(|r| (r, watch.episodes));
         if joint.is_err() {
             stop.store(true, Ordering::Relaxed);
         }
@@ -248,11 +181,12 @@ pub fn codesign_run(
         });
         (joint, second)
     });
-    let (joint, controls_only) = (joint?, controls_only?);
+    let ((joint, joint_log), (controls_only, controls_log)) = (joint?, controls_only?);
     let joint_episodes = joint.episodes;
     let mut r = combine_starts(joint, controls_only);
     r.wall_time_s = started.elapsed().as_secs_f64();
-    if r.starts.get(1).is_some_and(|s| s.kept) {
+    let controls_kept = r.starts.get(1).is_some_and(|s| s.kept);
+    if controls_kept {
         observer.on_note("start 2 of 2 (controls only at P0) ended lower: its design is kept");
         let ep = task.episode(&r.controls, &r.morph, GradientMode::Controls)?;
         let rec = EpisodeRecord {
@@ -268,19 +202,9 @@ pub fn codesign_run(
     } else {
         observer.on_note("start 1 of 2 (joint) ended lower: its design is kept");
     }
+    observer.on_starts(&StartEpisodes {
+        episodes: interleave(&joint_log, &controls_log),
+        kept: if controls_kept { CONTROLS_ONLY } else { JOINT },
+    });
     Ok(r)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn interleaving_keeps_every_episode_in_parallel_order() {
-        assert_eq!(
-            interleave(&[1.0, 2.0, 3.0], &[10.0]),
-            vec![1.0, 10.0, 2.0, 3.0]
-        );
-        assert_eq!(interleave(&[], &[4.0, 5.0]), vec![4.0, 5.0]);
-    }
 }

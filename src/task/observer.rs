@@ -11,6 +11,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::Task;
+use super::start_episodes::StartEpisodes;
 use crate::morph::NUM_PARAMS;
 
 /// Go on with the run (what every observer method returns by default).
@@ -63,6 +64,10 @@ pub trait EpisodeObserver {
     /// A change of phase or start, as a short line ("start 1 of 2: joint from P0, P scaled ×30"),
     /// for a progress display.
     fn on_note(&mut self, _note: &str) {}
+    /// After a run of several starts ([`super::codesign_run`]), once: every episode of every
+    /// start in the order they ran side by side, and the kept start. The episodes seen live
+    /// were the first start's only; an episode log replaces them with these.
+    fn on_starts(&mut self, _starts: &StartEpisodes) {}
 }
 
 /// An observer that does nothing.
@@ -142,6 +147,11 @@ impl EpisodeObserver for FanOut<'_> {
     fn on_note(&mut self, note: &str) {
         for o in &mut self.observers {
             o.on_note(note);
+        }
+    }
+    fn on_starts(&mut self, starts: &StartEpisodes) {
+        for o in &mut self.observers {
+            o.on_starts(starts);
         }
     }
 }
