@@ -1,7 +1,7 @@
 //! `task2morph refit`: an ensemble fitted offline on the results of training logs, with a
 //! held-out split and early stopping per member (docs/mapping.md).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
 use clap::Args;
@@ -55,9 +55,7 @@ pub struct RefitArgs {
 pub fn run(args: &RefitArgs) -> anyhow::Result<()> {
     let scenario = Scenario::from_name(&args.scenario)?;
     let rule: AdmissionRule = args.admission.parse()?;
-    super::overwrite::refuse_existing(&[&args.out], args.force)?;
-    crate::fs::check_writable(&args.out)
-        .with_context(|| format!("cannot write --out {}", args.out.display()))?;
+    super::overwrite::check_outputs(&[("--out", &args.out)], args.force)?;
     let mut results = Vec::new();
     for f in &args.from {
         results.extend(read_training_log(f, scenario)?);
@@ -91,6 +89,11 @@ pub fn run(args: &RefitArgs) -> anyhow::Result<()> {
             }
         }
     }
+    net.provenance.logs = args
+        .from
+        .iter()
+        .map(|f| logged_source(f))
+        .collect::<anyhow::Result<_>>()?;
     let me: Vec<String> = std::env::args().skip(1).collect();
     commands.push(format!("task2morph {}", me.join(" ")));
     net.provenance.command = commands.join(" && ");
@@ -110,4 +113,15 @@ pub fn run(args: &RefitArgs) -> anyhow::Result<()> {
         args.out.display()
     );
     Ok(())
+}
+
+// a training log as the model's provenance names it: its absolute path and content hash.
+fn logged_source(log: &Path) -> anyhow::Result<String> {
+    let bytes = std::fs::read(log).with_context(|| format!("reading {}", log.display()))?;
+    let abs = std::path::absolute(log).unwrap_or_else(|_| log.to_path_buf());
+    Ok(format!(
+        "{} ({})",
+        abs.display(),
+        super::result_file::content_hash(&bytes)
+    ))
 }

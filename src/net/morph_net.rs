@@ -27,6 +27,10 @@ pub struct Provenance {
     pub update: String,
     /// The task2morph version that made it.
     pub project_version: String,
+    /// The training logs a refit fitted it on (`refit --from`): each log's absolute path and
+    /// content hash, as `PATH (fnv1a64:…)`; empty for a model `train` wrote.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub logs: Vec<String>,
 }
 
 /// The network's prediction with what its gradient needs.

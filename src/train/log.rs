@@ -19,9 +19,11 @@ pub fn log_paths(model: &Path) -> (PathBuf, PathBuf) {
     )
 }
 
-/// The training log as CSV text (header, then one row per task).
+/// The training log as CSV text (header, then one row per task): the scenario's name in the
+/// first column of every row (`refit` refuses a log of another scenario), then the task, its
+/// features under their names, P0, the final P and the task's results.
 pub fn log_csv(scenario: Scenario, rows: &[TrainRow]) -> String {
-    let mut s = String::from("task");
+    let mut s = String::from("scenario,task");
     for f in scenario.features() {
         let _ = write!(s, ",{}", f.name);
     }
@@ -33,7 +35,7 @@ pub fn log_csv(scenario: Scenario, rows: &[TrainRow]) -> String {
     }
     s.push_str(",first_loss,final_loss,task_term,admitted,net_mse,buffer_len,episodes\n");
     for r in rows {
-        let _ = write!(s, "{}", r.task);
+        let _ = write!(s, "{},{}", scenario.name(), r.task);
         for v in r.features.iter().chain(&r.p0).chain(&r.morph) {
             let _ = write!(s, ",{v}");
         }

@@ -27,9 +27,10 @@ pub struct LoggedResult {
     pub task_term: f64,
 }
 
-/// Reads a training log CSV of `scenario` (the columns `train` writes: `task`, the feature
-/// names, `p0_*`, `p_*`, `first_loss`, `final_loss`, `task_term`, …); errors name the file, the
-/// line and the column.
+/// Reads a training log CSV of `scenario` (the columns `train` writes: `scenario`, `task`, the
+/// feature names, `p0_*`, `p_*`, `first_loss`, `final_loss`, `task_term`, …; an older log has
+/// no `scenario` column); a log of another scenario is refused; errors name the file, the line
+/// and the column.
 pub fn read_training_log(path: &Path, scenario: Scenario) -> Result<Vec<LoggedResult>, TrainError> {
     let text = std::fs::read_to_string(path).map_err(|e| TrainError::io(path, e))?;
     parse_training_log(&text, &path.display().to_string(), scenario)
@@ -53,6 +54,8 @@ pub fn parse_training_log(
         .ok_or_else(|| bad("the file is empty (no header line)".into()))?
         .split(',')
         .collect();
+    check_logged_features(&header, scenario).map_err(&bad)?;
+    let scenario_col = header.iter().position(|h| *h == "scenario");
     let col = |name: &str| {
         header.iter().position(|h| *h == name).ok_or_else(|| {
             bad(format!(
@@ -75,6 +78,14 @@ pub fn parse_training_log(
             continue;
         }
         let cells: Vec<&str> = line.split(',').collect();
+        if let Some(logged) = scenario_col.and_then(|c| cells.get(c))
+            && *logged != scenario.name()
+        {
+            return Err(bad(format!(
+                "line {}: a {logged} result, not {scenario} (a {logged} training log?)",
+                i + 2
+            )));
+        }
         let num = |c: usize| -> Result<f64, TrainError> {
             let cell = cells.get(c).ok_or_else(|| {
                 bad(format!(
@@ -122,6 +133,32 @@ pub fn parse_training_log(
     Ok(out)
 }
 
+// the features a log's header names (the columns between `task` and `p0_0`) must be
+// `scenario`'s: a log of another scenario (an older one has no `scenario` column) is refused,
+// naming the scenario whose features it has.
+fn check_logged_features(header: &[&str], scenario: Scenario) -> Result<(), String> {
+    let Some(task) = header.iter().position(|h| *h == "task") else {
+        return Ok(()); // the missing column is reported by name
+    };
+    let logged: Vec<&str> = header[task + 1..]
+        .iter()
+        .take_while(|h| !h.starts_with("p0_"))
+        .copied()
+        .collect();
+    let wanted = scenario.feature_names();
+    if logged == wanted {
+        return Ok(());
+    }
+    let owner = Scenario::ALL
+        .into_iter()
+        .find(|s| s.feature_names() == logged);
+    let (got, want) = (logged.join(", "), wanted.join(", "));
+    Err(match owner {
+        Some(o) => format!("line 1: a {o} training log (features {got}), not {scenario} ({want})"),
+        None => format!("line 1: features {got} are not {scenario}'s ({want})"),
+    })
+}
+
 /// Whether a logged result passes `rule` (the scenario's threshold for [`AdmissionRule::Scenario`]).
 pub fn admitted(rule: AdmissionRule, scenario: Scenario, r: &LoggedResult) -> bool {
     match rule {
@@ -165,4 +202,39 @@ pub fn refit(
     net.provenance.tasks = results.len();
     net.provenance.update = "refit".into();
     Ok((net, fits, kept.len()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_row_of_another_scenario_is_refused() {
+        let s = Scenario::FlipBox;
+        let mut header = vec!["scenario".to_string(), "task".into()];
+        header.extend(s.feature_names().iter().map(|n| n.to_string()));
+        header.extend((0..NUM_PARAMS).map(|k| format!("p0_{k}")));
+        header.extend((0..NUM_PARAMS).map(|k| format!("p_{k}")));
+        header.extend(["first_loss", "final_loss", "task_term"].map(String::from));
+        let row = |name: &str| {
+            let mut cells = vec![name.to_string(), "0".into()];
+            cells.extend(std::iter::repeat_n("1".to_string(), header.len() - 2));
+            cells.join(",")
+        };
+        let text = format!("{}\n{}\n", header.join(","), row("flip-box"));
+        assert_eq!(parse_training_log(&text, "ok.csv", s).unwrap().len(), 1);
+        let text = format!(
+            "{}\n{}\n{}\n",
+            header.join(","),
+            row("flip-box"),
+            row("turn-wheel")
+        );
+        let e = parse_training_log(&text, "mixed.csv", s)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("mixed.csv") && e.contains("line 3") && e.contains("turn-wheel"),
+            "{e}"
+        );
+    }
 }

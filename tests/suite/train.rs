@@ -449,5 +449,5 @@ fn a_refit_of_a_training_log_is_a_reproducible_ensemble_and_bad_logs_name_the_li
     let e = read_training_log(&log, Scenario::FingerReach)
         .unwrap_err()
         .to_string();
-    assert!(e.contains("no column"), "{e}");
+    assert!(e.contains("a flip-box training log"), "{e}");
 }
