@@ -56,7 +56,8 @@ impl ResultFile {
 pub struct SceneSpec {
     /// The scene's `name`.
     pub name: String,
-    /// The `--scene` file, as given; `None` for the embedded scene.
+    /// The `--scene` file (absolute; older result files hold the path as given); `None` for the
+    /// embedded scene.
     pub file: Option<PathBuf>,
     /// [`content_hash`] of the scene text.
     pub hash: String,
@@ -80,11 +81,128 @@ pub struct RunSpec {
     pub max_iter: usize,
     /// The `--init-morph`, if given.
     pub init_morph: Option<[f64; NUM_PARAMS]>,
-    /// The `--model` file, if given (`None`: the bundled model, for the task2morph methods).
+    /// The `--model` file, if given, absolute (`None`: the bundled model, for the task2morph
+    /// methods).
     pub model_file: Option<PathBuf>,
-    /// The `--object` mesh, if given.
+    /// The `--object` mesh, if given (absolute; older result files hold the path as given).
     #[serde(default)]
     pub object_file: Option<PathBuf>,
+    /// [`content_hash`] of the `--object` mesh (absent in older result files).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub object_hash: Option<String>,
+}
+
+/// The files a result file's run used, found again: each recorded path resolved
+/// ([`recorded_path`]) and the scene and object checked against their recorded hashes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RecordedFiles {
+    /// The `--scene` file (`None`: the embedded scene).
+    pub scene: Option<PathBuf>,
+    /// The `--object` mesh.
+    pub object: Option<PathBuf>,
+    /// The `--model` file.
+    pub model: Option<PathBuf>,
+    /// The control start (`zeros`, `uniform:SEED` or a controls file, resolved).
+    pub controls: String,
+}
+
+impl RunSpec {
+    /// The files the run of the result file `result` used (its scenario `scenario`), found
+    /// again; an error names `result` and the file that is missing or changed.
+    pub fn recorded_files(
+        &self,
+        scenario: Scenario,
+        result: &Path,
+    ) -> anyhow::Result<RecordedFiles> {
+        let find = |what: &str, p: &Path| -> anyhow::Result<PathBuf> {
+            let found = recorded_path(result, p);
+            anyhow::ensure!(
+                found.exists(),
+                "the {what} {} that {} records is missing",
+                p.display(),
+                result.display()
+            );
+            Ok(found)
+        };
+        let scene = self
+            .scene
+            .file
+            .as_deref()
+            .map(|p| find("scene file", p))
+            .transpose()?;
+        let now = scene_spec(scenario, scene.as_deref())?;
+        if now.hash != self.scene.hash {
+            let which = scene.as_ref().map_or_else(
+                || format!("the embedded {} scene", scenario.name()),
+                |f| format!("the scene file {}", f.display()),
+            );
+            anyhow::bail!(
+                "{which} changed since {} was written (hash {} now, {} then)",
+                result.display(),
+                now.hash,
+                self.scene.hash
+            );
+        }
+        let object = self
+            .object_file
+            .as_deref()
+            .map(|p| find("object file", p))
+            .transpose()?;
+        if let (Some(obj), Some(then)) = (&object, &self.object_hash) {
+            let now = file_hash(obj)?;
+            anyhow::ensure!(
+                &now == then,
+                "the object file {} changed since {} was written (hash {now} now, {then} then)",
+                obj.display(),
+                result.display()
+            );
+        }
+        let model = self
+            .model_file
+            .as_deref()
+            .map(|p| find("model file", p))
+            .transpose()?;
+        let controls = match self.controls.parse::<ControlInit>()? {
+            ControlInit::File(p) => find("controls file", &p)?.display().to_string(),
+            _ => self.controls.clone(),
+        };
+        Ok(RecordedFiles {
+            scene,
+            object,
+            model,
+            controls,
+        })
+    }
+}
+
+/// A path recorded in the result file `result`, to open: an absolute one as it is; a relative
+/// one (older result files recorded paths as given) relative to the result file's directory,
+/// or, when nothing is there, to the working directory (where the older run was made).
+pub fn recorded_path(result: &Path, recorded: &Path) -> PathBuf {
+    if recorded.is_absolute() {
+        return recorded.to_path_buf();
+    }
+    let beside = result
+        .parent()
+        .unwrap_or_else(|| Path::new(""))
+        .join(recorded);
+    if beside.exists() || !recorded.exists() {
+        beside
+    } else {
+        recorded.to_path_buf()
+    }
+}
+
+/// `path` made absolute (against the working directory) for a result file to record, so that
+/// it is found again from elsewhere.
+pub fn absolute(path: &Path) -> anyhow::Result<PathBuf> {
+    std::path::absolute(path).with_context(|| format!("the path {}", path.display()))
+}
+
+/// [`content_hash`] of the file at `path`.
+pub fn file_hash(path: &Path) -> anyhow::Result<String> {
+    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+    Ok(content_hash(&bytes))
 }
 
 /// A control start as its command-line spelling.
@@ -94,6 +212,15 @@ pub fn control_spec(c: &ControlInit) -> String {
         ControlInit::Uniform(seed) => format!("uniform:{seed}"),
         ControlInit::File(p) => p.display().to_string(),
     }
+}
+
+/// A control start as a result file records it: [`control_spec`] with a controls file's path
+/// made absolute.
+pub fn recorded_control_spec(c: &ControlInit) -> anyhow::Result<String> {
+    Ok(match c {
+        ControlInit::File(p) => absolute(p)?.display().to_string(),
+        other => control_spec(other),
+    })
 }
 
 /// A content hash of `bytes` (64-bit FNV-1a), as `fnv1a64:<16 hex digits>`.
@@ -106,7 +233,8 @@ pub fn content_hash(bytes: &[u8]) -> String {
     format!("fnv1a64:{h:016x}")
 }
 
-/// The scene of a run of `scenario` with `--scene file` (or the embedded scene).
+/// The scene of a run of `scenario` with `--scene file` (or the embedded scene); the file's
+/// path is recorded absolute.
 pub fn scene_spec(scenario: Scenario, file: Option<&Path>) -> anyhow::Result<SceneSpec> {
     let text = match file {
         Some(p) => std::fs::read_to_string(p)
@@ -119,7 +247,7 @@ pub fn scene_spec(scenario: Scenario, file: Option<&Path>) -> anyhow::Result<Sce
     };
     Ok(SceneSpec {
         name: scene.name,
-        file: file.map(Path::to_path_buf),
+        file: file.map(absolute).transpose()?,
         hash: content_hash(text.as_bytes()),
     })
 }
