@@ -40,18 +40,43 @@ fn temporary_sibling(path: &Path) -> std::io::Result<std::path::PathBuf> {
     )))
 }
 
-// create (and remove) the temporary sibling write_atomic would use, refusing a directory.
-/// Checks, before a long run, that [`write_atomic`] will be able to write `path`: creates the
-/// missing parent directories, then creates and removes the temporary sibling file. An
-/// existing directory at `path` is an error. `path` itself is not touched.
+/// Checks, before a long run, that [`write_atomic`] will be able to write `path`, creating
+/// nothing that stays: an existing directory at `path` (or a path ending in a separator) is an
+/// error; when the parent directory exists, the temporary sibling is created and removed; when
+/// it does not, its nearest existing ancestor must be a directory that a file can be created in
+/// ([`write_atomic`] creates the missing ones). `path` itself is not touched.
 pub fn check_writable(path: &Path) -> std::io::Result<()> {
-    if path.is_dir() {
+    let separator = path
+        .as_os_str()
+        .to_string_lossy()
+        .ends_with(std::path::is_separator);
+    if path.is_dir() || separator {
         return Err(std::io::Error::new(
             std::io::ErrorKind::IsADirectory,
-            "is a directory",
+            "is a directory, not a file",
         ));
     }
-    let tmp = temporary_sibling(path)?;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if dir.is_dir() {
+        let tmp = temporary_sibling(path)?;
+        std::fs::File::create(&tmp)?;
+        return std::fs::remove_file(&tmp);
+    }
+    let ancestor = dir
+        .ancestors()
+        .find(|a| a.as_os_str().is_empty() || a.exists())
+        .filter(|a| !a.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if !ancestor.is_dir() {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::NotADirectory,
+            format!("{} is not a directory", ancestor.display()),
+        ));
+    }
+    let tmp = ancestor.join(format!(".write_check.tmp{}", std::process::id()));
     std::fs::File::create(&tmp)?;
     std::fs::remove_file(&tmp)
 }
@@ -68,19 +93,26 @@ pub fn check_dir_writable(dir: &Path) -> std::io::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::{check_writable, write_atomic};
+    use std::path::Path;
 
     #[test]
     fn check_writable_refuses_a_path_under_a_file_and_a_directory() {
         let dir = std::env::temp_dir().join(format!("t2m_fs_check_{}", std::process::id()));
-        let ok = dir.join("new").join("r.json");
+        std::fs::create_dir_all(&dir).unwrap();
+        // a missing folder is not created by the check (write_atomic creates it).
+        let ok = dir.join("new").join("deeper").join("r.json");
         check_writable(&ok).unwrap();
-        assert!(ok.parent().unwrap().is_dir() && !ok.exists());
+        assert!(!dir.join("new").exists());
+        let here = dir.join("r.json");
+        check_writable(&here).unwrap();
         let file = dir.join("file");
         std::fs::write(&file, b"x").unwrap();
         assert!(check_writable(&file.join("r.json")).is_err());
+        assert!(check_writable(&file.join("sub").join("r.json")).is_err());
         assert!(check_writable(&dir).is_err());
-        let left = std::fs::read_dir(ok.parent().unwrap()).unwrap().count();
-        assert_eq!(left, 0);
+        assert!(check_writable(Path::new(&format!("{}/new/", dir.display()))).is_err());
+        let left = std::fs::read_dir(&dir).unwrap().count();
+        assert_eq!(left, 1, "only `file` is left");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -359,17 +359,18 @@ fn train_check(py: Python<'_>, argv: Vec<String>) -> PyResult<String> {
 
 /// Writes the finger of morphology `morph` as OBJ meshes plus a URDF into `out`
 /// (`task2morph export`), within the scenario's P bounds or [lower, upper]; returns the URDF's
-/// path.
+/// path. A previous export in `out` is refused unless `force`, as by the CLI.
 fn export(
     py: Python<'_>,
     morph: Vec<f64>,
     out: PathBuf,
     scenario: Option<String>,
-    lower: f64,
-    upper: f64,
+    (lower, upper): (f64, f64),
+    force: bool,
 ) -> PyResult<String> {
     detached(py, move || {
         let p: [f64; NUM_PARAMS] = task2morph::cli::inputs::parse_morph("morph", &morph)?;
+        task2morph::cli::overwrite::check_output_dir("out", &out, &["finger.urdf"], force)?;
         let bounds = match &scenario {
             Some(name) => task2morph::train::scenario_bounds(Scenario::from_name(name)?)?,
             None => task2morph::morph::DesignBounds::uniform(lower, upper),
@@ -483,15 +484,15 @@ const FUNCTIONS: &[(&std::ffi::CStr, &std::ffi::CStr, Call)] = &[
     ),
     (
         c"export",
-        c"export(morph, out, scenario, lower, upper) -> str: the URDF's path.",
+        c"export(morph, out, scenario, lower, upper, force) -> str: the URDF's path.",
         |a| {
             let out = export(
                 a.py(),
                 req(a, 0, "morph")?,
                 req(a, 1, "out")?,
                 arg(a, 2)?,
-                arg(a, 3)?.unwrap_or(0.5),
-                arg(a, 4)?.unwrap_or(3.0),
+                (arg(a, 3)?.unwrap_or(0.5), arg(a, 4)?.unwrap_or(3.0)),
+                arg(a, 5)?.unwrap_or(false),
             )?;
             obj(a.py(), out)
         },

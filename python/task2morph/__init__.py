@@ -252,8 +252,10 @@ def export(
     scenario: Optional[str] = None,
     lower: float = 0.5,
     upper: float = 3.0,
+    force: bool = False,
 ) -> str:
     """Writes the finger of morphology ``morph`` (9 values) as OBJ meshes plus a URDF into
     ``out_dir`` (``task2morph export``), checked against the scenario's P bounds or
-    ``[lower, upper]``; returns the URDF's path."""
-    return _core.export(_vec("morph", morph), os.fspath(out_dir), scenario, lower, upper)
+    ``[lower, upper]``; returns the URDF's path. A previous export in ``out_dir`` is refused
+    unless ``force``, as by the CLI."""
+    return _core.export(_vec("morph", morph), os.fspath(out_dir), scenario, lower, upper, force)

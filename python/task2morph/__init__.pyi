@@ -98,5 +98,6 @@ def export(
     scenario: Optional[str] = ...,
     lower: float = ...,
     upper: float = ...,
+    force: bool = ...,
 ) -> str:
     """The URDF's path."""

@@ -117,6 +117,10 @@ def test_predict_and_export(tmp_path):
     assert np.all((pr["morph"] >= lo) & (pr["morph"] <= hi))
     urdf = t2m.export(pr["morph"], tmp_path / "finger", scenario=FLIP)
     assert urdf.endswith("finger.urdf") and (tmp_path / "finger" / "meshes").is_dir()
+    # a previous export is refused as by the CLI, unless force
+    with pytest.raises(Exception, match="--force overwrites it"):
+        t2m.export([1] * 9, tmp_path / "finger", scenario=FLIP)
+    assert t2m.export([1] * 9, tmp_path / "finger", scenario=FLIP, force=True) == urdf
 
 
 def test_long_calls_release_the_gil():

@@ -65,7 +65,7 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
             (p, bounds)
         }
     };
-    super::overwrite::refuse_previous_run(&args.out, &["finger.urdf"], args.force, false)?;
+    super::overwrite::check_output_dir("--out", &args.out, &["finger.urdf"], args.force)?;
     let owned;
     let lib = match &args.assets {
         Some(dir) => {

@@ -51,8 +51,9 @@ pub struct TrainArgs {
     /// from the checkpoint (a flag given must agree with it).
     #[arg(long, value_name = "DIR", conflicts_with = "checkpoint")]
     pub resume: Option<PathBuf>,
-    /// Start a new run even though the checkpoint directory (--checkpoint DIR, or OUT.checkpoint
-    /// of an interrupted run) already holds one (it is overwritten).
+    /// Overwrite an existing model file and its log, and start a new run even though the
+    /// checkpoint directory (--checkpoint DIR, or OUT.checkpoint of an interrupted run) already
+    /// holds one (it is overwritten).
     #[arg(long, conflicts_with = "resume")]
     pub force: bool,
     /// Update rule: regress (the default, the paper's), envelope (descend the control-optimal
@@ -239,12 +240,14 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
         .collect::<Vec<_>>()
         .join(" ");
     // Fail now, not after the training, when the model, its log or a checkpoint cannot be
-    // written.
+    // written, or would replace a previous run's (a resumed run writes its own).
     let (csv, png) = crate::train::log_paths(&out);
-    for path in [&out, &csv, &png] {
-        crate::fs::check_writable(path)
-            .with_context(|| format!("cannot write {}", path.display()))?;
-    }
+    let outputs = [
+        ("--out", out.as_path()),
+        ("the training log", csv.as_path()),
+        ("the training plot", png.as_path()),
+    ];
+    super::overwrite::check_outputs(&outputs, args.force || args.resume.is_some())?;
     let interrupt_dir = interrupt_checkpoint_dir(&out);
     let new_dir = match (&args.resume, &args.checkpoint) {
         (Some(_), _) => None,
