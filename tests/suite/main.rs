@@ -21,6 +21,7 @@ mod readme_design;
 mod record_rrd;
 mod reliability;
 mod report;
+mod run_files;
 mod scene_values;
 mod sim_errors;
 mod sim_gradients;

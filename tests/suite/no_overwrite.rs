@@ -1,4 +1,4 @@
-//! No silent overwrite: `design`, `experiment`, `refit` and `export` refuse to replace a
+//! No silent overwrite: `design`, `train`, `experiment`, `refit` and `export` refuse to replace a
 //! previous run's files unless `--force` (one line naming the path and the flag); `--resume`
 //! reuses an experiment's directory; two shards given one `--out` are refused.
 
@@ -188,4 +188,100 @@ fn refit_and_export_refuse_to_replace_their_outputs_unless_forced() {
     ok(&mut export());
     refused(&mut export(), &export_dir, "--force");
     ok(export().arg("--force"));
+}
+
+#[test]
+fn train_refuses_to_replace_a_model_and_its_log_unless_forced() {
+    let dir = crate::common::scratch_dir("no_overwrite_train");
+    let model = dir.join("m.json");
+    let train = || {
+        let mut c = bin();
+        c.args(words(
+            "train --scenario flip-box --tasks 1 --max-iter 1 --quiet --out",
+        ))
+        .arg(&model);
+        c
+    };
+    ok(&mut train());
+    let files = vec![
+        model.clone(),
+        dir.join("m.train.csv"),
+        dir.join("m.train.png"),
+    ];
+    let before = contents(&files);
+    refused(&mut train(), &model, "--force");
+    std::fs::remove_file(&model).unwrap();
+    // the log alone is a previous run's output too.
+    refused(&mut train(), &files[1], "--force");
+    assert_eq!(contents(&files[1..]), before[1..]);
+    ok(train().arg("--force"));
+    assert!(model.exists());
+}
+
+#[test]
+fn output_paths_are_checked_before_the_work_the_same_way_everywhere() {
+    let dir = crate::common::scratch_dir("no_overwrite_paths");
+    let design = |out: &Path, extra: &[&str]| {
+        let mut c = bin();
+        c.args(["design", "--scenario", "flip-box", "--max-iter", "1"])
+            .args(["--quiet", "--out"])
+            .arg(out)
+            .args(extra);
+        c
+    };
+    // a directory in a file's place: refused at once, with --force too, naming the directory.
+    let rdir = dir.join("rdir");
+    std::fs::create_dir_all(&rdir).unwrap();
+    for extra in [&[][..], &["--force"]] {
+        let e = refused(&mut design(&rdir, extra), &rdir, "--out");
+        assert!(
+            e.contains("is a directory") && !e.contains("overwrites it"),
+            "{e}"
+        );
+    }
+    let slash = PathBuf::from(format!("{}/fresh/", dir.display()));
+    let e = refused(&mut design(&slash, &[]), &dir.join("fresh"), "--out");
+    assert!(e.contains("is a directory"), "{e}");
+    assert!(!dir.join("fresh").exists(), "a refused run made a folder");
+    // train and refit say the same about a directory.
+    let e = refused(
+        bin()
+            .args(words("train --scenario flip-box --tasks 1 --out"))
+            .arg(&rdir),
+        &rdir,
+        "--out",
+    );
+    assert!(e.contains("is a directory"), "{e}");
+    // export's --out is a directory: a file there is refused.
+    let file = dir.join("a_file");
+    std::fs::write(&file, b"x").unwrap();
+    let e = refused(
+        bin()
+            .args(words("export --morph 1,1,1,1,1,1,1,1,1 --out"))
+            .arg(&file),
+        &file,
+        "--out",
+    );
+    assert!(e.contains("is a file"), "{e}");
+    #[cfg(feature = "rerun")]
+    {
+        // the recording and the result in one file: refused, nothing made.
+        let same = dir.join("new").join("s.json");
+        let e = refused(
+            &mut design(&same, &["--no-report", "--save", same.to_str().unwrap()]),
+            &same,
+            "--save",
+        );
+        assert!(e.contains("same file"), "{e}");
+        assert!(!dir.join("new").exists(), "a refused run made a folder");
+        // --save into a missing folder is made as --out's is, and named in "wrote ...".
+        let rrd = dir.join("recordings").join("x.rrd");
+        let o = ok(&mut design(
+            &dir.join("runs").join("r.json"),
+            &["--no-report", "--save", rrd.to_str().unwrap()],
+        ));
+        assert!(rrd.is_file());
+        let line = String::from_utf8_lossy(&o.stderr);
+        assert!(line.contains("x.rrd"), "{line}");
+    }
 }
