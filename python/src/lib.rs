@@ -121,6 +121,7 @@ fn scenarios_json(py: Python<'_>) -> PyResult<String> {
                 "horizon": scene.horizon,
                 "sub_steps": scene.sub_steps,
                 "morph_bounds": [scene.morph_bounds.0, scene.morph_bounds.1],
+                "morph_params": task2morph::morph::param_table(),
                 "control_dim": task.control_dim(),
             }));
         }

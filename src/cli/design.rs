@@ -11,7 +11,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use super::inputs::{load_task, parse_morph};
 use super::result_file::{ResultFile, RunSpec, command_line, control_spec, scene_spec};
 use crate::morph::NUM_PARAMS;
-use crate::report::{EpisodeLog, write_loss_plot};
+use crate::report::{EpisodeLog, Formats, write_loss_plot};
 use crate::task::design_check::check_task_design;
 use crate::task::{
     CancelFlag, CodesignOptions, CodesignResult, ControlInit, EpisodeObserver, EpisodeRecord,
@@ -78,10 +78,13 @@ pub struct DesignArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
-    /// Skip the per-episode table (`<out>.episodes.csv`) and the loss plot (`<out>.loss.png`)
-    /// written beside the JSON file.
+    /// Skip the per-episode table (`<out>.episodes.csv`) and the loss plot (`<out>.loss.png`,
+    /// `<out>.loss.svg`) written beside the JSON file.
     #[arg(long)]
     pub no_report: bool,
+    /// The loss plot's formats: png, svg or both (png,svg); PDF: convert the SVG.
+    #[arg(long, value_name = "png,svg", default_value = "png,svg")]
+    pub format: Formats,
     /// Save a Rerun recording of the run to this `.rrd` file.
     #[cfg(feature = "rerun")]
     #[arg(long, conflicts_with_all = ["spawn", "connect"])]
@@ -168,11 +171,11 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
 pub struct Prepared {
     /// The task.
     pub task: Task,
-    /// The co-design options (method, P0, controls, budget).
+    /// The co-design options (method, P_start, controls, budget).
     pub options: CodesignOptions,
-    /// The model that gave P0 (task2morph methods): its file or bundled name.
+    /// The model that gave P_pred (task2morph methods): its file or bundled name.
     pub model: Option<String>,
-    /// The prediction P0 ± spread and the ensemble's size (task2morph methods).
+    /// The prediction P_pred ± spread and the ensemble's size (task2morph methods).
     pub prediction: Option<([f64; NUM_PARAMS], [f64; NUM_PARAMS], usize)>,
     /// How the run was made (the result file's `run`).
     pub run: RunSpec,
@@ -212,7 +215,7 @@ pub fn prepare(args: &DesignArgs) -> anyhow::Result<Prepared> {
     if method.uses_network() {
         if options.init_morph.is_some() {
             anyhow::bail!(
-                "--init-morph cannot be combined with --method {}: the network gives P0",
+                "--init-morph cannot be combined with --method {}: the network gives the start (P_pred)",
                 method.name()
             );
         }
@@ -312,8 +315,8 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
         .with_context(|| format!("cannot write --out {}", args.out.display()))?;
     if !args.no_report {
         let (csv, png) = report_paths(&args.out);
-        for path in [&csv, &png] {
-            crate::fs::check_writable(path)
+        for path in [&[csv][..], &args.format.paths(&png)].concat() {
+            crate::fs::check_writable(&path)
                 .with_context(|| format!("cannot write {}", path.display()))?;
         }
     }
@@ -358,12 +361,17 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
     if let Some(log) = &log {
         let (csv, png) = report_paths(&args.out);
         log.write_csv(&csv)?;
-        let title = format!(
+        let mut title = format!(
             "{} {}: loss {:.4} -> {:.4} in {} episodes",
             result.scenario, result.method, result.initial_loss, result.loss, result.episodes
         );
-        write_loss_plot(&png, &title, log)?;
-        written = format!("{written}, {} and {}", csv.display(), png.display());
+        if super::interrupt::requested() {
+            title.push_str(" (interrupted: stopped by Ctrl-C)");
+        }
+        written = format!("{written}, {}", csv.display());
+        for f in write_loss_plot(&png, args.format, &title, log)? {
+            written = format!("{written}, {}", f.display());
+        }
     }
     if super::interrupt::requested() {
         #[cfg(feature = "rerun")]
@@ -465,7 +473,8 @@ fn output_files(args: &DesignArgs) -> Vec<PathBuf> {
     let mut files = vec![args.out.clone()];
     if !args.no_report {
         let (csv, png) = report_paths(&args.out);
-        files.extend([csv, png]);
+        files.push(csv);
+        files.extend(args.format.paths(&png));
     }
     #[cfg(feature = "rerun")]
     files.extend(args.save.clone());

@@ -13,6 +13,7 @@ use crate::experiment::{
     ExperimentKind, ExperimentResults, ExperimentSpec, Summary, merge, results_path,
     run_experiment_until, write_outputs,
 };
+use crate::report::Formats;
 use crate::task::Scenario;
 
 /// Arguments of `experiment`.
@@ -21,6 +22,9 @@ pub struct ExperimentArgs {
     /// Which experiment.
     #[command(subcommand)]
     pub which: Which,
+    /// The figures' formats: png, svg or both (png,svg); PDF: convert the SVG.
+    #[arg(long, global = true, value_name = "png,svg", default_value = "png,svg")]
+    pub format: Formats,
 }
 
 /// The experiments.
@@ -109,7 +113,7 @@ pub struct RunArgs {
     pub model: Option<PathBuf>,
     /// The schedule of task2morph and schedule-p1 runs: two-starts (the protected joint start
     /// and a controls-only start side by side, the lower kept), protected (the joint start
-    /// alone) or plain (the paper's: the joint run from P0, unprotected).
+    /// alone) or plain (the paper's: the joint run from P_pred, unprotected).
     #[arg(long, default_value = "two-starts")]
     pub schedule: String,
     /// Run only shard I of N (tasks with index % N == I); combine with `experiment merge`.
@@ -255,6 +259,7 @@ fn run_one(
     model: Option<&Path>,
     (resume, force): (bool, bool),
     quiet: bool,
+    format: Formats,
 ) -> anyhow::Result<Option<Summary>> {
     let (kind, scenario, tasks, shard) = (spec.kind, spec.scenario, spec.tasks, spec.shard);
     let (net, name) = crate::net::model_for(scenario, model)?;
@@ -302,7 +307,7 @@ fn run_one(
         );
         None
     } else {
-        let (summary, files) = write_outputs(dir, &results)?;
+        let (summary, files) = write_outputs(dir, &results, format)?;
         report(&summary, &files);
         Some(summary)
     };
@@ -446,10 +451,11 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
                 a.model.as_deref(),
                 (a.resume, a.force),
                 a.quiet,
+                args.format,
             )?;
             Ok(())
         }
-        Which::Paper(a) => paper(a),
+        Which::Paper(a) => paper(a, args.format),
         Which::Mapping(a) => {
             let scenario = Scenario::from_name(&a.scenario)?;
             let feature = scenario
@@ -475,7 +481,12 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
                 .with_context(|| format!("cannot write --out {}", a.out.display()))?;
             super::overwrite::refuse_previous_run(
                 &a.out,
-                &["mapping.csv", "mapping.png", "mapping_truth.csv"],
+                &[
+                    "mapping.csv",
+                    "mapping.png",
+                    "mapping.svg",
+                    "mapping_truth.csv",
+                ],
                 a.force,
                 false,
             )?;
@@ -509,19 +520,17 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
             };
             std::fs::create_dir_all(&a.out)
                 .with_context(|| format!("creating {}", a.out.display()))?;
-            let (csv, png) = crate::experiment::write_mapping(&a.out, &net, &task, &sweep, &truth)?;
-            if truth.is_empty() {
-                eprintln!("wrote {} and {}", csv.display(), png.display());
-            } else {
-                let tcsv =
-                    crate::experiment::mapping::write_truth_csv(&a.out, &net, feature, &truth)?;
-                eprintln!(
-                    "wrote {}, {} and {}",
-                    csv.display(),
-                    tcsv.display(),
-                    png.display()
-                );
+            let (csv, figures) =
+                crate::experiment::write_mapping(&a.out, &net, &task, &sweep, &truth, args.format)?;
+            let mut files = vec![csv];
+            if !truth.is_empty() {
+                files.push(crate::experiment::mapping::write_truth_csv(
+                    &a.out, &net, feature, &truth,
+                )?);
             }
+            files.extend(figures);
+            let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+            eprintln!("wrote {}", names.join(", "));
             Ok(())
         }
         Which::Merge(a) => {
@@ -546,7 +555,7 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
                 all.outcomes.len(),
                 all.tasks
             );
-            let (summary, files) = write_outputs(&a.out, &all)?;
+            let (summary, files) = write_outputs(&a.out, &all, args.format)?;
             report(&summary, &files);
             Ok(())
         }
@@ -554,7 +563,7 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
 }
 
 // every figure for every scenario, then summary.md.
-fn paper(a: &PaperArgs) -> anyhow::Result<()> {
+fn paper(a: &PaperArgs, format: Formats) -> anyhow::Result<()> {
     let mut md = format!(
         "# Task2Morph vs DiffHand on the test stream of seed {} ({})\n\n\
          Each scenario: the curves experiment (Fig. 3); the scatter (Fig. 5) is made of the same \
@@ -611,14 +620,14 @@ fn paper(a: &PaperArgs) -> anyhow::Result<()> {
             });
         let s = match finished {
             Some(r) => crate::experiment::summarize(&r),
-            None => run_one(&spec, &dir, None, (a.resume, a.force), a.quiet)?
+            None => run_one(&spec, &dir, None, (a.resume, a.force), a.quiet, format)?
                 .expect("an unsharded run has a summary"),
         };
         let curves = ExperimentResults::load(&results_path(&dir))?;
         let scatter = crate::experiment::scatter_of(&curves)?;
         let sdir = a.out.join(scenario.name()).join("scatter");
         std::fs::create_dir_all(&sdir).with_context(|| format!("creating {}", sdir.display()))?;
-        let (ss, files) = write_outputs(&sdir, &scatter)?;
+        let (ss, files) = write_outputs(&sdir, &scatter, format)?;
         report(&ss, &files);
         md.push_str(&crate::experiment::summary_markdown(&s));
         md.push('\n');

@@ -41,6 +41,7 @@ pub fn render(args: &ScenariosArgs) -> anyhow::Result<String> {
                 "horizon": scene.horizon,
                 "sub_steps": scene.sub_steps,
                 "morph_bounds": [scene.morph_bounds.0, scene.morph_bounds.1],
+                "morph_params": crate::morph::param_table(),
             }));
             continue;
         }
@@ -70,6 +71,14 @@ pub fn render(args: &ScenariosArgs) -> anyhow::Result<String> {
     }
     if args.json {
         writeln!(text, "{}", serde_json::to_string_pretty(&all)?)?;
+    } else {
+        writeln!(
+            text,
+            "morphology P of every scenario (0-based; the key names CSV columns and recordings):"
+        )?;
+        for (k, key) in crate::morph::PARAM_KEYS.iter().enumerate() {
+            writeln!(text, "  {:<20} {key}", crate::morph::param_label(k))?;
+        }
     }
     Ok(text)
 }

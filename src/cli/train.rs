@@ -1,5 +1,5 @@
 //! `task2morph train`: Task2Morph's online training of the task-to-morphology network over
-//! seeded tasks, with a checkpoint after every task, `--resume`, and the training log (CSV, PNG)
+//! seeded tasks, with a checkpoint after every task, `--resume`, and the training log (CSV, PNG and SVG)
 //! beside the model.
 
 use std::path::{Path, PathBuf};
@@ -8,6 +8,7 @@ use anyhow::Context as _;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
+use crate::report::Formats;
 use crate::task::Scenario;
 use crate::train::{
     AdmissionRule, StartProtection, TrainOptions, Trainer, UpdateMode, checkpoint_settings,
@@ -51,6 +52,10 @@ pub struct TrainArgs {
     /// from the checkpoint (a flag given must agree with it).
     #[arg(long, value_name = "DIR", conflicts_with = "checkpoint")]
     pub resume: Option<PathBuf>,
+    /// The training figure's formats beside the model: png, svg or both (png,svg); PDF: convert
+    /// the SVG.
+    #[arg(long, value_name = "png,svg", default_value = "png,svg")]
+    pub format: Formats,
     /// Start a new run even though the checkpoint directory (--checkpoint DIR, or OUT.checkpoint
     /// of an interrupted run) already holds one (it is overwritten).
     #[arg(long, conflicts_with = "resume")]
@@ -65,7 +70,7 @@ pub struct TrainArgs {
     /// SGD weight decay (default: 0.0005).
     #[arg(long)]
     pub weight_decay: Option<f64>,
-    /// Warm-up tasks at P0 = 1 before predictions are used (default: 0).
+    /// Warm-up tasks at P = 1 before predictions are used (default: 0).
     #[arg(long)]
     pub warmup: Option<usize>,
     /// Weight of the current iterate in the regression loss (default: 0.3).
@@ -241,7 +246,9 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
     // Fail now, not after the training, when the model, its log or a checkpoint cannot be
     // written.
     let (csv, png) = crate::train::log_paths(&out);
-    for path in [&out, &csv, &png] {
+    let mut outputs = vec![out.clone(), csv];
+    outputs.extend(args.format.paths(&png));
+    for path in &outputs {
         crate::fs::check_writable(path)
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
@@ -307,7 +314,7 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
                 dir.as_deref(),
                 &interrupt_dir,
                 &out,
-                scenario,
+                (scenario, args.format),
             ));
         }
     }
@@ -323,15 +330,15 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
     }
     let net = trainer.finished_net(&command);
     net.save(&out)?;
-    let (csv, png) = write_training_log(&out, scenario, &trainer.log)?;
+    let (csv, figures) = write_training_log(&out, scenario, &trainer.log, args.format, false)?;
     let admitted = trainer.log.iter().filter(|r| r.admitted).count();
     eprintln!(
-        "{scenario}: trained on {} ({admitted} admitted, mean final loss {:.4}); wrote {}, {} and {}",
+        "{scenario}: trained on {} ({admitted} admitted, mean final loss {:.4}); wrote {}, {}{}",
         super::inputs::count(trainer.log.len(), "task"),
         trainer.log.iter().map(|r| r.final_loss).sum::<f64>() / trainer.log.len().max(1) as f64,
         out.display(),
         csv.display(),
-        png.display()
+        and_files(&figures)
     );
     Ok(())
 }
@@ -343,27 +350,37 @@ fn interrupted(
     dir: Option<&Path>,
     fallback: &Path,
     out: &Path,
-    scenario: Scenario,
+    (scenario, format): (Scenario, Formats),
 ) -> anyhow::Error {
     let dir = dir.unwrap_or(fallback);
     if let Err(e) = save_run_checkpoint(dir, trainer, Some(out)) {
         return anyhow::Error::new(e).context(format!("checkpointing into {}", dir.display()));
     }
-    let (csv, png) = match write_training_log(out, scenario, &trainer.log) {
+    let (csv, figures) = match write_training_log(out, scenario, &trainer.log, format, true) {
         Ok(paths) => paths,
         Err(e) => return anyhow::Error::new(e).context("writing the training log"),
     };
     super::interrupt::Interrupted {
         what: format!(
             "stopped after task {} of {}; wrote {} (`task2morph train --resume {}` continues), \
-             {} and {}",
+             {}{}",
             trainer.next_task,
             trainer.options.tasks,
             crate::train::checkpoint_path(dir).display(),
             dir.display(),
             csv.display(),
-            png.display()
+            and_files(&figures)
         ),
     }
     .into()
+}
+
+// ", a and b" or " and a" for the figure files after a first file.
+fn and_files(files: &[PathBuf]) -> String {
+    let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+    match names.split_last() {
+        None => String::new(),
+        Some((last, [])) => format!(" and {last}"),
+        Some((last, rest)) => format!(", {} and {last}", rest.join(", ")),
+    }
 }

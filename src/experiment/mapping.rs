@@ -10,9 +10,9 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::morph::{NUM_PARAMS, PARAM_NAMES};
+use crate::morph::{NUM_PARAMS, PARAM_KEYS, param_label};
 use crate::net::MorphNet;
-use crate::report::{PARAM_COLORS, Panel, Series, write_panels};
+use crate::report::{Formats, PARAM_COLORS, Panel, Series, write_panels};
 use crate::task::{
     CodesignOptions, CodesignResult, ControlInit, EpisodeObserver, Method, NoObserver, Task,
     codesign,
@@ -240,26 +240,32 @@ pub fn truth_points_in(
         .collect()
 }
 
-/// Writes `mapping.csv` and `mapping.png` of a sweep into `dir` (the held task value marked;
-/// the ensemble's band mean ± spread around each predicted curve, and `s_0..s_8` spread columns
-/// in the CSV, when its members disagree; each ground-truth point of `truth` as a marker per P
-/// component); returns their paths.
+/// Size of the mapping figure in logical pixels (1/96 in): the width of both columns of a
+/// two-column paper, 7 × 3.6 in (4.2 in with ground truth, whose legend needs the room).
+pub const MAPPING_SIZE: (u32, u32) = (672, 346);
+
+/// Writes `mapping.csv` and the figure `mapping.png` and/or `mapping.svg` (`formats`) of a sweep
+/// into `dir` (the held task value marked; the ensemble's band mean ± spread around each
+/// predicted curve, and `spread_<key>` columns in the CSV, when its members disagree; each
+/// ground-truth point of `truth` as a marker per P component); returns the CSV's path and the
+/// figure's.
 pub fn write_mapping(
     dir: &Path,
     net: &MorphNet,
     task: &[f64],
     sweep: &MappingSweep,
     truth: &[TruthPoint],
-) -> Result<(PathBuf, PathBuf), TrainError> {
+    formats: Formats,
+) -> Result<(PathBuf, Vec<PathBuf>), TrainError> {
     let feat = net.scenario.features()[sweep.feature];
     let spread = sweep.has_spread();
     let mut csv = String::from(feat.name);
-    for k in 0..9 {
-        let _ = write!(csv, ",p_{k}");
+    for key in PARAM_KEYS {
+        let _ = write!(csv, ",{key}");
     }
     if spread {
-        for k in 0..9 {
-            let _ = write!(csv, ",s_{k}");
+        for key in PARAM_KEYS {
+            let _ = write!(csv, ",spread_{key}");
         }
     }
     csv.push('\n');
@@ -282,7 +288,7 @@ pub fn write_mapping(
         .map(|k| {
             let (r, g, bl) = PARAM_COLORS[k];
             let mut line = Series::line(
-                format!("P{k} {}", PARAM_NAMES[k]),
+                param_label(k),
                 (r, g, bl),
                 sweep
                     .values
@@ -315,7 +321,7 @@ pub fn write_mapping(
     if !truth.is_empty() {
         series.extend((0..9).map(|k| {
             Series::points(
-                format!("P{k} co-design optimum"),
+                format!("{} optimum", param_label(k)),
                 PARAM_COLORS[k],
                 truth.iter().map(|t| (t.value, t.morph[k])).collect(),
             )
@@ -349,6 +355,7 @@ pub fn write_mapping(
         },
         log_y: false,
         diagonal: false,
+        x_integer: false,
         series,
     };
     let png_path = dir.join("mapping.png");
@@ -356,18 +363,17 @@ pub fn write_mapping(
         "{}: the task-to-morphology mapping along {}",
         net.scenario, feat.description
     );
-    // the optima's legend entries need the room.
     let size = if truth.is_empty() {
-        (960, 640)
+        MAPPING_SIZE
     } else {
-        (960, 900)
+        (MAPPING_SIZE.0, MAPPING_SIZE.1 * 7 / 6)
     };
-    write_panels(&png_path, &title, &[panel], size)?;
-    Ok((csv_path, png_path))
+    let figures = write_panels(&png_path, formats, &title, &[panel], size)?;
+    Ok((csv_path, figures))
 }
 
 /// Writes the ground-truth points as `mapping_truth.csv` into `dir` (columns: the swept feature's
-/// value, `p_0..p_8`, `loss`, `from`); returns its path.
+/// value, the parameters by `PARAM_KEYS`, `loss`, `from`); returns its path.
 pub fn write_truth_csv(
     dir: &Path,
     net: &MorphNet,
@@ -380,8 +386,8 @@ pub fn write_truth_csv(
         .get(feature)
         .map_or("value", |f| f.name);
     let mut csv = String::from(name);
-    for k in 0..9 {
-        let _ = write!(csv, ",p_{k}");
+    for key in PARAM_KEYS {
+        let _ = write!(csv, ",{key}");
     }
     csv.push_str(",loss,from\n");
     for t in truth {
@@ -495,14 +501,19 @@ mod tests {
                 from: FROM_PREDICTION,
             },
         ];
-        let (csv, png) = write_mapping(&dir, &ens, &task, &sweep, &truth).unwrap();
+        let (csv, figures) =
+            write_mapping(&dir, &ens, &task, &sweep, &truth, Formats::default()).unwrap();
         let text = std::fs::read_to_string(csv).unwrap();
-        assert!(text.starts_with("a,p_0,") && text.lines().next().unwrap().ends_with(",s_8"));
-        assert!(png.exists());
+        let header = text.lines().next().unwrap();
+        assert!(
+            header.starts_with("a,joint_1_width,") && header.ends_with(",spread_phalanx_2_length")
+        );
+        assert_eq!(figures, [dir.join("mapping.png"), dir.join("mapping.svg")]);
+        assert!(figures.iter().all(|f| f.exists()));
         let t = std::fs::read_to_string(write_truth_csv(&dir, &ens, 2, &truth).unwrap()).unwrap();
         let rows: Vec<&str> = t.lines().collect();
         assert_eq!(rows.len(), 3);
-        assert!(rows[0].starts_with("a,p_0") && rows[0].ends_with(",loss,from"));
+        assert!(rows[0].starts_with("a,joint_1_width,") && rows[0].ends_with(",loss,from"));
         assert!(rows[2].starts_with("9,1.5") && rows[2].ends_with(",5,prediction"));
         std::fs::remove_dir_all(&dir).ok();
     }

@@ -1,4 +1,4 @@
-//! What an experiment writes: `results.json`, a CSV of every curve or point, the figure (PNG)
+//! What an experiment writes: `results.json`, a CSV of every curve or point, the figure (PNG, SVG)
 //! and `summary.json` + `summary.md` (per method: mean and median final loss, episodes, failures,
 //! wall time; per pair of methods: the paired mean difference and the win rate with 95% intervals,
 //! docs/evidence.md; for the scatter also the share of tasks where the prediction is better and
@@ -10,9 +10,10 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
+use super::figures::{CURVES_SIZE, SCATTER_SIZE, curves_panel, scatter_panel};
 use super::results::{ExperimentKind, ExperimentResults};
 use super::stats::{BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED, Interval, bootstrap_mean, wilson};
-use crate::report::{Panel, Series, write_panels};
+use crate::report::{Formats, write_panels};
 use crate::train::TrainError;
 
 /// Per-method figures of an experiment.
@@ -298,30 +299,12 @@ pub fn method_color(name: &str) -> (u8, u8, u8) {
     }
 }
 
-// mean and the half width of its 95% normal interval (1.96 s/√n) of the best-so-far curves of
-// method k, each held at its final value to the longest run's length.
-fn mean_ci_curve(r: &ExperimentResults, k: usize) -> Vec<(f64, f64, f64)> {
-    let curves: Vec<Vec<f64>> = r.outcomes.iter().map(|o| o.runs[k].best_curve()).collect();
-    let len = curves.iter().map(Vec::len).max().unwrap_or(0);
-    (0..len)
-        .map(|e| {
-            let vals: Vec<f64> = curves
-                .iter()
-                .filter_map(|c| c.get(e).or(c.last()).copied())
-                .collect();
-            let n = vals.len().max(1) as f64;
-            let mean = vals.iter().sum::<f64>() / n;
-            let var = vals.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
-            (e as f64 + 1.0, mean, 1.96 * (var / n).sqrt())
-        })
-        .collect()
-}
-
-/// Writes `results.json`, the CSV, the PNG and `summary.json` of a whole experiment into
-/// `dir`; returns the summary and the files written.
+/// Writes `results.json`, the CSV, the figure (`formats`: PNG and/or SVG) and `summary.json` of
+/// a whole experiment into `dir`; returns the summary and the files written.
 pub fn write_outputs(
     dir: &Path,
     r: &ExperimentResults,
+    formats: Formats,
 ) -> Result<(Summary, Vec<PathBuf>), TrainError> {
     let mut written = Vec::new();
     let results = dir.join("results.json");
@@ -348,32 +331,14 @@ pub fn write_outputs(
                     }
                 }
             }
-            let series = r
-                .method_names()
-                .iter()
-                .enumerate()
-                .map(|(k, m)| {
-                    let ms = mean_ci_curve(r, k);
-                    let mut s =
-                        Series::line(*m, method_color(m), ms.iter().map(|p| (p.0, p.1)).collect());
-                    s.band = ms
-                        .iter()
-                        .map(|p| (p.0, (p.1 - p.2).max(p.1 * 0.05), p.1 + p.2))
-                        .collect();
-                    s
-                })
-                .collect();
-            let panel = Panel {
-                caption: "best loss so far: mean over tasks, band = 95% interval of the mean (±1.96 s/√n); two-start runs count both starts' episodes".into(),
-                x_label: "episodes".into(),
-                y_label: "loss (log scale)".into(),
-                log_y: true,
-                diagonal: false,
-                series,
-            };
             let png = dir.join("curves.png");
-            write_panels(&png, &title, &[panel], (960, 620))?;
-            written.push(png);
+            written.extend(write_panels(
+                &png,
+                formats,
+                &title,
+                &[curves_panel(r)],
+                CURVES_SIZE,
+            )?);
         }
         ExperimentKind::Scatter => {
             csv.push_str("task");
@@ -381,8 +346,6 @@ pub fn write_outputs(
                 let _ = write!(csv, ",{}", f.name);
             }
             csv.push_str(",loss_predicted_p,loss_p_ones,prediction_better\n");
-            let mut better = Vec::new();
-            let mut worse = Vec::new();
             for o in &r.outcomes {
                 let (lp, l1) = (o.runs[0].final_loss, o.runs[1].final_loss);
                 let _ = write!(csv, "{}", o.index);
@@ -390,30 +353,10 @@ pub fn write_outputs(
                     let _ = write!(csv, ",{v}");
                 }
                 let _ = writeln!(csv, ",{lp},{l1},{}", u8::from(lp < l1));
-                if lp < l1 {
-                    better.push((l1, lp))
-                } else {
-                    worse.push((l1, lp))
-                }
             }
-            let panel = Panel {
-                caption: format!(
-                    "controls only: predicted P better on {:.0}% of tasks, mean loss reduction {:.1}%",
-                    100.0 * summary.task2morph_f_wins.unwrap_or(f64::NAN),
-                    100.0 * summary.mean_loss_reduction_f.unwrap_or(f64::NAN)
-                ),
-                x_label: "final loss from P = 1 (diffhand-f)".into(),
-                y_label: "final loss from predicted P (task2morph-f)".into(),
-                log_y: true,
-                diagonal: true,
-                series: vec![
-                    Series::points("prediction better", (200, 40, 40), better),
-                    Series::points("P = 1 better", (30, 80, 180), worse),
-                ],
-            };
             let png = dir.join("scatter.png");
-            write_panels(&png, &title, &[panel], (820, 780))?;
-            written.push(png);
+            let panel = scatter_panel(r, &summary);
+            written.extend(write_panels(&png, formats, &title, &[panel], SCATTER_SIZE)?);
         }
     }
     let csv_path = dir.join(format!("{}.csv", r.kind.name()));

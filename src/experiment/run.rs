@@ -130,7 +130,7 @@ fn method_run(method: Method, r: CodesignResult) -> MethodRun {
 
 /// Runs one test task with every method of the experiment. A method with two starts
 /// (`task2morph`, `schedule-p1` under [`StartProtection::two_starts`]) is its joint run combined
-/// with the controls-only run at the same P0 ([`combine_starts`]); that controls-only run is the
+/// with the controls-only run at the same P_start ([`combine_starts`]); that controls-only run is the
 /// very run of `task2morph-f` (or `diffhand-f`), computed once per task.
 pub fn run_task(
     spec: &ExperimentSpec,

@@ -28,5 +28,5 @@ pub use geometry::{BodyGeometry, FingerGeometry, finger_geometry};
 pub use library::{Component, ComponentLibrary};
 pub use mesh::TriMesh;
 pub use mvc::CageWeights;
-pub use params::{DesignBounds, NUM_PARAMS, PARAM_NAMES};
+pub use params::{DesignBounds, NUM_PARAMS, PARAM_KEYS, PARAM_NAMES, param_label, param_table};
 pub use scalar::Scalar;

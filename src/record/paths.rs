@@ -43,7 +43,8 @@ pub const GROUND: &str = "world/scene/ground";
 pub const LOSS: &str = "loss/total";
 /// Parent of the per-term loss series, one child entity per named term.
 pub const LOSS_TERMS: &str = "loss/terms";
-/// Parent of the morphology parameter series `p1..p9`.
+/// Parent of the morphology parameter series, one child per parameter named by its key
+/// (`morph/p/joint_1_width`, [`crate::morph::PARAM_KEYS`]).
 pub const MORPH_PARAMS: &str = "morph/p";
 /// The episode whose rollout is currently shown (logged when the best rollout changes).
 pub const BEST_EPISODE: &str = "loss/best_episode";
@@ -93,7 +94,11 @@ pub fn loss_term(name: &str) -> String {
     child(LOSS_TERMS, name)
 }
 
-/// Entity path of morphology parameter `k` (0-based), named `p{k+1}`.
+/// Entity path of morphology parameter `k` (0-based), named by its key: `morph/p/joint_1_width`.
 pub fn morph_param(k: usize) -> String {
-    child(MORPH_PARAMS, &format!("p{}", k + 1))
+    let key = crate::morph::PARAM_KEYS
+        .get(k)
+        .copied()
+        .unwrap_or("unknown");
+    child(MORPH_PARAMS, key)
 }

@@ -179,7 +179,7 @@ impl Recorder {
             if k >= self.named_params {
                 rec.log_static(
                     path.as_str(),
-                    &rerun::SeriesLines::new().with_names([format!("p{}", k + 1)]),
+                    &rerun::SeriesLines::new().with_names([crate::morph::param_label(k)]),
                 )?;
                 self.named_params = k + 1;
             }

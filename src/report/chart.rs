@@ -1,14 +1,27 @@
-//! Stacked chart panels as PNG for training logs and experiments: line series (with an optional
+//! Stacked chart panels for training logs and experiments: line series (with an optional
 //! shaded band, e.g. mean ± std), point series (scatter plots, with an optional y = x diagonal),
-//! on linear or logarithmic y axes.
+//! on linear or logarithmic y axes; drawn as PNG and SVG at a size for a two-column paper
+//! (docs/figures.md): sizes are logical pixels of 1/96 in, the PNG has [`SCALE`] pixels per
+//! logical pixel, the text is 8-9 pt, every axis has labelled ticks and the legend sits under the
+//! plot, off the data.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::ReportError;
-use super::loss_plot::{FONT, encode_png, font_ready, tick_label};
+use super::axis::Axis;
+use super::figure::{Formats, render_rgb, render_svg, write_figure};
+use super::layout::{Area, draw_err, draw_heading, draw_legend, legend_height, text_width};
+use super::loss_plot::FONT;
+
+/// PNG pixels per logical pixel (1/96 in) of a chart: 288 dpi.
+pub const SCALE: u32 = 3;
+
+// the title's font size in logical pixels: plotters' size is 1.24 times the em, so 9 pt (12 px).
+const TITLE_PX: f64 = 12.0 * 1.24;
+// every other text's font size in logical pixels: 8.25 pt (11 px).
+const TEXT_PX: f64 = 11.0 * 1.24;
 
 /// How a series is drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -58,7 +71,7 @@ impl Series {
 /// One chart panel.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Panel {
-    /// Caption above the panel.
+    /// Caption above the panel (wrapped to its width).
     pub caption: String,
     /// x axis label.
     pub x_label: String,
@@ -68,38 +81,37 @@ pub struct Panel {
     pub log_y: bool,
     /// Draw the diagonal y = x (scatter plots comparing two losses; implies equal axes).
     pub diagonal: bool,
+    /// The x values count things (tasks, episodes): ticks at whole numbers only.
+    pub x_integer: bool,
     /// The series.
     pub series: Vec<Series>,
 }
 
-// a plotters error as a report error.
-fn draw_err(e: impl std::fmt::Display) -> ReportError {
-    ReportError::Draw(e.to_string())
-}
-
-// (min, max) of the finite values, with a margin; (0, 1) when there are none.
-fn span(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
+// (min, max) of the finite values (positive ones only when `log`); None when there are none.
+fn extent(values: impl Iterator<Item = f64>, log: bool) -> Option<(f64, f64)> {
     let (lo, hi) = values
         .filter(|v| v.is_finite() && (!log || *v > 0.0))
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
             (a.min(v), b.max(v))
         });
-    if !lo.is_finite() {
-        return if log { (0.1, 10.0) } else { (0.0, 1.0) };
-    }
-    if log {
-        (lo / 1.5, hi * 1.5)
-    } else {
-        let pad = 0.05 * (hi - lo).max(1e-9 + lo.abs() * 1e-3);
-        (lo - pad, hi + pad)
+    lo.is_finite().then_some((lo, hi))
+}
+
+// a y (or diagonal) axis over an extent, with a margin.
+fn value_axis(e: Option<(f64, f64)>, log: bool, max: usize) -> Axis {
+    match (e, log) {
+        (Some((lo, hi)), true) => Axis::log(lo / 1.2, hi * 1.2, max),
+        (Some((lo, hi)), false) => {
+            let pad = 0.05 * (hi - lo);
+            Axis::linear(lo - pad, hi + pad, max, false)
+        }
+        (None, true) => Axis::log(0.1, 10.0, max),
+        (None, false) => Axis::linear(0.0, 1.0, max, false),
     }
 }
 
-// draw one panel into `area`.
-fn draw_panel(
-    area: &DrawingArea<BitMapBackend<'_>, Shift>,
-    panel: &Panel,
-) -> Result<(), ReportError> {
+// the x and y axes of a panel whose plot is about `w` × `h` pixels at scale `s`.
+fn panel_axes(panel: &Panel, (w, h): (u32, u32), s: f64) -> (Axis, Axis) {
     let xs = || {
         panel
             .series
@@ -114,196 +126,174 @@ fn draw_panel(
                 .chain(s.band.iter().flat_map(|b| [b.1, b.2]))
         })
     };
-    let (mut x0, mut x1) = span(xs(), panel.diagonal && panel.log_y);
-    let (mut y0, mut y1) = span(ys(), panel.log_y);
+    let x_max = ((w as f64 / (TEXT_PX * s * 4.5)) as usize).clamp(2, 10);
+    let y_max = ((h as f64 / (TEXT_PX * s * 2.5)) as usize).clamp(2, 10);
     if panel.diagonal {
-        x0 = x0.min(y0);
-        y0 = x0;
-        x1 = x1.max(y1);
-        y1 = x1;
+        let both = extent(xs().chain(ys()), panel.log_y);
+        let axis = value_axis(both, panel.log_y, x_max.min(y_max));
+        return (axis.clone(), axis);
     }
-    let mut builder = ChartBuilder::on(area);
-    builder
-        .caption(&panel.caption, (FONT, 18))
-        .margin(14)
-        .x_label_area_size(40)
-        .y_label_area_size(72);
-    macro_rules! body {
-        ($chart:expr) => {{
-            let mut chart = $chart;
-            chart
-                .configure_mesh()
-                .x_desc(panel.x_label.as_str())
-                .y_desc(panel.y_label.as_str())
-                .light_line_style(RGBColor(238, 238, 238))
-                .x_label_formatter(&|v| {
-                    if panel.diagonal && panel.log_y {
-                        log_axis_label(*v)
-                    } else {
-                        tick_label(*v)
-                    }
-                })
-                .y_label_formatter(&|v| tick_label(*v))
-                .label_style((FONT, 14))
-                .draw()
-                .map_err(draw_err)?;
-            if panel.diagonal {
-                chart
-                    .draw_series(LineSeries::new([(x0, y0), (x1, y1)], BLACK.stroke_width(1)))
-                    .map_err(draw_err)?;
-            }
-            let keep = |y: f64| y.is_finite() && (!panel.log_y || y > 0.0);
-            for s in &panel.series {
-                let color = RGBColor(s.color.0, s.color.1, s.color.2);
-                if !s.band.is_empty() {
-                    let mut poly: Vec<(f64, f64)> = s
-                        .band
-                        .iter()
-                        .filter(|b| keep(b.1) && keep(b.2))
-                        .map(|b| (b.0, b.2))
-                        .collect();
-                    poly.extend(
-                        s.band
-                            .iter()
-                            .rev()
-                            .filter(|b| keep(b.1) && keep(b.2))
-                            .map(|b| (b.0, b.1)),
-                    );
-                    chart
-                        .draw_series(std::iter::once(Polygon::new(
-                            poly,
-                            color.mix(0.18).filled(),
-                        )))
-                        .map_err(draw_err)?;
-                }
-                let pts: Vec<(f64, f64)> = s
-                    .points
-                    .iter()
-                    .copied()
-                    .filter(|p| p.0.is_finite() && keep(p.1))
-                    .collect();
-                let anno = match s.style {
-                    SeriesStyle::Line => chart
-                        .draw_series(LineSeries::new(pts, color.stroke_width(2)))
-                        .map_err(draw_err)?,
-                    SeriesStyle::Points => chart
-                        .draw_series(pts.into_iter().map(|p| Circle::new(p, 3, color.filled())))
-                        .map_err(draw_err)?,
-                };
-                anno.label(s.label.clone()).legend(move |(x, y)| {
-                    PathElement::new([(x, y), (x + 20, y)], color.stroke_width(3))
-                });
-            }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font((FONT, 14))
-                .draw()
-                .map_err(draw_err)?;
-        }};
-    }
-    if panel.log_y {
-        if panel.diagonal {
-            body!(
-                builder
-                    .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-                    .map_err(draw_err)?
-            );
-        } else {
-            body!(
-                builder
-                    .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
-                    .map_err(draw_err)?
-            );
+    // a margin of 3% each side, so that no dot is cut in half by the frame.
+    let x = match extent(xs(), false) {
+        Some((lo, hi)) => {
+            let pad = 0.03 * (hi - lo);
+            Axis::linear(lo - pad, hi + pad, x_max, panel.x_integer)
         }
-    } else {
-        body!(
-            builder
-                .build_cartesian_2d(x0..x1, y0..y1)
-                .map_err(draw_err)?
-        );
+        None => Axis::linear(0.0, 1.0, x_max, panel.x_integer),
+    };
+    (x, value_axis(extent(ys(), panel.log_y), panel.log_y, y_max))
+}
+
+// the band of a series as a polygon (upper edge forward, lower edge back), finite points only.
+fn band_polygon(s: &Series, keep: impl Fn(f64) -> bool) -> Vec<(f64, f64)> {
+    let ok = |b: &&(f64, f64, f64)| keep(b.1) && keep(b.2);
+    let mut poly: Vec<(f64, f64)> = s.band.iter().filter(ok).map(|b| (b.0, b.2)).collect();
+    poly.extend(s.band.iter().rev().filter(ok).map(|b| (b.0, b.1)));
+    poly
+}
+
+// draw one panel into `area` at scale `s`: its caption, the plot, the legend under it.
+fn draw_panel<DB: DrawingBackend>(
+    area: &Area<DB>,
+    panel: &Panel,
+    s: f64,
+) -> Result<(), ReportError> {
+    let px = |v: f64| (v * s).round() as u32;
+    let text = TEXT_PX * s;
+    let area = draw_heading(area, &panel.caption, text, px(4.0))?;
+    let (w, h) = area.dim_in_pixel();
+    let legend_h = legend_height(&area, &panel.series, text, w)?;
+    let (plot_area, legend_area) = area.split_vertically(h.saturating_sub(legend_h));
+    let (x_axis, y_axis) = panel_axes(panel, plot_area.dim_in_pixel(), s);
+    let mut widest = 0;
+    for t in y_axis.ticks() {
+        widest = widest.max(text_width(&plot_area, &y_axis.label(*t), text)?);
+    }
+    let stroke = px(1.0).max(1);
+    let mut chart = ChartBuilder::on(&plot_area)
+        .margin_top(px(4.0))
+        .margin_right(px(10.0))
+        .margin_left(px(2.0))
+        .x_label_area_size(px(TEXT_PX * 2.5))
+        .y_label_area_size(widest + px(TEXT_PX * 1.7))
+        .build_cartesian_2d(x_axis.clone(), y_axis.clone())
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .x_desc(panel.x_label.as_str())
+        .y_desc(panel.y_label.as_str())
+        .bold_line_style(RGBColor(215, 215, 215).stroke_width(stroke))
+        .light_line_style(RGBColor(242, 242, 242).stroke_width(stroke))
+        .axis_style(BLACK.stroke_width(stroke))
+        .set_all_tick_mark_size(px(3.0))
+        .x_label_formatter(&|v| x_axis.label(*v))
+        .y_label_formatter(&|v| y_axis.label(*v))
+        .label_style((FONT, text))
+        .axis_desc_style((FONT, text))
+        .draw()
+        .map_err(draw_err)?;
+    let keep = |y: f64| y.is_finite() && (!panel.log_y || y > 0.0);
+    if panel.diagonal {
+        let (lo, hi) = x_axis.bounds();
+        chart
+            .draw_series(LineSeries::new(
+                [(lo, lo), (hi, hi)],
+                BLACK.stroke_width(stroke),
+            ))
+            .map_err(draw_err)?;
+    }
+    for series in &panel.series {
+        let color = RGBColor(series.color.0, series.color.1, series.color.2);
+        if !series.band.is_empty() {
+            let poly = band_polygon(series, keep);
+            chart
+                .draw_series(std::iter::once(Polygon::new(
+                    poly,
+                    color.mix(0.18).filled(),
+                )))
+                .map_err(draw_err)?;
+        }
+        let pts = series
+            .points
+            .iter()
+            .copied()
+            .filter(|p| p.0.is_finite() && keep(p.1));
+        match series.style {
+            SeriesStyle::Line => chart
+                .draw_series(LineSeries::new(pts, color.stroke_width(px(1.5))))
+                .map_err(draw_err)?,
+            SeriesStyle::Points => chart
+                .draw_series(pts.map(|p| Circle::new(p, px(2.2), color.filled())))
+                .map_err(draw_err)?,
+        };
+    }
+    draw_legend(&legend_area, &panel.series, text, stroke)
+}
+
+// draw `panels` under `title` on `root` at scale `s`.
+fn draw_panels<DB: DrawingBackend>(
+    root: &Area<DB>,
+    title: &str,
+    panels: &[Panel],
+    s: f64,
+) -> Result<(), ReportError> {
+    if panels.is_empty() {
+        return Err(ReportError::Draw("a chart needs at least one panel".into()));
+    }
+    let rest = draw_heading(root, title, TITLE_PX * s, (4.0 * s) as u32)?;
+    let rest = rest.margin(0, (4.0 * s) as u32, (4.0 * s) as u32, (4.0 * s) as u32);
+    for (area, panel) in rest.split_evenly((panels.len(), 1)).iter().zip(panels) {
+        draw_panel(area, panel, s)?;
     }
     Ok(())
 }
 
-// A tick label of a horizontal log axis: only at 1, 2 and 5 times a power of ten, so the labels
-// of a decade's upper ticks (7000, 8000, 9000, 10000) do not run into each other.
-fn log_axis_label(v: f64) -> String {
-    if v <= 0.0 || !v.is_finite() {
-        return tick_label(v);
-    }
-    let lead = v / 10f64.powf(v.log10().floor());
-    if [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .any(|d| (lead - d).abs() < 1e-6)
-    {
-        tick_label(v)
-    } else {
-        String::new()
-    }
+// the PNG's pixel size of a chart of `size` logical pixels.
+fn png_size(size: (u32, u32)) -> (u32, u32) {
+    (size.0 * SCALE, size.1 * SCALE)
 }
 
-/// Renders `panels` stacked top to bottom under `title` as an RGB8 buffer of `size` pixels.
+/// Renders `panels` stacked top to bottom under `title` as an RGB8 buffer of `size` logical
+/// pixels times [`SCALE`] (a chart 326 logical pixels wide is 3.4 in, a column of a two-column
+/// paper).
 pub fn render_panels(
     title: &str,
     panels: &[Panel],
     size: (u32, u32),
 ) -> Result<Vec<u8>, ReportError> {
-    font_ready()?;
-    if panels.is_empty() {
-        return Err(ReportError::Draw("a chart needs at least one panel".into()));
-    }
-    let (w, h) = size;
-    let mut buf = vec![255u8; (w * h * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err)?;
-        let root = root
-            .titled(title, (FONT, title_font_size(&root, title, w)?))
-            .map_err(draw_err)?;
-        let areas = root.split_evenly((panels.len(), 1));
-        for (area, panel) in areas.iter().zip(panels) {
-            draw_panel(area, panel)?;
-        }
-        root.present().map_err(draw_err)?;
-    }
-    Ok(buf)
+    render_rgb(png_size(size), |root| {
+        draw_panels(root, title, panels, SCALE as f64)
+    })
 }
 
-// The title's font size: 22 px, smaller (down to 12) when a long title (a scenario, seed and
-// model file name) would not fit the picture's width with a margin.
-fn title_font_size<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    title: &str,
-    width: u32,
-) -> Result<f64, ReportError> {
-    let mut size = 22.0;
-    while size > 12.0 {
-        let (tw, _) = area
-            .estimate_text_size(title, &(FONT, size).into_text_style(area))
-            .map_err(draw_err)?;
-        if tw + 24 <= width {
-            break;
-        }
-        size -= 1.0;
-    }
-    Ok(size)
-}
-
-/// Renders `panels` (see [`render_panels`]) and writes them to `path` as a PNG, atomically.
-pub fn write_panels(
-    path: &Path,
+/// Renders `panels` (see [`render_panels`]) as SVG text `size.0 / 96` inches wide, its text as
+/// text (font family sans-serif).
+pub fn render_panels_svg(
     title: &str,
     panels: &[Panel],
     size: (u32, u32),
-) -> Result<(), ReportError> {
-    let png = encode_png(&render_panels(title, panels, size)?, size)?;
-    crate::fs::write_atomic(path, &png).map_err(|source| ReportError::Io {
-        path: path.to_path_buf(),
-        source,
+) -> Result<String, ReportError> {
+    render_svg(png_size(size), size.0 as f64 / 96.0, |root| {
+        draw_panels(root, title, panels, SCALE as f64)
     })
+}
+
+/// Renders `panels` (see [`render_panels`]) and writes them as `png` and/or the SVG beside it
+/// (`formats`), atomically; returns the files written.
+pub fn write_panels(
+    png: &Path,
+    formats: Formats,
+    title: &str,
+    panels: &[Panel],
+    size: (u32, u32),
+) -> Result<Vec<PathBuf>, ReportError> {
+    write_figure(
+        png,
+        formats,
+        png_size(size),
+        || render_panels(title, panels, size),
+        || render_panels_svg(title, panels, size),
+    )
 }
 
 #[cfg(test)]
@@ -311,19 +301,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_log_axis_is_labelled_at_one_two_and_five_only() {
-        for v in [1000.0, 2000.0, 5000.0, 10000.0, 0.02] {
-            assert_eq!(log_axis_label(v), tick_label(v), "{v}");
-        }
-        for v in [3000.0, 7000.0, 8000.0, 9000.0, 0.09] {
-            assert!(log_axis_label(v).is_empty(), "{v}");
-        }
-    }
-
-    #[test]
-    fn a_long_title_shrinks_to_fit_the_picture() {
-        // An experiment title naming the scenario, seed and model file: at 22 px it is wider than
-        // an 820-pixel scatter and used to be cut at both edges.
+    fn a_long_title_wraps_inside_the_picture() {
+        // An experiment title naming the scenario, seed and model file is wider than a column.
         let title = "finger-reach scatter: 100 tasks of the test stream of seed 3 (test), model \
                      bundled:finger_reach.json";
         let panel = Panel {
@@ -332,24 +311,29 @@ mod tests {
             y_label: "y".into(),
             log_y: true,
             diagonal: true,
+            x_integer: false,
             series: vec![Series::points(
                 "a",
                 (200, 30, 30),
                 vec![(1000.0, 2000.0), (3000.0, 2500.0)],
             )],
         };
-        let (w, h) = (820u32, 780u32);
-        let buf = render_panels(title, &[panel], (w, h)).unwrap();
+        let size = (326u32, 340u32);
+        let buf = render_panels(title, &[panel], size).unwrap();
+        let (w, _) = png_size(size);
         let white = |x: u32, y: u32| {
             let i = ((y * w + x) * 3) as usize;
             buf[i..i + 3] == [255, 255, 255]
         };
-        // The title band: the leftmost and rightmost 6 columns stay white, and the title is drawn.
-        let band = 0..28u32;
+        // Two lines of title: the outer 6 columns stay white, and both lines are drawn.
+        let line = (TITLE_PX * 1.25 * SCALE as f64) as u32;
+        let band = 0..2 * line + 12;
         assert!(
             band.clone()
                 .all(|y| (0..6).all(|x| white(x, y) && white(w - 1 - x, y)))
         );
-        assert!(band.clone().any(|y| (0..w).any(|x| !white(x, y))));
+        let inked =
+            |rows: std::ops::Range<u32>| rows.into_iter().any(|y| (0..w).any(|x| !white(x, y)));
+        assert!(inked(12..line + 12) && inked(line + 12..2 * line + 12));
     }
 }

@@ -6,7 +6,7 @@ use std::ops::ControlFlow;
 use std::path::Path;
 
 use super::ReportError;
-use crate::morph::{NUM_PARAMS, PARAM_NAMES};
+use crate::morph::{NUM_PARAMS, PARAM_KEYS};
 use crate::task::{EpisodeObserver, EpisodeRecord, Scenario, Task};
 
 /// One episode of a run.
@@ -84,17 +84,17 @@ impl EpisodeLog {
         }
     }
 
-    /// The table as CSV text: a header `episode,loss,best_loss,<terms…>,<P names…>` (parameter
-    /// names with spaces as underscores), then one line per episode; numbers round-trip exactly.
+    /// The table as CSV text: a header `episode,loss,best_loss,<terms…>,<P keys…>` (the
+    /// parameters' [`PARAM_KEYS`]), then one line per episode; numbers round-trip exactly.
     pub fn to_csv(&self) -> String {
         let mut s = String::from("episode,loss,best_loss");
         for t in self.scenario.loss_terms() {
             s.push(',');
             s.push_str(t.name);
         }
-        for name in PARAM_NAMES {
+        for key in PARAM_KEYS {
             s.push(',');
-            s.push_str(&name.replace(' ', "_"));
+            s.push_str(key);
         }
         s.push('\n');
         for r in &self.rows {

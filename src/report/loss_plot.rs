@@ -1,18 +1,23 @@
-//! The report plot of a co-design run as a PNG: the loss of every episode, the best loss so far
-//! and each weighted loss term on a log axis, and under it the morphology P of every episode.
+//! The report plot of a co-design run as PNG and SVG: the loss of every episode, the best loss
+//! so far and each weighted loss term on a log axis, and under it the morphology P of every
+//! episode. It is a double-column figure: its SVG is 7 in wide (text about 8 pt, docs/figures.md).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use plotters::coord::ranged1d::{Ranged, ValueFormatter};
-use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
+use super::axis::Axis;
+use super::figure::{Formats, render_rgb, render_svg, write_figure};
+use super::layout::{Area, draw_err};
 use super::{EpisodeLog, EpisodeRow, ReportError};
-use crate::morph::{NUM_PARAMS, PARAM_NAMES};
+use crate::morph::{NUM_PARAMS, param_label};
 
 /// Width and height of the report plot in pixels.
 pub const PLOT_SIZE: (u32, u32) = (960, 860);
+
+// the width its SVG declares: a double-column figure.
+const PLOT_WIDTH_IN: f64 = 7.0;
 
 // height of the loss panel (the morphology panel takes the rest, under the title).
 const LOSS_PANEL_HEIGHT: u32 = 500;
@@ -79,90 +84,103 @@ fn curves(log: &EpisodeLog) -> Vec<Curve> {
     for (k, term) in log.scenario.loss_terms().iter().enumerate() {
         let label = format!("{} × {}", tick_label(term.weight), term.name);
         let color = palette[k % palette.len()];
-        out.push(curve(label, color, 1, &|r| term.weight * r.terms[k]));
+        out.push(curve(label, color, 2, &|r| term.weight * r.terms[k]));
     }
     out
 }
 
-// the drawing area every panel is drawn on.
-type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
-
-// a plotters error as a report error.
-fn draw_err(e: impl std::fmt::Display) -> ReportError {
-    ReportError::Draw(e.to_string())
-}
-
 // the grid, axes and tick labels of a panel (episode across, `y_desc` up).
-fn draw_mesh<Y>(
-    chart: &mut ChartContext<'_, BitMapBackend<'_>, Cartesian2d<RangedCoordf64, Y>>,
+fn draw_mesh<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<Axis, Axis>>,
+    (x, y): (&Axis, &Axis),
     y_desc: &str,
-) -> Result<(), ReportError>
-where
-    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
-{
+) -> Result<(), ReportError> {
     chart
         .configure_mesh()
         .x_desc("episode")
         .y_desc(y_desc)
         .light_line_style(RGBColor(238, 238, 238))
-        .x_label_formatter(&|v| tick_label(*v))
-        .y_label_formatter(&|v| tick_label(*v))
-        .label_style((FONT, 15))
+        .x_label_formatter(&|v| x.label(*v))
+        .y_label_formatter(&|v| y.label(*v))
+        .label_style((FONT, TEXT))
+        .axis_desc_style((FONT, TEXT))
         .draw()
         .map_err(draw_err)
 }
 
+// the font size of every label but the title: 19 px of 960 is 8 pt in the 7 in SVG.
+const TEXT: u32 = 19;
+
+// a legend beside a panel's chart, in `area`: a swatch and a label per entry, top down.
+fn draw_side_legend<DB: DrawingBackend>(
+    area: &Area<DB>,
+    entries: impl Iterator<Item = (String, RGBColor)>,
+) -> Result<(), ReportError> {
+    for (k, (label, color)) in entries.enumerate() {
+        let y = 26 + 26 * k as i32;
+        area.draw(&PathElement::new([(4, y), (26, y)], color.stroke_width(3)))
+            .map_err(draw_err)?;
+        area.draw(&Text::new(label, (32, y - 10), (FONT, TEXT)))
+            .map_err(draw_err)?;
+    }
+    Ok(())
+}
+
+// a panel split into its chart (left) and the legend beside it (right), the same for both
+// panels so that their episode axes line up.
+fn chart_and_legend<DB: DrawingBackend>(area: &Area<DB>) -> (Area<DB>, Area<DB>) {
+    area.split_horizontally(area.dim_in_pixel().0 * 3 / 4)
+}
+
 // the loss panel: every curve against the episode, on a log axis over the positive values (or a
 // linear one when none is positive).
-fn draw_loss_panel(area: &Area<'_>, curves: &[Curve], x_max: f64) -> Result<(), ReportError> {
+fn draw_loss_panel<DB: DrawingBackend>(
+    area: &Area<DB>,
+    curves: &[Curve],
+    x_max: f64,
+) -> Result<(), ReportError> {
     let values = || curves.iter().flat_map(|c| c.points.iter().map(|p| p.1));
     let positive = values().filter(|v| *v > 0.0);
     let lo = positive.clone().fold(f64::INFINITY, f64::min);
     let hi = positive.fold(0.0, f64::max);
-    let mut builder = ChartBuilder::on(area);
+    let (chart_area, legend_area) = chart_and_legend(area);
+    let mut builder = ChartBuilder::on(&chart_area);
     builder
         .margin(16)
-        .x_label_area_size(40)
-        .y_label_area_size(72);
+        .x_label_area_size(48)
+        .y_label_area_size(84);
     let style = |c: &Curve| c.color.stroke_width(c.width);
+    let x = Axis::linear(0.0, x_max, 8, true);
     if lo.is_finite() {
+        let y = Axis::log(lo / 1.5, hi * 1.5, 8);
         let mut chart = builder
-            .build_cartesian_2d(0.0..x_max, (lo / 1.5..hi * 1.5).log_scale())
+            .build_cartesian_2d(x.clone(), y.clone())
             .map_err(draw_err)?;
-        draw_mesh(&mut chart, "loss (log scale)")?;
+        draw_mesh(&mut chart, (&x, &y), "loss (log scale)")?;
         for c in curves {
             let pts = c.points.iter().copied().filter(|p| p.1 > 0.0);
-            let color = c.color;
             chart
                 .draw_series(LineSeries::new(pts, style(c)))
-                .map_err(draw_err)?
-                .label(c.label.clone())
-                .legend(move |(x, y)| {
-                    PathElement::new([(x, y), (x + 20, y)], color.stroke_width(2))
-                });
+                .map_err(draw_err)?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FONT, 15))
-            .draw()
-            .map_err(draw_err)?;
     } else {
         let lo = values().fold(f64::INFINITY, f64::min);
         let hi = values().fold(f64::NEG_INFINITY, f64::max).max(lo + 1.0);
+        let y = Axis::linear(lo, hi, 8, false);
         let mut chart = builder
-            .build_cartesian_2d(0.0..x_max, lo..hi)
+            .build_cartesian_2d(x.clone(), y.clone())
             .map_err(draw_err)?;
-        draw_mesh(&mut chart, "loss")?;
+        draw_mesh(&mut chart, (&x, &y), "loss")?;
         for c in curves {
             chart
                 .draw_series(LineSeries::new(c.points.iter().copied(), style(c)))
                 .map_err(draw_err)?;
         }
     }
-    Ok(())
+    draw_side_legend(
+        &legend_area,
+        curves.iter().map(|c| (c.label.clone(), c.color)),
+    )
 }
 
 /// Colours of the nine morphology parameters in the plot's lower panel, in parameter order.
@@ -179,19 +197,27 @@ pub const PARAM_COLORS: [(u8, u8, u8); NUM_PARAMS] = [
 ];
 
 // the morphology panel: the nine parameters P against the episode, a legend beside the chart.
-fn draw_morph_panel(area: &Area<'_>, log: &EpisodeLog, x_max: f64) -> Result<(), ReportError> {
-    let (chart_area, legend_area) = area.split_horizontally(area.dim_in_pixel().0 * 4 / 5);
+fn draw_morph_panel<DB: DrawingBackend>(
+    area: &Area<DB>,
+    log: &EpisodeLog,
+    x_max: f64,
+) -> Result<(), ReportError> {
+    let (chart_area, legend_area) = chart_and_legend(area);
     let ps = || log.rows.iter().flat_map(|r| r.morph.iter().copied());
     let lo = ps().fold(f64::INFINITY, f64::min);
     let hi = ps().fold(f64::NEG_INFINITY, f64::max);
     let pad = 0.1 * (hi - lo).max(0.5);
+    let (x, y) = (
+        Axis::linear(0.0, x_max, 8, true),
+        Axis::linear(lo - pad, hi + pad, 8, false),
+    );
     let mut chart = ChartBuilder::on(&chart_area)
         .margin(16)
-        .x_label_area_size(40)
-        .y_label_area_size(72)
-        .build_cartesian_2d(0.0..x_max, lo - pad..hi + pad)
+        .x_label_area_size(48)
+        .y_label_area_size(84)
+        .build_cartesian_2d(x.clone(), y.clone())
         .map_err(draw_err)?;
-    draw_mesh(&mut chart, "morphology P")?;
+    draw_mesh(&mut chart, (&x, &y), "morphology P")?;
     for (k, &(r, g, b)) in PARAM_COLORS.iter().enumerate() {
         let pts = log
             .rows
@@ -201,17 +227,39 @@ fn draw_morph_panel(area: &Area<'_>, log: &EpisodeLog, x_max: f64) -> Result<(),
             .draw_series(LineSeries::new(pts, RGBColor(r, g, b).stroke_width(2)))
             .map_err(draw_err)?;
     }
-    for (k, (&(r, g, b), name)) in PARAM_COLORS.iter().zip(PARAM_NAMES).enumerate() {
-        let y = 24 + 22 * k as i32;
-        let color = RGBColor(r, g, b);
-        legend_area
-            .draw(&PathElement::new([(4, y), (26, y)], color.stroke_width(3)))
-            .map_err(draw_err)?;
-        legend_area
-            .draw(&Text::new(format!("P{k} {name}"), (32, y - 8), (FONT, 14)))
-            .map_err(draw_err)?;
+    draw_side_legend(
+        &legend_area,
+        PARAM_COLORS
+            .iter()
+            .enumerate()
+            .map(|(k, &(r, g, b))| (param_label(k), RGBColor(r, g, b))),
+    )
+}
+
+// the curves of `log`, after checking that every plotted value is finite.
+fn checked_curves(log: &EpisodeLog) -> Result<Vec<Curve>, ReportError> {
+    log.check()?;
+    let curves = curves(log);
+    let values = curves.iter().flat_map(|c| c.points.iter().map(|p| p.1));
+    let morph = log.rows.iter().flat_map(|r| r.morph.iter().copied());
+    if let Some(bad) = values.chain(morph).find(|v| !v.is_finite()) {
+        return Err(ReportError::Draw(format!("a plotted value is {bad}")));
     }
-    Ok(())
+    Ok(curves)
+}
+
+// draw the report plot of `log` (its curves `curves`) under `title` on `root`.
+fn draw_loss_plot<DB: DrawingBackend>(
+    root: &Area<DB>,
+    title: &str,
+    log: &EpisodeLog,
+    curves: &[Curve],
+) -> Result<(), ReportError> {
+    let x_max = log.rows.last().map_or(1.0, |r| r.episode.max(1) as f64);
+    let root = root.titled(title, (FONT, 24)).map_err(draw_err)?;
+    let (upper, lower) = root.split_vertically(LOSS_PANEL_HEIGHT);
+    draw_loss_panel(&upper, curves, x_max)?;
+    draw_morph_panel(&lower, log, x_max)
 }
 
 /// Renders the report plot of `log` under `title` as an RGB8 buffer of [`PLOT_SIZE`]: above, the
@@ -219,27 +267,16 @@ fn draw_morph_panel(area: &Area<'_>, log: &EpisodeLog, x_max: f64) -> Result<(),
 /// (non-positive points are left out; linear when no value is positive); below, the nine
 /// morphology parameters P of every episode (colours [`PARAM_COLORS`]).
 pub fn render_loss_plot(title: &str, log: &EpisodeLog) -> Result<Vec<u8>, ReportError> {
-    log.check()?;
-    font_ready()?;
-    let curves = curves(log);
-    let values = curves.iter().flat_map(|c| c.points.iter().map(|p| p.1));
-    let morph = log.rows.iter().flat_map(|r| r.morph.iter().copied());
-    if let Some(bad) = values.chain(morph).find(|v| !v.is_finite()) {
-        return Err(ReportError::Draw(format!("a plotted value is {bad}")));
-    }
-    let x_max = log.rows.last().map_or(1.0, |r| r.episode.max(1) as f64);
-    let (w, h) = PLOT_SIZE;
-    let mut buf = vec![255u8; (w * h * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err)?;
-        let root = root.titled(title, (FONT, 24)).map_err(draw_err)?;
-        let (upper, lower) = root.split_vertically(LOSS_PANEL_HEIGHT);
-        draw_loss_panel(&upper, &curves, x_max)?;
-        draw_morph_panel(&lower, log, x_max)?;
-        root.present().map_err(draw_err)?;
-    }
-    Ok(buf)
+    let curves = checked_curves(log)?;
+    render_rgb(PLOT_SIZE, |root| draw_loss_plot(root, title, log, &curves))
+}
+
+/// Renders the report plot of `log` (see [`render_loss_plot`]) as SVG text, 7 in wide.
+pub fn render_loss_plot_svg(title: &str, log: &EpisodeLog) -> Result<String, ReportError> {
+    let curves = checked_curves(log)?;
+    render_svg(PLOT_SIZE, PLOT_WIDTH_IN, |root| {
+        draw_loss_plot(root, title, log, &curves)
+    })
 }
 
 // encode an RGB8 buffer of `size` pixels as PNG bytes.
@@ -255,12 +292,19 @@ pub(super) fn encode_png(rgb: &[u8], size: (u32, u32)) -> Result<Vec<u8>, Report
     Ok(bytes)
 }
 
-/// Renders the loss plot of `log` (see [`render_loss_plot`]) and writes it to `path` as a PNG,
-/// atomically.
-pub fn write_loss_plot(path: &Path, title: &str, log: &EpisodeLog) -> Result<(), ReportError> {
-    let png = encode_png(&render_loss_plot(title, log)?, PLOT_SIZE)?;
-    crate::fs::write_atomic(path, &png).map_err(|source| ReportError::Io {
-        path: path.to_path_buf(),
-        source,
-    })
+/// Renders the loss plot of `log` (see [`render_loss_plot`]) and writes it as `png` and/or the
+/// SVG beside it (`formats`), atomically; returns the files written.
+pub fn write_loss_plot(
+    png: &Path,
+    formats: Formats,
+    title: &str,
+    log: &EpisodeLog,
+) -> Result<Vec<PathBuf>, ReportError> {
+    write_figure(
+        png,
+        formats,
+        PLOT_SIZE,
+        || render_loss_plot(title, log),
+        || render_loss_plot_svg(title, log),
+    )
 }

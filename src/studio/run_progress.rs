@@ -52,7 +52,7 @@ pub struct RunProgress {
     pub status: RunStatus,
     /// Warnings the run sent (kept until the next run).
     pub warnings: Vec<String>,
-    /// The run's last phase or start note ("start 1 of 2: joint from P0 …").
+    /// The run's last phase or start note ("start 1 of 2: joint from P_start …").
     pub note: Option<String>,
     /// The starts of the finished run (empty for a single start or while it runs).
     pub starts: Vec<StartOutcome>,
@@ -210,10 +210,12 @@ mod tests {
             p.summary()
         );
         assert_eq!(p.phase_line(), None);
-        p.apply(&WorkerEvent::Note("start 1 of 2: joint from P0".into()));
+        p.apply(&WorkerEvent::Note(
+            "start 1 of 2: joint from P_start".into(),
+        ));
         assert_eq!(
             p.phase_line().as_deref(),
-            Some("start 1 of 2: joint from P0")
+            Some("start 1 of 2: joint from P_start")
         );
         p.apply(&WorkerEvent::Finished(Err("boom".into())));
         assert_eq!(p.status, RunStatus::Failed("boom".into()));

@@ -81,7 +81,7 @@ pub enum WorkerEvent {
     },
     /// The rollout of a best episode, to play back.
     Playback(Box<Playback>),
-    /// The run changed phase or start ("start 1 of 2: joint from P0 …", "joint: controls and
+    /// The run changed phase or start ("start 1 of 2: joint from P_start …", "joint: controls and
     /// P", which start was kept).
     Note(String),
     /// Something went wrong that did not stop the run (e.g. the Rerun stream).

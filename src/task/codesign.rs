@@ -1,5 +1,5 @@
 //! Co-design runs (docs/scenarios.md §7): bounded L-BFGS-B over [C; P] (`diffhand`, from P = 1 or
-//! any P0) or over C alone with P frozen (`diffhand-f`). One episode is one forward + backward
+//! any start P_start) or over C alone with P frozen (`diffhand-f`). One episode is one forward + backward
 //! simulation; every episode's loss is logged, and an [`EpisodeObserver`] sees each episode and
 //! each new best (the hook of the Rerun recorder) and can stop the run.
 
@@ -21,7 +21,7 @@ use crate::optim::{LbfgsbOptions, OptimError, StopReason, minimize_bounded};
 /// A co-design method (the paper's four).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Method {
-    /// Optimise controls and morphology [C; P] from the network's prediction P0 = net(features).
+    /// Optimise controls and morphology [C; P] from the network's prediction P_pred = net(features).
     Task2Morph,
     /// Optimise the controls only, the morphology frozen at the network's prediction.
     Task2MorphF,
@@ -93,7 +93,7 @@ pub fn default_max_iter(scenario: super::Scenario) -> usize {
     scenario.max_iter()
 }
 
-/// Controls-only iterations at P0 before the joint phase of a `task2morph` run (measured
+/// Controls-only iterations at P_start before the joint phase of a `task2morph` run (measured
 /// choice; README "Task2Morph").
 pub const TASK2MORPH_CONTROL_PHASE: usize = 0;
 
@@ -105,9 +105,9 @@ pub const TASK2MORPH_MORPH_SCALE: f64 = 30.0;
 /// unscaled (measured choice; README "Task2Morph"; `None`: scaled throughout).
 pub const TASK2MORPH_PROTECTED_ITERS: Option<usize> = Some(50);
 
-/// Whether a `task2morph` run also runs a controls-only start at P0 beside its joint start and
+/// Whether a `task2morph` run also runs a controls-only start at P_start beside its joint start and
 /// keeps the lower (measured choice; docs/evidence.md): the run then never ends above
-/// `task2morph-f` from the same P0.
+/// `task2morph-f` from the same P_start.
 pub const TASK2MORPH_TWO_STARTS: bool = true;
 
 /// Settings of a co-design run.
@@ -115,7 +115,7 @@ pub const TASK2MORPH_TWO_STARTS: bool = true;
 pub struct CodesignOptions {
     /// The method.
     pub method: Method,
-    /// The initial (or frozen) morphology P0; `None` = all ones. An unfrozen P0 outside the
+    /// The initial (or frozen) morphology P_start; `None` = all ones. An unfrozen P_start outside the
     /// scenario's bounds is projected onto them (as L-BFGS-B does); a frozen one must be inside.
     pub init_morph: Option<[f64; NUM_PARAMS]>,
     /// Initial controls.
@@ -126,7 +126,7 @@ pub struct CodesignOptions {
     /// of the first episode's loss (`None`: run to the optimiser's own stop).
     pub stop_at_fraction: Option<f64>,
     /// Before the joint [C; P] optimisation, this many L-BFGS-B iterations on the controls alone
-    /// with P held at P0 (0: none), so that a good P0 is judged with fitted controls before the
+    /// with P held at P_start (0: none), so that a good P_start is judged with fitted controls before the
     /// optimiser may move it. Their episodes count towards the run.
     pub control_phase_iters: usize,
     /// The optimiser sees `morph_scale · P` instead of P (1: unscaled). A scale above 1 shrinks
@@ -135,16 +135,16 @@ pub struct CodesignOptions {
     pub morph_scale: f64,
     /// Joint-phase iterations at `morph_scale` before L-BFGS-B restarts with P unscaled for the
     /// rest of the budget (`None`: the whole joint phase is scaled). The scaled iterations keep
-    /// the head start of a predicted P0; the unscaled ones let P move as freely as in `diffhand`.
+    /// the head start of a prediction P_pred; the unscaled ones let P move as freely as in `diffhand`.
     pub protected_iters: Option<usize>,
-    /// Beside the (joint) run, a controls-only start at P0 with the same budget, on a second
+    /// Beside the (joint) run, a controls-only start at P_start with the same budget, on a second
     /// thread; the lower final loss is kept ([`crate::task::codesign_run`]). Ignored by
     /// [`codesign`] itself, which runs one start.
     pub two_starts: bool,
 }
 
 impl CodesignOptions {
-    /// Defaults for `method`: P0 = 1, zero controls, scipy's L-BFGS-B settings with maxiter 100;
+    /// Defaults for `method`: P_start = 1, zero controls, scipy's L-BFGS-B settings with maxiter 100;
     /// a `task2morph` run protects its start ([`TASK2MORPH_CONTROL_PHASE`],
     /// [`TASK2MORPH_MORPH_SCALE`] for [`TASK2MORPH_PROTECTED_ITERS`] iterations).
     pub fn new(method: Method) -> Self {
@@ -212,11 +212,11 @@ pub struct CodesignResult {
     pub stop_message: String,
     /// Wall time of the run in seconds.
     pub wall_time_s: f64,
-    /// The task-to-morphology model that gave P0 (task2morph methods): its file or bundled name.
+    /// The task-to-morphology model that gave P_pred (task2morph methods): its file or bundled name.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub model: Option<String>,
     /// The spread (standard deviation over the ensemble's members) of each component of the
-    /// predicted P0 (task2morph methods).
+    /// prediction P_pred (task2morph methods).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub prediction_spread: Option<[f64; NUM_PARAMS]>,
     /// The starts of a run with several ([`crate::task::codesign_run`]); empty for one start.
@@ -377,7 +377,7 @@ fn run_phase(
 pub const CANCELLED: &str = "Cancelled";
 
 /// Runs a co-design optimisation on `task` (an observer returning `Break` stops it at the last
-/// accepted iterate with stop reason [`CANCELLED`]): an optional controls-only phase at P0
+/// accepted iterate with stop reason [`CANCELLED`]): an optional controls-only phase at P_start
 /// ([`CodesignOptions::control_phase_iters`]), then L-BFGS-B over [C; P] (or over C alone for a
 /// frozen morphology) within one iteration and evaluation budget.
 pub fn codesign(
@@ -441,7 +441,7 @@ pub fn codesign(
         state
             .borrow_mut()
             .observer
-            .on_note("controls only at P0 (morphology held)");
+            .on_note("controls only at P_start (morphology held)");
         let mut lb = options.lbfgsb.clone();
         lb.max_iter = options.control_phase_iters.min(options.lbfgsb.max_iter);
         let res = run_phase(

@@ -1,7 +1,7 @@
 //! Co-design runs with two starts (docs/evidence.md, "A fine-tune that never ends worse than its
-//! start"): the joint run from P0 on the calling thread, seen by the caller's observer, and a
-//! controls-only run at the same P0, controls and budget on a second thread. The lower final loss
-//! is kept, so the result is never above what optimising the controls of P0 alone gives.
+//! start"): the joint run from the start morphology P_start on the calling thread, seen by the caller's observer, and a
+//! controls-only run at the same P_start, controls and budget on a second thread. The lower final loss
+//! is kept, so the result is never above what optimising the controls of P_start alone gives.
 
 use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -18,7 +18,7 @@ use crate::morph::NUM_PARAMS;
 /// One start of a run with several, as its result file records it.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct StartOutcome {
-    /// What the start optimises: `joint` (controls and P) or `controls-only` (P held at P0).
+    /// What the start optimises: `joint` (controls and P) or `controls-only` (P held at P_start).
     pub name: String,
     /// Its final loss.
     pub loss: f64,
@@ -49,7 +49,7 @@ impl StartOutcome {
     }
 }
 
-/// The frozen-morphology method of a start at the same P0 as `method` (`task2morph` ->
+/// The frozen-morphology method of a start at the same P_start as `method` (`task2morph` ->
 /// `task2morph-f`, `schedule-p1` and `diffhand` -> `diffhand-f`).
 pub fn controls_only_method(method: Method) -> Method {
     match method {
@@ -205,7 +205,7 @@ impl EpisodeObserver for StopWhenRaised<'_> {
 
 /// A co-design run as the CLI and the studio run it: [`codesign`], or, with
 /// [`CodesignOptions::two_starts`] on an unfrozen method, the joint run (seen by `observer`) and a
-/// controls-only start at the same P0 on a second thread, combined by [`combine_starts`]. When the
+/// controls-only start at the same P_start on a second thread, combined by [`combine_starts`]. When the
 /// controls-only start wins, the observer sees its final point as one more episode and best (so
 /// a log, a recording or the studio ends on the kept design).
 pub fn codesign_run(
@@ -231,7 +231,7 @@ pub fn codesign_run(
     let (joint, controls_only) = std::thread::scope(|s| {
         let handle = s.spawn(|| codesign(task, &second, &mut StopWhenRaised(&stop)));
         observer.on_note(
-            "start 1 of 2: joint from P0 (start 2 of 2, controls only at P0, runs beside it)",
+            "start 1 of 2: joint from P_start (start 2 of 2, controls only at P_start, runs beside it)",
         );
         let mut watched = Watched {
             inner: &mut *observer,
@@ -253,7 +253,7 @@ pub fn codesign_run(
     let mut r = combine_starts(joint, controls_only);
     r.wall_time_s = started.elapsed().as_secs_f64();
     if r.starts.get(1).is_some_and(|s| s.kept) {
-        observer.on_note("start 2 of 2 (controls only at P0) ended lower: its design is kept");
+        observer.on_note("start 2 of 2 (controls only at P_start) ended lower: its design is kept");
         let ep = task.episode(&r.controls, &r.morph, GradientMode::Controls)?;
         let rec = EpisodeRecord {
             index: joint_episodes,

@@ -60,7 +60,7 @@ pub trait EpisodeObserver {
     ) -> ControlFlow<()> {
         CONTINUE
     }
-    /// A change of phase or start, as a short line ("start 1 of 2: joint from P0, P scaled ×30"),
+    /// A change of phase or start, as a short line ("start 1 of 2: joint from P_start, P scaled ×30"),
     /// for a progress display.
     fn on_note(&mut self, _note: &str) {}
 }

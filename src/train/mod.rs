@@ -20,7 +20,7 @@ pub use checkpoint::{
     save_checkpoint, save_run_checkpoint,
 };
 pub use error::TrainError;
-pub use log::{log_csv, log_paths, write_training_log};
+pub use log::{TRAINING_FIGURE_SIZE, log_csv, log_paths, training_panels, write_training_log};
 pub use online::{TrainRow, Trainer, run_options, scenario_bounds};
 pub use options::{
     AdmissionRule, ScaleOptions, StartProtection, TRAIN_MAX_ITER, TrainOptions, UpdateMode,

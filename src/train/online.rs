@@ -24,7 +24,7 @@ pub struct TrainRow {
     pub task: usize,
     /// Task features.
     pub features: Vec<f64>,
-    /// The start morphology P0 of its run.
+    /// The start morphology P_start of its run.
     pub p0: [f64; NUM_PARAMS],
     /// The final morphology of its run.
     pub morph: [f64; NUM_PARAMS],

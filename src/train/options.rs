@@ -10,7 +10,7 @@ use crate::task::Scenario;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum UpdateMode {
-    /// The paper's rule: co-design from P0 = net(T); at every L-BFGS-B iteration one SGD step on
+    /// The paper's rule: co-design from P_pred = net(T); at every L-BFGS-B iteration one SGD step on
     /// `α MSE(net(T), P_iterate) + (1 − α) MSE(net(batch), batch.P)`; the final P enters the
     /// buffer when the task term is under the admission threshold.
     Regress,
@@ -99,12 +99,12 @@ impl std::str::FromStr for AdmissionRule {
     }
 }
 
-/// How a co-design run from a predicted P0 protects its head start (measured choice: see
+/// How a co-design run from a prediction P_pred protects its head start (measured choice: see
 /// README, "Task2Morph").
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StartProtection {
-    /// Controls-only L-BFGS-B iterations at P0 before the joint phase.
+    /// Controls-only L-BFGS-B iterations at P_start before the joint phase.
     pub control_phase_iters: usize,
     /// The optimiser sees `morph_scale · P`.
     pub morph_scale: f64,
@@ -112,7 +112,7 @@ pub struct StartProtection {
     /// throughout; absent in files written before the option existed).
     #[serde(default)]
     pub protected_iters: Option<usize>,
-    /// Beside the joint run, a controls-only start at P0 with the same budget; the lower final
+    /// Beside the joint run, a controls-only start at P_start with the same budget; the lower final
     /// loss is kept (false in files written before the option existed).
     #[serde(default)]
     pub two_starts: bool,
@@ -130,7 +130,7 @@ impl StartProtection {
         }
     }
 
-    /// A schedule by name: `plain` (the paper's: the joint run from P0, unprotected),
+    /// A schedule by name: `plain` (the paper's: the joint run from P_pred, unprotected),
     /// `protected` (one joint start with the default protection) or `two-starts` (the default:
     /// the protected joint start and a controls-only start, the lower kept).
     pub fn from_schedule(name: &str) -> Result<Self, TrainError> {
@@ -209,7 +209,7 @@ pub struct TrainOptions {
     pub lr: f64,
     /// SGD weight decay.
     pub weight_decay: f64,
-    /// Warm-up: the first `warmup` tasks start their co-design at P0 = 1.
+    /// Warm-up: the first `warmup` tasks start their co-design at P = 1.
     pub warmup: usize,
     /// Weight of the current task's iterate in the regression loss (the rest is the replay batch).
     pub alpha: f64,

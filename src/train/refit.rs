@@ -8,7 +8,7 @@ use std::path::Path;
 use super::error::TrainError;
 use super::online::scenario_bounds;
 use super::options::AdmissionRule;
-use crate::morph::NUM_PARAMS;
+use crate::morph::{NUM_PARAMS, PARAM_KEYS};
 use crate::net::{FitOptions, FitPair, MemberFit, MorphNet, fit_ensemble};
 use crate::task::Scenario;
 
@@ -27,9 +27,10 @@ pub struct LoggedResult {
     pub task_term: f64,
 }
 
-/// Reads a training log CSV of `scenario` (the columns `train` writes: `task`, the feature
-/// names, `p0_*`, `p_*`, `first_loss`, `final_loss`, `task_term`, …); errors name the file, the
-/// line and the column.
+/// Reads a training log CSV of `scenario` (the columns `train` writes, [`super::log_csv`]:
+/// `task`, the feature names, `start_<key>`, `<key>` of each parameter, `first_loss`,
+/// `final_loss`, `task_term`, …; the final morphology of a log of an earlier version is read from
+/// its `p_0..p_8`); errors name the file, the line and the column.
 pub fn read_training_log(path: &Path, scenario: Scenario) -> Result<Vec<LoggedResult>, TrainError> {
     let text = std::fs::read_to_string(path).map_err(|e| TrainError::io(path, e))?;
     parse_training_log(&text, &path.display().to_string(), scenario)
@@ -66,7 +67,10 @@ pub fn parse_training_log(
         .map(|n| col(n))
         .collect::<Result<Vec<_>, _>>()?;
     let p_cols = (0..NUM_PARAMS)
-        .map(|k| col(&format!("p_{k}")))
+        .map(|k| {
+            let old = format!("p_{k}");
+            col(PARAM_KEYS[k]).or_else(|e| header.iter().position(|h| *h == old).ok_or(e))
+        })
         .collect::<Result<Vec<_>, _>>()?;
     let (first, fin, term) = (col("first_loss")?, col("final_loss")?, col("task_term")?);
     let mut out = Vec::new();

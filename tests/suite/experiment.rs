@@ -11,6 +11,7 @@ use task2morph::experiment::{
 };
 use task2morph::morph::DesignBounds;
 use task2morph::net::MorphNet;
+use task2morph::report::Formats;
 use task2morph::task::{Method, Scenario};
 
 fn tmp(name: &str) -> PathBuf {
@@ -99,7 +100,7 @@ fn shards_merge_into_the_whole_experiment() {
     // A shard twice is an error.
     assert!(merge(vec![parts[0].clone(), parts[0].clone()]).is_err());
     // Outputs.
-    let (summary, files) = write_outputs(&dir, &whole).unwrap();
+    let (summary, files) = write_outputs(&dir, &whole, Formats::default()).unwrap();
     assert_eq!(summary, summarize(&whole));
     for f in &files {
         assert!(f.exists(), "{}", f.display());
@@ -240,7 +241,7 @@ fn two_start_runs_never_end_above_their_controls_only_start_and_the_scatter_is_i
     let p = s.pair("task2morph", "task2morph-f").unwrap();
     assert!(p.mean_difference.hi <= 0.0, "{p:?}");
     assert!(p.mean_difference_equal_episodes.is_some());
-    let (_, files) = write_outputs(&dir, &curves).unwrap();
+    let (_, files) = write_outputs(&dir, &curves, Formats::default()).unwrap();
     let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
     assert!(md.contains("task2morph vs diffhand |"), "{md}");
     assert!(files.iter().any(|f| f.ends_with("summary.md")));

@@ -12,6 +12,7 @@ mod convex_contact;
 mod ctrl_c_runs;
 mod design_check;
 mod experiment;
+mod figures;
 mod fuzz_corpus;
 mod net;
 mod no_overwrite;

@@ -1,7 +1,7 @@
 //! Run reports: the per-episode CSV and the loss plot of a co-design run.
 
 use task2morph::report::{
-    EpisodeLog, PARAM_COLORS, PLOT_SIZE, ReportError, render_loss_plot, write_loss_plot,
+    EpisodeLog, Formats, PARAM_COLORS, PLOT_SIZE, ReportError, render_loss_plot, write_loss_plot,
 };
 use task2morph::task::{
     CodesignOptions, ControlInit, EpisodeRecord, Method, Scenario, Task, codesign,
@@ -157,7 +157,8 @@ fn codesign_run_logs_every_episode_and_writes_a_png() {
     assert_eq!(losses, result.episode_losses);
     assert_eq!(log.rows.last().unwrap().best_loss, result.best_loss);
     let path = tmp("reach.loss.png");
-    write_loss_plot(&path, "finger-reach diffhand", &log).unwrap();
+    let files = write_loss_plot(&path, Formats::default(), "finger-reach diffhand", &log).unwrap();
+    assert_eq!(files, [path.clone(), tmp("reach.loss.svg")]);
     let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&path).unwrap()));
     let reader = decoder.read_info().unwrap();
     let info = reader.info();

@@ -10,8 +10,8 @@ use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use task2morph::morph::DesignBounds;
-use task2morph::morph::PARAM_NAMES;
 use task2morph::morph::cage::NUM_HANDLES;
+use task2morph::morph::{NUM_PARAMS, param_label};
 use task2morph::studio::StudioApp;
 use task2morph::studio::prediction::Predictor;
 use task2morph::studio::run_progress::RunStatus;
@@ -70,8 +70,8 @@ fn screen_x_axis(app: &StudioApp) -> [f32; 2] {
 #[test]
 fn all_nine_sliders_are_labelled_and_the_finger_is_drawn() {
     let h = harness();
-    for name in PARAM_NAMES {
-        let _ = h.get_by_role_and_label(Role::Slider, name);
+    for k in 0..NUM_PARAMS {
+        let _ = h.get_by_role_and_label(Role::Slider, &param_label(k));
     }
     let _ = h.get_by_label("Reset design");
     let _ = h.get_by_label("Reset view");

@@ -137,14 +137,14 @@ fn experiment_mapping_sweeps_one_feature() {
     let csv = std::fs::read_to_string(dir.join("mapping.csv")).unwrap();
     let rows: Vec<&str> = csv.lines().collect();
     assert_eq!(rows.len(), 61);
-    assert!(rows[0].starts_with("c,p_0"));
+    assert!(rows[0].starts_with("c,joint_1_width,"), "{}", rows[0]);
     assert!(
         rows[1].starts_with("2,") && rows[60].starts_with("9,"),
         "{} .. {}",
         rows[1],
         rows[60]
     );
-    assert!(dir.join("mapping.png").exists());
+    assert!(dir.join("mapping.png").exists() && dir.join("mapping.svg").exists());
     let out = bin()
         .args(words(
             "experiment mapping --scenario flip-box --feature zz --out",

@@ -91,6 +91,18 @@ fn design_is_reproducible() {
     assert_eq!(losses, json_losses);
     let png = std::fs::read(tmp("a.loss.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    // and the same plot as SVG, for a paper: 7 in wide, its labels as text.
+    let svg = std::fs::read_to_string(tmp("a.loss.svg")).unwrap();
+    assert!(svg.contains("width=\"7.00in\""), "{}", &svg[..200]);
+    let texts: Vec<&str> = svg.split("<text").skip(1).collect();
+    assert!(
+        texts.iter().any(|t| t.contains(">\nbest so far\n</text>")),
+        "no legend text"
+    );
+    assert!(
+        texts.iter().any(|t| t.contains(">\nepisode\n</text>")),
+        "no axis text"
+    );
     assert_eq!(a["morph"].as_array().unwrap().len(), 9);
     assert_eq!(a["controls"].as_array().unwrap().len(), 120);
     assert_eq!(
@@ -112,8 +124,21 @@ fn scenarios_lists_names_and_features() {
         "t3z",
         "stake x",
         "box height",
+        "P0 joint 1 width",
+        "P8 phalanx 2 length",
+        "phalanx_2_length",
     ] {
         assert!(s.contains(name), "{name} missing from\n{s}");
+    }
+    // --json: every scenario's parameters, 0-based, named as in the CSV columns.
+    let out = bin().args(["scenarios", "--json"]).output().unwrap();
+    let all: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for s in all.as_array().unwrap() {
+        let p = s["morph_params"].as_array().unwrap();
+        assert_eq!(p.len(), 9);
+        assert_eq!(p[0]["index"], 0);
+        assert_eq!(p[0]["key"], "joint_1_width");
+        assert_eq!(p[8]["label"], "P8 phalanx 2 length");
     }
 }
 
@@ -130,5 +155,5 @@ fn design_no_report_writes_only_the_json() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(out.exists());
     assert!(!tmp("bare.episodes.csv").exists());
-    assert!(!tmp("bare.loss.png").exists());
+    assert!(!tmp("bare.loss.png").exists() && !tmp("bare.loss.svg").exists());
 }

@@ -39,7 +39,7 @@ impl EpisodeObserver for Trace {
 const P0: [f64; 9] = [1.4, 0.8, 1.2, 1.6, 0.9, 1.1, 1.3, 0.7, 1.5];
 const MAX_ITER: usize = 8;
 
-// A short task2morph run on Finger Reach's fixed task from P0.
+// A short task2morph run on Finger Reach's fixed task from P_pred.
 fn run(
     control_phase: usize,
     morph_scale: f64,

@@ -5,7 +5,7 @@
 //! (a tinted row, the name in bold), with a line naming the link.
 
 use crate::morph::DesignBounds;
-use crate::morph::{NUM_PARAMS, PARAM_NAMES};
+use crate::morph::{NUM_PARAMS, param_label};
 
 /// Label of the button that restores the predicted design.
 pub const RESET_DESIGN: &str = "Reset design";
@@ -36,9 +36,10 @@ pub fn selection_text(link: &str, params: &[usize]) -> String {
     if params.is_empty() {
         format!("{link}: no design parameter changes it")
     } else {
-        let names: Vec<&str> = params
+        let names: Vec<String> = params
             .iter()
-            .filter_map(|&i| PARAM_NAMES.get(i).copied())
+            .filter(|&&i| i < NUM_PARAMS)
+            .map(|&i| param_label(i))
             .collect();
         format!("{link}: moved by {}", names.join(", "))
     }
@@ -97,7 +98,7 @@ fn band_shape(
     ])
 }
 
-// draw the 9 design sliders (labelled with PARAM_NAMES, ranges from the bounds), each with its
+// draw the 9 design sliders (labelled with `param_label`, ranges from the bounds), each with its
 // delta from `reference` and the ensemble's spread, the manual toggle and the reset button.
 /// Draws the design sliders into `ui`, editing `p` in place within `bounds`; beside each slider
 /// the ensemble's spread around the prediction (`spread`: the per-component standard deviation
@@ -122,7 +123,8 @@ pub fn design_panel_ui(
     if let Some(link) = selected {
         ui.colored_label(HIGHLIGHT_TEXT, selection_text(link, highlight));
     }
-    for (i, name) in PARAM_NAMES.iter().enumerate() {
+    for i in 0..NUM_PARAMS {
+        let name = param_label(i);
         let (lo, hi) = (bounds.lower[i], bounds.upper[i]);
         let lit = highlight.contains(&i);
         ui.horizontal(|ui| {
@@ -134,9 +136,9 @@ pub fn design_panel_ui(
             let band = ui.painter().add(egui::Shape::Noop);
             let tint = ui.painter().add(egui::Shape::Noop);
             let text = if lit {
-                egui::RichText::new(*name).strong().color(HIGHLIGHT_TEXT)
+                egui::RichText::new(&name).strong().color(HIGHLIGHT_TEXT)
             } else {
-                egui::RichText::new(*name)
+                egui::RichText::new(&name)
             };
             let slider = egui::Slider::new(&mut p[i], lo..=hi)
                 .text(text)

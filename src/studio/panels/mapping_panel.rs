@@ -9,7 +9,7 @@ use egui_plot::{FilledArea, Legend, Line, MarkerShape, Plot, PlotPoints, Points,
 use super::super::truth::TruthEntry;
 use crate::experiment::MappingSweep;
 use crate::morph::DesignBounds;
-use crate::morph::PARAM_NAMES;
+use crate::morph::{NUM_PARAMS, param_label};
 use crate::report::PARAM_COLORS;
 use crate::task::Scenario;
 
@@ -142,7 +142,8 @@ pub fn mapping_panel_ui(
         .x_axis_label(format!("{} [{}]", f.description, f.unit))
         .y_axis_label("P")
         .show(ui, |plot| {
-            for (k, name) in PARAM_NAMES.iter().enumerate() {
+            for k in 0..NUM_PARAMS {
+                let name = param_label(k);
                 let (r, g, b) = PARAM_COLORS[k];
                 let colour = egui::Color32::from_rgb(r, g, b);
                 // the band, the line and the dots share the name: one legend entry each.
@@ -155,7 +156,7 @@ pub fn mapping_panel_ui(
                         .map(|(m, s)| ((m[k] - s[k]).max(lo), (m[k] + s[k]).min(hi)))
                         .unzip();
                     plot.add(
-                        FilledArea::new(*name, &sweep.values, &mins, &maxs)
+                        FilledArea::new(name.as_str(), &sweep.values, &mins, &maxs)
                             .fill_color(colour.gamma_multiply(0.18))
                             .allow_hover(false),
                     );
@@ -167,11 +168,11 @@ pub fn mapping_panel_ui(
                         .zip(&sweep.morphs)
                         .map(|(v, m)| [*v, m[k]]),
                 );
-                plot.line(Line::new(*name, pts).color(colour));
+                plot.line(Line::new(name.as_str(), pts).color(colour));
                 if let Some(entry) = truth.entry {
                     let dots = PlotPoints::from_iter(entry.done().map(|t| [t.value, t.morph[k]]));
                     plot.points(
-                        Points::new(*name, dots)
+                        Points::new(name.as_str(), dots)
                             .color(colour)
                             .shape(MarkerShape::Circle)
                             .filled(true)

@@ -4,7 +4,7 @@
 use egui_plot::{Legend, Line, Plot, PlotPoints};
 
 use super::super::run_progress::RunProgress;
-use crate::morph::PARAM_NAMES;
+use crate::morph::{NUM_PARAMS, param_label};
 
 /// Accessible heading of the loss plot.
 pub const LOSS_PLOT: &str = "Loss per episode";
@@ -43,11 +43,11 @@ pub fn plots_panel_ui(ui: &mut egui::Ui, progress: &RunProgress) {
         .legend(Legend::default())
         .x_axis_label("episode")
         .show(ui, |plot| {
-            for (k, name) in PARAM_NAMES.iter().enumerate() {
+            for k in 0..NUM_PARAMS {
                 let pts = PlotPoints::from_iter(
                     progress.points.iter().map(|p| [p.index as f64, p.morph[k]]),
                 );
-                plot.line(Line::new(*name, pts));
+                plot.line(Line::new(param_label(k), pts));
             }
         });
 }
