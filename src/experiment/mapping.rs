@@ -258,8 +258,29 @@ pub fn write_mapping(
     formats: Formats,
 ) -> Result<(PathBuf, Vec<PathBuf>), TrainError> {
     let feat = net.scenario.features()[sweep.feature];
+    let csv = mapping_csv(feat.name, sweep);
+    let csv_path = dir.join("mapping.csv");
+    crate::fs::write_atomic(&csv_path, csv.as_bytes()).map_err(|e| TrainError::io(&csv_path, e))?;
+    let panel = mapping_panel(net, task, sweep, truth)?;
+    let png_path = dir.join("mapping.png");
+    let title = format!(
+        "{}: the task-to-morphology mapping along {}",
+        net.scenario, feat.description
+    );
+    let size = if truth.is_empty() {
+        MAPPING_SIZE
+    } else {
+        (MAPPING_SIZE.0, MAPPING_SIZE.1 * 7 / 6)
+    };
+    let figures = write_panels(&png_path, formats, &title, &[panel], size)?;
+    Ok((csv_path, figures))
+}
+
+// the text of mapping.csv: the swept feature `name`, each parameter by its key, and with an
+// ensemble's spread its `spread_<key>` columns.
+fn mapping_csv(name: &str, sweep: &MappingSweep) -> String {
     let spread = sweep.has_spread();
-    let mut csv = String::from(feat.name);
+    let mut csv = String::from(name);
     for key in PARAM_KEYS {
         let _ = write!(csv, ",{key}");
     }
@@ -281,8 +302,19 @@ pub fn write_mapping(
         }
         csv.push('\n');
     }
-    let csv_path = dir.join("mapping.csv");
-    crate::fs::write_atomic(&csv_path, csv.as_bytes()).map_err(|e| TrainError::io(&csv_path, e))?;
+    csv
+}
+
+// the mapping figure's panel: a line per parameter (with its band when the members disagree),
+// the held task's prediction, the ground-truth optima as dots.
+fn mapping_panel(
+    net: &MorphNet,
+    task: &[f64],
+    sweep: &MappingSweep,
+    truth: &[TruthPoint],
+) -> Result<Panel, TrainError> {
+    let feat = net.scenario.features()[sweep.feature];
+    let spread = sweep.has_spread();
     let b = &net.bounds;
     let mut series: Vec<Series> = (0..9)
         .map(|k| {
@@ -345,7 +377,7 @@ pub fn write_mapping(
             truth.len()
         );
     }
-    let panel = Panel {
+    Ok(Panel {
         caption,
         x_label: format!("{} ({})", feat.name, feat.unit),
         y_label: if truth.is_empty() {
@@ -357,19 +389,7 @@ pub fn write_mapping(
         diagonal: false,
         x_integer: false,
         series,
-    };
-    let png_path = dir.join("mapping.png");
-    let title = format!(
-        "{}: the task-to-morphology mapping along {}",
-        net.scenario, feat.description
-    );
-    let size = if truth.is_empty() {
-        MAPPING_SIZE
-    } else {
-        (MAPPING_SIZE.0, MAPPING_SIZE.1 * 7 / 6)
-    };
-    let figures = write_panels(&png_path, formats, &title, &[panel], size)?;
-    Ok((csv_path, figures))
+    })
 }
 
 /// Writes the ground-truth points as `mapping_truth.csv` into `dir` (columns: the swept feature's
