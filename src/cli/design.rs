@@ -13,7 +13,7 @@ use super::result_file::{
     ResultFile, RunSpec, absolute, command_line, file_hash, recorded_control_spec, scene_spec,
 };
 use crate::morph::NUM_PARAMS;
-use crate::report::{EpisodeLog, write_loss_plot};
+use crate::report::{EpisodeLog, Formats, write_loss_plot};
 use crate::task::design_check::check_task_design;
 use crate::task::{
     CancelFlag, CodesignOptions, CodesignResult, ControlInit, EpisodeObserver, EpisodeRecord,
@@ -80,10 +80,13 @@ pub struct DesignArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
-    /// Skip the per-episode table (`<out>.episodes.csv`) and the loss plot (`<out>.loss.png`)
-    /// written beside the JSON file.
+    /// Skip the per-episode table (`<out>.episodes.csv`) and the loss plot (`<out>.loss.png`,
+    /// `<out>.loss.svg`) written beside the JSON file.
     #[arg(long)]
     pub no_report: bool,
+    /// The loss plot's formats: png, svg or both (png,svg); PDF: convert the SVG.
+    #[arg(long, value_name = "png,svg", default_value = "png,svg")]
+    pub format: Formats,
     /// Save a Rerun recording of the run to this `.rrd` file.
     #[cfg(feature = "rerun")]
     #[arg(long, conflicts_with_all = ["spawn", "connect"])]
@@ -170,11 +173,11 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
 pub struct Prepared {
     /// The task.
     pub task: Task,
-    /// The co-design options (method, P0, controls, budget).
+    /// The co-design options (method, P_start, controls, budget).
     pub options: CodesignOptions,
-    /// The model that gave P0 (task2morph methods): its file or bundled name.
+    /// The model that gave P_pred (task2morph methods): its file or bundled name.
     pub model: Option<String>,
-    /// The prediction P0 ± spread and the ensemble's size (task2morph methods).
+    /// The prediction P_pred ± spread and the ensemble's size (task2morph methods).
     pub prediction: Option<([f64; NUM_PARAMS], [f64; NUM_PARAMS], usize)>,
     /// How the run was made (the result file's `run`).
     pub run: RunSpec,
@@ -214,7 +217,7 @@ pub fn prepare(args: &DesignArgs) -> anyhow::Result<Prepared> {
     if method.uses_network() {
         if options.init_morph.is_some() {
             anyhow::bail!(
-                "--init-morph cannot be combined with --method {}: the network gives P0",
+                "--init-morph cannot be combined with --method {}: the network gives the start (P_pred)",
                 method.name()
             );
         }
@@ -352,9 +355,14 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
     if let Some(log) = &log {
         let (csv, png) = report_paths(&args.out);
         log.write_csv(&csv)?;
-        let title = plot_title(&result);
-        write_loss_plot(&png, &title, log)?;
-        written = format!("{written}, {} and {}", csv.display(), png.display());
+        let mut title = plot_title(&result);
+        if super::interrupt::requested() {
+            title.push_str(" (interrupted: stopped by Ctrl-C)");
+        }
+        written = format!("{written}, {}", csv.display());
+        for f in write_loss_plot(&png, args.format, &title, log)? {
+            written = format!("{written}, {}", f.display());
+        }
     }
     #[cfg(feature = "rerun")]
     if let Some(rrd) = &args.save {
@@ -464,7 +472,8 @@ fn output_files(args: &DesignArgs) -> Vec<(&'static str, PathBuf)> {
     let mut files = vec![("--out", args.out.clone())];
     if !args.no_report {
         let (csv, png) = report_paths(&args.out);
-        files.extend([("the episode table", csv), ("the loss plot", png)]);
+        files.push(("the episode table", csv));
+        files.extend(args.format.paths(&png).into_iter().map(|p| ("the loss plot", p)));
     }
     #[cfg(feature = "rerun")]
     files.extend(args.save.clone().map(|p| ("--save", p)));
