@@ -21,8 +21,16 @@ pub fn json_error_reason(e: &serde_json::Error) -> String {
         "line {}, column {}: {}",
         e.line(),
         e.column(),
-        one_line(&e.to_string())
+        json_error_message(e)
     )
+}
+
+/// A JSON parse error's message on one line without the position serde_json appends to it
+/// (` at line L column C`): the caller names the position once, in its own words.
+pub fn json_error_message(e: &serde_json::Error) -> String {
+    let text = e.to_string();
+    let position = format!(" at line {} column {}", e.line(), e.column());
+    one_line(text.strip_suffix(&position).unwrap_or(&text))
 }
 
 #[cfg(test)]
@@ -35,6 +43,8 @@ mod tests {
         let r = json_error_reason(&e);
         assert!(r.starts_with("line 2, column "), "{r}");
         assert!(!r.contains('\n'), "{r}");
+        // the position once
+        assert_eq!(r.matches("line 2").count(), 1, "{r}");
     }
 
     #[test]

@@ -344,8 +344,12 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
     if let Some(r) = &mut recorder {
         observers.push(r);
     }
-    let result = prepared.run(&mut observers)?;
+    let mut result = prepared.run(&mut observers)?;
     drop(observers);
+    if super::interrupt::requested() {
+        // (the run's own words name an observer: here it was Ctrl-C)
+        result.stop_message = "interrupted by Ctrl-C at an episode boundary".into();
+    }
     progress.bar.finish_and_clear();
     #[cfg(feature = "rerun")]
     if let Some(r) = recorder {

@@ -30,8 +30,9 @@ pub struct EvalArgs {
     /// The task-to-morphology model of --predict (default: the bundled one).
     #[arg(long, requires = "predict")]
     pub model: Option<PathBuf>,
-    /// Controls a: zeros, uniform:SEED, a JSON file holding an array of numbers, or a result
-    /// file of `design --out` (its best_controls).
+    /// Controls a: zeros (the default), uniform:SEED, a JSON file holding an array of numbers,
+    /// or a result file of `design --out` (its best_controls). `design` starts from uniform:1
+    /// (its --seed 1): `--controls uniform:1` evaluates its start.
     #[arg(long, default_value = "zeros")]
     pub controls: String,
     /// A scene file replacing the embedded one.

@@ -29,8 +29,8 @@ pub enum Which {
     /// Fig. 3: the four methods' (and the schedule control's) loss per episode on test tasks.
     Curves(CurvesArgs),
     /// Fig. 5: controls only from the predicted P vs from P = 1 on test tasks.
-    Scatter(RunArgs),
-    /// Every figure for all three scenarios (the scatter from the curves' runs) and summary.md.
+    Scatter(ScatterArgs),
+    /// Every figure for every scenario (the scatter from the curves' runs) and summary.md.
     Paper(PaperArgs),
     /// Merge shard directories into one experiment.
     Merge(MergeArgs),
@@ -76,48 +76,44 @@ pub struct MappingArgs {
     pub force: bool,
 }
 
-/// Arguments of `curves`: those of `scatter` and `--methods`.
+/// Arguments of `curves`: those shared with `scatter`, task2morph's schedule and `--methods`.
 #[derive(Debug, Args)]
 pub struct CurvesArgs {
     /// The settings shared with `scatter`.
     #[command(flatten)]
     pub run: RunArgs,
+    /// Number of test tasks.
+    #[arg(long, default_value_t = 20)]
+    pub tasks: usize,
+    /// The schedule of the task2morph runs.
+    #[command(flatten)]
+    pub schedule: ScheduleArgs,
     /// Only these methods, comma separated (default: all five), e.g. a task2morph variant
     /// against a baseline run once.
     #[arg(long, value_delimiter = ',')]
     pub methods: Option<Vec<String>>,
 }
 
-/// Arguments of `curves` and `scatter`.
+/// Arguments of `scatter`: those shared with `curves` (its runs are task2morph-f and
+/// diffhand-f, which keep P frozen: no schedule).
 #[derive(Debug, Args)]
-pub struct RunArgs {
-    /// Scenario: finger-reach, flip-box, rotate-plank or turn-wheel (`task2morph scenarios` lists them).
-    #[arg(long)]
-    pub scenario: String,
-    /// Number of test tasks (default: 20 for curves, 100 for scatter).
-    #[arg(long)]
-    pub tasks: Option<usize>,
-    /// Seed of the test-task stream (separate from every training stream): 1 and 2 validate
-    /// (choose there), 3 is the reported test.
-    #[arg(long, default_value_t = 3)]
-    pub seed: u64,
-    /// Output directory.
-    #[arg(long)]
-    pub out: PathBuf,
-    /// The task-to-morphology model (default: the bundled one).
-    #[arg(long)]
-    pub model: Option<PathBuf>,
+pub struct ScatterArgs {
+    /// The settings shared with `curves`.
+    #[command(flatten)]
+    pub run: RunArgs,
+    /// Number of test tasks.
+    #[arg(long, default_value_t = 100)]
+    pub tasks: usize,
+}
+
+/// The schedule of `curves`' task2morph and schedule-p1 runs.
+#[derive(Debug, Args)]
+pub struct ScheduleArgs {
     /// The schedule of task2morph and schedule-p1 runs: two-starts (the protected joint start
     /// and a controls-only start side by side, the lower kept), protected (the joint start
     /// alone) or plain (the paper's: the joint run from P0, unprotected).
     #[arg(long, default_value = "two-starts")]
     pub schedule: String,
-    /// Run only shard I of N (tasks with index % N == I); combine with `experiment merge`.
-    #[arg(long, value_name = "I/N")]
-    pub shard: Option<String>,
-    /// L-BFGS-B iteration cap of every run (default: the scenario's design budget: 500 reach, 100 flip and rotate, 40 wheel).
-    #[arg(long)]
-    pub max_iter: Option<usize>,
     /// Controls-only iterations before the joint phase of task2morph runs.
     #[arg(long)]
     pub control_phase: Option<usize>,
@@ -128,6 +124,30 @@ pub struct RunArgs {
     /// restarts with P unscaled (default 50; "none": scaled throughout).
     #[arg(long, value_name = "N|none")]
     pub protect_iters: Option<String>,
+}
+
+/// Arguments of `curves` and `scatter`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Scenario: finger-reach, flip-box, rotate-plank or turn-wheel (`task2morph scenarios` lists them).
+    #[arg(long)]
+    pub scenario: String,
+    /// Seed of the test-task stream (separate from every training stream): 1 and 2 validate
+    /// (choose there), 3 is the reported test.
+    #[arg(long, default_value_t = 3)]
+    pub seed: u64,
+    /// Output directory.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The task-to-morphology model (default: the bundled one).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Run only shard I of N (tasks with index % N == I); combine with `experiment merge`.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// L-BFGS-B iteration cap of every run (default: the scenario's design budget: 500 reach, 100 flip and rotate, 40 wheel).
+    #[arg(long)]
+    pub max_iter: Option<usize>,
     /// A convex OBJ mesh replacing the scene's movable object (Flip Box's box) in every task, on
     /// the same joint and fitted into the task's box, as `design --object`; recorded in
     /// results.json and the summary.
@@ -327,7 +347,10 @@ fn interrupted(
     let partial = crate::experiment::partial_path(dir);
     if done == 0 {
         return Ok(super::interrupt::Interrupted {
-            what: format!("stopped before any of {mine} tasks finished; wrote nothing"),
+            what: format!(
+                "stopped before any of {} finished; wrote nothing",
+                super::inputs::count(mine, "task")
+            ),
         });
     }
     let summary = crate::experiment::summarize(results);
@@ -402,26 +425,30 @@ fn report(s: &Summary, files: &[PathBuf]) {
 /// The experiment a `curves` or `scatter` command line asks for, checked (scenario, task count,
 /// shard, schedule, methods); `None` for the other experiments. Runs nothing.
 pub fn spec_of(which: &Which) -> anyhow::Result<Option<ExperimentSpec>> {
-    let (kind, methods, a) = match which {
-        Which::Curves(c) => (ExperimentKind::Curves, c.methods.as_ref(), &c.run),
-        Which::Scatter(a) => (ExperimentKind::Scatter, None, a),
+    let (kind, tasks, schedule, methods, a) = match which {
+        Which::Curves(c) => (
+            ExperimentKind::Curves,
+            c.tasks,
+            Some(&c.schedule),
+            c.methods.as_ref(),
+            &c.run,
+        ),
+        Which::Scatter(s) => (ExperimentKind::Scatter, s.tasks, None, None, &s.run),
         _ => return Ok(None),
     };
     let scenario = Scenario::from_name(&a.scenario)?;
-    let tasks = a.tasks.unwrap_or(match kind {
-        ExperimentKind::Curves => 20,
-        ExperimentKind::Scatter => 100,
-    });
     anyhow::ensure!(tasks > 0, "--tasks must be at least 1, got 0");
     let mut spec = ExperimentSpec::new(kind, scenario, tasks, a.seed);
-    spec.start = crate::train::StartProtection::from_schedule(&a.schedule)?;
     spec.shard = a.shard.as_deref().map(parse_shard).transpose()?;
     spec.max_iter = a.max_iter.unwrap_or(spec.max_iter);
     spec.object = a.object.clone();
-    spec.start.control_phase_iters = a.control_phase.unwrap_or(spec.start.control_phase_iters);
-    spec.start.morph_scale = a.morph_scale.unwrap_or(spec.start.morph_scale);
-    if let Some(k) = &a.protect_iters {
-        spec.start.protected_iters = parse_protect_iters(k)?;
+    if let Some(sc) = schedule {
+        spec.start = crate::train::StartProtection::from_schedule(&sc.schedule)?;
+        spec.start.control_phase_iters = sc.control_phase.unwrap_or(spec.start.control_phase_iters);
+        spec.start.morph_scale = sc.morph_scale.unwrap_or(spec.start.morph_scale);
+        if let Some(k) = &sc.protect_iters {
+            spec.start.protected_iters = parse_protect_iters(k)?;
+        }
     }
     if let Some(names) = methods {
         spec.methods = Some(
@@ -438,7 +465,7 @@ pub fn spec_of(which: &Which) -> anyhow::Result<Option<ExperimentSpec>> {
 /// Runs `experiment`.
 pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
     match &args.which {
-        Which::Curves(CurvesArgs { run: a, .. }) | Which::Scatter(a) => {
+        Which::Curves(CurvesArgs { run: a, .. }) | Which::Scatter(ScatterArgs { run: a, .. }) => {
             let spec = spec_of(&args.which)?.context("curves and scatter have a spec")?;
             run_one(
                 &spec,

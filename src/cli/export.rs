@@ -13,17 +13,17 @@ use crate::train::scenario_bounds;
 
 /// Arguments of `export`.
 #[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("design").required(true).args(["morph", "from"])))]
 pub struct ExportArgs {
-    /// The 9 design parameters, comma separated: p0,...,p8.
+    /// The 9 morphology parameters P, comma separated: p0,...,p8 (or --from a result file).
     #[arg(
         long,
         value_delimiter = ',',
-        required_unless_present = "from",
         allow_hyphen_values = true,
         value_parser = super::inputs::number
     )]
     pub morph: Vec<f64>,
-    /// The scenario whose design bounds P must lie in (finger-reach and rotate-plank allow up to
+    /// The scenario whose morphology bounds P must lie in (finger-reach and rotate-plank allow up to
     /// 4); default: [--lower, --upper].
     #[arg(long, conflicts_with_all = ["lower", "upper"])]
     pub scenario: Option<String>,
@@ -39,10 +39,10 @@ pub struct ExportArgs {
     /// Component library directory (default: the embedded library).
     #[arg(long)]
     pub assets: Option<PathBuf>,
-    /// Lower bound of every design parameter (without --scenario).
+    /// Lower bound of every morphology parameter (without --scenario).
     #[arg(long, default_value_t = 0.5)]
     pub lower: f64,
-    /// Upper bound of every design parameter (without --scenario).
+    /// Upper bound of every morphology parameter (without --scenario).
     #[arg(long, default_value_t = 3.0)]
     pub upper: f64,
 }

@@ -30,13 +30,29 @@ pub fn parse_morph(flag: &str, v: &[f64]) -> anyhow::Result<[f64; NUM_PARAMS]> {
 
 /// Builds the task of `--scenario`, `--task`, `--scene` and `--object` (a convex OBJ mesh in
 /// place of the scene's movable object). Features outside their ranges are allowed with a
-/// warning on stderr (extrapolation).
+/// warning on stderr (extrapolation), printed once the task is built.
 pub fn load_task(
     scenario: &str,
     task: &Option<Vec<f64>>,
     scene: &Option<PathBuf>,
     object: &Option<PathBuf>,
 ) -> anyhow::Result<Task> {
+    let (task, warnings) = load_task_quiet(scenario, task, scene, object)?;
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(task)
+}
+
+/// [`load_task`] without printing: the task and one sentence per feature outside its range.
+/// A task that cannot be built at such a feature (a box of negative size) names the feature
+/// first.
+pub fn load_task_quiet(
+    scenario: &str,
+    task: &Option<Vec<f64>>,
+    scene: &Option<PathBuf>,
+    object: &Option<PathBuf>,
+) -> anyhow::Result<(Task, Vec<String>)> {
     let s = Scenario::from_name(scenario)?;
     let features = task.clone().unwrap_or_else(|| s.default_task());
     let mut scene = match scene {
@@ -46,8 +62,13 @@ pub fn load_task(
     if let Some(p) = object {
         scene = scene.with_object_mesh(p)?;
     }
-    for w in s.extrapolated_features(&features) {
-        eprintln!("warning: {w}");
+    let outside = s.features_outside(&features);
+    match Task::with_scene_extrapolating(s, scene, &features) {
+        Ok(task) => Ok((task, s.extrapolated_features(&features))),
+        Err(e @ crate::task::TaskError::Invalid(_)) if !outside.is_empty() => Err(anyhow::anyhow!(
+            "{}, and the scene cannot be built there: {e}",
+            outside.join("; ")
+        )),
+        Err(e) => Err(e.into()),
     }
-    Ok(Task::with_scene_extrapolating(s, scene, &features)?)
 }

@@ -19,7 +19,8 @@ pub struct RefitArgs {
     /// Training logs (`*.train.csv`, as `train` writes them); repeat for several.
     #[arg(long = "from", required = true)]
     pub from: Vec<PathBuf>,
-    /// Which results to fit: `all` (default), `scenario`, a threshold number or `relative:F`.
+    /// Which results to fit: `all` (default), `scenario`, a threshold number or `relative:F`
+    /// (final loss at most F × first-episode loss).
     #[arg(long, default_value = "all", allow_hyphen_values = true)]
     pub admission: String,
     /// Ensemble members.

@@ -44,7 +44,7 @@ impl ResultFile {
                 "{file} (line {}, column {}) is not a result file of `design --out`: {}",
                 e.line(),
                 e.column(),
-                crate::one_line::one_line(&e.to_string())
+                crate::one_line::json_error_message(&e)
             )
         })
     }

@@ -67,6 +67,8 @@ pub fn render(args: &ScenariosArgs) -> anyhow::Result<String> {
             .map(|t| format!("{}·{}", t.weight, t.name))
             .collect();
         writeln!(text, "  loss = {}", terms.join(" + "))?;
+        let task: Vec<String> = s.default_task().iter().map(f64::to_string).collect();
+        writeln!(text, "  default task: --task {}", task.join(","))?;
     }
     if args.json {
         writeln!(text, "{}", serde_json::to_string_pretty(&all)?)?;

@@ -18,7 +18,7 @@ pub struct StudioArgs {
     pub task: Option<Vec<f64>>,
     /// A convex OBJ mesh in place of the scenario's movable object, as `design --object` (what
     /// the studio's "Load object..." does).
-    #[arg(long)]
+    #[arg(long, value_name = "FILE.obj")]
     pub object: Option<PathBuf>,
 }
 
@@ -47,6 +47,23 @@ pub fn start_of(args: &StudioArgs) -> anyhow::Result<StudioStart> {
 /// Opens the studio window and blocks until it is closed.
 pub fn run(args: &StudioArgs) -> anyhow::Result<()> {
     let start = start_of(args)?;
+    check_display()?;
     crate::studio::run_native(start)?;
+    Ok(())
+}
+
+// Refuses, in the program's words rather than the windowing library's, to open a window where
+// there is no display (X11 or Wayland), and names what works without one.
+fn check_display() -> anyhow::Result<()> {
+    #[cfg(all(unix, not(target_os = "macos")))]
+    {
+        let set = |name: &str| std::env::var_os(name).is_some_and(|v| !v.is_empty());
+        anyhow::ensure!(
+            set("DISPLAY") || set("WAYLAND_DISPLAY"),
+            "cannot open the studio window: the studio needs a display (neither DISPLAY nor \
+             WAYLAND_DISPLAY is set); the headless commands need none: scenarios, eval, design, \
+             train, refit, experiment, export (task2morph --help)"
+        );
+    }
     Ok(())
 }

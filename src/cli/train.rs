@@ -92,9 +92,10 @@ pub struct TrainArgs {
     /// Morphology scale of the joint phase of runs from a prediction (default: 1, unscaled).
     #[arg(long)]
     pub morph_scale: Option<f64>,
-    /// Which results enter the buffer: `scenario` (its threshold on the task term), `all`, or
-    /// a threshold number on the scenario's task term (default: scenario; scale: every result
-    /// under half its first-episode loss).
+    /// Which results enter the buffer: `scenario` (its threshold on the task term), `all`, a
+    /// threshold number on the scenario's task term, or `relative:F` (final loss at most F ×
+    /// first-episode loss) (default: scenario; scale: every result under half its first-episode
+    /// loss).
     #[arg(long, allow_hyphen_values = true)]
     pub admission: Option<String>,
     /// After the last task, this many epochs of minibatch SGD over the experience buffer

@@ -60,6 +60,8 @@ pub struct Summary {
     pub scenario: String,
     /// Number of test tasks.
     pub tasks: usize,
+    /// The L-BFGS-B iteration cap of every run (`--max-iter`).
+    pub max_iter: usize,
     /// Seed of the test-task stream (disjoint from every training stream).
     pub test_seed: u64,
     /// What the seed is for: `validation` (seeds 1 and 2: choices are made there), `test` (seed
@@ -217,6 +219,7 @@ pub fn summarize(r: &ExperimentResults) -> Summary {
         kind: r.kind.name().into(),
         scenario: r.scenario.clone(),
         tasks: r.outcomes.len(),
+        max_iter: r.max_iter,
         test_seed: r.seed,
         seed_role: seed_role(r.seed).into(),
         model: r.model.clone(),
@@ -236,6 +239,15 @@ pub fn summarize(r: &ExperimentResults) -> Summary {
     }
 }
 
+// "1 task", "20 tasks".
+pub(crate) fn tasks(n: usize) -> String {
+    if n == 1 {
+        "1 task".into()
+    } else {
+        format!("{n} tasks")
+    }
+}
+
 /// The summary as Markdown: one row per method, one per pair, with intervals.
 pub fn summary_markdown(s: &Summary) -> String {
     let object = match &s.object {
@@ -243,10 +255,15 @@ pub fn summary_markdown(s: &Summary) -> String {
         None => String::new(),
     };
     let mut md = format!(
-        "## {} {}: {} tasks, test stream of seed {} ({})\n\n{object}\
+        "## {} {}: {}, test stream of seed {} ({}), max_iter {}\n\n{object}\
          | method | mean final loss | median | mean episodes | failed episodes | wall time (s) | controls-only start kept |\n\
          |---|---|---|---|---|---|---|\n",
-        s.scenario, s.kind, s.tasks, s.test_seed, s.seed_role
+        s.scenario,
+        s.kind,
+        tasks(s.tasks),
+        s.test_seed,
+        s.seed_role,
+        s.max_iter
     );
     for (m, f) in &s.methods {
         let _ = writeln!(
@@ -329,10 +346,10 @@ pub fn write_outputs(
     written.push(results);
     let summary = summarize(r);
     let title = format!(
-        "{} {}: {} tasks of the test stream of seed {} ({}), model {}",
+        "{} {}: {} of the test stream of seed {} ({}), model {}",
         r.scenario,
         r.kind.name(),
-        r.outcomes.len(),
+        tasks(r.outcomes.len()),
         r.seed,
         seed_role(r.seed),
         r.model

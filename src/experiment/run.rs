@@ -235,8 +235,11 @@ pub fn results_header(spec: &ExperimentSpec, net: &MorphNet, model: &str) -> Exp
         tasks: spec.tasks,
         model: model.into(),
         model_provenance: format!(
-            "{} (seed {}, {} tasks, update {})",
-            p.command, p.seed, p.tasks, p.update
+            "{} (seed {}, {}, update {})",
+            p.command,
+            p.seed,
+            super::outputs::tasks(p.tasks),
+            p.update
         ),
         shard: spec.shard,
         max_iter: spec.max_iter,

@@ -65,11 +65,17 @@ impl TriMesh {
             name: name.to_owned(),
             reason,
         };
+        // A vertex by its position: tobj numbers vertices by first use, not as the file does.
+        let at = |i: u32| {
+            let p = self.positions[i as usize];
+            format!("({}, {}, {})", p[0], p[1], p[2])
+        };
         let mut directed: HashMap<(u32, u32), u32> =
             HashMap::with_capacity(self.triangles.len() * 3);
-        for (ti, t) in self.triangles.iter().enumerate() {
+        for t in &self.triangles {
+            let corners = || format!("{}, {}, {}", at(t[0]), at(t[1]), at(t[2]));
             if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
-                return Err(bad(format!("triangle {ti} {t:?} repeats a vertex")));
+                return Err(bad(format!("the triangle {} repeats a vertex", corners())));
             }
             for k in 0..3 {
                 let e = (t[k], t[(k + 1) % 3]);
@@ -77,16 +83,23 @@ impl TriMesh {
                 *c += 1;
                 if *c > 1 {
                     return Err(bad(format!(
-                        "edge {}-{} is traversed twice in the same direction (inconsistent orientation or non-manifold), triangle {ti}",
-                        e.0, e.1
+                        "the edge {} to {} is traversed twice in the same direction (inconsistent orientation or non-manifold), by the triangle {}",
+                        at(e.0),
+                        at(e.1),
+                        corners()
                     )));
                 }
             }
         }
-        for &(a, b) in directed.keys() {
+        // (sorted: the same mesh gives the same message)
+        let mut edges: Vec<&(u32, u32)> = directed.keys().collect();
+        edges.sort_unstable();
+        for &&(a, b) in &edges {
             if !directed.contains_key(&(b, a)) {
                 return Err(bad(format!(
-                    "edge {a}-{b} has only one triangle (the mesh is not closed)"
+                    "the edge {} to {} has only one triangle (the mesh is not closed)",
+                    at(a),
+                    at(b)
                 )));
             }
         }

@@ -394,11 +394,16 @@ pub fn codesign(
             "initial morphology {p0:?} is not finite"
         )));
     }
-    if options.lbfgsb.max_iter == 0 || options.lbfgsb.max_evals == 0 {
-        return Err(TaskError::Invalid(format!(
-            "max_iter {} and max_evals {} must both be at least 1",
-            options.lbfgsb.max_iter, options.lbfgsb.max_evals
-        )));
+    // (one limit per message: a user sets max_iter, rarely max_evals)
+    for (name, value) in [
+        ("max_iter", options.lbfgsb.max_iter),
+        ("max_evals", options.lbfgsb.max_evals),
+    ] {
+        if value == 0 {
+            return Err(TaskError::Invalid(format!(
+                "{name} must be at least 1, got 0"
+            )));
+        }
     }
     let scale = options.morph_scale;
     if !(scale.is_finite() && scale > 0.0) {

@@ -28,6 +28,11 @@ impl FromStr for ControlInit {
         if s == "zeros" {
             return Ok(ControlInit::Zeros);
         }
+        if s == "uniform" {
+            return Err(TaskError::Controls(
+                "uniform needs a seed: uniform:SEED (e.g. uniform:1)".into(),
+            ));
+        }
         if let Some(seed) = s.strip_prefix("uniform:") {
             return seed.parse().map(ControlInit::Uniform).map_err(|_| {
                 TaskError::Controls(format!("uniform:SEED needs an integer seed, got {seed:?}"))
@@ -53,9 +58,19 @@ impl ControlInit {
 
 /// Reads a JSON array of `n` finite numbers in [−1, 1] (or a result file's `best_controls`).
 pub fn read_controls(path: &Path, n: usize) -> Result<Vec<f64>, TaskError> {
-    let text = std::fs::read_to_string(path).map_err(|source| TaskError::Io {
-        path: path.to_path_buf(),
-        source,
+    let text = std::fs::read_to_string(path).map_err(|source| {
+        if source.kind() == std::io::ErrorKind::NotFound {
+            TaskError::Controls(format!(
+                "no file {} (the controls are zeros, uniform:SEED, a JSON array of numbers or a \
+                 result file)",
+                path.display()
+            ))
+        } else {
+            TaskError::Io {
+                path: path.to_path_buf(),
+                source,
+            }
+        }
     })?;
     parse_controls(path, &text, n)
 }
@@ -75,7 +90,7 @@ pub fn parse_controls(path: &Path, text: &str, n: usize) -> Result<Vec<f64>, Tas
             path.display(),
             e.line(),
             e.column(),
-            crate::one_line::one_line(&e.to_string())
+            crate::one_line::json_error_message(&e)
         ))
     };
     let a = if text.trim_start().starts_with('{') {

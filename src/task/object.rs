@@ -70,8 +70,13 @@ impl ObjectMesh {
         }
         let name = path.display().to_string();
         let mesh = load_obj_str(&name, text)?;
-        mesh.check_closed_oriented(&name)
-            .map_err(|e| refuse(format!("{e}; an object must be a closed mesh")))?;
+        mesh.check_closed_oriented(&name).map_err(|e| match e {
+            // (the file is named once, by `refuse`)
+            crate::morph::MorphError::InvalidMesh { reason, .. } => {
+                refuse(format!("{reason}; an object must be a closed mesh"))
+            }
+            e => refuse(e.to_string()),
+        })?;
         let volume = mesh.signed_volume();
         if volume <= 0.0 {
             return Err(refuse(format!(

@@ -35,8 +35,8 @@ pub enum TrainError {
         /// What is wrong.
         reason: String,
     },
-    /// An invalid setting.
-    #[error("invalid setting: {0}")]
+    /// An invalid setting (the same prefix as [`TaskError::Invalid`]).
+    #[error("invalid argument: {0}")]
     Invalid(String),
 }
 

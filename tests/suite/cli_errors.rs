@@ -321,3 +321,205 @@ fn a_closed_stdout_ends_the_program_without_a_panic() {
         );
     }
 }
+
+// the one error line of `task2morph LINE` (split at whitespace).
+fn error_of(line: &str) -> String {
+    one_error_line(&run(&crate::common::words(line).collect::<Vec<_>>()))
+}
+
+// the help text of `task2morph LINE --help`.
+fn help_of(line: &str) -> String {
+    let mut args: Vec<&str> = crate::common::words(line).collect();
+    args.push("--help");
+    let out = run(&args);
+    assert!(out.status.success(), "{line} --help failed");
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+#[test]
+fn without_a_display_the_studio_names_the_headless_commands() {
+    let out = bin()
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    let line = one_error_line(&out);
+    assert!(
+        line.contains("the studio needs a display") && line.contains("design, train"),
+        "{line}"
+    );
+    assert!(!line.contains("WAYLAND_DISPLAY nor"), "{line}");
+}
+
+#[test]
+fn an_impossible_task_feature_is_one_line_naming_the_feature() {
+    // a box of size -5: the feature first, and no "extrapolating" warning before the error.
+    let line = error_of("eval --scenario flip-box --task 15,0,-5,5,5");
+    assert!(line.contains("task feature a = -5 lies outside"), "{line}");
+    let line = error_of("eval --scenario flip-box --task 15,0,5,5,inf");
+    assert!(
+        line.contains("task feature c = inf is invalid: not a finite number"),
+        "{line}"
+    );
+}
+
+#[test]
+fn controls_that_are_no_spelling_and_no_file_say_what_controls_are() {
+    let line = error_of("eval --scenario flip-box --controls uniform");
+    assert!(
+        line.contains("uniform needs a seed: uniform:SEED"),
+        "{line}"
+    );
+    let missing = tmp("no_such_controls.json");
+    let line = error_of(&format!(
+        "eval --scenario flip-box --controls {}",
+        missing.display()
+    ));
+    assert!(
+        line.contains("no file") && line.contains("zeros, uniform:SEED") && !line.contains("I/O"),
+        "{line}"
+    );
+    // a JSON error names its position once
+    let bad = tmp("bad_controls.json");
+    std::fs::write(&bad, "[0.1,\n x]").unwrap();
+    let line = error_of(&format!(
+        "eval --scenario flip-box --controls {}",
+        bad.display()
+    ));
+    assert!(
+        line.contains("(line 2, column 2)") && !line.contains(" at line "),
+        "{line}"
+    );
+}
+
+#[test]
+fn an_open_object_mesh_is_named_once_and_its_edge_by_position() {
+    // a tetrahedron without its bottom face
+    let obj = tmp("open_tetra.obj");
+    std::fs::write(
+        &obj,
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 4\nf 2 3 4\nf 3 1 4\n",
+    )
+    .unwrap();
+    let line = error_of(&format!(
+        "eval --scenario flip-box --object {}",
+        obj.display()
+    ));
+    assert_eq!(line.matches("open_tetra.obj").count(), 1, "{line}");
+    assert!(
+        line.contains("has only one triangle") && line.contains("(0, 0, 0)"),
+        "{line}"
+    );
+}
+
+#[test]
+fn a_scene_of_another_scenario_is_refused_by_its_name_first() {
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenes/flip_box.ron");
+    let line = error_of(&format!("eval --scenario rotate-plank --scene {scene}"));
+    assert!(line.contains("the scenario needs a scene named"), "{line}");
+    assert!(!line.contains("unknown name"), "{line}");
+}
+
+#[test]
+fn budget_and_setting_errors_share_one_prefix() {
+    let line = error_of(&format!(
+        "design --scenario flip-box --max-iter 0 --quiet --no-report --out {}",
+        tmp("zero_iter.json").display()
+    ));
+    assert!(
+        line.contains("invalid argument: max_iter must be at least 1, got 0")
+            && !line.contains("max_evals"),
+        "{line}"
+    );
+    let out = tmp("zero_iter_model.json");
+    let line = error_of(&format!(
+        "train --scenario flip-box --tasks 1 --max-iter 0 --quiet --out {}",
+        out.display()
+    ));
+    assert!(line.starts_with("error: invalid argument: "), "{line}");
+}
+
+#[test]
+fn export_without_a_design_names_both_ways_to_give_one() {
+    let line = error_of(&format!("export --out {}", tmp("export_none").display()));
+    assert!(
+        line.contains("--morph") && line.contains("--from"),
+        "{line}"
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn ctrl_c_in_design_is_recorded_as_ctrl_c() {
+    let out = tmp("ctrl_c_design.json");
+    let child = bin()
+        .args(crate::common::words(
+            "design --scenario finger-reach --max-iter 500 --quiet --no-report --out",
+        ))
+        .arg(&out)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // (the handler is installed within milliseconds; 500 iterations take far longer than this)
+    std::thread::sleep(Duration::from_secs(2));
+    let s = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(s.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130));
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(
+        r["stop_message"], "interrupted by Ctrl-C at an episode boundary",
+        "{r}"
+    );
+}
+
+#[test]
+fn a_one_task_experiment_says_task_and_its_summary_names_max_iter() {
+    let dir = crate::common::scratch_dir("cli_errors_one_task");
+    let o = bin()
+        .args(crate::common::words(
+            "experiment curves --scenario flip-box --tasks 1 --max-iter 2 --methods diffhand-f --quiet --out",
+        ))
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+    let head = md.lines().next().unwrap();
+    assert!(
+        head.contains(": 1 task,") && head.contains("max_iter 2"),
+        "{head}"
+    );
+}
+
+#[test]
+fn help_texts_agree() {
+    // scenarios shows each default task (as --json has it)
+    let text = String::from_utf8_lossy(&run(&["scenarios"]).stdout).into_owned();
+    assert!(text.contains("  default task: --task 15,0,5,5,5"), "{text}");
+    assert!(help_of("eval").contains("uniform:1"));
+    let scatter = help_of("experiment scatter");
+    for only_curves in [
+        "--schedule",
+        "--control-phase",
+        "--protect-iters",
+        "for curves",
+    ] {
+        assert!(
+            !scatter.contains(only_curves),
+            "scatter --help: {only_curves}"
+        );
+    }
+    assert!(scatter.contains("[default: 100]"), "{scatter}");
+    let curves = help_of("experiment curves");
+    assert!(curves.contains("--schedule") && curves.contains("[default: 20]"));
+    assert!(help_of("studio").contains("--object <FILE.obj>"));
+    let export = help_of("export");
+    assert!(!export.contains("design parameter") && export.contains("morphology parameters"));
+    assert!(help_of("train").contains("relative:F"));
+    assert!(!help_of("experiment").contains("all three"));
+}

@@ -422,6 +422,23 @@ impl Scenario {
         Ok(())
     }
 
+    /// One phrase per feature of `values` outside its range: `task feature a = -5 lies outside
+    /// its range [2, 9] cm (box size along x)`, what an error names when the scene cannot be
+    /// built there.
+    pub fn features_outside(self, values: &[f64]) -> Vec<String> {
+        self.features()
+            .iter()
+            .zip(values)
+            .filter(|(f, v)| **v < f.range.0 || **v > f.range.1)
+            .map(|(f, v)| {
+                format!(
+                    "task feature {} = {v} lies outside its range [{}, {}] {} ({})",
+                    f.name, f.range.0, f.range.1, f.unit, f.description
+                )
+            })
+            .collect()
+    }
+
     /// One sentence per feature of `values` outside its range (the network extrapolates there).
     pub fn extrapolated_features(self, values: &[f64]) -> Vec<String> {
         self.features()

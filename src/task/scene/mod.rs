@@ -31,7 +31,13 @@ impl Scene {
     /// Parses a scene from RON text; `file` names the source in errors. Expressions must only
     /// use `features`.
     pub fn parse(text: &str, file: &str, features: &[&str]) -> Result<Scene, TaskError> {
-        let scene: Scene = ron::Options::default().from_str(text).map_err(|e| {
+        let scene = Self::deserialize(text, file)?;
+        Self::checked(scene, text, file, features)
+    }
+
+    // the scene of RON text, unchecked.
+    fn deserialize(text: &str, file: &str) -> Result<Scene, TaskError> {
+        ron::Options::default().from_str(text).map_err(|e| {
             let p = e.span.start;
             TaskError::Scene {
                 file: file.to_string(),
@@ -39,7 +45,16 @@ impl Scene {
                 column: p.col,
                 reason: crate::one_line::one_line(&e.code.to_string()),
             }
-        })?;
+        })
+    }
+
+    // `scene` after its value and structure checks (expressions only of `features`).
+    fn checked(
+        scene: Scene,
+        text: &str,
+        file: &str,
+        features: &[&str],
+    ) -> Result<Scene, TaskError> {
         let at = Locator { text, file };
         values::check_values(&scene, &at)?;
         checks::check_structure(&scene, &at, features)?;
@@ -54,14 +69,15 @@ impl Scene {
     }
 
     /// Parses scene text as [`Scene::load_for`] checks a file (`file` names it): a scene
-    /// written for another scenario (its `name` differs from `name`) is refused.
+    /// written for another scenario (its `name` differs from `name`) is refused before its
+    /// expressions are checked against the scenario's features.
     pub fn parse_for(
         text: &str,
         file: &str,
         name: &str,
         features: &[&str],
     ) -> Result<Scene, TaskError> {
-        let scene = Self::parse(text, file, features)?;
+        let scene = Self::deserialize(text, file)?;
         if scene.name != name {
             let at = Locator { text, file };
             return Err(at.at_field(
@@ -73,7 +89,7 @@ impl Scene {
                 ),
             ));
         }
-        Ok(scene)
+        Self::checked(scene, text, file, features)
     }
 
     /// This scene with the shape of its first movable object (an object whose joint has dofs:
