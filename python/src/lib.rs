@@ -20,7 +20,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
-use clap::Parser as _;
+use clap::{CommandFactory as _, Parser as _};
 use pyo3::BoundObject as _;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
@@ -29,6 +29,7 @@ use serde_json::json;
 
 use task2morph::cli::{Cli, Commands, error_chain, usage_error_line};
 use task2morph::morph::NUM_PARAMS;
+use task2morph::task::design_check::check_task_design;
 use task2morph::task::{ControlInit, EpisodeObserver, EpisodeRecord, GradientMode, Scenario, Task};
 
 // `task2morph.Task2MorphError`, a ValueError, made when the module is imported.
@@ -129,14 +130,15 @@ fn scenarios_json(py: Python<'_>) -> PyResult<String> {
 }
 
 // the task of `eval`/`design`: scenario, features (None: the default task), scene file, and a
-// convex OBJ replacing the scene's movable object (`--object`).
+// convex OBJ replacing the scene's movable object (`--object`); with the sentences on features
+// outside their ranges (not printed: Python warns with them).
 fn load_task(
     scenario: &str,
     task: Option<Vec<f64>>,
     scene: Option<PathBuf>,
     object: Option<PathBuf>,
-) -> anyhow::Result<Task> {
-    task2morph::cli::inputs::load_task(scenario, &task, &scene, &object)
+) -> anyhow::Result<(Task, Vec<String>)> {
+    task2morph::cli::inputs::load_task_quiet(scenario, &task, &scene, &object)
 }
 
 /// Controls: a list of numbers, or a spelling of `eval --controls` (`zeros`, `uniform:SEED`,
@@ -148,12 +150,22 @@ enum Controls {
     Spec(String),
 }
 
-/// The loss terms as (name, value) pairs, and the gradients.
-type EpisodeOut = (f64, Vec<(String, f64)>, Vec<f64>, Vec<f64>);
+/// The loss, the loss terms as (name, value) pairs, the gradients, the design check's warnings
+/// and the sentences on task features outside their ranges.
+type EpisodeOut = (
+    f64,
+    Vec<(String, f64)>,
+    Vec<f64>,
+    Vec<f64>,
+    Vec<String>,
+    Vec<String>,
+);
 
-/// One episode (`task2morph eval --json`): `(loss, [(term, value)], dl_dmorph, dl_dcontrols)`
-/// for the scenario's task features, the 9 morphology parameters and the controls (and, when
-/// `object` is given, its convex OBJ as the movable object, as `eval --object`).
+/// One episode (`task2morph eval --json`): `(loss, [(term, value)], dl_dmorph, dl_dcontrols,
+/// warnings, extrapolated)` for the scenario's task features, the 9 morphology parameters and
+/// the controls (and, when `object` is given, its convex OBJ as the movable object, as
+/// `eval --object`); `warnings` are the design check's (`eval --json`'s `warnings`),
+/// `extrapolated` the features outside their ranges.
 fn episode(
     py: Python<'_>,
     scenario: String,
@@ -164,7 +176,7 @@ fn episode(
     object: Option<PathBuf>,
 ) -> PyResult<EpisodeOut> {
     detached(py, move || {
-        let task = load_task(&scenario, task, scene, object)?;
+        let (task, extrapolated) = load_task(&scenario, task, scene, object)?;
         let p = task2morph::cli::inputs::parse_morph("morph", &morph)?;
         let a = match controls {
             Controls::Values(a) => a,
@@ -175,7 +187,18 @@ fn episode(
         };
         let ep = task.episode(&a, &p, GradientMode::Full)?;
         let terms = ep.terms.iter().map(|(n, v)| (n.to_string(), *v)).collect();
-        Ok((ep.loss, terms, ep.dl_dp.to_vec(), ep.dl_da))
+        let warnings = check_task_design(&task, &p)?
+            .iter()
+            .map(ToString::to_string)
+            .collect();
+        Ok((
+            ep.loss,
+            terms,
+            ep.dl_dp.to_vec(),
+            ep.dl_da,
+            warnings,
+            extrapolated,
+        ))
     })
 }
 
@@ -318,7 +341,7 @@ fn experiment_check(py: Python<'_>, argv: Vec<String>) -> PyResult<String> {
             .context("only curves and scatter experiments can be checked")?;
         let run = match &args.which {
             task2morph::cli::experiment::Which::Curves(c) => &c.run,
-            task2morph::cli::experiment::Which::Scatter(a) => a,
+            task2morph::cli::experiment::Which::Scatter(s) => &s.run,
             _ => anyhow::bail!("only curves and scatter experiments can be checked"),
         };
         let (net, _) = task2morph::net::model_for(spec.scenario, run.model.as_deref())?;
@@ -381,6 +404,26 @@ fn export(
     })
 }
 
+/// The long options of a subcommand (`["experiment", "curves"]`) as `(name, takes_value)`
+/// pairs, without `help`: the keyword arguments the Python functions accept for it.
+fn flags(argv: Vec<String>) -> PyResult<Vec<(String, bool)>> {
+    let mut cmd = Cli::command();
+    cmd.build();
+    let mut cur = &cmd;
+    for name in &argv {
+        cur = cur
+            .find_subcommand(name)
+            .ok_or_else(|| error(format!("no subcommand {name:?}")))?;
+    }
+    Ok(cur
+        .get_arguments()
+        .filter_map(|a| {
+            let long = a.get_long()?;
+            (long != "help").then(|| (long.to_string(), a.get_action().takes_values()))
+        })
+        .collect())
+}
+
 // positional argument `i` of a call: `None` when missing or Python's None.
 fn arg<'py, T>(args: &Bound<'py, PyTuple>, i: usize) -> PyResult<Option<T>>
 where
@@ -432,7 +475,7 @@ const FUNCTIONS: &[(&std::ffi::CStr, &std::ffi::CStr, Call)] = &[
     ),
     (
         c"episode",
-        c"episode(scenario, task, morph, controls, scene, object) -> (loss, terms, dl_dmorph, dl_dcontrols)",
+        c"episode(scenario, task, morph, controls, scene, object) -> (loss, terms, dl_dmorph, dl_dcontrols, warnings, extrapolated)",
         |a| {
             let out = episode(
                 a.py(),
@@ -480,6 +523,11 @@ const FUNCTIONS: &[(&std::ffi::CStr, &std::ffi::CStr, Call)] = &[
         c"train_check",
         c"train_check(argv) -> str: checks `train ARGV` without running it.",
         |a| obj(a.py(), train_check(a.py(), req(a, 0, "argv")?)?),
+    ),
+    (
+        c"flags",
+        c"flags(subcommand) -> [(long, takes_value)]: the long options of a subcommand.",
+        |a| obj(a.py(), flags(req(a, 0, "subcommand")?)?),
     ),
     (
         c"export",

@@ -14,6 +14,9 @@ PathLike = Union[str, os.PathLike[str]]
 class Task2MorphError(ValueError):
     """A task2morph input or run failed; the message is the command line's one-line error."""
 
+class ExtrapolationWarning(UserWarning):
+    """A task feature lies outside the range the network was trained on."""
+
 def scenarios() -> List[Dict[str, Any]]:
     """Per scenario: name, features (name, unit, description, range), loss_terms, default_task,
     horizon, sub_steps, morph_bounds, control_dim."""
@@ -26,10 +29,10 @@ def episode(
     scene: Optional[PathLike] = ...,
     object_file: Optional[PathLike] = ...,
 ) -> Dict[str, Any]:
-    """loss (float), terms (dict), dl_dmorph (9,), dl_dcontrols (control_dim,)."""
+    """loss (float), terms (dict), dl_dmorph (9,), dl_dcontrols (control_dim,), warnings."""
 
 def design(
-    scenario: Optional[str] = ...,
+    scenario: Optional[str],
     task: Optional[ArrayLike] = ...,
     method: str = ...,
     max_iter: Optional[int] = ...,
@@ -43,14 +46,14 @@ def design(
     object_file: Optional[PathLike] = ...,
     from_result: Optional[PathLike] = ...,
 ) -> Dict[str, Any]:
-    """The fields of the `design --out` JSON file."""
+    """The fields of the `design --out` JSON file, numeric lists as arrays."""
 
 def predict(
     scenario: str, task: Optional[ArrayLike] = ..., model: Optional[PathLike] = ...
 ) -> Dict[str, Any]:
-    """morph (9,), spread (9,), members (int), model (str)."""
+    """morph (9,) or (n, 9), spread (same shape), members (int), model (str)."""
 
-def cli(argv: Sequence[Union[str, os.PathLike[str]]]) -> None: ...
+def cli(argv: Union[str, Sequence[Union[str, os.PathLike[str]]]]) -> None: ...
 def train(
     scenario: str,
     out: PathLike,

@@ -39,6 +39,17 @@ from . import Task2MorphError, _core
 _RESERVED = ("--shard", "--out", "--resume", "--quiet")
 
 
+def _import_ray() -> Any:
+    """The ``ray`` module, or a Task2MorphError naming the package's ``ray`` extra."""
+    try:
+        import ray
+    except ImportError:
+        raise Task2MorphError(
+            "Ray is not installed; install the package with its ray extra: pip install './python[ray]'"
+        ) from None
+    return ray
+
+
 def shard_dirs(out: Path, shards: int) -> List[Path]:
     """The directory of every shard's results.json under ``out``."""
     return [out / "shards" / f"{i}-of-{shards}" for i in range(shards)]
@@ -110,7 +121,7 @@ def experiment(
     dirs = shard_dirs(out, shards)
     todo = [i for i in range(shards) if not _finished(dirs[i] / "results.json", kind, i, shards)]
 
-    import ray  # only the driver and its workers need Ray
+    ray = _import_ray()  # only the driver and its workers need Ray
 
     if todo:
         if not ray.is_initialized():
@@ -206,7 +217,7 @@ def train_sweep(
                  "--methods=task2morph-f", *it]
     _core.experiment_check(["curves", *eval_argv, f"--out={out}"])
 
-    import ray
+    ray = _import_ray()
 
     if not ray.is_initialized():
         ray.init(address=address, num_cpus=num_cpus if address is None else None)
@@ -307,6 +318,7 @@ def main(args: Optional[Sequence[str]] = None) -> int:
     t.add_argument("--num-cpus", type=int, help="CPUs of the local Ray instance")
     ns, rest = p.parse_known_args(args)
     try:
+        _import_ray()  # before any work: the driver cannot run without Ray
         if ns.command == "train-sweep":
             train_sweep(ns.scenario, parse_seeds(ns.seeds), rest, ns.test_tasks, ns.out,
                         ns.test_seed, ns.max_iter, ns.address, ns.max_retries, ns.num_cpus)

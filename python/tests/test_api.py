@@ -61,6 +61,8 @@ def test_design_equals_the_cli(tmp_path, run_cli):
     cli = json.loads(out.read_text())
     seen = []
     py = t2m.design(FLIP, TASK, max_iter=20, on_episode=lambda ep: seen.append(ep["loss"]))
+    # (its numeric lists are arrays: as lists, the file's)
+    py = {k: v.tolist() if isinstance(v, np.ndarray) else v for k, v in py.items()}
     assert py["loss"] == cli["loss"] and py["best_loss"] == cli["best_loss"]
     assert py["episode_losses"] == cli["episode_losses"] == seen
     for d in (py, cli):
@@ -90,14 +92,14 @@ def test_design_equals_the_cli(tmp_path, run_cli):
         (lambda: t2m.episode(FLIP, TASK[:4] + [np.nan], [1] * 9, "zeros"), "c = NaN is invalid"),
         (lambda: t2m.episode(FLIP, TASK, [1] * 8 + [np.nan], "zeros"), "P8 = NaN"),
         (lambda: t2m.design(FLIP, TASK[:4] + [np.nan]), "c = NaN is invalid"),
-        (lambda: t2m.design(FLIP, TASK, max_iter=-1), "--max-iter"),
+        (lambda: t2m.design(FLIP, TASK, max_iter=-1), "max_iter=-1"),
         (lambda: t2m.design(FLIP, TASK, method="nope"), 'unknown method "nope"'),
         (lambda: t2m.predict(FLIP, TASK, model="/no/such/model.json"), "/no/such/model.json"),
         (lambda: t2m.design(FLIP, TASK, method="task2morph", model="/no/such/model.json"),
          "/no/such/model.json"),
         (lambda: t2m.export([1] * 9 + [1], "/tmp/x"), "morph needs 9 values, got 10"),
         (lambda: t2m.train("flip-box", "/tmp/m.json", tasks=1, recipe="nope"), "nope"),
-        (lambda: t2m.experiment("curves", scenario=FLIP, tasks=0, out="/tmp/e"), "--tasks must be at least 1"),
+        (lambda: t2m.experiment("curves", scenario=FLIP, tasks=0, out="/tmp/e"), "tasks must be at least 1"),
         (lambda: t2m.episode(FLIP, TASK, [1] * 9, "zeros", object_file="/no/such/hull.obj"),
          "/no/such/hull.obj"),
         (lambda: t2m.design(FLIP, TASK, object_file="/no/such/hull.obj"), "/no/such/hull.obj"),
@@ -183,4 +185,4 @@ def test_object_file_is_the_clis_object(tmp_path, run_cli):
     run_cli("design", "--scenario", FLIP, "--task", "15,0,5,5,5", "--max-iter", "5",
             "--object", HEX, "--out", out, "--quiet", "--no-report")
     py = t2m.design(FLIP, TASK, max_iter=5, object_file=HEX)
-    assert py["episode_losses"] == json.loads(out.read_text())["episode_losses"]
+    assert py["episode_losses"].tolist() == json.loads(out.read_text())["episode_losses"]
