@@ -121,7 +121,7 @@ fn experiment_paper_writes_every_figure_and_the_summary_table() {
         .arg(&dir));
     let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
     for s in ["finger-reach", "flip-box", "rotate-plank"] {
-        assert!(md.contains(&format!("## {s} curves: 1 tasks")), "{md}");
+        assert!(md.contains(&format!("## {s} curves: 1 task,")), "{md}");
         assert!(dir.join(s).join("scatter").join("scatter.png").exists());
     }
 }
@@ -224,7 +224,7 @@ fn a_zero_iteration_cap_is_an_error_not_a_panic() {
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("max_iter 0 and max_evals"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("max_iter must be at least 1, got 0"));
 }
 
 #[test]
