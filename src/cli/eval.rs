@@ -36,7 +36,8 @@ pub struct EvalArgs {
     pub model: Option<PathBuf>,
     /// Controls a: zeros (the default), uniform:SEED, a JSON file holding an array of numbers,
     /// or a result file of `design --out` (its best_controls; its scenario, task, scene, object
-    /// and best design are then the defaults).
+    /// and best design are then the defaults). `design` starts from uniform:1 (its --seed 1):
+    /// `--controls uniform:1` evaluates its start.
     #[arg(long)]
     pub controls: Option<String>,
     /// A scene file replacing the embedded one (with `--controls RESULT`: the result's).
