@@ -477,7 +477,12 @@ fn output_files(args: &DesignArgs) -> Vec<(&'static str, PathBuf)> {
     if !args.no_report {
         let (csv, png) = report_paths(&args.out);
         files.push(("the episode table", csv));
-        files.extend(args.format.paths(&png).into_iter().map(|p| ("the loss plot", p)));
+        files.extend(
+            args.format
+                .paths(&png)
+                .into_iter()
+                .map(|p| ("the loss plot", p)),
+        );
     }
     #[cfg(feature = "rerun")]
     files.extend(args.save.clone().map(|p| ("--save", p)));

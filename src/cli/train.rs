@@ -266,7 +266,10 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
     // written, or would replace a previous run's (a resumed run writes its own).
     let (csv, png) = crate::train::log_paths(&out);
     let plots = args.format.paths(&png);
-    let mut outputs = vec![("--out", out.as_path()), ("the training log", csv.as_path())];
+    let mut outputs = vec![
+        ("--out", out.as_path()),
+        ("the training log", csv.as_path()),
+    ];
     outputs.extend(plots.iter().map(|p| ("the training plot", p.as_path())));
     super::overwrite::check_outputs(&outputs, args.force || args.resume.is_some())?;
     let interrupt_dir = interrupt_checkpoint_dir(&out);
