@@ -239,15 +239,6 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
         .map(|a| if a.contains(' ') { format!("{a:?}") } else { a })
         .collect::<Vec<_>>()
         .join(" ");
-    // Fail now, not after the training, when the model, its log or a checkpoint cannot be
-    // written, or would replace a previous run's (a resumed run writes its own).
-    let (csv, png) = crate::train::log_paths(&out);
-    let outputs = [
-        ("--out", out.as_path()),
-        ("the training log", csv.as_path()),
-        ("the training plot", png.as_path()),
-    ];
-    super::overwrite::check_outputs(&outputs, args.force || args.resume.is_some())?;
     let interrupt_dir = interrupt_checkpoint_dir(&out);
     let new_dir = match (&args.resume, &args.checkpoint) {
         (Some(_), _) => None,
@@ -264,6 +255,15 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
             dir.display()
         );
     }
+    // Fail now, not after the training, when the model, its log or a checkpoint cannot be
+    // written, or would replace a previous run's (a resumed run writes its own).
+    let (csv, png) = crate::train::log_paths(&out);
+    let outputs = [
+        ("--out", out.as_path()),
+        ("the training log", csv.as_path()),
+        ("the training plot", png.as_path()),
+    ];
+    super::overwrite::check_outputs(&outputs, args.force || args.resume.is_some())?;
     if let Some(dir) = args.checkpoint.as_ref().or(args.resume.as_ref()) {
         crate::fs::check_dir_writable(dir)
             .with_context(|| format!("cannot write checkpoints into {}", dir.display()))?;

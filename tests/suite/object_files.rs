@@ -152,8 +152,17 @@ fn readme_object_design_runs_on_flip_box() {
     );
     assert!(l < l0, "loss {l0} -> {l}");
     assert_eq!(v["failed_episodes"].as_u64(), Some(0));
+    // recorded absolute (found again from any directory), with its hash.
     assert_eq!(
-        v["run"]["object_file"].as_str(),
-        Some("assets/objects/hex_prism.obj")
+        v["run"]["object_file"]
+            .as_str()
+            .map(std::path::PathBuf::from),
+        Some(repo("assets/objects/hex_prism.obj"))
+    );
+    assert!(
+        v["run"]["object_hash"]
+            .as_str()
+            .unwrap()
+            .starts_with("fnv1a64:")
     );
 }
