@@ -20,7 +20,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
-use clap::Parser as _;
+use clap::{CommandFactory as _, Parser as _};
 use pyo3::BoundObject as _;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
@@ -29,6 +29,7 @@ use serde_json::json;
 
 use task2morph::cli::{Cli, Commands, error_chain, usage_error_line};
 use task2morph::morph::NUM_PARAMS;
+use task2morph::task::design_check::check_task_design;
 use task2morph::task::{ControlInit, EpisodeObserver, EpisodeRecord, GradientMode, Scenario, Task};
 
 // `task2morph.Task2MorphError`, a ValueError, made when the module is imported.
@@ -121,6 +122,7 @@ fn scenarios_json(py: Python<'_>) -> PyResult<String> {
                 "horizon": scene.horizon,
                 "sub_steps": scene.sub_steps,
                 "morph_bounds": [scene.morph_bounds.0, scene.morph_bounds.1],
+                "morph_params": task2morph::morph::param_table(),
                 "control_dim": task.control_dim(),
             }));
         }
@@ -129,14 +131,15 @@ fn scenarios_json(py: Python<'_>) -> PyResult<String> {
 }
 
 // the task of `eval`/`design`: scenario, features (None: the default task), scene file, and a
-// convex OBJ replacing the scene's movable object (`--object`).
+// convex OBJ replacing the scene's movable object (`--object`); with the sentences on features
+// outside their ranges (not printed: Python warns with them).
 fn load_task(
     scenario: &str,
     task: Option<Vec<f64>>,
     scene: Option<PathBuf>,
     object: Option<PathBuf>,
-) -> anyhow::Result<Task> {
-    task2morph::cli::inputs::load_task(scenario, &task, &scene, &object)
+) -> anyhow::Result<(Task, Vec<String>)> {
+    task2morph::cli::inputs::load_task_quiet(scenario, &task, &scene, &object)
 }
 
 /// Controls: a list of numbers, or a spelling of `eval --controls` (`zeros`, `uniform:SEED`,
@@ -148,12 +151,22 @@ enum Controls {
     Spec(String),
 }
 
-/// The loss terms as (name, value) pairs, and the gradients.
-type EpisodeOut = (f64, Vec<(String, f64)>, Vec<f64>, Vec<f64>);
+/// The loss, the loss terms as (name, value) pairs, the gradients, the design check's warnings
+/// and the sentences on task features outside their ranges.
+type EpisodeOut = (
+    f64,
+    Vec<(String, f64)>,
+    Vec<f64>,
+    Vec<f64>,
+    Vec<String>,
+    Vec<String>,
+);
 
-/// One episode (`task2morph eval --json`): `(loss, [(term, value)], dl_dmorph, dl_dcontrols)`
-/// for the scenario's task features, the 9 morphology parameters and the controls (and, when
-/// `object` is given, its convex OBJ as the movable object, as `eval --object`).
+/// One episode (`task2morph eval --json`): `(loss, [(term, value)], dl_dmorph, dl_dcontrols,
+/// warnings, extrapolated)` for the scenario's task features, the 9 morphology parameters and
+/// the controls (and, when `object` is given, its convex OBJ as the movable object, as
+/// `eval --object`); `warnings` are the design check's (`eval --json`'s `warnings`),
+/// `extrapolated` the features outside their ranges.
 fn episode(
     py: Python<'_>,
     scenario: String,
@@ -164,7 +177,7 @@ fn episode(
     object: Option<PathBuf>,
 ) -> PyResult<EpisodeOut> {
     detached(py, move || {
-        let task = load_task(&scenario, task, scene, object)?;
+        let (task, extrapolated) = load_task(&scenario, task, scene, object)?;
         let p = task2morph::cli::inputs::parse_morph("morph", &morph)?;
         let a = match controls {
             Controls::Values(a) => a,
@@ -175,7 +188,18 @@ fn episode(
         };
         let ep = task.episode(&a, &p, GradientMode::Full)?;
         let terms = ep.terms.iter().map(|(n, v)| (n.to_string(), *v)).collect();
-        Ok((ep.loss, terms, ep.dl_dp.to_vec(), ep.dl_da))
+        let warnings = check_task_design(&task, &p)?
+            .iter()
+            .map(ToString::to_string)
+            .collect();
+        Ok((
+            ep.loss,
+            terms,
+            ep.dl_dp.to_vec(),
+            ep.dl_da,
+            warnings,
+            extrapolated,
+        ))
     })
 }
 
@@ -318,7 +342,7 @@ fn experiment_check(py: Python<'_>, argv: Vec<String>) -> PyResult<String> {
             .context("only curves and scatter experiments can be checked")?;
         let run = match &args.which {
             task2morph::cli::experiment::Which::Curves(c) => &c.run,
-            task2morph::cli::experiment::Which::Scatter(a) => a,
+            task2morph::cli::experiment::Which::Scatter(s) => &s.run,
             _ => anyhow::bail!("only curves and scatter experiments can be checked"),
         };
         let (net, _) = task2morph::net::model_for(spec.scenario, run.model.as_deref())?;
@@ -359,17 +383,18 @@ fn train_check(py: Python<'_>, argv: Vec<String>) -> PyResult<String> {
 
 /// Writes the finger of morphology `morph` as OBJ meshes plus a URDF into `out`
 /// (`task2morph export`), within the scenario's P bounds or [lower, upper]; returns the URDF's
-/// path.
+/// path. A previous export in `out` is refused unless `force`, as by the CLI.
 fn export(
     py: Python<'_>,
     morph: Vec<f64>,
     out: PathBuf,
     scenario: Option<String>,
-    lower: f64,
-    upper: f64,
+    (lower, upper): (f64, f64),
+    force: bool,
 ) -> PyResult<String> {
     detached(py, move || {
         let p: [f64; NUM_PARAMS] = task2morph::cli::inputs::parse_morph("morph", &morph)?;
+        task2morph::cli::overwrite::check_output_dir("out", &out, &["finger.urdf"], force)?;
         let bounds = match &scenario {
             Some(name) => task2morph::train::scenario_bounds(Scenario::from_name(name)?)?,
             None => task2morph::morph::DesignBounds::uniform(lower, upper),
@@ -379,6 +404,26 @@ fn export(
             .with_context(|| format!("exporting to {}", out.display()))?;
         Ok(urdf.display().to_string())
     })
+}
+
+/// The long options of a subcommand (`["experiment", "curves"]`) as `(name, takes_value)`
+/// pairs, without `help`: the keyword arguments the Python functions accept for it.
+fn flags(argv: Vec<String>) -> PyResult<Vec<(String, bool)>> {
+    let mut cmd = Cli::command();
+    cmd.build();
+    let mut cur = &cmd;
+    for name in &argv {
+        cur = cur
+            .find_subcommand(name)
+            .ok_or_else(|| error(format!("no subcommand {name:?}")))?;
+    }
+    Ok(cur
+        .get_arguments()
+        .filter_map(|a| {
+            let long = a.get_long()?;
+            (long != "help").then(|| (long.to_string(), a.get_action().takes_values()))
+        })
+        .collect())
 }
 
 // positional argument `i` of a call: `None` when missing or Python's None.
@@ -432,7 +477,7 @@ const FUNCTIONS: &[(&std::ffi::CStr, &std::ffi::CStr, Call)] = &[
     ),
     (
         c"episode",
-        c"episode(scenario, task, morph, controls, scene, object) -> (loss, terms, dl_dmorph, dl_dcontrols)",
+        c"episode(scenario, task, morph, controls, scene, object) -> (loss, terms, dl_dmorph, dl_dcontrols, warnings, extrapolated)",
         |a| {
             let out = episode(
                 a.py(),
@@ -482,16 +527,21 @@ const FUNCTIONS: &[(&std::ffi::CStr, &std::ffi::CStr, Call)] = &[
         |a| obj(a.py(), train_check(a.py(), req(a, 0, "argv")?)?),
     ),
     (
+        c"flags",
+        c"flags(subcommand) -> [(long, takes_value)]: the long options of a subcommand.",
+        |a| obj(a.py(), flags(req(a, 0, "subcommand")?)?),
+    ),
+    (
         c"export",
-        c"export(morph, out, scenario, lower, upper) -> str: the URDF's path.",
+        c"export(morph, out, scenario, lower, upper, force) -> str: the URDF's path.",
         |a| {
             let out = export(
                 a.py(),
                 req(a, 0, "morph")?,
                 req(a, 1, "out")?,
                 arg(a, 2)?,
-                arg(a, 3)?.unwrap_or(0.5),
-                arg(a, 4)?.unwrap_or(3.0),
+                (arg(a, 3)?.unwrap_or(0.5), arg(a, 4)?.unwrap_or(3.0)),
+                arg(a, 5)?.unwrap_or(false),
             )?;
             obj(a.py(), out)
         },

@@ -13,6 +13,7 @@ use crate::experiment::{
     ExperimentKind, ExperimentResults, ExperimentSpec, Summary, merge, results_path,
     run_experiment_until, write_outputs,
 };
+use crate::report::Formats;
 use crate::task::Scenario;
 
 /// Arguments of `experiment`.
@@ -21,6 +22,9 @@ pub struct ExperimentArgs {
     /// Which experiment.
     #[command(subcommand)]
     pub which: Which,
+    /// The figures' formats: png, svg or both (png,svg); PDF: convert the SVG.
+    #[arg(long, global = true, value_name = "png,svg", default_value = "png,svg")]
+    pub format: Formats,
 }
 
 /// The experiments.
@@ -29,8 +33,8 @@ pub enum Which {
     /// Fig. 3: the four methods' (and the schedule control's) loss per episode on test tasks.
     Curves(CurvesArgs),
     /// Fig. 5: controls only from the predicted P vs from P = 1 on test tasks.
-    Scatter(RunArgs),
-    /// Every figure for all three scenarios (the scatter from the curves' runs) and summary.md.
+    Scatter(ScatterArgs),
+    /// Every figure for every scenario (the scatter from the curves' runs) and summary.md.
     Paper(PaperArgs),
     /// Merge shard directories into one experiment.
     Merge(MergeArgs),
@@ -76,48 +80,44 @@ pub struct MappingArgs {
     pub force: bool,
 }
 
-/// Arguments of `curves`: those of `scatter` and `--methods`.
+/// Arguments of `curves`: those shared with `scatter`, task2morph's schedule and `--methods`.
 #[derive(Debug, Args)]
 pub struct CurvesArgs {
     /// The settings shared with `scatter`.
     #[command(flatten)]
     pub run: RunArgs,
+    /// Number of test tasks.
+    #[arg(long, default_value_t = 20)]
+    pub tasks: usize,
+    /// The schedule of the task2morph runs.
+    #[command(flatten)]
+    pub schedule: ScheduleArgs,
     /// Only these methods, comma separated (default: all five), e.g. a task2morph variant
     /// against a baseline run once.
     #[arg(long, value_delimiter = ',')]
     pub methods: Option<Vec<String>>,
 }
 
-/// Arguments of `curves` and `scatter`.
+/// Arguments of `scatter`: those shared with `curves` (its runs are task2morph-f and
+/// diffhand-f, which keep P frozen: no schedule).
 #[derive(Debug, Args)]
-pub struct RunArgs {
-    /// Scenario: finger-reach, flip-box, rotate-plank or turn-wheel (`task2morph scenarios` lists them).
-    #[arg(long)]
-    pub scenario: String,
-    /// Number of test tasks (default: 20 for curves, 100 for scatter).
-    #[arg(long)]
-    pub tasks: Option<usize>,
-    /// Seed of the test-task stream (separate from every training stream): 1 and 2 validate
-    /// (choose there), 3 is the reported test.
-    #[arg(long, default_value_t = 3)]
-    pub seed: u64,
-    /// Output directory.
-    #[arg(long)]
-    pub out: PathBuf,
-    /// The task-to-morphology model (default: the bundled one).
-    #[arg(long)]
-    pub model: Option<PathBuf>,
+pub struct ScatterArgs {
+    /// The settings shared with `curves`.
+    #[command(flatten)]
+    pub run: RunArgs,
+    /// Number of test tasks.
+    #[arg(long, default_value_t = 100)]
+    pub tasks: usize,
+}
+
+/// The schedule of `curves`' task2morph and schedule-p1 runs.
+#[derive(Debug, Args)]
+pub struct ScheduleArgs {
     /// The schedule of task2morph and schedule-p1 runs: two-starts (the protected joint start
     /// and a controls-only start side by side, the lower kept), protected (the joint start
-    /// alone) or plain (the paper's: the joint run from P0, unprotected).
+    /// alone) or plain (the paper's: the joint run from P_pred, unprotected).
     #[arg(long, default_value = "two-starts")]
     pub schedule: String,
-    /// Run only shard I of N (tasks with index % N == I); combine with `experiment merge`.
-    #[arg(long, value_name = "I/N")]
-    pub shard: Option<String>,
-    /// L-BFGS-B iteration cap of every run (default: the scenario's design budget: 500 reach, 100 flip and rotate, 40 wheel).
-    #[arg(long)]
-    pub max_iter: Option<usize>,
     /// Controls-only iterations before the joint phase of task2morph runs.
     #[arg(long)]
     pub control_phase: Option<usize>,
@@ -128,6 +128,30 @@ pub struct RunArgs {
     /// restarts with P unscaled (default 50; "none": scaled throughout).
     #[arg(long, value_name = "N|none")]
     pub protect_iters: Option<String>,
+}
+
+/// Arguments of `curves` and `scatter`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Scenario: finger-reach, flip-box, rotate-plank or turn-wheel (`task2morph scenarios` lists them).
+    #[arg(long)]
+    pub scenario: String,
+    /// Seed of the test-task stream (separate from every training stream): 1 and 2 validate
+    /// (choose there), 3 is the reported test.
+    #[arg(long, default_value_t = 3)]
+    pub seed: u64,
+    /// Output directory.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The task-to-morphology model (default: the bundled one).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Run only shard I of N (tasks with index % N == I); combine with `experiment merge`.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// L-BFGS-B iteration cap of every run (default: the scenario's design budget: 500 reach, 100 flip and rotate, 40 wheel).
+    #[arg(long)]
+    pub max_iter: Option<usize>,
     /// A convex OBJ mesh replacing the scene's movable object (Flip Box's box) in every task, on
     /// the same joint and fitted into the task's box, as `design --object`; recorded in
     /// results.json and the summary.
@@ -255,6 +279,7 @@ fn run_one(
     model: Option<&Path>,
     (resume, force): (bool, bool),
     quiet: bool,
+    format: Formats,
 ) -> anyhow::Result<Option<Summary>> {
     let (kind, scenario, tasks, shard) = (spec.kind, spec.scenario, spec.tasks, spec.shard);
     let (net, name) = crate::net::model_for(scenario, model)?;
@@ -302,7 +327,7 @@ fn run_one(
         );
         None
     } else {
-        let (summary, files) = write_outputs(dir, &results)?;
+        let (summary, files) = write_outputs(dir, &results, format)?;
         report(&summary, &files);
         Some(summary)
     };
@@ -327,7 +352,10 @@ fn interrupted(
     let partial = crate::experiment::partial_path(dir);
     if done == 0 {
         return Ok(super::interrupt::Interrupted {
-            what: format!("stopped before any of {mine} tasks finished; wrote nothing"),
+            what: format!(
+                "stopped before any of {} finished; wrote nothing",
+                super::inputs::count(mine, "task")
+            ),
         });
     }
     let summary = crate::experiment::summarize(results);
@@ -402,26 +430,30 @@ fn report(s: &Summary, files: &[PathBuf]) {
 /// The experiment a `curves` or `scatter` command line asks for, checked (scenario, task count,
 /// shard, schedule, methods); `None` for the other experiments. Runs nothing.
 pub fn spec_of(which: &Which) -> anyhow::Result<Option<ExperimentSpec>> {
-    let (kind, methods, a) = match which {
-        Which::Curves(c) => (ExperimentKind::Curves, c.methods.as_ref(), &c.run),
-        Which::Scatter(a) => (ExperimentKind::Scatter, None, a),
+    let (kind, tasks, schedule, methods, a) = match which {
+        Which::Curves(c) => (
+            ExperimentKind::Curves,
+            c.tasks,
+            Some(&c.schedule),
+            c.methods.as_ref(),
+            &c.run,
+        ),
+        Which::Scatter(s) => (ExperimentKind::Scatter, s.tasks, None, None, &s.run),
         _ => return Ok(None),
     };
     let scenario = Scenario::from_name(&a.scenario)?;
-    let tasks = a.tasks.unwrap_or(match kind {
-        ExperimentKind::Curves => 20,
-        ExperimentKind::Scatter => 100,
-    });
     anyhow::ensure!(tasks > 0, "--tasks must be at least 1, got 0");
     let mut spec = ExperimentSpec::new(kind, scenario, tasks, a.seed);
-    spec.start = crate::train::StartProtection::from_schedule(&a.schedule)?;
     spec.shard = a.shard.as_deref().map(parse_shard).transpose()?;
     spec.max_iter = a.max_iter.unwrap_or(spec.max_iter);
     spec.object = a.object.clone();
-    spec.start.control_phase_iters = a.control_phase.unwrap_or(spec.start.control_phase_iters);
-    spec.start.morph_scale = a.morph_scale.unwrap_or(spec.start.morph_scale);
-    if let Some(k) = &a.protect_iters {
-        spec.start.protected_iters = parse_protect_iters(k)?;
+    if let Some(sc) = schedule {
+        spec.start = crate::train::StartProtection::from_schedule(&sc.schedule)?;
+        spec.start.control_phase_iters = sc.control_phase.unwrap_or(spec.start.control_phase_iters);
+        spec.start.morph_scale = sc.morph_scale.unwrap_or(spec.start.morph_scale);
+        if let Some(k) = &sc.protect_iters {
+            spec.start.protected_iters = parse_protect_iters(k)?;
+        }
     }
     if let Some(names) = methods {
         spec.methods = Some(
@@ -438,7 +470,7 @@ pub fn spec_of(which: &Which) -> anyhow::Result<Option<ExperimentSpec>> {
 /// Runs `experiment`.
 pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
     match &args.which {
-        Which::Curves(CurvesArgs { run: a, .. }) | Which::Scatter(a) => {
+        Which::Curves(CurvesArgs { run: a, .. }) | Which::Scatter(ScatterArgs { run: a, .. }) => {
             let spec = spec_of(&args.which)?.context("curves and scatter have a spec")?;
             run_one(
                 &spec,
@@ -446,10 +478,11 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
                 a.model.as_deref(),
                 (a.resume, a.force),
                 a.quiet,
+                args.format,
             )?;
             Ok(())
         }
-        Which::Paper(a) => paper(a),
+        Which::Paper(a) => paper(a, args.format),
         Which::Mapping(a) => {
             let scenario = Scenario::from_name(&a.scenario)?;
             let feature = scenario
@@ -475,7 +508,12 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
                 .with_context(|| format!("cannot write --out {}", a.out.display()))?;
             super::overwrite::refuse_previous_run(
                 &a.out,
-                &["mapping.csv", "mapping.png", "mapping_truth.csv"],
+                &[
+                    "mapping.csv",
+                    "mapping.png",
+                    "mapping.svg",
+                    "mapping_truth.csv",
+                ],
                 a.force,
                 false,
             )?;
@@ -509,19 +547,17 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
             };
             std::fs::create_dir_all(&a.out)
                 .with_context(|| format!("creating {}", a.out.display()))?;
-            let (csv, png) = crate::experiment::write_mapping(&a.out, &net, &task, &sweep, &truth)?;
-            if truth.is_empty() {
-                eprintln!("wrote {} and {}", csv.display(), png.display());
-            } else {
-                let tcsv =
-                    crate::experiment::mapping::write_truth_csv(&a.out, &net, feature, &truth)?;
-                eprintln!(
-                    "wrote {}, {} and {}",
-                    csv.display(),
-                    tcsv.display(),
-                    png.display()
-                );
+            let (csv, figures) =
+                crate::experiment::write_mapping(&a.out, &net, &task, &sweep, &truth, args.format)?;
+            let mut files = vec![csv];
+            if !truth.is_empty() {
+                files.push(crate::experiment::mapping::write_truth_csv(
+                    &a.out, &net, feature, &truth,
+                )?);
             }
+            files.extend(figures);
+            let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+            eprintln!("wrote {}", names.join(", "));
             Ok(())
         }
         Which::Merge(a) => {
@@ -546,7 +582,7 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
                 all.outcomes.len(),
                 all.tasks
             );
-            let (summary, files) = write_outputs(&a.out, &all)?;
+            let (summary, files) = write_outputs(&a.out, &all, args.format)?;
             report(&summary, &files);
             Ok(())
         }
@@ -554,7 +590,7 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
 }
 
 // every figure for every scenario, then summary.md.
-fn paper(a: &PaperArgs) -> anyhow::Result<()> {
+fn paper(a: &PaperArgs, format: Formats) -> anyhow::Result<()> {
     let mut md = format!(
         "# Task2Morph vs DiffHand on the test stream of seed {} ({})\n\n\
          Each scenario: the curves experiment (Fig. 3); the scatter (Fig. 5) is made of the same \
@@ -611,14 +647,14 @@ fn paper(a: &PaperArgs) -> anyhow::Result<()> {
             });
         let s = match finished {
             Some(r) => crate::experiment::summarize(&r),
-            None => run_one(&spec, &dir, None, (a.resume, a.force), a.quiet)?
+            None => run_one(&spec, &dir, None, (a.resume, a.force), a.quiet, format)?
                 .expect("an unsharded run has a summary"),
         };
         let curves = ExperimentResults::load(&results_path(&dir))?;
         let scatter = crate::experiment::scatter_of(&curves)?;
         let sdir = a.out.join(scenario.name()).join("scatter");
         std::fs::create_dir_all(&sdir).with_context(|| format!("creating {}", sdir.display()))?;
-        let (ss, files) = write_outputs(&sdir, &scatter)?;
+        let (ss, files) = write_outputs(&sdir, &scatter, format)?;
         report(&ss, &files);
         md.push_str(&crate::experiment::summary_markdown(&s));
         md.push('\n');

@@ -1,5 +1,5 @@
 //! `task2morph train`: Task2Morph's online training of the task-to-morphology network over
-//! seeded tasks, with a checkpoint after every task, `--resume`, and the training log (CSV, PNG)
+//! seeded tasks, with a checkpoint after every task, `--resume`, and the training log (CSV, PNG and SVG)
 //! beside the model.
 
 use std::path::{Path, PathBuf};
@@ -8,6 +8,7 @@ use anyhow::Context as _;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
+use crate::report::Formats;
 use crate::task::Scenario;
 use crate::train::{
     AdmissionRule, StartProtection, TrainOptions, Trainer, UpdateMode, checkpoint_settings,
@@ -20,20 +21,26 @@ pub struct TrainArgs {
     /// Scenario: finger-reach, flip-box, rotate-plank or turn-wheel (with --resume: the checkpoint's).
     #[arg(long, required_unless_present = "resume")]
     pub scenario: Option<String>,
-    /// Training recipe: paper (the default; Algorithm 1: online SGD, FIFO buffer of 100) or
-    /// scale (rounds co-designed on both cores, two starts per task, an ensemble refitted with
-    /// early stopping; docs/mapping.md).
+    /// Training recipe: paper (the default; Algorithm 1: online SGD, FIFO buffer of 100), scale
+    /// (rounds co-designed on both cores, two starts per task, an ensemble refitted with early
+    /// stopping) or objective (the bundled ensemble trained on its controls-only outcome: judged
+    /// trust-region steps along the envelope gradient dL/dP; docs/mapping.md).
     #[arg(long)]
     pub recipe: Option<String>,
-    /// Number of training tasks (default: 150 paper, 1000 scale).
+    /// Number of training tasks (default: 150 paper, 1000 scale, 150 objective).
     #[arg(long)]
     pub tasks: Option<usize>,
-    /// Ensemble members (scale recipe; default: 5).
+    /// Ensemble members (scale and objective recipes; default: 5).
     #[arg(long)]
     pub members: Option<usize>,
-    /// Tasks co-designed at once from the same ensemble (scale recipe; default: 50).
+    /// Tasks co-designed at once from the same ensemble (scale recipe; default: 50; objective:
+    /// tasks judged at once, 25).
     #[arg(long)]
     pub round: Option<usize>,
+    /// The objective recipe's step length in the network's pre-sigmoid output space (default:
+    /// 0.5; 0 judges only the prediction and P = 1).
+    #[arg(long)]
+    pub trust: Option<f64>,
     /// Co-design starts per training task (scale recipe; default: 2).
     #[arg(long)]
     pub starts: Option<usize>,
@@ -51,8 +58,13 @@ pub struct TrainArgs {
     /// from the checkpoint (a flag given must agree with it).
     #[arg(long, value_name = "DIR", conflicts_with = "checkpoint")]
     pub resume: Option<PathBuf>,
-    /// Start a new run even though the checkpoint directory (--checkpoint DIR, or OUT.checkpoint
-    /// of an interrupted run) already holds one (it is overwritten).
+    /// The training figure's formats beside the model: png, svg or both (png,svg); PDF: convert
+    /// the SVG.
+    #[arg(long, value_name = "png,svg", default_value = "png,svg")]
+    pub format: Formats,
+    /// Overwrite an existing model file and its log, and start a new run even though the
+    /// checkpoint directory (--checkpoint DIR, or OUT.checkpoint of an interrupted run) already
+    /// holds one (it is overwritten).
     #[arg(long, conflicts_with = "resume")]
     pub force: bool,
     /// Update rule: regress (the default, the paper's), envelope (descend the control-optimal
@@ -65,7 +77,7 @@ pub struct TrainArgs {
     /// SGD weight decay (default: 0.0005).
     #[arg(long)]
     pub weight_decay: Option<f64>,
-    /// Warm-up tasks at P0 = 1 before predictions are used (default: 0).
+    /// Warm-up tasks at P = 1 before predictions are used (default: 0).
     #[arg(long)]
     pub warmup: Option<usize>,
     /// Weight of the current iterate in the regression loss (default: 0.3).
@@ -92,9 +104,10 @@ pub struct TrainArgs {
     /// Morphology scale of the joint phase of runs from a prediction (default: 1, unscaled).
     #[arg(long)]
     pub morph_scale: Option<f64>,
-    /// Which results enter the buffer: `scenario` (its threshold on the task term), `all`, or
-    /// a threshold number on the scenario's task term (default: scenario; scale: every result
-    /// under half its first-episode loss).
+    /// Which results enter the buffer: `scenario` (its threshold on the task term), `all`, a
+    /// threshold number on the scenario's task term, or `relative:F` (final loss at most F ×
+    /// first-episode loss) (default: scenario; scale: every result under half its first-episode
+    /// loss).
     #[arg(long, allow_hyphen_values = true)]
     pub admission: Option<String>,
     /// After the last task, this many epochs of minibatch SGD over the experience buffer
@@ -127,12 +140,11 @@ impl TrainArgs {
         }
         if let Some(r) = &self.recipe {
             let given = TrainOptions::recipe(o.scenario()?, r)?;
-            let name = |x: &TrainOptions| if x.scale.is_some() { "scale" } else { "paper" };
             anyhow::ensure!(
-                given.scale.is_some() == saved.scale.is_some(),
+                given.recipe_name() == saved.recipe_name(),
                 "`recipe` {} given, {} in the checkpoint",
-                name(&given),
-                name(saved)
+                given.recipe_name(),
+                saved.recipe_name()
             );
         }
         self.apply(o, false)
@@ -150,8 +162,20 @@ impl TrainArgs {
             if fresh || self.tasks.is_some() {
                 o.capacity = o.tasks;
             }
+        } else if let Some(ob) = &mut o.objective {
+            ob.members = self.members.unwrap_or(ob.members);
+            ob.round = self.round.unwrap_or(ob.round);
+            ob.trust = self.trust.unwrap_or(ob.trust);
+            anyhow::ensure!(self.starts.is_none(), "--starts belongs to --recipe scale");
+            // every task's target is kept: the buffer grows with the tasks.
+            if fresh || self.tasks.is_some() {
+                o.capacity = o.tasks;
+            }
         } else if self.members.is_some() || self.round.is_some() || self.starts.is_some() {
             anyhow::bail!("--members, --round and --starts belong to --recipe scale");
+        }
+        if o.objective.is_none() && self.trust.is_some() {
+            anyhow::bail!("--trust belongs to --recipe objective");
         }
         o.seed = self.seed.unwrap_or(o.seed);
         if let Some(u) = &self.update {
@@ -238,13 +262,6 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
         .map(|a| if a.contains(' ') { format!("{a:?}") } else { a })
         .collect::<Vec<_>>()
         .join(" ");
-    // Fail now, not after the training, when the model, its log or a checkpoint cannot be
-    // written.
-    let (csv, png) = crate::train::log_paths(&out);
-    for path in [&out, &csv, &png] {
-        crate::fs::check_writable(path)
-            .with_context(|| format!("cannot write {}", path.display()))?;
-    }
     let interrupt_dir = interrupt_checkpoint_dir(&out);
     let new_dir = match (&args.resume, &args.checkpoint) {
         (Some(_), _) => None,
@@ -261,6 +278,16 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
             dir.display()
         );
     }
+    // Fail now, not after the training, when the model, its log or a checkpoint cannot be
+    // written, or would replace a previous run's (a resumed run writes its own).
+    let (csv, png) = crate::train::log_paths(&out);
+    let plots = args.format.paths(&png);
+    let mut outputs = vec![
+        ("--out", out.as_path()),
+        ("the training log", csv.as_path()),
+    ];
+    outputs.extend(plots.iter().map(|p| ("the training plot", p.as_path())));
+    super::overwrite::check_outputs(&outputs, args.force || args.resume.is_some())?;
     if let Some(dir) = args.checkpoint.as_ref().or(args.resume.as_ref()) {
         crate::fs::check_dir_writable(dir)
             .with_context(|| format!("cannot write checkpoints into {}", dir.display()))?;
@@ -307,7 +334,7 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
                 dir.as_deref(),
                 &interrupt_dir,
                 &out,
-                scenario,
+                (scenario, args.format),
             ));
         }
     }
@@ -323,15 +350,15 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
     }
     let net = trainer.finished_net(&command);
     net.save(&out)?;
-    let (csv, png) = write_training_log(&out, scenario, &trainer.log)?;
+    let (csv, figures) = write_training_log(&out, scenario, &trainer.log, args.format, false)?;
     let admitted = trainer.log.iter().filter(|r| r.admitted).count();
     eprintln!(
-        "{scenario}: trained on {} ({admitted} admitted, mean final loss {:.4}); wrote {}, {} and {}",
+        "{scenario}: trained on {} ({admitted} admitted, mean final loss {:.4}); wrote {}, {}{}",
         super::inputs::count(trainer.log.len(), "task"),
         trainer.log.iter().map(|r| r.final_loss).sum::<f64>() / trainer.log.len().max(1) as f64,
         out.display(),
         csv.display(),
-        png.display()
+        and_files(&figures)
     );
     Ok(())
 }
@@ -343,27 +370,37 @@ fn interrupted(
     dir: Option<&Path>,
     fallback: &Path,
     out: &Path,
-    scenario: Scenario,
+    (scenario, format): (Scenario, Formats),
 ) -> anyhow::Error {
     let dir = dir.unwrap_or(fallback);
     if let Err(e) = save_run_checkpoint(dir, trainer, Some(out)) {
         return anyhow::Error::new(e).context(format!("checkpointing into {}", dir.display()));
     }
-    let (csv, png) = match write_training_log(out, scenario, &trainer.log) {
+    let (csv, figures) = match write_training_log(out, scenario, &trainer.log, format, true) {
         Ok(paths) => paths,
         Err(e) => return anyhow::Error::new(e).context("writing the training log"),
     };
     super::interrupt::Interrupted {
         what: format!(
             "stopped after task {} of {}; wrote {} (`task2morph train --resume {}` continues), \
-             {} and {}",
+             {}{}",
             trainer.next_task,
             trainer.options.tasks,
             crate::train::checkpoint_path(dir).display(),
             dir.display(),
             csv.display(),
-            png.display()
+            and_files(&figures)
         ),
     }
     .into()
+}
+
+// ", a and b" or " and a" for the figure files after a first file.
+fn and_files(files: &[PathBuf]) -> String {
+    let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+    match names.split_last() {
+        None => String::new(),
+        Some((last, [])) => format!(" and {last}"),
+        Some((last, rest)) => format!(", {} and {last}", rest.join(", ")),
+    }
 }

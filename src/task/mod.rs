@@ -1,8 +1,8 @@
-//! Tasks: the scenario registry (Finger Reach, Flip Box, Rotate Plank; one file each under
-//! [`scenarios`]), scene description files and the model they build ([`scene_model`]),
-//! control parameterisation, episodes (loss and exact gradients), co-design runs and their
-//! observers ([`observer`]), the links' parry3d shapes ([`link_shapes`]) and the design check on
-//! them ([`design_check`]).
+//! Tasks: the scenario registry (Finger Reach, Flip Box, Rotate Plank, Turn Wheel; one file
+//! each under [`scenarios`]), scene description files and the model they build
+//! ([`scene_model`]), control parameterisation, episodes (loss and exact gradients), co-design
+//! runs and their observers ([`observer`]), the links' parry3d shapes ([`link_shapes`]) and the
+//! design check on them ([`design_check`]).
 //!
 //! ```no_run
 //! use task2morph::task::{GradientMode, Scenario, Task};
@@ -25,6 +25,7 @@ pub mod observer;
 pub mod scenarios;
 pub mod scene;
 pub mod scene_model;
+pub mod start_episodes;
 
 pub use codesign::{
     CANCELLED, CodesignOptions, CodesignResult, Method, codesign, default_max_iter,
@@ -41,3 +42,4 @@ pub use scenarios::{
     Admission, BundledModel, Feature, LossEval, LossTerm, Scenario, ScenarioDef, StudioHandle,
 };
 pub use scene::Scene;
+pub use start_episodes::{StartEpisode, StartEpisodes};

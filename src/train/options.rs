@@ -10,7 +10,7 @@ use crate::task::Scenario;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum UpdateMode {
-    /// The paper's rule: co-design from P0 = net(T); at every L-BFGS-B iteration one SGD step on
+    /// The paper's rule: co-design from P_pred = net(T); at every L-BFGS-B iteration one SGD step on
     /// `α MSE(net(T), P_iterate) + (1 − α) MSE(net(batch), batch.P)`; the final P enters the
     /// buffer when the task term is under the admission threshold.
     Regress,
@@ -51,7 +51,8 @@ impl std::str::FromStr for UpdateMode {
 /// The L-BFGS-B iteration cap of a training task's co-design, every scenario (the runs of
 /// `design` and `experiment` use [`crate::task::default_max_iter`]: 500 for Finger Reach). A
 /// training run only makes regression targets; on 50 Finger Reach validation tasks a mapping
-/// trained at 500 iterations beat DiffHand-F on 62–64% against 80% at 100 (README "Task2Morph").
+/// trained at 500 iterations beat DiffHand-F on 62–64% against 80% at 100 (docs/decisions.md,
+/// "Training").
 pub const TRAIN_MAX_ITER: usize = 100;
 
 /// Which training results enter the experience buffer (docs/scenarios.md §6, §9).
@@ -99,12 +100,12 @@ impl std::str::FromStr for AdmissionRule {
     }
 }
 
-/// How a co-design run from a predicted P0 protects its head start (measured choice: see
-/// README, "Task2Morph").
+/// How a co-design run from a prediction P_pred protects its head start (measured choice: see
+/// docs/decisions.md, "The start protection").
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StartProtection {
-    /// Controls-only L-BFGS-B iterations at P0 before the joint phase.
+    /// Controls-only L-BFGS-B iterations at P_start before the joint phase.
     pub control_phase_iters: usize,
     /// The optimiser sees `morph_scale · P`.
     pub morph_scale: f64,
@@ -112,7 +113,7 @@ pub struct StartProtection {
     /// throughout; absent in files written before the option existed).
     #[serde(default)]
     pub protected_iters: Option<usize>,
-    /// Beside the joint run, a controls-only start at P0 with the same budget; the lower final
+    /// Beside the joint run, a controls-only start at P_start with the same budget; the lower final
     /// loss is kept (false in files written before the option existed).
     #[serde(default)]
     pub two_starts: bool,
@@ -130,7 +131,7 @@ impl StartProtection {
         }
     }
 
-    /// A schedule by name: `plain` (the paper's: the joint run from P0, unprotected),
+    /// A schedule by name: `plain` (the paper's: the joint run from P_pred, unprotected),
     /// `protected` (one joint start with the default protection) or `two-starts` (the default:
     /// the protected joint start and a controls-only start, the lower kept).
     pub fn from_schedule(name: &str) -> Result<Self, TrainError> {
@@ -193,6 +194,45 @@ impl Default for ScaleOptions {
     }
 }
 
+/// The objective recipe (docs/mapping.md, "The objective recipe"; issue 31): the network, warm
+/// started from the bundled ensemble, is trained on the outcome it is judged by, the final loss
+/// of the controls-only run at its prediction (`task2morph-f`). Per task: that run, a step of
+/// length `trust` in the pre-sigmoid space against its envelope gradient dL/dP, the run at the
+/// stepped P, and (with `with_p1`) the run at P = 1, all from the task's control start; the
+/// lowest of the judged candidates is the task's target. After every round the ensemble is
+/// refitted warm on every target so far.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectiveOptions {
+    /// Ensemble members (the warm start's members; more are drawn fresh).
+    pub members: usize,
+    /// Tasks judged at once from the same network (a round).
+    pub round: usize,
+    /// The step's length in the pre-sigmoid space z of `P = lo + (hi − lo) σ(z)` (a trust
+    /// region around the prediction: 0 judges the prediction and P = 1 alone).
+    pub trust: f64,
+    /// Whether P = 1 is a candidate (the outcome `diffhand-f` reaches on the task).
+    pub with_p1: bool,
+    /// Epoch cap of the warm refit after each round but the last.
+    pub round_epochs: usize,
+    /// The fit settings (the last round's refit, warm, runs to these).
+    pub fit: crate::net::FitOptions,
+}
+
+impl Default for ObjectiveOptions {
+    // first settings, to be chosen on validation (docs/mapping.md, "The objective recipe").
+    fn default() -> Self {
+        Self {
+            members: 5,
+            round: 25,
+            trust: 0.5,
+            with_p1: true,
+            round_epochs: 60,
+            fit: crate::net::FitOptions::default(),
+        }
+    }
+}
+
 /// Settings of a training run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -209,7 +249,7 @@ pub struct TrainOptions {
     pub lr: f64,
     /// SGD weight decay.
     pub weight_decay: f64,
-    /// Warm-up: the first `warmup` tasks start their co-design at P0 = 1.
+    /// Warm-up: the first `warmup` tasks start their co-design at P = 1.
     pub warmup: usize,
     /// Weight of the current task's iterate in the regression loss (the rest is the replay batch).
     pub alpha: f64,
@@ -230,7 +270,7 @@ pub struct TrainOptions {
     #[serde(default)]
     pub admission: AdmissionRule,
     /// After the last task, this many epochs of minibatch SGD over the experience buffer
-    /// (0, the default: none, the paper's online rule alone; README "Task2Morph" has the
+    /// (0, the default: none, the paper's online rule alone; docs/decisions.md, "Training", has the
     /// measurements that kept it off).
     #[serde(default)]
     pub consolidate_epochs: usize,
@@ -238,6 +278,10 @@ pub struct TrainOptions {
     /// buffer; absent in files written before the recipe existed).
     #[serde(default)]
     pub scale: Option<ScaleOptions>,
+    /// The objective recipe's settings (`None` for the other recipes; absent in files written
+    /// before the recipe existed).
+    #[serde(default)]
+    pub objective: Option<ObjectiveOptions>,
 }
 
 impl TrainOptions {
@@ -247,14 +291,39 @@ impl TrainOptions {
         Self::paper(scenario)
     }
 
-    /// A recipe by name: `paper` or `scale`.
+    /// A recipe by name: `paper`, `scale` or `objective`.
     pub fn recipe(scenario: Scenario, name: &str) -> Result<Self, TrainError> {
         match name.trim().to_ascii_lowercase().as_str() {
             "paper" => Ok(Self::paper(scenario)),
             "scale" => Ok(Self::scale(scenario)),
+            "objective" => Ok(Self::objective(scenario)),
             _ => Err(TrainError::Invalid(format!(
-                "--recipe {name:?}: want paper or scale"
+                "--recipe {name:?}: want paper, scale or objective"
             ))),
+        }
+    }
+
+    /// The recipe's name: `paper`, `scale` or `objective`.
+    pub fn recipe_name(&self) -> &'static str {
+        if self.scale.is_some() {
+            "scale"
+        } else if self.objective.is_some() {
+            "objective"
+        } else {
+            "paper"
+        }
+    }
+
+    /// The objective recipe (docs/mapping.md, "The objective recipe"): 150 tasks in rounds of
+    /// 25 on both cores, each judged by controls-only runs of the scenario's design budget (the
+    /// protocol of Fig. 5), the bundled ensemble as the warm start.
+    pub fn objective(scenario: Scenario) -> Self {
+        Self {
+            capacity: 150,
+            max_iter: scenario.max_iter(),
+            admission: AdmissionRule::All,
+            objective: Some(ObjectiveOptions::default()),
+            ..Self::paper(scenario)
         }
     }
 
@@ -271,7 +340,7 @@ impl TrainOptions {
         }
     }
 
-    /// The paper's Algorithm 1 with the project's measured settings (README "Task2Morph"): 150
+    /// The paper's Algorithm 1 with the project's measured settings (docs/decisions.md): 150
     /// tasks, online SGD per L-BFGS-B iteration, a FIFO buffer of 100.
     pub fn paper(scenario: Scenario) -> Self {
         Self {
@@ -292,6 +361,7 @@ impl TrainOptions {
             admission: AdmissionRule::Scenario,
             consolidate_epochs: 0,
             scale: None,
+            objective: None,
         }
     }
 
@@ -367,6 +437,21 @@ impl TrainOptions {
                 return bad("--members, --round and --starts must be at least 1".into());
             }
             sc.fit.check()?;
+        }
+        if let Some(ob) = &self.objective {
+            if ob.members == 0 || ob.round == 0 {
+                return bad("--members and --round must be at least 1".into());
+            }
+            if !(ob.trust.is_finite() && ob.trust >= 0.0) {
+                return bad(format!(
+                    "--trust = {} must be a finite number >= 0",
+                    ob.trust
+                ));
+            }
+            if self.scale.is_some() {
+                return bad("the scale and objective recipes exclude each other".into());
+            }
+            ob.fit.check()?;
         }
         if self.start.morph_scale <= 0.0 {
             return bad("morph scale must be positive".into());

@@ -1,4 +1,4 @@
-//! The scenario registry: Finger Reach, Flip Box and Rotate Plank
+//! The scenario registry: Finger Reach, Flip Box, Rotate Plank and Turn Wheel
 //! (docs/scenarios.md §3, §6, §8, §9).
 //!
 //! Each scenario is one file holding everything that makes it that scenario: its task features
@@ -10,7 +10,7 @@
 //!
 //! # Adding a scenario
 //!
-//! One new file and one registry line. The file `src/task/scenarios/push_block.rs`:
+//! One new file, its `mod` line and one registry line. The file `src/task/scenarios/push_block.rs`:
 //!
 //! ```ignore
 //! //! Push Block: push a block along the ground to a target.
@@ -40,7 +40,8 @@
 //! fn task_loss(task: &Task, states: &[StepState], out: &mut LossEval) { /* … */ }
 //! ```
 //!
-//! and in the table below the line `PushBlock => push_block,` (with its `///` doc line). The
+//! the line `mod push_block;` beside the other scenario modules, and in the table below the line
+//! `PushBlock => push_block,` (with its `///` doc line). The
 //! CLI (`--scenario push-block`, `task2morph scenarios`, `design`'s iteration budget), the
 //! recorder (targets), the studio (picker title, targets, goal ghost, drag handles) and the tests
 //! that iterate [`Scenario::ALL`] pick it up. The test-only scenario `probe.rs` (compiled into
@@ -79,7 +80,7 @@ pub const fn feat(name: &'static str, description: &'static str, lo: f64, hi: f6
 /// A named loss term: its weight in the total loss.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LossTerm {
-    /// Name (`f_u`, `f_task`, `f_touch`, `f_flip`, `f_rotate`).
+    /// Name (`f_u`, `f_task`, `f_touch`, `f_flip`, `f_rotate`, `f_turn`).
     pub name: &'static str,
     /// Weight in the loss (the reported term is unweighted).
     pub weight: f64,
@@ -203,12 +204,18 @@ pub struct ScenarioDef {
     pub task_loss: TaskLossFn,
 }
 
-// the registry: declares each scenario's module, `Scenario` with one variant per line,
+// The scenario files: ordinary modules, so that `cargo fmt` and every tool read them.
+mod finger_reach;
+mod flip_box;
+#[cfg(test)]
+mod probe;
+mod rotate_plank;
+mod turn_wheel;
+
+// the registry: declares `Scenario` with one variant per line (naming its module above),
 // `Scenario::ALL` and `Scenario::def`; a line may carry a `#[cfg(...)]` after its docs.
 macro_rules! scenarios {
     ($($(#[doc = $doc:literal])* $(#[cfg($cfg:meta)])? $variant:ident => $module:ident,)+) => {
-        $($(#[cfg($cfg)])? mod $module;)+
-
         /// The scenarios (one file each under `task/scenarios/`).
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
         pub enum Scenario {
@@ -334,7 +341,7 @@ impl Scenario {
     /// The admission test of Task2Morph training as `(term name, threshold)`: a result is
     /// admitted when that unweighted term is at most the threshold (docs/scenarios.md §6: flip
     /// `f_flip ≤ 30`, rotate `f_rotate ≤ 2` as in the reference; reach `f_task ≤ 50`, the
-    /// reference's 200 over 120 control steps rescaled to our 30).
+    /// reference's 200 over 120 control steps rescaled to our 30; wheel, ours, `f_turn ≤ 10`).
     pub fn admission(self) -> (&'static str, f64) {
         let a = self.def().admission;
         (a.term, a.threshold)
@@ -420,6 +427,23 @@ impl Scenario {
             }
         }
         Ok(())
+    }
+
+    /// One phrase per feature of `values` outside its range: `task feature a = -5 lies outside
+    /// its range [2, 9] cm (box size along x)`, what an error names when the scene cannot be
+    /// built there.
+    pub fn features_outside(self, values: &[f64]) -> Vec<String> {
+        self.features()
+            .iter()
+            .zip(values)
+            .filter(|(f, v)| **v < f.range.0 || **v > f.range.1)
+            .map(|(f, v)| {
+                format!(
+                    "task feature {} = {v} lies outside its range [{}, {}] {} ({})",
+                    f.name, f.range.0, f.range.1, f.unit, f.description
+                )
+            })
+            .collect()
     }
 
     /// One sentence per feature of `values` outside its range (the network extrapolates there).
