@@ -113,7 +113,7 @@ fn phalanx_2_length_moves_the_tip_along_the_finger_and_not_the_palm() {
     h.state_mut().viewport_mut().camera_mut().yaw += 1e-4;
     h.run();
     let before = h.state().last_frame_stats().clone();
-    h.get_by_role_and_label(Role::Slider, "phalanx 2 length")
+    h.get_by_role_and_label(Role::Slider, &param_label(8))
         .set_value_accesskit(3.0);
     h.run();
     let app = h.state();
@@ -142,7 +142,7 @@ fn phalanx_2_length_moves_the_tip_along_the_finger_and_not_the_palm() {
 fn reset_design_restores_the_drawn_handles() {
     let mut h = harness();
     let before = h.state().drawn_handles();
-    h.get_by_role_and_label(Role::Slider, "tip end width")
+    h.get_by_role_and_label(Role::Slider, &param_label(5))
         .set_value_accesskit(2.5);
     h.run();
     let moved = h.state().drawn_handles();
@@ -158,7 +158,7 @@ fn keyboard_moves_a_slider_and_its_cage() {
     let mut h = harness();
     let before = h.state().drawn_handles();
     let p0 = h.state().design()[0];
-    h.get_by_role_and_label(Role::Slider, "joint 1 width")
+    h.get_by_role_and_label(Role::Slider, &param_label(0))
         .focus();
     h.run();
     for _ in 0..5 {
@@ -173,13 +173,13 @@ fn keyboard_moves_a_slider_and_its_cage() {
 #[test]
 fn sliders_stay_within_the_design_bounds() {
     let mut h = harness();
-    h.get_by_role_and_label(Role::Slider, "phalanx 0 length")
+    h.get_by_role_and_label(Role::Slider, &param_label(6))
         .set_value_accesskit(100.0);
     h.run();
     // the slider took the input and clamped it to the upper bound (not ignored it at 1).
     let p = h.state().design()[6];
     assert_eq!(p, 3.0, "phalanx 0 length {p}");
-    h.get_by_role_and_label(Role::Slider, "phalanx 0 length")
+    h.get_by_role_and_label(Role::Slider, &param_label(6))
         .set_value_accesskit(-7.0);
     h.run();
     assert_eq!(h.state().design()[6], 0.5);
@@ -303,7 +303,7 @@ fn a_task_slider_moves_the_box_and_the_design_follows_the_prediction() {
     assert_eq!(h.state().scenario(), Scenario::FlipBox);
     let source = h.state().prediction_source().message();
     let _ = h.get_by_label(&source);
-    h.get_by_role_and_label(Role::Slider, "phalanx 2 length")
+    h.get_by_role_and_label(Role::Slider, &param_label(8))
         .set_value_accesskit(2.0);
     h.run();
     assert_eq!(h.state().design()[8], 2.0);
@@ -333,7 +333,7 @@ fn a_task_slider_moves_the_box_and_the_design_follows_the_prediction() {
     // a manual design survives a task change.
     h.get_by_label("Keep manual design").click();
     h.run();
-    h.get_by_role_and_label(Role::Slider, "joint 1 width")
+    h.get_by_role_and_label(Role::Slider, &param_label(0))
         .set_value_accesskit(1.5);
     h.run();
     h.get_by_role_and_label(Role::Slider, "box height")
@@ -436,7 +436,7 @@ fn a_worker_error_shows_a_message_and_the_studio_goes_on() {
     h.run_steps(20);
     let _ = h.get_by_label_contains("/nonexistent-dir/run.rrd");
     assert!(matches!(h.state().progress().status, RunStatus::Failed(_)));
-    h.get_by_role_and_label(Role::Slider, "phalanx 2 length")
+    h.get_by_role_and_label(Role::Slider, &param_label(8))
         .set_value_accesskit(1.5);
     h.run_steps(20);
     assert_eq!(h.state().design()[8], 1.5);
@@ -763,7 +763,7 @@ fn an_ensemble_model_shows_its_spread_beside_each_design_slider() {
     }
     assert_eq!(h.get_all_by_label_contains("± ").count(), 9);
     // beside each slider, with a changed parameter's delta, inside the left panel.
-    h.get_by_role_and_label(Role::Slider, "phalanx 0 length")
+    h.get_by_role_and_label(Role::Slider, &param_label(6))
         .set_value_accesskit(2.5);
     h.run();
     let delta = format!("{:+.2}", 2.5 - mean[6]);

@@ -17,7 +17,7 @@ const UP: egui::Color32 = egui::Color32::from_rgb(110, 200, 120);
 /// Colour of a delta that decreases a parameter.
 const DOWN: egui::Color32 = egui::Color32::from_rgb(230, 120, 90);
 /// Width of a design slider's rail when the spread is shown beside it (egui's default is 100).
-const SPREAD_SLIDER_WIDTH: f32 = 80.0;
+const SPREAD_SLIDER_WIDTH: f32 = 60.0;
 /// Tint behind a highlighted slider's row.
 const HIGHLIGHT: egui::Color32 = egui::Color32::from_rgba_premultiplied(90, 70, 20, 90);
 /// Colour of a highlighted slider's name.
