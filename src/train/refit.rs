@@ -138,7 +138,8 @@ pub fn parse_training_log(
     Ok(out)
 }
 
-// the features a log's header names (the columns between `task` and `p0_0`) must be
+// the features a log's header names (the columns between `task` and the first start-design
+// column, `start_<key>`, or `p0_0` in a log of an earlier version) must be
 // `scenario`'s: a log of another scenario (an older one has no `scenario` column) is refused,
 // naming the scenario whose features it has.
 fn check_logged_features(header: &[&str], scenario: Scenario) -> Result<(), String> {
@@ -147,7 +148,7 @@ fn check_logged_features(header: &[&str], scenario: Scenario) -> Result<(), Stri
     };
     let logged: Vec<&str> = header[task + 1..]
         .iter()
-        .take_while(|h| !h.starts_with("p0_"))
+        .take_while(|h| !h.starts_with("start_") && !h.starts_with("p0_"))
         .copied()
         .collect();
     let wanted = scenario.feature_names();

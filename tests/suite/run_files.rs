@@ -107,7 +107,10 @@ fn refit_refuses_a_log_of_another_scenario_and_records_the_log() {
         .arg(&trained));
     let log = dir.join("m.train.csv");
     let text = std::fs::read_to_string(&log).unwrap();
-    assert!(text.starts_with("scenario,task,x,y,a,b,c,p0_0"), "{text}");
+    assert!(
+        text.starts_with("scenario,task,x,y,a,b,c,start_joint_1_width"),
+        "{text}"
+    );
     assert!(text.lines().skip(1).all(|l| l.starts_with("flip-box,")));
     let refit = dir.join("refit.json");
     ok(bin()

@@ -67,7 +67,7 @@ fn undo_and_redo_walk_back_and_forth_over_task_and_design_edits() {
     let (f1, p1) = (h.state().features().to_vec(), *h.state().design());
     assert_eq!(f1[0], 20.0);
     assert_ne!(p1, p0, "the prediction follows the task");
-    h.get_by_role_and_label(Role::Slider, "phalanx 2 length")
+    h.get_by_role_and_label(Role::Slider, "P8 phalanx 2 length")
         .set_value_accesskit(2.0);
     h.run();
     let p2 = *h.state().design();
@@ -103,7 +103,7 @@ fn a_slider_drag_is_one_undo_step() {
     let mut h = harness();
     let p0 = *h.state().design();
     let rect = h
-        .get_by_role_and_label(Role::Slider, "phalanx 2 length")
+        .get_by_role_and_label(Role::Slider, "P8 phalanx 2 length")
         .rect();
     let (from, to) = (rect.left_center(), rect.right_center());
     h.hover_at(from);
