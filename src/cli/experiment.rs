@@ -1,6 +1,6 @@
 //! `task2morph experiment`: the paper's figures on test tasks — `curves` (Fig. 3), `scatter`
-//! (Fig. 5), `paper` (both for every scenario, with a `summary.md` table) and `merge` (shards into
-//! one experiment).
+//! (Fig. 5), `paper` (both for every scenario, with a `summary.md` table), `merge` (shards into
+//! one experiment), `mapping` and `ceiling` (src/cli/ceiling.rs).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -36,6 +36,9 @@ pub enum Which {
     Merge(MergeArgs),
     /// Each predicted P as one task feature sweeps its range, the others held (CSV + PNG).
     Mapping(MappingArgs),
+    /// The best fixed P per validation task against P = 1 under Fig. 5's protocol (the ceiling
+    /// of any mapping; CSV, JSON, PNG).
+    Ceiling(super::ceiling::CeilingArgs),
 }
 
 /// Arguments of `mapping`.
@@ -450,6 +453,7 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
             Ok(())
         }
         Which::Paper(a) => paper(a),
+        Which::Ceiling(a) => super::ceiling::run(a),
         Which::Mapping(a) => {
             let scenario = Scenario::from_name(&a.scenario)?;
             let feature = scenario

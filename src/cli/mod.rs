@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 
 pub mod bench;
 pub mod bench_instructions;
+pub mod ceiling;
 pub mod design;
 pub mod eval;
 pub mod experiment;
@@ -44,7 +45,7 @@ pub enum Commands {
     Design(design::DesignArgs),
     /// List the scenarios, their task features and loss terms.
     Scenarios(scenarios::ScenariosArgs),
-    /// The paper's experiments on test tasks (curves, scatter, paper, merge, mapping).
+    /// The paper's experiments on test tasks (curves, scatter, paper, merge, mapping, ceiling).
     Experiment(experiment::ExperimentArgs),
     /// Train the Task2Morph task-to-morphology network online over seeded tasks.
     Train(train::TrainArgs),

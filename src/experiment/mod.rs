@@ -1,7 +1,9 @@
 //! The paper's experiments on test tasks (never training tasks: a separate seed stream):
 //! `curves` (Fig. 3: the four methods' loss per episode), `scatter` (Fig. 5: controls only from
-//! the predicted P vs from P = 1), `mapping` (each predicted P along one feature), their outputs (results, CSV, PNG, summary), shards and merging.
+//! the predicted P vs from P = 1), `mapping` (each predicted P along one feature), `ceiling` (the best fixed P per validation task against P = 1), their outputs (results, CSV, PNG, summary), shards and merging.
 
+pub mod ceiling;
+pub mod ceiling_outputs;
 pub mod mapping;
 pub mod out_dir;
 pub mod outputs;

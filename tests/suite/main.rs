@@ -7,6 +7,7 @@ mod common;
 mod bad_input;
 mod bench_cli;
 mod bundled_models;
+mod ceiling;
 mod cli_errors;
 mod convex_contact;
 mod ctrl_c_runs;
