@@ -253,6 +253,7 @@ fn figure(r: &CeilingResults, s: &CeilingSummary) -> Vec<Panel> {
         y_label: "final loss at the fixed P".into(),
         log_y: true,
         diagonal: true,
+        x_integer: false,
         series: first,
     }];
     if let Some(c) = &s.best_mean_of_starts {
@@ -270,6 +271,7 @@ fn figure(r: &CeilingResults, s: &CeilingSummary) -> Vec<Panel> {
             y_label: "mean final loss at the best fixed P".into(),
             log_y: true,
             diagonal: true,
+            x_integer: false,
             series: vec![Series::points("best fixed P", (200, 40, 40), pts.collect())],
         });
     }
