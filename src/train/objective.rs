@@ -22,7 +22,7 @@ use super::online::{TrainRow, Trainer, morph_mse, run_options, task_term};
 use super::options::ObjectiveOptions;
 use super::sampling::{TaskStream, control_start, derive_seed, member_seeds, sample_task};
 use crate::morph::{DesignBounds, NUM_PARAMS};
-use crate::net::{FitPair, MemberFit, fit_ensemble};
+use crate::net::MemberFit;
 use crate::task::{CodesignResult, ControlInit, GradientMode, Method, NoObserver, Task, codesign};
 
 // the clip of the normalised design before its logit (as the fit's targets, docs/mapping.md).
@@ -206,14 +206,6 @@ impl Trainer {
         ob: &ObjectiveOptions,
         last: bool,
     ) -> Result<Vec<MemberFit>, TrainError> {
-        let rows: Vec<&Experience> = self.buffer.rows().collect();
-        let pairs: Vec<FitPair<'_>> = rows
-            .iter()
-            .map(|e| FitPair {
-                features: &e.features,
-                morph: &e.morph,
-            })
-            .collect();
         let mut fit = ob.fit;
         if !last {
             fit.max_epochs = ob.round_epochs;
@@ -224,11 +216,7 @@ impl Trainer {
             0x0B7,
             self.next_task as u64,
         );
-        let seeds = member_seeds(seed, ob.members);
-        let (net, report) = fit_ensemble(&self.net, &pairs, &seeds, true, &fit)?;
-        self.net = net;
-        self.fits.push(report.clone());
-        Ok(report)
+        self.fit_buffer(&fit, &member_seeds(seed, ob.members), true)
     }
 }
 

@@ -13,7 +13,7 @@ use super::online::{TrainRow, Trainer, morph_mse, run_options, task_term};
 use super::options::ScaleOptions;
 use super::sampling::{TaskStream, control_start, derive_seed, member_seeds, sample_task};
 use crate::morph::NUM_PARAMS;
-use crate::net::{FitPair, MemberFit, fit_ensemble};
+use crate::net::{FitOptions, FitPair, MemberFit, fit_ensemble};
 use crate::task::{CodesignResult, ControlInit, Method, NoObserver, Task, codesign};
 
 // the stream word of the control starts after the first.
@@ -132,14 +132,6 @@ impl Trainer {
     // the ensemble refitted on every admitted result (warm: from the current members, at most
     // `round_epochs` epochs; final: from fresh weights with the full fit settings).
     fn refit(&mut self, sc: &ScaleOptions, last: bool) -> Result<Vec<MemberFit>, TrainError> {
-        let rows: Vec<&Experience> = self.buffer.rows().collect();
-        let pairs: Vec<FitPair<'_>> = rows
-            .iter()
-            .map(|e| FitPair {
-                features: &e.features,
-                morph: &e.morph,
-            })
-            .collect();
         let mut fit = sc.fit;
         if !last {
             fit.max_epochs = sc.round_epochs;
@@ -154,13 +146,27 @@ impl Trainer {
                 self.next_task as u64
             },
         );
-        let (net, report) = fit_ensemble(
-            &self.net,
-            &pairs,
-            &member_seeds(seed, sc.members),
-            !last,
-            &fit,
-        )?;
+        self.fit_buffer(&fit, &member_seeds(seed, sc.members), !last)
+    }
+
+    /// The ensemble refitted on every experience in the buffer (one member per seed, `warm`:
+    /// from the current members), its reports appended to [`Trainer::fits`]; the scale and
+    /// objective recipes' refit after a round.
+    pub(crate) fn fit_buffer(
+        &mut self,
+        fit: &FitOptions,
+        seeds: &[u64],
+        warm: bool,
+    ) -> Result<Vec<MemberFit>, TrainError> {
+        let rows: Vec<&Experience> = self.buffer.rows().collect();
+        let pairs: Vec<FitPair<'_>> = rows
+            .iter()
+            .map(|e| FitPair {
+                features: &e.features,
+                morph: &e.morph,
+            })
+            .collect();
+        let (net, report) = fit_ensemble(&self.net, &pairs, seeds, warm, fit)?;
         self.net = net;
         self.fits.push(report.clone());
         Ok(report)
