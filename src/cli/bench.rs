@@ -90,6 +90,11 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         !args.instructions || super::bench_instructions::valgrind_available(),
         "--instructions needs valgrind on PATH (e.g. `apt-get install valgrind`)"
     );
+    if args.instructions
+        && let Some(why) = super::bench_instructions::uncountable_build_reason()
+    {
+        anyhow::bail!("--instructions: {why}");
+    }
     // Simulator benchmarks (issue: Flip Box rollout, 600-step reach rollout).
     let flip = flip_episode().context("building the Flip Box benchmark")?;
     let reach = reach_episode().context("building the reach benchmark")?;
@@ -199,6 +204,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         "flip_codesign": flip_codesign,
         "designs": designs,
         "task2morph": task2morph,
+        "build_instruction_set": super::bench_instructions::build_instruction_set(),
     });
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
@@ -229,6 +235,12 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
                     Some(i) => format!("; {:.1} M instructions per co-design episode", i / 1e6),
                     None => String::new(),
                 }
+            );
+        }
+        if args.instructions {
+            println!(
+                "  instructions counted by callgrind on this build, compiled for {}",
+                super::bench_instructions::build_instruction_set()
             );
         }
         println!(

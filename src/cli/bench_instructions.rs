@@ -13,6 +13,33 @@ use crate::task::Scenario;
 /// The two iteration budgets whose difference is counted.
 pub const MAX_ITERS: [usize; 2] = [5, 25];
 
+/// The instruction set this executable was compiled for, as `bench` reports it beside the counts
+/// (docs/simulator.md §5): `x86-64-v4` (AVX-512), `x86-64-v3` (AVX2 and FMA), or the baseline.
+pub fn build_instruction_set() -> &'static str {
+    if cfg!(target_feature = "avx512f") {
+        "x86-64-v4 (AVX-512)"
+    } else if cfg!(all(target_feature = "avx2", target_feature = "fma")) {
+        "x86-64-v3 (AVX2, FMA)"
+    } else {
+        "baseline x86-64 (SSE2)"
+    }
+}
+
+/// Why this build cannot be counted, if it cannot: a build for a CPU with AVX-512 (what
+/// `.cargo/config.toml`'s `target-cpu=native` makes on such a machine) holds EVEX instructions
+/// that valgrind (3.24 included) cannot decode, so the counts are taken on an `x86-64-v3` build.
+pub fn uncountable_build_reason() -> Option<String> {
+    cfg!(target_feature = "avx512f").then(|| {
+        format!(
+            "this build targets a CPU with AVX-512 ({}), whose EVEX instructions valgrind cannot \
+             decode; count an x86-64-v3 build instead: \
+             `RUSTFLAGS=\"-C target-cpu=x86-64-v3\" cargo build --release --target-dir target/v3` \
+             then `target/v3/release/task2morph bench --instructions`",
+            build_instruction_set()
+        )
+    })
+}
+
 /// Whether `valgrind` can be run (it is on `PATH` and answers `--version`).
 pub fn valgrind_available() -> bool {
     Command::new("valgrind")
@@ -121,7 +148,7 @@ pub fn instructions_per_episode(scenario: Scenario) -> anyhow::Result<f64> {
 
 #[cfg(test)]
 mod tests {
-    use super::{cannot_decode, parse_collected};
+    use super::{build_instruction_set, cannot_decode, parse_collected, uncountable_build_reason};
 
     #[test]
     fn the_collected_line_is_read_and_other_output_is_not() {
@@ -142,5 +169,26 @@ mod tests {
         assert!(!cannot_decode(
             "==1== Collected : 12\nerror: the task file is missing\n"
         ));
+    }
+
+    #[test]
+    fn an_avx512_build_is_refused_with_the_way_to_a_countable_one() {
+        let set = build_instruction_set();
+        match uncountable_build_reason() {
+            Some(why) => {
+                assert!(set.contains("AVX-512"), "{set}");
+                assert!(
+                    why.contains("x86-64-v3") && why.contains("cargo build"),
+                    "{why}"
+                );
+            }
+            None => assert!(!set.contains("AVX-512"), "{set}"),
+        }
+        // The set named follows the compiler's target features.
+        assert_eq!(
+            set.contains("AVX2"),
+            cfg!(all(target_feature = "avx2", target_feature = "fma"))
+                && !cfg!(target_feature = "avx512f")
+        );
     }
 }
