@@ -74,7 +74,8 @@ pub struct DesignArgs {
     /// Output JSON file (written atomically).
     #[arg(long)]
     pub out: PathBuf,
-    /// Overwrite the files of a previous run (--out, its report files, the --save recording).
+    /// Overwrite the files of a previous run (--out, its report files, the --save recording, the
+    /// --video).
     #[arg(long)]
     pub force: bool,
     /// No progress bar.
@@ -91,6 +92,16 @@ pub struct DesignArgs {
     #[cfg(feature = "rerun")]
     #[arg(long, conflicts_with_all = ["spawn", "connect"])]
     pub save: Option<PathBuf>,
+    /// Also write the best rollout as a looping animated GIF to this file, for slides: the
+    /// studio's view of it (finger, objects, contacts with forces, fingertip trail), one camera
+    /// framing the whole rollout, in real time.
+    #[cfg(feature = "studio")]
+    #[arg(long, value_name = "FILE.gif")]
+    pub video: Option<PathBuf>,
+    /// The video's size in pixels.
+    #[cfg(feature = "studio")]
+    #[arg(long, value_name = "WIDTHxHEIGHT", default_value_t = crate::studio::video::DEFAULT_VIDEO_SIZE, requires = "video")]
+    pub video_size: crate::studio::video::VideoSize,
     /// Stream the run to a newly spawned Rerun viewer (`rerun` on PATH).
     #[cfg(feature = "rerun")]
     #[arg(long, conflicts_with = "connect")]
@@ -372,6 +383,23 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
     if let Some(rrd) = &args.save {
         written = format!("{written}, and the recording {}", rrd.display());
     }
+    #[cfg(feature = "studio")]
+    if let Some(video) = &args.video {
+        let v = crate::studio::video::write_rollout_video(
+            video,
+            task,
+            &result.best_controls,
+            &result.best_morph,
+            args.video_size,
+        )?;
+        written = format!(
+            "{written}, the video {} ({} frames, {:.2} s, {})",
+            v.path.display(),
+            v.frames,
+            v.seconds,
+            v.size
+        );
+    }
     if super::interrupt::requested() {
         return Err(super::interrupt::Interrupted::best_so_far(&written).into());
     }
@@ -486,6 +514,8 @@ fn output_files(args: &DesignArgs) -> Vec<(&'static str, PathBuf)> {
     }
     #[cfg(feature = "rerun")]
     files.extend(args.save.clone().map(|p| ("--save", p)));
+    #[cfg(feature = "studio")]
+    files.extend(args.video.clone().map(|p| ("--video", p)));
     files
 }
 

@@ -45,4 +45,21 @@ pub enum StudioError {
         /// What does not fit.
         reason: String,
     },
+    /// A rollout video could not be made (the rollout failed, or a size out of range).
+    #[error("video {}: {reason}", path.display())]
+    Video {
+        /// The video file.
+        path: PathBuf,
+        /// Why, on one line.
+        reason: String,
+    },
+    /// A rollout video could not be encoded or written.
+    #[error("cannot write the video {}: {source}", path.display())]
+    WriteVideo {
+        /// The video file.
+        path: PathBuf,
+        /// The encoder's or the file system's error.
+        #[source]
+        source: gif::EncodingError,
+    },
 }

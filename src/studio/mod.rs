@@ -18,7 +18,7 @@
 //! [`worker`] runs co-design on its own thread and [`run_progress`] folds its events into what
 //! the plots show; [`compare`] runs task2morph and diffhand side by side; [`truth`] computes the
 //! mapping view's ground truth (co-design optima) in the background; [`playback`] replays
-//! the best rollout; [`history`] keeps the undo steps; [`result_file`] writes a result and reads
+//! the best rollout; [`video`] writes it as an animated GIF (drawn by [`raster`]); [`history`] keeps the undo steps; [`result_file`] writes a result and reads
 //! one back to reopen it. [`run_native`] opens the studio window (its state persisted by eframe).
 
 pub mod app;
@@ -33,6 +33,7 @@ pub mod memory;
 pub mod panels;
 pub mod playback;
 pub mod prediction;
+pub mod raster;
 pub mod result_file;
 pub mod run_progress;
 pub mod run_slot;
@@ -41,6 +42,7 @@ pub mod staging;
 pub mod start;
 pub mod task_handles;
 pub mod truth;
+pub mod video;
 pub mod viewport;
 pub mod worker;
 

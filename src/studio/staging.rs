@@ -10,11 +10,13 @@ use super::design_state::{DesignState, ms};
 use super::playback::Playback;
 use super::scene_view::{FingerParts, Overlay, SceneView, Stage};
 use super::task_handles::{PickScene, TaskHandle, task_handles};
+use crate::morph::FingerGeometry;
 use crate::record::Pose;
 use crate::record::from_sim::poses_at;
-use crate::task::Scenario;
+use crate::sim::Model;
 use crate::task::design_check::{DesignWarning, check_shapes};
 use crate::task::link_shapes::LinkShapes;
+use crate::task::{Scenario, Task};
 
 /// The staged scene of the current task and design.
 #[derive(Default)]
@@ -43,9 +45,13 @@ impl Staging {
     /// Rebuilds the parts, rest poses and stage of `design` (the goal ghost is the scene's last
     /// joint at the scenario's goal angle; the targets are the scenario's); assemble next.
     pub fn restage(&mut self, design: &DesignState) -> f64 {
+        self.restage_from(design.task(), design.model(), design.geometry())
+    }
+
+    /// [`Staging::restage`] from a task, its design's model and deformed finger (what
+    /// [`super::video`] stages for a run's best design, in the run's own scene).
+    pub fn restage_from(&mut self, task: &Task, model: &Model, geometry: &FingerGeometry) -> f64 {
         let t0 = Instant::now();
-        let task = design.task();
-        let model = design.model();
         let mut q = vec![0.0; model.ndof];
         self.rest_poses = poses_at(model, &q);
         let ghost = task.scenario.goal_angle().and_then(|angle| {
@@ -55,8 +61,8 @@ impl Staging {
         });
         let targets = task.scenario.targets(&task.features);
         self.stage = Stage::new(model, targets, ghost);
-        self.parts = FingerParts::new(design.geometry());
-        match LinkShapes::new(model, design.geometry()) {
+        self.parts = FingerParts::new(geometry);
+        match LinkShapes::new(model, geometry) {
             Ok(shapes) => {
                 self.warnings = check_shapes(model, &shapes);
                 self.pick.shapes = Some(shapes);

@@ -13,6 +13,7 @@ use egui::{Color32, Pos2, Rect, Sense, Shape, Stroke, epaint::Vertex};
 
 use super::camera::{OrbitCamera, Projected};
 use super::geometry::{Ray, dot, normalize, sub};
+use super::raster::Canvas;
 use super::scene_view::{Line3, SceneView};
 use super::task_handles::{HandleShape, PickScene, Picked, TaskHandle, pick};
 use crate::morph::cage::{CAGE_FACES, NUM_HANDLES};
@@ -29,7 +30,7 @@ const KEY_LIGHT: f32 = 0.35;
 /// Direction towards the key light (world, z up), not normalised.
 const KEY_DIR: [f32; 3] = [0.3, -0.6, 0.9];
 /// Viewport background.
-const BACKGROUND: Color32 = Color32::from_rgb(28, 31, 38);
+pub(crate) const BACKGROUND: Color32 = Color32::from_rgb(28, 31, 38);
 /// Cage wireframe colour.
 const CAGE_EDGE: Color32 = Color32::from_rgba_premultiplied(120, 200, 255, 170);
 /// Corner handle colour.
@@ -384,6 +385,32 @@ impl Viewport {
             ground,
             lines,
             dots,
+        });
+    }
+
+    // the frame of `view` through the current camera drawn into a canvas of its size.
+    /// Draws `view` as [`Viewport::ui`] paints it (ground grid, shaded mesh, lines, dots; no
+    /// cages, handles or captions) into `canvas`, `size` points wide and high, through the
+    /// current camera: a frame of a video ([`super::video`]), without egui or a GPU.
+    pub(crate) fn draw_into(&mut self, view: &SceneView, size: [usize; 2], canvas: &mut Canvas) {
+        let rect = Rect::from_min_size(Pos2::ZERO, egui::vec2(size[0] as f32, size[1] as f32));
+        self.rebuild_frame((0, self.camera, rect), view);
+        self.cache = self.cache.take().map(|cache| {
+            for (ends, stroke) in &cache.ground {
+                canvas.line(*ends, stroke.width, stroke.color);
+            }
+            let v = &cache.mesh.vertices;
+            for t in cache.mesh.indices.chunks_exact(3) {
+                let [a, b, c] = [t[0], t[1], t[2]].map(|i| v[i as usize]);
+                canvas.triangle([a.pos, b.pos, c.pos], [a.color, b.color, c.color]);
+            }
+            for (ends, stroke) in &cache.lines {
+                canvas.line(*ends, stroke.width, stroke.color);
+            }
+            for (at, radius, colour) in &cache.dots {
+                canvas.disc(*at, *radius, *colour);
+            }
+            cache
         });
     }
 

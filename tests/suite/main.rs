@@ -23,6 +23,8 @@ mod readme_design;
 mod record_rrd;
 mod reliability;
 mod report;
+#[cfg(feature = "studio")]
+mod rollout_video;
 mod run_files;
 mod scene_values;
 mod sim_errors;
