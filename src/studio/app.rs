@@ -62,6 +62,8 @@ pub struct StudioApp {
     // the state the last undo step ends in (`None` until the first frame).
     settled: Option<DesignSnapshot>,
     pending_replace: Option<std::path::PathBuf>,
+    // "Export video (GIF)" running on its thread: what it will say when done.
+    video_export: Option<std::sync::mpsc::Receiver<String>>,
 }
 
 impl StudioApp {
@@ -94,6 +96,7 @@ impl StudioApp {
             history: History::default(),
             settled: None,
             pending_replace: None,
+            video_export: None,
         };
         // remembered objects, in scenario order; a file that no longer loads leaves the
         // scenario's own object and says so.
@@ -293,6 +296,7 @@ impl StudioApp {
             self.repaint = Some(ui.ctx().clone());
         }
         self.poll_worker();
+        self.poll_video_export();
         self.history_shortcuts(ui);
         let now = ui.input(|i| i.time);
         self.side_panel_ui(ui);

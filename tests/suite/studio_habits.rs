@@ -2,7 +2,8 @@
 //! Redo (buttons, Ctrl+Z, Ctrl+Shift+Z) over task and design edits, object loads and scenario
 //! switches, a slider drag being one step; "Save result JSON" asking before it replaces a file;
 //! "Reopen result" and `studio --from` restoring a result (scenario, task, object, best design,
-//! loss curve, best rollout), a missing, bad or other-version file being one status line.
+//! loss curve, best rollout), a missing, bad or other-version file being one status line;
+//! "Export video (GIF)" writing the last result's best rollout and never replacing a file.
 
 use std::path::{Path, PathBuf};
 
@@ -217,6 +218,42 @@ fn save_asks_before_replacing_a_file_and_reopen_restores_the_result() {
     // reopening is one step back.
     click(&mut h, "Undo");
     assert_eq!(h.state().scenario(), Scenario::FlipBox);
+}
+
+#[test]
+fn export_video_writes_the_best_rollout_and_never_replaces_a_file() {
+    let file = crate::common::scratch_file("studio_habits", "rollout.gif");
+    let _ = std::fs::remove_file(&file);
+    let mut h = fine_tuned();
+    h.state_mut().settings_mut().video_path = file.display().to_string();
+    h.state_mut().settings_mut().video_size = "200x120".into();
+    click(&mut h, "Export video (GIF)");
+    step_until(&mut h, "the video", |a| !a.video_export_running());
+    let notice = h.state().notice().unwrap().to_string();
+    assert!(notice.starts_with("wrote the video "), "{notice}");
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::RGBA);
+    let mut d = options
+        .read_info(std::fs::File::open(&file).unwrap())
+        .unwrap();
+    assert_eq!((d.width(), d.height()), (200, 120));
+    let mut frames = 0;
+    while d.read_next_frame().unwrap().is_some() {
+        frames += 1;
+    }
+    assert!(
+        frames > 2 && notice.contains(&format!("{frames} frames")),
+        "{notice}"
+    );
+    // an existing file is kept, and a bad size is one line.
+    std::fs::write(&file, "older work").unwrap();
+    click(&mut h, "Export video (GIF)");
+    assert!(!h.state().video_export_running());
+    assert!(h.state().notice().unwrap().contains("exists and was kept"));
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "older work");
+    h.state_mut().settings_mut().video_size = "wide".into();
+    click(&mut h, "Export video (GIF)");
+    assert!(h.state().notice().unwrap().contains("WIDTHxHEIGHT"));
 }
 
 // a `design --out` result of Flip Box with the hex prism, 2 iterations.

@@ -1,6 +1,7 @@
 //! What the studio writes and reads: "Save result JSON" (asking before it replaces a file),
 //! "Reopen result" and `studio --from` (scenario, task, object and best design restored, the
-//! loss curve in Plots, the best rollout playing), and "Export OBJ + URDF".
+//! loss curve in Plots, the best rollout playing), "Export OBJ + URDF", and "Export video (GIF)"
+//! (the last result's best rollout, written on its own thread as `design --video` writes it).
 
 use std::path::{Path, PathBuf};
 
@@ -129,5 +130,86 @@ impl StudioApp {
                 Err(e) => format!("could not export to {}: {e}", dir.display()),
             },
         );
+    }
+
+    /// Writes the last result's best rollout as a looping GIF to the video file (on its own
+    /// thread, as `design --video` does; [`crate::studio::video`]). Never replaces a file: an
+    /// existing one is kept and the status says so. A result of another task than the one on
+    /// screen, a bad size or a video already being written is one line in the status.
+    pub fn export_video(&mut self) {
+        self.notice = Some(match self.start_video_export() {
+            Ok(path) => format!("writing the video {} ...", path.display()),
+            Err(why) => format!("no video written: {why}"),
+        });
+    }
+
+    /// Whether "Export video (GIF)" is still writing.
+    pub fn video_export_running(&self) -> bool {
+        self.video_export.is_some()
+    }
+
+    // check, then start the video's thread; the path it writes.
+    fn start_video_export(&mut self) -> Result<PathBuf, String> {
+        use crate::studio::video::{VideoSize, write_rollout_video};
+        if self.video_export.is_some() {
+            return Err("a video is still being written".into());
+        }
+        let r = self
+            .fine_tune
+            .result
+            .as_ref()
+            .ok_or("there is no result yet")?;
+        let task = self.design.task().clone();
+        if r.scenario != task.scenario.name() || r.task != task.features {
+            return Err("the last result is of another task: fine-tune this one first".into());
+        }
+        let size: VideoSize = self.settings.video_size.trim().parse()?;
+        let path = PathBuf::from(self.settings.video_path.trim());
+        if path.exists() {
+            return Err(format!(
+                "{} exists and was kept: choose another video file",
+                path.display()
+            ));
+        }
+        let (controls, morph) = (r.best_controls.clone(), r.best_morph);
+        let (tx, rx) = std::sync::mpsc::channel();
+        let repaint = self.repaint.clone();
+        let target = path.clone();
+        std::thread::spawn(move || {
+            let said = match write_rollout_video(&target, &task, &controls, &morph, size) {
+                Ok(v) => format!(
+                    "wrote the video {} ({} frames, {:.2} s, {})",
+                    v.path.display(),
+                    v.frames,
+                    v.seconds,
+                    v.size
+                ),
+                Err(e) => format!("no video written: {e}"),
+            };
+            let _ = tx.send(said);
+            if let Some(ctx) = repaint {
+                ctx.request_repaint();
+            }
+        });
+        self.video_export = Some(rx);
+        Ok(path)
+    }
+
+    // the video thread's last word, once it has one.
+    pub(super) fn poll_video_export(&mut self) {
+        let Some(rx) = &self.video_export else {
+            return;
+        };
+        match rx.try_recv() {
+            Ok(said) => {
+                self.notice = Some(said);
+                self.video_export = None;
+            }
+            Err(std::sync::mpsc::TryRecvError::Empty) => {}
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                self.notice = Some("no video written: its thread stopped".into());
+                self.video_export = None;
+            }
+        }
     }
 }

@@ -105,6 +105,9 @@ impl StudioApp {
         if tune_out.export {
             self.export_design();
         }
+        if tune_out.export_video {
+            self.export_video();
+        }
     }
 
     // the tabs and the chosen view: run plots, mapping or compare.

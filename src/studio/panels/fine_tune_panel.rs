@@ -17,6 +17,8 @@ pub const SAVE_RESULT: &str = "Save result JSON";
 pub const REOPEN_RESULT: &str = "Reopen result";
 /// Label of the button that exports the design as OBJ + URDF.
 pub const EXPORT: &str = "Export OBJ + URDF";
+/// Label of the button that writes the last result's best rollout as an animated GIF.
+pub const EXPORT_VIDEO: &str = "Export video (GIF)";
 
 /// How a Rerun stream is opened.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -50,6 +52,10 @@ pub struct FineTuneSettings {
     pub result_path: String,
     /// Where "Export OBJ + URDF" writes.
     pub export_dir: String,
+    /// Where "Export video (GIF)" writes.
+    pub video_path: String,
+    /// Its size, `WIDTHxHEIGHT` pixels.
+    pub video_size: String,
 }
 
 impl Default for FineTuneSettings {
@@ -63,6 +69,8 @@ impl Default for FineTuneSettings {
             address: "127.0.0.1:9876".into(),
             result_path: "studio_result.json".into(),
             export_dir: "studio_design".into(),
+            video_path: "studio_rollout.gif".into(),
+            video_size: crate::studio::video::DEFAULT_VIDEO_SIZE.to_string(),
         }
     }
 }
@@ -94,6 +102,8 @@ pub struct FineTunePanelOutput {
     pub reopen: bool,
     /// "Export OBJ + URDF" was clicked.
     pub export: bool,
+    /// "Export video (GIF)" was clicked.
+    pub export_video: bool,
 }
 
 // draw the fine-tune controls and the progress line.
@@ -174,6 +184,14 @@ pub fn fine_tune_panel_ui(
     });
     labelled_text(ui, "export folder", &mut settings.export_dir);
     out.export = ui.button(EXPORT).clicked();
+    labelled_text(ui, "video file", &mut settings.video_path);
+    labelled_text(ui, "video size", &mut settings.video_size);
+    out.export_video = ui
+        .add_enabled(has_result, egui::Button::new(EXPORT_VIDEO))
+        .on_hover_text(
+            "the last result's best rollout as a looping GIF, as design --video writes it",
+        )
+        .clicked();
     out
 }
 
