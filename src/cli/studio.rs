@@ -25,6 +25,11 @@ pub struct StudioArgs {
     /// object and best design, its loss curve in Plots and its best rollout playing.
     #[arg(long, value_name = "RESULT", conflicts_with_all = ["scenario", "task", "object"])]
     pub from: Option<PathBuf>,
+    /// Run the demo tour (for live demos, unattended): every scenario in turn, the task walking
+    /// its range, a fine-tune, its best rollout, a comparison; any input hands control to you,
+    /// and the tour resumes after a minute without input.
+    #[arg(long)]
+    pub demo: bool,
 }
 
 /// Checks the start options (an unknown scenario, features out of range, a bad OBJ, a missing
@@ -50,6 +55,7 @@ pub fn start_of(args: &StudioArgs) -> anyhow::Result<StudioStart> {
         features: args.task.clone(),
         object: args.object.clone(),
         from: args.from.clone(),
+        demo: args.demo,
     })
 }
 

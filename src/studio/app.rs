@@ -20,6 +20,7 @@ use super::viewport::{Viewport, ViewportOutput};
 use crate::morph::NUM_PARAMS;
 use crate::task::Scenario;
 
+mod demo_tour;
 mod files;
 mod queries;
 mod runs;
@@ -64,6 +65,8 @@ pub struct StudioApp {
     pending_replace: Option<std::path::PathBuf>,
     // "Export video (GIF)" running on its thread: what it will say when done.
     video_export: Option<std::sync::mpsc::Receiver<String>>,
+    // the demo tour, while it runs.
+    demo: Option<super::demo::DemoTour>,
 }
 
 impl StudioApp {
@@ -97,6 +100,7 @@ impl StudioApp {
             settled: None,
             pending_replace: None,
             video_export: None,
+            demo: None,
         };
         // remembered objects, in scenario order; a file that no longer loads leaves the
         // scenario's own object and says so.
@@ -297,6 +301,7 @@ impl StudioApp {
         }
         self.poll_worker();
         self.poll_video_export();
+        self.tick_demo(ui);
         self.history_shortcuts(ui);
         let now = ui.input(|i| i.time);
         self.side_panel_ui(ui);
@@ -327,8 +332,14 @@ impl StudioApp {
         });
         let (can_undo, can_redo) = (self.can_undo(), self.can_redo());
         let history = egui::Panel::top("history_bar")
-            .show(ui, |ui| history_bar_ui(ui, can_undo, can_redo))
+            .show(ui, |ui| {
+                let status = self.demo.as_ref().map(super::demo::DemoTour::status);
+                history_bar_ui(ui, can_undo, can_redo, status.as_deref())
+            })
             .inner;
+        if history.demo {
+            self.toggle_demo();
+        }
         if history.undo {
             self.undo();
         } else if history.redo {

@@ -16,7 +16,7 @@
 //! box, stake, plank or convex object, the targets; face handles on screen) and turns a drag into
 //! new task features, a click on a finger link into the design parameters highlighted;
 //! [`worker`] runs co-design on its own thread and [`run_progress`] folds its events into what
-//! the plots show; [`compare`] runs task2morph and diffhand side by side; [`truth`] computes the
+//! the plots show; [`compare`] runs task2morph and diffhand side by side; [`demo`] schedules the demo tour; [`truth`] computes the
 //! mapping view's ground truth (co-design optima) in the background; [`playback`] replays
 //! the best rollout; [`video`] writes it as an animated GIF (drawn by [`raster`]); [`history`] keeps the undo steps; [`result_file`] writes a result and reads
 //! one back to reopen it. [`run_native`] opens the studio window (its state persisted by eframe).
@@ -24,6 +24,7 @@
 pub mod app;
 pub mod camera;
 pub mod compare;
+pub mod demo;
 pub mod design_state;
 pub mod error;
 pub mod geometry;

@@ -19,6 +19,8 @@ pub struct StudioStart {
     pub object: Option<std::path::PathBuf>,
     /// A result file to reopen ("Reopen result"): its scenario, task, object and best design.
     pub from: Option<std::path::PathBuf>,
+    /// Start the demo tour at once (`studio --demo`, the "Demo tour" button).
+    pub demo: bool,
 }
 
 impl StudioStart {
@@ -44,6 +46,9 @@ impl StudioStart {
         }
         if let Some(path) = &self.from {
             app.reopen_result(path);
+        }
+        if self.demo {
+            app.start_demo();
         }
         Ok(app)
     }

@@ -32,6 +32,8 @@ mod sim_gradients;
 mod sim_partials;
 mod sim_physics;
 #[cfg(feature = "studio")]
+mod studio_demo;
+#[cfg(feature = "studio")]
 mod studio_habits;
 #[cfg(feature = "studio")]
 mod studio_objects;

@@ -133,6 +133,11 @@ impl StudioApp {
     }
 
     /// The fine-tune settings.
+    pub fn settings(&self) -> &FineTuneSettings {
+        &self.settings
+    }
+
+    /// The fine-tune settings, to change them.
     pub fn settings_mut(&mut self) -> &mut FineTuneSettings {
         &mut self.settings
     }

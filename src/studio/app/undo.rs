@@ -110,7 +110,12 @@ impl StudioApp {
     // at the end of a frame: a change that settled becomes an undo step.
     pub(super) fn commit_change(&mut self, pointer_held: bool) {
         let now = self.snapshot();
-        let busy = pointer_held || self.fine_tune.is_active();
+        // the tour's walk is no designer's edit: while it drives, nothing becomes a step.
+        let touring = self
+            .demo
+            .as_ref()
+            .is_some_and(|d| !d.presenter_has_control());
+        let busy = pointer_held || self.fine_tune.is_active() || touring;
         match self.settled.take() {
             Some(before) if before != now && !busy => {
                 self.history.record(before);

@@ -5,6 +5,8 @@
 pub const UNDO: &str = "Undo";
 /// Label of the button that goes forward one undone step.
 pub const REDO: &str = "Redo";
+/// Label of the toggle that starts and stops the demo tour.
+pub const DEMO_TOUR: &str = "Demo tour";
 
 /// What the user did in the history bar this frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -13,18 +15,42 @@ pub struct HistoryBarOutput {
     pub undo: bool,
     /// "Redo" was clicked.
     pub redo: bool,
+    /// "Demo tour" was clicked (it starts or stops the tour).
+    pub demo: bool,
 }
 
-// the two buttons, enabled when they have a step.
-/// Draws "Undo" (enabled when `can_undo`) and "Redo" (when `can_redo`).
-pub fn history_bar_ui(ui: &mut egui::Ui, can_undo: bool, can_redo: bool) -> HistoryBarOutput {
-    ui.horizontal(|ui| HistoryBarOutput {
-        undo: (ui.add_enabled(can_undo, egui::Button::new(UNDO)))
+// the two buttons, enabled when they have a step; the tour's toggle and its status line.
+/// Draws "Undo" (enabled when `can_undo`) and "Redo" (when `can_redo`), then the "Demo tour"
+/// toggle, selected while `demo` (the tour's status line, shown beside it) is `Some`.
+pub fn history_bar_ui(
+    ui: &mut egui::Ui,
+    can_undo: bool,
+    can_redo: bool,
+    demo: Option<&str>,
+) -> HistoryBarOutput {
+    ui.horizontal(|ui| {
+        let undo = (ui.add_enabled(can_undo, egui::Button::new(UNDO)))
             .on_hover_text("undo the last change of task, design, object or scenario (Ctrl+Z)")
-            .clicked(),
-        redo: (ui.add_enabled(can_redo, egui::Button::new(REDO)))
+            .clicked();
+        let redo = (ui.add_enabled(can_redo, egui::Button::new(REDO)))
             .on_hover_text("redo the change undone last (Ctrl+Shift+Z)")
-            .clicked(),
+            .clicked();
+        ui.separator();
+        let demo_clicked = ui
+            .add(egui::Button::new(DEMO_TOUR).selected(demo.is_some()))
+            .on_hover_text(
+                "every scenario in turn: the task walks its range, a fine-tune, its best \
+                 rollout, a comparison; any input gives you control, a minute idle gives it back",
+            )
+            .clicked();
+        if let Some(status) = demo {
+            ui.weak(status);
+        }
+        HistoryBarOutput {
+            undo,
+            redo,
+            demo: demo_clicked,
+        }
     })
     .inner
 }
