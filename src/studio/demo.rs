@@ -189,7 +189,8 @@ impl DemoTour {
     // a run of this phase has ended (seen running, then not), or it never showed, or it is over time.
     fn run_finished(&mut self, running: bool, elapsed: f64) -> bool {
         self.run_seen |= running;
-        (self.run_seen && !running) || (!running && elapsed > 2.0) || elapsed > RUN_TIMEOUT
+        let ended = !running && (self.run_seen || elapsed > 2.0);
+        ended || elapsed > RUN_TIMEOUT
     }
 
     // begin `phase` at `now`.

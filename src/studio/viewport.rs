@@ -395,7 +395,7 @@ impl Viewport {
     pub(crate) fn draw_into(&mut self, view: &SceneView, size: [usize; 2], canvas: &mut Canvas) {
         let rect = Rect::from_min_size(Pos2::ZERO, egui::vec2(size[0] as f32, size[1] as f32));
         self.rebuild_frame((0, self.camera, rect), view);
-        self.cache = self.cache.take().map(|cache| {
+        if let Some(cache) = &self.cache {
             for (ends, stroke) in &cache.ground {
                 canvas.line(*ends, stroke.width, stroke.color);
             }
@@ -410,8 +410,7 @@ impl Viewport {
             for (at, radius, colour) in &cache.dots {
                 canvas.disc(*at, *radius, *colour);
             }
-            cache
-        });
+        }
     }
 
     // paint the background, the cached mesh, the cage edges and the handle dots.
