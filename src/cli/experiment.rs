@@ -1,6 +1,6 @@
 //! `task2morph experiment`: the paper's figures on test tasks — `curves` (Fig. 3), `scatter`
 //! (Fig. 5), `paper` (both for every scenario, with a `summary.md` table), `merge` (shards into
-//! one experiment), `mapping` and `ceiling` (src/cli/ceiling.rs).
+//! one experiment), `mapping` (src/cli/mapping.rs) and `ceiling` (src/cli/ceiling.rs).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -39,48 +39,10 @@ pub enum Which {
     /// Merge shard directories into one experiment.
     Merge(MergeArgs),
     /// Each predicted P as one task feature sweeps its range, the others held (CSV + PNG).
-    Mapping(MappingArgs),
+    Mapping(super::mapping::MappingArgs),
     /// The best fixed P per validation task against P = 1 under Fig. 5's protocol (the ceiling
     /// of any mapping; CSV, JSON, PNG).
     Ceiling(super::ceiling::CeilingArgs),
-}
-
-/// Arguments of `mapping`.
-#[derive(Debug, Args)]
-pub struct MappingArgs {
-    /// Scenario: finger-reach, flip-box, rotate-plank or turn-wheel (`task2morph scenarios` lists them).
-    #[arg(long)]
-    pub scenario: String,
-    /// The swept feature, by name (see `task2morph scenarios`).
-    #[arg(long)]
-    pub feature: String,
-    /// The held task features, comma separated; default: the fixed test task.
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = super::inputs::number)]
-    pub task: Option<Vec<f64>>,
-    /// Points of the sweep (at least 2).
-    #[arg(long, default_value_t = 60)]
-    pub points: usize,
-    /// The task-to-morphology model (default: the bundled one).
-    #[arg(long)]
-    pub model: Option<PathBuf>,
-    /// Ground truth at N evenly spaced feature values: the co-design optimum at each (the lower
-    /// of diffhand-style runs from the prediction and from P = 1), written to mapping_truth.csv
-    /// and drawn as markers (0: none).
-    #[arg(long, default_value_t = 0)]
-    pub truth: usize,
-    /// L-BFGS-B iterations of each ground-truth co-design.
-    #[arg(long, default_value_t = crate::experiment::mapping::TRUTH_MAX_ITER)]
-    pub truth_iters: usize,
-    /// A convex OBJ mesh replacing the scene's movable object in the ground-truth co-designs
-    /// (as `design --object`; needs `--truth`: the network's sweep does not see the object).
-    #[arg(long, value_name = "FILE.obj")]
-    pub object: Option<PathBuf>,
-    /// Output directory.
-    #[arg(long)]
-    pub out: PathBuf,
-    /// Overwrite a previous sweep's files in --out.
-    #[arg(long)]
-    pub force: bool,
 }
 
 /// Arguments of `curves`: those shared with `scatter`, task2morph's schedule and `--methods`.
@@ -487,83 +449,7 @@ pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
         }
         Which::Paper(a) => paper(a, args.format),
         Which::Ceiling(a) => super::ceiling::run(a),
-        Which::Mapping(a) => {
-            let scenario = Scenario::from_name(&a.scenario)?;
-            let feature = scenario
-                .features()
-                .iter()
-                .position(|f| f.name == a.feature)
-                .with_context(|| {
-                    format!(
-                        "{scenario} has no feature {:?} (its features: {})",
-                        a.feature,
-                        scenario.feature_names().join(", ")
-                    )
-                })?;
-            anyhow::ensure!(
-                a.points >= 2,
-                "--points must be at least 2 (the two ends of the range), got {}",
-                a.points
-            );
-            let task = a.task.clone().unwrap_or_else(|| scenario.default_task());
-            scenario.check_features(&task)?;
-            let (net, _) = crate::net::model_for(scenario, a.model.as_deref())?;
-            crate::fs::check_dir_writable(&a.out)
-                .with_context(|| format!("cannot write --out {}", a.out.display()))?;
-            super::overwrite::refuse_previous_run(
-                &a.out,
-                &[
-                    "mapping.csv",
-                    "mapping.png",
-                    "mapping.svg",
-                    "mapping_truth.csv",
-                ],
-                a.force,
-                false,
-            )?;
-            let sweep = crate::experiment::sweep_feature(&net, &task, feature, a.points)?;
-            anyhow::ensure!(
-                a.object.is_none() || a.truth > 0,
-                "--object changes only the ground truth (--truth N): the network's sweep does not see the object"
-            );
-            let mut scene = scenario.scene()?;
-            if let Some(p) = &a.object {
-                scene = scene.with_object_mesh(p)?;
-            }
-            let truth = if a.truth > 0 {
-                let on = (a.object.as_ref()).map_or(String::new(), |p| {
-                    format!(" on the convex hull of {}", p.display())
-                });
-                eprintln!(
-                    "ground truth: {} co-design optima, 2 runs of at most {} iterations each{on}",
-                    a.truth, a.truth_iters
-                );
-                crate::experiment::mapping::truth_points_in(
-                    &net,
-                    &scene,
-                    &task,
-                    feature,
-                    a.truth,
-                    a.truth_iters,
-                )?
-            } else {
-                Vec::new()
-            };
-            std::fs::create_dir_all(&a.out)
-                .with_context(|| format!("creating {}", a.out.display()))?;
-            let (csv, figures) =
-                crate::experiment::write_mapping(&a.out, &net, &task, &sweep, &truth, args.format)?;
-            let mut files = vec![csv];
-            if !truth.is_empty() {
-                files.push(crate::experiment::mapping::write_truth_csv(
-                    &a.out, &net, feature, &truth,
-                )?);
-            }
-            files.extend(figures);
-            let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
-            eprintln!("wrote {}", names.join(", "));
-            Ok(())
-        }
+        Which::Mapping(a) => super::mapping::run(a, args.format),
         Which::Merge(a) => {
             let parts = a
                 .dirs

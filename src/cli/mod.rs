@@ -12,6 +12,7 @@ pub mod export;
 pub mod gen_assets;
 pub mod inputs;
 pub mod interrupt;
+pub mod mapping;
 pub mod overwrite;
 pub mod refit;
 pub mod result_file;

@@ -4,23 +4,20 @@
 //! budget): projected, normalised gradient descent on P in the box-normalised space, the gradient
 //! the envelope theorem's ∂L/∂P at the run's final controls, a step kept only when the
 //! re-optimised controls-only loss is lower, from several P starts (P = 1, the bundled
-//! prediction, random points). The best P and P = 1 are then judged over several control starts.
-//! No mapping judged with one control start can beat the best P found more often than this.
+//! prediction, random points; the search is [`super::frozen_search`], shared with the mapping's
+//! ground truth). The best P and P = 1 are then judged over several control starts. No mapping judged with one control start can beat the best P found more often than this.
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::frozen_search::{FrozenSearch, best_frozen_p, frozen_run};
 use crate::morph::NUM_PARAMS;
 use crate::net::MorphNet;
-use crate::task::{
-    CancelFlag, ControlInit, GradientMode, Method, Scenario, Task, codesign, default_max_iter,
-};
-use crate::train::{TaskStream, TrainError, control_start, derive_seed, run_options, sample_task};
+use crate::task::{CancelFlag, ControlInit, Scenario, Task, default_max_iter};
+use crate::train::{TaskStream, TrainError, control_start, derive_seed, sample_task};
 
 /// The `format` of a ceiling rows file.
 pub const CEILING_FORMAT: &str = "task2morph-ceiling-1";
@@ -28,13 +25,6 @@ pub const CEILING_FORMAT: &str = "task2morph-ceiling-1";
 /// The rows file of a ceiling run inside its output directory (written after every task; what
 /// `--resume` continues).
 pub const ROWS_FILE: &str = "ceiling.rows.json";
-
-/// The first step of every descent, in the box-normalised space (each component of P scaled to
-/// [0, 1] over its bounds; the step is the Euclidean length of the move there).
-pub const INITIAL_STEP: f64 = 0.3;
-
-/// The longest step a descent takes (an accepted step grows the next by half).
-pub const MAX_STEP: f64 = 0.6;
 
 // stream words of the ceiling's own draws (apart from the experiments' features and controls).
 const RANDOM_P: u64 = 0xCE11_0000;
@@ -188,15 +178,6 @@ impl CeilingResults {
     }
 }
 
-// a controls-only run at a fixed P: its final loss and controls, and the episodes it took.
-#[derive(Clone, Debug)]
-struct FrozenRun {
-    p: [f64; NUM_PARAMS],
-    loss: f64,
-    controls: Vec<f64>,
-    episodes: usize,
-}
-
 // what every run of one task shares.
 struct TaskContext<'a> {
     spec: &'a CeilingSpec,
@@ -204,9 +185,6 @@ struct TaskContext<'a> {
     index: usize,
     cancel: &'a CancelFlag,
 }
-
-// the error of a task stopped by the cancel flag (it is left out of the rows).
-const STOPPED: &str = "stopped before the task finished";
 
 impl TaskContext<'_> {
     // control start k of the task: 0 is Fig. 5's, the others drawn from the ceiling's stream.
@@ -223,135 +201,42 @@ impl TaskContext<'_> {
         ))
     }
 
-    // the controls-only run at P from control start k (`task2morph-f`'s run at that P).
-    fn frozen_run(&self, p: [f64; NUM_PARAMS], k: usize) -> Result<FrozenRun, TrainError> {
-        let mut like = crate::train::TrainOptions::new(self.spec.scenario);
-        like.max_iter = self.spec.max_iter;
-        let mut options = run_options(Method::Task2MorphF, p, &like, self.control_init(k));
-        options.two_starts = false;
-        let r = codesign(&self.task, &options, &mut self.cancel.clone())?;
-        if self.cancel.is_cancelled() {
-            return Err(TrainError::Invalid(STOPPED.into()));
-        }
-        Ok(FrozenRun {
-            p,
-            loss: r.loss,
-            controls: r.controls,
-            episodes: r.episodes + r.failed_episodes,
-        })
-    }
-
-    // ∂L/∂P at the run's final controls (one episode): the envelope gradient of the
-    // controls-only optimum. The control bounds do not depend on P, so active bounds leave it
-    // as it is; it is exact only at a converged optimum, which the budget may not reach.
-    fn envelope_gradient(&self, run: &FrozenRun) -> Result<[f64; NUM_PARAMS], TrainError> {
-        let ep = self
-            .task
-            .episode(&run.controls, &run.p, GradientMode::Full)?;
-        Ok(ep.dl_dp)
-    }
-}
-
-// the next P: a step of length `step` in the box-normalised space against the gradient
-// projected onto the box (components at a bound that push outwards are dropped); `None` when
-// the projected gradient vanishes.
-fn projected_step(
-    p: &[f64; NUM_PARAMS],
-    grad: &[f64; NUM_PARAMS],
-    (lower, upper): (&[f64; NUM_PARAMS], &[f64; NUM_PARAMS]),
-    step: f64,
-) -> Option<[f64; NUM_PARAMS]> {
-    let mut g = [0.0; NUM_PARAMS];
-    for i in 0..NUM_PARAMS {
-        let width = upper[i] - lower[i];
-        let at_lower = p[i] <= lower[i] && grad[i] > 0.0;
-        let at_upper = p[i] >= upper[i] && grad[i] < 0.0;
-        if width > 0.0 && grad[i].is_finite() && !at_lower && !at_upper {
-            g[i] = grad[i] * width;
+    // the search's settings.
+    fn search(&self) -> FrozenSearch {
+        FrozenSearch {
+            starts: self.spec.starts,
+            steps: self.spec.steps,
+            max_iter: self.spec.max_iter,
         }
     }
-    let norm = g.iter().map(|v| v * v).sum::<f64>().sqrt();
-    if norm.is_nan() || norm <= 0.0 {
-        return None;
-    }
-    let mut next = *p;
-    for i in 0..NUM_PARAMS {
-        let width = upper[i] - lower[i];
-        next[i] = (p[i] - step * g[i] / norm * width).clamp(lower[i], upper[i]);
-    }
-    Some(next)
-}
 
-// one descent from `first` (a run at its start P): `steps` trials, each kept only when its
-// re-optimised loss is lower; the step grows by half after a kept trial and halves after a
-// refused one. Returns the best run, the accepted steps and the episodes spent.
-fn descend(
-    ctx: &TaskContext<'_>,
-    first: FrozenRun,
-) -> Result<(FrozenRun, usize, usize), TrainError> {
-    let bounds = (&ctx.task.bounds.lower, &ctx.task.bounds.upper);
-    let (mut current, mut step) = (first, INITIAL_STEP);
-    let (mut accepted, mut episodes) = (0, 0);
-    let mut grad: Option<[f64; NUM_PARAMS]> = None;
-    for _ in 0..ctx.spec.steps {
-        let g = match grad {
-            Some(g) => g,
-            None => {
-                episodes += 1;
-                *grad.insert(ctx.envelope_gradient(&current)?)
-            }
-        };
-        let Some(p) = projected_step(&current.p, &g, bounds, step) else {
-            break;
-        };
-        let trial = ctx.frozen_run(p, 0)?;
-        episodes += trial.episodes;
-        if trial.loss < current.loss {
-            (current, grad, accepted) = (trial, None, accepted + 1);
-            step = (step * 1.5).min(MAX_STEP);
-        } else {
-            step *= 0.5;
-        }
-    }
-    Ok((current, accepted, episodes))
-}
-
-// the P starts after P = 1: the bundled prediction, then uniform points of the box.
-fn other_starts(
-    ctx: &TaskContext<'_>,
-    predicted: [f64; NUM_PARAMS],
-) -> Vec<(String, [f64; NUM_PARAMS])> {
-    let (lo, hi) = (&ctx.task.bounds.lower, &ctx.task.bounds.upper);
-    let mut out = vec![("predicted".to_string(), predicted)];
-    for k in 1..ctx.spec.starts.saturating_sub(1) {
-        let seed = derive_seed(
-            ctx.spec.seed,
+    // the seed of random P start k of the task.
+    fn random_seed(&self, k: usize) -> u64 {
+        derive_seed(
+            self.spec.seed,
             TaskStream::Test,
             RANDOM_P + k as u64,
-            ctx.index as u64,
-        );
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let p = std::array::from_fn(|i| lo[i] + (hi[i] - lo[i]) * rng.random::<f64>());
-        out.push((format!("random{k}"), p));
+            self.index as u64,
+        )
     }
-    out.truncate(ctx.spec.starts.saturating_sub(1));
-    out
+
+    // the losses at P from every control start, start 0's (`loss0`) already known.
+    fn by_start(&self, p: [f64; NUM_PARAMS], loss0: f64) -> Result<(Vec<f64>, usize), TrainError> {
+        let mut losses = vec![loss0];
+        let mut episodes = 0;
+        for k in 1..self.spec.control_starts {
+            let init = self.control_init(k);
+            let r = frozen_run(&self.task, p, self.spec.max_iter, init, self.cancel)?;
+            episodes += r.episodes;
+            losses.push(r.loss);
+        }
+        Ok((losses, episodes))
+    }
 }
 
-// the losses at P from every control start, reusing the run from start 0.
-fn by_start(ctx: &TaskContext<'_>, start0: &FrozenRun) -> Result<(Vec<f64>, usize), TrainError> {
-    let mut losses = vec![start0.loss];
-    let mut episodes = 0;
-    for k in 1..ctx.spec.control_starts {
-        let r = ctx.frozen_run(start0.p, k)?;
-        episodes += r.episodes;
-        losses.push(r.loss);
-    }
-    Ok((losses, episodes))
-}
-
-/// Runs the ceiling search of task `index` (the prediction start from `net`); a raised
-/// `cancel` stops it at the next episode with an error.
+/// Runs the ceiling search of task `index` (the prediction start from `net`; the search is
+/// [`best_frozen_p`] from the task's Fig. 5 control start); a raised `cancel` stops it at the
+/// next episode with an error.
 pub fn ceiling_task(
     spec: &CeilingSpec,
     net: &MorphNet,
@@ -367,42 +252,33 @@ pub fn ceiling_task(
         index,
         cancel,
     };
-    let p1 = ctx.frozen_run([1.0; NUM_PARAMS], 0)?;
-    let mut episodes = p1.episodes;
-    let (mut best, mut accepted, spent) = descend(&ctx, p1.clone())?;
-    let mut best_from = "p1".to_string();
-    episodes += spent;
-    let mut loss_predicted = None;
-    for (name, p) in other_starts(&ctx, net.predict(&features)?) {
-        let first = ctx.frozen_run(p, 0)?;
-        episodes += first.episodes;
-        if name == "predicted" {
-            loss_predicted = Some(first.loss);
-        }
-        let (found, kept, spent) = descend(&ctx, first)?;
-        (accepted, episodes) = (accepted + kept, episodes + spent);
-        if found.loss < best.loss {
-            (best, best_from) = (found, name);
-        }
-    }
-    let (p1_by_start, eval_p1) = by_start(&ctx, &p1)?;
-    let (best_by_start, eval_best) = if best.p == p1.p {
+    let found = best_frozen_p(
+        &ctx.task,
+        net.predict(&features)?,
+        &ctx.search(),
+        &ctx.control_init(0),
+        &|k| ctx.random_seed(k),
+        cancel,
+    )?;
+    let ones = [1.0; NUM_PARAMS];
+    let (p1_by_start, eval_p1) = ctx.by_start(ones, found.loss_p1)?;
+    let (best_by_start, eval_best) = if found.p == ones {
         (p1_by_start.clone(), 0)
     } else {
-        by_start(&ctx, &best)?
+        ctx.by_start(found.p, found.loss)?
     };
     Ok(CeilingRow {
         index,
         features,
-        loss_p1: p1.loss,
-        loss_predicted,
-        best_loss: best.loss,
-        best_p: best.p,
-        best_from,
-        accepted_steps: accepted,
+        loss_p1: found.loss_p1,
+        loss_predicted: found.loss_predicted,
+        best_loss: found.loss,
+        best_p: found.p,
+        best_from: found.from,
+        accepted_steps: found.accepted_steps,
         p1_by_start,
         best_by_start,
-        episodes_search: episodes,
+        episodes_search: found.episodes,
         episodes_eval: eval_p1 + eval_best,
         wall_time_s: clock.elapsed().as_secs_f64(),
     })
@@ -475,36 +351,4 @@ pub fn run_ceiling(
     shared
         .into_inner()
         .map_err(|_| TrainError::Invalid("a worker panicked".into()))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::projected_step;
-
-    #[test]
-    fn a_projected_step_has_the_asked_length_and_stays_in_the_box() {
-        let (lo, hi) = ([0.5; 9], [3.0; 9]);
-        let p = [1.0; 9];
-        let mut g = [0.0; 9];
-        g[0] = 2.0;
-        g[1] = -2.0;
-        let next = projected_step(&p, &g, (&lo, &hi), 0.1).unwrap();
-        // against the gradient, each component moved 0.1/√2 of the box width 2.5.
-        let d = 0.1 / 2f64.sqrt() * 2.5;
-        assert!((next[0] - (1.0 - d)).abs() < 1e-12, "{next:?}");
-        assert!((next[1] - (1.0 + d)).abs() < 1e-12, "{next:?}");
-        assert_eq!(next[2..], p[2..]);
-        // at the lower bound a positive gradient is dropped; nothing left: no step.
-        let mut at = p;
-        at[0] = 0.5;
-        let only = {
-            let mut g = [0.0; 9];
-            g[0] = 1.0;
-            g
-        };
-        assert!(projected_step(&at, &only, (&lo, &hi), 0.1).is_none());
-        // a long step is clamped to the box.
-        let far = projected_step(&p, &g, (&lo, &hi), 5.0).unwrap();
-        assert_eq!((far[0], far[1]), (0.5, 3.0));
-    }
 }

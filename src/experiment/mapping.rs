@@ -1,22 +1,21 @@
 //! The task-to-morphology mapping along one feature: each predicted P as one task feature sweeps
 //! its range with the others held (does a bigger box ask for a longer finger?), with the
-//! ensemble's spread around it, and the ground truth it should follow: co-design optima at a few
-//! values of the feature ([`truth_point`]). The studio's mapping view and `experiment mapping`
-//! (CSV + PNG) share it.
+//! ensemble's spread around it, and the ground truth it should follow: the best frozen P at a
+//! few values of the feature ([`truth_point`], in `mapping_truth.rs`). The studio's mapping view
+//! and `experiment mapping` (CSV + PNG) share it.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use rayon::prelude::*;
-use serde::Serialize;
-
+use super::mapping_truth::truth_loss_panel;
+pub use super::mapping_truth::{
+    LOSS_LEGEND, TRUTH_COLUMNS, TRUTH_CONTROL_SEED, TRUTH_HOW, TRUTH_NAME, TruthPoint, TruthSweep,
+    check_truth_search, search_words, truth_point, truth_point_in, truth_points, truth_points_in,
+    truth_search, truth_values, write_truth_csv,
+};
 use crate::morph::{NUM_PARAMS, PARAM_KEYS, param_label};
 use crate::net::MorphNet;
-use crate::report::{Formats, PARAM_COLORS, Panel, Series, write_panels};
-use crate::task::{
-    CodesignOptions, CodesignResult, ControlInit, EpisodeObserver, Method, NoObserver, Task,
-    codesign,
-};
+use crate::report::{Formats, PARAM_COLORS, Panel, Series, write_panels, write_panels_shared};
 use crate::train::TrainError;
 
 /// A sweep: the feature values and the prediction at each.
@@ -54,7 +53,11 @@ pub fn predict_with_spread(
 }
 
 // the feature's range, after checking the index and the task's length.
-fn checked_range(net: &MorphNet, task: &[f64], feature: usize) -> Result<(f64, f64), TrainError> {
+pub(super) fn checked_range(
+    net: &MorphNet,
+    task: &[f64],
+    feature: usize,
+) -> Result<(f64, f64), TrainError> {
     let Some(&(lo, hi)) = net.feature_ranges.get(feature) else {
         return Err(TrainError::Invalid(format!(
             "feature index {feature}: {} has {} features",
@@ -103,176 +106,47 @@ pub fn sweep_feature(
     })
 }
 
-/// Where a ground-truth point's co-design started: the network's prediction.
-pub const FROM_PREDICTION: &str = "prediction";
-/// Where a ground-truth point's co-design started: P = 1 (DiffHand's start).
-pub const FROM_ONES: &str = "ones";
-
-/// L-BFGS-B iterations of each co-design of a ground-truth point by default (training's cap).
-pub const TRUTH_MAX_ITER: usize = crate::train::TRAIN_MAX_ITER;
-
-/// The ground truth of the mapping at one value of the swept feature: the co-design optimum.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct TruthPoint {
-    /// The swept feature's value (the other features held at the task).
-    pub value: f64,
-    /// The optimised morphology P (the final iterate of the lower run).
-    pub morph: [f64; NUM_PARAMS],
-    /// Its final loss.
-    pub loss: f64,
-    /// Which start gave it: [`FROM_PREDICTION`] or [`FROM_ONES`].
-    pub from: &'static str,
-}
-
-/// `n` evenly spaced values of `range`, both ends included (its middle for `n = 1`).
-pub fn truth_values(range: (f64, f64), n: usize) -> Vec<f64> {
-    let (lo, hi) = range;
-    match n {
-        0 => Vec::new(),
-        1 => vec![0.5 * (lo + hi)],
-        _ => (0..n)
-            .map(|k| lo + (hi - lo) * k as f64 / (n - 1) as f64)
-            .collect(),
-    }
-}
-
-// one diffhand-style co-design of `task` from `init` (None: P = 1), seen by `observer`.
-fn truth_run(
-    task: &Task,
-    init: Option<[f64; NUM_PARAMS]>,
-    max_iter: usize,
-    observer: &mut dyn EpisodeObserver,
-) -> Result<CodesignResult, TrainError> {
-    let mut options = CodesignOptions::new(Method::DiffHand);
-    options.init_morph = init;
-    options.controls = ControlInit::Uniform(1);
-    options.lbfgsb.max_iter = max_iter.max(1);
-    Ok(codesign(task, &options, observer)?)
-}
-
-// P_truth(v) = P* of argmin over s in {net(T_v), 1} of J(codesign from s), T_v = task with
-// feature := v.
-/// The ground truth at `value` of feature `feature`, the other features held at `task`: two
-/// single-start `diffhand`-style co-designs with the same seeded control start (`uniform:1`)
-/// and at most `max_iter` L-BFGS-B iterations each ([`TRUTH_MAX_ITER`] by default), one from
-/// the network's prediction and one from P = 1; the lower final loss's P (the prediction's on
-/// ties).
-pub fn truth_point(
-    net: &MorphNet,
-    task: &[f64],
-    feature: usize,
-    value: f64,
-    max_iter: usize,
-) -> Result<TruthPoint, TrainError> {
-    truth_point_observed(net, task, feature, value, max_iter, &mut NoObserver)
-}
-
-/// [`truth_point`] with both co-designs seen by `observer` (e.g. a [`crate::task::CancelFlag`]
-/// that stops them; a stopped point is no optimum, the caller discards it).
-pub fn truth_point_observed(
-    net: &MorphNet,
-    task: &[f64],
-    feature: usize,
-    value: f64,
-    max_iter: usize,
-    observer: &mut dyn EpisodeObserver,
-) -> Result<TruthPoint, TrainError> {
-    let scene = net.scenario.scene()?;
-    truth_point_in(net, &scene, task, feature, value, max_iter, observer)
-}
-
-/// [`truth_point_observed`] in `scene` (the scenario's scene, or one with an OBJ hull in place
-/// of its movable object: `experiment mapping --object`).
-pub fn truth_point_in(
-    net: &MorphNet,
-    scene: &crate::task::Scene,
-    task: &[f64],
-    feature: usize,
-    value: f64,
-    max_iter: usize,
-    observer: &mut dyn EpisodeObserver,
-) -> Result<TruthPoint, TrainError> {
-    checked_range(net, task, feature)?;
-    let mut f = task.to_vec();
-    f[feature] = value;
-    let t = Task::with_scene(net.scenario, scene.clone(), &f)?;
-    let predicted = net.predict(&f)?;
-    let a = truth_run(&t, Some(predicted), max_iter, observer)?;
-    let b = truth_run(&t, None, max_iter, observer)?;
-    let (r, from) = if b.loss < a.loss || !a.loss.is_finite() {
-        (b, FROM_ONES)
-    } else {
-        (a, FROM_PREDICTION)
-    };
-    Ok(TruthPoint {
-        value,
-        morph: r.morph,
-        loss: r.loss,
-        from,
-    })
-}
-
-/// The ground truth at `n` evenly spaced values of feature `feature` ([`truth_values`]), the
-/// other features held at `task`, each point a [`truth_point`] (the points run in parallel).
-pub fn truth_points(
-    net: &MorphNet,
-    task: &[f64],
-    feature: usize,
-    n: usize,
-    max_iter: usize,
-) -> Result<Vec<TruthPoint>, TrainError> {
-    truth_points_in(net, &net.scenario.scene()?, task, feature, n, max_iter)
-}
-
-/// [`truth_points`] in `scene` (as [`truth_point_in`]).
-pub fn truth_points_in(
-    net: &MorphNet,
-    scene: &crate::task::Scene,
-    task: &[f64],
-    feature: usize,
-    n: usize,
-    max_iter: usize,
-) -> Result<Vec<TruthPoint>, TrainError> {
-    let range = checked_range(net, task, feature)?;
-    truth_values(range, n)
-        .into_par_iter()
-        .map(|v| truth_point_in(net, scene, task, feature, v, max_iter, &mut NoObserver))
-        .collect()
-}
-
 /// Size of the mapping figure in logical pixels (1/96 in): the width of both columns of a
-/// two-column paper, 7 × 3.6 in (4.2 in with ground truth, whose legend needs the room).
+/// two-column paper, 7 × 3.6 in (6.7 in with ground truth: its legend needs the room, and the
+/// loss panel takes the bottom 2/7).
 pub const MAPPING_SIZE: (u32, u32) = (672, 346);
+
+/// Height of the mapping figure with ground truth, in logical pixels.
+pub const MAPPING_TRUTH_HEIGHT: u32 = 640;
 
 /// Writes `mapping.csv` and the figure `mapping.png` and/or `mapping.svg` (`formats`) of a sweep
 /// into `dir` (the held task value marked; the ensemble's band mean ± spread around each
-/// predicted curve, and `spread_<key>` columns in the CSV, when its members disagree; each
-/// ground-truth point of `truth` as a marker per P component); returns the CSV's path and the
-/// figure's.
+/// predicted curve, and `spread_<key>` columns in the CSV, when its members disagree; with
+/// `truth`, each point's best frozen P as a marker per P component, and under it a small panel
+/// of the three controls-only losses per point); returns the CSV's path and the figure's.
 pub fn write_mapping(
     dir: &Path,
     net: &MorphNet,
     task: &[f64],
     sweep: &MappingSweep,
-    truth: &[TruthPoint],
+    truth: Option<&TruthSweep>,
     formats: Formats,
 ) -> Result<(PathBuf, Vec<PathBuf>), TrainError> {
     let feat = net.scenario.features()[sweep.feature];
     let csv = mapping_csv(feat.name, sweep);
     let csv_path = dir.join("mapping.csv");
     crate::fs::write_atomic(&csv_path, csv.as_bytes()).map_err(|e| TrainError::io(&csv_path, e))?;
-    let panel = mapping_panel(net, task, sweep, truth)?;
+    let points = truth.map_or(&[][..], |t| &t.points[..]);
+    let mut panels = vec![mapping_panel(net, task, sweep, points)?];
     let png_path = dir.join("mapping.png");
     let title = format!(
         "{}: the task-to-morphology mapping along {}",
         net.scenario, feat.description
     );
-    let size = if truth.is_empty() {
-        MAPPING_SIZE
-    } else {
-        (MAPPING_SIZE.0, MAPPING_SIZE.1 * 7 / 6)
+    let figures = match truth.filter(|t| !t.points.is_empty()) {
+        None => write_panels(&png_path, formats, &title, &panels, MAPPING_SIZE)?,
+        Some(t) => {
+            let x_label = panels[0].x_label.clone();
+            panels.push(truth_loss_panel(&x_label, &t.points, &t.search));
+            let size = (MAPPING_SIZE.0, MAPPING_TRUTH_HEIGHT);
+            write_panels_shared(&png_path, formats, &title, (&panels, &[2.5, 1.0]), size)?
+        }
     };
-    let figures = write_panels(&png_path, formats, &title, &[panel], size)?;
     Ok((csv_path, figures))
 }
 
@@ -306,7 +180,7 @@ fn mapping_csv(name: &str, sweep: &MappingSweep) -> String {
 }
 
 // the mapping figure's panel: a line per parameter (with its band when the members disagree),
-// the held task's prediction, the ground-truth optima as dots.
+// the held task's prediction, the ground truth's best frozen P as dots.
 fn mapping_panel(
     net: &MorphNet,
     task: &[f64],
@@ -353,7 +227,7 @@ fn mapping_panel(
     if !truth.is_empty() {
         series.extend((0..9).map(|k| {
             Series::points(
-                format!("{} optimum", param_label(k)),
+                format!("{}, {TRUTH_NAME}", param_label(k)),
                 PARAM_COLORS[k],
                 truth.iter().map(|t| (t.value, t.morph[k])).collect(),
             )
@@ -373,7 +247,7 @@ fn mapping_panel(
     if !truth.is_empty() {
         let _ = write!(
             caption,
-            "; dots: co-design optima at {} values",
+            "; dots: the {TRUTH_NAME} ({TRUTH_HOW}) at {} values, lines the prediction",
             truth.len()
         );
     }
@@ -383,43 +257,13 @@ fn mapping_panel(
         y_label: if truth.is_empty() {
             "predicted P".into()
         } else {
-            "P (lines: predicted, dots: co-design optimum)".into()
+            "P".into()
         },
         log_y: false,
         diagonal: false,
         x_integer: false,
         series,
     })
-}
-
-/// Writes the ground-truth points as `mapping_truth.csv` into `dir` (columns: the swept feature's
-/// value, the parameters by `PARAM_KEYS`, `loss`, `from`); returns its path.
-pub fn write_truth_csv(
-    dir: &Path,
-    net: &MorphNet,
-    feature: usize,
-    truth: &[TruthPoint],
-) -> Result<PathBuf, TrainError> {
-    let name = net
-        .scenario
-        .features()
-        .get(feature)
-        .map_or("value", |f| f.name);
-    let mut csv = String::from(name);
-    for key in PARAM_KEYS {
-        let _ = write!(csv, ",{key}");
-    }
-    csv.push_str(",loss,from\n");
-    for t in truth {
-        let _ = write!(csv, "{}", t.value);
-        for x in &t.morph {
-            let _ = write!(csv, ",{x}");
-        }
-        let _ = writeln!(csv, ",{},{}", t.loss, t.from);
-    }
-    let path = dir.join("mapping_truth.csv");
-    crate::fs::write_atomic(&path, csv.as_bytes()).map_err(|e| TrainError::io(&path, e))?;
-    Ok(path)
 }
 
 #[cfg(test)]
@@ -440,49 +284,68 @@ mod tests {
         net
     }
 
-    #[test]
-    fn truth_values_are_evenly_spaced_with_both_ends() {
-        assert_eq!(truth_values((2.0, 9.0), 8).len(), 8);
-        assert_eq!(truth_values((0.0, 1.0), 3), vec![0.0, 0.5, 1.0]);
-        assert_eq!(truth_values((0.0, 1.0), 1), vec![0.5]);
-        assert!(truth_values((0.0, 1.0), 0).is_empty());
+    // the controls-only final loss at P (None: 1) from uniform:1, run as `design --method
+    // diffhand-f --init-morph P` runs it.
+    fn frozen_loss(task: &crate::task::Task, p: Option<[f64; NUM_PARAMS]>, iters: usize) -> f64 {
+        use crate::task::{CodesignOptions, ControlInit, Method, NoObserver, codesign};
+        let mut options = CodesignOptions::new(Method::DiffHandF);
+        options.init_morph = p;
+        options.controls = ControlInit::Uniform(TRUTH_CONTROL_SEED);
+        options.lbfgsb.max_iter = iters;
+        codesign(task, &options, &mut NoObserver).unwrap().loss
     }
 
     #[test]
-    fn a_truth_point_is_inside_the_bounds_and_not_above_the_codesign_from_one() {
+    fn a_truth_point_is_inside_the_bounds_and_never_above_the_prediction_or_p1() {
+        use crate::experiment::frozen_search::{FROM_P1, FROM_PREDICTED, FrozenSearch};
+        use crate::task::{CancelFlag, Task};
         let s = Scenario::FlipBox;
         let net = net(s);
         let task = s.default_task();
-        let (feature, value, iters) = (4, 7.0, 3);
-        let t = truth_point(&net, &task, feature, value, iters).unwrap();
+        let (feature, value) = (4, 7.0);
+        let search = FrozenSearch {
+            starts: 2,
+            steps: 2,
+            max_iter: 3,
+        };
+        let cancel = CancelFlag::new();
+        let t = truth_point(&net, &task, feature, value, &search, &cancel).unwrap();
         assert_eq!(t.value, value);
-        assert!(
-            t.from == FROM_PREDICTION || t.from == FROM_ONES,
-            "{}",
-            t.from
-        );
+        assert!(t.from == FROM_PREDICTED || t.from == FROM_P1, "{}", t.from);
         for (k, p) in t.morph.iter().enumerate() {
             assert!(
                 (net.bounds.lower[k]..=net.bounds.upper[k]).contains(p),
                 "P{k} = {p}"
             );
         }
-        // the co-design from P = 1 alone, the same start and budget.
+        // the two starts' losses are the diffhand-f runs at P = 1 and at the prediction.
         let mut f = task.clone();
         f[feature] = value;
-        let one = truth_run(&Task::new(s, &f).unwrap(), None, iters, &mut NoObserver).unwrap();
+        let at = Task::new(s, &f).unwrap();
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1.0);
+        let p1 = frozen_loss(&at, None, 3);
+        let predicted = frozen_loss(&at, Some(net.predict(&f).unwrap()), 3);
+        assert!(close(t.loss_p1, p1), "{} vs {p1}", t.loss_p1);
         assert!(
-            t.loss.is_finite() && t.loss <= one.loss,
-            "{} vs {}",
-            t.loss,
-            one.loss
+            close(t.loss_predicted, predicted),
+            "{} vs {predicted}",
+            t.loss_predicted
         );
-        if t.from == FROM_ONES {
-            assert_eq!(t.morph, one.morph);
-        }
-        // a bad feature index is an error naming it.
-        let e = truth_point(&net, &task, 9, 1.0, iters).unwrap_err();
+        assert!(t.loss.is_finite() && t.loss <= t.loss_p1 && t.loss <= t.loss_predicted);
+        // 4 runs of at most 3 iterations and 2 gradient episodes at least.
+        assert!(t.episodes >= 4 * 3 + 2, "{}", t.episodes);
+        // a bad feature index is an error naming it; so is a search without the prediction.
+        let e = truth_point(&net, &task, 9, 1.0, &search, &cancel).unwrap_err();
         assert!(e.to_string().contains("feature index 9"), "{e}");
+        let alone = FrozenSearch {
+            starts: 1,
+            ..search
+        };
+        let e = truth_point(&net, &task, feature, value, &alone, &cancel).unwrap_err();
+        assert!(e.to_string().contains("--truth-starts 1"), "{e}");
+        // a raised flag stops the search: an error, no point.
+        cancel.cancel();
+        assert!(truth_point(&net, &task, feature, value, &search, &cancel).is_err());
     }
 
     #[test]
@@ -507,22 +370,24 @@ mod tests {
         assert!(!single.has_spread());
         let dir = std::env::temp_dir().join(format!("t2m_mapping_{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let truth = vec![
-            TruthPoint {
-                value: 2.0,
-                morph: [1.0; 9],
-                loss: 10.0,
-                from: FROM_ONES,
-            },
-            TruthPoint {
-                value: 9.0,
-                morph: [1.5; 9],
-                loss: 5.0,
-                from: FROM_PREDICTION,
-            },
-        ];
+        let point = |value: f64, p: f64, loss: f64, from: &str| TruthPoint {
+            value,
+            morph: [p; 9],
+            loss,
+            loss_predicted: loss + 3.0,
+            loss_p1: loss + 7.0,
+            from: from.into(),
+            episodes: 40,
+        };
+        let truth = TruthSweep {
+            points: vec![
+                point(2.0, 1.0, 10.0, "p1"),
+                point(9.0, 1.5, 5.0, "predicted"),
+            ],
+            search: truth_search(s),
+        };
         let (csv, figures) =
-            write_mapping(&dir, &ens, &task, &sweep, &truth, Formats::default()).unwrap();
+            write_mapping(&dir, &ens, &task, &sweep, Some(&truth), Formats::default()).unwrap();
         let text = std::fs::read_to_string(csv).unwrap();
         let header = text.lines().next().unwrap();
         assert!(
@@ -530,11 +395,20 @@ mod tests {
         );
         assert_eq!(figures, [dir.join("mapping.png"), dir.join("mapping.svg")]);
         assert!(figures.iter().all(|f| f.exists()));
-        let t = std::fs::read_to_string(write_truth_csv(&dir, &ens, 2, &truth).unwrap()).unwrap();
+        // the figure's loss panel: its legend names the three losses.
+        let svg = std::fs::read_to_string(&figures[1]).unwrap();
+        for label in LOSS_LEGEND {
+            assert!(svg.contains(label), "{label} missing from the figure");
+        }
+        assert!(svg.contains("final loss") && svg.contains(TRUTH_NAME));
+        let path = write_truth_csv(&dir, &ens, 2, &truth.points).unwrap();
+        let t = std::fs::read_to_string(path).unwrap();
         let rows: Vec<&str> = t.lines().collect();
         assert_eq!(rows.len(), 3);
-        assert!(rows[0].starts_with("a,joint_1_width,") && rows[0].ends_with(",loss,from"));
-        assert!(rows[2].starts_with("9,1.5") && rows[2].ends_with(",5,prediction"));
+        let keys = PARAM_KEYS.join(",");
+        let want = format!("a,{keys},best_loss,loss_predicted,loss_p1,best_from,episodes");
+        assert_eq!(rows[0], want);
+        assert!(rows[2].starts_with("9,1.5") && rows[2].ends_with(",5,8,12,predicted,40"));
         std::fs::remove_dir_all(&dir).ok();
     }
 }

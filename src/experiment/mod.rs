@@ -1,13 +1,16 @@
 //! The paper's experiments on test tasks (never training tasks: a separate seed stream):
 //! `curves` (Fig. 3: the four methods' loss per episode), `scatter` (Fig. 5: controls only from
 //! the predicted P vs from P = 1), `mapping` (each predicted P along one feature), `ceiling` (the
-//! best fixed P per validation task against P = 1), their outputs (results, CSV, PNG and SVG
+//! best fixed P per validation task against P = 1; its search, [`frozen_search`], is also the
+//! mapping's ground truth), their outputs (results, CSV, PNG and SVG
 //! figures, summary), shards and merging.
 
 pub mod ceiling;
 pub mod ceiling_outputs;
 pub mod figures;
+pub mod frozen_search;
 pub mod mapping;
+mod mapping_truth;
 pub mod out_dir;
 pub mod outputs;
 pub mod results;

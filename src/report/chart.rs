@@ -230,11 +230,13 @@ fn draw_panel<DB: DrawingBackend>(
     draw_legend(&legend_area, &panel.series, text, stroke)
 }
 
-// draw `panels` under `title` on `root` at scale `s`.
+// draw `panels` under `title` on `root` at scale `s`, panel k taking `shares[k]` of the height
+// over the sum of the shares (evenly when `shares` is empty).
 fn draw_panels<DB: DrawingBackend>(
     root: &Area<DB>,
     title: &str,
     panels: &[Panel],
+    shares: &[f64],
     s: f64,
 ) -> Result<(), ReportError> {
     if panels.is_empty() {
@@ -242,7 +244,21 @@ fn draw_panels<DB: DrawingBackend>(
     }
     let rest = draw_heading(root, title, TITLE_PX * s, (4.0 * s) as u32)?;
     let rest = rest.margin(0, (4.0 * s) as u32, (4.0 * s) as u32, (4.0 * s) as u32);
-    for (area, panel) in rest.split_evenly((panels.len(), 1)).iter().zip(panels) {
+    let areas = if shares.len() == panels.len() && shares.iter().all(|w| *w > 0.0) {
+        let (total, h) = (shares.iter().sum::<f64>(), rest.dim_in_pixel().1 as f64);
+        let mut at = 0.0;
+        let breaks: Vec<i32> = shares[..shares.len() - 1]
+            .iter()
+            .map(|w| {
+                at += w / total;
+                (at * h).round() as i32
+            })
+            .collect();
+        rest.split_by_breakpoints(Vec::<i32>::new(), breaks)
+    } else {
+        rest.split_evenly((panels.len(), 1))
+    };
+    for (area, panel) in areas.iter().zip(panels) {
         draw_panel(area, panel, s)?;
     }
     Ok(())
@@ -261,8 +277,18 @@ pub fn render_panels(
     panels: &[Panel],
     size: (u32, u32),
 ) -> Result<Vec<u8>, ReportError> {
+    render_panels_shared(title, panels, &[], size)
+}
+
+// [`render_panels`] with the panels' shares of the height (see `draw_panels`).
+fn render_panels_shared(
+    title: &str,
+    panels: &[Panel],
+    shares: &[f64],
+    size: (u32, u32),
+) -> Result<Vec<u8>, ReportError> {
     render_rgb(png_size(size), |root| {
-        draw_panels(root, title, panels, SCALE as f64)
+        draw_panels(root, title, panels, shares, SCALE as f64)
     })
 }
 
@@ -273,8 +299,18 @@ pub fn render_panels_svg(
     panels: &[Panel],
     size: (u32, u32),
 ) -> Result<String, ReportError> {
+    render_panels_svg_shared(title, panels, &[], size)
+}
+
+// [`render_panels_svg`] with the panels' shares of the height (see `draw_panels`).
+fn render_panels_svg_shared(
+    title: &str,
+    panels: &[Panel],
+    shares: &[f64],
+    size: (u32, u32),
+) -> Result<String, ReportError> {
     render_svg(png_size(size), size.0 as f64 / 96.0, |root| {
-        draw_panels(root, title, panels, SCALE as f64)
+        draw_panels(root, title, panels, shares, SCALE as f64)
     })
 }
 
@@ -293,6 +329,25 @@ pub fn write_panels(
         png_size(size),
         || render_panels(title, panels, size),
         || render_panels_svg(title, panels, size),
+    )
+}
+
+/// [`write_panels`] with panel k taking `shares[k]` of the height over the sum of the shares
+/// (e.g. a small second panel under a large first one); evenly when `shares` is not one positive
+/// value per panel.
+pub fn write_panels_shared(
+    png: &Path,
+    formats: Formats,
+    title: &str,
+    (panels, shares): (&[Panel], &[f64]),
+    size: (u32, u32),
+) -> Result<Vec<PathBuf>, ReportError> {
+    write_figure(
+        png,
+        formats,
+        png_size(size),
+        || render_panels_shared(title, panels, shares, size),
+        || render_panels_svg_shared(title, panels, shares, size),
     )
 }
 

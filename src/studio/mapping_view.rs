@@ -1,5 +1,5 @@
 //! The mapping view's state: the feature it sweeps, the cached sweep of the predicted P along
-//! that feature (the rest of the task held), and its ground truth (co-design optima) computed in
+//! that feature (the rest of the task held), and its ground truth (the best frozen P) computed in
 //! the background while the view is shown.
 
 use super::design_state::DesignState;
@@ -116,7 +116,7 @@ impl MappingView {
             entry: self.truth.entry(&key),
             state,
             points: self.truth.points,
-            max_iter: self.truth.max_iter,
+            search: self.truth.search(key.scenario),
         };
         let task = design.task();
         mapping_panel_ui(

@@ -17,7 +17,7 @@
 //! new task features, a click on a finger link into the design parameters highlighted;
 //! [`worker`] runs co-design on its own thread and [`run_progress`] folds its events into what
 //! the plots show; [`compare`] runs task2morph and diffhand side by side; [`truth`] computes the
-//! mapping view's ground truth (co-design optima) in the background; [`playback`] replays
+//! mapping view's ground truth (the best frozen P) in the background; [`playback`] replays
 //! the best rollout; [`history`] keeps the undo steps; [`result_file`] writes a result and reads
 //! one back to reopen it. [`run_native`] opens the studio window (its state persisted by eframe).
 

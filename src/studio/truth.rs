@@ -1,5 +1,6 @@
-//! Ground truth for the mapping view: the co-design optimum at [`TRUTH_POINTS`] evenly spaced
-//! values of the swept feature, the other features held at the current task
+//! Ground truth for the mapping view: the best frozen P (the ceiling's controls-only search, with
+//! the predicted P's and P = 1's controls-only losses beside it) at [`TRUTH_POINTS`] evenly
+//! spaced values of the swept feature, the other features held at the current task
 //! ([`crate::experiment::mapping::truth_point`]), computed on a worker thread one point at a time
 //! and sent over a channel as each finishes (style rule 11: never inside `ui()`). Points are
 //! cached per (scenario, held task, feature), so coming back to a task shows them at once and
@@ -12,7 +13,8 @@ use std::sync::Arc;
 use std::sync::mpsc::{Receiver, channel};
 use std::thread::JoinHandle;
 
-use crate::experiment::mapping::{TRUTH_MAX_ITER, TruthPoint, truth_point_observed, truth_values};
+use crate::experiment::frozen_search::FrozenSearch;
+use crate::experiment::mapping::{TruthPoint, truth_point, truth_search, truth_values};
 use crate::net::MorphNet;
 use crate::task::{CancelFlag, Scenario};
 
@@ -79,20 +81,18 @@ impl TruthEntry {
     }
 }
 
-/// One point of ground truth: `(net, task, feature, value, max_iter, cancel)` -> the point. The
+/// One point of ground truth: `(net, task, feature, value, search, cancel)` -> the point. The
 /// seam tests use to make the worker fast or failing.
 pub type TruthJob = Arc<
-    dyn Fn(&MorphNet, &[f64], usize, f64, usize, &CancelFlag) -> Result<TruthPoint, String>
+    dyn Fn(&MorphNet, &[f64], usize, f64, &FrozenSearch, &CancelFlag) -> Result<TruthPoint, String>
         + Send
         + Sync,
 >;
 
-// the real job: both co-designs, stopped by the flag.
+// the real job: the search, stopped by the flag.
 fn default_job() -> TruthJob {
-    Arc::new(|net, task, feature, value, max_iter, cancel| {
-        let mut flag = cancel.clone();
-        truth_point_observed(net, task, feature, value, max_iter, &mut flag)
-            .map_err(|e| e.to_string())
+    Arc::new(|net, task, feature, value, search, cancel| {
+        truth_point(net, task, feature, value, search, cancel).map_err(|e| e.to_string())
     })
 }
 
@@ -140,8 +140,12 @@ pub struct MappingTruth {
     // the key waiting to start and when (NaN: at the next frame's time + delay).
     pending: Option<(TruthKey, f64)>,
     job: TruthJob,
-    /// L-BFGS-B iterations of each co-design ([`TRUTH_MAX_ITER`] by default).
-    pub max_iter: usize,
+    /// P starts of each point's search (P = 1 and the prediction by default: [`truth_search`]).
+    pub starts: usize,
+    /// Trial steps of each start's descent ([`truth_search`]'s by default).
+    pub steps: usize,
+    /// L-BFGS-B iteration cap of every run (`None`, the default: the scenario's design budget).
+    pub max_iter: Option<usize>,
     /// Feature values per sweep ([`TRUTH_POINTS`] by default).
     pub points: usize,
     /// Seconds after the last change before a run starts ([`TRUTH_DELAY`] by default).
@@ -161,28 +165,42 @@ impl std::fmt::Debug for MappingTruth {
         f.debug_struct("MappingTruth")
             .field("cached", &self.cache.len())
             .field("running", &self.running_key())
+            .field("starts", &self.starts)
+            .field("steps", &self.steps)
             .field("max_iter", &self.max_iter)
             .finish()
     }
 }
 
 impl MappingTruth {
-    /// Nothing computed yet; the real co-designs, [`TRUTH_MAX_ITER`] iterations each.
+    /// Nothing computed yet; the real search of [`truth_search`]'s size.
     pub fn new() -> Self {
+        let studio = truth_search(Scenario::FlipBox);
         Self {
             cache: HashMap::new(),
             order: VecDeque::new(),
             run: None,
             pending: None,
             job: default_job(),
-            max_iter: TRUTH_MAX_ITER,
+            starts: studio.starts,
+            steps: studio.steps,
+            max_iter: None,
             points: TRUTH_POINTS,
             delay: TRUTH_DELAY,
             runs_started: 0,
         }
     }
 
-    /// Computes each point with `job` instead of the co-designs (tests).
+    /// The search of every point of `scenario`.
+    pub fn search(&self, scenario: Scenario) -> FrozenSearch {
+        FrozenSearch {
+            starts: self.starts,
+            steps: self.steps,
+            max_iter: self.max_iter.unwrap_or(scenario.max_iter()),
+        }
+    }
+
+    /// Computes each point with `job` instead of the search (tests).
     pub fn with_job(mut self, job: TruthJob) -> Self {
         self.job = job;
         self
@@ -345,7 +363,7 @@ impl MappingTruth {
         let cancel = CancelFlag::new();
         let flag = cancel.clone();
         let (net, features, feature) = (net.clone(), features.to_vec(), key.feature);
-        let (job, max_iter) = (self.job.clone(), self.max_iter);
+        let (job, search) = (self.job.clone(), self.search(key.scenario));
         let send = move |e: TruthEvent| {
             let _ = tx.send(e);
             if let Some(ctx) = &repaint {
@@ -360,7 +378,7 @@ impl MappingTruth {
                         break;
                     }
                     let r = catch_unwind(AssertUnwindSafe(|| {
-                        job(&net, &features, feature, value, max_iter, &flag)
+                        job(&net, &features, feature, value, &search, &flag)
                     }));
                     // a cancelled point stopped early: it is no optimum.
                     if flag.is_cancelled() {
@@ -406,7 +424,6 @@ impl MappingTruth {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::experiment::mapping::FROM_ONES;
     use crate::morph::DesignBounds;
     use std::time::{Duration, Instant};
 
@@ -424,7 +441,10 @@ mod tests {
                 value,
                 morph: [value; 9],
                 loss: 1.0,
-                from: FROM_ONES,
+                loss_predicted: 2.0,
+                loss_p1: 3.0,
+                from: "p1".into(),
+                episodes: 1,
             })
         })
     }
@@ -455,7 +475,7 @@ mod tests {
         let mut h = f.clone();
         h[0] = 3.0;
         let other = TruthKey::new(Scenario::FlipBox, &h, 4);
-        truth.max_iter = 1;
+        truth.max_iter = Some(1);
         truth.job = slow(2000);
         truth.update(Some((other.clone(), &net, &h)), 1.0, None);
         assert_eq!(truth.running_key(), Some(&other));
@@ -464,6 +484,32 @@ mod tests {
         assert_eq!(truth.entry(&key).unwrap().count(), TRUTH_POINTS);
         assert_eq!(truth.entry(&other).unwrap().count(), 0);
         assert_eq!(truth.runs_started, 2);
+    }
+
+    #[test]
+    fn a_cancelled_sweep_leaves_no_point() {
+        // the job returns a point even when stopped early: the worker must drop it.
+        let net = net();
+        let f = Scenario::FlipBox.default_task();
+        let mut truth = MappingTruth::new().with_job(slow(2000));
+        truth.delay = 0.0;
+        let key = TruthKey::new(Scenario::FlipBox, &f, 2);
+        truth.update(Some((key.clone(), &net, &f)), 0.0, None);
+        assert!(truth.is_running());
+        std::thread::sleep(Duration::from_millis(30));
+        truth.cancel();
+        assert!(!truth.is_running());
+        std::thread::sleep(Duration::from_millis(60));
+        truth.poll();
+        let e = truth.entry(&key).unwrap();
+        assert_eq!(e.count(), 0, "{:?}", e.points);
+        assert!(e.error.is_none() && !e.is_complete());
+        // the default search: P = 1 and the prediction, at the scenario's budget unless set.
+        let s = truth.search(Scenario::TurnWheel);
+        let budget = Scenario::TurnWheel.max_iter();
+        assert_eq!((s.starts, s.steps, s.max_iter), (2, 1, budget));
+        truth.max_iter = Some(3);
+        assert_eq!(truth.search(Scenario::TurnWheel).max_iter, 3);
     }
 
     #[test]

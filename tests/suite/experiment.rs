@@ -353,7 +353,8 @@ fn experiment_object_runs_every_task_on_the_hull_and_records_it() {
 
 #[test]
 fn mapping_object_puts_the_ground_truth_on_the_hull() {
-    use task2morph::experiment::mapping::{truth_points, truth_points_in};
+    use task2morph::experiment::frozen_search::FrozenSearch;
+    use task2morph::experiment::mapping::{TRUTH_COLUMNS, truth_points, truth_points_in};
     let root = env!("CARGO_MANIFEST_DIR");
     let dir = tmp("mapping_object");
     let run = |extra: &[&str], dir: &std::path::Path| {
@@ -367,14 +368,32 @@ fn mapping_object_puts_the_ground_truth_on_the_hull() {
             .output()
             .unwrap()
     };
-    let o = run(&["--truth", "2", "--truth-iters", "1"], &dir);
+    let o = run(
+        &["--truth", "2", "--truth-iters", "1", "--truth-steps", "1"],
+        &dir,
+    );
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
     assert!(
         err.contains("on the convex hull of assets/objects/hex_prism.obj"),
         "{err}"
     );
-    assert!(dir.join("mapping_truth.csv").is_file());
+    // a row per value: the best frozen P, its loss never above the predicted P's or P = 1's.
+    let csv = std::fs::read_to_string(dir.join("mapping_truth.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().map(|l| l.split(',').collect()).collect();
+    let header = &rows[0];
+    assert_eq!(header.len(), 1 + 9 + TRUTH_COLUMNS.len());
+    assert_eq!((header[0], header[1]), ("c", "joint_1_width"));
+    assert_eq!(header[10..], TRUTH_COLUMNS);
+    assert_eq!(rows.len(), 3);
+    for row in &rows[1..] {
+        let num = |k: usize| row[k].parse::<f64>().unwrap();
+        let (best, predicted, p1) = (num(10), num(11), num(12));
+        assert!(best <= predicted && best <= p1, "{row:?}");
+        assert!(["p1", "predicted"].contains(&row[13]), "{row:?}");
+        assert!(num(14) >= 4.0, "episodes {row:?}");
+    }
+    assert!(err.contains("best frozen P at 2 values"), "{err}");
     // without --truth the object would change nothing: refused.
     // (into a fresh directory: the first run's files would be refused first, without --force)
     let o = run(&[], &tmp("mapping_object_no_truth"));
@@ -390,7 +409,12 @@ fn mapping_object_puts_the_ground_truth_on_the_hull() {
         .unwrap()
         .with_object_mesh(&std::path::Path::new(root).join("assets/objects/hex_prism.obj"))
         .unwrap();
-    let on_box = truth_points(&net, &task, 4, 2, 1).unwrap();
-    let on_hull = truth_points_in(&net, &hull_scene, &task, 4, 2, 1).unwrap();
+    let search = FrozenSearch {
+        starts: 2,
+        steps: 0,
+        max_iter: 1,
+    };
+    let on_box = truth_points(&net, &task, 4, 2, &search).unwrap();
+    let on_hull = truth_points_in(&net, &hull_scene, &task, 4, 2, &search).unwrap();
     assert_ne!(on_box[0].loss, on_hull[0].loss);
 }

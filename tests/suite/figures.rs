@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 
 use crate::common::{bin, words};
 
+use task2morph::experiment::mapping::{LOSS_LEGEND, TruthPoint, TruthSweep, truth_search};
 use task2morph::experiment::{
     ExperimentKind, ExperimentSpec, MethodRun, TaskOutcome, results_header, sweep_feature,
     write_mapping, write_outputs,
@@ -197,9 +198,29 @@ fn training_and_mapping_figures_label_their_ticks_on_extreme_inputs() {
     let n = net();
     let task = Scenario::RotatePlank.default_task();
     let sweep = sweep_feature(&n, &task, 0, 5).unwrap();
-    let (_, figures) = write_mapping(&dir, &n, &task, &sweep, &[], SVG).unwrap();
+    let (_, figures) = write_mapping(&dir, &n, &task, &sweep, None, SVG).unwrap();
     let svg = std::fs::read_to_string(&figures[0]).unwrap();
     assert_labelled(&svg, 1, "mapping figure");
+    // with ground truth whose three losses are all equal: the loss panel's ticks are labelled too.
+    let point = |value: f64| TruthPoint {
+        value,
+        morph: [1.0; 9],
+        loss: 500.0,
+        loss_predicted: 500.0,
+        loss_p1: 500.0,
+        from: "p1".into(),
+        episodes: 10,
+    };
+    let truth = TruthSweep {
+        points: vec![point(-5.0), point(25.0)],
+        search: truth_search(Scenario::RotatePlank),
+    };
+    let (_, figures) = write_mapping(&dir, &n, &task, &sweep, Some(&truth), SVG).unwrap();
+    let svg = std::fs::read_to_string(&figures[0]).unwrap();
+    assert_labelled(&svg, 2, "mapping figure with ground truth");
+    for label in LOSS_LEGEND {
+        assert!(svg.contains(label), "legend entry {label}");
+    }
 }
 
 #[test]

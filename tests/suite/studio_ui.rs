@@ -794,9 +794,9 @@ fn the_mapping_ground_truth_arrives_point_by_point_and_a_task_change_cancels_it(
     let t0 = std::time::Instant::now();
     let mut h = harness();
     {
-        // one L-BFGS-B iteration per co-design: the real runs, fast.
+        // one L-BFGS-B iteration per controls-only run: the real search, fast.
         let t = h.state_mut().mapping_truth_mut();
-        t.max_iter = 1;
+        t.max_iter = Some(1);
         t.delay = 0.0;
     }
     h.get_by_label("Mapping").click();
@@ -823,7 +823,11 @@ fn the_mapping_ground_truth_arrives_point_by_point_and_a_task_change_cancels_it(
     assert_eq!((entry.values[0], entry.values[TRUTH_POINTS - 1]), (lo, hi));
     for p in entry.done() {
         assert!(p.loss.is_finite() && p.morph.iter().all(|v| (0.5..=3.0).contains(v)));
+        // the search starts at the prediction and at P = 1 and keeps only improvements.
+        assert!(p.loss <= p.loss_predicted && p.loss <= p.loss_p1, "{p:?}");
     }
+    let _ = h.get_by_label_contains("best frozen P at ");
+    let _ = h.get_by_label("controls-only loss per value");
     // another held task (the box height; the sweep is along the hinge x): cancelled.
     let before = count(h.state());
     assert!(before < TRUTH_POINTS, "{before} points already");

@@ -1,13 +1,17 @@
 //! The mapping view: pick a task feature, and a plot shows each predicted P component as that
 //! feature sweeps its range with the others held at the current task, the current value marked
 //! (the studio's side of `experiment mapping`): for an ensemble, a band of its members' spread
-//! around each curve; and as dots the ground truth, co-design optima at a few values of the
-//! feature, appearing one by one as the background worker finishes them.
+//! around each curve; and as dots the ground truth, the best frozen P (the ceiling's
+//! controls-only search) at a few values of the feature, appearing one by one as the background
+//! worker finishes them, with a small plot under it of the three controls-only losses per value:
+//! the best frozen P's, the predicted P's and P = 1's.
 
 use egui_plot::{FilledArea, Legend, Line, MarkerShape, Plot, PlotPoints, Points, VLine};
 
 use super::super::truth::TruthEntry;
 use crate::experiment::MappingSweep;
+use crate::experiment::frozen_search::FrozenSearch;
+use crate::experiment::mapping::{LOSS_LEGEND, TRUTH_NAME, search_words};
 use crate::morph::DesignBounds;
 use crate::morph::{NUM_PARAMS, param_label};
 use crate::report::PARAM_COLORS;
@@ -17,6 +21,8 @@ use crate::task::Scenario;
 pub const MAPPING_FEATURE: &str = "mapping feature";
 /// How the ground-truth status line begins.
 pub const TRUTH_STATUS: &str = "ground truth:";
+/// The heading of the ground truth's loss plot (also its accessible label).
+pub const TRUTH_LOSS_HEADING: &str = "controls-only loss per value";
 
 /// The plot's heading for a feature (also its accessible label).
 pub fn mapping_heading(description: &str) -> String {
@@ -46,49 +52,64 @@ pub struct TruthView<'a> {
     pub state: TruthState,
     /// Feature values a complete sweep has.
     pub points: usize,
-    /// L-BFGS-B iterations of each co-design.
-    pub max_iter: usize,
+    /// The search of every point.
+    pub search: FrozenSearch,
 }
 
 impl TruthView<'_> {
-    // "ground truth: 3 of 8 co-design optima (2 runs of ≤ 100 iterations each) · computing".
+    // "ground truth: best frozen P at 3 of 8 values (dots; controls-only search: 2 P starts ×
+    // 1 trial step, ≤ 100 iterations per run) · computing".
     /// The status line (also its accessible text), starting with [`TRUTH_STATUS`].
     pub fn status(&self) -> Option<String> {
         let n = self.entry.map_or(self.points, |e| e.values.len());
         let done = self.entry.map_or(0, TruthEntry::count);
-        let how = format!("2 runs of ≤ {} iterations each", self.max_iter);
+        let how = search_words(&self.search);
         let error = self.entry.and_then(|e| e.error.as_ref());
         let line = match (self.state, done) {
             (TruthState::Off, 0) if error.is_none() => return None,
             (TruthState::Pending, 0) => {
-                format!("{TRUTH_STATUS} {n} co-design optima ({how}) start in a moment")
+                format!("{TRUTH_STATUS} {TRUTH_NAME} at {n} values ({how}) starts in a moment")
             }
             (state, d) if d < n => format!(
-                "{TRUTH_STATUS} {d} of {n} co-design optima (dots; {how}){}",
+                "{TRUTH_STATUS} {TRUTH_NAME} at {d} of {n} values (dots; {how}){}",
                 if state == TruthState::Running {
                     " · computing"
                 } else {
                     ""
                 }
             ),
-            _ => {
-                let ones = self.entry.map_or(0, |e| {
-                    e.done()
-                        .filter(|p| p.from == crate::experiment::mapping::FROM_ONES)
-                        .count()
-                });
-                format!(
-                    "{TRUTH_STATUS} {done} co-design optima (dots; {how}; {ones} of them from \
-                     P = 1, the rest from the prediction)"
-                )
-            }
+            _ => format!(
+                "{TRUTH_STATUS} {TRUTH_NAME} at {done} values (dots; {how}); {}",
+                self.near_words()
+            ),
         };
         Some(match error {
             Some(e) => format!("{line} · failed {e}"),
             None => line,
         })
     }
+
+    // "the predicted P is within 5% of it at 3 of 8 values (P = 1 at 1)".
+    fn near_words(&self) -> String {
+        let points: Vec<_> = self.entry.map(|e| e.done().collect()).unwrap_or_default();
+        let near = |loss: f64, best: f64| loss <= best + NEAR * best.abs();
+        let predicted = points
+            .iter()
+            .filter(|t| near(t.loss_predicted, t.loss))
+            .count();
+        let ones = points.iter().filter(|t| near(t.loss_p1, t.loss)).count();
+        format!(
+            "the predicted P's loss is within {:.0}% of it at {predicted} of {} values (P = 1's \
+             at {ones})",
+            100.0 * NEAR,
+            points.len()
+        )
+    }
 }
+
+// a loss within this fraction of the best frozen P's counts as near its ceiling.
+const NEAR: f64 = 0.05;
+
 // the feature picker, the heading, the status and the nine P lines with their bands and dots.
 /// Draws the mapping view of `scenario` at task `features`: the picker (editing `feature`) and
 /// the plot of `sweep` (with the design bounds: a band of mean ± spread, kept inside them, when
@@ -136,8 +157,15 @@ pub fn mapping_panel_ui(
         ui.weak(status);
     }
     let spread = sweep.has_spread();
+    let losses = truth.entry.filter(|e| e.count() > 0);
+    let room = (ui.available_height() - 10.0).max(120.0);
+    let height = if losses.is_some() {
+        (room * 0.62).max(120.0)
+    } else {
+        room
+    };
     Plot::new("mapping_plot")
-        .height((ui.available_height() - 10.0).max(120.0))
+        .height(height)
         .legend(Legend::default())
         .x_axis_label(format!("{} [{}]", f.description, f.unit))
         .y_axis_label("P")
@@ -181,5 +209,43 @@ pub fn mapping_panel_ui(
                 }
             }
             plot.vline(VLine::new("current value", current));
+        });
+    if let Some(entry) = losses {
+        truth_loss_plot(ui, entry, f.description, f.unit);
+    }
+}
+
+// the three controls-only losses of each computed point: the best frozen P's as dots, the
+// predicted P's and P = 1's as lines with dots.
+fn truth_loss_plot(ui: &mut egui::Ui, entry: &TruthEntry, description: &str, unit: &str) {
+    ui.label(TRUTH_LOSS_HEADING);
+    let colours = [
+        egui::Color32::from_rgb(200, 40, 40),
+        egui::Color32::from_rgb(31, 119, 180),
+        egui::Color32::from_rgb(90, 90, 90),
+    ];
+    Plot::new("mapping_truth_losses")
+        .height((ui.available_height() - 10.0).max(80.0))
+        .legend(Legend::default())
+        .x_axis_label(format!("{description} [{unit}]"))
+        .y_axis_label("final loss")
+        .show(ui, |plot| {
+            for (k, (name, colour)) in LOSS_LEGEND.iter().zip(colours).enumerate() {
+                let at = |t: &crate::experiment::mapping::TruthPoint| {
+                    [t.value, [t.loss, t.loss_predicted, t.loss_p1][k]]
+                };
+                if k > 0 {
+                    let pts = PlotPoints::from_iter(entry.done().map(at));
+                    plot.line(Line::new(*name, pts).color(colour));
+                }
+                let dots = PlotPoints::from_iter(entry.done().map(at));
+                plot.points(
+                    Points::new(*name, dots)
+                        .color(colour)
+                        .shape(MarkerShape::Circle)
+                        .filled(true)
+                        .radius(if k == 0 { 3.5 } else { 2.0 }),
+                );
+            }
         });
 }
