@@ -88,8 +88,8 @@ fn truth_sweep(
         format!(" on the convex hull of {}", p.display())
     });
     eprintln!(
-        "ground truth: {TRUTH_NAME} at {} values ({}){on}",
-        a.truth,
+        "ground truth: {TRUTH_NAME} at {} ({}){on}",
+        super::inputs::count(a.truth, "value"),
         search_words(&search)
     );
     let points = truth_points_in(net, scene, task, feature, a.truth, &search)?;

@@ -36,14 +36,17 @@ pub const TRUTH_CONTROL_SEED: u64 = 1;
 const TRUTH_RANDOM_P: u64 = 0x7A17_0000;
 
 /// The search size of the studio's ground truth and the default of `experiment mapping
-/// --truth-starts/--truth-steps`: P = 1 and the prediction, one trial step each, every run at
-/// the scenario's design budget (the `task2morph-f` protocol). Measured (docs/mapping.md, "The
-/// Mapping view's ground truth"): 6 to 34 s per point on this machine, so a sweep of 8 points
-/// takes 1 to 4.5 minutes, Finger Reach (500 iterations per run) excepted.
+/// --truth-starts/--truth-steps`: P = 1 and the prediction, one trial step each (none on Finger
+/// Reach, whose runs take 500 iterations), every run at the scenario's design budget (the
+/// `task2morph-f` protocol). Measured: docs/mapping.md, "The Mapping view's ground truth".
 pub fn truth_search(scenario: Scenario) -> FrozenSearch {
     FrozenSearch {
         starts: 2,
-        steps: 1,
+        steps: if scenario == Scenario::FingerReach {
+            0
+        } else {
+            1
+        },
         max_iter: scenario.max_iter(),
     }
 }
