@@ -247,8 +247,12 @@ fn mapping_panel(
     if !truth.is_empty() {
         let _ = write!(
             caption,
-            "; dots: the {TRUTH_NAME} ({TRUTH_HOW}) at {} values, lines the prediction",
-            truth.len()
+            "; dots: the {TRUTH_NAME} ({TRUTH_HOW}) at {}, lines the prediction",
+            if truth.len() == 1 {
+                "1 value".to_string()
+            } else {
+                format!("{} values", truth.len())
+            }
         );
     }
     Ok(Panel {

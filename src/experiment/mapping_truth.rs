@@ -262,18 +262,20 @@ pub const LOSS_LEGEND: [&str; 3] = [
 ];
 
 /// The figure's second panel: the three controls-only losses of each ground-truth point against
-/// the swept feature's value (`x_label`), the best as dots, the others as lines (dots too for a
-/// single point).
+/// the swept feature's value (`x_label`), the best as dots (drawn last), the others as lines
+/// (dots too for a single point).
 pub(super) fn truth_loss_panel(
     x_label: &str,
     truth: &[TruthPoint],
     search: &FrozenSearch,
 ) -> Panel {
     let colours = [(200, 40, 40), (31, 119, 180), (90, 90, 90)];
+    // the best drawn last: on top where it equals another loss.
     let series = LOSS_LEGEND
         .iter()
         .zip(colours)
         .enumerate()
+        .rev()
         .map(|(k, (label, colour))| {
             let pts = truth
                 .iter()

@@ -230,7 +230,8 @@ fn truth_loss_plot(ui: &mut egui::Ui, entry: &TruthEntry, description: &str, uni
         .x_axis_label(format!("{description} [{unit}]"))
         .y_axis_label("final loss")
         .show(ui, |plot| {
-            for (k, (name, colour)) in LOSS_LEGEND.iter().zip(colours).enumerate() {
+            // the best drawn last: on top where it equals another loss.
+            for (k, (name, colour)) in LOSS_LEGEND.iter().zip(colours).enumerate().rev() {
                 let at = |t: &crate::experiment::mapping::TruthPoint| {
                     [t.value, [t.loss, t.loss_predicted, t.loss_p1][k]]
                 };
