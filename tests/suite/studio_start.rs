@@ -44,10 +44,11 @@ fn bad_start_options_are_refused_before_a_window() {
 #[test]
 fn the_readme_studio_lines_get_to_the_window() {
     let obj = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/objects/hex_prism.obj");
-    // the README's two lines, and a task vector that starts with a negative number.
+    // the README's lines, and a task vector that starts with a negative number.
     let readme = format!("--scenario flip-box --task 15,0,5,5,5 --object {obj}");
     for args in [
         "--scenario turn-wheel",
+        "--demo",
         &readme,
         "--scenario flip-box --task -15,0,5,5,5",
     ] {
