@@ -33,6 +33,34 @@ pub struct ContactForce {
     pub force: [f64; 3],
 }
 
+/// One active contact point of an evaluation, in values: what the analytical partials
+/// ([`super::partials`]) need to linearise its force. The point sits at `xa` in the coordinates
+/// of group `ga`; the obstacle is group `gb` (`None`: the ground) with the point at `xb` in its
+/// coordinates. `rel` is the relative world velocity, `n` the world normal.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ActivePoint {
+    /// The point's group.
+    pub ga: usize,
+    /// The obstacle's group, `None` for the ground.
+    pub gb: Option<usize>,
+    /// The point in group `ga` coordinates.
+    pub xa: Vector3<f64>,
+    /// The point in group `gb` coordinates (unused for the ground).
+    pub xb: Vector3<f64>,
+    /// Penetration depth.
+    pub pen: f64,
+    /// World unit normal (out of the obstacle).
+    pub n: Vector3<f64>,
+    /// Relative world velocity of the point.
+    pub rel: Vector3<f64>,
+    /// Scaled normal stiffness.
+    pub kn: f64,
+    /// Scaled friction stiffness.
+    pub kt: f64,
+    /// The contact law's parameters.
+    pub params: ContactParams,
+}
+
 /// Computes the smooth friction force `-kt a φ(s)`, `φ(s) = tanh(s)/s`, `s = kt |a| / (μ λ)`,
 /// using the series `φ = 1 - s²/3 + 2 s⁴/15` for tiny `s` (smooth at `a = 0`).
 fn friction<T: Real>(a: &Vector3<T>, lam: T, kt: T, mu: f64) -> Vector3<T> {
@@ -90,8 +118,12 @@ pub fn apply_contacts<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>
         world_from_group_re,
         velocity,
         external,
+        active,
         ..
     } = ws;
+    if let Some(a) = active.as_mut() {
+        a.clear();
+    }
     if let Some(ground) = &model.ground {
         let n_re = ground.normal;
         let o_re = ground.origin;
@@ -123,6 +155,20 @@ pub fn apply_contacts<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>
                 if let Some(f) = contact_force(pen, &n, &vw, kn, kt, &gc.params) {
                     let fb = mtv_dt(&w.rot, &f);
                     external[g] = external[g].add(&force_at_point_dt(x, &fb));
+                    if let Some(a) = active.as_mut() {
+                        a.push(ActivePoint {
+                            ga: g,
+                            gb: None,
+                            xa: x.map(|e| e.re()),
+                            xb: Vector3::zeros(),
+                            pen: pen.re(),
+                            n: n_re,
+                            rel: vw.map(|e| e.re()),
+                            kn: gc.params.kn,
+                            kt: gc.params.kt,
+                            params: gc.params,
+                        });
+                    }
                     if let Some(rep) = report.as_deref_mut() {
                         rep.push(ContactForce {
                             link: i,
@@ -203,6 +249,7 @@ pub fn apply_contacts<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>
                 pen,
                 &n,
                 external,
+                active,
                 &mut report,
             );
         }

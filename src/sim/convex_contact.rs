@@ -30,6 +30,7 @@ pub fn apply_convex_contacts<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + M
         world_from_group_re,
         velocity,
         external,
+        active,
         ..
     } = ws;
     for cc in &model.convex_contacts {
@@ -68,6 +69,7 @@ pub fn apply_convex_contacts<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + M
                 -d,
                 &n,
                 external,
+                active,
                 &mut report,
             );
         }

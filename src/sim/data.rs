@@ -20,6 +20,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use super::contact::ActivePoint;
 use super::mixed::{cross_dt, mv_dt, scale3_td};
 use super::model::Model;
 use super::params::SimParams;
@@ -265,6 +266,9 @@ pub struct Workspace<T: Real, P: Real = T> {
     pub force: Vec<Force<T>>,
     /// Per group: group acceleration.
     pub accel: Vec<Motion<T>>,
+    /// The active contact points of the last evaluation, in values, recorded only when `Some`
+    /// (what the analytical partials of [`super::partials`] linearise).
+    pub(crate) active: Option<Vec<ActivePoint>>,
 }
 
 impl<T: Real, P: Real> Default for Workspace<T, P> {
@@ -280,6 +284,7 @@ impl<T: Real, P: Real> Default for Workspace<T, P> {
             external: Vec::new(),
             force: Vec::new(),
             accel: Vec::new(),
+            active: None,
         }
     }
 }

@@ -26,6 +26,7 @@ pub mod model;
 pub mod newton;
 mod object_pair;
 pub mod params;
+pub mod partials;
 pub mod rollout;
 pub mod scalar;
 pub mod spatial;
@@ -38,6 +39,7 @@ pub use error::SimError;
 pub use joint::JointKind;
 pub use model::{ContactParams, Integrator, Model, NewtonOptions, SimOptions};
 pub use params::{SimParamKind, SimParams};
+pub use partials::Derivatives;
 pub use rollout::{
     RecordOptions, Rollout, RolloutStats, StepState, simulate, simulate_with_params,
 };

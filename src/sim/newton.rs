@@ -10,6 +10,7 @@ use super::data::{Prepared, Workspace};
 use super::dynamics::{EvalFlags, residual};
 use super::error::SimError;
 use super::model::Model;
+use super::partials::{Derivatives, PartialsWorkspace, values_into, velocity_partials};
 use super::scalar::{Dual, Mixed, Real, seeded, tangent};
 
 /// The stage being solved: history sums and coefficients.
@@ -212,30 +213,68 @@ impl StageProblem<'_> {
         (out.iter().map(|v| v.re).collect(), jacobian(&out), scale)
     }
 
-    /// Computes the residual's exact derivatives at `x` in two passes of `M ≥ n` dual directions:
-    /// `H = dr/dq` with positions seeded (velocities and accelerations follow them, as in
-    /// [`Self::eval_dual`]), then `∂r/∂qd` with velocities seeded alone on `f64` positions
-    /// (kinematics in `f64`, only twists and wrenches on duals). `ws` keeps the first pass's
-    /// kinematics (positions seeded in `0..n`) for the variables' derivatives.
-    pub fn eval_partials<const M: usize>(
+    /// Computes the residual's exact derivatives at `x`: `H = dr/dq` by a pass of `M ≥ n` dual
+    /// directions with positions seeded (velocities and accelerations follow them, as in
+    /// [`Self::eval_dual`]; `ws` keeps its kinematics for the variables' derivatives), and
+    /// `∂r/∂qd` by the analytical sweep of [`velocity_partials`] on the `H` pass's values
+    /// (`Derivatives::Analytic`) or by a second dual pass with velocities seeded alone on `f64`
+    /// positions in `ws_qd` (`Derivatives::Dual`, the reference).
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn eval_partials<const M: usize>(
         &self,
         model: &Model,
         prep: &Prepared<f64>,
-        ws: &mut Workspace<Dual<M>>,
-        ws_qd: &mut Workspace<Dual<M>, f64>,
+        ws: &mut StateWorkspaces<M>,
         x: &[f64],
+        derivatives: Derivatives,
     ) -> StageJacobian {
         let n = x.len();
         let q: Vec<Dual<M>> = (0..n).map(|i| seeded(x[i], i)).collect();
         let (qd, acc) = self.velocity_and_acceleration(&q);
-        let (out, _) = self.eval(model, prep, ws, &q, &qd, &acc);
+        let analytic = derivatives == Derivatives::Analytic;
+        if analytic {
+            // Record the active contact points (values) for the analytical sweeps.
+            let mut active = ws.f.active.take().unwrap_or_default();
+            active.clear();
+            ws.w.active = Some(active);
+        }
+        let (out, _) = self.eval(model, prep, &mut ws.w, &q, &qd, &acc);
         let h_mat = jacobian(&out);
-        let qd: Vec<Dual<M>> = (0..n).map(|i| seeded(qd[i].re, i)).collect();
-        let acc: Vec<Dual<M>> = acc.iter().map(|a| Dual::constant(a.re)).collect();
-        let (out, _) = self.eval(model, prep, ws_qd, x, &qd, &acc);
-        StageJacobian {
-            h_mat,
-            r_qd: jacobian(&out),
+        let r_qd = if analytic {
+            // The H pass's values are the root's f64 kinematics: no extra residual.
+            values_into(&mut ws.w, &mut ws.f);
+            let qd: Vec<f64> = qd.iter().map(|v| v.re).collect();
+            velocity_partials(model, prep, &ws.f, x, &qd, &mut ws.partials)
+        } else {
+            let qd: Vec<Dual<M>> = (0..n).map(|i| seeded(qd[i].re, i)).collect();
+            let acc: Vec<Dual<M>> = acc.iter().map(|a| Dual::constant(a.re)).collect();
+            let (out, _) = self.eval(model, prep, &mut ws.w_qd, x, &qd, &acc);
+            jacobian(&out)
+        };
+        StageJacobian { h_mat, r_qd }
+    }
+}
+
+/// The workspaces of the stage partials ([`StageProblem::eval_partials`]): the `H` pass's, the
+/// dual `∂r/∂qd` pass's, the `H` pass's values and the analytical sweeps'.
+pub(crate) struct StateWorkspaces<const M: usize> {
+    /// The `H` pass (positions seeded); its kinematics give the variables' derivatives.
+    pub w: Workspace<Dual<M>>,
+    /// The dual `∂r/∂qd` pass (velocities seeded on `f64` positions).
+    pub w_qd: Workspace<Dual<M>, f64>,
+    /// The values of the `H` pass's kinematics and active contact points, for the sweeps.
+    pub f: Workspace<f64>,
+    /// The analytical sweeps' scratch.
+    pub partials: PartialsWorkspace,
+}
+
+impl<const M: usize> Default for StateWorkspaces<M> {
+    fn default() -> Self {
+        Self {
+            w: Workspace::default(),
+            w_qd: Workspace::default(),
+            f: Workspace::default(),
+            partials: PartialsWorkspace::default(),
         }
     }
 }

@@ -6,7 +6,7 @@
 
 use nalgebra::Vector3;
 
-use super::contact::{ContactForce, contact_force};
+use super::contact::{ActivePoint, ContactForce, contact_force};
 use super::data::Prepared;
 use super::mixed::{
     apply_dt, compose_td, force_at_point_dt, mtv_dt, mul_d, mv_dt, point_velocity_td,
@@ -139,6 +139,7 @@ impl<'w, P: Real, T: Real> PairFrames<'w, P, T> {
         pen: P,
         n: &Vector3<P>,
         external: &mut [Force<T>],
+        active: &mut Option<Vec<ActivePoint>>,
         report: &mut Option<&mut Vec<ContactForce>>,
     ) where
         P: Mixed<D>,
@@ -162,6 +163,20 @@ impl<'w, P: Real, T: Real> PairFrames<'w, P, T> {
             let fb = -mtv_dt(&self.wg.rot, &f);
             external[pair.ga] = external[pair.ga].add(&force_at_point_dt(x, &fa));
             external[pair.gb] = external[pair.gb].add(&force_at_point_dt(xg, &fb));
+            if let Some(a) = active.as_mut() {
+                a.push(ActivePoint {
+                    ga: pair.ga,
+                    gb: Some(pair.gb),
+                    xa: x.map(|e| e.re()),
+                    xb: xg.map(|e| e.re()),
+                    pen: pen.re(),
+                    n: n.map(|e| e.re()),
+                    rel: rel.map(|e| e.re()),
+                    kn: self.kn.re(),
+                    kt: self.kt.re(),
+                    params: *params,
+                });
+            }
             if let Some(rep) = report.as_deref_mut() {
                 rep.push(ContactForce {
                     link: pair.a,

@@ -10,6 +10,7 @@ use super::kinematics::{kinematics, variables, world_link_poses};
 use super::model::{Integrator, Model};
 use super::newton::{NewtonMatrix, StageProblem, solve};
 use super::params::SimParams;
+use super::partials::Derivatives;
 use super::scalar::{Dual, seeded};
 use super::spatial::Transform;
 use super::tape::{
@@ -73,6 +74,8 @@ pub struct RecordOptions {
     /// Compute the tape on a second thread while the forward pass runs (default `true`; the
     /// results are identical, set `false` when the caller already keeps every core busy).
     pub tape_worker: bool,
+    /// How the tape's state partials are computed (default: analytically, docs/simulator.md §4).
+    pub derivatives: Derivatives,
 }
 
 impl Default for RecordOptions {
@@ -81,6 +84,7 @@ impl Default for RecordOptions {
             tape: false,
             contacts: false,
             tape_worker: true,
+            derivatives: Derivatives::default(),
         }
     }
 }
@@ -420,6 +424,7 @@ fn simulate_impl<const N: usize, const K: usize>(
         model,
         prep_f: &prep_f,
         prep_k: prep_k.as_ref(),
+        derivatives: record.derivatives,
     };
     // Variables' derivatives at the initial state.
     let mut ws_n = Workspace::default();

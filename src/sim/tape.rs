@@ -13,7 +13,8 @@ use super::dynamics::{EvalFlags, residual};
 use super::integrator::StageTable;
 use super::kinematics::variables;
 use super::model::Model;
-use super::newton::StageProblem;
+use super::newton::{StageProblem, StateWorkspaces};
+use super::partials::Derivatives;
 use super::scalar::Dual;
 
 /// One recorded stage of the tape.
@@ -83,13 +84,14 @@ pub(crate) struct TapeContext<'a, const K: usize> {
     pub prep_f: &'a Prepared<f64>,
     /// The design with its `K` tangents, if design gradients are wanted.
     pub prep_k: Option<&'a Prepared<Dual<K>>>,
+    /// How the state partials are computed.
+    pub derivatives: Derivatives,
 }
 
 /// Scratch buffers of one tape worker.
 pub(crate) struct TapeWorkspace<const W: usize, const K: usize> {
     f: Workspace<f64>,
-    w: Workspace<Dual<W>>,
-    w_qd: Workspace<Dual<W>, f64>,
+    state: StateWorkspaces<W>,
     k: Workspace<Dual<K>>,
 }
 
@@ -97,8 +99,7 @@ impl<const W: usize, const K: usize> Default for TapeWorkspace<W, K> {
     fn default() -> Self {
         Self {
             f: Workspace::default(),
-            w: Workspace::default(),
-            w_qd: Workspace::default(),
+            state: StateWorkspaces::default(),
             k: Workspace::default(),
         }
     }
@@ -184,7 +185,7 @@ pub(crate) fn run_job<const W: usize, const K: usize>(
         step: job.step,
         name: job.table.name,
     };
-    let jac = prob.eval_partials::<W>(model, ctx.prep_f, &mut ws.w, &mut ws.w_qd, &job.q);
+    let jac = prob.eval_partials::<W>(model, ctx.prep_f, &mut ws.state, &job.q, ctx.derivatives);
     let lu_t = jac.h_mat.transpose().lu();
     let mass = mass_matrix(model, ctx.prep_f, &job.q, &mut ws.f);
     let (r_p, dvars) = match ctx.prep_k {
@@ -206,7 +207,7 @@ pub(crate) fn run_job<const W: usize, const K: usize>(
     };
     let vars = job
         .step_end
-        .then(|| variable_tape::<W, K>(model, ctx.prep_f, &ws.w, dvars));
+        .then(|| variable_tape::<W, K>(model, ctx.prep_f, &ws.state.w, dvars));
     TapeEntry {
         index: job.index,
         stage: StageTape {
