@@ -357,6 +357,7 @@ mod tests {
             deep += a - qa;
             let [an, du] = partials_both(&model, &q, &qd, &acc);
             let e = rel_diff(&an.r_qd, &du.r_qd);
+            eprintln!("state {k}: ∂r/∂qd differs by {e:.1e} relative");
             assert!(e < 1e-10, "state {k}: ∂r/∂qd differs by {e:e} relative");
             assert_eq!(an.h_mat, du.h_mat);
         }
@@ -376,6 +377,7 @@ mod tests {
             assert!(a > 0);
             let [an, du] = partials_both(&model, &q, &qd, &acc);
             let e = rel_diff(&an.r_qd, &du.r_qd);
+            eprintln!("finger state {k}: ∂r/∂qd differs by {e:.1e} relative");
             assert!(e < 1e-10, "∂r/∂qd differs by {e:e} relative");
         }
     }
@@ -433,10 +435,16 @@ mod tests {
             simulate(model, &vec![0.0; n], &vec![0.0; n], &controls, opts).unwrap()
         };
         let (a, d) = (run(Derivatives::Analytic), run(Derivatives::Dual));
+        let mut worst: f64 = 0.0;
         for (k, (sa, sd)) in a.stages.iter().zip(&d.stages).enumerate() {
             let e = rel_diff(&sa.r_qd, &sd.r_qd);
             assert!(e < 1e-10, "stage {k}: ∂r/∂qd differs by {e:e} relative");
+            worst = worst.max(e);
         }
+        eprintln!(
+            "{} stages: ∂r/∂qd differs by at most {worst:.1e} relative",
+            a.stages.len()
+        );
         let touches: usize = a
             .contacts
             .iter()
@@ -467,6 +475,7 @@ mod tests {
             .iter()
             .zip(&fd)
             .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+        eprintln!("gradients differ by {:.1e} relative", err / scale);
         assert!(
             err <= 1e-9 * scale,
             "gradients differ by {err:e} of {scale:e}"
