@@ -74,7 +74,8 @@ pub struct RecordOptions {
     /// Compute the tape on a second thread while the forward pass runs (default `true`; the
     /// results are identical, set `false` when the caller already keeps every core busy).
     pub tape_worker: bool,
-    /// How the tape's state partials are computed (default: analytically, docs/simulator.md §4).
+    /// How the tape's state partials are computed (docs/simulator.md §4; default: the dual passes,
+    /// measured cheaper than the analytical `∂r/∂qd` so far, §5).
     pub derivatives: Derivatives,
 }
 
