@@ -77,6 +77,72 @@ pub(super) fn contact_force<P: Real, T: Real + Mixed<P>>(
     Some(add3(&scale3_dt(n, lam), &ft))
 }
 
+/// The half extents of the pair's cuboid (zero if its object link has none).
+pub(super) fn cuboid_half(model: &Model, pair: &PairValues) -> Vector3<f64> {
+    let size = model.links[pair.b].cuboid.unwrap_or([0.0; 3]);
+    Vector3::new(size[0] * 0.5, size[1] * 0.5, size[2] * 0.5)
+}
+
+/// Whether the point link's bounding sphere reaches the cuboid's face slabs (the pair's cull).
+pub(super) fn cuboid_pair_near<D: Real>(
+    prep: &Prepared<D>,
+    pair: &PairValues,
+    half: &Vector3<f64>,
+) -> bool {
+    let cb = pair.bound_centre_in_object(prep);
+    let r = prep.bounds[pair.a].1;
+    let slab = (0..3)
+        .map(|k| cb[k].abs() - half[k])
+        .fold(f64::NEG_INFINITY, f64::max);
+    slab <= r
+}
+
+/// The largest of the six face distances of the box-frame point `xb_re` (values) to a cuboid of
+/// half extents `half`, if the point is inside every face slab (else it is not in contact).
+pub(super) fn cuboid_face_max(xb_re: &Vector3<f64>, half: &Vector3<f64>) -> Option<f64> {
+    if (0..3).any(|k| xb_re[k].abs() >= half[k]) {
+        return None;
+    }
+    let mut faces_re = [0.0; 6];
+    for k in 0..3 {
+        faces_re[2 * k] = xb_re[k] - half[k];
+        faces_re[2 * k + 1] = -xb_re[k] - half[k];
+    }
+    let m = faces_re.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    (m < 0.0).then_some(m)
+}
+
+/// Computes the smooth penetration `-d` of the box-frame point `xb` into a cuboid of half extents
+/// `half`, `d = τ log Σ_faces exp(d_face / τ)` (log-sum-exp of the six face distances, shifted by
+/// their largest value `m`), and the outward unit normal in the box frame: the gradient of `d`,
+/// `Σ_faces softmax weight × face normal`, normalised.
+pub(super) fn cuboid_penetration<P: Real>(
+    xb: &Vector3<P>,
+    half: &Vector3<f64>,
+    m: f64,
+    tau: f64,
+) -> (P, Vector3<P>) {
+    let itau = P::cst(1.0 / tau);
+    let mut weights = [P::zero(); 6];
+    let mut total = P::zero();
+    for k in 0..3 {
+        let hk = P::cst(half[k]);
+        for (slot, face) in [(2 * k, xb[k] - hk), (2 * k + 1, -xb[k] - hk)] {
+            let w = ((face - P::cst(m)) * itau).exp();
+            weights[slot] = w;
+            total += w;
+        }
+    }
+    let pen = -(P::cst(m) + P::cst(tau) * total.ln());
+    let gn = Vector3::new(
+        (weights[0] - weights[1]) / total,
+        (weights[2] - weights[3]) / total,
+        (weights[4] - weights[5]) / total,
+    );
+    let gnorm = dot(&gn, &gn).sqrt();
+    (pen, scale3(&gn, P::one() / gnorm))
+}
+
 /// Adds every active contact wrench to `ws.external` (group coordinates: each wrench goes to the
 /// group of the link holding the point, resp. the cuboid); optionally reports them.
 pub fn apply_contacts<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>>(
@@ -137,14 +203,8 @@ pub fn apply_contacts<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>
     }
     for cc in &model.cuboid_contacts {
         let pair = PairValues::new(prep, world_from_group_re, cc.point_link, cc.box_link);
-        let size = model.links[pair.b].cuboid.unwrap_or([0.0; 3]);
-        let half = Vector3::new(size[0] * 0.5, size[1] * 0.5, size[2] * 0.5);
-        let cb = pair.bound_centre_in_object(prep);
-        let r = prep.bounds[pair.a].1;
-        let slab = (0..3)
-            .map(|k| cb[k].abs() - half[k])
-            .fold(f64::NEG_INFINITY, f64::max);
-        if slab > r {
+        let half = cuboid_half(model, &pair);
+        if !cuboid_pair_near(prep, &pair, &half) {
             continue;
         }
         let frames = PairFrames::new(prep, &pair, world_from_group, velocity, &cc.params);
@@ -155,46 +215,18 @@ pub fn apply_contacts<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>
         // before any further work.
         let box_from_a = pair.object_from_a_re();
         for (j, x_re) in prep.group_contact_points_re[pair.a].iter().enumerate() {
-            let xb_re = box_from_a.apply(x_re);
-            if (0..3).any(|k| xb_re[k].abs() >= half[k]) {
+            let Some(m) = cuboid_face_max(&box_from_a.apply(x_re), &half) else {
                 continue;
-            }
-            let mut faces_re = [0.0; 6];
-            for k in 0..3 {
-                faces_re[2 * k] = xb_re[k] - half[k];
-                faces_re[2 * k + 1] = -xb_re[k] - half[k];
-            }
-            let m = faces_re.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            if m >= 0.0 {
-                continue;
-            }
+            };
             let x = &prep.group_contact_points[pair.a][j];
             let xw = apply_td(frames.wa, x);
             let xb = frames.wb.apply_inverse(&xw);
-            let itau = P::cst(1.0 / tau);
-            let mut weights = [P::zero(); 6];
-            let mut total = P::zero();
-            for k in 0..3 {
-                let hk = P::cst(half[k]);
-                for (slot, face) in [(2 * k, xb[k] - hk), (2 * k + 1, -xb[k] - hk)] {
-                    let w = ((face - P::cst(m)) * itau).exp();
-                    weights[slot] = w;
-                    total += w;
-                }
-            }
-            let pen = -(P::cst(m) + P::cst(tau) * total.ln());
+            let (pen, n_box) = cuboid_penetration(&xb, &half, m, tau);
             if pen.re() <= 0.0 {
                 // Inside every face slab but outside the rounded (log-sum-exp) box.
                 continue;
             }
-            // Normal in the box frame: the gradient of d, Σ_faces softmax weight × face normal.
-            let gn = Vector3::new(
-                (weights[0] - weights[1]) / total,
-                (weights[2] - weights[3]) / total,
-                (weights[4] - weights[5]) / total,
-            );
-            let gnorm = dot(&gn, &gn).sqrt();
-            let n = mv(&frames.wb.rot, &scale3(&gn, P::one() / gnorm));
+            let n = mv(&frames.wb.rot, &n_box);
             frames.apply_point(
                 prep,
                 &pair,

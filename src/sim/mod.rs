@@ -29,6 +29,7 @@ pub mod params;
 pub mod rollout;
 pub mod scalar;
 pub mod spatial;
+mod sweep;
 mod tape;
 pub mod testbeds;
 

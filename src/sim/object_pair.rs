@@ -26,7 +26,7 @@ pub(super) struct PairValues {
     /// The object link's group.
     pub gb: usize,
     /// Whether the object link is its group's root (its body frame is the group frame).
-    object_is_root: bool,
+    pub object_is_root: bool,
     /// World from the point link's group, values.
     pub world_from_a_re: Transform<f64>,
     /// World from the object's body frame `W_gb G_b`, values.

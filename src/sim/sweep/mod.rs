@@ -1,0 +1,92 @@
+//! The reverse design sweep (docs/simulator.md §4, "The reverse design sweep"; §9 decision 14):
+//! in the backward pass, once a stage's `λ` is known, the vector-Jacobian product
+//! `λᵀ ∂r/∂Prep` of the `f64` residual with respect to the design's prepared values
+//! ([`Prepared`]) by hand-written reverse-mode differentiation of the kinematics, contacts and
+//! RNEA, accumulated over the rollout in one [`PreparedBar`] and contracted once with the
+//! tangents of `Prepared<Dual<K>>`: `dL/dP = Σ_fields P̄rep · dPrep/dP`. It replaces the tape's
+//! `Dual<K>` design pass (kept as the reference behind
+//! [`DesignDerivatives::Dual`](crate::sim::rollout::DesignDerivatives)).
+
+mod bar;
+mod contact;
+mod kinematics;
+mod prepared_bar;
+mod rnea;
+#[cfg(test)]
+mod tests;
+mod workspace_bar;
+
+pub(crate) use prepared_bar::PreparedBar;
+
+use workspace_bar::WorkspaceBar;
+
+use super::data::{Prepared, Workspace};
+use super::dynamics::{EvalFlags, residual};
+use super::kinematics::kinematics as forward_kinematics;
+use super::model::Model;
+
+/// A stage's root: the state the residual was solved at.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct StageRoot {
+    /// Positions.
+    pub q: Vec<f64>,
+    /// Velocities of the stage's velocity formula.
+    pub qd: Vec<f64>,
+    /// Accelerations `(q − s1)/(c h²)`.
+    pub acc: Vec<f64>,
+    /// Generalized motor forces of the step.
+    pub tau_motor: Vec<f64>,
+}
+
+/// Scratch of the sweep, reused between stages.
+#[derive(Default)]
+pub(crate) struct SweepScratch {
+    ws: Workspace<f64>,
+    bar: WorkspaceBar,
+    out: Vec<f64>,
+}
+
+/// Adds to `adj` the adjoint of `seedᵀ r(root) + Σ_k var_seed_kᵀ var_k(root.q)` with respect to
+/// the prepared values `prep`: the residual's reverse when `seed` is given (the RNEA, gravity and
+/// contacts reversed), the variables' always when `var_seed` is given, then the kinematics'.
+pub(crate) fn sweep_stage(
+    model: &Model,
+    prep: &Prepared<f64>,
+    root: &StageRoot,
+    seed: Option<&[f64]>,
+    var_seed: Option<&[[f64; 3]]>,
+    scratch: &mut SweepScratch,
+    adj: &mut PreparedBar,
+) {
+    let SweepScratch { ws, bar, out } = scratch;
+    match seed {
+        Some(lam) => {
+            out.resize(model.ndof, 0.0);
+            residual(
+                model,
+                prep,
+                &root.q,
+                &root.qd,
+                &root.acc,
+                &root.tau_motor,
+                EvalFlags::ALL,
+                ws,
+                out,
+                None,
+            );
+            bar.reset(prep.ngroups());
+            rnea::backward_pass_bar(model, prep, ws, lam, bar);
+            rnea::forward_pass_bar(model, prep, ws, &root.acc, bar, adj);
+            rnea::gravity_bar(model, prep, ws, bar, adj);
+            contact::contacts_bar(model, prep, ws, bar, adj);
+        }
+        None => {
+            forward_kinematics(model, prep, &root.q, &root.qd, ws);
+            bar.reset(prep.ngroups());
+        }
+    }
+    if let Some(vs) = var_seed {
+        kinematics::variables_bar(model, prep, ws, vs, bar, adj);
+    }
+    kinematics::kinematics_bar(model, prep, ws, &root.q, &root.qd, bar, adj);
+}

@@ -1,0 +1,52 @@
+//! [`WorkspaceBar`]: the per-group adjoints of one evaluation's workspace quantities (poses,
+//! twists, subspaces, accelerations, wrenches), the reverse sweep's scratch.
+
+use crate::sim::spatial::{Force, Motion};
+
+use super::bar::TransformBar;
+
+/// Per group: the adjoints of the [`Workspace`](crate::sim::data::Workspace) arrays of the same
+/// names (twist adjoints as [`Force`], wrench adjoints as [`Motion`], see [`super::bar`]).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct WorkspaceBar {
+    /// Adjoint of `world_from_group`.
+    pub world_from_group: Vec<TransformBar>,
+    /// Adjoint of `parent_from_group`.
+    pub parent_from_group: Vec<TransformBar>,
+    /// Adjoint of `velocity`.
+    pub velocity: Vec<Force<f64>>,
+    /// Adjoint of `subspace`.
+    pub subspace: Vec<[Force<f64>; 3]>,
+    /// Adjoint of `joint_velocity`.
+    pub joint_velocity: Vec<Force<f64>>,
+    /// Adjoint of `bias`.
+    pub bias: Vec<Force<f64>>,
+    /// Adjoint of `accel`.
+    pub accel: Vec<Force<f64>>,
+    /// Adjoint of `force` (the motion-like `ψ_g` of docs/simulator.md §4).
+    pub force: Vec<Motion<f64>>,
+    /// Adjoint of `external`.
+    pub external: Vec<Motion<f64>>,
+}
+
+impl WorkspaceBar {
+    /// Sets every adjoint of `ng` groups to zero.
+    pub fn reset(&mut self, ng: usize) {
+        let zt = TransformBar::zero();
+        reset(&mut self.world_from_group, ng, zt);
+        reset(&mut self.parent_from_group, ng, zt);
+        reset(&mut self.velocity, ng, Force::zero());
+        reset(&mut self.subspace, ng, [Force::zero(); 3]);
+        reset(&mut self.joint_velocity, ng, Force::zero());
+        reset(&mut self.bias, ng, Force::zero());
+        reset(&mut self.accel, ng, Force::zero());
+        reset(&mut self.force, ng, Motion::zero());
+        reset(&mut self.external, ng, Motion::zero());
+    }
+}
+
+/// Resizes `v` to `n` copies of `x`, reusing its allocation.
+fn reset<X: Clone>(v: &mut Vec<X>, n: usize, x: X) {
+    v.clear();
+    v.resize(n, x);
+}
