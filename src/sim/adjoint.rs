@@ -11,6 +11,7 @@ use nalgebra::DVector;
 
 use super::error::SimError;
 use super::rollout::Rollout;
+use super::sweep::RolloutSweep;
 
 /// Partial derivatives of the loss, indexed like the rollout: states `0..=T`, controls `0..T`.
 /// An empty outer vector means all zeros.
@@ -123,6 +124,19 @@ impl<const K: usize> Rollout<K> {
             ubar[t].copy_from_slice(r);
         }
         let h = self.h;
+        // The reverse design sweep (docs/simulator.md §4), when the rollout keeps its data; each
+        // step end's variable partials join the sweep of the stage that produced its point.
+        let mut sweep = self
+            .sweep
+            .as_deref()
+            .map(|s| RolloutSweep::new(&s.model, &s.prep_f));
+        let mut point_step = vec![None; self.npoints];
+        for (t, &p) in self.step_point.iter().enumerate() {
+            point_step[p] = Some(t);
+        }
+        let var_seed = |p: usize| {
+            point_step[p].and_then(|t: usize| partials.dvar.get(t).map(|v| v.as_slice()))
+        };
         // Scratch vectors reused by every stage (no allocation per stage).
         let mut w = DVector::<f64>::zeros(n);
         let mut lam = DVector::<f64>::zeros(n);
@@ -180,10 +194,23 @@ impl<const K: usize> Rollout<K> {
                     *ub += self.motor_b[i * nu + k] * lam[i];
                 }
             }
-            for i in 0..n {
-                for (d, pb) in pbar.iter_mut().enumerate() {
-                    *pb -= st.r_p[i][d] * lam[i];
+            match (&mut sweep, &st.root) {
+                (Some(sw), Some(root)) => sw.stage(root, lam.as_slice(), var_seed(p)),
+                _ => {
+                    for i in 0..n {
+                        for (d, pb) in pbar.iter_mut().enumerate() {
+                            *pb -= st.r_p[i][d] * lam[i];
+                        }
+                    }
                 }
+            }
+        }
+        if let (Some(mut sw), Some(sd)) = (sweep, self.sweep.as_deref()) {
+            if let Some(vs) = var_seed(0) {
+                sw.initial(&self.states[0].q, vs);
+            }
+            for (pb, d) in pbar.iter_mut().zip(sw.finish(&sd.prep_k)) {
+                *pb += d;
             }
         }
         Ok(Gradients {

@@ -40,5 +40,6 @@ pub use joint::JointKind;
 pub use model::{ContactParams, Integrator, Model, NewtonOptions, SimOptions};
 pub use params::{SimParamKind, SimParams};
 pub use rollout::{
-    RecordOptions, Rollout, RolloutStats, StepState, simulate, simulate_with_params,
+    DesignDerivatives, RecordOptions, Rollout, RolloutStats, StepState, simulate,
+    simulate_with_params,
 };

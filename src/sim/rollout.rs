@@ -61,6 +61,8 @@ pub struct Rollout<const K: usize> {
     pub(crate) motor_b: Vec<f64>,
     pub(crate) npoints: usize,
     pub(crate) has_tape: bool,
+    /// The design sweep's data (a taped [`DesignDerivatives::Sweep`] rollout with a design).
+    pub(crate) sweep: Option<Box<SweepData<K>>>,
 }
 
 /// What a rollout records.
@@ -73,6 +75,8 @@ pub struct RecordOptions {
     /// Compute the tape on a second thread while the forward pass runs (default `true`; the
     /// results are identical, set `false` when the caller already keeps every core busy).
     pub tape_worker: bool,
+    /// How the backward pass gets `dL/dP` (default [`DesignDerivatives::Sweep`]).
+    pub design_derivatives: DesignDerivatives,
 }
 
 impl Default for RecordOptions {
@@ -81,8 +85,34 @@ impl Default for RecordOptions {
             tape: false,
             contacts: false,
             tape_worker: true,
+            design_derivatives: DesignDerivatives::Sweep,
         }
     }
+}
+
+/// How a rollout's design gradient `dL/dP` is computed (docs/simulator.md §4; both are exact
+/// and agree to round-off).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DesignDerivatives {
+    /// The reverse design sweep: in the backward pass, `λᵀ ∂r/∂Prep` per stage by hand-written
+    /// reverse-mode differentiation of the `f64` residual, contracted once per rollout with the
+    /// design tangents of the prepared values (`sim::sweep`).
+    #[default]
+    Sweep,
+    /// The reference: the tape evaluates the residual once more per stage on `Dual<K>` design
+    /// tangents and stores `∂r/∂P` (`n × K`).
+    Dual,
+}
+
+/// What the backward pass of a [`DesignDerivatives::Sweep`] rollout needs: the model, its
+/// prepared design in values and with its `K` tangents.
+pub(crate) struct SweepData<const K: usize> {
+    /// The model simulated.
+    pub model: Model,
+    /// The prepared design (values).
+    pub prep_f: Prepared<f64>,
+    /// The prepared design with its `K` tangents.
+    pub prep_k: Prepared<Dual<K>>,
 }
 
 /// Simulates `controls.len()` steps from `(q0, qd0)` with the model's own design; no design
@@ -211,6 +241,7 @@ impl Forward {
             var_tape,
             motor_b: self.motor_b,
             npoints: self.npoints,
+            sweep: None,
         }
     }
 }
@@ -416,16 +447,18 @@ fn simulate_impl<const N: usize, const K: usize>(
     // The tape's scalars: positions (or velocities) seeded in directions 0..n of `N`; the
     // design tangents in `K`.
     let prep_k: Option<Prepared<Dual<K>>> = design.map(|d| Prepared::new(model, d));
+    let dual_design = record.design_derivatives == DesignDerivatives::Dual;
     let ctx = TapeContext {
         model,
         prep_f: &prep_f,
-        prep_k: prep_k.as_ref(),
+        prep_k: prep_k.as_ref().filter(|_| dual_design),
+        keep_roots: prep_k.is_some() && !dual_design,
     };
     // Variables' derivatives at the initial state.
     let mut ws_n = Workspace::default();
     let q0d: Vec<Dual<N>> = (0..n).map(|i| seeded(q0[i], i)).collect();
     kinematics(model, &prep_f, &q0d, &constants(qd0), &mut ws_n);
-    let dvars0 = prep_k.as_ref().map(|pk| {
+    let dvars0 = ctx.prep_k.map(|pk| {
         let mut ws_k = Workspace::default();
         kinematics(model, pk, &constants(q0), &constants(qd0), &mut ws_k);
         variables(model, pk, &ws_k)
@@ -443,7 +476,17 @@ fn simulate_impl<const N: usize, const K: usize>(
         }
         stages.push(e.stage);
     }
-    Ok(fwd.into_rollout(model, controls, stages, var_tape))
+    let mut rollout = fwd.into_rollout(model, controls, stages, var_tape);
+    if !dual_design {
+        rollout.sweep = prep_k.map(|prep_k| {
+            Box::new(SweepData {
+                model: model.clone(),
+                prep_f,
+                prep_k,
+            })
+        });
+    }
+    Ok(rollout)
 }
 
 impl<const K: usize> Rollout<K> {

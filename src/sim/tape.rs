@@ -15,6 +15,7 @@ use super::kinematics::variables;
 use super::model::Model;
 use super::newton::StageProblem;
 use super::scalar::Dual;
+use super::sweep::StageRoot;
 
 /// One recorded stage of the tape.
 pub(crate) struct StageTape<const K: usize> {
@@ -26,8 +27,10 @@ pub(crate) struct StageTape<const K: usize> {
     pub lu_t: LU<f64, Dyn, Dyn>,
     pub mass: DMatrix<f64>,
     pub r_qd: DMatrix<f64>,
-    /// `dr/dP`, `n` rows of `K`.
+    /// `dr/dP`, `n` rows of `K` (zeros unless the dual design pass ran).
     pub r_p: Vec<[f64; K]>,
+    /// The stage's root, for the reverse design sweep (`sim::sweep`), if kept.
+    pub root: Option<StageRoot>,
 }
 
 /// Per-step derivatives of the variables, for the adjoint.
@@ -81,8 +84,10 @@ pub(crate) struct TapeContext<'a, const K: usize> {
     pub model: &'a Model,
     /// The design's values (constant in the state passes of `W` directions).
     pub prep_f: &'a Prepared<f64>,
-    /// The design with its `K` tangents, if design gradients are wanted.
+    /// The design with its `K` tangents, if the dual design pass is to run.
     pub prep_k: Option<&'a Prepared<Dual<K>>>,
+    /// Whether each stage keeps its root for the reverse design sweep.
+    pub keep_roots: bool,
 }
 
 /// Scratch buffers of one tape worker.
@@ -187,22 +192,28 @@ pub(crate) fn run_job<const W: usize, const K: usize>(
     let jac = prob.eval_partials::<W>(model, ctx.prep_f, &mut ws.w, &mut ws.w_qd, &job.q);
     let lu_t = jac.h_mat.transpose().lu();
     let mass = mass_matrix(model, ctx.prep_f, &job.q, &mut ws.f);
-    let (r_p, dvars) = match ctx.prep_k {
-        Some(pk) => {
-            let (qd, _) = prob.velocity_and_acceleration(&job.q);
-            let acc: Vec<f64> = (0..n).map(|i| (job.q[i] - job.s1[i]) / job.ch2).collect();
-            design_partials(
-                model,
-                pk,
-                &mut ws.k,
-                &job.q,
-                &qd,
-                &acc,
-                &job.tau_motor,
-                job.step_end,
-            )
+    let root = (ctx.prep_k.is_some() || ctx.keep_roots).then(|| {
+        let (qd, _) = prob.velocity_and_acceleration(&job.q);
+        let acc: Vec<f64> = (0..n).map(|i| (job.q[i] - job.s1[i]) / job.ch2).collect();
+        StageRoot {
+            q: job.q.clone(),
+            qd,
+            acc,
+            tau_motor: job.tau_motor.clone(),
         }
-        None => (vec![[0.0; K]; n], None),
+    });
+    let (r_p, dvars) = match (ctx.prep_k, &root) {
+        (Some(pk), Some(StageRoot { qd, acc, .. })) => design_partials(
+            model,
+            pk,
+            &mut ws.k,
+            &job.q,
+            qd,
+            acc,
+            &job.tau_motor,
+            job.step_end,
+        ),
+        _ => (vec![[0.0; K]; n], None),
     };
     let vars = job
         .step_end
@@ -217,6 +228,7 @@ pub(crate) fn run_job<const W: usize, const K: usize>(
             mass: DMatrix::from_row_slice(n, n, &mass),
             r_qd: jac.r_qd,
             r_p,
+            root: root.filter(|_| ctx.keep_roots),
         },
         vars,
     }

@@ -8,7 +8,8 @@ use super::error::TaskError;
 use crate::morph::{NUM_PARAMS, sim_params_with_jacobian};
 use crate::sim::scalar::Dual;
 use crate::sim::{
-    LossPartials, RecordOptions, Rollout, RolloutStats, SimParams, simulate, simulate_with_params,
+    DesignDerivatives, LossPartials, RecordOptions, Rollout, RolloutStats, SimParams, simulate,
+    simulate_with_params,
 };
 
 /// Which gradients an episode computes.
@@ -61,12 +62,25 @@ impl Task {
         p: &[f64; NUM_PARAMS],
         mode: GradientMode,
     ) -> Result<Episode, TaskError> {
+        self.episode_with(a, p, mode, DesignDerivatives::default())
+    }
+
+    /// Runs one episode like [`Task::episode`] with `dL/dP` computed the way `derivatives` says
+    /// (both exact; the dual design pass is the reference the sweep is tested against).
+    pub fn episode_with(
+        &self,
+        a: &[f64],
+        p: &[f64; NUM_PARAMS],
+        mode: GradientMode,
+        derivatives: DesignDerivatives,
+    ) -> Result<Episode, TaskError> {
         check_controls(a, self.control_dim()).map_err(TaskError::Controls)?;
         let (u, u_sim) = self.expand_controls(a);
         let n = self.model.ndof;
         let zeros = vec![0.0; n];
         let tape = RecordOptions {
             tape: mode != GradientMode::None,
+            design_derivatives: derivatives,
             ..RecordOptions::default()
         };
         match mode {

@@ -187,3 +187,63 @@ fn the_f64_and_the_dual_design_paths_differ_only_by_one_ulp_in_the_contact_scale
         f.mass.len()
     );
 }
+
+#[test]
+fn the_design_sweep_and_the_dual_design_pass_agree_on_every_scenario() {
+    // dL/dP by the reverse design sweep (the default) and by the tape's Dual<9> design pass (the
+    // reference): the same derivative by two exact methods, equal to round-off.
+    use task2morph::sim::DesignDerivatives;
+    let cases: [(Scenario, Vec<f64>, Vec<f64>); 4] = [
+        (
+            Scenario::FingerReach,
+            Scenario::FingerReach.default_task(),
+            vec![],
+        ),
+        (Scenario::FlipBox, Scenario::FlipBox.default_task(), vec![]),
+        (
+            Scenario::RotatePlank,
+            vec![12.0, 0.0],
+            vec![0.0, 0.0, 0.0, -0.5, -0.5, -0.5],
+        ),
+        (
+            Scenario::TurnWheel,
+            vec![14.0, 0.0, 3.0, 4.0],
+            vec![0.3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        ),
+    ];
+    let p = [1.2, 0.9, 1.1, 1.3, 0.8, 1.05, 1.4, 0.95, 1.15];
+    for (scenario, features, bias) in cases {
+        let task = Task::new(scenario, &features).expect("task");
+        let a: Vec<f64> = ControlInit::Uniform(7)
+            .generate(task.control_dim())
+            .expect("controls")
+            .iter()
+            .enumerate()
+            .map(|(i, x)| bias.get(i % task.nu()).copied().unwrap_or(0.0) + 0.2 * x)
+            .collect();
+        let run = |d| {
+            task.episode_with(&a, &p, GradientMode::Full, d)
+                .expect("episode")
+        };
+        let (sweep, dual) = (run(DesignDerivatives::Sweep), run(DesignDerivatives::Dual));
+        assert_eq!(
+            sweep.loss, dual.loss,
+            "{scenario}: the forward pass is shared"
+        );
+        assert_eq!(
+            sweep.dl_da, dual.dl_da,
+            "{scenario}: dL/da does not use the design pass"
+        );
+        let scale = dual.dl_dp.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let worst = (0..9)
+            .map(|k| (sweep.dl_dp[k] - dual.dl_dp[k]).abs() / scale)
+            .fold(0.0f64, f64::max);
+        eprintln!("{scenario}: dL/dP sweep vs dual, worst relative {worst:.2e}");
+        assert!(
+            worst < 1e-9,
+            "{scenario}: {:?} vs {:?}",
+            sweep.dl_dp,
+            dual.dl_dp
+        );
+    }
+}

@@ -24,6 +24,7 @@ use super::data::{Prepared, Workspace};
 use super::dynamics::{EvalFlags, residual};
 use super::kinematics::kinematics as forward_kinematics;
 use super::model::Model;
+use super::scalar::Dual;
 
 /// A stage's root: the state the residual was solved at.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -89,4 +90,64 @@ pub(crate) fn sweep_stage(
         kinematics::variables_bar(model, prep, ws, vs, bar, adj);
     }
     kinematics::kinematics_bar(model, prep, ws, &root.q, &root.qd, bar, adj);
+}
+
+/// The sweep of one rollout's backward pass: the prepared adjoint accumulated stage by stage,
+/// contracted once at the end.
+pub(crate) struct RolloutSweep<'a> {
+    model: &'a Model,
+    prep: &'a Prepared<f64>,
+    adj: PreparedBar,
+    scratch: SweepScratch,
+    neg: Vec<f64>,
+}
+
+impl<'a> RolloutSweep<'a> {
+    /// A zero adjoint for `model` at the prepared design `prep`.
+    pub fn new(model: &'a Model, prep: &'a Prepared<f64>) -> Self {
+        Self {
+            model,
+            prep,
+            adj: PreparedBar::zeros(prep),
+            scratch: SweepScratch::default(),
+            neg: Vec::new(),
+        }
+    }
+
+    /// Adds a stage's `−λᵀ ∂r/∂Prep` (`P̄ −= (∂r/∂P)ᵀ λ`) and, for a stage ending a step with
+    /// loss partials `var_seed` of its variables, `var_seedᵀ ∂var/∂Prep`.
+    pub fn stage(&mut self, root: &StageRoot, lam: &[f64], var_seed: Option<&[[f64; 3]]>) {
+        self.neg.clear();
+        self.neg.extend(lam.iter().map(|l| -l));
+        let Self {
+            model,
+            prep,
+            adj,
+            scratch,
+            neg,
+        } = self;
+        sweep_stage(model, prep, root, Some(neg), var_seed, scratch, adj);
+    }
+
+    /// Adds `var_seedᵀ ∂var/∂Prep` of the variables at the initial positions `q0`.
+    pub fn initial(&mut self, q0: &[f64], var_seed: &[[f64; 3]]) {
+        let root = StageRoot {
+            q: q0.to_vec(),
+            qd: vec![0.0; q0.len()],
+            ..StageRoot::default()
+        };
+        let Self {
+            model,
+            prep,
+            adj,
+            scratch,
+            ..
+        } = self;
+        sweep_stage(model, prep, &root, None, Some(var_seed), scratch, adj);
+    }
+
+    /// The design gradient `Σ_fields P̄rep · dPrep/dP` along the tangents of `prep_k`.
+    pub fn finish<const K: usize>(&self, prep_k: &Prepared<Dual<K>>) -> [f64; K] {
+        self.adj.contract(prep_k)
+    }
 }
