@@ -8,7 +8,8 @@ use super::bar::{TransformBar, apply_bar, compose_bar, to_child_bar};
 use super::prepared_bar::PreparedBar;
 use super::workspace_bar::WorkspaceBar;
 use crate::sim::data::{Prepared, Workspace};
-use crate::sim::model::Model;
+use crate::sim::model::{Link, Model};
+use crate::sim::scalar::{Dual, seeded};
 use crate::sim::spatial::Force;
 
 /// Adds the adjoints of the variables `var_k = W_g x_k` seeded with `seeds` (one world vector
@@ -65,7 +66,7 @@ pub(super) fn kinematics_bar(
             None => xbar.add(&wbar),
         }
         let vjbar = bar.joint_velocity[g].add(&vbar);
-        joint_bar(model, prep, q, qd, g, (&xbar, &vjbar), bar, adj);
+        joint_bar(model, prep, ws, (q, qd), g, (&xbar, &vjbar), bar, adj);
     }
 }
 
@@ -75,11 +76,11 @@ pub(super) fn kinematics_bar(
 fn joint_bar(
     model: &Model,
     prep: &Prepared<f64>,
-    q: &[f64],
-    qd: &[f64],
+    ws: &Workspace<f64>,
+    (q, qd): (&[f64], &[f64]),
     g: usize,
     (xbar, vjbar): (&TransformBar, &Force<f64>),
-    bar: &WorkspaceBar,
+    bar: &mut WorkspaceBar,
     adj: &mut PreparedBar,
 ) {
     let root = prep.group_root[g];
@@ -104,12 +105,37 @@ fn joint_bar(
         Some(&mut adj.group_parent_from_joint_rest[g]),
         None,
     );
-    to_child_bar(&jm.bias, jb, &bar.bias[g], jbbar);
+    let jm_bias_bar = to_child_bar(&jm.bias, jb, &bar.bias[g], jbbar);
+    if bar.states {
+        joint_state_bar(link, ws, (q, qd), g, (&jm_bias_bar, vjbar), &mut bar.qd);
+    }
     for k in 0..nd {
         let sbar = bar.subspace[g][k].add(&Force {
             n: vjbar.n * qd[o + k],
             f: vjbar.f * qd[o + k],
         });
         to_child_bar(&jm.subspace[k], jb, &sbar, jbbar);
+    }
+}
+
+/// Adds the velocity adjoints of one group's joint: `v_J = Σ_k S_k qd_k` gives `S_k · v̄_J`,
+/// the joint-frame bias `dS/dt qd` (a local dual over the joint's own velocities) the rest.
+fn joint_state_bar(
+    link: &Link,
+    ws: &Workspace<f64>,
+    (q, qd): (&[f64], &[f64]),
+    g: usize,
+    (jm_bias_bar, vjbar): (&Force<f64>, &Force<f64>),
+    qd_bar: &mut [f64],
+) {
+    let (o, nd) = (link.dof_offset, link.ndof());
+    let qdd: Vec<Dual<3>> = (0..nd).map(|k| seeded(qd[o + k], k)).collect();
+    let bias = link.joint.motion::<f64, Dual<3>>(&q[o..o + nd], &qdd).bias;
+    for k in 0..nd {
+        let mut b = ws.subspace[g][k].dot_force(vjbar);
+        for c in 0..3 {
+            b += jm_bias_bar.n[c] * bias.w[c].eps[k] + jm_bias_bar.f[c] * bias.v[c].eps[k];
+        }
+        qd_bar[o + k] += b;
     }
 }

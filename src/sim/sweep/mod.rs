@@ -75,7 +75,7 @@ pub(crate) fn sweep_stage(
                 out,
                 None,
             );
-            bar.reset(prep.ngroups());
+            bar.reset(prep.ngroups(), model.ndof);
             rnea::backward_pass_bar(model, prep, ws, lam, bar);
             rnea::forward_pass_bar(model, prep, ws, &root.acc, bar, adj);
             rnea::gravity_bar(model, prep, ws, bar, adj);
@@ -83,13 +83,18 @@ pub(crate) fn sweep_stage(
         }
         None => {
             forward_kinematics(model, prep, &root.q, &root.qd, ws);
-            bar.reset(prep.ngroups());
+            bar.reset(prep.ngroups(), model.ndof);
         }
     }
     if let Some(vs) = var_seed {
         kinematics::variables_bar(model, prep, ws, vs, bar, adj);
     }
     kinematics::kinematics_bar(model, prep, ws, &root.q, &root.qd, bar, adj);
+    if bar.states
+        && let Some(lam) = seed
+    {
+        rnea::damping_bar(model, prep, lam, bar);
+    }
 }
 
 /// The sweep of one rollout's backward pass: the prepared adjoint accumulated stage by stage,

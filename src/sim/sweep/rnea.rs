@@ -136,6 +136,9 @@ fn accel_bar(
     for k in 0..link.ndof() {
         let sb = &mut bar.subspace[g][k];
         *sb = sb.add(&scale_force(ab, acc[link.dof_offset + k]));
+        if bar.states {
+            bar.acc[link.dof_offset + k] += ws.subspace[g][k].dot_force(ab);
+        }
     }
     bar.bias[g] = bar.bias[g].add(ab);
     // v × v_J = (w × u_w, v × u_w + w × u_v), u = v_J.
@@ -168,5 +171,22 @@ pub(super) fn gravity_bar(
         adj.group_first_moment[i] += cross(&gb, &e.w);
         let gbar = cross(&e.w, &prep.group_first_moment[i]) + e.v * prep.group_mass[i];
         rotate_transposed_bar(rot, &g, &gbar, &mut bar.world_from_group[i].rot);
+    }
+}
+
+/// Adds the passive damping's velocity adjoint, `out = ID − τ_passive` with
+/// `τ_passive = … − c qd`: `q̇̄ += c λ` (state adjoints only).
+pub(super) fn damping_bar(
+    model: &Model,
+    prep: &Prepared<f64>,
+    lam: &[f64],
+    bar: &mut WorkspaceBar,
+) {
+    for &root in &prep.group_root {
+        let link = &model.links[root];
+        for k in 0..link.ndof() {
+            let dof = link.dof_offset + k;
+            bar.qd[dof] += lam[dof] * link.damping;
+        }
     }
 }

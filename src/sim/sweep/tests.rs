@@ -12,6 +12,7 @@ use super::{PreparedBar, StageRoot, SweepScratch, sweep_stage};
 use crate::sim::builder::{BodySpec, LinkSpec, ModelBuilder};
 use crate::sim::contact::ContactForce;
 use crate::sim::convex::ConvexHull;
+use crate::sim::crba::mass_matrix;
 use crate::sim::data::{Prepared, Workspace};
 use crate::sim::dynamics::{EvalFlags, residual};
 use crate::sim::joint::JointKind;
@@ -318,4 +319,91 @@ fn sweep_matches_the_dual_design_pass_on_convex_hulls() {
     m.set_contact_onset(0.02);
     let (_, object) = check_model(&m, &flip_box_states(&m), 13);
     assert!(object > 0, "the finger must touch the rounded hull");
+}
+
+/// Checks the sweep's state adjoints against `(∂r/∂qd)ᵀ λ` (velocities seeded alone on `f64`
+/// positions, as the tape's `∂r/∂qd` pass) and `M λ` (CRBA) at each state; returns the worst
+/// relative error.
+fn check_state_adjoints(m: &Model, states: &[(Vec<f64>, Vec<f64>)], seed: u64) -> f64 {
+    const N: usize = 16;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let prep = Prepared::new(m, &m.params);
+    let n = m.ndof;
+    let mut scratch = SweepScratch::default();
+    scratch.bar.states = true;
+    let mut worst: f64 = 0.0;
+    for (q, qd) in states {
+        let mut rand_vec = |len: usize, s: f64| -> Vec<f64> {
+            (0..len).map(|_| rng.random_range(-s..s)).collect()
+        };
+        let root = StageRoot {
+            q: q.clone(),
+            qd: qd.clone(),
+            acc: rand_vec(n, 50.0),
+            tau_motor: rand_vec(n, 1.0),
+        };
+        let lam = rand_vec(n, 1.0);
+        let mut adj = PreparedBar::zeros(&prep);
+        sweep_stage(m, &prep, &root, Some(&lam), None, &mut scratch, &mut adj);
+        let qdd: Vec<Dual<N>> = (0..n)
+            .map(|i| crate::sim::scalar::seeded(qd[i], i))
+            .collect();
+        let accd: Vec<Dual<N>> = root.acc.iter().map(|&a| Dual::from(a)).collect();
+        let mut ws: Workspace<Dual<N>, f64> = Workspace::default();
+        let mut out = vec![Dual::<N>::from(0.0); n];
+        residual(
+            m,
+            &prep,
+            q,
+            &qdd,
+            &accd,
+            &root.tau_motor,
+            EvalFlags::ALL,
+            &mut ws,
+            &mut out,
+            None,
+        );
+        let rqd_lam: Vec<f64> = (0..n)
+            .map(|j| (0..n).map(|i| out[i].eps[j] * lam[i]).sum())
+            .collect();
+        let mass = mass_matrix(m, &prep, q, &mut Workspace::default());
+        let m_lam: Vec<f64> = (0..n)
+            .map(|j| (0..n).map(|i| mass[i * n + j] * lam[i]).sum())
+            .collect();
+        for (got, want) in [(&scratch.bar.qd, &rqd_lam), (&scratch.bar.acc, &m_lam)] {
+            let scale = want.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            for j in 0..n {
+                let err = (got[j] - want[j]).abs() / scale;
+                worst = worst.max(err);
+                assert!(
+                    err < 1e-10,
+                    "dof {j}: sweep {} vs {} ({err:.2e})",
+                    got[j],
+                    want[j]
+                );
+            }
+        }
+    }
+    worst
+}
+
+#[test]
+fn sweep_state_adjoints_equal_r_qd_transposed_lambda_and_m_lambda() {
+    let chain = every_joint_chain();
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    let states: Vec<(Vec<f64>, Vec<f64>)> = (0..8)
+        .map(|_| {
+            let q: Vec<f64> = (0..chain.ndof)
+                .map(|_| rng.random_range(-0.6..0.6))
+                .collect();
+            let qd: Vec<f64> = (0..chain.ndof)
+                .map(|_| rng.random_range(-2.0..2.0))
+                .collect();
+            (q, qd)
+        })
+        .collect();
+    let a = check_state_adjoints(&chain, &states, 19);
+    let flip = flip_box(19.5, 0.0, [4.0, 4.0, 9.0], 0.25).unwrap();
+    let b = check_state_adjoints(&flip, &flip_box_states(&flip), 23);
+    eprintln!("state adjoints, worst relative error: chain {a:.2e}, flip box {b:.2e}");
 }

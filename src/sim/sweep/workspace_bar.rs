@@ -27,11 +27,20 @@ pub(crate) struct WorkspaceBar {
     pub force: Vec<Motion<f64>>,
     /// Adjoint of `external`.
     pub external: Vec<Motion<f64>>,
+    /// Whether the sweep also computes the state adjoints `qd` and `acc` (a check of the sweep:
+    /// they equal `(∂r/∂qd)ᵀ λ` and `M λ`).
+    pub states: bool,
+    /// Per dof: adjoint of the velocities (when `states`).
+    pub qd: Vec<f64>,
+    /// Per dof: adjoint of the accelerations (when `states`).
+    pub acc: Vec<f64>,
 }
 
 impl WorkspaceBar {
-    /// Sets every adjoint of `ng` groups to zero.
-    pub fn reset(&mut self, ng: usize) {
+    /// Sets every adjoint of `ng` groups and `n` dofs to zero.
+    pub fn reset(&mut self, ng: usize, n: usize) {
+        reset(&mut self.qd, n, 0.0);
+        reset(&mut self.acc, n, 0.0);
         let zt = TransformBar::zero();
         reset(&mut self.world_from_group, ng, zt);
         reset(&mut self.parent_from_group, ng, zt);
