@@ -318,9 +318,9 @@ mod tests {
             let mut s = Dual::<12>::from(0.0);
             for i in 0..3 {
                 for j in 0..3 {
-                    s = s + c.rot[(i, j)] * Dual::from(cbar.rot[(i, j)]);
+                    s += c.rot[(i, j)] * Dual::from(cbar.rot[(i, j)]);
                 }
-                s = s + c.pos[i] * Dual::from(cbar.pos[i]);
+                s += c.pos[i] * Dual::from(cbar.pos[i]);
             }
             for k in 0..12 {
                 let mut e = [0.0; 12];
