@@ -30,6 +30,7 @@ pub mod partials;
 pub mod rollout;
 pub mod scalar;
 pub mod spatial;
+mod sweep;
 mod tape;
 pub mod testbeds;
 
@@ -41,5 +42,6 @@ pub use model::{ContactParams, Integrator, Model, NewtonOptions, SimOptions};
 pub use params::{SimParamKind, SimParams};
 pub use partials::Derivatives;
 pub use rollout::{
-    RecordOptions, Rollout, RolloutStats, StepState, simulate, simulate_with_params,
+    DesignDerivatives, RecordOptions, Rollout, RolloutStats, StepState, simulate,
+    simulate_with_params,
 };
