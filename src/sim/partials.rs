@@ -433,6 +433,7 @@ mod tests {
                 contacts: true,
                 tape_worker: false,
                 derivatives,
+                ..RecordOptions::default()
             };
             simulate(model, &vec![0.0; n], &vec![0.0; n], &controls, opts).unwrap()
         };
