@@ -2,7 +2,7 @@
 //! matrix carried over from the previous stage and refined by Broyden updates, falling back to
 //! exact Newton steps (Jacobian from dual numbers) with an Armijo backtracking line search on
 //! `½ |r|²` when a chord step stops contracting. Also the exact stage derivatives the adjoint
-//! tape records at a root ([`StageProblem::eval_partials`]).
+//! tape records at a root (`StageProblem::eval_partials`).
 
 use nalgebra::{DMatrix, DVector};
 

@@ -24,7 +24,7 @@ use super::spatial::{Force, Motion, Transform, mtv, mv};
 /// How the tape and the Newton solver compute the residual's state partials.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Derivatives {
-    /// Analytical recursions in `f64` ([`velocity_partials`] for `∂r/∂qd`); the `Dual<8>` pass
+    /// Analytical recursions in `f64` (`velocity_partials` for `∂r/∂qd`); the `Dual<8>` pass
     /// for `H`. Exact (1e-10 relative), but measured no cheaper yet (docs/simulator.md §5).
     Analytic,
     /// Forward-mode dual numbers throughout (the reference, and the default while it is the
