@@ -381,6 +381,32 @@ fn add_finger(
 /// free2d links, damped), each link with 12 contact points against a ground plane at
 /// `z = -0.6` that cuts through it, contact onset 0.01 (both onset branches occur).
 pub fn every_joint_chain() -> Result<Model, SimError> {
+    every_joint_chain_with(EveryJointChain::default())
+}
+
+/// Variations of [`every_joint_chain`].
+#[derive(Clone, Copy, Debug)]
+pub struct EveryJointChain {
+    /// Every link's contact scale.
+    pub contact_scale: f64,
+    /// A fixed link after the planar one (a composite group).
+    pub fixed_link: bool,
+    /// A variable on every link.
+    pub variables: bool,
+}
+
+impl Default for EveryJointChain {
+    fn default() -> Self {
+        Self {
+            contact_scale: 1.0,
+            fixed_link: false,
+            variables: false,
+        }
+    }
+}
+
+/// [`every_joint_chain`] with the variations of `v`.
+pub fn every_joint_chain_with(v: EveryJointChain) -> Result<Model, SimError> {
     let mut b = ModelBuilder::new();
     b.ground([0.0, 0.0, -0.6], [0.0, 0.0, 1.0]);
     let contact = ContactParams {
@@ -396,11 +422,11 @@ pub fn every_joint_chain() -> Result<Model, SimError> {
         translation: [0.2, 0.05, -0.1],
         rotation: [0.1, -0.2, 0.3],
         contact_points: box_surface_points([0.5, 0.3, 0.3], [0.0; 3], 12),
-        contact_scale: 1.0,
+        contact_scale: v.contact_scale,
         cuboid: None,
     };
     let s = 1.0 / 3f64.sqrt();
-    let joints = [
+    let mut joints = vec![
         JointKind::SphericalExp,
         JointKind::Planar {
             axis0: [1.0, 0.0, 0.0],
@@ -412,6 +438,9 @@ pub fn every_joint_chain() -> Result<Model, SimError> {
         JointKind::Revolute { axis: [s, -s, s] },
         JointKind::Free2d,
     ];
+    if v.fixed_link {
+        joints.insert(2, JointKind::Fixed);
+    }
     let mut parent = None;
     for (k, joint) in joints.into_iter().enumerate() {
         let l = b.add_link(
@@ -426,6 +455,9 @@ pub fn every_joint_chain() -> Result<Model, SimError> {
             .damping(0.4),
         );
         b.add_ground_contact(l, contact);
+        if v.variables {
+            b.add_variable(&format!("v{k}"), l, [0.1, -0.2, 0.3]);
+        }
         parent = Some(l);
     }
     b.build()

@@ -3,63 +3,15 @@
 //! finite differences and against the all-dual evaluation, on a chain with every joint kind and
 //! ground contact (damping and friction make the contact forces velocity dependent).
 
+use task2morph::sim::Model;
 use task2morph::sim::data::{Prepared, Workspace};
 use task2morph::sim::dynamics::{EvalFlags, residual};
 use task2morph::sim::scalar::{Dual, seeded};
-use task2morph::sim::testbeds::box_surface_points;
-use task2morph::sim::{BodySpec, ContactParams, JointKind, LinkSpec, Model, ModelBuilder};
 
 /// Spherical-exp root, then planar, prismatic, revolute and free2d links, each with contact
-/// points against a ground plane that cuts through the chain.
+/// points against a ground plane that cuts through the chain (`sim::testbeds`).
 fn every_joint_chain() -> Model {
-    let mut b = ModelBuilder::new();
-    b.ground([0.0, 0.0, -0.6], [0.0, 0.0, 1.0]);
-    let contact = ContactParams {
-        kn: 2e4,
-        kt: 1e3,
-        mu: 0.8,
-        kd: 20.0,
-        onset: 0.01,
-    };
-    let body = |mass: f64| BodySpec {
-        mass,
-        inertia: [0.05 * mass, 0.07 * mass, 0.06 * mass],
-        translation: [0.2, 0.05, -0.1],
-        rotation: [0.1, -0.2, 0.3],
-        contact_points: box_surface_points([0.5, 0.3, 0.3], [0.0; 3], 12),
-        contact_scale: 1.0,
-        cuboid: None,
-    };
-    let s = 1.0 / 3f64.sqrt();
-    let joints = [
-        JointKind::SphericalExp,
-        JointKind::Planar {
-            axis0: [1.0, 0.0, 0.0],
-            axis1: [0.0, 0.6, 0.8],
-        },
-        JointKind::Prismatic {
-            axis: [0.0, 0.0, 1.0],
-        },
-        JointKind::Revolute { axis: [s, -s, s] },
-        JointKind::Free2d,
-    ];
-    let mut parent = None;
-    for (k, joint) in joints.into_iter().enumerate() {
-        let l = b.add_link(
-            LinkSpec::new(
-                &format!("l{k}"),
-                parent,
-                joint,
-                [0.4, 0.1, -0.05],
-                body(1.0 + 0.3 * k as f64),
-            )
-            .rotated([0.2, 0.1, -0.1 * k as f64])
-            .damping(0.4),
-        );
-        b.add_ground_contact(l, contact);
-        parent = Some(l);
-    }
-    b.build().expect("every-joint chain")
+    task2morph::sim::testbeds::every_joint_chain().expect("every-joint chain")
 }
 
 #[test]

@@ -9,74 +9,27 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::{PreparedBar, StageRoot, SweepScratch, sweep_stage};
-use crate::sim::builder::{BodySpec, LinkSpec, ModelBuilder};
 use crate::sim::contact::ContactForce;
 use crate::sim::convex::ConvexHull;
 use crate::sim::crba::mass_matrix;
 use crate::sim::data::{Prepared, Workspace};
 use crate::sim::dynamics::{EvalFlags, residual};
-use crate::sim::joint::JointKind;
 use crate::sim::kinematics::{kinematics, variables};
-use crate::sim::model::{ContactParams, ConvexContact, Model};
+use crate::sim::model::{ConvexContact, Model};
 use crate::sim::rollout::{RecordOptions, simulate};
 use crate::sim::scalar::Dual;
-use crate::sim::testbeds::{box_surface_points, flip_box};
+use crate::sim::testbeds::{EveryJointChain, every_joint_chain_with, flip_box};
 
 const K: usize = 3;
 
-/// Spherical-exp root, then planar, prismatic, revolute and free2d links with contact points
-/// against a ground plane that cuts through the chain (onset 0.01: both onset branches).
+/// The every-joint chain with a fixed link, contact scale 1.3 and a variable on every link.
 fn every_joint_chain() -> Model {
-    let mut b = ModelBuilder::new();
-    b.ground([0.0, 0.0, -0.6], [0.0, 0.0, 1.0]);
-    let contact = ContactParams {
-        kn: 2e4,
-        kt: 1e3,
-        mu: 0.8,
-        kd: 20.0,
-        onset: 0.01,
-    };
-    let body = |mass: f64| BodySpec {
-        mass,
-        inertia: [0.05 * mass, 0.07 * mass, 0.06 * mass],
-        translation: [0.2, 0.05, -0.1],
-        rotation: [0.1, -0.2, 0.3],
-        contact_points: box_surface_points([0.5, 0.3, 0.3], [0.0; 3], 12),
+    every_joint_chain_with(EveryJointChain {
         contact_scale: 1.3,
-        cuboid: None,
-    };
-    let s = 1.0 / 3f64.sqrt();
-    let joints = [
-        JointKind::SphericalExp,
-        JointKind::Planar {
-            axis0: [1.0, 0.0, 0.0],
-            axis1: [0.0, 0.6, 0.8],
-        },
-        JointKind::Fixed,
-        JointKind::Prismatic {
-            axis: [0.0, 0.0, 1.0],
-        },
-        JointKind::Revolute { axis: [s, -s, s] },
-        JointKind::Free2d,
-    ];
-    let mut parent = None;
-    for (k, joint) in joints.into_iter().enumerate() {
-        let l = b.add_link(
-            LinkSpec::new(
-                &format!("l{k}"),
-                parent,
-                joint,
-                [0.4, 0.1, -0.05],
-                body(1.0 + 0.3 * k as f64),
-            )
-            .rotated([0.2, 0.1, -0.1 * k as f64])
-            .damping(0.4),
-        );
-        b.add_ground_contact(l, contact);
-        b.add_variable(&format!("v{k}"), l, [0.1, -0.2, 0.3]);
-        parent = Some(l);
-    }
-    b.build().expect("every-joint chain")
+        fixed_link: true,
+        variables: true,
+    })
+    .expect("every-joint chain")
 }
 
 /// The Flip Box testbed with its box's contacts moved to the convex path on `hull`.
