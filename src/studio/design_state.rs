@@ -310,7 +310,7 @@ impl DesignState {
 }
 
 // the simulator model of `task` at design `p`.
-fn design_model(task: &Task, p: &[f64; NUM_PARAMS]) -> Result<Model, StudioError> {
+pub(super) fn design_model(task: &Task, p: &[f64; NUM_PARAMS]) -> Result<Model, StudioError> {
     let design = task.sim_params(p).map_err(task_error)?;
     task.model.with_params(design).map_err(task_error)
 }

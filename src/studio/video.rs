@@ -13,12 +13,12 @@ use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
 use super::camera::OrbitCamera;
+use super::design_state::design_model;
 use super::error::StudioError;
-use super::geometry::{dot, sub};
 use super::playback::Playback;
 use super::raster::Canvas;
 use super::staging::Staging;
-use super::viewport::{BACKGROUND, Viewport};
+use super::viewport::{BACKGROUND, Viewport, framing_bounds};
 use crate::morph::{ComponentLibrary, NUM_PARAMS, finger_geometry};
 use crate::task::Task;
 
@@ -132,10 +132,7 @@ pub fn write_rollout_video(
 fn stage(task: &Task, p: &[f64; NUM_PARAMS]) -> Result<Staging, StudioError> {
     let lib = ComponentLibrary::default_library()?;
     let geometry = finger_geometry(p, lib, &task.bounds)?;
-    let design = task
-        .sim_params(p)
-        .and_then(|s| task.model.with_params(s).map_err(Into::into))
-        .map_err(|e| StudioError::Task(e.to_string()))?;
+    let design = design_model(task, p)?;
     let mut staging = Staging::default();
     staging.restage_from(task, &design, &geometry);
     Ok(staging)
@@ -169,8 +166,7 @@ fn framing_camera(
             hi[k] = hi[k].max(b[k]);
         }
     }
-    let centre = [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]));
-    OrbitCamera::framing(centre, 0.5 * dot(sub(hi, lo), sub(hi, lo)).sqrt())
+    framing_bounds(lo, hi)
 }
 
 // every frame's RGB bytes.
@@ -183,12 +179,12 @@ fn render_frames(
     size: VideoSize,
 ) -> Vec<Vec<u8>> {
     let (w, h) = (size.width as usize, size.height as usize);
+    let mut viewport = Viewport::new(&staging.view);
+    *viewport.camera_mut() = camera;
     times
         .iter()
         .map(|&t| {
             staging.assemble(task.scenario, Some((playback, t)));
-            let mut viewport = Viewport::new(&staging.view);
-            *viewport.camera_mut() = camera;
             let mut canvas = Canvas::new(w, h, SUPERSAMPLE, BACKGROUND);
             viewport.draw_into(&staging.view, [w, h], &mut canvas);
             canvas.to_rgb()

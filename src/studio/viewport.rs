@@ -459,6 +459,12 @@ impl Viewport {
 // a camera framing the scene's bounds (finger, objects, targets).
 fn home_camera(view: &SceneView) -> OrbitCamera {
     let (lo, hi) = view.bounds;
+    framing_bounds(lo, hi)
+}
+
+// a camera framing the box `lo..hi` (its centre, its half diagonal).
+/// The camera the viewport's home framing gives the box `lo..hi`.
+pub(crate) fn framing_bounds(lo: [f32; 3], hi: [f32; 3]) -> OrbitCamera {
     let centre = [
         0.5 * (lo[0] + hi[0]),
         0.5 * (lo[1] + hi[1]),
