@@ -38,7 +38,7 @@ pub use adjoint::{Gradients, LossPartials};
 pub use builder::{BodySpec, LinkSpec, ModelBuilder};
 pub use error::SimError;
 pub use joint::JointKind;
-pub use model::{ContactParams, Integrator, Model, NewtonOptions, SimOptions};
+pub use model::{ContactParams, Integrator, Model, NewtonOptions, NewtonPolicy, SimOptions};
 pub use params::{SimParamKind, SimParams};
 pub use partials::Derivatives;
 pub use rollout::{

@@ -129,6 +129,23 @@ pub struct NewtonOptions {
     pub max_iter: usize,
     /// Maximum halvings in the Armijo backtracking line search.
     pub max_line_search: usize,
+    /// Which matrix a stage's chord iterations start from (docs/simulator.md §2, "Newton").
+    #[serde(default)]
+    pub policy: NewtonPolicy,
+}
+
+/// Which Newton matrix a stage's chord iterations start from (docs/simulator.md §2).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NewtonPolicy {
+    /// The previous stage's matrix, refined by Broyden updates and replaced by an exact Jacobian
+    /// only when a chord step stops contracting.
+    #[default]
+    Carried,
+    /// The exact Jacobian at the previous stage's root: evaluated once per stage after its solve
+    /// (the adjoint tape's `H`, so a taped rollout pays nothing extra for it), then refined by
+    /// Broyden updates within the next stage.
+    RootJacobian,
 }
 
 impl Default for NewtonOptions {
@@ -137,6 +154,7 @@ impl Default for NewtonOptions {
             rtol: 1e-12,
             max_iter: 50,
             max_line_search: 20,
+            policy: NewtonPolicy::default(),
         }
     }
 }

@@ -7,14 +7,15 @@ use super::dynamics::{EvalFlags, residual};
 use super::error::{SimError, check_finite, check_finite_named};
 use super::integrator::StageTable;
 use super::kinematics::{kinematics, variables, world_link_poses};
-use super::model::{Integrator, Model};
-use super::newton::{NewtonMatrix, StageProblem, solve};
+use super::model::{Integrator, Model, NewtonPolicy};
+use super::newton::{NewtonMatrix, StageProblem, StateWorkspaces, solve};
 use super::params::SimParams;
 use super::partials::Derivatives;
 use super::scalar::{Dual, seeded};
 use super::spatial::Transform;
 use super::tape::{
-    StageTape, TapeContext, TapeJob, VariableTape, constants, variable_tape, with_tape,
+    RootPartials, StageTape, TapeContext, TapeJob, VariableTape, constants, variable_dq,
+    variable_tape, with_tape,
 };
 
 /// The state after one step.
@@ -41,6 +42,9 @@ pub struct RolloutStats {
     pub newton_jacobians: usize,
     /// Steps redone as backward-Euler substeps after a failed Newton solve.
     pub fallback_substeps: usize,
+    /// Exact Jacobians at stage roots for the next stage's chord (`NewtonPolicy::RootJacobian`;
+    /// on a taped rollout these are the tape's own `H` passes).
+    pub root_jacobians: usize,
 }
 
 /// A finished rollout: states `0..=T` and (when recorded) the tape for [`Rollout::backward`].
@@ -269,6 +273,7 @@ fn forward_pass<const N: usize>(
     let h = model.options.h;
     let mut ws_f = Workspace::default();
     let mut ws_n = Workspace::default();
+    let mut ws_root = StateWorkspaces::<N>::default();
     let mut chord: Option<NewtonMatrix> = None;
     let mut pq: Vec<Vec<f64>> = vec![q0.to_vec()];
     let mut pqd: Vec<Vec<f64>> = vec![qd0.to_vec()];
@@ -337,6 +342,21 @@ fn forward_pass<const N: usize>(
                 stats.max_newton_iterations = stats.max_newton_iterations.max(solved.iterations);
                 stats.stages += 1;
                 stats.newton_jacobians += solved.jacobians;
+                let partials = match model.options.newton.policy {
+                    NewtonPolicy::Carried => None,
+                    NewtonPolicy::RootJacobian => {
+                        stats.root_jacobians += 1;
+                        root_jacobian::<N>(
+                            model,
+                            &prob,
+                            prep_f,
+                            &solved.q,
+                            record,
+                            (&mut ws_n, &mut ws_root),
+                            &mut chord,
+                        )
+                    }
+                };
                 let (beta_h, ch2) = (prob.beta_h, prob.ch2);
                 if record.tape {
                     jobs.push(TapeJob {
@@ -352,6 +372,7 @@ fn forward_pass<const N: usize>(
                         ch2,
                         tau_motor: tau_motor.clone(),
                         q: solved.q.clone(),
+                        partials,
                     });
                 }
                 pq.push(solved.q);
@@ -420,6 +441,32 @@ fn forward_pass<const N: usize>(
         npoints: pq.len(),
         motor_b,
     })
+}
+
+/// `NewtonPolicy::RootJacobian`: evaluates the exact Jacobian `H` at a stage's root `q` and makes
+/// it the next stage's chord matrix (`None` if singular: the next stage then starts from an
+/// exact Jacobian at its predictor). On a taped rollout this is the tape's own `H` pass, with
+/// `∂r/∂qd` and the variables' derivatives, returned for the stage's tape job; without a tape
+/// only `H` is evaluated, by the same arithmetic, so both follow the same trajectory.
+fn root_jacobian<const N: usize>(
+    model: &Model,
+    prob: &StageProblem,
+    prep_f: &Prepared<f64>,
+    q: &[f64],
+    record: RecordOptions,
+    (ws_n, ws_root): (&mut Workspace<Dual<N>>, &mut StateWorkspaces<N>),
+    chord: &mut Option<NewtonMatrix>,
+) -> Option<RootPartials> {
+    let (h_mat, partials) = if record.tape {
+        let jac = prob.eval_partials::<N>(model, prep_f, ws_root, q, record.derivatives);
+        let var_dq = variable_dq(model, prep_f, &ws_root.w);
+        (jac.h_mat.clone(), Some(RootPartials { jac, var_dq }))
+    } else {
+        let (_, h_mat, _) = prob.eval_dual::<N>(model, prep_f, ws_n, q);
+        (h_mat, None)
+    };
+    *chord = NewtonMatrix::new(h_mat, prob.beta_h, prob.ch2);
+    partials
 }
 
 /// The rollout proper, with `N` dual directions for Newton Jacobians and the tape's state passes.

@@ -13,7 +13,7 @@ use super::dynamics::{EvalFlags, residual};
 use super::integrator::StageTable;
 use super::kinematics::variables;
 use super::model::Model;
-use super::newton::{StageProblem, StateWorkspaces};
+use super::newton::{StageJacobian, StageProblem, StateWorkspaces};
 use super::partials::Derivatives;
 use super::scalar::Dual;
 use super::sweep::StageRoot;
@@ -68,6 +68,17 @@ pub(crate) struct TapeJob {
     pub tau_motor: Vec<f64>,
     /// The root.
     pub q: Vec<f64>,
+    /// The stage's state partials, when the forward pass already evaluated them at the root
+    /// (`NewtonPolicy::RootJacobian`); else the tape job computes them.
+    pub partials: Option<RootPartials>,
+}
+
+/// A stage's state partials evaluated by the forward pass at its root.
+pub(crate) struct RootPartials {
+    /// `H` and `∂r/∂qd`.
+    pub jac: StageJacobian,
+    /// `d var / d q` of the `H` pass's kinematics (see [`variable_dq`]).
+    pub var_dq: Vec<f64>,
 }
 
 /// A finished tape entry.
@@ -123,6 +134,16 @@ pub(crate) fn variable_tape<const W: usize, const K: usize>(
     ws: &Workspace<Dual<W>>,
     design_vars: Option<Vec<Vector3<Dual<K>>>>,
 ) -> VariableTape<K> {
+    variable_tape_from(model.ndof, variable_dq(model, prep, ws), design_vars)
+}
+
+/// Computes `d var / d q` (`3 nvar × n`, row-major) from the last evaluation in `ws`, whose
+/// positions were seeded in dual directions `0..n`.
+pub(crate) fn variable_dq<const W: usize>(
+    model: &Model,
+    prep: &Prepared<f64>,
+    ws: &Workspace<Dual<W>>,
+) -> Vec<f64> {
     let n = model.ndof;
     let vars = variables(model, prep, ws);
     let mut dq = vec![0.0; 3 * vars.len() * n];
@@ -132,12 +153,21 @@ pub(crate) fn variable_tape<const W: usize, const K: usize>(
             dq[row * n..(row + 1) * n].copy_from_slice(&v[c].eps[..n]);
         }
     }
+    dq
+}
+
+/// The variables' tape from `d var / d q` and the variables on the design tangents.
+fn variable_tape_from<const K: usize>(
+    n: usize,
+    dq: Vec<f64>,
+    design_vars: Option<Vec<Vector3<Dual<K>>>>,
+) -> VariableTape<K> {
     let dp = match design_vars {
         Some(dv) => dv
             .iter()
             .flat_map(|v| [v.x.eps, v.y.eps, v.z.eps])
             .collect(),
-        None => vec![[0.0; K]; 3 * vars.len()],
+        None => vec![[0.0; K]; dq.len() / n.max(1)],
     };
     VariableTape { dq, dp }
 }
@@ -176,7 +206,7 @@ fn design_partials<const K: usize>(
 /// directions, `M` in `f64`, `∂r/∂S` in a pass of `K` directions.
 pub(crate) fn run_job<const W: usize, const K: usize>(
     ctx: &TapeContext<K>,
-    job: TapeJob,
+    mut job: TapeJob,
     ws: &mut TapeWorkspace<W, K>,
 ) -> TapeEntry<K> {
     let model = ctx.model;
@@ -190,7 +220,20 @@ pub(crate) fn run_job<const W: usize, const K: usize>(
         step: job.step,
         name: job.table.name,
     };
-    let jac = prob.eval_partials::<W>(model, ctx.prep_f, &mut ws.state, &job.q, ctx.derivatives);
+    // The state partials: from the forward pass if it evaluated them at the root, else here.
+    let (jac, var_dq) = match job.partials.take() {
+        Some(p) => (p.jac, p.var_dq),
+        None => {
+            let jac =
+                prob.eval_partials::<W>(model, ctx.prep_f, &mut ws.state, &job.q, ctx.derivatives);
+            let var_dq = if job.step_end {
+                variable_dq(model, ctx.prep_f, &ws.state.w)
+            } else {
+                Vec::new()
+            };
+            (jac, var_dq)
+        }
+    };
     let lu_t = jac.h_mat.transpose().lu();
     let mass = mass_matrix(model, ctx.prep_f, &job.q, &mut ws.f);
     let root = (ctx.prep_k.is_some() || ctx.keep_roots).then(|| {
@@ -216,9 +259,7 @@ pub(crate) fn run_job<const W: usize, const K: usize>(
         ),
         _ => (vec![[0.0; K]; n], None),
     };
-    let vars = job
-        .step_end
-        .then(|| variable_tape::<W, K>(model, ctx.prep_f, &ws.state.w, dvars));
+    let vars = job.step_end.then(|| variable_tape_from(n, var_dq, dvars));
     TapeEntry {
         index: job.index,
         stage: StageTape {

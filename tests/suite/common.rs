@@ -8,7 +8,8 @@ use std::process::{Command, Output};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use task2morph::sim::{
-    LossPartials, Model, RecordOptions, Rollout, SimParamKind, simulate, simulate_with_params,
+    LossPartials, Model, NewtonPolicy, RecordOptions, Rollout, SimParamKind, simulate,
+    simulate_with_params,
 };
 
 /// A smooth loss touching every partial: `Σ_t c·sin(q_t) + ½ |qd_t|² w + (var_t · d) + ½ |var_t|² + ½ |u_t|²`.
@@ -78,6 +79,55 @@ pub fn rel_err(a: f64, b: f64, floor: f64) -> f64 {
     (a - b).abs() / a.abs().max(b.abs()).max(floor)
 }
 
+/// Asserts that the Newton policy other than `model`'s (docs/simulator.md §2, "Newton") reaches
+/// the same roots to the solver's tolerance and the same gradients to 1e-7 relative, and that its
+/// rollouts with and without a tape follow one trajectory bit for bit.
+pub fn check_other_newton_policy(
+    model: &Model,
+    q0: &[f64],
+    qd0: &[f64],
+    controls: &[Vec<f64>],
+    r: &Rollout<1>,
+    g: &task2morph::sim::Gradients<1>,
+) {
+    let mut other = model.clone();
+    other.options.newton.policy = match model.options.newton.policy {
+        NewtonPolicy::Carried => NewtonPolicy::RootJacobian,
+        NewtonPolicy::RootJacobian => NewtonPolicy::Carried,
+    };
+    let tape = RecordOptions {
+        tape: true,
+        ..RecordOptions::default()
+    };
+    let ro = simulate(&other, q0, qd0, controls, tape).expect("rollout, other Newton policy");
+    let rf = simulate(&other, q0, qd0, controls, RecordOptions::default()).expect("rollout");
+    assert_eq!(
+        rf.states, ro.states,
+        "other Newton policy: with and without a tape"
+    );
+    let (_, partials) = loss(&ro, controls);
+    let go = ro
+        .backward(&partials)
+        .expect("backward, other Newton policy");
+    let close = |what: &str, a: &[f64], b: &[f64], tol: f64| {
+        let scale = a.iter().chain(b).fold(1e-3f64, |m, v| m.max(v.abs()));
+        for (x, y) in a.iter().zip(b) {
+            assert!(
+                (x - y).abs() <= tol * scale,
+                "other Newton policy: {what} {x} against {y} (scale {scale})"
+            );
+        }
+    };
+    for (s, so) in r.states.iter().zip(&ro.states) {
+        close("q", &s.q, &so.q, 1e-9);
+        close("qd", &s.qd, &so.qd, 1e-7);
+    }
+    let flat = |rows: &[Vec<f64>]| rows.concat();
+    close("dL/du", &flat(&g.du), &flat(&go.du), 1e-7);
+    close("dL/dq0", &g.dq0, &go.dq0, 1e-7);
+    close("dL/dqd0", &g.dqd0, &go.dqd0, 1e-7);
+}
+
 /// Asserts the adjoint gradient matches fourth-order central differences for controls, q0, qd0 and every
 /// design kind present in the model; returns the worst relative error.
 pub fn check_all_gradients(
@@ -106,6 +156,7 @@ pub fn check_all_gradients(
     assert_eq!(ri.backward(&partials).expect("backward"), g);
     let rf = simulate(model, q0, qd0, controls, RecordOptions::default()).expect("rollout");
     assert_eq!(rf.states, r.states);
+    check_other_newton_policy(model, q0, qd0, controls, &r, &g);
     let mut worst: f64 = 0.0;
     // Finite differences trade truncation (and contact kinks) against round-off; the check uses
     // the best of four step sizes around `eps`, which a wrong gradient fails at all of them.
