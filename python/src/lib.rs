@@ -104,28 +104,12 @@ fn parse(argv: &[String]) -> PyResult<Cli> {
 /// each scenario's control-vector length `control_dim` at its default task.
 fn scenarios_json(py: Python<'_>) -> PyResult<String> {
     detached(py, || {
-        let mut all = Vec::new();
-        for s in Scenario::ALL {
-            let scene = s.scene()?;
-            let task = Task::new(s, &s.default_task())?;
-            all.push(json!({
-                "name": s.name(),
-                "scene": s.scene_file(),
-                "features": s.features().iter().map(|f| json!({
-                    "name": f.name, "unit": f.unit, "description": f.description,
-                    "range": [f.range.0, f.range.1],
-                })).collect::<Vec<_>>(),
-                "loss_terms": s.loss_terms().iter().map(|t| json!({
-                    "name": t.name, "weight": t.weight, "description": t.description,
-                })).collect::<Vec<_>>(),
-                "default_task": s.default_task(),
-                "horizon": scene.horizon,
-                "sub_steps": scene.sub_steps,
-                "morph_bounds": [scene.morph_bounds.0, scene.morph_bounds.1],
-                "morph_params": task2morph::morph::param_table(),
-                "control_dim": task.control_dim(),
-            }));
-        }
+        // one function with the CLI's table: whatever the registry lists, Python lists
+        // (its test-only scenario is checked there: `cli::scenarios` tests).
+        let all = Scenario::ALL
+            .into_iter()
+            .map(task2morph::cli::scenarios::scenario_json)
+            .collect::<anyhow::Result<Vec<_>>>()?;
         Ok(serde_json::to_string(&all)?)
     })
 }

@@ -75,110 +75,18 @@ pub struct BenchArgs {
     pub task2morph_tasks: Option<usize>,
 }
 
-/// Runs the benchmarks and prints the figures.
+/// Runs the benchmarks and prints the figures: one phase per group of figures, then the report.
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let reps = args.reps.max(1);
-    let bar = indicatif::ProgressBar::new(4 + 3 * Scenario::ALL.len() as u64 + 2);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    if args.json {
-        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
-    }
-    anyhow::ensure!(
-        !args.instructions || super::bench_instructions::valgrind_available(),
-        "--instructions needs valgrind on PATH (e.g. `apt-get install valgrind`)"
-    );
-    if args.instructions
-        && let Some(why) = super::bench_instructions::uncountable_build_reason()
-    {
-        anyhow::bail!("--instructions: {why}");
-    }
-    // Simulator benchmarks (issue: Flip Box rollout, 600-step reach rollout).
-    let flip = flip_episode().context("building the Flip Box benchmark")?;
-    let reach = reach_episode().context("building the reach benchmark")?;
-    let n = flip.model.ndof;
-    let stats = crate::sim::simulate(
-        &flip.model,
-        &vec![0.0; n],
-        &vec![0.0; n],
-        &flip.controls,
-        crate::sim::RecordOptions::default(),
-    )?
-    .stats;
-    let time = |name: &str, f: &mut dyn FnMut() -> anyhow::Result<()>| -> anyhow::Result<f64> {
-        bar.set_message(name.to_string());
-        let ms = median_ms(reps, &mut *f).with_context(|| format!("timing {name}"))?;
-        bar.inc(1);
-        Ok(ms)
-    };
-    let sim = json!({
-        "testbed_flip_box_forward_ms": time("testbed flip box forward", &mut || Ok(forward(&flip).map(|_| ())?))?,
-        "testbed_flip_box_forward_backward_dl_ds_ms": time("testbed flip box forward+backward (dL/du, dL/dS)", &mut || Ok(forward_backward(&flip).map(|_| ())?))?,
-        "testbed_reach_forward_ms": time("testbed reach forward", &mut || Ok(forward(&reach).map(|_| ())?))?,
-        "testbed_reach_forward_backward_dl_ds_ms": time("testbed reach forward+backward (dL/du, dL/dS)", &mut || Ok(forward_backward(&reach).map(|_| ())?))?,
-        "testbed_flip_box_newton_iterations_per_stage": stats.newton_iterations as f64 / stats.stages as f64,
-    });
-    // Scenario episodes (loss + dL/da + dL/dP through the morphology).
-    let mut rows = Vec::new();
-    for s in Scenario::ALL {
-        let task = Task::new(s, &s.default_task())?;
-        let a = ControlInit::Uniform(1).generate(task.control_dim())?;
-        let p = [1.0; NUM_PARAMS];
-        let t = |mode: GradientMode, label: &str| -> anyhow::Result<f64> {
-            bar.set_message(format!("{s} {label}"));
-            let ms = median_ms(reps, || task.episode(&a, &p, mode))
-                .with_context(|| format!("timing a {s} episode ({label})"))?;
-            bar.inc(1);
-            Ok(ms)
-        };
-        let forward = t(GradientMode::None, "forward")?;
-        let controls = t(GradientMode::Controls, "forward+backward (dL/da)")?;
-        let full = t(GradientMode::Full, "forward+backward (dL/da, dL/dP)")?;
-        let newton = task.episode(&a, &p, GradientMode::Full)?.newton;
-        let stages = newton.stages.max(1) as f64;
-        let instructions = if args.instructions {
-            bar.set_message(format!("{s} instructions per episode (callgrind)"));
-            Some(super::bench_instructions::instructions_per_episode(s)?)
-        } else {
-            None
-        };
-        rows.push(json!({
-            "scenario": s.name(),
-            "forward_ms": forward,
-            "forward_backward_dl_da_ms": controls,
-            "forward_backward_dl_da_dl_dp_ms": full,
-            "newton_iterations_per_stage": newton.newton_iterations as f64 / stages,
-            "newton_jacobians_per_stage": newton.newton_jacobians as f64 / stages,
-            "instructions_per_codesign_episode": instructions,
-        }));
-    }
+    check_instruction_counting(args)?;
+    let bar = progress_bar(args);
+    let sim = simulator_testbeds(reps, &bar)?;
+    let rows = scenario_episodes(args, reps, &bar)?;
     // The convex contact path against the cuboid's on the same task: Flip Box's box replaced by
     // a box-shaped hull, as `--object` with a cube OBJ does (docs/simulator.md §3).
     let object_episode = time_box_hull_episode(reps, &rows)?;
     bar.inc(1);
-    // The bundled mapping's prediction with its ensemble spread (what `design`, `eval --predict`
-    // and the studio's sliders compute on every task change), µs per call.
-    let mut predictions = Vec::new();
-    for s in Scenario::ALL {
-        let net =
-            crate::net::bundled_model(s).with_context(|| format!("no bundled model for {s}"))??;
-        let f = s.default_task();
-        const CALLS: u32 = 2000;
-        let ms = median_ms(reps, || {
-            for _ in 0..CALLS {
-                std::hint::black_box(net.predict_spread(std::hint::black_box(&f))?);
-            }
-            Ok::<(), crate::net::NetError>(())
-        })
-        .with_context(|| format!("timing the {s} prediction"))?;
-        predictions.push(json!({
-            "scenario": s.name(),
-            "members": net.num_members(),
-            "predict_with_spread_us": 1000.0 * ms / f64::from(CALLS),
-        }));
-    }
+    let predictions = bundled_predictions(reps)?;
     let mut flip_codesign = serde_json::Value::Null;
     let mut designs = Vec::new();
     if !args.skip_codesign {
@@ -209,93 +117,155 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        println!(
-            "simulator testbeds (hand-built models, test loss; backward = dL/du and dL/dS along 9 seeded directions; ms per episode):"
+        print!(
+            "{}",
+            super::bench_report::episodes(&report, args.instructions)
         );
-        for (k, v) in sim.as_object().into_iter().flatten() {
-            println!("  {k:44} {:10.2}", v.as_f64().unwrap_or(f64::NAN));
-        }
-        println!(
-            "scenario episodes (the scenario's loss, dL/da, dL/dP through the morphology; ms):"
-        );
-        for r in &rows {
-            println!(
-                "  {:14} forward {:8.2}   +backward dL/da {:8.2}   +dL/dP {:8.2}   Newton {:.2} iterations, {:.3} Jacobians per stage{}",
-                r["scenario"].as_str().unwrap_or("?"),
-                r["forward_ms"].as_f64().unwrap_or(f64::NAN),
-                r["forward_backward_dl_da_ms"].as_f64().unwrap_or(f64::NAN),
-                r["forward_backward_dl_da_dl_dp_ms"]
-                    .as_f64()
-                    .unwrap_or(f64::NAN),
-                r["newton_iterations_per_stage"]
-                    .as_f64()
-                    .unwrap_or(f64::NAN),
-                r["newton_jacobians_per_stage"].as_f64().unwrap_or(f64::NAN),
-                match r["instructions_per_codesign_episode"].as_f64() {
-                    Some(i) => format!("; {:.1} M instructions per co-design episode", i / 1e6),
-                    None => String::new(),
-                }
-            );
-        }
-        if args.instructions {
-            println!(
-                "  instructions counted by callgrind on this build, compiled for {}",
-                super::bench_instructions::build_instruction_set()
-            );
-        }
-        println!(
-            "  {:14} +dL/dP {:8.2} with the box as a box-shaped convex hull (--object), {:.2}x the cuboid's",
-            "flip-box",
-            object_episode["forward_backward_dl_da_dl_dp_ms"]
-                .as_f64()
-                .unwrap_or(f64::NAN),
-            object_episode["ratio_to_cuboid"]
-                .as_f64()
-                .unwrap_or(f64::NAN),
-        );
-        for p in &predictions {
-            println!(
-                "  {:14} prediction with the spread of its {} networks {:8.2} µs",
-                p["scenario"].as_str().unwrap_or("?"),
-                p["members"].as_u64().unwrap_or(0),
-                p["predict_with_spread_us"].as_f64().unwrap_or(f64::NAN)
-            );
-        }
-        if !flip_codesign.is_null() {
-            println!(
-                "co-design: task2morph {}: median {:.3} s over {} runs; {}",
-                flip_codesign["command"].as_str().unwrap_or("?"),
-                flip_codesign["median_wall_time_s"]
-                    .as_f64()
-                    .unwrap_or(f64::NAN),
-                flip_codesign["runs"].as_u64().unwrap_or(0),
-                flip_codesign["summary"].as_str().unwrap_or("?"),
-            );
-        }
-        for d in &designs {
-            println!(
-                "design: task2morph {}: median {:.3} s; {}",
-                d["command"].as_str().unwrap_or("?"),
-                d["median_wall_time_s"].as_f64().unwrap_or(f64::NAN),
-                d["summary"].as_str().unwrap_or("?"),
-            );
-        }
-        for t in &task2morph {
-            println!(
-                "{:96} {:8.1} s (bar {:.0} s){}",
-                t["command"].as_str().unwrap_or("?"),
-                t["wall_time_s"].as_f64().unwrap_or(f64::NAN),
-                t["bar_s"].as_f64().unwrap_or(f64::NAN),
-                if t["reproduces_bundled_model"].as_bool() == Some(true) {
-                    "; the bundled model bit for bit"
-                } else {
-                    ""
-                }
-            );
-        }
+        print!("{}", super::bench_report::runs(&report));
     }
     Ok(())
 }
+
+// `--instructions` needs valgrind and a build whose instruction counts mean something.
+fn check_instruction_counting(args: &BenchArgs) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        !args.instructions || super::bench_instructions::valgrind_available(),
+        "--instructions needs valgrind on PATH (e.g. `apt-get install valgrind`)"
+    );
+    if args.instructions
+        && let Some(why) = super::bench_instructions::uncountable_build_reason()
+    {
+        anyhow::bail!("--instructions: {why}");
+    }
+    Ok(())
+}
+
+// One step per timed figure: the 4 testbeds, 3 per scenario, the hull episode and the designs.
+fn progress_bar(args: &BenchArgs) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(4 + 3 * Scenario::ALL.len() as u64 + 2);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    if args.json {
+        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    bar
+}
+
+// The median of `reps` timed calls of `f` (ms), shown on the bar as `name`.
+fn timed(
+    bar: &indicatif::ProgressBar,
+    reps: usize,
+    name: &str,
+    f: &mut dyn FnMut() -> anyhow::Result<()>,
+) -> anyhow::Result<f64> {
+    bar.set_message(name.to_string());
+    let ms = median_ms(reps, &mut *f).with_context(|| format!("timing {name}"))?;
+    bar.inc(1);
+    Ok(ms)
+}
+
+// The simulator testbeds (hand-built models, test loss): the Flip Box rollout and the 600-step
+// reach rollout, forward and forward+backward.
+fn simulator_testbeds(
+    reps: usize,
+    bar: &indicatif::ProgressBar,
+) -> anyhow::Result<serde_json::Value> {
+    let flip = flip_episode().context("building the Flip Box benchmark")?;
+    let reach = reach_episode().context("building the reach benchmark")?;
+    let n = flip.model.ndof;
+    let stats = crate::sim::simulate(
+        &flip.model,
+        &vec![0.0; n],
+        &vec![0.0; n],
+        &flip.controls,
+        crate::sim::RecordOptions::default(),
+    )?
+    .stats;
+    let time = |name: &str, f: &mut dyn FnMut() -> anyhow::Result<()>| timed(bar, reps, name, f);
+    Ok(json!({
+        "testbed_flip_box_forward_ms": time("testbed flip box forward", &mut || Ok(forward(&flip).map(|_| ())?))?,
+        "testbed_flip_box_forward_backward_dl_ds_ms": time("testbed flip box forward+backward (dL/du, dL/dS)", &mut || Ok(forward_backward(&flip).map(|_| ())?))?,
+        "testbed_reach_forward_ms": time("testbed reach forward", &mut || Ok(forward(&reach).map(|_| ())?))?,
+        "testbed_reach_forward_backward_dl_ds_ms": time("testbed reach forward+backward (dL/du, dL/dS)", &mut || Ok(forward_backward(&reach).map(|_| ())?))?,
+        "testbed_flip_box_newton_iterations_per_stage": stats.newton_iterations as f64 / stats.stages as f64,
+    }))
+}
+
+// Every scenario's episode on its default task at P = 1 (loss + dL/da + dL/dP through the
+// morphology), one row per scenario of the registry.
+pub(super) fn scenario_episodes(
+    args: &BenchArgs,
+    reps: usize,
+    bar: &indicatif::ProgressBar,
+) -> anyhow::Result<Vec<serde_json::Value>> {
+    let mut rows = Vec::new();
+    for s in Scenario::ALL {
+        let task = Task::new(s, &s.default_task())?;
+        let a = ControlInit::Uniform(1).generate(task.control_dim())?;
+        let p = [1.0; NUM_PARAMS];
+        let t = |mode: GradientMode, label: &str| -> anyhow::Result<f64> {
+            let name = format!("a {s} episode ({label})");
+            timed(bar, reps, &name, &mut || {
+                Ok(task.episode(&a, &p, mode).map(|_| ())?)
+            })
+        };
+        let forward = t(GradientMode::None, "forward")?;
+        let controls = t(GradientMode::Controls, "forward+backward (dL/da)")?;
+        let full = t(GradientMode::Full, "forward+backward (dL/da, dL/dP)")?;
+        let newton = task.episode(&a, &p, GradientMode::Full)?.newton;
+        let stages = newton.stages.max(1) as f64;
+        let instructions = if args.instructions {
+            bar.set_message(format!("{s} instructions per episode (callgrind)"));
+            Some(super::bench_instructions::instructions_per_episode(s)?)
+        } else {
+            None
+        };
+        rows.push(json!({
+            "scenario": s.name(),
+            "forward_ms": forward,
+            "forward_backward_dl_da_ms": controls,
+            "forward_backward_dl_da_dl_dp_ms": full,
+            "newton_iterations_per_stage": newton.newton_iterations as f64 / stages,
+            "newton_jacobians_per_stage": newton.newton_jacobians as f64 / stages,
+            "instructions_per_codesign_episode": instructions,
+        }));
+    }
+    Ok(rows)
+}
+
+// The bundled mapping's prediction with its ensemble spread (what `design`, `eval --predict`
+// and the studio's sliders compute on every task change), µs per call, for every scenario that
+// ships a model.
+pub(super) fn bundled_predictions(reps: usize) -> anyhow::Result<Vec<serde_json::Value>> {
+    let mut predictions = Vec::new();
+    for s in Scenario::ALL {
+        let Some(net) = crate::net::bundled_model(s) else {
+            continue;
+        };
+        let net = net?;
+        let f = s.default_task();
+        const CALLS: u32 = 2000;
+        let ms = median_ms(reps, || {
+            for _ in 0..CALLS {
+                std::hint::black_box(net.predict_spread(std::hint::black_box(&f))?);
+            }
+            Ok::<(), crate::net::NetError>(())
+        })
+        .with_context(|| format!("timing the {s} prediction"))?;
+        predictions.push(json!({
+            "scenario": s.name(),
+            "members": net.num_members(),
+            "predict_with_spread_us": 1000.0 * ms / f64::from(CALLS),
+        }));
+    }
+    Ok(predictions)
+}
+
+// Commands after `task2morph`, timed together; their bar in seconds; the scenario and file of
+// the model the last one writes (compared with the bundled model).
+type Timed = (Vec<Vec<String>>, f64, Option<(Scenario, String)>);
 
 // Task2Morph's commands as the README types them, each run once through the CLI and timed
 // (a failing command ends the bench); full-size trainings must reproduce the bundled models.
@@ -303,17 +273,24 @@ fn time_task2morph(args: &BenchArgs) -> anyhow::Result<Vec<serde_json::Value>> {
     let dir = std::env::temp_dir().join(format!("task2morph_bench_t2m_{}", std::process::id()));
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let path = |name: &str| dir.join(name).display().to_string();
-    let tasks = |readme: usize| args.task2morph_tasks.unwrap_or(readme).to_string();
-    // (commands after `task2morph`, timed together; bar in seconds; the bundled model the last
-    // one must reproduce)
-    type Timed = (Vec<Vec<String>>, f64, Option<(Scenario, String)>);
-    let argv = |words: &[&str]| words.iter().map(|w| w.to_string()).collect::<Vec<String>>();
-    let mut commands: Vec<Timed> = Vec::new();
+    let mut commands = training_commands(args, &path);
+    commands.extend(experiment_commands(args, &path));
+    let mut rows = Vec::new();
+    for (argvs, bar_s, model) in commands {
+        rows.push(time_commands(args, argvs, bar_s, model)?);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(rows)
+}
+
+// `train` then `refit` per scenario: the bundled recipe (docs/mapping.md), the paper's online
+// training, then the offline ensemble refit on its log; 10 minutes per scenario is the bar.
+// Each training task is capped at the scenario's design budget, at most the paper's 100
+// iterations (assets/models/README.md).
+fn training_commands(args: &BenchArgs, path: &dyn Fn(&str) -> String) -> Vec<Timed> {
+    let n = args.task2morph_tasks.unwrap_or(150).to_string();
+    let mut commands = Vec::new();
     for s in Scenario::ALL {
-        // the bundled recipe (docs/mapping.md): the paper's online training, then the offline
-        // ensemble refit on its log; 10 minutes per scenario is the bar. Each training task is
-        // capped at the scenario's design budget, at most the paper's 100 iterations
-        // (assets/models/README.md).
         let cap = s
             .max_iter()
             .min(100)
@@ -323,7 +300,6 @@ fn time_task2morph(args: &BenchArgs) -> anyhow::Result<Vec<serde_json::Value>> {
         let log = path(&format!("{}.train.csv", s.name()));
         let model = path(&format!("{}_ensemble.json", s.name()));
         let checkpoint = path(&format!("{}_ck", s.name()));
-        let n = tasks(150);
         let train = argv(&[
             "train",
             "--scenario",
@@ -353,8 +329,14 @@ fn time_task2morph(args: &BenchArgs) -> anyhow::Result<Vec<serde_json::Value>> {
         ]);
         commands.push((vec![train, refit], 600.0, Some((s, model))));
     }
+    commands
+}
+
+// `experiment curves` on 20 and `experiment scatter` on 100 Flip Box tasks (README).
+fn experiment_commands(args: &BenchArgs, path: &dyn Fn(&str) -> String) -> Vec<Timed> {
+    let mut commands = Vec::new();
     for (kind, n, bar_s) in [("curves", 20, 300.0), ("scatter", 100, 300.0)] {
-        let n = tasks(n);
+        let n = args.task2morph_tasks.unwrap_or(n).to_string();
         let out = path(kind);
         let mut words = vec![
             "experiment",
@@ -375,46 +357,56 @@ fn time_task2morph(args: &BenchArgs) -> anyhow::Result<Vec<serde_json::Value>> {
         }
         commands.push((vec![argv(&words)], bar_s, None));
     }
-    let mut rows = Vec::new();
-    for (argvs, bar_s, model) in commands {
-        let typed = argvs
-            .iter()
-            .map(|a| format!("task2morph {}", a.join(" ")))
-            .collect::<Vec<_>>()
-            .join(" && ");
-        let start = Instant::now();
-        for a in argvs {
-            let one = format!("task2morph {}", a.join(" "));
-            let cli = Cli::try_parse_from(std::iter::once("task2morph".to_string()).chain(a))
-                .with_context(|| format!("parsing {one}"))?;
-            super::run(cli).with_context(|| format!("the timed command failed: {one}"))?;
-        }
-        let wall = start.elapsed().as_secs_f64();
-        let mut reproduces = serde_json::Value::Null;
-        // Only the README's commands (every task, every scenario's own budget) can reproduce
-        // the bundled models.
-        if let Some((s, out)) = model
-            && args.task2morph_tasks.is_none()
-            && args.max_iter.is_none()
-        {
-            let trained = crate::net::MorphNet::load(std::path::Path::new(&out), Some(s))?;
-            let bundled = crate::net::bundled_model(s)
-                .with_context(|| format!("no bundled model for {s}"))??;
-            anyhow::ensure!(
-                trained.mlp == bundled.mlp && trained.others == bundled.others,
-                "{typed} did not reproduce the bundled {s} model"
-            );
-            reproduces = true.into();
-        }
-        rows.push(json!({
-            "command": typed,
-            "wall_time_s": wall,
-            "bar_s": bar_s,
-            "reproduces_bundled_model": reproduces,
-        }));
+    commands
+}
+
+// `words` as owned arguments.
+fn argv(words: &[&str]) -> Vec<String> {
+    words.iter().map(|w| w.to_string()).collect()
+}
+
+// Runs the commands `argvs` one after the other through the CLI, timed together; a model the
+// last one writes is compared with the bundled one (only the README's commands, every task in
+// every scenario's own budget, can reproduce it; a scenario without one is not compared).
+fn time_commands(
+    args: &BenchArgs,
+    argvs: Vec<Vec<String>>,
+    bar_s: f64,
+    model: Option<(Scenario, String)>,
+) -> anyhow::Result<serde_json::Value> {
+    let typed = argvs
+        .iter()
+        .map(|a| format!("task2morph {}", a.join(" ")))
+        .collect::<Vec<_>>()
+        .join(" && ");
+    let start = Instant::now();
+    for a in argvs {
+        let one = format!("task2morph {}", a.join(" "));
+        let cli = Cli::try_parse_from(std::iter::once("task2morph".to_string()).chain(a))
+            .with_context(|| format!("parsing {one}"))?;
+        super::run(cli).with_context(|| format!("the timed command failed: {one}"))?;
     }
-    let _ = std::fs::remove_dir_all(&dir);
-    Ok(rows)
+    let wall = start.elapsed().as_secs_f64();
+    let mut reproduces = serde_json::Value::Null;
+    if let Some((s, out)) = model
+        && args.task2morph_tasks.is_none()
+        && args.max_iter.is_none()
+        && let Some(bundled) = crate::net::bundled_model(s)
+    {
+        let trained = crate::net::MorphNet::load(std::path::Path::new(&out), Some(s))?;
+        let bundled = bundled?;
+        anyhow::ensure!(
+            trained.mlp == bundled.mlp && trained.others == bundled.others,
+            "{typed} did not reproduce the bundled {s} model"
+        );
+        reproduces = true.into();
+    }
+    Ok(json!({
+        "command": typed,
+        "wall_time_s": wall,
+        "bar_s": bar_s,
+        "reproduces_bundled_model": reproduces,
+    }))
 }
 
 // The README's Flip Box design command (its budget, or `--max-iter`), timed.
@@ -465,7 +457,10 @@ fn time_box_hull_episode(
 
 // `design --scenario S --method diffhand` on the scenario's default task in its own budget (or
 // `--max-iter`), timed.
-fn time_scenario_design(args: &BenchArgs, s: Scenario) -> anyhow::Result<serde_json::Value> {
+pub(super) fn time_scenario_design(
+    args: &BenchArgs,
+    s: Scenario,
+) -> anyhow::Result<serde_json::Value> {
     let mut words = vec![
         "design",
         "--scenario",

@@ -15,8 +15,8 @@ use crate::task::Scenario;
 /// Arguments of `ceiling`.
 #[derive(Debug, Args)]
 pub struct CeilingArgs {
-    /// Scenario: finger-reach, flip-box, rotate-plank or turn-wheel (`task2morph scenarios` lists them).
-    #[arg(long)]
+    /// Scenario (the help lists the registry's names).
+    #[arg(long, help = super::registry_help::scenario("`task2morph scenarios` lists them"))]
     pub scenario: String,
     /// Number of validation tasks.
     #[arg(long, default_value_t = 30)]

@@ -26,8 +26,8 @@ pub const DEFAULT_SEED: u64 = 1;
 /// Arguments of `design`.
 #[derive(Clone, Debug, Args)]
 pub struct DesignArgs {
-    /// Scenario: finger-reach, flip-box, rotate-plank or turn-wheel (`task2morph scenarios` lists them).
-    #[arg(long, required_unless_present = "from")]
+    /// Scenario (the help lists the registry's names: `registry_help`).
+    #[arg(long, required_unless_present = "from", help = super::registry_help::scenario("`task2morph scenarios` lists them"))]
     pub scenario: Option<String>,
     /// Re-run the run recorded in this result file of `design --out` (its scenario, task, scene,
     /// method, control start, budget and seed); the scene must be unchanged.
@@ -52,8 +52,8 @@ pub struct DesignArgs {
     /// Initial (diffhand) or frozen (diffhand-f) morphology, 9 values; default all ones.
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = super::inputs::number)]
     pub init_morph: Option<Vec<f64>>,
-    /// Maximum L-BFGS-B iterations (default: the scenario's design budget: 500 for finger-reach, 40 for turn-wheel, 100 otherwise).
-    #[arg(long)]
+    /// Maximum L-BFGS-B iterations (default: the scenario's design budget).
+    #[arg(long, help = super::registry_help::max_iter("Maximum L-BFGS-B iterations"))]
     pub max_iter: Option<usize>,
     /// Control initialisation seed: 0 = zeros, otherwise uniform in [-0.5, 0.5]. The default
     /// is 1, not zeros: from zero controls the Flip Box finger starts on a plateau (the flip
@@ -325,18 +325,8 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
     let outputs = output_files(args);
     let outputs: Vec<(&str, &Path)> = outputs.iter().map(|(n, p)| (*n, p.as_path())).collect();
     super::overwrite::check_outputs(&outputs, args.force)?;
-    let bar = if args.quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(max_iter as u64)
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} it {msg}")
-            .context("progress bar template")?
-            .progress_chars("=> "),
-    );
     let mut progress = Progress {
-        bar,
+        bar: progress_bar(args.quiet, max_iter)?,
         best: f64::INFINITY,
     };
     let mut log = (!args.no_report).then(|| EpisodeLog::new(task.scenario));
@@ -366,11 +356,49 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
     let text = prepared.result_json(&result)?;
     crate::fs::write_atomic(&args.out, text.as_bytes())
         .with_context(|| format!("writing {}", args.out.display()))?;
+    let written = write_reports(args, task, &result, log.as_ref())?;
+    if super::interrupt::requested() {
+        return Err(super::interrupt::Interrupted::best_so_far(&written).into());
+    }
+    let warnings = prepared.warnings(&result.best_morph)?;
+    Ok(DesignOutcome {
+        result,
+        written,
+        warnings,
+    })
+}
+
+// The iteration bar of a run of `max_iter` iterations (hidden with `--quiet`).
+fn progress_bar(quiet: bool, max_iter: usize) -> anyhow::Result<ProgressBar> {
+    let bar = if quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(max_iter as u64)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} it {msg}")
+            .context("progress bar template")?
+            .progress_chars("=> "),
+    );
+    Ok(bar)
+}
+
+// The files beside the result (the per-episode table and loss plot, the video) written, and
+// what was written as words: the result file first.
+fn write_reports(
+    args: &DesignArgs,
+    task: &Task,
+    result: &CodesignResult,
+    log: Option<&EpisodeLog>,
+) -> anyhow::Result<String> {
+    // (the task draws the video, a studio feature)
+    #[cfg(not(feature = "studio"))]
+    let _ = task;
     let mut written = args.out.display().to_string();
-    if let Some(log) = &log {
+    if let Some(log) = log {
         let (csv, png) = report_paths(&args.out);
         log.write_csv(&csv)?;
-        let mut title = plot_title(&result);
+        let mut title = plot_title(result);
         if super::interrupt::requested() {
             title.push_str(" (interrupted: stopped by Ctrl-C)");
         }
@@ -400,15 +428,7 @@ pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
             v.size
         );
     }
-    if super::interrupt::requested() {
-        return Err(super::interrupt::Interrupted::best_so_far(&written).into());
-    }
-    let warnings = prepared.warnings(&result.best_morph)?;
-    Ok(DesignOutcome {
-        result,
-        written,
-        warnings,
-    })
+    Ok(written)
 }
 
 // the result file: the co-design result and, under `run`, how to make it again.

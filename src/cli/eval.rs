@@ -15,9 +15,14 @@ use crate::task::{ControlInit, GradientMode, Scenario};
 /// Arguments of `eval`.
 #[derive(Debug, Args)]
 pub struct EvalArgs {
-    /// Scenario: finger-reach, flip-box, rotate-plank or turn-wheel (`task2morph scenarios` lists
-    /// them); default with `--controls RESULT`: the result's.
-    #[arg(long, required_unless_present = "controls")]
+    /// Scenario; default with `--controls RESULT`: the result's (the help lists the registry's names).
+    #[arg(
+        long,
+        required_unless_present = "controls",
+        help = super::registry_help::scenario(
+            "`task2morph scenarios` lists them; default with `--controls RESULT`: the result's"
+        )
+    )]
     pub scenario: Option<String>,
     /// Task features, comma separated (see `task2morph scenarios`); default: the fixed test task
     /// (with `--controls RESULT`: the result's).

@@ -98,8 +98,8 @@ pub struct ScheduleArgs {
 /// Arguments of `curves` and `scatter`.
 #[derive(Debug, Args)]
 pub struct RunArgs {
-    /// Scenario: finger-reach, flip-box, rotate-plank or turn-wheel (`task2morph scenarios` lists them).
-    #[arg(long)]
+    /// Scenario (the help lists the registry's names).
+    #[arg(long, help = super::registry_help::scenario("`task2morph scenarios` lists them"))]
     pub scenario: String,
     /// Seed of the test-task stream (separate from every training stream): 1 and 2 validate
     /// (choose there), 3 is the reported test.
@@ -114,8 +114,8 @@ pub struct RunArgs {
     /// Run only shard I of N (tasks with index % N == I); combine with `experiment merge`.
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
-    /// L-BFGS-B iteration cap of every run (default: the scenario's design budget: 500 reach, 100 flip and rotate, 40 wheel).
-    #[arg(long)]
+    /// L-BFGS-B iteration cap of every run (default: the scenario's design budget).
+    #[arg(long, help = super::registry_help::max_iter("L-BFGS-B iteration cap of every run"))]
     pub max_iter: Option<usize>,
     /// A convex OBJ mesh replacing the scene's movable object (Flip Box's box) in every task, on
     /// the same joint and fitted into the task's box, as `design --object`; recorded in
@@ -149,8 +149,8 @@ pub struct PaperArgs {
     /// about five times the others'), comma separated.
     #[arg(long, value_delimiter = ',', value_name = "SCENARIO=N")]
     pub scenario_tasks: Vec<String>,
-    /// L-BFGS-B iteration cap of every run (default: the scenario's design budget: 500 reach, 100 flip and rotate, 40 wheel).
-    #[arg(long)]
+    /// L-BFGS-B iteration cap of every run (default: the scenario's design budget).
+    #[arg(long, help = super::registry_help::max_iter("L-BFGS-B iteration cap of every run"))]
     pub max_iter: Option<usize>,
     /// Continue a killed run (every figure resumes where it stopped; a finished figure whose
     /// results.json holds the same experiment is not run again).

@@ -23,8 +23,8 @@ pub struct ExportArgs {
         value_parser = super::inputs::number
     )]
     pub morph: Vec<f64>,
-    /// The scenario whose morphology bounds P must lie in (finger-reach and rotate-plank allow up to
-    /// 4); default: [--lower, --upper].
+    /// The scenario whose morphology bounds P must lie in (`task2morph scenarios` lists each
+    /// scenario's); default: [--lower, --upper].
     #[arg(long, conflicts_with_all = ["lower", "upper"])]
     pub scenario: Option<String>,
     /// A result file of `design --out`: exports its best_morph within its scenario's bounds.

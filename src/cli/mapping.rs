@@ -18,8 +18,8 @@ use crate::task::{Scenario, Scene};
 /// Arguments of `mapping`.
 #[derive(Debug, Args)]
 pub struct MappingArgs {
-    /// Scenario: finger-reach, flip-box, rotate-plank or turn-wheel (`task2morph scenarios` lists them).
-    #[arg(long)]
+    /// Scenario (the help lists the registry's names).
+    #[arg(long, help = super::registry_help::scenario("`task2morph scenarios` lists them"))]
     pub scenario: String,
     /// The swept feature, by name (see `task2morph scenarios`).
     #[arg(long)]

@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 
 pub mod bench;
 pub mod bench_instructions;
+mod bench_report;
 pub mod ceiling;
 pub mod design;
 pub mod eval;
@@ -15,6 +16,7 @@ pub mod interrupt;
 pub mod mapping;
 pub mod overwrite;
 pub mod refit;
+pub mod registry_help;
 pub mod result_file;
 pub mod scenarios;
 #[cfg(feature = "studio")]

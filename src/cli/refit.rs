@@ -13,8 +13,8 @@ use crate::train::{AdmissionRule, read_training_log, refit};
 /// Arguments of `refit`.
 #[derive(Debug, Args)]
 pub struct RefitArgs {
-    /// Scenario: finger-reach, flip-box, rotate-plank or turn-wheel (`task2morph scenarios` lists them).
-    #[arg(long)]
+    /// Scenario (the help lists the registry's names).
+    #[arg(long, help = super::registry_help::scenario("`task2morph scenarios` lists them"))]
     pub scenario: String,
     /// Training logs (`*.train.csv`, as `train` writes them); repeat for several.
     #[arg(long = "from", required = true)]

@@ -19,6 +19,31 @@ pub fn run(args: &ScenariosArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// One scenario as `scenarios --json` lists it (and Python's `scenarios()`): its name, scene file,
+/// task features with units and ranges, loss terms, default task, horizon, sub-steps, morphology
+/// bounds and parameters, and `control_dim`, the length of a control vector at its default task.
+pub fn scenario_json(s: Scenario) -> anyhow::Result<serde_json::Value> {
+    let scene = s.scene()?;
+    let task = crate::task::Task::new(s, &s.default_task())?;
+    Ok(json!({
+        "name": s.name(),
+        "scene": s.scene_file(),
+        "features": s.features().iter().map(|f| json!({
+            "name": f.name, "unit": f.unit, "description": f.description,
+            "range": [f.range.0, f.range.1],
+        })).collect::<Vec<_>>(),
+        "loss_terms": s.loss_terms().iter().map(|t| json!({
+            "name": t.name, "weight": t.weight, "description": t.description,
+        })).collect::<Vec<_>>(),
+        "default_task": s.default_task(),
+        "horizon": scene.horizon,
+        "sub_steps": scene.sub_steps,
+        "morph_bounds": [scene.morph_bounds.0, scene.morph_bounds.1],
+        "morph_params": crate::morph::param_table(),
+        "control_dim": task.control_dim(),
+    }))
+}
+
 /// The scenario table as `scenarios` prints it: a text table, or JSON with `--json`.
 pub fn render(args: &ScenariosArgs) -> anyhow::Result<String> {
     use std::fmt::Write as _;
@@ -27,22 +52,7 @@ pub fn render(args: &ScenariosArgs) -> anyhow::Result<String> {
     for s in Scenario::ALL {
         let scene = s.scene()?;
         if args.json {
-            all.push(json!({
-                "name": s.name(),
-                "scene": s.scene_file(),
-                "features": s.features().iter().map(|f| json!({
-                    "name": f.name, "unit": f.unit, "description": f.description,
-                    "range": [f.range.0, f.range.1],
-                })).collect::<Vec<_>>(),
-                "loss_terms": s.loss_terms().iter().map(|t| json!({
-                    "name": t.name, "weight": t.weight, "description": t.description,
-                })).collect::<Vec<_>>(),
-                "default_task": s.default_task(),
-                "horizon": scene.horizon,
-                "sub_steps": scene.sub_steps,
-                "morph_bounds": [scene.morph_bounds.0, scene.morph_bounds.1],
-                "morph_params": crate::morph::param_table(),
-            }));
+            all.push(scenario_json(s)?);
             continue;
         }
         writeln!(

@@ -12,7 +12,7 @@ use crate::task::Scenario;
 #[derive(Debug, Default, clap::Args)]
 pub struct StudioArgs {
     /// Open on this scenario (default: the one the studio was left on).
-    #[arg(long)]
+    #[arg(long, help = super::registry_help::scenario("default: the one the studio was left on"))]
     pub scenario: Option<String>,
     /// Open on these task features, comma separated (needs --scenario).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = super::inputs::number, requires = "scenario")]

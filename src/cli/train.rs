@@ -18,8 +18,12 @@ use crate::train::{
 /// Arguments of `train`.
 #[derive(Debug, Args)]
 pub struct TrainArgs {
-    /// Scenario: finger-reach, flip-box, rotate-plank or turn-wheel (with --resume: the checkpoint's).
-    #[arg(long, required_unless_present = "resume")]
+    /// Scenario (with --resume: the checkpoint's; the help lists the registry's names).
+    #[arg(
+        long,
+        required_unless_present = "resume",
+        help = super::registry_help::scenario("with --resume: the checkpoint's")
+    )]
     pub scenario: Option<String>,
     /// Training recipe: paper (the default; Algorithm 1: online SGD, FIFO buffer of 100), scale
     /// (rounds co-designed on both cores, two starts per task, an ensemble refitted with early
@@ -263,35 +267,7 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
         .collect::<Vec<_>>()
         .join(" ");
     let interrupt_dir = interrupt_checkpoint_dir(&out);
-    let new_dir = match (&args.resume, &args.checkpoint) {
-        (Some(_), _) => None,
-        (None, Some(dir)) => Some(dir),
-        (None, None) => Some(&interrupt_dir),
-    };
-    if let Some(dir) = new_dir
-        && !args.force
-        && crate::train::checkpoint_path(dir).exists()
-    {
-        anyhow::bail!(
-            "{} already holds a checkpoint: --resume {} continues it, --force starts over",
-            dir.display(),
-            dir.display()
-        );
-    }
-    // Fail now, not after the training, when the model, its log or a checkpoint cannot be
-    // written, or would replace a previous run's (a resumed run writes its own).
-    let (csv, png) = crate::train::log_paths(&out);
-    let plots = args.format.paths(&png);
-    let mut outputs = vec![
-        ("--out", out.as_path()),
-        ("the training log", csv.as_path()),
-    ];
-    outputs.extend(plots.iter().map(|p| ("the training plot", p.as_path())));
-    super::overwrite::check_outputs(&outputs, args.force || args.resume.is_some())?;
-    if let Some(dir) = args.checkpoint.as_ref().or(args.resume.as_ref()) {
-        crate::fs::check_dir_writable(dir)
-            .with_context(|| format!("cannot write checkpoints into {}", dir.display()))?;
-    }
+    check_outputs(args, &out, &interrupt_dir)?;
     let dir = args.checkpoint.clone().or_else(|| args.resume.clone());
     super::interrupt::install()?;
     let bar = if args.quiet {
@@ -308,19 +284,7 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
     while !trainer.is_done() {
         let row = trainer.step()?;
         let (buffer_len, last_loss) = (row.buffer_len, row.final_loss);
-        let mean_loss =
-            trainer.log.iter().map(|r| r.final_loss).sum::<f64>() / trainer.log.len() as f64;
-        let mut msg = format!(
-            "buffer {buffer_len}/{} last loss {last_loss:.4} mean {mean_loss:.4}",
-            options.capacity,
-        );
-        if let Some(fit) = trainer.fits.last() {
-            let held: Vec<f64> = fit.iter().filter_map(|m| m.holdout_mse).collect();
-            msg.push_str(&format!(
-                " held-out MSE {:.4}",
-                held.iter().sum::<f64>() / held.len().max(1) as f64
-            ));
-        }
+        let msg = progress_message(&trainer, &options, buffer_len, last_loss);
         if let Some(dir) = &dir {
             save_run_checkpoint(dir, &trainer, Some(&out))
                 .with_context(|| format!("checkpointing into {}", dir.display()))?;
@@ -361,6 +325,61 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
         and_files(&figures)
     );
     Ok(())
+}
+
+// Fails now, not after the training, when a checkpoint would be replaced without `--force`, or
+// the model, its log or a checkpoint cannot be written, or would replace a previous run's (a
+// resumed run writes its own).
+fn check_outputs(args: &TrainArgs, out: &Path, interrupt_dir: &Path) -> anyhow::Result<()> {
+    let new_dir = match (&args.resume, &args.checkpoint) {
+        (Some(_), _) => None,
+        (None, Some(dir)) => Some(dir.as_path()),
+        (None, None) => Some(interrupt_dir),
+    };
+    if let Some(dir) = new_dir
+        && !args.force
+        && crate::train::checkpoint_path(dir).exists()
+    {
+        anyhow::bail!(
+            "{} already holds a checkpoint: --resume {} continues it, --force starts over",
+            dir.display(),
+            dir.display()
+        );
+    }
+    let (csv, png) = crate::train::log_paths(out);
+    let plots = args.format.paths(&png);
+    let mut outputs = vec![("--out", out), ("the training log", csv.as_path())];
+    outputs.extend(plots.iter().map(|p| ("the training plot", p.as_path())));
+    super::overwrite::check_outputs(&outputs, args.force || args.resume.is_some())?;
+    if let Some(dir) = args.checkpoint.as_ref().or(args.resume.as_ref()) {
+        crate::fs::check_dir_writable(dir)
+            .with_context(|| format!("cannot write checkpoints into {}", dir.display()))?;
+    }
+    Ok(())
+}
+
+// The progress bar's message after a task: the buffer, the last and mean final losses and the
+// last fit's held-out error.
+fn progress_message(
+    trainer: &Trainer,
+    options: &TrainOptions,
+    buffer_len: usize,
+    last_loss: f64,
+) -> String {
+    let mean_loss =
+        trainer.log.iter().map(|r| r.final_loss).sum::<f64>() / trainer.log.len() as f64;
+    let mut msg = format!(
+        "buffer {buffer_len}/{} last loss {last_loss:.4} mean {mean_loss:.4}",
+        options.capacity,
+    );
+    if let Some(fit) = trainer.fits.last() {
+        let held: Vec<f64> = fit.iter().filter_map(|m| m.holdout_mse).collect();
+        msg.push_str(&format!(
+            " held-out MSE {:.4}",
+            held.iter().sum::<f64>() / held.len().max(1) as f64
+        ));
+    }
+    msg
 }
 
 // what a run stopped by Ctrl-C writes: the checkpoint (into its checkpoint directory, or

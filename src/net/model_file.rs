@@ -148,105 +148,122 @@ impl ModelFile {
             file: file.to_string(),
             reason,
         };
+        let scenario = self.check_header(expected).map_err(bad)?;
+        self.check_features(scenario).map_err(bad)?;
+        let bounds = self.bounds().map_err(bad)?;
+        let (mlp, others) = self.networks(scenario).map_err(bad)?;
+        Ok(MorphNet {
+            scenario,
+            feature_ranges: self.features.iter().map(|f| (f.lo, f.hi)).collect(),
+            bounds,
+            mlp,
+            others,
+            provenance: self.provenance,
+        })
+    }
+
+    // The format, its version, the scenario (`expected`, when given) and the output mapping;
+    // the scenario.
+    fn check_header(&self, expected: Option<Scenario>) -> Result<Scenario, String> {
         if self.format != MODEL_FORMAT {
-            return Err(bad(format!(
+            return Err(format!(
                 "format {:?} is not a task2morph model ({MODEL_FORMAT:?})",
                 self.format
-            )));
-        }
-        if !(1..=MODEL_FORMAT_VERSION).contains(&self.format_version) {
-            return Err(bad(format!(
-                "format version {} (this build reads versions 1 to {MODEL_FORMAT_VERSION})",
-                self.format_version
-            )));
-        }
-        if self.format_version == 1 && !self.others.is_empty() {
-            return Err(bad(
-                "a version 1 file holds one network, but this one lists `others`".into(),
             ));
         }
-        let scenario = Scenario::from_name(&self.scenario).map_err(|e| bad(e.to_string()))?;
+        if !(1..=MODEL_FORMAT_VERSION).contains(&self.format_version) {
+            return Err(format!(
+                "format version {} (this build reads versions 1 to {MODEL_FORMAT_VERSION})",
+                self.format_version
+            ));
+        }
+        if self.format_version == 1 && !self.others.is_empty() {
+            return Err("a version 1 file holds one network, but this one lists `others`".into());
+        }
+        let scenario = Scenario::from_name(&self.scenario).map_err(|e| e.to_string())?;
         if let Some(want) = expected
             && want != scenario
         {
-            return Err(bad(format!("it is a model for {scenario}, not for {want}")));
+            return Err(format!("it is a model for {scenario}, not for {want}"));
         }
         if self.output != OUTPUT_MAPPING {
-            return Err(bad(format!(
+            return Err(format!(
                 "output mapping {:?} (this build has {OUTPUT_MAPPING:?})",
                 self.output
-            )));
+            ));
         }
-        let feats = scenario.features();
+        Ok(scenario)
+    }
+
+    // The features: the scenario's, in order, with its ranges.
+    fn check_features(&self, scenario: Scenario) -> Result<(), String> {
         let names: Vec<&str> = self.features.iter().map(|f| f.name.as_str()).collect();
         if names != scenario.feature_names() {
-            return Err(bad(format!(
+            return Err(format!(
                 "features {names:?} are not the features of {scenario} ({:?})",
                 scenario.feature_names()
-            )));
+            ));
         }
-        for (f, spec) in self.features.iter().zip(feats) {
+        for (f, spec) in self.features.iter().zip(scenario.features()) {
             if !(f.lo.is_finite() && f.hi.is_finite() && f.lo < f.hi) {
-                return Err(bad(format!(
+                return Err(format!(
                     "feature {} has the range [{}, {}]",
                     f.name, f.lo, f.hi
-                )));
+                ));
             }
             if (f.lo, f.hi) != spec.range {
-                return Err(bad(format!(
+                return Err(format!(
                     "feature {} range [{}, {}] differs from the scenario's [{}, {}]",
                     f.name, f.lo, f.hi, spec.range.0, spec.range.1
-                )));
+                ));
             }
         }
-        let bound = |v: &[f64], which: &str| -> Result<[f64; NUM_PARAMS], NetError> {
-            let arr: [f64; NUM_PARAMS] = v.try_into().map_err(|_| {
-                bad(format!(
-                    "morph_{which} has {} values, not {NUM_PARAMS}",
-                    v.len()
-                ))
-            })?;
-            Ok(arr)
+        Ok(())
+    }
+
+    // The P bounds: 9 values each, every one an interval.
+    fn bounds(&self) -> Result<DesignBounds, String> {
+        let bound = |v: &[f64], which: &str| -> Result<[f64; NUM_PARAMS], String> {
+            v.try_into()
+                .map_err(|_| format!("morph_{which} has {} values, not {NUM_PARAMS}", v.len()))
         };
         let lower = bound(&self.morph_lower, "lower")?;
         let upper = bound(&self.morph_upper, "upper")?;
         for i in 0..NUM_PARAMS {
             if !(lower[i].is_finite() && upper[i].is_finite() && lower[i] < upper[i]) {
-                return Err(bad(format!(
+                return Err(format!(
                     "bounds of P{i} [{}, {}] are not an interval",
                     lower[i], upper[i]
-                )));
+                ));
             }
         }
-        let mlp = mlp_of(&self.layers, "").map_err(bad)?;
+        Ok(DesignBounds { lower, upper })
+    }
+
+    // The first network and the other members, each with the layer sizes of the scenario's
+    // features, the hidden layers and the 9 outputs.
+    fn networks(&self, scenario: Scenario) -> Result<(Mlp, Vec<Mlp>), String> {
+        let mlp = mlp_of(&self.layers, "")?;
         let others = self
             .others
             .iter()
             .enumerate()
             .map(|(k, m)| mlp_of(m, &format!("member {}: ", k + 1)))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(bad)?;
-        let mut want = vec![feats.len()];
+            .collect::<Result<Vec<_>, _>>()?;
+        let features = scenario.features().len();
+        let mut want = vec![features];
         want.extend_from_slice(&self.hidden);
         want.push(NUM_PARAMS);
         for (k, m) in std::iter::once(&mlp).chain(&others).enumerate() {
             if m.sizes() != want {
-                return Err(bad(format!(
-                    "member {k}: layer sizes {:?} do not match {} features, hidden {:?} and {NUM_PARAMS} outputs",
+                return Err(format!(
+                    "member {k}: layer sizes {:?} do not match {features} features, hidden {:?} and {NUM_PARAMS} outputs",
                     m.sizes(),
-                    feats.len(),
                     self.hidden
-                )));
+                ));
             }
         }
-        Ok(MorphNet {
-            scenario,
-            feature_ranges: self.features.iter().map(|f| (f.lo, f.hi)).collect(),
-            bounds: DesignBounds { lower, upper },
-            mlp,
-            others,
-            provenance: self.provenance,
-        })
+        Ok((mlp, others))
     }
 }
 

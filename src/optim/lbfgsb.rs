@@ -103,16 +103,12 @@ where
         failed: Rc::clone(&failed),
         last: Rc::clone(&last),
     };
-    let line_search = BackingOff::new(
-        MoreThuente::new().maxfev(u32::try_from(options.max_line_search).unwrap_or(u32::MAX)),
-        options.max_line_search,
-    );
-    let solver = Lbfgsb::<Vec<f64>, f64, BackingOff>::with_line_search(line_search)
-        .with_m_capacity(options.memory)
-        .with_absolute_projected_gradient_tolerance(options.pgtol)
-        .with_relative_cost_reduction_tolerance(options.ftol);
-    let executor =
-        Executor::new(adapter, solver, FirstOrderState::new(start.clone())).max_iter(u64::MAX);
+    let executor = Executor::new(
+        adapter,
+        solver(options),
+        FirstOrderState::new(start.clone()),
+    )
+    .max_iter(u64::MAX);
 
     // The result at `current` with the given stop reason.
     let finish = |current: Evaluation, iterations: usize, stop: StopReason| LbfgsbResult {
@@ -129,13 +125,7 @@ where
         Ok(stepper) => stepper,
         Err(error) => {
             let stop = abort_stop(error, n)?;
-            // Nothing was accepted: report the (possibly non-finite) evaluation at the start.
-            let current = last.borrow_mut().take().unwrap_or(Evaluation {
-                x: start,
-                f: f64::NAN,
-                grad: vec![f64::NAN; n],
-            });
-            return Ok(finish(current, 0, stop));
+            return Ok(finish(at_start(&last, start), 0, stop));
         }
     };
 
@@ -171,19 +161,7 @@ where
             iterations = completed;
             previous_f = Some(current.f);
             current = next;
-            let info = IterationInfo {
-                iteration: iterations,
-                x: &current.x,
-                f: current.f,
-                grad: &current.grad,
-                projected_gradient_norm: projected_gradient_norm(
-                    &current.x,
-                    &current.grad,
-                    lower,
-                    upper,
-                ),
-                evaluations: evaluations.get(),
-            };
+            let info = iteration_info(iterations, &current, lower, upper, evaluations.get());
             if callback(&info).is_break() {
                 break StopReason::Callback;
             }
@@ -193,6 +171,46 @@ where
         }
     };
     Ok(finish(current, iterations, stop))
+}
+
+// Nothing was accepted: the (possibly non-finite) evaluation at the start, or NaN there.
+fn at_start(last: &RefCell<Option<Evaluation>>, start: Vec<f64>) -> Evaluation {
+    let n = start.len();
+    last.borrow_mut().take().unwrap_or(Evaluation {
+        x: start,
+        f: f64::NAN,
+        grad: vec![f64::NAN; n],
+    })
+}
+
+// basin's L-BFGS-B with the backing-off Moré–Thuente line search, as `options` set them.
+fn solver(options: &LbfgsbOptions) -> Lbfgsb<Vec<f64>, f64, BackingOff> {
+    let line_search = BackingOff::new(
+        MoreThuente::new().maxfev(u32::try_from(options.max_line_search).unwrap_or(u32::MAX)),
+        options.max_line_search,
+    );
+    Lbfgsb::<Vec<f64>, f64, BackingOff>::with_line_search(line_search)
+        .with_m_capacity(options.memory)
+        .with_absolute_projected_gradient_tolerance(options.pgtol)
+        .with_relative_cost_reduction_tolerance(options.ftol)
+}
+
+// What the callback sees after iteration `iteration` accepted `current`.
+fn iteration_info<'a>(
+    iteration: usize,
+    current: &'a Evaluation,
+    lower: &[f64],
+    upper: &[f64],
+    evaluations: usize,
+) -> IterationInfo<'a> {
+    IterationInfo {
+        iteration,
+        x: &current.x,
+        f: current.f,
+        grad: &current.grad,
+        projected_gradient_norm: projected_gradient_norm(&current.x, &current.grad, lower, upper),
+        evaluations,
+    }
 }
 
 // Rejects options the solver cannot run with, naming the field.

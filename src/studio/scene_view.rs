@@ -279,8 +279,9 @@ pub struct SceneView {
 }
 
 impl SceneView {
-    // pose the finger parts and boxes by `poses` (one per model link, finger bodies first) and add the overlays.
-    /// Assembles a frame: finger body `i` is posed by `poses[i]`, link `k`'s box by `poses[k]`.
+    /// Assembles a frame: finger body `i` is posed by `poses[i]`, link `k`'s box by `poses[k]`
+    /// (one pose per model link, finger bodies first), then the ghost, targets, contacts and
+    /// trail of the overlay, and the ground.
     pub fn assemble(
         &mut self,
         finger: &FingerParts,
@@ -288,6 +289,21 @@ impl SceneView {
         poses: &[Pose],
         overlay: &Overlay<'_>,
     ) {
+        self.clear();
+        self.add_finger(finger, poses);
+        self.add_objects(stage, poses);
+        self.add_ghost(stage);
+        self.add_marks(stage, overlay);
+        let mut all = self.positions.clone();
+        all.extend(stage.targets.iter().map(|t| f32x3(*t)));
+        self.bounds = bounds(&all);
+        if let Some((origin, normal)) = stage.ground {
+            self.add_ground(origin, normal);
+        }
+    }
+
+    // an empty frame.
+    fn clear(&mut self) {
         self.positions.clear();
         self.normals.clear();
         self.colours.clear();
@@ -299,6 +315,10 @@ impl SceneView {
         self.boxes.clear();
         self.object_triangles.clear();
         self.targets.clear();
+    }
+
+    // the finger's bodies posed, their cage handles, bounds and centroid.
+    fn add_finger(&mut self, finger: &FingerParts, poses: &[Pose]) {
         for (body, pose) in finger.bodies.iter().zip(poses) {
             let (r, t) = pose_f32(pose);
             let base = self.positions.len() as u32;
@@ -324,6 +344,10 @@ impl SceneView {
             .iter()
             .fold([0.0f32; 3], |s, p| [s[0] + p[0], s[1] + p[1], s[2] + p[2]]);
         self.finger_centroid = sum.map(|v| v / count);
+    }
+
+    // the stage's boxes and hulls posed by their links.
+    fn add_objects(&mut self, stage: &Stage, poses: &[Pose]) {
         for (k, b) in stage.boxes.iter().enumerate() {
             if let (Some(o), Some(pose)) = (b, poses.get(k)) {
                 let colour = if o.fixed { FIXED_COLOUR } else { OBJECT_COLOUR };
@@ -344,6 +368,10 @@ impl SceneView {
                 });
             }
         }
+    }
+
+    // the goal pose's ghost: the edges of the object at its goal.
+    fn add_ghost(&mut self, stage: &Stage) {
         if let Some((k, pose)) = &stage.ghost
             && let Some(Some(o)) = stage.boxes.get(*k)
         {
@@ -359,6 +387,10 @@ impl SceneView {
                 });
             }
         }
+    }
+
+    // the targets, the contacts with their forces and the fingertip trail.
+    fn add_marks(&mut self, stage: &Stage, overlay: &Overlay<'_>) {
         for t in &stage.targets {
             self.targets.push(f32x3(*t));
             self.dots.push(Dot3 {
@@ -387,12 +419,6 @@ impl SceneView {
                 colour: TRAIL,
                 width: 2.0,
             });
-        }
-        let mut all = self.positions.clone();
-        all.extend(stage.targets.iter().map(|t| f32x3(*t)));
-        self.bounds = bounds(&all);
-        if let Some((origin, normal)) = stage.ground {
-            self.add_ground(origin, normal);
         }
     }
 
@@ -561,41 +587,4 @@ fn body_colour(component: &str) -> [f32; 3] {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_box_has_outward_normals_and_counter_clockwise_faces() {
-        let mut view = SceneView::default();
-        view.add_box([2.0, 4.0, 6.0], &Pose::IDENTITY, OBJECT_COLOUR);
-        assert_eq!(view.positions.len(), 24);
-        assert_eq!(view.triangles.len(), 12);
-        for t in &view.triangles {
-            let [a, b, c] = t.map(|i| view.positions[i as usize]);
-            let n = cross(sub(b, a), sub(c, a));
-            let centre = [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0);
-            // the face normal points away from the box centre (the origin).
-            let d = n[0] * centre[0] + n[1] * centre[1] + n[2] * centre[2];
-            assert!(d > 0.0, "triangle {t:?} faces inwards");
-            let vn = view.normals[t[0] as usize];
-            assert!(vn[0] * n[0] + vn[1] * n[1] + vn[2] * n[2] > 0.0);
-        }
-    }
-
-    #[test]
-    fn box_edges_are_twelve_of_the_right_lengths() {
-        let e = box_edges([2.0, 4.0, 6.0], &Pose::IDENTITY);
-        assert_eq!(e.len(), 12);
-        let mut lengths: Vec<f32> = e
-            .iter()
-            .map(|[a, b]| {
-                let d = sub(*b, *a);
-                (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
-            })
-            .collect();
-        lengths.sort_by(f32::total_cmp);
-        assert_eq!(lengths[0], 2.0);
-        assert_eq!(lengths[4], 4.0);
-        assert_eq!(lengths[11], 6.0);
-    }
-}
+mod tests;

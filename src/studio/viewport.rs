@@ -282,22 +282,7 @@ impl Viewport {
         self.projected.clear();
         self.projected
             .extend(scene.positions.iter().map(|&p| proj.project(p)));
-        let key_dir = normalize(KEY_DIR);
-        let mut mesh = egui::Mesh::default();
-        mesh.vertices.reserve(scene.positions.len());
-        for (i, pr) in self.projected.iter().enumerate() {
-            let p = scene.positions[i];
-            let n = scene.normals[i];
-            let light = AMBIENT
-                + HEADLIGHT * dot(n, proj.to_eye(p)).max(0.0)
-                + KEY_LIGHT * dot(n, key_dir).max(0.0);
-            let c = scene.colours[i].map(|v| (v * light).clamp(0.0, 1.0) * 255.0);
-            mesh.vertices.push(Vertex {
-                pos: pr.map_or(rect.center(), |q| q.pos),
-                uv: egui::epaint::WHITE_UV,
-                color: Color32::from_rgb(c[0] as u8, c[1] as u8, c[2] as u8),
-            });
-        }
+        let mut mesh = lit_vertices(scene, &self.projected, &proj, rect);
         self.order.clear();
         let mut lo = [f32::INFINITY; 2];
         let mut hi = [f32::NEG_INFINITY; 2];
@@ -487,6 +472,33 @@ fn cage_edges() -> Vec<[usize; 2]> {
         }
     }
     edges
+}
+
+// The scene's vertices projected and lit (ambient, headlight, key light), an off-screen one at
+// the centre of `rect`: the mesh of a frame before its triangles.
+fn lit_vertices(
+    scene: &SceneView,
+    projected: &[Option<Projected>],
+    proj: &super::camera::Projector,
+    rect: Rect,
+) -> egui::Mesh {
+    let key_dir = normalize(KEY_DIR);
+    let mut mesh = egui::Mesh::default();
+    mesh.vertices.reserve(scene.positions.len());
+    for (i, pr) in projected.iter().enumerate() {
+        let p = scene.positions[i];
+        let n = scene.normals[i];
+        let light = AMBIENT
+            + HEADLIGHT * dot(n, proj.to_eye(p)).max(0.0)
+            + KEY_LIGHT * dot(n, key_dir).max(0.0);
+        let c = scene.colours[i].map(|v| (v * light).clamp(0.0, 1.0) * 255.0);
+        mesh.vertices.push(Vertex {
+            pos: pr.map_or(rect.center(), |q| q.pos),
+            uv: egui::epaint::WHITE_UV,
+            color: Color32::from_rgb(c[0] as u8, c[1] as u8, c[2] as u8),
+        });
+    }
+    mesh
 }
 
 #[cfg(test)]

@@ -5,18 +5,17 @@
 
 use std::cell::RefCell;
 use std::collections::BTreeMap;
-use std::ops::ControlFlow;
 use std::time::Instant;
 
 use serde::Serialize;
 
 use super::Task;
+use super::codesign_phases::{self as phases, RunState};
 use super::controls::ControlInit;
-use super::episode::{Episode, GradientMode};
 use super::error::TaskError;
-use super::observer::{EpisodeObserver, EpisodeRecord};
+use super::observer::EpisodeObserver;
 use crate::morph::NUM_PARAMS;
-use crate::optim::{LbfgsbOptions, OptimError, StopReason, minimize_bounded};
+use crate::optim::{LbfgsbOptions, StopReason};
 
 /// A co-design method (the paper's four).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -87,8 +86,7 @@ impl std::str::FromStr for Method {
 }
 
 /// The L-BFGS-B iteration cap of a scenario's co-design runs (docs/scenarios.md §7), from its
-/// definition: 500 for Finger Reach, 100 for Flip Box and Rotate Plank, as in DiffHand and the
-/// reference.
+/// definition ([`super::Scenario::max_iter`]; `design --help` lists them).
 pub fn default_max_iter(scenario: super::Scenario) -> usize {
     scenario.max_iter()
 }
@@ -232,148 +230,6 @@ impl CodesignResult {
     }
 }
 
-// (a, P, terms) of every episode.
-type History = Vec<(Vec<f64>, [f64; NUM_PARAMS], Vec<(&'static str, f64)>)>;
-
-struct RunState<'o> {
-    observer: &'o mut dyn EpisodeObserver,
-    losses: Vec<f64>,
-    best: f64,
-    best_index: usize,
-    best_a: Vec<f64>,
-    best_p: [f64; NUM_PARAMS],
-    // (a, P, terms) of every episode, to report the terms at the final iterate.
-    history: History,
-    // failed episodes and the last failure.
-    failed: usize,
-    last_failure: Option<TaskError>,
-    // an observer asked to stop: later evaluations end the run at the last accepted iterate.
-    cancelled: bool,
-}
-
-// how the optimiser's vector x maps to (a, P) in one phase of a run.
-#[derive(Clone, Copy)]
-struct Layout {
-    nc: usize,
-    // Some(P): the morphology is held at P (not part of x).
-    held: Option<[f64; NUM_PARAMS]>,
-    // x holds scale · P after the controls.
-    scale: f64,
-}
-
-impl Layout {
-    // (a, P) of an optimiser vector.
-    fn split<'x>(&self, x: &'x [f64]) -> (&'x [f64], [f64; NUM_PARAMS]) {
-        let p = match self.held {
-            Some(p) => p,
-            None => {
-                let mut p = [0.0; NUM_PARAMS];
-                for (pi, xi) in p.iter_mut().zip(&x[self.nc..self.nc + NUM_PARAMS]) {
-                    *pi = xi / self.scale;
-                }
-                p
-            }
-        };
-        (&x[..self.nc], p)
-    }
-}
-
-// one L-BFGS-B phase of a run from x0 on the box [lower, upper], after `iterations_before`
-// iterations of earlier phases.
-#[allow(clippy::too_many_arguments)]
-fn run_phase(
-    task: &Task,
-    state: &RefCell<RunState<'_>>,
-    layout: Layout,
-    x0: &[f64],
-    lower: &[f64],
-    upper: &[f64],
-    lbfgsb: &LbfgsbOptions,
-    stop_at_fraction: Option<f64>,
-    iterations_before: usize,
-) -> Result<crate::optim::LbfgsbResult, TaskError> {
-    let mode = if layout.held.is_some() {
-        GradientMode::Controls
-    } else {
-        GradientMode::Full
-    };
-    let objective = |x: &[f64]| -> Result<(f64, Vec<f64>), TaskError> {
-        if state.borrow().cancelled {
-            return Ok((f64::INFINITY, vec![0.0; x.len()]));
-        }
-        let (a, p) = layout.split(x);
-        // A failed episode (the simulation did not converge, or a non-finite loss or gradient)
-        // is an infinite loss: the line search backs off from it and the run goes on.
-        let failed = |why: TaskError| -> Result<(f64, Vec<f64>), TaskError> {
-            let mut st = state.borrow_mut();
-            st.failed += 1;
-            st.last_failure = Some(why);
-            Ok((f64::INFINITY, vec![0.0; x.len()]))
-        };
-        let ep: Episode = match task.episode(a, &p, mode) {
-            Ok(ep) => ep,
-            Err(e @ TaskError::Sim(_)) => return failed(e),
-            Err(e) => return Err(e),
-        };
-        let mut grad = ep.dl_da.clone();
-        if layout.held.is_none() {
-            grad.extend(ep.dl_dp.iter().map(|g| g / layout.scale));
-        }
-        if !ep.loss.is_finite() || grad.iter().any(|g| !g.is_finite()) {
-            return failed(TaskError::Invalid(format!(
-                "the episode's loss {} or its gradient is not finite",
-                ep.loss
-            )));
-        }
-        let mut st = state.borrow_mut();
-        let index = st.losses.len();
-        st.losses.push(ep.loss);
-        st.history.push((a.to_vec(), p, ep.terms.clone()));
-        let rec = EpisodeRecord {
-            index,
-            loss: ep.loss,
-            terms: &ep.terms,
-            morph: &p,
-            controls: a,
-            dl_dp: &ep.dl_dp,
-        };
-        let mut flow = st.observer.on_episode(task, &rec);
-        if ep.loss < st.best {
-            st.best = ep.loss;
-            st.best_index = index;
-            st.best_a = a.to_vec();
-            st.best_p = p;
-            if st.observer.on_best(task, &rec).is_break() {
-                flow = ControlFlow::Break(());
-            }
-        }
-        st.cancelled |= flow.is_break();
-        Ok((ep.loss, grad))
-    };
-    let callback = |info: &crate::optim::IterationInfo<'_>| {
-        let mut st = state.borrow_mut();
-        let (_, p) = layout.split(info.x);
-        let episodes = st.losses.len();
-        // Observers count the run's iterations, across its phases.
-        let iteration = iterations_before + info.iteration;
-        let a = st.observer.on_iteration(iteration, info.f, episodes);
-        let b = st.observer.on_iterate(task, iteration, &p, info.f);
-        st.cancelled |= a.is_break() || b.is_break();
-        if st.cancelled {
-            return ControlFlow::Break(());
-        }
-        let first = st.losses.first().copied().unwrap_or(f64::INFINITY);
-        match stop_at_fraction {
-            Some(frac) if info.f <= frac * first => ControlFlow::Break(()),
-            _ => ControlFlow::Continue(()),
-        }
-    };
-    minimize_bounded(objective, x0, lower, upper, lbfgsb, callback).map_err(|e| match e {
-        OptimError::Objective { source, .. } => source,
-        other => TaskError::Invalid(format!("optimiser: {other}")),
-    })
-}
-
 /// The stop reason of a run an observer stopped (`CodesignResult::stop_reason`).
 pub const CANCELLED: &str = "Cancelled";
 
@@ -381,21 +237,43 @@ pub const CANCELLED: &str = "Cancelled";
 /// accepted iterate with stop reason [`CANCELLED`]): an optional controls-only phase at P_start
 /// ([`CodesignOptions::control_phase_iters`]), then L-BFGS-B over [C; P] (or over C alone for a
 /// frozen morphology) within one iteration and evaluation budget.
+///
+/// The steps: check the options and place P_start in the bounds, draw the start controls, run
+/// the plan of phases (`task/codesign_phases.rs`: controls only, the protected joint
+/// phase, the unscaled restart) one after the other, and report the last phase's iterate with
+/// the run's episodes.
 pub fn codesign(
     task: &Task,
     options: &CodesignOptions,
     observer: &mut dyn EpisodeObserver,
 ) -> Result<CodesignResult, TaskError> {
     let start = Instant::now();
-    let nc = task.control_dim();
-    let frozen = options.method.freezes_morphology();
-    let mut p0 = options.init_morph.unwrap_or([1.0; NUM_PARAMS]);
-    if p0.iter().any(|v| !v.is_finite()) {
-        return Err(TaskError::Invalid(format!(
-            "initial morphology {p0:?} is not finite"
-        )));
+    check_options(options)?;
+    let p0 = start_morph(task, options)?;
+    let a0 = options.controls.generate(task.control_dim())?;
+    let state = RefCell::new(RunState::new(observer, &a0, p0));
+    let plan = phases::plan(options);
+    let end = phases::run_plan(task, options, &plan, &state, a0, p0)?;
+    let st = state.into_inner();
+    // The first episode failed: there is no point to back off to.
+    if end.result.stop == StopReason::NonFiniteObjective {
+        return Err(st.last_failure.unwrap_or_else(|| {
+            TaskError::Invalid("the first episode's loss is not finite".into())
+        }));
     }
-    // (one limit per message: a user sets max_iter, rarely max_evals)
+    Ok(result(
+        task,
+        options,
+        p0,
+        st,
+        end,
+        start.elapsed().as_secs_f64(),
+    ))
+}
+
+// The limits and the morphology scale: each at least 1 or positive (one limit per message: a
+// user sets max_iter, rarely max_evals).
+fn check_options(options: &CodesignOptions) -> Result<(), TaskError> {
     for (name, value) in [
         ("max_iter", options.lbfgsb.max_iter),
         ("max_evals", options.lbfgsb.max_evals),
@@ -412,152 +290,39 @@ pub fn codesign(
             "morph_scale {scale} is not a positive number"
         )));
     }
-    if frozen {
+    Ok(())
+}
+
+// P_start: finite; a frozen one inside the bounds, an optimised one projected onto them.
+fn start_morph(task: &Task, options: &CodesignOptions) -> Result<[f64; NUM_PARAMS], TaskError> {
+    let mut p0 = options.init_morph.unwrap_or([1.0; NUM_PARAMS]);
+    if p0.iter().any(|v| !v.is_finite()) {
+        return Err(TaskError::Invalid(format!(
+            "initial morphology {p0:?} is not finite"
+        )));
+    }
+    if options.method.freezes_morphology() {
         task.bounds.check(&p0)?;
     } else {
         for (i, v) in p0.iter_mut().enumerate() {
             *v = v.clamp(task.bounds.lower[i], task.bounds.upper[i]);
         }
     }
-    let a0 = options.controls.generate(nc)?;
-    let state = RefCell::new(RunState {
-        observer,
-        losses: Vec::new(),
-        best: f64::INFINITY,
-        best_index: 0,
-        best_a: a0.clone(),
-        best_p: p0,
-        history: Vec::new(),
-        failed: 0,
-        last_failure: None,
-        cancelled: false,
-    });
-    let controls_lower = vec![-1.0; nc];
-    let controls_upper = vec![1.0; nc];
-    let held = Layout {
-        nc,
-        held: Some(p0),
-        scale,
-    };
-    // The controls-only warm phase (co-design only).
-    let mut a_start = a0;
-    let mut phase_iterations = 0;
-    let mut last = None;
-    if !frozen && options.control_phase_iters > 0 {
-        state
-            .borrow_mut()
-            .observer
-            .on_note("controls only at P_start (morphology held)");
-        let mut lb = options.lbfgsb.clone();
-        lb.max_iter = options.control_phase_iters.min(options.lbfgsb.max_iter);
-        let res = run_phase(
-            task,
-            &state,
-            held,
-            &a_start,
-            &controls_lower,
-            &controls_upper,
-            &lb,
-            options.stop_at_fraction,
-            0,
-        )?;
-        a_start = res.x.clone();
-        phase_iterations = res.iterations;
-        last = Some(res);
-    }
-    let remaining_iters = options.lbfgsb.max_iter.saturating_sub(phase_iterations);
-    let used_evals = state.borrow().losses.len();
-    let cancelled = state.borrow().cancelled && last.is_some();
-    let (layout, res) =
-        if remaining_iters == 0 || options.lbfgsb.max_evals <= used_evals || cancelled {
-            (held, last.expect("a controls phase ran"))
-        } else if frozen {
-            let res = run_phase(
-                task,
-                &state,
-                held,
-                &a_start,
-                &controls_lower,
-                &controls_upper,
-                &options.lbfgsb,
-                options.stop_at_fraction,
-                0,
-            )?;
-            (held, res)
-        } else {
-            // The scaled joint phase, then (with `protected_iters`) an unscaled restart.
-            let protected = options
-                .protected_iters
-                .filter(|&k| scale != 1.0 && k < remaining_iters);
-            let mut phases = vec![(scale, protected.unwrap_or(remaining_iters))];
-            if let Some(k) = protected {
-                phases.push((1.0, remaining_iters - k));
-            }
-            let mut x_start = a_start;
-            let mut p_start = p0;
-            let mut done: Option<(Layout, crate::optim::LbfgsbResult)> = None;
-            for (phase_scale, iters) in phases {
-                if let Some((layout, prev)) = &done {
-                    let used = state.borrow().losses.len();
-                    if state.borrow().cancelled
-                        || matches!(
-                            prev.stop,
-                            StopReason::Callback
-                                | StopReason::NonFiniteObjective
-                                | StopReason::MaxEvaluations
-                        )
-                        || options.lbfgsb.max_evals <= used
-                    {
-                        break;
-                    }
-                    phase_iterations += prev.iterations;
-                    let (a, p) = layout.split(&prev.x);
-                    x_start = a.to_vec();
-                    p_start = p;
-                }
-                let used_evals = state.borrow().losses.len();
-                state.borrow_mut().observer.on_note(&if phase_scale == 1.0 {
-                    "joint: controls and P".to_string()
-                } else {
-                    format!("joint, P protected (scaled ×{phase_scale}) for {iters} iterations")
-                });
-                let joint = Layout {
-                    nc,
-                    held: None,
-                    scale: phase_scale,
-                };
-                let mut x0 = x_start.clone();
-                x0.extend(p_start.iter().map(|p| p * phase_scale));
-                let mut lower = controls_lower.clone();
-                let mut upper = controls_upper.clone();
-                lower.extend(task.bounds.lower.iter().map(|v| v * phase_scale));
-                upper.extend(task.bounds.upper.iter().map(|v| v * phase_scale));
-                let mut lb = options.lbfgsb.clone();
-                lb.max_iter = iters;
-                lb.max_evals = options.lbfgsb.max_evals - used_evals;
-                let res = run_phase(
-                    task,
-                    &state,
-                    joint,
-                    &x0,
-                    &lower,
-                    &upper,
-                    &lb,
-                    options.stop_at_fraction,
-                    phase_iterations,
-                )?;
-                done = Some((joint, res));
-            }
-            done.expect("the joint phase ran")
-        };
-    let st = state.into_inner();
-    // The first episode failed: there is no point to back off to.
-    if res.stop == StopReason::NonFiniteObjective {
-        return Err(st.last_failure.unwrap_or_else(|| {
-            TaskError::Invalid("the first episode's loss is not finite".into())
-        }));
-    }
-    let (a_final, p_final) = layout.split(&res.x);
+    Ok(p0)
+}
+
+// The run's result: the last phase's iterate, its terms (from the episode that evaluated it),
+// the best episode and every episode's loss.
+fn result(
+    task: &Task,
+    options: &CodesignOptions,
+    p0: [f64; NUM_PARAMS],
+    st: RunState<'_>,
+    end: phases::PlanEnd,
+    wall_time_s: f64,
+) -> CodesignResult {
+    let res = end.result;
+    let (a_final, p_final) = end.layout.split(&res.x);
     let terms = st
         .history
         .iter()
@@ -565,7 +330,7 @@ pub fn codesign(
         .find(|(a, p, _)| a.as_slice() == a_final && *p == p_final)
         .map(|(_, _, t)| t.iter().map(|(n, v)| (n.to_string(), *v)).collect())
         .unwrap_or_default();
-    Ok(CodesignResult {
+    CodesignResult {
         scenario: task.scenario.name().to_string(),
         task: task.features.clone(),
         method: options.method.name().to_string(),
@@ -582,7 +347,7 @@ pub fn codesign(
         episodes: st.losses.len(),
         failed_episodes: st.failed,
         episode_losses: st.losses,
-        iterations: phase_iterations + res.iterations,
+        iterations: end.iterations_before + res.iterations,
         stop_reason: if st.cancelled {
             CANCELLED.to_string()
         } else {
@@ -593,9 +358,9 @@ pub fn codesign(
         } else {
             res.stop.to_string()
         },
-        wall_time_s: start.elapsed().as_secs_f64(),
+        wall_time_s,
         model: None,
         prediction_spread: None,
         starts: Vec::new(),
-    })
+    }
 }

@@ -13,6 +13,7 @@
 //! ```
 
 pub mod codesign;
+mod codesign_phases;
 pub mod controls;
 pub mod design_check;
 pub mod episode;

@@ -12,7 +12,9 @@ use super::scene::{
     ContactSpec, EndEffector, IntegratorSpec, JointSpec, PointSide, Scene, Surface, eval3,
 };
 use crate::morph::design::{BODIES, FingerJoint, NUM_BODIES};
-use crate::morph::{ComponentLibrary, DesignBounds, NUM_PARAMS, finger_sim_params};
+use crate::morph::{
+    ComponentLibrary, DesignBounds, FingerSimParams, NUM_PARAMS, finger_sim_params,
+};
 use crate::sim::convex::{ConvexHull, rotation_vector};
 use crate::sim::{
     BodySpec, ContactParams, Integrator, JointKind, LinkSpec, Model, ModelBuilder, NewtonOptions,
@@ -49,7 +51,9 @@ fn contact(p: &ContactSpec) -> ContactParams {
     }
 }
 
-// the simulation model of a scene with its task features, finger at P = 1.
+// the simulation model of a scene with its task features, finger at P = 1: the options and the
+// ground, the finger's bodies, the objects, the contacts and the variables, in that order (the
+// link, contact and variable indices follow it).
 pub(super) fn build_model(
     scenario: Scenario,
     scene: &Scene,
@@ -60,11 +64,32 @@ pub(super) fn build_model(
     let bounds = DesignBounds::uniform(scene.morph_bounds.0, scene.morph_bounds.1);
     let f = finger_sim_params(&[1.0; NUM_PARAMS], lib, &bounds)?;
     let mut b = ModelBuilder::new();
+    b.options(sim_options(scene));
+    if let Some(g) = &scene.ground {
+        b.ground(v3(g.origin), v3(g.normal));
+    }
+    let finger = add_finger(&mut b, scene, &f);
+    let objects = add_objects(&mut b, scene, &names, features)?;
+    add_contacts(&mut b, scene, &finger, &objects)?;
+    let ee = match scene.finger.end_effector {
+        EndEffector::TipCentreTop => f.end_effector,
+        EndEffector::TipEnd => f.end_effector_tip_end,
+    };
+    b.add_variable("fingertip", finger[NUM_BODIES - 1], ee);
+    for v in &scene.variables {
+        let o = objects.find(&v.object)?;
+        b.add_variable(&v.name, o, eval3(&v.point, &names, features)?);
+    }
+    Ok(b.build()?)
+}
+
+// the scene's time step, integrator, gravity and Newton cap.
+fn sim_options(scene: &Scene) -> SimOptions {
     let mut newton = NewtonOptions::default();
     if let Some(n) = scene.newton_max_iter {
         newton.max_iter = n;
     }
-    b.options(SimOptions {
+    SimOptions {
         newton,
         h: scene.h,
         integrator: match scene.integrator {
@@ -72,10 +97,12 @@ pub(super) fn build_model(
             IntegratorSpec::Bdf2 => Integrator::Bdf2,
         },
         gravity: v3(scene.gravity),
-    });
-    if let Some(g) = &scene.ground {
-        b.ground(v3(g.origin), v3(g.normal));
     }
+}
+
+// the finger's bodies as a chain (the scene's root joint, motors and damping), their link
+// indices in body order.
+fn add_finger(b: &mut ModelBuilder, scene: &Scene, f: &FingerSimParams<f64>) -> Vec<usize> {
     let fs = &scene.finger;
     let rev = |axis: [f64; 3]| JointKind::Revolute { axis };
     let mut finger = Vec::with_capacity(NUM_BODIES);
@@ -130,28 +157,50 @@ pub(super) fn build_model(
         finger.push(idx);
         parent = Some(idx);
     }
-    let mut objects: Vec<(String, usize)> = Vec::new();
-    let mut hulls: Vec<usize> = Vec::new();
-    let find = |objects: &[(String, usize)], n: &str| -> Result<usize, TaskError> {
-        objects
+    finger
+}
+
+// the scene's objects by name with their link indices, and which of them are convex hulls.
+struct Objects {
+    named: Vec<(String, usize)>,
+    hulls: Vec<usize>,
+}
+
+impl Objects {
+    // the link of the object named `n`.
+    fn find(&self, n: &str) -> Result<usize, TaskError> {
+        self.named
             .iter()
             .find(|(m, _)| m == n)
             .map(|o| o.1)
             .ok_or_else(|| TaskError::Invalid(format!("unknown object {n:?}")))
+    }
+}
+
+// the scene's objects (cuboids or convex hulls) at the task's features, in scene order.
+fn add_objects(
+    b: &mut ModelBuilder,
+    scene: &Scene,
+    names: &[&str],
+    features: &[f64],
+) -> Result<Objects, TaskError> {
+    let mut objects = Objects {
+        named: Vec::new(),
+        hulls: Vec::new(),
     };
     for o in &scene.objects {
         let parent = match &o.parent {
-            Some(p) => Some(find(&objects, p)?),
+            Some(p) => Some(objects.find(p)?),
             None => None,
         };
-        let size = eval3(&o.cuboid.size, &names, features)?;
+        let size = eval3(&o.cuboid.size, names, features)?;
         if size.iter().any(|&s| s <= 0.0 || !s.is_finite()) {
             return Err(TaskError::Invalid(format!(
                 "object {:?} has a cuboid size {size:?}",
                 o.name
             )));
         }
-        let at = eval3(&o.cuboid.at, &names, features)?;
+        let at = eval3(&o.cuboid.at, names, features)?;
         let (body, hull) = match shape_points(&o.cuboid.shape, size, at, &o.name)? {
             None => (BodySpec::cuboid(size, o.cuboid.density).at(at), None),
             Some(points) => {
@@ -160,7 +209,7 @@ pub(super) fn build_model(
                 (body, Some(hull))
             }
         };
-        let t = eval3(&o.translation, &names, features)?;
+        let t = eval3(&o.translation, names, features)?;
         let joint = joint_kind(&o.joint);
         let has_dof = joint.ndof() > 0;
         let mut link = LinkSpec::new(&o.name, parent, joint, t, body);
@@ -170,15 +219,26 @@ pub(super) fn build_model(
         let idx = b.add_link(link);
         if let Some(hull) = hull {
             b.set_convex(idx, Arc::new(hull));
-            hulls.push(idx);
+            objects.hulls.push(idx);
         }
-        objects.push((o.name.clone(), idx));
+        objects.named.push((o.name.clone(), idx));
     }
+    Ok(objects)
+}
+
+// the scene's contacts: each point link (the finger's, or an object's) against the ground or an
+// object (its hull or its cuboid).
+fn add_contacts(
+    b: &mut ModelBuilder,
+    scene: &Scene,
+    finger: &[usize],
+    objects: &Objects,
+) -> Result<(), TaskError> {
     for c in &scene.contacts {
         let params = contact(&c.params);
         let points: Vec<usize> = match &c.points {
-            PointSide::Finger => finger.clone(),
-            PointSide::Object(n) => vec![find(&objects, n)?],
+            PointSide::Finger => finger.to_vec(),
+            PointSide::Object(n) => vec![objects.find(n)?],
         };
         for &l in &points {
             match &c.with {
@@ -186,8 +246,8 @@ pub(super) fn build_model(
                     b.add_ground_contact(l, params);
                 }
                 Surface::Object(n) => {
-                    let o = find(&objects, n)?;
-                    if hulls.contains(&o) {
+                    let o = objects.find(n)?;
+                    if objects.hulls.contains(&o) {
                         b.add_convex_contact(l, o, params);
                     } else {
                         b.add_cuboid_contact(l, o, params);
@@ -196,16 +256,7 @@ pub(super) fn build_model(
             }
         }
     }
-    let ee = match fs.end_effector {
-        EndEffector::TipCentreTop => f.end_effector,
-        EndEffector::TipEnd => f.end_effector_tip_end,
-    };
-    b.add_variable("fingertip", finger[NUM_BODIES - 1], ee);
-    for v in &scene.variables {
-        let o = find(&objects, &v.object)?;
-        b.add_variable(&v.name, o, eval3(&v.point, &names, features)?);
-    }
-    Ok(b.build()?)
+    Ok(())
 }
 
 // the body of a solid convex hull of `points` (joint-frame coordinates) and `density`: its frame

@@ -1,5 +1,6 @@
 //! Finger Reach: the fingertip visits 4 targets in turn (docs/scenarios.md §3.1, §8).
 
+use super::term_index;
 use super::{
     Admission, BundledModel, Feature, LossEval, LossTerm, ScenarioDef, StudioHandle, effort, feat,
     norm3, sub3,
@@ -70,10 +71,13 @@ const LOSS_TERMS: [LossTerm; 2] = [
     },
 ];
 
+// the task term by name (`LOSS_TERMS` order).
+const F_TASK: usize = term_index(&LOSS_TERMS, "f_task");
+
 // f_task = Σ_i |x_ee(i) − T_k(i)|, target k = ⌊i·ss / 150⌋ (at most 3), and its partials.
 fn task_loss(task: &Task, states: &[StepState], out: &mut LossEval) {
     let ss = task.scene.sub_steps;
-    let w = LOSS_TERMS[1].weight;
+    let w = LOSS_TERMS[F_TASK].weight;
     for i in 0..task.control_steps() {
         let t = (i + 1) * ss;
         let k = ((i * ss) / 150).min(3);
@@ -84,7 +88,7 @@ fn task_loss(task: &Task, states: &[StepState], out: &mut LossEval) {
         ];
         let d = sub3(&states[t].variables[0], &target);
         let dist = norm3(&d);
-        out.terms[1] += dist;
+        out.terms[F_TASK] += dist;
         let s = w / dist.max(1e-5);
         out.dvar[t][0] = [s * d[0], s * d[1], s * d[2]];
     }

@@ -2,6 +2,7 @@
 
 use std::f64::consts::FRAC_PI_2;
 
+use super::term_index;
 use super::{
     Admission, BundledModel, Feature, LossEval, LossTerm, ScenarioDef, StudioHandle, effort, feat,
     sub3,
@@ -82,22 +83,26 @@ const LOSS_TERMS: [LossTerm; 3] = [
     },
 ];
 
+// the task terms by name (`LOSS_TERMS` order).
+const F_TOUCH: usize = term_index(&LOSS_TERMS, "f_touch");
+const F_FLIP: usize = term_index(&LOSS_TERMS, "f_flip");
+
 // f_touch = Σ_{i<n/2} |x_ee(i) − x_box(i)|², f_flip = Σ_i (θ(i) − π/2)², and their partials.
 fn task_loss(task: &Task, states: &[StepState], out: &mut LossEval) {
     let ss = task.scene.sub_steps;
     let n = task.control_steps();
     let nq = task.model.ndof;
-    let (wt, wf) = (LOSS_TERMS[1].weight, LOSS_TERMS[2].weight);
+    let (wt, wf) = (LOSS_TERMS[F_TOUCH].weight, LOSS_TERMS[F_FLIP].weight);
     for i in 0..n {
         let t = (i + 1) * ss;
         if i < n / 2 {
             let d = sub3(&states[t].variables[0], &states[t].variables[1]);
-            out.terms[1] += d.iter().map(|x| x * x).sum::<f64>();
+            out.terms[F_TOUCH] += d.iter().map(|x| x * x).sum::<f64>();
             out.dvar[t][0] = [2.0 * wt * d[0], 2.0 * wt * d[1], 2.0 * wt * d[2]];
             out.dvar[t][1] = [-2.0 * wt * d[0], -2.0 * wt * d[1], -2.0 * wt * d[2]];
         }
         let e = states[t].q[nq - 1] - FRAC_PI_2;
-        out.terms[2] += e * e;
+        out.terms[F_FLIP] += e * e;
         out.dq[t][nq - 1] = 2.0 * wf * e;
     }
 }

@@ -15,6 +15,7 @@
 //! ```ignore
 //! //! Push Block: push a block along the ground to a target.
 //! use super::{Admission, Feature, LossEval, LossTerm, ScenarioDef, StudioHandle, effort, feat};
+//! use super::term_index;
 //! use crate::sim::StepState;
 //! use crate::task::Task;
 //!
@@ -36,16 +37,21 @@
 //!     task_loss,
 //! };
 //!
-//! // the task terms of a rollout (terms[1..], with their partials).
+//! // the loss terms by name (a wrong name fails the build).
+//! const F_PUSH: usize = term_index(DEF.loss_terms, "f_push");
+//! // the task terms of a rollout (`out.terms[F_PUSH]`, with their partials).
 //! fn task_loss(task: &Task, states: &[StepState], out: &mut LossEval) { /* … */ }
 //! ```
 //!
 //! the line `mod push_block;` beside the other scenario modules, and in the table below the line
-//! `PushBlock => push_block,` (with its `///` doc line). The
-//! CLI (`--scenario push-block`, `task2morph scenarios`, `design`'s iteration budget), the
-//! recorder (targets), the studio (picker title, targets, goal ghost, drag handles) and the tests
-//! that iterate [`Scenario::ALL`] pick it up. The test-only scenario `probe.rs` (compiled into
-//! the library's unit tests only) is such a file, and its own tests check the promise.
+//! `PushBlock => push_block,` (with its `///` doc line). The CLI (`--scenario push-block`, the
+//! names and iteration budgets every `--help` lists, `task2morph scenarios`, `bench`,
+//! `experiment paper`), Python's `scenarios()`, the recorder (targets), the studio (picker
+//! title, targets, goal ghost, drag handles) and the tests that iterate [`Scenario::ALL`] pick it
+//! up. The test-only scenario `probe.rs` is such a file. It is compiled into the library's unit
+//! tests only (`cfg(test)`, not a cargo feature: no user's build has it, `--all-features`
+//! included); its own tests and those of the CLI's `registry_help` and `bench_report` check the
+//! promise (the integration tests and the Python module link the library without it).
 
 use std::path::Path;
 
@@ -95,6 +101,29 @@ pub const fn effort(weight: f64) -> LossTerm {
         weight,
         description: "Σ_i |u_i|², u = tanh(a)",
     }
+}
+
+/// The index of the loss term named `name` in `terms`, for a scenario's task loss to name its
+/// terms instead of counting them (`const F_FLIP: usize = term_index(&LOSS_TERMS, "f_flip");`,
+/// then `out.terms[F_FLIP]`, `LOSS_TERMS[F_FLIP].weight`). Evaluated at compile time: a name that
+/// is not in `terms` fails the build.
+const fn term_index(terms: &[LossTerm], name: &str) -> usize {
+    let want = name.as_bytes();
+    let mut i = 0;
+    while i < terms.len() {
+        let have = terms[i].name.as_bytes();
+        if have.len() == want.len() {
+            let mut k = 0;
+            while k < want.len() && have[k] == want[k] {
+                k += 1;
+            }
+            if k == want.len() {
+                return i;
+            }
+        }
+        i += 1;
+    }
+    panic!("no loss term of that name")
 }
 
 /// The admission test of Task2Morph training (docs/scenarios.md §6): a design run's result enters
@@ -493,6 +522,15 @@ mod tests {
             assert!(s.loss_terms().iter().any(|t| t.name == term), "{s}: {term}");
             assert!(threshold > 0.0);
             assert_eq!(s.loss_terms()[0].name, "f_u");
+            // the names are distinct: a task loss's term by name is that one term.
+            for (k, t) in s.loss_terms().iter().enumerate() {
+                assert_eq!(
+                    super::term_index(s.loss_terms(), t.name),
+                    k,
+                    "{s}: {}",
+                    t.name
+                );
+            }
             s.check_features(&s.default_task()).unwrap();
             // every feature name the studio and recorder use is one of its features.
             assert_eq!(s.target_indices().len(), s.def().targets.len(), "{s}");

@@ -5,7 +5,7 @@
 //! ships no trained model.
 
 use super::{Admission, Feature, LossEval, LossTerm, ScenarioDef, StudioHandle, effort, feat};
-use super::{norm3, sub3};
+use super::{norm3, sub3, term_index};
 use crate::sim::StepState;
 use crate::task::Task;
 
@@ -54,6 +54,9 @@ const LOSS_TERMS: [LossTerm; 2] = [
     },
 ];
 
+// the task term by name (`LOSS_TERMS` order).
+const F_TASK: usize = term_index(&LOSS_TERMS, "f_task");
+
 /// Finger Reach's finger (fixed root, no gravity, no contacts) and a fixed 2x2x8 post whose top
 /// is 2 cm below the point.
 const SCENE: &str = r#"Scene(
@@ -95,13 +98,13 @@ const SCENE: &str = r#"Scene(
 // f_task = Σ_i |x_ee(i) − T|, and its partials.
 fn task_loss(task: &Task, states: &[StepState], out: &mut LossEval) {
     let ss = task.scene.sub_steps;
-    let w = LOSS_TERMS[1].weight;
+    let w = LOSS_TERMS[F_TASK].weight;
     let target = [task.features[0], task.features[1], task.features[2]];
     for i in 0..task.control_steps() {
         let t = (i + 1) * ss;
         let d = sub3(&states[t].variables[0], &target);
         let dist = norm3(&d);
-        out.terms[1] += dist;
+        out.terms[F_TASK] += dist;
         let s = w / dist.max(1e-5);
         out.dvar[t][0] = [s * d[0], s * d[1], s * d[2]];
     }
@@ -125,6 +128,16 @@ mod tests {
             assert!(s.contains(name), "{name} missing from\n{s}");
         }
         assert_eq!(Scenario::ALL.last(), Some(&Scenario::Probe));
+        // `scenarios --json`, which Python's `scenarios()` returns (python/src/lib.rs builds its
+        // list with the same `scenario_json` over `Scenario::ALL`).
+        let json =
+            crate::cli::scenarios::render(&crate::cli::scenarios::ScenariosArgs { json: true })
+                .unwrap();
+        let all: serde_json::Value = serde_json::from_str(&json).unwrap();
+        let probe = all.as_array().unwrap().last().unwrap();
+        assert_eq!(probe["name"], "probe");
+        assert_eq!(probe["control_dim"], 40);
+        assert_eq!(probe["loss_terms"][1]["name"], "f_task");
     }
 
     #[test]

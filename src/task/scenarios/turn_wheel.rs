@@ -7,6 +7,7 @@
 
 use std::f64::consts::FRAC_PI_2;
 
+use super::term_index;
 use super::{
     Admission, BundledModel, Feature, LossEval, LossTerm, ScenarioDef, StudioHandle, effort, feat,
 };
@@ -91,12 +92,16 @@ const LOSS_TERMS: [LossTerm; 3] = [
     },
 ];
 
+// the task terms by name (`LOSS_TERMS` order).
+const F_TOUCH: usize = term_index(&LOSS_TERMS, "f_touch");
+const F_TURN: usize = term_index(&LOSS_TERMS, "f_turn");
+
 // f_touch = Σ_{i<n/2} |x_ee(i) − x_top|², f_turn = Σ_i (θ(i) − π/2)², and their partials.
 fn task_loss(task: &Task, states: &[StepState], out: &mut LossEval) {
     let ss = task.scene.sub_steps;
     let n = task.control_steps();
     let nq = task.model.ndof;
-    let (wt, wf) = (LOSS_TERMS[1].weight, LOSS_TERMS[2].weight);
+    let (wt, wf) = (LOSS_TERMS[F_TOUCH].weight, LOSS_TERMS[F_TURN].weight);
     let f = &task.features;
     let top = [f[0], f[1], 2.0 * f[2] - 9.0];
     for i in 0..n {
@@ -104,11 +109,11 @@ fn task_loss(task: &Task, states: &[StepState], out: &mut LossEval) {
         if i < n / 2 {
             let d = sub3(&states[t].variables[0], &top);
             let dist = norm3(&d);
-            out.terms[1] += dist * dist;
+            out.terms[F_TOUCH] += dist * dist;
             out.dvar[t][0] = [2.0 * wt * d[0], 2.0 * wt * d[1], 2.0 * wt * d[2]];
         }
         let e = states[t].q[nq - 1] - FRAC_PI_2;
-        out.terms[2] += e * e;
+        out.terms[F_TURN] += e * e;
         out.dq[t][nq - 1] = 2.0 * wf * e;
     }
 }
