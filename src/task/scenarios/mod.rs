@@ -545,6 +545,20 @@ mod tests {
                 }
             }
             assert!(s.max_iter() > 0 && !s.title().is_empty());
+            // the scene file it names is the one it embeds (the probe's scene is inline).
+            if s != Scenario::Probe {
+                let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                    .join("assets/scenes")
+                    .join(s.scene_file());
+                let text = std::fs::read_to_string(&path)
+                    .unwrap_or_else(|e| panic!("{s}: {}: {e}", path.display()));
+                assert_eq!(
+                    text,
+                    s.scene_text(),
+                    "{s}: {} is not its scene",
+                    path.display()
+                );
+            }
         }
         assert_eq!(Scenario::from_name("flip_box").unwrap(), Scenario::FlipBox);
         assert!(Scenario::from_name("push").is_err());
