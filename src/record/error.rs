@@ -35,6 +35,12 @@ pub enum RecordError {
         /// Why the connection failed.
         reason: String,
     },
+    /// The recording file exists and replacing it was not asked for.
+    #[error("{path} already exists: choose another file (`--force` replaces it)")]
+    Exists {
+        /// The file.
+        path: String,
+    },
     /// The data handed to the recorder is inconsistent.
     #[error("invalid record: {0}")]
     Invalid(String),

@@ -4,7 +4,8 @@
 use std::path::Path;
 
 use rerun::blueprint::{
-    Blueprint, BlueprintActivation, Horizontal, Spatial3DView, TimeSeriesView, Vertical,
+    Blueprint, BlueprintActivation, Horizontal, Spatial2DView, Spatial3DView, Tabs, TextLogView,
+    TimeSeriesView, Vertical,
 };
 use rerun::external::re_log_encoding::Encoder;
 use rerun::log::LogMsg;
@@ -14,8 +15,12 @@ use super::{APP_ID, RecordError, paths};
 /// The task2morph layout: a column with the simulated scene above the finger design, a column
 /// with the total loss and the loss terms, and a column with the morphology parameters.
 pub fn default_blueprint() -> Blueprint {
-    Blueprint::new(
-        Horizontal::new([
+    Blueprint::new(run_layout())
+}
+
+// the views of one run: the scene and the finger, the loss curves, the morphology.
+fn run_layout() -> Horizontal {
+    Horizontal::new([
             Vertical::new([
                 Spatial3DView::new("Scene (best rollout)")
                     .with_origin(paths::SCENE)
@@ -39,8 +44,53 @@ pub fn default_blueprint() -> Blueprint {
                 .with_origin(paths::MORPH_PARAMS)
                 .into(),
         ])
-        .with_column_shares([2.0, 1.0, 1.0]),
-    )
+        .with_column_shares([2.0, 1.0, 1.0])
+}
+
+/// The layout of a recorded studio session (`studio --record`): a tab with the run views of
+/// [`default_blueprint`] (the fine-tune), a tab with the task, the prediction and its spread, the
+/// Mapping view and the session's events, and a tab with the compare arms.
+pub fn session_blueprint() -> Blueprint {
+    let arm = |method: &str| {
+        let root = paths::compare_arm(method);
+        Vertical::new([
+            Spatial3DView::new(format!("{method}: best rollout"))
+                .with_origin(format!("{root}/{}", paths::SCENE))
+                .into(),
+            TimeSeriesView::new(format!("{method}: loss"))
+                .with_origin(format!("{root}/{}", paths::LOSS))
+                .into(),
+        ])
+        .with_name(method.to_string())
+        .into()
+    };
+    let session = Horizontal::new([
+        Vertical::new([
+            TimeSeriesView::new("Task").with_origin(paths::TASK).into(),
+            TimeSeriesView::new("Predicted P")
+                .with_origin(paths::PREDICTION_P)
+                .into(),
+            TimeSeriesView::new("Spread of the prediction")
+                .with_origin(paths::PREDICTION_SPREAD)
+                .into(),
+        ])
+        .into(),
+        Vertical::new([
+            Spatial2DView::new("Mapping: P along the feature (0..1 of its range)")
+                .with_origin("mapping")
+                .into(),
+            TextLogView::new("Session").with_origin(paths::STUDIO_EVENTS).into(),
+        ])
+        .into(),
+    ])
+    .with_name("Session");
+    Blueprint::new(Tabs::new([
+        session.into(),
+        run_layout().with_name("Fine-tune").into(),
+        Horizontal::new([arm("task2morph"), arm("diffhand")])
+            .with_name("Compare")
+            .into(),
+    ]))
 }
 
 /// Activation used when a recording carries the layout: active now and the app default.

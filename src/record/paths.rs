@@ -8,6 +8,8 @@
 pub const EPISODE_TIMELINE: &str = "episode";
 /// Timeline of simulated time in seconds within a rollout.
 pub const SIM_TIME_TIMELINE: &str = "sim_time";
+/// Timeline of a recorded studio session: seconds of wall time since the recording began.
+pub const STUDIO_TIMELINE: &str = "studio";
 
 /// Root of all 3D content.
 pub const WORLD: &str = "world";
@@ -48,6 +50,26 @@ pub const LOSS_TERMS: &str = "loss/terms";
 pub const MORPH_PARAMS: &str = "morph/p";
 /// The episode whose rollout is currently shown (logged when the best rollout changes).
 pub const BEST_EPISODE: &str = "loss/best_episode";
+
+/// Parent of a studio session's task features, one child per scenario and feature
+/// (`task/flip-box/a`, the scenario's and the feature's registry names).
+pub const TASK: &str = "task";
+/// Parent of the predicted P of a studio session's task, one child per parameter key.
+pub const PREDICTION_P: &str = "prediction/p";
+/// Parent of the ensemble's spread (standard deviation) of the predicted P, per parameter key.
+pub const PREDICTION_SPREAD: &str = "prediction/spread";
+/// Parent of the Mapping view's sweeps: per parameter key, the predicted P (y) along the swept
+/// feature normalised to its range (x, 0..1) as a 2D line.
+pub const MAPPING_SWEEP: &str = "mapping/sweep";
+/// Parent of the sweeps' ensemble bands: per parameter key, the lines of mean ± spread.
+pub const MAPPING_BAND: &str = "mapping/band";
+/// Parent of the Mapping view's ground truth: per parameter key, the best frozen P as 2D points.
+pub const MAPPING_TRUTH: &str = "mapping/truth";
+/// The studio session's events (task changes, runs started and ended) as text.
+pub const STUDIO_EVENTS: &str = "studio/events";
+/// Parent of a compare's arms in a studio session: each arm's run under
+/// `compare/<method>/` with the paths of a design run (`compare/diffhand/loss/total`).
+pub const COMPARE: &str = "compare";
 
 /// Build a child entity path `parent/child`.
 pub fn child(parent: &str, child: &str) -> String {
@@ -96,9 +118,24 @@ pub fn loss_term(name: &str) -> String {
 
 /// Entity path of morphology parameter `k` (0-based), named by its key: `morph/p/joint_1_width`.
 pub fn morph_param(k: usize) -> String {
+    param_child(MORPH_PARAMS, k)
+}
+
+/// Entity path `parent/<key of parameter k>` (`prediction/p/joint_1_width`).
+pub fn param_child(parent: &str, k: usize) -> String {
     let key = crate::morph::PARAM_KEYS
         .get(k)
         .copied()
         .unwrap_or("unknown");
-    child(MORPH_PARAMS, key)
+    child(parent, key)
+}
+
+/// Entity path of one task feature of a scenario: `task/flip-box/a`.
+pub fn task_feature(scenario: &str, feature: &str) -> String {
+    child(&child(TASK, scenario), feature)
+}
+
+/// Root of one compare arm's entities in a studio session: `compare/task2morph`.
+pub fn compare_arm(method: &str) -> String {
+    child(COMPARE, method)
 }

@@ -2,6 +2,7 @@
 
 use std::collections::{HashMap, HashSet};
 use std::path::Path;
+use std::sync::{Arc, Mutex};
 
 use rerun::RecordingStream;
 
@@ -12,6 +13,7 @@ use super::convert::{
 };
 use super::display_mesh::{DISPLAY_VERTEX_FRACTION, DisplayMesh};
 use super::paths::{self, EPISODE_TIMELINE, SIM_TIME_TIMELINE};
+use super::session_clock::SessionClock;
 use super::{APP_ID, EpisodeEntry, Pose, RecordError, RolloutRecord, Sink, layout};
 
 /// Colour of the finger meshes.
@@ -27,6 +29,12 @@ pub const MESH_TOLERANCE: f32 = 0.02;
 /// Half side length of the drawn ground square.
 const GROUND_HALF: f64 = 40.0;
 
+/// Per mesh path: its decimated display mesh (the triangles are sent once; later updates send
+/// only vertex positions and normals while the full mesh's triangles stay the same) and the
+/// display positions last sent. Shared by the recorders of one studio session, so that a mesh
+/// the session sent is not sent again by each run (docs/studio.md, "Recording a session").
+pub(crate) type SentMeshes = Arc<Mutex<HashMap<String, (DisplayMesh, Vec<[f32; 3]>)>>>;
+
 /// A Rerun recording of one design run.
 pub struct Recorder {
     /// The underlying stream.
@@ -35,12 +43,15 @@ pub struct Recorder {
     named_terms: HashSet<String>,
     /// Number of morphology parameters whose series names have been logged.
     named_params: usize,
-    /// Per mesh path: its decimated display mesh (the triangles are sent once; later updates
-    /// send only vertex positions and normals while the full mesh's triangles stay the same)
-    /// and the display positions last sent.
-    meshes: HashMap<String, (DisplayMesh, Vec<[f32; 3]>)>,
+    /// The meshes sent so far (see [`SentMeshes`]).
+    meshes: SentMeshes,
     /// Mesh messages logged (full meshes and vertex updates).
     mesh_messages: usize,
+    /// Put before every entity path ("" for a design run; `compare/diffhand` for a compare arm
+    /// of a studio session).
+    prefix: String,
+    /// The studio session's clock, stamped on every log call (a run recorded into a session).
+    clock: Option<SessionClock>,
 }
 
 impl Recorder {
@@ -88,8 +99,37 @@ impl Recorder {
             rec,
             named_terms: HashSet::new(),
             named_params: 0,
-            meshes: HashMap::new(),
+            meshes: SentMeshes::default(),
             mesh_messages: 0,
+            prefix: String::new(),
+            clock: None,
+        }
+    }
+
+    /// A recorder into a studio session's stream: its entities under `prefix` ("" for the
+    /// paths of `design --save`), every log stamped on the session's `studio` timeline, the
+    /// meshes the session sent already known.
+    pub(crate) fn in_session(clock: SessionClock, prefix: &str, meshes: SentMeshes) -> Self {
+        let mut r = Self::from_stream(clock.stream().clone());
+        r.prefix = prefix.to_string();
+        r.clock = Some(clock);
+        r.meshes = meshes;
+        r
+    }
+
+    // `path` under this recorder's prefix.
+    fn at(&self, path: &str) -> String {
+        if self.prefix.is_empty() {
+            path.to_string()
+        } else {
+            format!("{}/{path}", self.prefix)
+        }
+    }
+
+    // the session's `studio` time on this thread, now.
+    fn stamp(&self) {
+        if let Some(clock) = &self.clock {
+            clock.stamp();
         }
     }
 
@@ -105,9 +145,10 @@ impl Recorder {
     /// positions and normals, and nothing when no display vertex moved by more than
     /// [`MESH_TOLERANCE`].
     pub fn log_mesh(&mut self, path: &str, mesh: &TriMesh) -> Result<(), RecordError> {
-        let known = self
-            .meshes
-            .get(path)
+        let path = self.at(path);
+        let mut sent = self.meshes.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        let known = sent
+            .get_mut(&path)
             .filter(|(d, _)| d.source_triangles == mesh.triangles.len());
         match known {
             Some((display, last)) => {
@@ -115,27 +156,24 @@ impl Recorder {
                 let positions = points_f32(&small.positions);
                 let moved = positions
                     .iter()
-                    .zip(last)
+                    .zip(last.iter())
                     .any(|(p, q)| (0..3).any(|k| (p[k] - q[k]).abs() > MESH_TOLERANCE));
                 if !moved {
                     return Ok(());
                 }
                 self.rec.log(
-                    path,
+                    path.as_str(),
                     &rerun::Mesh3D::update_fields()
                         .with_vertex_positions(positions.clone())
                         .with_vertex_normals(vertex_normals(&small)),
                 )?;
-                if let Some(entry) = self.meshes.get_mut(path) {
-                    entry.1 = positions;
-                }
+                *last = positions;
             }
             None => {
                 let display = DisplayMesh::new(mesh, DISPLAY_VERTEX_FRACTION);
                 let small = display.apply(mesh);
-                self.rec.log(path, &mesh3d(&small, FINGER_RGB))?;
-                self.meshes
-                    .insert(path.to_string(), (display, points_f32(&small.positions)));
+                self.rec.log(path.as_str(), &mesh3d(&small, FINGER_RGB))?;
+                sent.insert(path, (display, points_f32(&small.positions)));
             }
         }
         self.mesh_messages += 1;
@@ -157,15 +195,17 @@ impl Recorder {
     /// Logs one episode at `episode`: loss, loss terms and morphology as time series, and the
     /// deformed finger meshes and cages (finger frame).
     pub fn log_episode(&mut self, episode: u64, ep: &EpisodeEntry<'_>) -> Result<(), RecordError> {
+        self.stamp();
         let rec = &self.rec;
         rec.disable_timeline(SIM_TIME_TIMELINE);
         rec.set_time_sequence(EPISODE_TIMELINE, episode as i64);
-        if self.named_terms.insert(paths::LOSS.to_string()) {
-            rec.log_static(paths::LOSS, &rerun::SeriesLines::new().with_names(["loss"]))?;
+        let loss = self.at(paths::LOSS);
+        if self.named_terms.insert(loss.clone()) {
+            rec.log_static(loss.as_str(), &rerun::SeriesLines::new().with_names(["loss"]))?;
         }
-        rec.log(paths::LOSS, &rerun::Scalars::new([ep.loss]))?;
+        rec.log(loss, &rerun::Scalars::new([ep.loss]))?;
         for (name, value) in ep.terms {
-            let path = paths::loss_term(name);
+            let path = self.at(&paths::loss_term(name));
             if self.named_terms.insert(path.clone()) {
                 rec.log_static(
                     path.as_str(),
@@ -175,7 +215,7 @@ impl Recorder {
             rec.log(path.as_str(), &rerun::Scalars::new([*value]))?;
         }
         for (k, value) in ep.morph.iter().enumerate() {
-            let path = paths::morph_param(k);
+            let path = self.at(&paths::morph_param(k));
             if k >= self.named_params {
                 rec.log_static(
                     path.as_str(),
@@ -199,8 +239,18 @@ impl Recorder {
         episode: u64,
         geometry: &FingerGeometry,
     ) -> Result<(), RecordError> {
+        self.stamp();
         self.rec.disable_timeline(SIM_TIME_TIMELINE);
         self.rec.set_time_sequence(EPISODE_TIMELINE, episode as i64);
+        self.log_finger_meshes_now(geometry)
+    }
+
+    /// Logs the deformed finger meshes of `geometry` at the current time (as
+    /// [`Recorder::log_finger_meshes`], no timeline set).
+    pub(crate) fn log_finger_meshes_now(
+        &mut self,
+        geometry: &FingerGeometry,
+    ) -> Result<(), RecordError> {
         for (i, body) in geometry.bodies.iter().enumerate() {
             let mesh = body.mesh_in_finger_frame();
             let path = paths::finger_mesh(i, body.spec.component);
@@ -215,14 +265,21 @@ impl Recorder {
         episode: u64,
         geometry: &FingerGeometry,
     ) -> Result<(), RecordError> {
+        self.stamp();
+        self.rec.disable_timeline(SIM_TIME_TIMELINE);
+        self.rec.set_time_sequence(EPISODE_TIMELINE, episode as i64);
+        self.log_cages_now(geometry)
+    }
+
+    /// Logs the deformed cages of `geometry` at the current time (as [`Recorder::log_cages`],
+    /// no timeline set).
+    pub(crate) fn log_cages_now(&self, geometry: &FingerGeometry) -> Result<(), RecordError> {
         let rec = &self.rec;
-        rec.disable_timeline(SIM_TIME_TIMELINE);
-        rec.set_time_sequence(EPISODE_TIMELINE, episode as i64);
         let mut handles = Vec::new();
         for (i, body) in geometry.bodies.iter().enumerate() {
             let cage = body.cage_in_finger_frame();
             rec.log(
-                paths::cage(i, body.spec.component),
+                self.at(&paths::cage(i, body.spec.component)),
                 &rerun::LineStrips3D::new(cage_strips(&cage))
                     .with_radii([0.03])
                     .with_colors([rerun::Color::from_rgb(120, 120, 120)]),
@@ -230,7 +287,7 @@ impl Recorder {
             handles.extend(cage.iter().map(|h| f32x3(*h)));
         }
         rec.log(
-            paths::CAGE_HANDLES,
+            self.at(paths::CAGE_HANDLES),
             &rerun::Points3D::new(handles)
                 .with_radii([0.12])
                 .with_colors([rerun::Color::from_rgb(230, 80, 60)]),
@@ -246,6 +303,7 @@ impl Recorder {
         rollout: &RolloutRecord,
     ) -> Result<(), RecordError> {
         rollout.validate()?;
+        self.stamp();
         self.rec.set_time_sequence(EPISODE_TIMELINE, episode as i64);
         self.rec.set_duration_secs(SIM_TIME_TIMELINE, 0.0);
         self.log_scene_shapes(rollout)?;
@@ -255,10 +313,10 @@ impl Recorder {
         for t in 0..n {
             rec.set_duration_secs(SIM_TIME_TIMELINE, t as f64 * rollout.h);
             for (i, (link, pose)) in rollout.links.iter().zip(&rollout.link_poses[t]).enumerate() {
-                rec.log(paths::link(i, &link.name), &transform(pose))?;
+                rec.log(self.at(&paths::link(i, &link.name)), &transform(pose))?;
             }
             for (i, obj) in rollout.objects.iter().enumerate() {
-                rec.log(paths::object(i, &obj.name), &transform(&obj.poses[t]))?;
+                rec.log(self.at(&paths::object(i, &obj.name)), &transform(&obj.poses[t]))?;
             }
             if !rollout.contacts.is_empty() {
                 let step = rollout.contacts.get(t).map(Vec::as_slice).unwrap_or(&[]);
@@ -268,13 +326,13 @@ impl Recorder {
                     .map(|c| f32x3(c.force.map(|f| f * rollout.force_scale)))
                     .collect();
                 rec.log(
-                    paths::CONTACTS,
+                    self.at(paths::CONTACTS),
                     &rerun::Points3D::new(points.clone())
                         .with_radii([0.15])
                         .with_colors([rerun::Color::from_rgb(255, 200, 0)]),
                 )?;
                 rec.log(
-                    paths::CONTACT_FORCES,
+                    self.at(paths::CONTACT_FORCES),
                     &rerun::Arrows3D::from_vectors(vectors)
                         .with_origins(points)
                         .with_colors([rerun::Color::from_rgb(255, 90, 0)]),
@@ -282,14 +340,14 @@ impl Recorder {
             }
             if let Some(tip) = rollout.fingertip.get(t) {
                 rec.log(
-                    paths::TIP,
+                    self.at(paths::TIP),
                     &rerun::Points3D::new([f32x3(*tip)])
                         .with_radii([0.3])
                         .with_colors([rerun::Color::from_rgb(40, 200, 80)]),
                 )?;
                 if t % stride == 0 || t + 1 == rollout.fingertip.len() {
                     rec.log(
-                        paths::TIP_TRAIL,
+                        self.at(paths::TIP_TRAIL),
                         &rerun::LineStrips3D::new([points_f32(&rollout.fingertip[..=t])])
                             .with_radii([0.08])
                             .with_colors([rerun::Color::from_rgb(40, 200, 80)]),
@@ -313,13 +371,13 @@ impl Recorder {
             let rec = &self.rec;
             if let (None, Some(size)) = (&link.mesh, link.box_size) {
                 rec.log(
-                    format!("{base}/box"),
+                    self.at(&format!("{base}/box")),
                     &rerun::LineStrips3D::new(box_strips(size)).with_radii([0.04]),
                 )?;
             }
             if !link.points.is_empty() {
                 rec.log(
-                    format!("{base}/points"),
+                    self.at(&format!("{base}/points")),
                     &rerun::Points3D::new(points_f32(&link.points)).with_radii([0.06]),
                 )?;
             }
@@ -328,7 +386,7 @@ impl Recorder {
         for (i, obj) in rollout.objects.iter().enumerate() {
             let s = obj.size.map(|x| x as f32);
             rec.log(
-                format!("{}/box", paths::object(i, &obj.name)),
+                self.at(&format!("{}/box", paths::object(i, &obj.name))),
                 &rerun::Boxes3D::from_sizes([s])
                     .with_colors([rerun::Color::from_rgb(
                         OBJECT_RGB[0],
@@ -339,14 +397,14 @@ impl Recorder {
             )?;
         }
         rec.log(
-            paths::TARGETS,
+            self.at(paths::TARGETS),
             &rerun::Points3D::new(points_f32(&rollout.targets))
                 .with_radii([0.5])
                 .with_colors([rerun::Color::from_rgb(220, 30, 200)]),
         )?;
         if let Some((origin, normal)) = rollout.ground {
             rec.log(
-                paths::GROUND,
+                self.at(paths::GROUND),
                 &rerun::LineStrips3D::new([ground_square(origin, normal)])
                     .with_colors([rerun::Color::from_rgb(150, 150, 150)]),
             )?;

@@ -24,6 +24,7 @@ mod demo_tour;
 mod files;
 mod queries;
 mod runs;
+mod session;
 mod side_panels;
 mod undo;
 
@@ -67,6 +68,10 @@ pub struct StudioApp {
     video_export: Option<std::sync::mpsc::Receiver<String>>,
     // the demo tour, while it runs.
     demo: Option<super::demo::DemoTour>,
+    // the session being recorded ("Record session", `studio --record`), and the file the
+    // toggle records to.
+    session: Option<session::Session>,
+    session_path: String,
 }
 
 impl StudioApp {
@@ -101,6 +106,8 @@ impl StudioApp {
             pending_replace: None,
             video_export: None,
             demo: None,
+            session: None,
+            session_path: "session.rrd".into(),
         };
         // remembered objects, in scenario order; a file that no longer loads leaves the
         // scenario's own object and says so.
@@ -334,11 +341,16 @@ impl StudioApp {
         let history = egui::Panel::top("history_bar")
             .show(ui, |ui| {
                 let status = self.demo.as_ref().map(super::demo::DemoTour::status);
-                history_bar_ui(ui, can_undo, can_redo, status.as_deref())
+                let recording = self.session.is_some();
+                let bar = (can_undo, can_redo, status.as_deref(), recording);
+                history_bar_ui(ui, bar, &mut self.session_path)
             })
             .inner;
         if history.demo {
             self.toggle_demo();
+        }
+        if history.record {
+            self.toggle_recording();
         }
         if history.undo {
             self.undo();
@@ -357,6 +369,7 @@ impl StudioApp {
             self.answer_replace(replace);
         }
         self.commit_change(ui.input(|i| i.pointer.any_down()));
+        self.record_frame();
         if self.fine_tune.is_running() {
             ui.ctx().request_repaint();
         }

@@ -5,7 +5,8 @@
 use super::run_progress::RunStatus;
 use super::run_slot::RunSlot;
 use super::worker::{FineTuneRequest, StartFrom};
-use crate::task::Scenario;
+use crate::record::{SessionRecording, paths};
+use crate::task::{Method, Scenario};
 
 /// The two arms of a comparison, in plot order.
 pub const ARMS: [&str; 2] = ["task2morph (from the prediction)", "diffhand (from P = 1)"];
@@ -24,7 +25,8 @@ impl Compare {
     // two workers on the same task: from the predicted P and from P = 1.
     /// Starts both arms on `features` of `scenario` (with the OBJ file `object` in place of its
     /// movable object, if any), task2morph from `predicted`, with at most `max_iter` L-BFGS-B
-    /// iterations each; `repaint` is woken on their events.
+    /// iterations each; `repaint` is woken on their events; with a `session` recorded, each arm
+    /// is recorded into it under `compare/<method>`.
     pub fn start(
         scenario: Scenario,
         features: &[f64],
@@ -32,8 +34,9 @@ impl Compare {
         predicted: [f64; 9],
         max_iter: usize,
         repaint: Option<egui::Context>,
+        session: Option<&SessionRecording>,
     ) -> Self {
-        let arm = |start| {
+        let arm = |start, method: Method| {
             let request = FineTuneRequest {
                 scenario,
                 features: features.to_vec(),
@@ -41,6 +44,7 @@ impl Compare {
                 start,
                 max_iter: max_iter.max(1),
                 sink: None,
+                session: session.map(|s| s.run(&paths::compare_arm(method.name()))),
                 prediction_spread: None,
             };
             let mut slot = RunSlot::new(scenario);
@@ -50,7 +54,10 @@ impl Compare {
         Self {
             scenario,
             features: features.to_vec(),
-            runs: [arm(StartFrom::Current(predicted)), arm(StartFrom::One)],
+            runs: [
+                arm(StartFrom::Current(predicted), Method::Task2Morph),
+                arm(StartFrom::One, Method::DiffHand),
+            ],
         }
     }
 

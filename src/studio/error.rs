@@ -13,6 +13,10 @@ pub enum StudioError {
     /// A task could not be built (bad features, scene).
     #[error("task: {0}")]
     Task(String),
+    /// A session recording could not be started or written (`studio --record`, "Record
+    /// session").
+    #[error("session recording: {0}")]
+    Recording(#[from] crate::record::RecordError),
     /// The native window could not be opened.
     #[error("cannot open the studio window: {0}")]
     Window(String),

@@ -9,7 +9,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use super::playback::Playback;
-use crate::record::{Recorder, RunRecorder, Sink};
+use crate::record::{Recorder, RunRecorder, SessionRun, Sink};
 use crate::task::{
     CancelFlag, CodesignOptions, CodesignResult, ControlInit, EpisodeObserver, EpisodeRecord,
     FanOut, Method, Scenario, Task, codesign_run,
@@ -42,6 +42,8 @@ pub struct FineTuneRequest {
     pub max_iter: usize,
     /// Also stream the run to Rerun.
     pub sink: Option<Sink>,
+    /// Also record the run into the studio session being recorded (`studio --record`).
+    pub session: Option<SessionRun>,
     /// The ensemble's spread around the start design when it is the prediction (recorded in the
     /// result as `prediction_spread`).
     pub prediction_spread: Option<[f64; 9]>,
@@ -252,6 +254,7 @@ fn run(
         },
         None => None,
     };
+    let mut in_session = req.session.as_ref().map(|s| session_recorder(s, req));
     let mut reporter = Reporter {
         events,
         last_playback: None,
@@ -259,11 +262,14 @@ fn run(
     };
     let mut flag = cancel.clone();
     let mut fan = FanOut::new().with(&mut reporter).with(&mut flag);
-    if let Some(r) = &mut recorder {
+    for r in [&mut recorder, &mut in_session].into_iter().flatten() {
         fan.push(r);
     }
     let result = codesign_run(&task, &options, &mut fan);
     drop(fan);
+    if let (Some(s), Some(r)) = (&req.session, in_session) {
+        end_session_run(s, r, &task, &result, events);
+    }
     if let Some((index, loss, a, p)) = reporter.pending.take() {
         reporter.send_playback(&task, index, loss, &a, &p);
     }
@@ -280,6 +286,45 @@ fn run(
             r
         })
         .map_err(|e| e.to_string())
+}
+
+// the recorder of a run into the studio session, after a note saying what runs.
+fn session_recorder(session: &SessionRun, req: &FineTuneRequest) -> RunRecorder {
+    let from = match req.start {
+        StartFrom::Current(_) => "task2morph from the design on screen",
+        StartFrom::One => "diffhand from P = 1",
+    };
+    let arm = match session.prefix() {
+        "" => "fine-tune".to_string(),
+        prefix => prefix.to_string(),
+    };
+    let _ = session.note(&format!(
+        "{arm}: {from} on {} {:?}, {} iterations at most",
+        req.scenario, req.features, req.max_iter
+    ));
+    RunRecorder::new(session.recorder())
+}
+
+// the run's last best logged into the session, and a note of how it ended.
+fn end_session_run(
+    session: &SessionRun,
+    recorder: RunRecorder,
+    task: &Task,
+    result: &Result<CodesignResult, crate::task::TaskError>,
+    events: &Events,
+) {
+    if let Err(e) = recorder.finish(task) {
+        events.send(WorkerEvent::Warning(format!("session recording: {e}")));
+    }
+    let arm = match session.prefix() {
+        "" => "fine-tune",
+        prefix => prefix,
+    };
+    let end = match result {
+        Ok(r) => format!("{arm} ended: best loss {:.6} ({})", r.best_loss, r.stop_reason),
+        Err(e) => format!("{arm} failed: {e}"),
+    };
+    let _ = session.note(&end);
 }
 
 // the observer that turns a run into worker events.
@@ -359,6 +404,7 @@ mod tests {
             start: StartFrom::One,
             max_iter: 2,
             sink: None,
+            session: None,
             prediction_spread: None,
         }
     }

@@ -16,8 +16,9 @@ impl StudioApp {
         let (predicted, max_iter) = (*self.design.predicted(), self.settings.max_iter);
         let repaint = self.repaint.clone();
         let object = self.design.object_file();
+        let session = self.session.as_ref().map(|s| &s.file);
         self.compare = Some(Compare::start(
-            scenario, features, object, predicted, max_iter, repaint,
+            scenario, features, object, predicted, max_iter, repaint, session,
         ));
     }
 
@@ -43,6 +44,7 @@ impl StudioApp {
             },
             max_iter: self.settings.max_iter.max(1),
             sink: self.settings.sink(),
+            session: self.session.as_ref().map(|s| s.file.run("")),
             // the spread belongs to the start only when it is the prediction.
             prediction_spread: (self.design.spread().copied())
                 .filter(|_| p == *self.design.predicted()),
@@ -51,12 +53,15 @@ impl StudioApp {
     }
 
     /// Closing the studio: cancels every worker (fine-tune, comparison, ground truth) and waits
-    /// at most [`EXIT_WAIT`] for the fine-tune to end its episode and close its Rerun recording;
-    /// whether it did.
+    /// at most [`EXIT_WAIT`] for the fine-tune to end its episode and close its Rerun recording,
+    /// then ends a session being recorded (its file closed validly); whether the fine-tune
+    /// ended.
     pub fn shut_down(&mut self) -> bool {
         self.cancel_compare();
         self.mapping.forget();
-        self.fine_tune.shut_down(EXIT_WAIT)
+        let ended = self.fine_tune.shut_down(EXIT_WAIT);
+        self.stop_recording();
+        ended
     }
 
     /// Cancels the running fine-tune (what "Cancel" does); its last events still arrive.

@@ -1,0 +1,135 @@
+//! "Record session" (`studio --record FILE.rrd`): the studio recording its whole session into
+//! one `.rrd` ([`crate::record::SessionRecording`]; docs/studio.md, "Recording a session"). Each
+//! frame logs what changed since the last: the task and design shown, the Mapping view's sweep
+//! and the ground truth points that arrived; the runs log themselves (their requests carry the
+//! session).
+
+use std::path::Path;
+
+use super::super::error::StudioError;
+use super::super::memory::RightView;
+use super::super::truth::TruthKey;
+use super::StudioApp;
+use crate::morph::NUM_PARAMS;
+use crate::record::{SessionRecording, SweepShown, TaskShown};
+use crate::task::Scenario;
+
+/// A session being recorded and what of the studio it holds already.
+pub(super) struct Session {
+    /// The recording.
+    pub(super) file: SessionRecording,
+    // the task and design last logged.
+    task: Option<(Scenario, Vec<f64>, [f64; NUM_PARAMS])>,
+    // the sweep last logged.
+    sweep: Option<TruthKey>,
+    // the ground truth last logged: its key and how many points.
+    truth: Option<(TruthKey, usize)>,
+}
+
+impl StudioApp {
+    /// Starts recording the session to `path` ("Record session", `studio --record`); an
+    /// existing file is refused unless `force`. A session already recorded ends first.
+    pub fn start_recording(&mut self, path: &Path, force: bool) -> Result<(), StudioError> {
+        self.stop_recording();
+        let file = SessionRecording::create(path, force)?;
+        self.session = Some(Session {
+            file,
+            task: None,
+            sweep: None,
+            truth: None,
+        });
+        self.record_frame();
+        self.notice = Some(format!("recording the session to {}", path.display()));
+        Ok(())
+    }
+
+    /// Ends the session being recorded, if any: its file is closed validly under its name.
+    pub fn stop_recording(&mut self) {
+        if let Some(session) = self.session.take() {
+            self.notice = Some(match session.file.finish() {
+                Ok(path) => format!("session recorded to {}", path.display()),
+                Err(e) => format!("the session recording failed: {e}"),
+            });
+        }
+    }
+
+    /// The file the session is being recorded to, if one is.
+    pub fn recording(&self) -> Option<&Path> {
+        self.session.as_ref().map(|s| s.file.path())
+    }
+
+    /// Mesh messages the studio thread sent into the session so far (a task change that does
+    /// not move the finger sends none).
+    pub fn session_mesh_messages(&self) -> Option<usize> {
+        self.session.as_ref().map(|s| s.file.mesh_messages())
+    }
+
+    // the "Record session" toggle: start (to the file named beside it) or stop.
+    pub(super) fn toggle_recording(&mut self) {
+        if self.session.is_some() {
+            self.stop_recording();
+        } else {
+            let path = std::path::PathBuf::from(self.session_path.trim());
+            self.report(|app| app.start_recording(&path, false));
+        }
+    }
+
+    // log what changed since the last frame: task and design, sweep, ground truth.
+    pub(super) fn record_frame(&mut self) {
+        let Some(session) = &mut self.session else {
+            return;
+        };
+        let task = self.design.task();
+        let now = (task.scenario, task.features.clone(), *self.design.design());
+        let mut result = Ok(());
+        if session.task.as_ref() != Some(&now) {
+            let shown = TaskShown {
+                scenario: now.0,
+                features: &now.1,
+                predicted: self.design.predicted(),
+                spread: self.design.spread(),
+                design: &now.2,
+                geometry: self.design.geometry(),
+            };
+            result = session.file.log_task(&shown);
+            session.task = Some(now);
+        }
+        if self.right_view == RightView::Mapping && result.is_ok() {
+            result = self.record_mapping();
+        }
+        if let Err(e) = result {
+            self.error = Some(format!("session recording: {e}"));
+        }
+    }
+
+    // the sweep shown when it changed, the ground truth when points arrived.
+    fn record_mapping(&mut self) -> Result<(), crate::record::RecordError> {
+        let key = self.mapping.key(self.design.task());
+        let logged = self.session.as_ref().and_then(|s| s.sweep.as_ref());
+        if logged != Some(&key)
+            && let Some(sweep) = self.mapping.sweep(&mut self.design)
+            && let Some(session) = &mut self.session
+        {
+            session.file.log_sweep(&SweepShown {
+                scenario: key.scenario,
+                feature: key.feature,
+                values: &sweep.values,
+                morphs: &sweep.morphs,
+                spreads: &sweep.spreads,
+            })?;
+            session.sweep = Some(key.clone());
+        }
+        let points: Vec<(f64, [f64; NUM_PARAMS])> = (self.mapping.truth.entry(&key))
+            .map(|e| e.done().map(|p| (p.value, p.morph)).collect())
+            .unwrap_or_default();
+        let Some(session) = &mut self.session else {
+            return Ok(());
+        };
+        let seen = (key.clone(), points.len());
+        if !points.is_empty() && session.truth.as_ref() != Some(&seen) {
+            session.file.log_truth(key.scenario, key.feature, &points)?;
+            session.truth = Some(seen);
+        }
+        Ok(())
+    }
+}
