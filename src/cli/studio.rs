@@ -1,6 +1,7 @@
 //! `task2morph studio`: open the design studio (also what `task2morph` with no subcommand does),
 //! optionally on a given scenario, task and object (`--scenario`, `--task`, `--object`) or on a
-//! result file reopened (`--from`): what a demo or a screenshot script starts from.
+//! result file reopened (`--from`): what a demo or a screenshot script starts from; `--record`
+//! records the whole session into one `.rrd` (closing the window or Ctrl-C closes it validly).
 
 use std::path::PathBuf;
 
@@ -30,6 +31,14 @@ pub struct StudioArgs {
     /// and the tour resumes after a minute without input.
     #[arg(long)]
     pub demo: bool,
+    /// Record the whole session into this .rrd (what "Record session" does): every task change
+    /// with its predicted cage, mesh and spread, every fine-tune and compare, the Mapping view's
+    /// sweeps and ground truth, with the layout; closing the window or Ctrl-C closes it.
+    #[arg(long, value_name = "FILE.rrd")]
+    pub record: Option<PathBuf>,
+    /// Replace an existing --record file.
+    #[arg(long, requires = "record")]
+    pub force: bool,
 }
 
 /// Checks the start options (an unknown scenario, features out of range, a bad OBJ, a missing
@@ -50,20 +59,36 @@ pub fn start_of(args: &StudioArgs) -> anyhow::Result<StudioStart> {
     if let Some(path) = &args.from {
         SavedResult::read(path)?.checked_task(path)?;
     }
+    if let Some(path) = &args.record {
+        super::overwrite::check_outputs(&[("--record", path)], args.force)?;
+    }
     Ok(StudioStart {
         scenario,
         features: args.task.clone(),
         object: args.object.clone(),
         from: args.from.clone(),
         demo: args.demo,
+        record: args.record.clone(),
+        force: args.force,
+        stop: None,
     })
 }
 
 /// Opens the studio window and blocks until it is closed.
+/// Ctrl-C (or SIGTERM) closes the window as its close button does (a session recorded is
+/// closed validly) and ends with the interrupted exit code; a second one ends at once.
 pub fn run(args: &StudioArgs) -> anyhow::Result<()> {
-    let start = start_of(args)?;
+    let mut start = start_of(args)?;
     check_display()?;
+    start.stop = Some(super::interrupt::install()?);
     crate::studio::run_native(start)?;
+    if super::interrupt::requested() {
+        let what = match &args.record {
+            Some(path) => format!("closed the studio and wrote the session to {}", path.display()),
+            None => "closed the studio".to_string(),
+        };
+        return Err(super::interrupt::Interrupted { what }.into());
+    }
     Ok(())
 }
 

@@ -78,6 +78,9 @@ pub fn run_native(start: StudioStart) -> Result<(), StudioError> {
         Box::new(move |cc| {
             let mut app = start.open(StudioMemory::from_storage(cc.storage))?;
             app.set_repaint_context(cc.egui_ctx.clone());
+            if let Some(stop) = start.stop.clone() {
+                start::close_on(stop, cc.egui_ctx.clone());
+            }
             Ok(Box::new(app) as Box<dyn eframe::App>)
         }),
     )

@@ -1,6 +1,7 @@
 //! Where the studio opens: a scenario, its task and an object given on the command line
 //! (`task2morph studio --scenario --task --object`), or a result file to reopen (`--from`), on
-//! top of the remembered state.
+//! top of the remembered state; a session recorded from the start (`--record`) and the signal
+//! that closes the window.
 
 use super::app::StudioApp;
 use super::error::StudioError;
@@ -21,6 +22,12 @@ pub struct StudioStart {
     pub from: Option<std::path::PathBuf>,
     /// Start the demo tour at once (`studio --demo`, the "Demo tour" button).
     pub demo: bool,
+    /// Record the session into this `.rrd` from the start (`studio --record`).
+    pub record: Option<std::path::PathBuf>,
+    /// Replace an existing [`StudioStart::record`] file (`--force`).
+    pub force: bool,
+    /// Raised by a signal (Ctrl-C): the window closes as its close button does.
+    pub stop: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 impl StudioStart {
@@ -47,9 +54,27 @@ impl StudioStart {
         if let Some(path) = &self.from {
             app.reopen_result(path);
         }
+        if let Some(path) = &self.record {
+            app.start_recording(path, self.force)?;
+        }
         if self.demo {
             app.start_demo();
         }
         Ok(app)
     }
+}
+
+/// Closes the window of `ctx` (as its close button: the studio's `on_exit` runs) once `stop` is
+/// raised; a thread that looks ten times a second, since a signal handler cannot wake egui.
+pub fn close_on(stop: std::sync::Arc<std::sync::atomic::AtomicBool>, ctx: egui::Context) {
+    let watch = move || {
+        while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+            std::thread::sleep(std::time::Duration::from_millis(100));
+        }
+        ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        ctx.request_repaint();
+    };
+    let _ = std::thread::Builder::new()
+        .name("close-on-signal".into())
+        .spawn(watch);
 }
