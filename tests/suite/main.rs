@@ -38,6 +38,8 @@ mod studio_habits;
 #[cfg(feature = "studio")]
 mod studio_objects;
 #[cfg(feature = "studio")]
+mod studio_record;
+#[cfg(feature = "studio")]
 mod studio_start;
 #[cfg(feature = "studio")]
 mod studio_ui;
