@@ -4,9 +4,13 @@
 # pytest and ray from PyPI, builds and installs the package with the README's line
 # (`pip install ./python`) in the dev profile (MATURIN_PEP517_ARGS: the extension then reuses
 # the headless core's dev build in target/), and runs the pytest suite. Prints its wall time.
+# rerun-sdk, at the Rust SDK's version (Cargo.toml's `rerun = "=0.36.3"`), gives the `rerun` tool
+# that checks the CLI's recordings (tests/test_rerun_rrd.py: `rerun rrd verify`, `rerun rrd
+# stats`); its wheel is 163 MB, its install into a fresh venv measured in docs/python.md.
 #
-#   bash python/ci.sh            # T2M_VENV=DIR: the venv (default target/python-venv, reused)
-#   T2M_RAY=0 bash python/ci.sh  # without ray (its tests are skipped)
+#   bash python/ci.sh               # T2M_VENV=DIR: the venv (default target/python-venv, reused)
+#   T2M_RAY=0 bash python/ci.sh     # without ray (its tests are skipped)
+#   T2M_RERUN=0 bash python/ci.sh   # without rerun-sdk (the recordings' checks are skipped)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 start=$(date +%s)
@@ -20,6 +24,9 @@ export VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH"
 packages=(maturin==1.16.0 numpy==2.4.6 pytest==9.2.0)
 if [ "${T2M_RAY:-1}" != 0 ]; then
     packages+=(ray==2.61.0)
+fi
+if [ "${T2M_RERUN:-1}" != 0 ]; then
+    packages+=(rerun-sdk==0.36.3)
 fi
 "$venv/bin/pip" install --quiet --disable-pip-version-check "${packages[@]}"
 # The README's install line; --no-build-isolation uses the maturin installed above (no

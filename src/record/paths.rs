@@ -51,12 +51,12 @@ pub const MORPH_PARAMS: &str = "morph/p";
 /// The episode whose rollout is currently shown (logged when the best rollout changes).
 pub const BEST_EPISODE: &str = "loss/best_episode";
 
-/// Parent of a studio session's task features, one child per scenario and feature
-/// (`task/flip-box/a`, the scenario's and the feature's registry names).
+/// Parent of a studio session's task features, one child per scenario (`task/flip-box`, the
+/// registry's name) holding one series per feature, in the scenario's feature order.
 pub const TASK: &str = "task";
-/// Parent of the predicted P of a studio session's task, one child per parameter key.
+/// The predicted P of a studio session's task: one series per parameter, in P's order.
 pub const PREDICTION_P: &str = "prediction/p";
-/// Parent of the ensemble's spread (standard deviation) of the predicted P, per parameter key.
+/// The ensemble's spread (standard deviation) of the predicted P, one series per parameter.
 pub const PREDICTION_SPREAD: &str = "prediction/spread";
 /// Parent of the Mapping view's sweeps: per parameter key, the predicted P (y) along the swept
 /// feature normalised to its range (x, 0..1) as a 2D line.
@@ -130,9 +130,9 @@ pub fn param_child(parent: &str, k: usize) -> String {
     child(parent, key)
 }
 
-/// Entity path of one task feature of a scenario: `task/flip-box/a`.
-pub fn task_feature(scenario: &str, feature: &str) -> String {
-    child(&child(TASK, scenario), feature)
+/// Entity path of a scenario's task features: `task/flip-box`.
+pub fn task_of(scenario: &str) -> String {
+    child(TASK, scenario)
 }
 
 /// Root of one compare arm's entities in a studio session: `compare/task2morph`.

@@ -130,7 +130,16 @@ impl SessionRecording {
             RecordError::Invalid(format!("{} names no file", path.display()))
         })?;
         let part = path.with_file_name(format!(".{}.part", name.to_string_lossy()));
-        let rec = rerun::RecordingStreamBuilder::new(APP_ID).save(&part)?;
+        // Fewer, larger chunks than the default 0.2 s tick: a chunk's schema costs about 2 KB,
+        // and a session logs some 60 entities per task change (measured on a demo tour's
+        // session with `rerun rrd stats`: docs/studio.md, "Recording a session").
+        let batching = rerun::log::ChunkBatcherConfig {
+            flush_tick: std::time::Duration::from_secs(2),
+            ..rerun::log::ChunkBatcherConfig::DEFAULT
+        };
+        let rec = rerun::RecordingStreamBuilder::new(APP_ID)
+            .batcher_config(batching)
+            .save(&part)?;
         layout::session_blueprint().send(&rec, layout::activation())?;
         let clock = SessionClock::new(rec);
         let meshes = SentMeshes::default();
@@ -174,18 +183,19 @@ impl SessionRecording {
         self.recorder.mesh_messages()
     }
 
-    // a scalar at `path` named `name` (the name logged once).
-    fn scalar(&mut self, path: &str, name: &str, value: f64) -> Result<(), RecordError> {
+    // the series `values` at `path` named `names` (the names logged once).
+    fn series(&mut self, path: &str, names: &[String], values: &[f64]) -> Result<(), RecordError> {
         let rec = self.clock.stream();
         if self.named.insert(path.to_string()) {
-            rec.log_static(path, &rerun::SeriesLines::new().with_names([name]))?;
+            rec.log_static(path, &rerun::SeriesLines::new().with_names(names.to_vec()))?;
         }
-        rec.log(path, &rerun::Scalars::new([value]))?;
+        rec.log(path, &rerun::Scalars::new(values.to_vec()))?;
         Ok(())
     }
 
-    /// Logs the task and design shown now: the task features (`task/<scenario>/<feature>`),
-    /// the predicted P and its spread, the design's P (`morph/p`), cages and meshes (the paths
+    /// Logs the task and design shown now: the task features (`task/<scenario>`, one series per
+    /// feature), the predicted P and its spread (`prediction/p`, `prediction/spread`, one series
+    /// per parameter), the design's P (`morph/p/<key>`, as a run), cages and meshes (the paths
     /// of `design --save`'s finger view; a mesh only when it moved).
     pub fn log_task(&mut self, shown: &TaskShown<'_>) -> Result<(), RecordError> {
         self.clock.stamp();
@@ -193,20 +203,18 @@ impl SessionRecording {
         rec.disable_timeline(EPISODE_TIMELINE);
         rec.disable_timeline(SIM_TIME_TIMELINE);
         let scenario = shown.scenario;
-        for (f, v) in scenario.features().iter().zip(shown.features) {
-            let path = paths::task_feature(scenario.name(), f.name);
-            self.scalar(&path, &format!("{scenario}: {}", f.description), *v)?;
+        let names: Vec<String> = (scenario.features().iter())
+            .map(|f| format!("{scenario}: {}", f.description))
+            .collect();
+        self.series(&paths::task_of(scenario.name()), &names, shown.features)?;
+        let labels: Vec<String> = (0..NUM_PARAMS).map(param_label).collect();
+        self.series(PREDICTION_P, &labels, shown.predicted)?;
+        if let Some(spread) = shown.spread {
+            self.series(PREDICTION_SPREAD, &labels, spread)?;
         }
         for k in 0..NUM_PARAMS {
-            let label = param_label(k);
-            let path = paths::param_child(PREDICTION_P, k);
-            self.scalar(&path, &label, shown.predicted[k])?;
-            if let Some(spread) = shown.spread {
-                let path = paths::param_child(PREDICTION_SPREAD, k);
-                self.scalar(&path, &label, spread[k])?;
-            }
             let path = paths::param_child(MORPH_PARAMS, k);
-            self.scalar(&path, &label, shown.design[k])?;
+            self.series(&path, &labels[k..=k], &shown.design[k..=k])?;
         }
         self.recorder.log_cages_now(shown.geometry)?;
         self.recorder.log_finger_meshes_now(shown.geometry)

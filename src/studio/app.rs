@@ -369,7 +369,7 @@ impl StudioApp {
             self.answer_replace(replace);
         }
         self.commit_change(ui.input(|i| i.pointer.any_down()));
-        self.record_frame();
+        self.record_frame(now);
         if self.fine_tune.is_running() {
             ui.ctx().request_repaint();
         }

@@ -128,8 +128,9 @@ fn a_recorded_session_holds_tasks_runs_compare_and_mapping_on_the_studio_timelin
     let names: BTreeSet<&str> = entities.keys().map(String::as_str).collect();
     assert!(blueprint > 0, "the layout is in the file");
     for expected in [
-        "task/flip-box/x",
-        "prediction/p/joint_1_width",
+        "task/flip-box",
+        paths::PREDICTION_P,
+        paths::PREDICTION_SPREAD,
         "morph/p/joint_1_width",
         paths::LOSS,
         paths::CONTACTS,
@@ -157,7 +158,7 @@ fn a_recorded_session_holds_tasks_runs_compare_and_mapping_on_the_studio_timelin
         .map(|(_, e)| e.vertex_rows)
         .max()
         .unwrap();
-    let task_rows = entities["task/flip-box/x"].studio_rows;
+    let task_rows = entities["task/flip-box"].studio_rows;
     assert!(task_rows >= 6, "{task_rows} task changes logged");
     // the design view's mesh: at most once per task change and new best, far fewer than frames.
     assert!(finger_updates < 40, "{finger_updates} mesh messages for one body");

@@ -5,9 +5,11 @@
 use task2morph::studio::{StudioApp, StudioMemory, StudioStart};
 use task2morph::task::Scenario;
 
-// run `task2morph studio ARGS` without a display; its exit success and stderr.
+// run `task2morph studio ARGS` without a display (in a scratch folder: `--record` files land
+// there); its exit success and stderr.
 fn studio(args: &[&str]) -> (bool, String) {
     let out = crate::common::bin()
+        .current_dir(crate::common::scratch_file("studio_start", ""))
         .arg("studio")
         .args(args)
         .env_remove("DISPLAY")
@@ -42,6 +44,20 @@ fn bad_start_options_are_refused_before_a_window() {
 }
 
 #[test]
+fn an_existing_record_file_is_refused_before_a_window_unless_forced() {
+    let kept = crate::common::scratch_file("studio_start", "kept.rrd");
+    std::fs::write(&kept, b"a previous session").unwrap();
+    let path = kept.to_str().unwrap();
+    let (ok, err) = studio(&["--record", path]);
+    assert!(!ok && !err.contains(WINDOW), "{err}");
+    assert!(err.contains("kept.rrd") && err.contains("--force"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert_eq!(std::fs::read(&kept).unwrap(), b"a previous session");
+    let (ok, err) = studio(&["--record", path, "--force"]);
+    assert!(!ok && err.contains(WINDOW), "{err}");
+}
+
+#[test]
 fn the_readme_studio_lines_get_to_the_window() {
     let obj = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/objects/hex_prism.obj");
     // the README's lines, and a task vector that starts with a negative number.
@@ -49,6 +65,7 @@ fn the_readme_studio_lines_get_to_the_window() {
     for args in [
         "--scenario turn-wheel",
         "--demo",
+        "--record session.rrd",
         &readme,
         "--scenario flip-box --task -15,0,5,5,5",
     ] {

@@ -14,12 +14,17 @@ use crate::morph::NUM_PARAMS;
 use crate::record::{SessionRecording, SweepShown, TaskShown};
 use crate::task::Scenario;
 
+/// Seconds of UI time between two task changes logged into a session: a drag logs five states
+/// a second, not one per frame (its last state once the interval has passed).
+const TASK_INTERVAL: f64 = 0.2;
+
 /// A session being recorded and what of the studio it holds already.
 pub(super) struct Session {
     /// The recording.
     pub(super) file: SessionRecording,
-    // the task and design last logged.
+    // the task and design last logged, and the UI time they were.
     task: Option<(Scenario, Vec<f64>, [f64; NUM_PARAMS])>,
+    task_time: f64,
     // the sweep last logged.
     sweep: Option<TruthKey>,
     // the ground truth last logged: its key and how many points.
@@ -35,10 +40,11 @@ impl StudioApp {
         self.session = Some(Session {
             file,
             task: None,
+            task_time: f64::NEG_INFINITY,
             sweep: None,
             truth: None,
         });
-        self.record_frame();
+        self.record_frame(f64::NEG_INFINITY);
         self.notice = Some(format!("recording the session to {}", path.display()));
         Ok(())
     }
@@ -74,15 +80,23 @@ impl StudioApp {
         }
     }
 
-    // log what changed since the last frame: task and design, sweep, ground truth.
-    pub(super) fn record_frame(&mut self) {
+    // log what changed since the last frame at UI time `time`: task and design (at most every
+    // TASK_INTERVAL, the last state of a drag once it has passed), sweep, ground truth.
+    pub(super) fn record_frame(&mut self, time: f64) {
         let Some(session) = &mut self.session else {
             return;
         };
         let task = self.design.task();
         let now = (task.scenario, task.features.clone(), *self.design.design());
         let mut result = Ok(());
-        if session.task.as_ref() != Some(&now) {
+        let changed = session.task.as_ref() != Some(&now);
+        let due = time - session.task_time >= TASK_INTERVAL || time < session.task_time;
+        if changed && !due {
+            if let Some(ctx) = &self.repaint {
+                ctx.request_repaint_after(std::time::Duration::from_secs_f64(TASK_INTERVAL));
+            }
+        } else if changed {
+            session.task_time = time;
             let shown = TaskShown {
                 scenario: now.0,
                 features: &now.1,
