@@ -84,7 +84,10 @@ pub fn run(args: &StudioArgs) -> anyhow::Result<()> {
     crate::studio::run_native(start)?;
     if super::interrupt::requested() {
         let what = match &args.record {
-            Some(path) => format!("closed the studio and wrote the session to {}", path.display()),
+            Some(path) => format!(
+                "closed the studio and wrote the session to {}",
+                path.display()
+            ),
             None => "closed the studio".to_string(),
         };
         return Err(super::interrupt::Interrupted { what }.into());

@@ -21,30 +21,30 @@ pub fn default_blueprint() -> Blueprint {
 // the views of one run: the scene and the finger, the loss curves, the morphology.
 fn run_layout() -> Horizontal {
     Horizontal::new([
-            Vertical::new([
-                Spatial3DView::new("Scene (best rollout)")
-                    .with_origin(paths::SCENE)
-                    .into(),
-                Spatial3DView::new("Finger design")
-                    .with_origin(paths::FINGER)
-                    .into(),
-            ])
-            .with_name("3D")
-            .with_row_shares([3.0, 2.0])
-            .into(),
-            Vertical::new([
-                TimeSeriesView::new("Loss").with_origin(paths::LOSS).into(),
-                TimeSeriesView::new("Loss terms")
-                    .with_origin(paths::LOSS_TERMS)
-                    .into(),
-            ])
-            .with_name("Loss")
-            .into(),
-            TimeSeriesView::new("Morphology P")
-                .with_origin(paths::MORPH_PARAMS)
+        Vertical::new([
+            Spatial3DView::new("Scene (best rollout)")
+                .with_origin(paths::SCENE)
+                .into(),
+            Spatial3DView::new("Finger design")
+                .with_origin(paths::FINGER)
                 .into(),
         ])
-        .with_column_shares([2.0, 1.0, 1.0])
+        .with_name("3D")
+        .with_row_shares([3.0, 2.0])
+        .into(),
+        Vertical::new([
+            TimeSeriesView::new("Loss").with_origin(paths::LOSS).into(),
+            TimeSeriesView::new("Loss terms")
+                .with_origin(paths::LOSS_TERMS)
+                .into(),
+        ])
+        .with_name("Loss")
+        .into(),
+        TimeSeriesView::new("Morphology P")
+            .with_origin(paths::MORPH_PARAMS)
+            .into(),
+    ])
+    .with_column_shares([2.0, 1.0, 1.0])
 }
 
 /// The layout of a recorded studio session (`studio --record`): a tab with the run views of
@@ -79,7 +79,9 @@ pub fn session_blueprint() -> Blueprint {
             Spatial2DView::new("Mapping: P along the feature (0..1 of its range)")
                 .with_origin("mapping")
                 .into(),
-            TextLogView::new("Session").with_origin(paths::STUDIO_EVENTS).into(),
+            TextLogView::new("Session")
+                .with_origin(paths::STUDIO_EVENTS)
+                .into(),
         ])
         .into(),
     ])

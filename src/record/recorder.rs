@@ -146,7 +146,10 @@ impl Recorder {
     /// [`MESH_TOLERANCE`].
     pub fn log_mesh(&mut self, path: &str, mesh: &TriMesh) -> Result<(), RecordError> {
         let path = self.at(path);
-        let mut sent = self.meshes.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        let mut sent = self
+            .meshes
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
         let known = sent
             .get_mut(&path)
             .filter(|(d, _)| d.source_triangles == mesh.triangles.len());
@@ -201,7 +204,10 @@ impl Recorder {
         rec.set_time_sequence(EPISODE_TIMELINE, episode as i64);
         let loss = self.at(paths::LOSS);
         if self.named_terms.insert(loss.clone()) {
-            rec.log_static(loss.as_str(), &rerun::SeriesLines::new().with_names(["loss"]))?;
+            rec.log_static(
+                loss.as_str(),
+                &rerun::SeriesLines::new().with_names(["loss"]),
+            )?;
         }
         rec.log(loss, &rerun::Scalars::new([ep.loss]))?;
         for (name, value) in ep.terms {
@@ -316,7 +322,10 @@ impl Recorder {
                 rec.log(self.at(&paths::link(i, &link.name)), &transform(pose))?;
             }
             for (i, obj) in rollout.objects.iter().enumerate() {
-                rec.log(self.at(&paths::object(i, &obj.name)), &transform(&obj.poses[t]))?;
+                rec.log(
+                    self.at(&paths::object(i, &obj.name)),
+                    &transform(&obj.poses[t]),
+                )?;
             }
             if !rollout.contacts.is_empty() {
                 let step = rollout.contacts.get(t).map(Vec::as_slice).unwrap_or(&[]);

@@ -16,8 +16,8 @@ use crate::morph::{FingerGeometry, NUM_PARAMS, param_label};
 use crate::task::Scenario;
 
 use super::paths::{
-    self, EPISODE_TIMELINE, MAPPING_BAND, MAPPING_SWEEP, MAPPING_TRUTH, MORPH_PARAMS,
-    PREDICTION_P, PREDICTION_SPREAD, SIM_TIME_TIMELINE, STUDIO_EVENTS,
+    self, EPISODE_TIMELINE, MAPPING_BAND, MAPPING_SWEEP, MAPPING_TRUTH, MORPH_PARAMS, PREDICTION_P,
+    PREDICTION_SPREAD, SIM_TIME_TIMELINE, STUDIO_EVENTS,
 };
 use super::recorder::SentMeshes;
 use super::session_clock::SessionClock;
@@ -126,9 +126,9 @@ impl SessionRecording {
                 path: path.display().to_string(),
             });
         }
-        let name = path.file_name().ok_or_else(|| {
-            RecordError::Invalid(format!("{} names no file", path.display()))
-        })?;
+        let name = path
+            .file_name()
+            .ok_or_else(|| RecordError::Invalid(format!("{} names no file", path.display())))?;
         let part = path.with_file_name(format!(".{}.part", name.to_string_lossy()));
         // Fewer, larger chunks than the default 0.2 s tick: a chunk's schema costs about 2 KB,
         // and a session logs some 60 entities per task change (measured on a demo tour's

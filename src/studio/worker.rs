@@ -321,7 +321,10 @@ fn end_session_run(
         prefix => prefix,
     };
     let end = match result {
-        Ok(r) => format!("{arm} ended: best loss {:.6} ({})", r.best_loss, r.stop_reason),
+        Ok(r) => format!(
+            "{arm} ended: best loss {:.6} ({})",
+            r.best_loss, r.stop_reason
+        ),
         Err(e) => format!("{arm} failed: {e}"),
     };
     let _ = session.note(&end);

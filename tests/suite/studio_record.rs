@@ -144,14 +144,21 @@ fn a_recorded_session_holds_tasks_runs_compare_and_mapping_on_the_studio_timelin
         "mapping/band/joint_1_width",
         "mapping/truth/joint_1_width",
     ] {
-        assert!(names.contains(expected), "{expected} missing from {names:?}");
+        assert!(
+            names.contains(expected),
+            "{expected} missing from {names:?}"
+        );
     }
     assert!(names.iter().any(|n| n.starts_with(paths::FINGER_MESHES)));
     for (name, e) in &entities {
         // everything is on the studio timeline (or static, as series names).
         assert_eq!(e.untimed_rows, 0, "{name} has rows off the studio timeline");
         // a mesh's triangles are sent once in the whole session, its vertices when it moved.
-        assert!(e.triangle_rows <= 1, "{name}: triangles sent {} times", e.triangle_rows);
+        assert!(
+            e.triangle_rows <= 1,
+            "{name}: triangles sent {} times",
+            e.triangle_rows
+        );
     }
     let finger_updates = (entities.iter())
         .filter(|(n, _)| n.starts_with(paths::FINGER_MESHES))
@@ -161,6 +168,9 @@ fn a_recorded_session_holds_tasks_runs_compare_and_mapping_on_the_studio_timelin
     let task_rows = entities["task/flip-box"].studio_rows;
     assert!(task_rows >= 6, "{task_rows} task changes logged");
     // the design view's mesh: at most once per task change and new best, far fewer than frames.
-    assert!(finger_updates < 40, "{finger_updates} mesh messages for one body");
+    assert!(
+        finger_updates < 40,
+        "{finger_updates} mesh messages for one body"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
