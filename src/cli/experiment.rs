@@ -73,6 +73,13 @@ pub struct ScatterArgs {
     /// Number of test tasks.
     #[arg(long, default_value_t = 100)]
     pub tasks: usize,
+    /// Control starts of each method's controls-only run, the lowest final loss kept (1: Fig.
+    /// 5's protocol; start 0 is its control start, the others `experiment ceiling`'s).
+    #[arg(long, default_value_t = 1, value_name = "K")]
+    pub control_starts: usize,
+    /// Give each of the K runs the budget / K iterations (about the episodes of one start).
+    #[arg(long)]
+    pub split_budget: bool,
 }
 
 /// The schedule of `curves`' task2morph and schedule-p1 runs.
@@ -412,6 +419,11 @@ pub fn spec_of(which: &Which) -> anyhow::Result<Option<ExperimentSpec>> {
     spec.shard = a.shard.as_deref().map(parse_shard).transpose()?;
     spec.max_iter = a.max_iter.unwrap_or(spec.max_iter);
     spec.object = a.object.clone();
+    if let Which::Scatter(sc) = which {
+        spec.control_starts = sc.control_starts;
+        spec.split_budget = sc.split_budget;
+        crate::experiment::check_control_starts(&spec)?;
+    }
     if let Some(sc) = schedule {
         spec.start = crate::train::StartProtection::from_schedule(&sc.schedule)?;
         spec.start.control_phase_iters = sc.control_phase.unwrap_or(spec.start.control_phase_iters);

@@ -41,6 +41,10 @@ pub struct TrainArgs {
     /// 0.5; 0 judges only the prediction and P = 1).
     #[arg(long)]
     pub trust: Option<f64>,
+    /// The objective recipe's control starts per candidate: each judged by the mean of its K
+    /// controls-only runs, the envelope gradient averaged over them (default: 1).
+    #[arg(long, value_name = "K")]
+    pub judge_starts: Option<usize>,
     /// Co-design starts per training task (scale recipe; default: 2).
     #[arg(long)]
     pub starts: Option<usize>,
@@ -166,6 +170,7 @@ impl TrainArgs {
             ob.members = self.members.unwrap_or(ob.members);
             ob.round = self.round.unwrap_or(ob.round);
             ob.trust = self.trust.unwrap_or(ob.trust);
+            ob.judge_starts = self.judge_starts.unwrap_or(ob.judge_starts);
             anyhow::ensure!(self.starts.is_none(), "--starts belongs to --recipe scale");
             // every task's target is kept: the buffer grows with the tasks.
             if fresh || self.tasks.is_some() {
@@ -174,8 +179,8 @@ impl TrainArgs {
         } else if self.members.is_some() || self.round.is_some() || self.starts.is_some() {
             anyhow::bail!("--members, --round and --starts belong to --recipe scale");
         }
-        if o.objective.is_none() && self.trust.is_some() {
-            anyhow::bail!("--trust belongs to --recipe objective");
+        if o.objective.is_none() && (self.trust.is_some() || self.judge_starts.is_some()) {
+            anyhow::bail!("--trust and --judge-starts belong to --recipe objective");
         }
         o.seed = self.seed.unwrap_or(o.seed);
         if let Some(u) = &self.update {

@@ -17,7 +17,7 @@ use super::frozen_search::{FrozenSearch, best_frozen_p, frozen_run};
 use crate::morph::NUM_PARAMS;
 use crate::net::MorphNet;
 use crate::task::{CancelFlag, ControlInit, Scenario, Task, default_max_iter};
-use crate::train::{TaskStream, TrainError, control_start, derive_seed, sample_task};
+use crate::train::{TaskStream, TrainError, derive_seed, sample_task};
 
 /// The `format` of a ceiling rows file.
 pub const CEILING_FORMAT: &str = "task2morph-ceiling-1";
@@ -26,9 +26,8 @@ pub const CEILING_FORMAT: &str = "task2morph-ceiling-1";
 /// `--resume` continues).
 pub const ROWS_FILE: &str = "ceiling.rows.json";
 
-// stream words of the ceiling's own draws (apart from the experiments' features and controls).
+// stream word of the ceiling's random P starts (apart from the experiments' features and controls).
 const RANDOM_P: u64 = 0xCE11_0000;
-const EXTRA_CONTROLS: u64 = 0xCE12_0000;
 
 /// What a ceiling run searches.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -187,18 +186,10 @@ struct TaskContext<'a> {
 }
 
 impl TaskContext<'_> {
-    // control start k of the task: 0 is Fig. 5's, the others drawn from the ceiling's stream.
+    // control start k of the task: 0 is Fig. 5's, the others drawn from their own stream (the
+    // ones `experiment scatter --control-starts` uses).
     fn control_init(&self, k: usize) -> ControlInit {
-        if k == 0 {
-            return control_start(self.spec.seed, TaskStream::Test, self.index);
-        }
-        let what = EXTRA_CONTROLS + k as u64;
-        ControlInit::Uniform(derive_seed(
-            self.spec.seed,
-            TaskStream::Test,
-            what,
-            self.index as u64,
-        ))
+        super::control_starts::test_control_start(self.spec.seed, self.index, k)
     }
 
     // the search's settings.

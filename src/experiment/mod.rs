@@ -3,10 +3,12 @@
 //! the predicted P vs from P = 1), `mapping` (each predicted P along one feature), `ceiling` (the
 //! best fixed P per validation task against P = 1; its search, [`frozen_search`], is also the
 //! mapping's ground truth), their outputs (results, CSV, PNG and SVG
-//! figures, summary), shards and merging.
+//! figures, summary), shards and merging; a frozen method's run from several control starts
+//! ([`control_starts`]).
 
 pub mod ceiling;
 pub mod ceiling_outputs;
+pub mod control_starts;
 pub mod figures;
 pub mod frozen_search;
 pub mod mapping;
@@ -24,7 +26,7 @@ pub use outputs::{
 };
 pub use results::{ExperimentKind, ExperimentResults, MethodRun, TaskOutcome};
 pub use run::{
-    ExperimentSpec, check_spec, merge, partial_path, results_header, results_path, run_experiment,
+    ExperimentSpec, check_control_starts, check_spec, merge, partial_path, results_header, results_path, run_experiment,
     run_experiment_until, run_task, scatter_of,
 };
 pub use stats::{Interval, bootstrap_mean, wilson};

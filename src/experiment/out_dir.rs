@@ -12,7 +12,7 @@ use crate::train::TrainError;
 pub const LOCK_FILE: &str = ".experiment.lock";
 
 /// The names of the settings in which two results files differ as experiments (kind, scenario,
-/// seed, tasks, shard, model, iteration cap, start protection, methods); empty when they are
+/// seed, tasks, shard, model, iteration cap, start protection, methods, control starts); empty when they are
 /// the same experiment and shard.
 pub fn differing_identity(a: &ExperimentResults, b: &ExperimentResults) -> Vec<&'static str> {
     let mut out = Vec::new();
@@ -30,6 +30,10 @@ pub fn differing_identity(a: &ExperimentResults, b: &ExperimentResults) -> Vec<&
     check("iteration cap", a.max_iter == b.max_iter);
     check("start protection", a.start == b.start);
     check("methods", a.method_names() == b.method_names());
+    check(
+        "control starts",
+        (a.control_starts, a.split_budget) == (b.control_starts, b.split_budget),
+    );
     out
 }
 

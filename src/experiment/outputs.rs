@@ -75,6 +75,11 @@ pub struct Summary {
     /// The OBJ file whose convex hull replaced the scene's movable object (`--object`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub object: Option<String>,
+    /// Control starts of each frozen method's run, the lowest final loss kept (1: Fig. 5's
+    /// protocol; docs/mapping.md, "A controls optimisation less dependent on its start").
+    pub control_starts: usize,
+    /// Whether those runs shared the iteration budget (`max_iter / control_starts` each).
+    pub split_budget: bool,
     /// Figures per method.
     pub methods: BTreeMap<String, MethodSummary>,
     /// Every pair of methods (a before b in the experiment's order), task by task.
@@ -226,6 +231,8 @@ pub fn summarize(r: &ExperimentResults) -> Summary {
         model: r.model.clone(),
         model_provenance: r.model_provenance.clone(),
         object: r.object.clone(),
+        control_starts: r.control_starts,
+        split_budget: r.split_budget,
         methods,
         pairs,
         task2morph_wins: t2m.zip(dh).map(|(a, b)| wins(r, a, b)),
@@ -251,10 +258,22 @@ pub(crate) fn tasks(n: usize) -> String {
 
 /// The summary as Markdown: one row per method, one per pair, with intervals.
 pub fn summary_markdown(s: &Summary) -> String {
-    let object = match &s.object {
+    let mut object = match &s.object {
         Some(o) => format!("The movable object is the convex hull of `{o}` (`--object`).\n\n"),
         None => String::new(),
     };
+    if s.control_starts > 1 {
+        let split = if s.split_budget {
+            format!(" (`--split-budget`: {} iterations each)", s.max_iter / s.control_starts)
+        } else {
+            String::new()
+        };
+        let _ = write!(
+            object,
+            "Each frozen method ran from {} control starts, the lowest final loss kept{split}.\n\n",
+            s.control_starts
+        );
+    }
     let mut md = format!(
         "## {} {}: {}, test stream of seed {} ({}), max_iter {}\n\n{object}\
          | method | mean final loss | median | mean episodes | failed episodes | wall time (s) | controls-only start kept |\n\
@@ -316,6 +335,57 @@ pub fn method_color(name: &str) -> (u8, u8, u8) {
     }
 }
 
+// ", 4 control starts kept best (budget split)" for a run from several control starts, else "".
+fn control_starts_words(r: &ExperimentResults) -> String {
+    if r.control_starts <= 1 {
+        return String::new();
+    }
+    let split = if r.split_budget {
+        format!(", budget split: {} iterations each", r.max_iter / r.control_starts)
+    } else {
+        String::new()
+    };
+    format!(", best of {} control starts{split}", r.control_starts)
+}
+
+// the scatter CSV's columns of a run from `k` > 1 control starts: per method (`predicted`, the
+// task2morph-f run; `p_ones`, diffhand-f) each start's final loss, the start kept and the
+// episodes of all starts; none for one start (Fig. 5's columns only).
+fn control_starts_header(k: usize) -> String {
+    if k <= 1 {
+        return String::new();
+    }
+    let mut h = String::new();
+    for m in ["predicted", "p_ones"] {
+        for s in 0..k {
+            let _ = write!(h, ",{m}_start{s}");
+        }
+        let _ = write!(h, ",{m}_kept_start,{m}_episodes");
+    }
+    h
+}
+
+// the cells of `control_starts_header(k)` for one run (a run without its starts' record gives
+// its final loss as start 0's, the other starts empty).
+fn control_starts_cells(run: &super::results::MethodRun, k: usize) -> String {
+    let (losses, kept) = match &run.control_starts {
+        Some(s) => (s.losses.clone(), s.kept),
+        None => (vec![run.final_loss], 0),
+    };
+    let mut c = String::new();
+    for s in 0..k {
+        match losses.get(s) {
+            Some(l) => {
+                let _ = write!(c, ",{l}");
+            }
+            None => c.push(','),
+        }
+    }
+    let episodes = run.losses.len() + run.failed_episodes;
+    let _ = write!(c, ",{kept},{episodes}");
+    c
+}
+
 /// Writes `results.json`, the CSV, the figure (`formats`: PNG and/or SVG) and `summary.json` of
 /// a whole experiment into `dir`; returns the summary and the files written.
 pub fn write_outputs(
@@ -329,13 +399,14 @@ pub fn write_outputs(
     written.push(results);
     let summary = summarize(r);
     let title = format!(
-        "{} {}: {} of the test stream of seed {} ({}), model {}",
+        "{} {}: {} of the test stream of seed {} ({}), model {}{}",
         r.scenario,
         r.kind.name(),
         tasks(r.outcomes.len()),
         r.seed,
         seed_role(r.seed),
-        r.model
+        r.model,
+        control_starts_words(r)
     );
     let mut csv = String::new();
     match r.kind {
@@ -362,14 +433,22 @@ pub fn write_outputs(
             for f in crate::task::Scenario::from_name(&r.scenario)?.features() {
                 let _ = write!(csv, ",{}", f.name);
             }
-            csv.push_str(",loss_predicted_p,loss_p_ones,prediction_better\n");
+            csv.push_str(",loss_predicted_p,loss_p_ones,prediction_better");
+            csv.push_str(&control_starts_header(r.control_starts));
+            csv.push('\n');
             for o in &r.outcomes {
                 let (lp, l1) = (o.runs[0].final_loss, o.runs[1].final_loss);
                 let _ = write!(csv, "{}", o.index);
                 for v in &o.features {
                     let _ = write!(csv, ",{v}");
                 }
-                let _ = writeln!(csv, ",{lp},{l1},{}", u8::from(lp < l1));
+                let _ = write!(csv, ",{lp},{l1},{}", u8::from(lp < l1));
+                if r.control_starts > 1 {
+                    for run in &o.runs[..2] {
+                        csv.push_str(&control_starts_cells(run, r.control_starts));
+                    }
+                }
+                csv.push('\n');
             }
             let png = dir.join("scatter.png");
             let panel = scatter_panel(r, &summary);

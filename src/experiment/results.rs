@@ -38,6 +38,10 @@ pub struct MethodRun {
     /// For a run of two starts: which start's result was kept (`joint` or `controls-only`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub kept_start: Option<String>,
+    /// For a frozen method run from several control starts (`scatter --control-starts K`,
+    /// K > 1): each start's final loss and episodes and the start kept; absent for one start.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub control_starts: Option<super::control_starts::ControlStartsRun>,
 }
 
 impl MethodRun {
@@ -132,8 +136,25 @@ pub struct ExperimentResults {
     /// (`--object`); absent for the scene's own object.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub object: Option<String>,
+    /// Control starts of each frozen method's run, the lowest final loss kept (`scatter
+    /// --control-starts`; 1, Fig. 5's protocol, when absent).
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub control_starts: usize,
+    /// Whether those runs shared the iteration budget (`--split-budget`: `max_iter / K` each).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub split_budget: bool,
     /// The outcomes, by task index.
     pub outcomes: Vec<TaskOutcome>,
+}
+
+// the default control starts of a results file (Fig. 5's one).
+fn one() -> usize {
+    1
+}
+
+// whether a results file keeps the default of one control start (then not written).
+fn is_one(k: &usize) -> bool {
+    *k == 1
 }
 
 impl ExperimentResults {

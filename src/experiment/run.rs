@@ -9,11 +9,12 @@ use std::sync::Mutex;
 
 use rayon::prelude::*;
 
+use super::control_starts::{ControlStartsRun, keep_lowest, per_start_iters, test_control_start};
 use super::results::{ExperimentKind, ExperimentResults, MethodRun, RESULTS_FORMAT, TaskOutcome};
 use crate::morph::NUM_PARAMS;
 use crate::net::MorphNet;
 use crate::task::{
-    CancelFlag, CodesignResult, Method, NoObserver, Scenario, Task, codesign, combine_starts,
+    CancelFlag, CodesignResult, ControlInit, Method, NoObserver, Scenario, Task, codesign, combine_starts,
     controls_only_method, default_max_iter,
 };
 use crate::train::{
@@ -43,6 +44,12 @@ pub struct ExperimentSpec {
     /// A convex OBJ mesh replacing the scene's movable object in every task (`--object`, as
     /// `design --object`).
     pub object: Option<PathBuf>,
+    /// Control starts of each frozen method's run, the lowest final loss kept (scatter only;
+    /// 1: Fig. 5's protocol; docs/mapping.md, "A controls optimisation less dependent on its
+    /// start").
+    pub control_starts: usize,
+    /// Whether those runs share the iteration budget (`max_iter / control_starts` each).
+    pub split_budget: bool,
 }
 
 impl ExperimentSpec {
@@ -58,6 +65,8 @@ impl ExperimentSpec {
             start: StartProtection::default(),
             methods: None,
             object: None,
+            control_starts: 1,
+            split_budget: false,
         }
     }
 
@@ -86,13 +95,14 @@ pub fn results_path(dir: &Path) -> PathBuf {
     dir.join("results.json")
 }
 
-// the single-start run of `method` on a task (its start protection, no second start).
+// the single-start run of `method` on a task (its start protection, no second start) from
+// `controls` with at most `max_iter` iterations.
 fn single_run(
     task: &Task,
     method: Method,
     predicted: &[f64; NUM_PARAMS],
     spec: &ExperimentSpec,
-    index: usize,
+    (controls, max_iter): (ControlInit, usize),
 ) -> Result<CodesignResult, TrainError> {
     let p0 = if method.uses_network() {
         *predicted
@@ -100,16 +110,39 @@ fn single_run(
         [1.0; 9]
     };
     let mut train_like = crate::train::TrainOptions::new(spec.scenario);
-    train_like.max_iter = spec.max_iter;
+    train_like.max_iter = max_iter;
     train_like.start = spec.start;
-    let mut options = run_options(
-        method,
-        p0,
-        &train_like,
-        control_start(spec.seed, TaskStream::Test, index),
-    );
+    let mut options = run_options(method, p0, &train_like, controls);
     options.two_starts = false;
     Ok(codesign(task, &options, &mut NoObserver)?)
+}
+
+// the run of `method` on task `index`: from Fig. 5's control start with the whole budget, or for
+// a frozen method with several control starts, the lowest of its runs from each
+// (docs/mapping.md, "A controls optimisation less dependent on its start").
+fn method_runs(
+    task: &Task,
+    method: Method,
+    predicted: &[f64; NUM_PARAMS],
+    spec: &ExperimentSpec,
+    index: usize,
+) -> Result<(CodesignResult, Option<ControlStartsRun>), TrainError> {
+    if spec.control_starts <= 1 || !method.freezes_morphology() {
+        let controls = control_start(spec.seed, TaskStream::Test, index);
+        let r = single_run(task, method, predicted, spec, (controls, spec.max_iter))?;
+        return Ok((r, None));
+    }
+    let k = spec.control_starts;
+    let iters = per_start_iters(spec.max_iter, k, spec.split_budget);
+    let runs = (0..k)
+        .map(|s| {
+            let controls = test_control_start(spec.seed, index, s);
+            single_run(task, method, predicted, spec, (controls, iters))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let (r, starts) = keep_lowest(runs, iters)
+        .ok_or_else(|| TrainError::Invalid("no control start was run".into()))?;
+    Ok((r, Some(starts)))
 }
 
 // the file form of a run.
@@ -125,6 +158,7 @@ fn method_run(method: Method, r: CodesignResult) -> MethodRun {
         losses: r.episode_losses,
         iterations: r.iterations,
         wall_time_s: r.wall_time_s,
+        control_starts: None,
     }
 }
 
@@ -140,24 +174,29 @@ pub fn run_task(
     let features = sample_task(spec.scenario, spec.seed, TaskStream::Test, index);
     let task = Task::with_scene(spec.scenario, task_scene(spec)?, &features)?;
     let predicted = net.predict(&features)?;
-    let mut done: BTreeMap<&'static str, CodesignResult> = BTreeMap::new();
-    let mut single = |m: Method| -> Result<CodesignResult, TrainError> {
+    type Run = (CodesignResult, Option<ControlStartsRun>);
+    let mut done: BTreeMap<&'static str, Run> = BTreeMap::new();
+    let mut single = |m: Method| -> Result<Run, TrainError> {
         if let Some(r) = done.get(m.name()) {
             return Ok(r.clone());
         }
-        let r = single_run(&task, m, &predicted, spec, index)?;
+        let r = method_runs(&task, m, &predicted, spec, index)?;
         done.insert(m.name(), r.clone());
         Ok(r)
     };
     let mut runs = Vec::new();
     for m in spec.method_list() {
-        let r = if m.uses_schedule() && spec.start.two_starts {
-            let joint = single(m)?;
-            combine_starts(joint, single(controls_only_method(m))?)
+        let (r, starts) = if m.uses_schedule() && spec.start.two_starts {
+            let (joint, _) = single(m)?;
+            let (controls_only, _) = single(controls_only_method(m))?;
+            (combine_starts(joint, controls_only), None)
         } else {
             single(m)?
         };
-        runs.push(method_run(m, r));
+        runs.push(MethodRun {
+            control_starts: starts,
+            ..method_run(m, r)
+        });
     }
     Ok(TaskOutcome {
         index,
@@ -188,6 +227,7 @@ pub fn check_spec(spec: &ExperimentSpec, net: &MorphNet) -> Result<(), TrainErro
             net.scenario, spec.scenario
         )));
     }
+    check_control_starts(spec)?;
     if let Some((i, n)) = spec.shard
         && (n == 0 || i >= n)
     {
@@ -213,6 +253,30 @@ pub fn check_spec(spec: &ExperimentSpec, net: &MorphNet) -> Result<(), TrainErro
                 "a scatter experiment always runs both of its methods (a method filter applies to curves)".into(),
             ));
         }
+    }
+    Ok(())
+}
+
+/// Checks the control starts of `spec` ([`check_spec`] does too): at least one, more only for the
+/// scatter (its methods are the frozen ones), and with a split budget at least one iteration each.
+pub fn check_control_starts(spec: &ExperimentSpec) -> Result<(), TrainError> {
+    let k = spec.control_starts;
+    if k == 0 {
+        return Err(TrainError::Invalid(
+            "--control-starts must be at least 1 (1 is Fig. 5's protocol)".into(),
+        ));
+    }
+    if k > 1 && spec.kind != ExperimentKind::Scatter {
+        return Err(TrainError::Invalid(format!(
+            "--control-starts {k} applies to the scatter experiment (its frozen methods), not to {}",
+            spec.kind.name()
+        )));
+    }
+    if spec.split_budget && per_start_iters(spec.max_iter, k, true) == 0 {
+        return Err(TrainError::Invalid(format!(
+            "--split-budget: {} iterations over {k} control starts leaves none per start",
+            spec.max_iter
+        )));
     }
     Ok(())
 }
@@ -246,6 +310,8 @@ pub fn results_header(spec: &ExperimentSpec, net: &MorphNet, model: &str) -> Exp
         start: spec.start,
         methods,
         object: spec.object.as_ref().map(|p| p.display().to_string()),
+        control_starts: spec.control_starts,
+        split_budget: spec.split_budget && spec.control_starts > 1,
         outcomes: Vec::new(),
     }
 }
@@ -292,6 +358,7 @@ pub fn run_experiment_until(
             done.start,
             &done.methods,
             &done.object,
+            (done.control_starts, done.split_budget),
         ) != (
             results.kind,
             &results.scenario,
@@ -303,10 +370,11 @@ pub fn run_experiment_until(
             results.start,
             &results.methods,
             &results.object,
+            (results.control_starts, results.split_budget),
         ) {
             return Err(TrainError::File {
                 file: partial.display().to_string(),
-                reason: "it belongs to another experiment (kind, scenario, seed, tasks, shard, model, iteration cap, start protection, methods or object differ)".into(),
+                reason: "it belongs to another experiment (kind, scenario, seed, tasks, shard, model, iteration cap, start protection, methods, object or control starts differ)".into(),
             });
         }
         results.outcomes = done.outcomes;
@@ -354,6 +422,7 @@ pub fn merge(parts: Vec<ExperimentResults>) -> Result<ExperimentResults, TrainEr
             p.start,
             &p.methods,
             &p.object,
+            (p.control_starts, p.split_budget),
         ) != (
             all.kind,
             &all.scenario,
@@ -364,9 +433,10 @@ pub fn merge(parts: Vec<ExperimentResults>) -> Result<ExperimentResults, TrainEr
             all.start,
             &all.methods,
             &all.object,
+            (all.control_starts, all.split_budget),
         ) {
             return Err(TrainError::Invalid(format!(
-                "cannot merge a {} {} experiment (seed {}, {} tasks, model {}, object {}) into a {} {} one (seed {}, {} tasks, model {}, object {})",
+                "cannot merge a {} {} experiment (seed {}, {} tasks, model {}, object {}) into a {} {} one (seed {}, {} tasks, model {}, object {}), or their control starts differ",
                 p.kind.name(),
                 p.scenario,
                 p.seed,

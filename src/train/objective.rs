@@ -58,10 +58,24 @@ pub(crate) fn trust_step(
     out
 }
 
-// one judged candidate: its morphology and its controls-only run.
+// one judged candidate: its morphology, its controls-only runs (one per judging control start,
+// start 0 first) and its loss, the mean of their final losses.
 struct Judged {
     morph: [f64; NUM_PARAMS],
-    result: CodesignResult,
+    runs: Vec<CodesignResult>,
+    loss: f64,
+}
+
+impl Judged {
+    // the run from the task's own control start (start 0).
+    fn first(&self) -> &CodesignResult {
+        &self.runs[0]
+    }
+
+    // the episodes of all its runs.
+    fn episodes(&self) -> usize {
+        self.runs.iter().map(|r| r.episodes).sum()
+    }
 }
 
 // the judged candidates of one training task.
@@ -72,21 +86,80 @@ struct TaskOutcome {
     episodes: usize,
 }
 
+// stream word of the further judging control starts of a training task.
+const JUDGE_CONTROLS: u64 = 0x0B7C_0000;
+
+/// The control starts training task `index` of the stream of `seed` judges its candidates from:
+/// its own control start first (what `judge_starts = 1` uses alone), then `judge_starts − 1`
+/// drawn from their own stream.
+pub(crate) fn judging_starts(seed: u64, index: usize, judge_starts: usize) -> Vec<ControlInit> {
+    (0..judge_starts.max(1))
+        .map(|k| {
+            if k == 0 {
+                control_start(seed, TaskStream::Train, index)
+            } else {
+                ControlInit::Uniform(derive_seed(
+                    seed,
+                    TaskStream::Train,
+                    JUDGE_CONTROLS + k as u64,
+                    index as u64,
+                ))
+            }
+        })
+        .collect()
+}
+
+// the mean of the runs' final losses: the expected outcome over control starts, which a mapping
+// judged from an unknown start should minimise (docs/mapping.md, "Targets judged over several
+// control starts"); one run's loss as it is.
+fn mean_loss(runs: &[CodesignResult]) -> f64 {
+    match runs {
+        [one] => one.loss,
+        _ => runs.iter().map(|r| r.loss).sum::<f64>() / runs.len() as f64,
+    }
+}
+
 impl Trainer {
-    // the controls-only run of `task` at `morph` from `controls` (a `task2morph-f` run).
+    // the controls-only runs of `task` at `morph` from each of `controls` (`task2morph-f` runs).
     fn judge(
         &self,
         task: &Task,
         morph: [f64; NUM_PARAMS],
-        controls: &ControlInit,
+        controls: &[ControlInit],
     ) -> Result<Judged, TrainError> {
-        let options = run_options(Method::Task2MorphF, morph, &self.options, controls.clone());
-        let result = codesign(task, &options, &mut NoObserver)?;
-        Ok(Judged { morph, result })
+        let runs = controls
+            .iter()
+            .map(|c| {
+                let options = run_options(Method::Task2MorphF, morph, &self.options, c.clone());
+                codesign(task, &options, &mut NoObserver)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let loss = mean_loss(&runs);
+        Ok(Judged { morph, runs, loss })
+    }
+
+    // the envelope gradient ∂L/∂P at each run's final controls, averaged over the runs (one
+    // run's as it is); one adjoint episode per run.
+    fn mean_envelope(&self, task: &Task, judged: &Judged) -> Result<[f64; NUM_PARAMS], TrainError> {
+        let mut sum = [0.0; NUM_PARAMS];
+        for (k, run) in judged.runs.iter().enumerate() {
+            let g = task.episode(&run.controls, &judged.morph, GradientMode::Full)?.dl_dp;
+            if k == 0 {
+                sum = g;
+            } else {
+                sum.iter_mut().zip(g).for_each(|(s, x)| *s += x);
+            }
+        }
+        if judged.runs.len() > 1 {
+            let n = judged.runs.len() as f64;
+            sum.iter_mut().for_each(|s| *s /= n);
+        }
+        Ok(sum)
     }
 
     // training task `i` judged at the prediction, at the trust step against its envelope
-    // gradient and (optionally) at P = 1; the lowest final loss is the target.
+    // gradient and (optionally) at P = 1, each from the task's judging control starts; the
+    // lowest mean final loss is the target.
     fn objective_task(
         &self,
         ob: &ObjectiveOptions,
@@ -96,16 +169,12 @@ impl Trainer {
         let scenario = self.options.scenario()?;
         let features = sample_task(scenario, self.options.seed, TaskStream::Train, i);
         let task = Task::new(scenario, &features)?;
-        let controls = control_start(self.options.seed, TaskStream::Train, i);
+        let controls = judging_starts(self.options.seed, i, ob.judge_starts);
         let at_prediction = self.judge(&task, predicted, &controls)?;
-        let envelope = task.episode(
-            &at_prediction.result.controls,
-            &predicted,
-            GradientMode::Full,
-        )?;
-        let mut episodes = at_prediction.result.episodes + 1;
+        let envelope = self.mean_envelope(&task, &at_prediction)?;
+        let mut episodes = at_prediction.episodes() + at_prediction.runs.len();
         let mut candidates = Vec::new();
-        let stepped = trust_step(&predicted, &envelope.dl_dp, &self.net.bounds, ob.trust);
+        let stepped = trust_step(&predicted, &envelope, &self.net.bounds, ob.trust);
         if stepped != predicted {
             candidates.push(stepped);
         }
@@ -115,17 +184,16 @@ impl Trainer {
         let mut target: Option<Judged> = None;
         for morph in candidates {
             let judged = self.judge(&task, morph, &controls)?;
-            episodes += judged.result.episodes;
-            let best = target
-                .as_ref()
-                .map_or(at_prediction.result.loss, |t| t.result.loss);
-            if judged.result.loss < best {
+            episodes += judged.episodes();
+            let best = target.as_ref().map_or(at_prediction.loss, |t| t.loss);
+            if judged.loss < best {
                 target = Some(judged);
             }
         }
         let target = target.unwrap_or_else(|| Judged {
             morph: at_prediction.morph,
-            result: at_prediction.result.clone(),
+            runs: at_prediction.runs.clone(),
+            loss: at_prediction.loss,
         });
         Ok(TaskOutcome {
             task,
@@ -189,9 +257,9 @@ impl Trainer {
             features: task.features,
             p0: predicted.morph,
             morph: target.morph,
-            first_loss: predicted.result.loss,
-            final_loss: target.result.loss,
-            task_term: task_term(scenario, &target.result),
+            first_loss: predicted.loss,
+            final_loss: target.loss,
+            task_term: task_term(scenario, target.first()),
             admitted: true,
             net_mse: morph_mse(&predicted.morph, &target.morph),
             buffer_len: self.buffer.len(),

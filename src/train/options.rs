@@ -217,6 +217,21 @@ pub struct ObjectiveOptions {
     pub round_epochs: usize,
     /// The fit settings (the last round's refit, warm, runs to these).
     pub fit: crate::net::FitOptions,
+    /// Control starts each candidate is judged from: its loss is the mean of its controls-only
+    /// runs' final losses, the envelope gradient the mean of theirs (1: the task's control start
+    /// alone; docs/mapping.md, "Targets judged over several control starts").
+    #[serde(default = "one_start", skip_serializing_if = "is_one_start")]
+    pub judge_starts: usize,
+}
+
+// the default of `judge_starts` (files written before it was a setting judged from one start).
+fn one_start() -> usize {
+    1
+}
+
+// whether `judge_starts` is the default (then not written, so older readers read the file).
+fn is_one_start(k: &usize) -> bool {
+    *k == 1
 }
 
 impl Default for ObjectiveOptions {
@@ -229,6 +244,7 @@ impl Default for ObjectiveOptions {
             with_p1: true,
             round_epochs: 60,
             fit: crate::net::FitOptions::default(),
+            judge_starts: 1,
         }
     }
 }
@@ -439,8 +455,8 @@ impl TrainOptions {
             sc.fit.check()?;
         }
         if let Some(ob) = &self.objective {
-            if ob.members == 0 || ob.round == 0 {
-                return bad("--members and --round must be at least 1".into());
+            if ob.members == 0 || ob.round == 0 || ob.judge_starts == 0 {
+                return bad("--members, --round and --judge-starts must be at least 1".into());
             }
             if !(ob.trust.is_finite() && ob.trust >= 0.0) {
                 return bad(format!(

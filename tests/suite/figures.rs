@@ -128,6 +128,7 @@ fn run(method: &str, loss: f64, episodes: usize) -> MethodRun {
         wall_time_s: 0.1,
         failed_episodes: 0,
         kept_start: None,
+        control_starts: None,
     }
 }
 
