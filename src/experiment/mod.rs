@@ -26,7 +26,7 @@ pub use outputs::{
 };
 pub use results::{ExperimentKind, ExperimentResults, MethodRun, TaskOutcome};
 pub use run::{
-    ExperimentSpec, check_control_starts, check_spec, merge, partial_path, results_header, results_path, run_experiment,
-    run_experiment_until, run_task, scatter_of,
+    ExperimentSpec, check_control_starts, check_spec, merge, partial_path, results_header,
+    results_path, run_experiment, run_experiment_until, run_task, scatter_of,
 };
 pub use stats::{Interval, bootstrap_mean, wilson};

@@ -264,7 +264,10 @@ pub fn summary_markdown(s: &Summary) -> String {
     };
     if s.control_starts > 1 {
         let split = if s.split_budget {
-            format!(" (`--split-budget`: {} iterations each)", s.max_iter / s.control_starts)
+            format!(
+                " (`--split-budget`: {} iterations each)",
+                s.max_iter / s.control_starts
+            )
         } else {
             String::new()
         };
@@ -341,7 +344,10 @@ fn control_starts_words(r: &ExperimentResults) -> String {
         return String::new();
     }
     let split = if r.split_budget {
-        format!(", budget split: {} iterations each", r.max_iter / r.control_starts)
+        format!(
+            ", budget split: {} iterations each",
+            r.max_iter / r.control_starts
+        )
     } else {
         String::new()
     };

@@ -14,8 +14,8 @@ use super::results::{ExperimentKind, ExperimentResults, MethodRun, RESULTS_FORMA
 use crate::morph::NUM_PARAMS;
 use crate::net::MorphNet;
 use crate::task::{
-    CancelFlag, CodesignResult, ControlInit, Method, NoObserver, Scenario, Task, codesign, combine_starts,
-    controls_only_method, default_max_iter,
+    CancelFlag, CodesignResult, ControlInit, Method, NoObserver, Scenario, Task, codesign,
+    combine_starts, controls_only_method, default_max_iter,
 };
 use crate::train::{
     StartProtection, TaskStream, TrainError, control_start, run_options, sample_task,

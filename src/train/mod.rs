@@ -22,6 +22,7 @@ pub use checkpoint::{
 };
 pub use error::TrainError;
 pub use log::{TRAINING_FIGURE_SIZE, log_csv, log_paths, training_panels, write_training_log};
+pub use objective::judging_starts;
 pub use online::{TrainRow, Trainer, run_options, scenario_bounds};
 pub use options::{
     AdmissionRule, ObjectiveOptions, ScaleOptions, StartProtection, TRAIN_MAX_ITER, TrainOptions,

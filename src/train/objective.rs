@@ -9,7 +9,10 @@
 //! re-optimised outcome is rugged in P (a small step can land the controls in another basin), so
 //! a step is never taken blindly: each task judges candidates by their own controls-only runs —
 //! the prediction, the prediction moved by `trust` against the gradient in the pre-sigmoid space,
-//! and P = 1 — and the lowest is its target. The ensemble, warm started from the bundled one,
+//! and P = 1 — and the lowest is its target. With `judge_starts` K > 1 each candidate is judged
+//! by the mean of its K controls-only runs (the task's control start and K − 1 more) and the
+//! envelope gradient is averaged over the prediction's K runs (docs/mapping.md, "Targets judged
+//! over several control starts"). The ensemble, warm started from the bundled one,
 //! is refitted warm on every target so far after each round; a target equal to the prediction
 //! anchors the network where it is already good. Tasks run in parallel and are collected in task
 //! order, so a seed gives one model bit for bit; a run resumes at any round boundary.
@@ -92,7 +95,7 @@ const JUDGE_CONTROLS: u64 = 0x0B7C_0000;
 /// The control starts training task `index` of the stream of `seed` judges its candidates from:
 /// its own control start first (what `judge_starts = 1` uses alone), then `judge_starts − 1`
 /// drawn from their own stream.
-pub(crate) fn judging_starts(seed: u64, index: usize, judge_starts: usize) -> Vec<ControlInit> {
+pub fn judging_starts(seed: u64, index: usize, judge_starts: usize) -> Vec<ControlInit> {
     (0..judge_starts.max(1))
         .map(|k| {
             if k == 0 {
@@ -143,7 +146,9 @@ impl Trainer {
     fn mean_envelope(&self, task: &Task, judged: &Judged) -> Result<[f64; NUM_PARAMS], TrainError> {
         let mut sum = [0.0; NUM_PARAMS];
         for (k, run) in judged.runs.iter().enumerate() {
-            let g = task.episode(&run.controls, &judged.morph, GradientMode::Full)?.dl_dp;
+            let g = task
+                .episode(&run.controls, &judged.morph, GradientMode::Full)?
+                .dl_dp;
             if k == 0 {
                 sum = g;
             } else {

@@ -418,3 +418,107 @@ fn mapping_object_puts_the_ground_truth_on_the_hull() {
     let on_hull = truth_points_in(&net, &hull_scene, &task, 4, 2, &search).unwrap();
     assert_ne!(on_box[0].loss, on_hull[0].loss);
 }
+
+// docs/mapping.md, "A controls optimisation less dependent on its start".
+#[test]
+fn several_control_starts_keep_the_lowest_and_count_every_episode() {
+    let n = net();
+    let one = ExperimentSpec {
+        tasks: 2,
+        ..spec(ExperimentKind::Scatter, None)
+    };
+    let k1 = run_experiment(&one, &n, "test-net", &tmp("starts1"), false, &|_| {}).unwrap();
+    // K = 1 is Fig. 5's protocol: no record of starts, nothing new in the file.
+    let text = serde_json::to_string(&k1).unwrap();
+    assert!(!text.contains("control_starts") && !text.contains("split_budget"));
+    assert!(
+        k1.outcomes
+            .iter()
+            .flat_map(|o| &o.runs)
+            .all(|r| r.control_starts.is_none())
+    );
+    let two = ExperimentSpec {
+        control_starts: 2,
+        ..one.clone()
+    };
+    let k2 = run_experiment(&two, &n, "test-net", &tmp("starts2"), false, &|_| {}).unwrap();
+    assert_eq!(k2.control_starts, 2);
+    for (a, b) in k1.outcomes.iter().zip(&k2.outcomes) {
+        for (r1, r2) in a.runs.iter().zip(&b.runs) {
+            let s = r2.control_starts.as_ref().expect("a record of both starts");
+            assert_eq!(s.losses.len(), 2);
+            assert_eq!(s.max_iter, one.max_iter);
+            // start 0 is the single-start run itself, bit for bit.
+            assert_eq!(s.losses[0], r1.final_loss);
+            assert_eq!(s.episodes[0], r1.losses.len() + r1.failed_episodes);
+            assert_ne!(
+                s.losses[0], s.losses[1],
+                "the second start is another start"
+            );
+            let lowest = s.losses[0].min(s.losses[1]);
+            assert_eq!(r2.final_loss, lowest);
+            assert_eq!(s.losses[s.kept], lowest);
+            assert_eq!(
+                r2.losses.len() + r2.failed_episodes,
+                s.episodes.iter().sum::<usize>(),
+                "every start's episodes counted"
+            );
+            assert_eq!(&r2.losses[..r1.losses.len()], &r1.losses[..]);
+        }
+    }
+    // the CSV says every start's loss, the start kept and the episodes; the summary says K.
+    let dir = tmp("starts2_out");
+    let (summary, _) = write_outputs(&dir, &k2, Formats::default()).unwrap();
+    assert_eq!((summary.control_starts, summary.split_budget), (2, false));
+    let csv = std::fs::read_to_string(dir.join("scatter.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.ends_with(
+            "prediction_better,predicted_start0,predicted_start1,predicted_kept_start,\
+             predicted_episodes,p_ones_start0,p_ones_start1,p_ones_kept_start,p_ones_episodes"
+        ),
+        "{header}"
+    );
+    let (s0, first) = (
+        k2.outcomes[0].runs[0].control_starts.as_ref().unwrap(),
+        csv.lines().nth(1).unwrap(),
+    );
+    assert!(
+        first.contains(&format!(",{},{},{},", s0.losses[0], s0.losses[1], s0.kept)),
+        "{first}"
+    );
+    // a split budget gives each start half the iterations.
+    let split = ExperimentSpec {
+        split_budget: true,
+        ..two
+    };
+    let ks = run_experiment(&split, &n, "test-net", &tmp("starts2s"), false, &|_| {}).unwrap();
+    assert!(ks.split_budget);
+    let s = ks.outcomes[0].runs[1].control_starts.as_ref().unwrap();
+    assert_eq!(s.max_iter, one.max_iter / 2);
+    assert!(ks.outcomes[0].runs[1].iterations <= one.max_iter);
+}
+
+#[test]
+fn bad_control_starts_are_refused_in_one_line() {
+    for (flags, want) in [
+        ("--control-starts 0", "--control-starts must be at least 1"),
+        (
+            "--control-starts 4 --split-budget --max-iter 3",
+            "leaves none per start",
+        ),
+    ] {
+        let out = tmp("bad_starts");
+        let o = crate::common::bin()
+            .args(words(&format!(
+                "experiment scatter --scenario flip-box --tasks 1 --seed 1 --quiet {flags} --out {}",
+                out.display()
+            )))
+            .output()
+            .unwrap();
+        assert!(!o.status.success(), "{flags}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(err.contains(want), "{flags}: {err}");
+    }
+}

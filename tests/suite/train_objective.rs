@@ -3,9 +3,12 @@
 //! worse than the prediction it replaces or than P = 1 on that task; a seed gives one model bit
 //! for bit, threads or not, and a run resumes at a round boundary to the same model.
 
-use task2morph::task::{CodesignOptions, Method, NoObserver, Scenario, Task, codesign};
+use task2morph::task::{
+    CodesignOptions, ControlInit, Method, NoObserver, Scenario, Task, codesign,
+};
 use task2morph::train::{
-    TaskStream, TrainOptions, Trainer, control_start, load_checkpoint, sample_task, save_checkpoint,
+    TaskStream, TrainOptions, Trainer, control_start, judging_starts, load_checkpoint, sample_task,
+    save_checkpoint,
 };
 
 // 4 flip-box tasks in rounds of 2, controls-only runs of 3 iterations, short refits.
@@ -103,5 +106,60 @@ fn objective_settings_are_checked_and_named() {
     assert_eq!(
         TrainOptions::recipe(Scenario::FlipBox, "objective").unwrap(),
         TrainOptions::objective(Scenario::FlipBox)
+    );
+}
+
+// the controls-only final loss of training task `i` at `p` from `controls`.
+fn outcome_at(o: &TrainOptions, i: usize, p: [f64; 9], controls: ControlInit) -> f64 {
+    let features = sample_task(Scenario::FlipBox, o.seed, TaskStream::Train, i);
+    let task = Task::new(Scenario::FlipBox, &features).unwrap();
+    let mut c = CodesignOptions::new(Method::Task2MorphF);
+    c.init_morph = Some(p);
+    c.controls = controls;
+    c.lbfgsb.max_iter = o.max_iter;
+    codesign(&task, &c, &mut NoObserver).unwrap().loss
+}
+
+// docs/mapping.md, "Targets judged over several control starts".
+#[test]
+fn judged_over_several_starts_a_candidate_is_the_mean_of_its_runs() {
+    let mut o = short_objective();
+    o.tasks = 2;
+    o.capacity = 2;
+    let starts = judging_starts(o.seed, 0, 1);
+    assert_eq!(starts, vec![control_start(o.seed, TaskStream::Train, 0)]);
+    let one = run(&o);
+    let p0 = one.log[0].p0;
+    // one start: the prediction's loss is its run from the task's own control start.
+    assert_eq!(
+        one.log[0].first_loss,
+        outcome_at(&o, 0, p0, starts[0].clone())
+    );
+    o.objective.as_mut().unwrap().judge_starts = 2;
+    let two = run(&o);
+    let starts = judging_starts(o.seed, 0, 2);
+    assert_eq!(starts.len(), 2);
+    assert_ne!(starts[0], starts[1]);
+    let mean =
+        0.5 * (outcome_at(&o, 0, p0, starts[0].clone()) + outcome_at(&o, 0, p0, starts[1].clone()));
+    assert_eq!(two.log[0].p0, p0);
+    assert!(
+        (two.log[0].first_loss - mean).abs() <= 1e-12 * mean.abs(),
+        "{} vs {mean}",
+        two.log[0].first_loss
+    );
+    for row in &two.log {
+        assert!(row.final_loss <= row.first_loss, "task {}", row.task);
+        assert!(
+            row.episodes > one.log[row.task].episodes,
+            "both starts' episodes counted"
+        );
+    }
+    o.objective.as_mut().unwrap().judge_starts = 0;
+    assert!(
+        o.check()
+            .unwrap_err()
+            .to_string()
+            .contains("--judge-starts")
     );
 }
