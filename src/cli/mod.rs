@@ -33,6 +33,9 @@ pub struct Cli {
 }
 
 /// The subcommands.
+// Parsed once per process: the size of the largest argument struct costs nothing, and boxing it
+// would only add noise to every `match` on the commands.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Subcommand)]
 pub enum Commands {
     /// Time the simulator and the co-design: testbeds, every scenario's episode and design.
