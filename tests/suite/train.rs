@@ -439,13 +439,20 @@ fn a_refit_of_a_training_log_is_a_reproducible_ensemble_and_bad_logs_name_the_li
     let dir = tmp("bad_log");
     let text = std::fs::read_to_string(&log).unwrap();
     let mut lines: Vec<String> = text.lines().map(String::from).collect();
-    lines[3] = lines[3].replacen(',', ",x", 1);
+    // Spoil the first feature's cell (a column the refit reads) on line 4.
+    let x = lines[0].split(',').position(|h| h == "x").unwrap();
+    let mut cells: Vec<String> = lines[3].split(',').map(String::from).collect();
+    cells[x] = format!("x{}", cells[x]);
+    lines[3] = cells.join(",");
     let bad = dir.join("bad.train.csv");
     std::fs::write(&bad, lines.join("\n")).unwrap();
     let e = read_training_log(&bad, Scenario::FlipBox)
         .unwrap_err()
         .to_string();
-    assert!(e.contains("bad.train.csv") && e.contains("line 4"), "{e}");
+    assert!(
+        e.contains("bad.train.csv") && e.contains("line 4") && e.contains("column x"),
+        "{e}"
+    );
     let e = read_training_log(&log, Scenario::FingerReach)
         .unwrap_err()
         .to_string();
