@@ -8,7 +8,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::task::{CodesignResult, ControlInit};
-use crate::train::{TaskStream, control_start, derive_seed};
+use crate::train::{TaskStream, nth_control_start};
 
 // stream word of the further control starts (the ceiling's, so both judge on the same starts).
 const EXTRA_CONTROLS: u64 = 0xCE12_0000;
@@ -17,15 +17,7 @@ const EXTRA_CONTROLS: u64 = 0xCE12_0000;
 /// single-start experiment uses), the others drawn from their own stream, the same for every
 /// method and for `experiment ceiling`'s further starts.
 pub fn test_control_start(seed: u64, index: usize, k: usize) -> ControlInit {
-    if k == 0 {
-        return control_start(seed, TaskStream::Test, index);
-    }
-    ControlInit::Uniform(derive_seed(
-        seed,
-        TaskStream::Test,
-        EXTRA_CONTROLS + k as u64,
-        index as u64,
-    ))
+    nth_control_start(seed, TaskStream::Test, EXTRA_CONTROLS, index, k)
 }
 
 /// The iteration cap of each of `starts` runs: the whole `max_iter` each, or with `split` the

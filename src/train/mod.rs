@@ -29,4 +29,4 @@ pub use options::{
     UpdateMode,
 };
 pub use refit::{LoggedResult, admitted, parse_training_log, read_training_log, refit};
-pub use sampling::{TaskStream, control_start, derive_seed, sample_task};
+pub use sampling::{TaskStream, control_start, derive_seed, nth_control_start, sample_task};

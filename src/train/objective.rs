@@ -23,7 +23,7 @@ use super::buffer::Experience;
 use super::error::TrainError;
 use super::online::{TrainRow, Trainer, morph_mse, run_options, task_term};
 use super::options::ObjectiveOptions;
-use super::sampling::{TaskStream, control_start, derive_seed, member_seeds, sample_task};
+use super::sampling::{TaskStream, derive_seed, member_seeds, nth_control_start, sample_task};
 use crate::morph::{DesignBounds, NUM_PARAMS};
 use crate::net::MemberFit;
 use crate::task::{CodesignResult, ControlInit, GradientMode, Method, NoObserver, Task, codesign};
@@ -97,18 +97,7 @@ const JUDGE_CONTROLS: u64 = 0x0B7C_0000;
 /// drawn from their own stream.
 pub fn judging_starts(seed: u64, index: usize, judge_starts: usize) -> Vec<ControlInit> {
     (0..judge_starts.max(1))
-        .map(|k| {
-            if k == 0 {
-                control_start(seed, TaskStream::Train, index)
-            } else {
-                ControlInit::Uniform(derive_seed(
-                    seed,
-                    TaskStream::Train,
-                    JUDGE_CONTROLS + k as u64,
-                    index as u64,
-                ))
-            }
-        })
+        .map(|k| nth_control_start(seed, TaskStream::Train, JUDGE_CONTROLS, index, k))
         .collect()
 }
 

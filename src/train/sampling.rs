@@ -73,6 +73,23 @@ pub fn control_start(seed: u64, stream: TaskStream, index: usize) -> ControlInit
     ControlInit::Uniform(derive_seed(seed, stream, CONTROLS, index as u64))
 }
 
+/// Control start `k` of task `index`: start 0 is the task's own ([`control_start`]); start
+/// `k ≥ 1` is uniform in [−0.5, 0.5] from the seed of draw `purpose + k`, so each use (the scale
+/// recipe's extra starts, the objective recipe's judging starts, an experiment's further starts)
+/// keeps its own stream by its own `purpose`.
+pub fn nth_control_start(
+    seed: u64,
+    stream: TaskStream,
+    purpose: u64,
+    index: usize,
+    k: usize,
+) -> ControlInit {
+    if k == 0 {
+        return control_start(seed, stream, index);
+    }
+    ControlInit::Uniform(derive_seed(seed, stream, purpose + k as u64, index as u64))
+}
+
 /// A generator for draw `k` (e.g. an L-BFGS-B iteration's minibatch) of task `index`.
 pub fn draw_rng(seed: u64, index: usize, k: u64) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(derive_seed(

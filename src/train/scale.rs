@@ -11,7 +11,7 @@ use super::buffer::Experience;
 use super::error::TrainError;
 use super::online::{TrainRow, Trainer, morph_mse, run_options, task_term};
 use super::options::ScaleOptions;
-use super::sampling::{TaskStream, control_start, derive_seed, member_seeds, sample_task};
+use super::sampling::{TaskStream, derive_seed, member_seeds, nth_control_start, sample_task};
 use crate::morph::NUM_PARAMS;
 use crate::net::{FitOptions, FitPair, MemberFit, fit_ensemble};
 use crate::task::{CodesignResult, ControlInit, Method, NoObserver, Task, codesign};
@@ -21,16 +21,7 @@ const EXTRA_CONTROLS: u64 = 3;
 
 // the control start of start `k` of training task `i` (start 0: the task's own).
 fn start_controls(seed: u64, i: usize, k: usize) -> ControlInit {
-    if k == 0 {
-        control_start(seed, TaskStream::Train, i)
-    } else {
-        ControlInit::Uniform(derive_seed(
-            seed,
-            TaskStream::Train,
-            EXTRA_CONTROLS + k as u64,
-            i as u64,
-        ))
-    }
+    nth_control_start(seed, TaskStream::Train, EXTRA_CONTROLS, i, k)
 }
 
 impl Trainer {
