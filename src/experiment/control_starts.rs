@@ -81,6 +81,7 @@ pub fn keep_lowest(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::train::control_start;
 
     #[test]
     fn a_split_budget_shares_the_iterations_and_start_zero_is_fig5s() {
