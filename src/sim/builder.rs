@@ -219,46 +219,47 @@ impl ModelBuilder {
         self
     }
 
-    /// Validates everything and builds the model.
+    /// Validates everything and builds the model, stage by stage: the links (parent-first order,
+    /// unit axes, damping, stiffness, cuboids), the design they carry, the motors, the ground,
+    /// the ground, cuboid and convex contacts, the variables, the options, and last the design's
+    /// own values. The first failure is the error.
     pub fn build(&self) -> Result<Model, SimError> {
-        let bad = |s: String| Err(SimError::MalformedModel(s));
-        let nl = self.links.len();
-        if nl == 0 {
+        let (mut links, ndof) = self.validate_links()?;
+        let design = self.design();
+        let (motors, nu) = self.validate_motors(&links)?;
+        let ground = self.validate_ground()?;
+        let ground_contacts = self.validate_ground_contacts(ground.is_some())?;
+        let cuboid_contacts = self.validate_cuboid_contacts(&links)?;
+        self.attach_convex_shapes(&mut links)?;
+        let convex_contacts = self.validate_convex_contacts(&links)?;
+        let variables = self.validate_variables()?;
+        self.validate_options(ndof)?;
+        let model = Model {
+            links,
+            params: design,
+            motors,
+            ground,
+            ground_contacts,
+            cuboid_contacts,
+            convex_contacts,
+            variables,
+            options: self.options,
+            ndof,
+            nu,
+        };
+        model.validate_params(&model.params)?;
+        Ok(model)
+    }
+
+    /// The links in parent-first order, each validated, and the model's dof count.
+    fn validate_links(&self) -> Result<(Vec<Link>, usize), SimError> {
+        if self.links.is_empty() {
             return bad("the model has no links".into());
         }
-        let mut links = Vec::with_capacity(nl);
+        let mut links = Vec::with_capacity(self.links.len());
         let mut ndof = 0;
         for (i, s) in self.links.iter().enumerate() {
-            if let Some(p) = s.parent
-                && p >= i
-            {
-                return bad(format!(
-                    "link {i} ({}) has parent {p}, which is not an earlier link (links must be in parent-first order)",
-                    s.name
-                ));
-            }
-            for a in s.joint.axes() {
-                check_finite(&format!("axis of joint {i} ({})", s.name), &a)?;
-                let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-                if (n - 1.0).abs() > 1e-9 {
-                    return bad(format!(
-                        "joint {i} ({}) has a non-unit axis {a:?} (norm {n})",
-                        s.name
-                    ));
-                }
-            }
-            for (what, v) in [("damping", s.damping), ("stiffness", s.stiffness)] {
-                check_finite(&format!("{what} of joint {i} ({})", s.name), &[v])?;
-                if v < 0.0 {
-                    return bad(format!("joint {i} ({}) has negative {what} {v}", s.name));
-                }
-            }
-            if let Some(c) = s.body.cuboid {
-                check_finite(&format!("cuboid of link {i} ({})", s.name), &c)?;
-                if c.iter().any(|&x| x <= 0.0) {
-                    return bad(format!("link {i} ({}) has a cuboid size {c:?}", s.name));
-                }
-            }
+            validate_link(i, s)?;
             let nd = s.joint.ndof();
             links.push(Link {
                 name: s.name.clone(),
@@ -273,8 +274,13 @@ impl ModelBuilder {
             });
             ndof += nd;
         }
+        Ok((links, ndof))
+    }
+
+    /// The design `S` the links and variables carry (the model's own parameters).
+    fn design(&self) -> SimParams<f64> {
         let v3 = |a: &[f64; 3]| Vector3::new(a[0], a[1], a[2]);
-        let design = SimParams {
+        SimParams {
             joint_translation: self
                 .links
                 .iter()
@@ -292,20 +298,27 @@ impl ModelBuilder {
                 .collect(),
             contact_scale: self.links.iter().map(|s| s.body.contact_scale).collect(),
             variable_points: self.variables.iter().map(|(_, _, p)| v3(p)).collect(),
-        };
-        let check_link = |what: &str, l: usize| {
-            if l < nl {
-                Ok(())
-            } else {
-                Err(SimError::MalformedModel(format!(
-                    "{what} refers to link {l}, but the model has {nl} links"
-                )))
-            }
-        };
+        }
+    }
+
+    /// Refuses a reference to link `l` of a model with fewer links.
+    fn check_link(&self, what: &str, l: usize) -> Result<(), SimError> {
+        let nl = self.links.len();
+        if l < nl {
+            Ok(())
+        } else {
+            Err(SimError::MalformedModel(format!(
+                "{what} refers to link {l}, but the model has {nl} links"
+            )))
+        }
+    }
+
+    /// The motors with their input offsets, and the input count `nu`.
+    fn validate_motors(&self, links: &[Link]) -> Result<(Vec<Motor>, usize), SimError> {
         let mut motors = Vec::new();
         let mut nu = 0;
         for &(l, lo, hi) in &self.motors {
-            check_link("a motor", l)?;
+            self.check_link("a motor", l)?;
             check_finite(&format!("range of the motor on link {l}"), &[lo, hi])?;
             if links[l].ndof() == 0 {
                 return bad(format!("a motor is attached to fixed joint {l}"));
@@ -318,34 +331,34 @@ impl ModelBuilder {
             });
             nu += links[l].ndof();
         }
-        let mut ground = None;
-        if let Some((o, n)) = self.ground {
-            check_finite("ground plane", &[o[0], o[1], o[2], n[0], n[1], n[2]])?;
-            let n = v3(&n);
-            if (n.norm() - 1.0).abs() > 1e-9 {
-                return bad(format!(
-                    "the ground normal {:?} is not a unit vector",
-                    n.as_slice()
-                ));
-            }
-            ground = Some(Ground {
-                origin: v3(&o),
-                normal: n,
-            });
-        }
-        let check_contact = |p: &ContactParams, what: &str| -> Result<(), SimError> {
-            check_finite(what, &[p.kn, p.kt, p.mu, p.kd])?;
-            if p.kn < 0.0 || p.kt < 0.0 || p.mu < 0.0 || p.kd < 0.0 {
-                return Err(SimError::MalformedModel(format!(
-                    "{what} has a negative parameter: {p:?}"
-                )));
-            }
-            Ok(())
+        Ok((motors, nu))
+    }
+
+    /// The ground plane, if set (finite, with a unit normal).
+    fn validate_ground(&self) -> Result<Option<Ground>, SimError> {
+        let Some((o, n)) = self.ground else {
+            return Ok(None);
         };
+        check_finite("ground plane", &[o[0], o[1], o[2], n[0], n[1], n[2]])?;
+        let n = Vector3::new(n[0], n[1], n[2]);
+        if (n.norm() - 1.0).abs() > 1e-9 {
+            return bad(format!(
+                "the ground normal {:?} is not a unit vector",
+                n.as_slice()
+            ));
+        }
+        Ok(Some(Ground {
+            origin: Vector3::new(o[0], o[1], o[2]),
+            normal: n,
+        }))
+    }
+
+    /// The ground contacts (a ground plane must be set).
+    fn validate_ground_contacts(&self, has_ground: bool) -> Result<Vec<GroundContact>, SimError> {
         let mut ground_contacts = Vec::new();
         for &(l, p) in &self.ground_contacts {
-            check_link("a ground contact", l)?;
-            if ground.is_none() {
+            self.check_link("a ground contact", l)?;
+            if !has_ground {
                 return bad(format!(
                     "link {l} has a ground contact but no ground plane is set"
                 ));
@@ -353,10 +366,15 @@ impl ModelBuilder {
             check_contact(&p, &format!("ground contact of link {l}"))?;
             ground_contacts.push(GroundContact { link: l, params: p });
         }
+        Ok(ground_contacts)
+    }
+
+    /// The point-against-cuboid contacts (the second link must have a cuboid).
+    fn validate_cuboid_contacts(&self, links: &[Link]) -> Result<Vec<CuboidContact>, SimError> {
         let mut cuboid_contacts = Vec::new();
         for &(a, b, p) in &self.cuboid_contacts {
-            check_link("a cuboid contact", a)?;
-            check_link("a cuboid contact", b)?;
+            self.check_link("a cuboid contact", a)?;
+            self.check_link("a cuboid contact", b)?;
             if links[b].cuboid.is_none() {
                 return bad(format!(
                     "cuboid contact {a} -> {b}: link {b} ({}) has no cuboid shape",
@@ -373,15 +391,25 @@ impl ModelBuilder {
                 params: p,
             });
         }
+        Ok(cuboid_contacts)
+    }
+
+    /// Gives the links their convex hulls, each checked.
+    fn attach_convex_shapes(&self, links: &mut [Link]) -> Result<(), SimError> {
         for (l, hull) in &self.convex_shapes {
-            check_link("a convex shape", *l)?;
+            self.check_link("a convex shape", *l)?;
             hull.check()?;
             links[*l].convex = Some(hull.clone());
         }
+        Ok(())
+    }
+
+    /// The point-against-hull contacts (the second link must have a convex shape).
+    fn validate_convex_contacts(&self, links: &[Link]) -> Result<Vec<ConvexContact>, SimError> {
         let mut convex_contacts = Vec::new();
         for &(a, b, p) in &self.convex_contacts {
-            check_link("a convex contact", a)?;
-            check_link("a convex contact", b)?;
+            self.check_link("a convex contact", a)?;
+            self.check_link("a convex contact", b)?;
             if links[b].convex.is_none() {
                 return bad(format!(
                     "convex contact {a} -> {b}: link {b} ({}) has no convex shape",
@@ -398,14 +426,24 @@ impl ModelBuilder {
                 params: p,
             });
         }
+        Ok(convex_contacts)
+    }
+
+    /// The variables, each on an existing link.
+    fn validate_variables(&self) -> Result<Vec<Variable>, SimError> {
         let mut variables = Vec::new();
         for (name, l, _) in &self.variables {
-            check_link(&format!("variable {name}"), *l)?;
+            self.check_link(&format!("variable {name}"), *l)?;
             variables.push(Variable {
                 name: name.clone(),
                 link: *l,
             });
         }
+        Ok(variables)
+    }
+
+    /// The options (a positive finite time step, finite gravity) and the dof limit.
+    fn validate_options(&self, ndof: usize) -> Result<(), SimError> {
         let o = &self.options;
         check_finite("time step", &[o.h])?;
         if o.h <= 0.0 {
@@ -415,20 +453,58 @@ impl ModelBuilder {
         if ndof > 16 {
             return Err(SimError::TooManyDofs(ndof));
         }
-        let model = Model {
-            links,
-            params: design,
-            motors,
-            ground,
-            ground_contacts,
-            cuboid_contacts,
-            convex_contacts,
-            variables,
-            options: *o,
-            ndof,
-            nu,
-        };
-        model.validate_params(&model.params)?;
-        Ok(model)
+        Ok(())
     }
+}
+
+/// A malformed model.
+fn bad<T>(s: String) -> Result<T, SimError> {
+    Err(SimError::MalformedModel(s))
+}
+
+/// Validates link `i`: its parent is an earlier link, its axes unit vectors, its damping and
+/// stiffness non-negative, its cuboid (if any) of positive sizes.
+fn validate_link(i: usize, s: &LinkSpec) -> Result<(), SimError> {
+    if let Some(p) = s.parent
+        && p >= i
+    {
+        return bad(format!(
+            "link {i} ({}) has parent {p}, which is not an earlier link (links must be in parent-first order)",
+            s.name
+        ));
+    }
+    for a in s.joint.axes() {
+        check_finite(&format!("axis of joint {i} ({})", s.name), &a)?;
+        let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+        if (n - 1.0).abs() > 1e-9 {
+            return bad(format!(
+                "joint {i} ({}) has a non-unit axis {a:?} (norm {n})",
+                s.name
+            ));
+        }
+    }
+    for (what, v) in [("damping", s.damping), ("stiffness", s.stiffness)] {
+        check_finite(&format!("{what} of joint {i} ({})", s.name), &[v])?;
+        if v < 0.0 {
+            return bad(format!("joint {i} ({}) has negative {what} {v}", s.name));
+        }
+    }
+    if let Some(c) = s.body.cuboid {
+        check_finite(&format!("cuboid of link {i} ({})", s.name), &c)?;
+        if c.iter().any(|&x| x <= 0.0) {
+            return bad(format!("link {i} ({}) has a cuboid size {c:?}", s.name));
+        }
+    }
+    Ok(())
+}
+
+/// Validates contact parameters: finite and non-negative.
+fn check_contact(p: &ContactParams, what: &str) -> Result<(), SimError> {
+    check_finite(what, &[p.kn, p.kt, p.mu, p.kd])?;
+    if p.kn < 0.0 || p.kt < 0.0 || p.mu < 0.0 || p.kd < 0.0 {
+        return Err(SimError::MalformedModel(format!(
+            "{what} has a negative parameter: {p:?}"
+        )));
+    }
+    Ok(())
 }

@@ -15,7 +15,7 @@ use super::data::{Prepared, Workspace};
 use super::mixed::{
     apply_td, dot_dt, force_at_point_dt, lift, mtv_dt, mv_dt, point_velocity_td, scale3_dt,
 };
-use super::model::{ContactParams, Model};
+use super::model::{ContactParams, Ground, Model};
 use super::object_pair::{PairFrames, PairValues};
 use super::scalar::{Mixed, Real};
 use super::spatial::{add3, dot, mtv, mv, scale3, sub3};
@@ -172,12 +172,31 @@ pub(super) fn cuboid_penetration<P: Real>(
 }
 
 /// Adds every active contact wrench to `ws.external` (group coordinates: each wrench goes to the
-/// group of the link holding the point, resp. the cuboid); optionally reports them.
+/// group of the link holding the point, resp. the cuboid); optionally reports them. The stages:
+/// the ground, the cuboids, the convex hulls.
 pub fn apply_contacts<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>>(
     model: &Model,
     prep: &Prepared<D>,
     ws: &mut Workspace<T, P>,
     mut report: Option<&mut Vec<ContactForce>>,
+) {
+    if let Some(a) = ws.active.as_mut() {
+        a.clear();
+    }
+    if let Some(ground) = &model.ground {
+        apply_ground_contacts(model, ground, prep, ws, &mut report);
+    }
+    apply_cuboid_contacts(model, prep, ws, &mut report);
+    super::convex_contact::apply_convex_contacts(model, prep, ws, report);
+}
+
+/// The ground stage of [`apply_contacts`]: every ground contact's points below the plane.
+fn apply_ground_contacts<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>>(
+    model: &Model,
+    ground: &Ground,
+    prep: &Prepared<D>,
+    ws: &mut Workspace<T, P>,
+    report: &mut Option<&mut Vec<ContactForce>>,
 ) {
     let Workspace {
         world_from_group,
@@ -187,66 +206,78 @@ pub fn apply_contacts<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>
         active,
         ..
     } = ws;
-    if let Some(a) = active.as_mut() {
-        a.clear();
-    }
-    if let Some(ground) = &model.ground {
-        let n_re = ground.normal;
-        let o_re = ground.origin;
-        let n = n_re.map(P::cst);
-        let o = o_re.map(P::cst);
-        for gc in &model.ground_contacts {
-            let i = gc.link;
-            let g = prep.link_group[i];
-            let w_re = &world_from_group_re[g];
-            let (c, r) = prep.bounds[i];
-            if n_re.dot(&(w_re.apply(&c) - o_re)) > r {
+    let n_re = ground.normal;
+    let o_re = ground.origin;
+    let n = n_re.map(P::cst);
+    let o = o_re.map(P::cst);
+    for gc in &model.ground_contacts {
+        let i = gc.link;
+        let g = prep.link_group[i];
+        let w_re = &world_from_group_re[g];
+        let (c, r) = prep.bounds[i];
+        if n_re.dot(&(w_re.apply(&c) - o_re)) > r {
+            continue;
+        }
+        let w = &world_from_group[g];
+        let vel = &velocity[g];
+        let kn = T::cst(gc.params.kn);
+        let kt = T::cst(gc.params.kt);
+        // Height above the ground of a group point x: (R^T n)·x + n·(p - o).
+        let n_group = mtv(&w_re.rot, &n_re);
+        let h0 = dot(&n_re, &sub3(&w_re.pos, &o_re));
+        for (j, x_re) in prep.group_contact_points_re[i].iter().enumerate() {
+            if dot(&n_group, x_re) + h0 >= 0.0 {
                 continue;
             }
-            let w = &world_from_group[g];
-            let vel = &velocity[g];
-            let kn = T::cst(gc.params.kn);
-            let kt = T::cst(gc.params.kt);
-            // Height above the ground of a group point x: (R^T n)·x + n·(p - o).
-            let n_group = mtv(&w_re.rot, &n_re);
-            let h0 = dot(&n_re, &sub3(&w_re.pos, &o_re));
-            for (j, x_re) in prep.group_contact_points_re[i].iter().enumerate() {
-                if dot(&n_group, x_re) + h0 >= 0.0 {
-                    continue;
+            let x = &prep.group_contact_points[i][j];
+            let xw = apply_td(w, x);
+            let pen = -dot(&n, &sub3(&xw, &o));
+            let vw = mv_dt(&w.rot, &point_velocity_td(vel, x));
+            if let Some(f) = contact_force(pen, &n, &vw, kn, kt, &gc.params) {
+                let fb = mtv_dt(&w.rot, &f);
+                external[g] = external[g].add(&force_at_point_dt(x, &fb));
+                if let Some(a) = active.as_mut() {
+                    a.push(ActivePoint {
+                        ga: g,
+                        gb: None,
+                        xa: x.map(|e| e.re()),
+                        xb: Vector3::zeros(),
+                        pen: pen.re(),
+                        n: n_re,
+                        rel: vw.map(|e| e.re()),
+                        kn: gc.params.kn,
+                        kt: gc.params.kt,
+                        params: gc.params,
+                    });
                 }
-                let x = &prep.group_contact_points[i][j];
-                let xw = apply_td(w, x);
-                let pen = -dot(&n, &sub3(&xw, &o));
-                let vw = mv_dt(&w.rot, &point_velocity_td(vel, x));
-                if let Some(f) = contact_force(pen, &n, &vw, kn, kt, &gc.params) {
-                    let fb = mtv_dt(&w.rot, &f);
-                    external[g] = external[g].add(&force_at_point_dt(x, &fb));
-                    if let Some(a) = active.as_mut() {
-                        a.push(ActivePoint {
-                            ga: g,
-                            gb: None,
-                            xa: x.map(|e| e.re()),
-                            xb: Vector3::zeros(),
-                            pen: pen.re(),
-                            n: n_re,
-                            rel: vw.map(|e| e.re()),
-                            kn: gc.params.kn,
-                            kt: gc.params.kt,
-                            params: gc.params,
-                        });
-                    }
-                    if let Some(rep) = report.as_deref_mut() {
-                        rep.push(ContactForce {
-                            link: i,
-                            other: None,
-                            point: xw.map(|e| e.re()).into(),
-                            force: f.map(|e| e.re()).into(),
-                        });
-                    }
+                if let Some(rep) = report.as_deref_mut() {
+                    rep.push(ContactForce {
+                        link: i,
+                        other: None,
+                        point: xw.map(|e| e.re()).into(),
+                        force: f.map(|e| e.re()).into(),
+                    });
                 }
             }
         }
     }
+}
+
+/// The cuboid stage of [`apply_contacts`]: every cuboid contact's points inside the rounded box.
+fn apply_cuboid_contacts<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>>(
+    model: &Model,
+    prep: &Prepared<D>,
+    ws: &mut Workspace<T, P>,
+    report: &mut Option<&mut Vec<ContactForce>>,
+) {
+    let Workspace {
+        world_from_group,
+        world_from_group_re,
+        velocity,
+        external,
+        active,
+        ..
+    } = ws;
     for cc in &model.cuboid_contacts {
         let pair = PairValues::new(prep, world_from_group_re, cc.point_link, cc.box_link);
         let half = cuboid_half(model, &pair);
@@ -282,9 +313,8 @@ pub fn apply_contacts<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>
                 &n,
                 external,
                 active,
-                &mut report,
+                report,
             );
         }
     }
-    super::convex_contact::apply_convex_contacts(model, prep, ws, report);
 }

@@ -97,10 +97,22 @@ fn composite_inertia<'a, T: Real>(
     (m, h, io)
 }
 
-impl<T: Real> Prepared<T> {
-    /// Computes the transforms, the link groups, their composite inertias and the contact
-    /// bounds of a design for `model`'s link tree.
-    pub fn new(model: &Model, d: &SimParams<T>) -> Self {
+/// The link frames of a design: each link's rest joint frame in its parent's joint frame and its
+/// body frame in its joint frame, and what they compose to.
+struct LinkFrames<T: Real> {
+    /// `E_ji`, the body frame in the joint frame.
+    joint_from_body: Vec<Transform<T>>,
+    /// `E_ji^-1`.
+    body_from_joint: Vec<Transform<T>>,
+    /// The joint rest frame in the parent body frame, `E_{pb,j0} = E_{j_p b_p}^-1 E_{pj0}`.
+    parent_body_from_joint_rest: Vec<Transform<T>>,
+    /// The body frame at rest in the parent body frame, `E_{pb,j0} E_ji`.
+    parent_body_from_body_rest: Vec<Transform<T>>,
+}
+
+impl<T: Real> LinkFrames<T> {
+    /// The frames of design `d` for `model`'s links.
+    fn new(model: &Model, d: &SimParams<T>) -> Self {
         let nl = model.links.len();
         let pj: Vec<Transform<T>> = (0..nl)
             .map(|i| {
@@ -111,7 +123,6 @@ impl<T: Real> Prepared<T> {
             .map(|i| Transform::from_rotvec_translation(&d.body_rotation[i], d.body_translation[i]))
             .collect();
         let body_from_joint: Vec<Transform<T>> = jb.iter().map(|t| t.inverse()).collect();
-        // The joint rest frame in the parent body frame, E_{pb,j0} = E_{j_p b_p}^-1 E_{pj0}.
         let pbj: Vec<Transform<T>> = (0..nl)
             .map(|i| match model.links[i].parent {
                 Some(p) => body_from_joint[p].compose(&pj[i]),
@@ -123,26 +134,87 @@ impl<T: Real> Prepared<T> {
             .zip(&jb)
             .map(|(a, b): (&Transform<T>, &Transform<T>)| a.compose(b))
             .collect();
+        Self {
+            joint_from_body: jb,
+            body_from_joint,
+            parent_body_from_joint_rest: pbj,
+            parent_body_from_body_rest,
+        }
+    }
+}
 
-        // Groups: roots are links with dofs or without a parent; fixed children join the group
-        // of their parent with the constant pose G_i = G_p E_{pb,b,i}.
-        let mut link_group = vec![0; nl];
-        let mut group_from_body: Vec<Transform<T>> = Vec::with_capacity(nl);
-        let mut group_root = Vec::new();
-        for (i, link) in model.links.iter().enumerate() {
-            match link.parent {
-                Some(p) if link.ndof() == 0 => {
-                    link_group[i] = link_group[p];
-                    let g = group_from_body[p].compose(&parent_body_from_body_rest[i]);
-                    group_from_body.push(g);
-                }
-                _ => {
-                    link_group[i] = group_root.len();
-                    group_root.push(i);
-                    group_from_body.push(Transform::identity());
-                }
+/// The link groups: `(link_group, group_from_body, group_root)`. Roots are links with dofs or
+/// without a parent; fixed children join the group of their parent with the constant pose
+/// `G_i = G_p E_{pb,b,i}`.
+fn link_groups<T: Real>(
+    model: &Model,
+    frames: &LinkFrames<T>,
+) -> (Vec<usize>, Vec<Transform<T>>, Vec<usize>) {
+    let nl = model.links.len();
+    let mut link_group = vec![0; nl];
+    let mut group_from_body: Vec<Transform<T>> = Vec::with_capacity(nl);
+    let mut group_root = Vec::new();
+    for (i, link) in model.links.iter().enumerate() {
+        match link.parent {
+            Some(p) if link.ndof() == 0 => {
+                link_group[i] = link_group[p];
+                let g = group_from_body[p].compose(&frames.parent_body_from_body_rest[i]);
+                group_from_body.push(g);
+            }
+            _ => {
+                link_group[i] = group_root.len();
+                group_root.push(i);
+                group_from_body.push(Transform::identity());
             }
         }
+    }
+    (link_group, group_from_body, group_root)
+}
+
+/// Per group, the composite inertia `(m, h, I_O)` of its member links ([`composite_inertia`]).
+#[allow(clippy::type_complexity)]
+fn group_inertias<T: Real>(
+    d: &SimParams<T>,
+    link_group: &[usize],
+    group_from_body: &[Transform<T>],
+    ng: usize,
+) -> (Vec<T>, Vec<Vector3<T>>, Vec<Matrix3<T>>) {
+    let mut group_mass = Vec::with_capacity(ng);
+    let mut group_first_moment = Vec::with_capacity(ng);
+    let mut group_inertia = Vec::with_capacity(ng);
+    for g in 0..ng {
+        let members = (0..link_group.len())
+            .filter(|&i| link_group[i] == g)
+            .map(|i| (d.mass[i], &d.inertia[i], &group_from_body[i]));
+        let (m, h, io) = composite_inertia(members);
+        group_mass.push(m);
+        group_first_moment.push(h);
+        group_inertia.push(io);
+    }
+    (group_mass, group_first_moment, group_inertia)
+}
+
+/// The bounding sphere (centre, radius) of each link's contact points (zero for none).
+fn contact_bounds(points: &[Vec<Vector3<f64>>]) -> Vec<(Vector3<f64>, f64)> {
+    points
+        .iter()
+        .map(|pts| {
+            if pts.is_empty() {
+                return (Vector3::zeros(), 0.0);
+            }
+            let c = pts.iter().fold(Vector3::zeros(), |a, x| a + x) / pts.len() as f64;
+            let r = pts.iter().map(|x| (x - c).norm()).fold(0.0, f64::max);
+            (c, r)
+        })
+        .collect()
+}
+
+impl<T: Real> Prepared<T> {
+    /// Computes the transforms, the link groups, their composite inertias and the contact
+    /// bounds of a design for `model`'s link tree, in that order.
+    pub fn new(model: &Model, d: &SimParams<T>) -> Self {
+        let frames = LinkFrames::new(model, d);
+        let (link_group, group_from_body, group_root) = link_groups(model, &frames);
         let ng = group_root.len();
         let group_parent: Vec<Option<usize>> = group_root
             .iter()
@@ -151,28 +223,17 @@ impl<T: Real> Prepared<T> {
         let group_parent_from_joint_rest: Vec<Transform<T>> = group_root
             .iter()
             .map(|&r| match model.links[r].parent {
-                Some(p) => group_from_body[p].compose(&pbj[r]),
-                None => pbj[r],
+                Some(p) => group_from_body[p].compose(&frames.parent_body_from_joint_rest[r]),
+                None => frames.parent_body_from_joint_rest[r],
             })
             .collect();
         let group_parent_from_group_rest = group_root
             .iter()
             .zip(&group_parent_from_joint_rest)
-            .map(|(&r, x)| x.compose(&jb[r]))
+            .map(|(&r, x)| x.compose(&frames.joint_from_body[r]))
             .collect();
-        let mut group_mass = Vec::with_capacity(ng);
-        let mut group_first_moment = Vec::with_capacity(ng);
-        let mut group_inertia = Vec::with_capacity(ng);
-        for g in 0..ng {
-            let members = (0..nl)
-                .filter(|&i| link_group[i] == g)
-                .map(|i| (d.mass[i], &d.inertia[i], &group_from_body[i]));
-            let (m, h, io) = composite_inertia(members);
-            group_mass.push(m);
-            group_first_moment.push(h);
-            group_inertia.push(io);
-        }
-
+        let (group_mass, group_first_moment, group_inertia) =
+            group_inertias(d, &link_group, &group_from_body, ng);
         let group_contact_points: Vec<Vec<Vector3<T>>> = d
             .contact_points
             .iter()
@@ -183,29 +244,19 @@ impl<T: Real> Prepared<T> {
             .iter()
             .map(|pts| pts.iter().map(|x| x.map(|e| e.re())).collect())
             .collect();
-        let bounds = group_contact_points_re
-            .iter()
-            .map(|pts| {
-                if pts.is_empty() {
-                    return (Vector3::zeros(), 0.0);
-                }
-                let c = pts.iter().fold(Vector3::zeros(), |a, x| a + x) / pts.len() as f64;
-                let r = pts.iter().map(|x| (x - c).norm()).fold(0.0, f64::max);
-                (c, r)
-            })
-            .collect();
+        let bounds = contact_bounds(&group_contact_points_re);
         let group_variable_points = model
             .variables
             .iter()
             .zip(&d.variable_points)
             .map(|(v, p)| {
                 group_from_body[v.link]
-                    .compose(&body_from_joint[v.link])
+                    .compose(&frames.body_from_joint[v.link])
                     .apply(p)
             })
             .collect();
         Self {
-            joint_from_body: jb,
+            joint_from_body: frames.joint_from_body,
             link_group,
             group_from_body,
             group_root,

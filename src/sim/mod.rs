@@ -18,6 +18,7 @@ pub mod data;
 pub mod dual;
 pub mod dynamics;
 pub mod error;
+mod forward;
 pub mod integrator;
 pub mod joint;
 pub mod kinematics;

@@ -299,27 +299,11 @@ fn norm_inf(v: &[f64]) -> f64 {
 /// is re-evaluated at the current iterate and the solve continues with exact Newton steps.
 const CHORD_CONTRACTION: f64 = 0.5;
 
-/// Evaluates the residual and the exact Jacobian at `x` and makes that Jacobian the Newton
-/// matrix; returns `(r, scale)`.
-fn refresh<const N: usize>(
-    model: &Model,
-    prob: &StageProblem,
-    prep: &Prepared<f64>,
-    ws_n: &mut Workspace<Dual<N>>,
-    x: &[f64],
-    chord: &mut Option<NewtonMatrix>,
-) -> Result<(Vec<f64>, f64), SimError> {
-    let (r, h, scale) = prob.eval_dual(model, prep, ws_n, x);
-    *chord = Some(
-        NewtonMatrix::new(h, prob.beta_h, prob.ch2)
-            .ok_or(SimError::Singular { step: prob.step })?,
-    );
-    Ok((r, scale))
-}
-
 /// Solves one stage from the guess `x0`. `chord` holds the Newton matrix carried over from the
 /// previous stage (used while it contracts, replaced by exact Jacobians when it does not) and on
-/// return the last matrix used, for the next stage.
+/// return the last matrix used, for the next stage. Each iteration: the convergence and failure
+/// tests, the Newton direction `dx = B⁻¹ r`, then a chord step (kept if it contracts) or an
+/// exact step with a line search.
 #[allow(clippy::too_many_arguments)]
 pub fn solve<const N: usize>(
     model: &Model,
@@ -330,105 +314,238 @@ pub fn solve<const N: usize>(
     chord: &mut Option<NewtonMatrix>,
     x0: Vec<f64>,
 ) -> Result<Solved, SimError> {
-    let opts = model.options.newton;
-    let n = x0.len();
-    let mut x = x0;
-    let tol = |scale: f64| opts.rtol * scale;
-    let mut jacobians = 0;
-    let (mut r, mut scale);
-    // `exact`: the matrix in `chord` is the Jacobian at the current `x`.
-    let mut exact;
-    match chord.take() {
-        Some(m) if m.fits(prob) => {
-            (r, scale) = prob.eval_f64(model, prep_f, ws_f, &x);
-            *chord = Some(m);
-            exact = false;
-        }
-        _ => {
-            (r, scale) = refresh(model, prob, prep_f, ws_n, &x, chord)?;
-            jacobians += 1;
-            exact = true;
-        }
-    }
-    let fail = |iterations: usize, rn: f64, scale: f64| SimError::NewtonFailed {
-        step: prob.step,
-        stage: prob.name,
-        iterations,
-        residual: rn,
-        tolerance: tol(scale),
-    };
-    let mut iterations = 0;
-    let mut failures = 0;
-    let mut xt = vec![0.0; n];
-    // Buffers of the chord iterations (no allocation per iteration).
-    let mut scratch = [Vec::with_capacity(n), Vec::with_capacity(n)];
-    let mut rt = vec![0.0; n];
-    let mut r_vec = DVector::zeros(n);
-    let mut dx = DVector::zeros(n);
-    let mut y = DVector::zeros(n);
+    let mut it = NewtonIteration::start(model, prob, prep_f, ws_f, ws_n, chord, x0)?;
     loop {
-        let rn = norm(&r);
-        if !rn.is_finite() {
-            return Err(fail(iterations, rn, scale));
-        }
-        if rn <= tol(scale) {
+        let rn = norm(&it.r);
+        if it.converged(rn)? {
             break;
         }
-        if iterations >= opts.max_iter {
-            return Err(fail(iterations, rn, scale));
-        }
-        iterations += 1;
-        r_vec.copy_from_slice(&r);
-        dx.gemv(
-            1.0,
-            &chord.as_ref().expect("a Newton matrix is set above").inv,
-            &r_vec,
-            0.0,
-        );
+        it.iterations += 1;
+        it.direction();
         // Step-size test: the Newton step estimates the remaining error of x; below 1e-13
         // relative, x is a root to working precision (|r| may sit on the round-off floor).
-        let x_inf = norm_inf(&x);
-        if exact && norm_inf(dx.as_slice()) <= 1e-13 * (1.0 + x_inf) {
+        let x_inf = norm_inf(&it.x);
+        if it.exact && norm_inf(it.dx.as_slice()) <= 1e-13 * (1.0 + x_inf) {
             break;
         }
-        if !exact {
-            // Chord step: keep it if it contracts, else refresh the Jacobian at x.
-            for i in 0..n {
-                xt[i] = x[i] - dx[i];
-            }
-            let st = prob.eval_f64_into(model, prep_f, ws_f, &xt, &mut scratch, &mut rt);
-            let rtn = norm(&rt);
-            if rtn.is_finite() && rtn <= CHORD_CONTRACTION * rn {
-                // Broyden update with the step s = -dx and the residual change y.
-                for i in 0..n {
-                    y[i] = rt[i] - r_vec[i];
-                }
-                dx.neg_mut();
-                if let Some(m) = chord.as_mut() {
-                    m.broyden_update(&dx, &y);
-                }
-                x.copy_from_slice(&xt);
-                std::mem::swap(&mut r, &mut rt);
-                scale = st;
-                if norm_inf(dx.as_slice()) <= 4.0 * f64::EPSILON * (1.0 + x_inf) {
-                    break;
-                }
-            } else {
-                (r, scale) = refresh(model, prob, prep_f, ws_n, &x, chord)?;
-                jacobians += 1;
-                exact = true;
-            }
-            continue;
+        let done = if it.exact {
+            it.exact_step(rn, x_inf)?
+        } else {
+            it.chord_step(rn, x_inf)?
+        };
+        if done {
+            break;
         }
-        // Exact Newton step with an Armijo backtracking line search.
+    }
+    let (qd, _) = prob.velocity_and_acceleration(&it.x);
+    Ok(Solved {
+        q: it.x,
+        qd,
+        iterations: it.iterations,
+        jacobians: it.jacobians,
+    })
+}
+
+/// One stage's Newton iteration in progress: the stage and its workspaces, the iterate `x` with
+/// its residual `r` and force scale, and the buffers of the steps (no allocation per iteration).
+struct NewtonIteration<'a, const N: usize> {
+    model: &'a Model,
+    prob: &'a StageProblem<'a>,
+    prep_f: &'a Prepared<f64>,
+    ws_f: &'a mut Workspace<f64>,
+    ws_n: &'a mut Workspace<Dual<N>>,
+    chord: &'a mut Option<NewtonMatrix>,
+    x: Vec<f64>,
+    r: Vec<f64>,
+    scale: f64,
+    /// The matrix in `chord` is the Jacobian at the current `x`.
+    exact: bool,
+    jacobians: usize,
+    iterations: usize,
+    /// Consecutive line searches that found no acceptable step.
+    failures: usize,
+    xt: Vec<f64>,
+    scratch: [Vec<f64>; 2],
+    rt: Vec<f64>,
+    r_vec: DVector<f64>,
+    dx: DVector<f64>,
+    y: DVector<f64>,
+}
+
+impl<'a, const N: usize> NewtonIteration<'a, N> {
+    /// The residual at `x0`, with the carried matrix if it fits this stage, else an exact
+    /// Jacobian.
+    fn start(
+        model: &'a Model,
+        prob: &'a StageProblem<'a>,
+        prep_f: &'a Prepared<f64>,
+        ws_f: &'a mut Workspace<f64>,
+        ws_n: &'a mut Workspace<Dual<N>>,
+        chord: &'a mut Option<NewtonMatrix>,
+        x0: Vec<f64>,
+    ) -> Result<Self, SimError> {
+        let n = x0.len();
+        let mut it = Self {
+            model,
+            prob,
+            prep_f,
+            ws_f,
+            ws_n,
+            chord,
+            x: x0,
+            r: Vec::new(),
+            scale: 0.0,
+            exact: false,
+            jacobians: 0,
+            iterations: 0,
+            failures: 0,
+            xt: vec![0.0; n],
+            scratch: [Vec::with_capacity(n), Vec::with_capacity(n)],
+            rt: vec![0.0; n],
+            r_vec: DVector::zeros(n),
+            dx: DVector::zeros(n),
+            y: DVector::zeros(n),
+        };
+        match it.chord.take() {
+            Some(m) if m.fits(prob) => {
+                (it.r, it.scale) = prob.eval_f64(model, prep_f, it.ws_f, &it.x);
+                *it.chord = Some(m);
+            }
+            _ => it.refresh()?,
+        }
+        Ok(it)
+    }
+
+    /// The failure of this stage at residual norm `rn`.
+    fn fail(&self, rn: f64) -> SimError {
+        SimError::NewtonFailed {
+            step: self.prob.step,
+            stage: self.prob.name,
+            iterations: self.iterations,
+            residual: rn,
+            tolerance: self.model.options.newton.rtol * self.scale,
+        }
+    }
+
+    /// Whether `|r| = rn` is within the tolerance; a non-finite residual or the iteration limit
+    /// is the stage's failure.
+    fn converged(&self, rn: f64) -> Result<bool, SimError> {
+        let opts = self.model.options.newton;
+        if !rn.is_finite() {
+            return Err(self.fail(rn));
+        }
+        if rn <= opts.rtol * self.scale {
+            return Ok(true);
+        }
+        if self.iterations >= opts.max_iter {
+            return Err(self.fail(rn));
+        }
+        Ok(false)
+    }
+
+    /// The Newton direction `dx = B⁻¹ r` with the current matrix.
+    fn direction(&mut self) {
+        self.r_vec.copy_from_slice(&self.r);
+        self.dx.gemv(
+            1.0,
+            &self
+                .chord
+                .as_ref()
+                .expect("a Newton matrix is set above")
+                .inv,
+            &self.r_vec,
+            0.0,
+        );
+    }
+
+    /// Evaluates the residual and the exact Jacobian at `x` and makes that Jacobian the Newton
+    /// matrix (the next step is exact).
+    fn refresh(&mut self) -> Result<(), SimError> {
+        let (r, h, scale) = self
+            .prob
+            .eval_dual(self.model, self.prep_f, self.ws_n, &self.x);
+        *self.chord = Some(NewtonMatrix::new(h, self.prob.beta_h, self.prob.ch2).ok_or(
+            SimError::Singular {
+                step: self.prob.step,
+            },
+        )?);
+        (self.r, self.scale) = (r, scale);
+        self.jacobians += 1;
+        self.exact = true;
+        Ok(())
+    }
+
+    /// Chord step: keep it (with a Broyden update of the matrix) if it contracts `|r|`, else
+    /// refresh the Jacobian at `x`. Returns whether `x` has converged.
+    fn chord_step(&mut self, rn: f64, x_inf: f64) -> Result<bool, SimError> {
+        let n = self.x.len();
+        for i in 0..n {
+            self.xt[i] = self.x[i] - self.dx[i];
+        }
+        let st = self.prob.eval_f64_into(
+            self.model,
+            self.prep_f,
+            self.ws_f,
+            &self.xt,
+            &mut self.scratch,
+            &mut self.rt,
+        );
+        let rtn = norm(&self.rt);
+        if rtn.is_finite() && rtn <= CHORD_CONTRACTION * rn {
+            // Broyden update with the step s = -dx and the residual change y.
+            for i in 0..n {
+                self.y[i] = self.rt[i] - self.r_vec[i];
+            }
+            self.dx.neg_mut();
+            if let Some(m) = self.chord.as_mut() {
+                m.broyden_update(&self.dx, &self.y);
+            }
+            self.x.copy_from_slice(&self.xt);
+            std::mem::swap(&mut self.r, &mut self.rt);
+            self.scale = st;
+            if norm_inf(self.dx.as_slice()) <= 4.0 * f64::EPSILON * (1.0 + x_inf) {
+                return Ok(true);
+            }
+        } else {
+            self.refresh()?;
+        }
+        Ok(false)
+    }
+
+    /// Exact Newton step with an Armijo backtracking line search; the next matrix is the
+    /// Jacobian at the new iterate after a damped step, this one as a chord after a full step.
+    /// Returns whether `x` has converged.
+    fn exact_step(&mut self, rn: f64, x_inf: f64) -> Result<bool, SimError> {
+        let s = self.line_search(rn)?;
+        let step_inf = s * norm_inf(self.dx.as_slice());
+        self.x.copy_from_slice(&self.xt);
+        if s < 1.0 {
+            // A damped step: the next step needs the Jacobian at the new iterate.
+            self.refresh()?;
+        } else {
+            // A full step: carry on with this matrix as a chord.
+            self.exact = false;
+        }
+        // A full-precision Newton step that moves x by round-off only: x is the root to
+        // machine precision even if |r| sits above rtol·scale at the round-off floor.
+        Ok(self.failures == 0 && step_inf <= 4.0 * f64::EPSILON * (1.0 + x_inf))
+    }
+
+    /// The Armijo backtracking search along `-dx` from `x` (`|r| = rn`): leaves the trial point
+    /// in `xt` with its residual in `r` and returns its step length. Without an acceptable step
+    /// it takes the best trial and counts a failure; repeated failures fail the stage.
+    fn line_search(&mut self, rn: f64) -> Result<f64, SimError> {
+        let n = self.x.len();
         let mut s = 1.0;
         let mut accepted = None;
         let mut best = (f64::INFINITY, 1.0);
-        for _ in 0..=opts.max_line_search {
+        for _ in 0..=self.model.options.newton.max_line_search {
             for i in 0..n {
-                xt[i] = x[i] - s * dx[i];
+                self.xt[i] = self.x[i] - s * self.dx[i];
             }
-            let (rt, st) = prob.eval_f64(model, prep_f, ws_f, &xt);
+            let (rt, st) = self
+                .prob
+                .eval_f64(self.model, self.prep_f, self.ws_f, &self.xt);
             let rt_norm = norm(&rt);
             if rt_norm < best.0 {
                 best = (rt_norm, s);
@@ -441,44 +558,25 @@ pub fn solve<const N: usize>(
         }
         match accepted {
             Some((rt, st)) => {
-                failures = 0;
-                (r, scale) = (rt, st);
+                self.failures = 0;
+                (self.r, self.scale) = (rt, st);
             }
             None => {
                 // The residual is only piecewise smooth (contacts switch inside the solve): take
                 // the best trial step and keep iterating; give up after repeated failures.
-                failures += 1;
+                self.failures += 1;
                 s = best.1;
-                if failures > 10 || !best.0.is_finite() {
-                    return Err(fail(iterations, rn, scale));
+                if self.failures > 10 || !best.0.is_finite() {
+                    return Err(self.fail(rn));
                 }
                 for i in 0..n {
-                    xt[i] = x[i] - s * dx[i];
+                    self.xt[i] = self.x[i] - s * self.dx[i];
                 }
-                (r, scale) = prob.eval_f64(model, prep_f, ws_f, &xt);
+                (self.r, self.scale) =
+                    self.prob
+                        .eval_f64(self.model, self.prep_f, self.ws_f, &self.xt);
             }
         }
-        let step_inf = s * norm_inf(dx.as_slice());
-        x.copy_from_slice(&xt);
-        if s < 1.0 {
-            // A damped step: the next step needs the Jacobian at the new iterate.
-            (r, scale) = refresh(model, prob, prep_f, ws_n, &x, chord)?;
-            jacobians += 1;
-        } else {
-            // A full step: carry on with this matrix as a chord.
-            exact = false;
-        }
-        // A full-precision Newton step that moves x by round-off only: x is the root to
-        // machine precision even if |r| sits above rtol·scale at the round-off floor.
-        if failures == 0 && step_inf <= 4.0 * f64::EPSILON * (1.0 + x_inf) {
-            break;
-        }
+        Ok(s)
     }
-    let (qd, _) = prob.velocity_and_acceleration(&x);
-    Ok(Solved {
-        q: x,
-        qd,
-        iterations,
-        jacobians,
-    })
 }
