@@ -11,8 +11,9 @@ and character literals and comments are not counted.
     python3 scripts/check_fn_length.py --skip src/sim  # all but the simulator
     python3 scripts/check_fn_length.py --max 80      # another limit
 
-Not yet run by CI: `src/sim/` still has functions over the limit (`rollout::forward_pass`,
-`newton::solve`, `builder`), which the derivative-core issue rewrites (issue 34 §3, "Order").
+Run by `.ci/run` over all of `src/` (issue 34 §3: the simulator's long functions became named
+steps, `sim::forward`'s `ForwardPass`, `sim::newton`'s `NewtonIteration`, `ModelBuilder::build`'s
+`validate_*` stages).
 """
 
 import argparse
