@@ -9,6 +9,10 @@
 //! --save/--spawn/--connect`). Without them (`--no-default-features`) the crate is the headless
 //! core: simulator, morphology, co-design, reports and the rest of the command line.
 
+// The command line: the `task2morph` binary's and the Python module's (`python/`), not a library
+// API, so it is left out of the documentation (ARCHITECTURE.md, "The public API for a library
+// user"). Both are other crates, so it stays `pub`.
+#[doc(hidden)]
 pub mod cli;
 pub mod experiment;
 pub mod fs;

@@ -52,6 +52,29 @@ pub fn budgets() -> String {
     parts.join(", ")
 }
 
+/// Every subcommand path (`["experiment", "curves"]`) that takes `--scenario`, from the command
+/// line's own definition: the commands whose `--help` must name every registered scenario (the
+/// one list of the unit test below and of `tests/suite/cli_errors.rs`).
+pub fn scenario_commands() -> Vec<Vec<String>> {
+    use clap::CommandFactory as _;
+    fn walk(cmd: &clap::Command, path: &mut Vec<String>, out: &mut Vec<Vec<String>>) {
+        if cmd
+            .get_arguments()
+            .any(|a| a.get_long() == Some("scenario"))
+        {
+            out.push(path.clone());
+        }
+        for sub in cmd.get_subcommands() {
+            path.push(sub.get_name().to_string());
+            walk(sub, path, out);
+            path.pop();
+        }
+    }
+    let mut out = Vec::new();
+    walk(&crate::cli::Cli::command(), &mut Vec::new(), &mut out);
+    out
+}
+
 /// The help of a `--max-iter` option whose default is the scenario's budget: `LEAD (default: the
 /// scenario's design budget: BUDGETS)`.
 pub fn max_iter(lead: &str) -> String {
@@ -92,16 +115,11 @@ mod tests {
         assert!(budgets.contains("20 for probe"), "{budgets}");
         assert!(budgets.contains("500 for finger-reach"), "{budgets}");
         assert!(budgets.ends_with("100 otherwise"), "{budgets}");
-        for path in [
-            &["design"][..],
-            &["eval"],
-            &["train"],
-            &["refit"],
-            &["experiment", "curves"],
-            &["experiment", "scatter"],
-            &["experiment", "mapping"],
-            &["experiment", "ceiling"],
-        ] {
+        let commands = super::scenario_commands();
+        assert!(commands.len() >= 8, "{commands:?}");
+        for path in &commands {
+            let path: Vec<&str> = path.iter().map(String::as_str).collect();
+            let path = &path[..];
             let help = help_of(path);
             for s in Scenario::ALL {
                 assert!(

@@ -1,8 +1,8 @@
 //! Builds a [`RolloutRecord`] from a simulator [`Model`] and [`Rollout`].
 
 use crate::morph::FingerGeometry;
-use crate::sim::kinematics::world_link_poses;
-use crate::sim::spatial::Transform;
+use crate::sim::Transform;
+use crate::sim::world_link_poses;
 use crate::sim::{Model, Rollout};
 
 use super::{ContactSample, LinkVisual, ObjectBox, Pose, RecordError, RolloutRecord};

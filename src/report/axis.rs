@@ -10,7 +10,7 @@ use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, KeyPointWeight,
 /// An axis: linear or logarithmic over `[lo, hi]`, its major ticks (labelled, with a grid line)
 /// and minor ticks (a light grid line).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Axis {
+pub(super) struct Axis {
     lo: f64,
     hi: f64,
     log: bool,

@@ -1,7 +1,7 @@
 //! Stacked chart panels for training logs and experiments: line series (with an optional
 //! shaded band, e.g. mean ± std), point series (scatter plots, with an optional y = x diagonal),
 //! on linear or logarithmic y axes; drawn as PNG and SVG at a size for a two-column paper
-//! (docs/figures.md): sizes are logical pixels of 1/96 in, the PNG has [`SCALE`] pixels per
+//! (docs/figures.md): sizes are logical pixels of 1/96 in, the PNG has `SCALE` pixels per
 //! logical pixel, the text is 8-9 pt, every axis has labelled ticks and the legend sits under the
 //! plot, off the data.
 
@@ -16,7 +16,7 @@ use super::layout::{Area, draw_err, draw_heading, draw_legend, legend_height, te
 use super::loss_plot::FONT;
 
 /// PNG pixels per logical pixel (1/96 in) of a chart: 288 dpi.
-pub const SCALE: u32 = 3;
+const SCALE: u32 = 3;
 
 // the title's font size in logical pixels: plotters' size is 1.24 times the em, so 9 pt (12 px).
 const TITLE_PX: f64 = 12.0 * 1.24;
@@ -270,13 +270,9 @@ fn png_size(size: (u32, u32)) -> (u32, u32) {
 }
 
 /// Renders `panels` stacked top to bottom under `title` as an RGB8 buffer of `size` logical
-/// pixels times [`SCALE`] (a chart 326 logical pixels wide is 3.4 in, a column of a two-column
+/// pixels times `SCALE` (a chart 326 logical pixels wide is 3.4 in, a column of a two-column
 /// paper).
-pub fn render_panels(
-    title: &str,
-    panels: &[Panel],
-    size: (u32, u32),
-) -> Result<Vec<u8>, ReportError> {
+fn render_panels(title: &str, panels: &[Panel], size: (u32, u32)) -> Result<Vec<u8>, ReportError> {
     render_panels_shared(title, panels, &[], size)
 }
 
@@ -294,7 +290,7 @@ fn render_panels_shared(
 
 /// Renders `panels` (see [`render_panels`]) as SVG text `size.0 / 96` inches wide, its text as
 /// text (font family sans-serif).
-pub fn render_panels_svg(
+fn render_panels_svg(
     title: &str,
     panels: &[Panel],
     size: (u32, u32),

@@ -21,10 +21,7 @@ mod figure;
 mod layout;
 mod loss_plot;
 
-pub use chart::{
-    Panel, SCALE, Series, SeriesStyle, render_panels, render_panels_svg, write_panels,
-    write_panels_shared,
-};
+pub use chart::{Panel, Series, SeriesStyle, write_panels, write_panels_shared};
 pub use episode_log::{EpisodeLog, EpisodeRow};
 pub use error::ReportError;
 pub use figure::Formats;

@@ -174,7 +174,7 @@ pub(super) fn cuboid_penetration<P: Real>(
 /// Adds every active contact wrench to `ws.external` (group coordinates: each wrench goes to the
 /// group of the link holding the point, resp. the cuboid); optionally reports them. The stages:
 /// the ground, the cuboids, the convex hulls.
-pub fn apply_contacts<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>>(
+pub(super) fn apply_contacts<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>>(
     model: &Model,
     prep: &Prepared<D>,
     ws: &mut Workspace<T, P>,

@@ -19,7 +19,7 @@ use super::spatial::mv;
 /// Adds the wrench of every active point-vs-hull contact to `ws.external` (group coordinates:
 /// each wrench goes to the group of the link holding the point, resp. the hull); optionally
 /// reports them.
-pub fn apply_convex_contacts<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>>(
+pub(super) fn apply_convex_contacts<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>>(
     model: &Model,
     prep: &Prepared<D>,
     ws: &mut Workspace<T, P>,

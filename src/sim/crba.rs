@@ -55,7 +55,7 @@ impl SpatialInertia {
 /// `I^c_g = I_g + Σ_children X^* I^c_child X` leaf to root, then for each dof column
 /// `F = I^c_g S_g`, `M_ij = S_iᵀ F` along the path from `g` to the root, with `F` carried to
 /// each parent group (RBDA Table 6.2).
-pub fn mass_matrix(
+pub(super) fn mass_matrix(
     model: &Model,
     prep: &Prepared<f64>,
     q: &[f64],

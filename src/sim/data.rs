@@ -29,7 +29,7 @@ use super::spatial::{Force, Motion, Transform, add3, dot, scale3, sub3};
 
 /// Per-link geometry and per-group composite inertia prepared from a design, in scalar `T`.
 #[derive(Clone, Debug)]
-pub struct Prepared<T: Real> {
+pub(crate) struct Prepared<T: Real> {
     /// Per link: the body frame in the joint frame, `E_ji`.
     pub joint_from_body: Vec<Transform<T>>,
     /// Per link: the index of its group.
@@ -212,7 +212,7 @@ fn contact_bounds(points: &[Vec<Vector3<f64>>]) -> Vec<(Vector3<f64>, f64)> {
 impl<T: Real> Prepared<T> {
     /// Computes the transforms, the link groups, their composite inertias and the contact
     /// bounds of a design for `model`'s link tree, in that order.
-    pub fn new(model: &Model, d: &SimParams<T>) -> Self {
+    pub(crate) fn new(model: &Model, d: &SimParams<T>) -> Self {
         let frames = LinkFrames::new(model, d);
         let (link_group, group_from_body, group_root) = link_groups(model, &frames);
         let ng = group_root.len();
@@ -275,14 +275,14 @@ impl<T: Real> Prepared<T> {
     }
 
     /// The number of groups (composite bodies) RNEA runs over.
-    pub fn ngroups(&self) -> usize {
+    pub(crate) fn ngroups(&self) -> usize {
         self.group_root.len()
     }
 
     /// Computes `I V = (I_O w + h × v, m v - h × w)` for the spatial inertia of group `g`
     /// (RBDA eq. 2.62, motion `(w, v)`, force `(n, f)`).
     #[inline]
-    pub fn inertia_times<S: Real + Mixed<T>>(&self, g: usize, m: &Motion<S>) -> Force<S> {
+    pub(crate) fn inertia_times<S: Real + Mixed<T>>(&self, g: usize, m: &Motion<S>) -> Force<S> {
         let h = &self.group_first_moment[g];
         Force {
             n: add3(&mv_dt(&self.group_inertia[g], &m.w), &cross_dt(h, &m.v)),
@@ -296,7 +296,7 @@ impl<T: Real> Prepared<T> {
 /// the position scalar `P`, twists and wrenches in `T` (the same unless velocities are seeded
 /// alone, as for `∂r/∂qd`).
 #[derive(Clone, Debug)]
-pub struct Workspace<T: Real, P: Real = T> {
+pub(super) struct Workspace<T: Real, P: Real = T> {
     /// Per group: world pose of the group frame.
     pub world_from_group: Vec<Transform<P>>,
     /// Per group: world pose of the group frame, values only.

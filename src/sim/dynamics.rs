@@ -24,7 +24,7 @@ use super::spatial::{Force, Motion, add3, mtv, sub3};
 
 /// Which force groups a residual evaluation includes.
 #[derive(Clone, Copy, Debug)]
-pub struct EvalFlags {
+pub(super) struct EvalFlags {
     /// Gravity and contact (external forces).
     pub external: bool,
     /// Joint springs, dampers and motors.
@@ -33,12 +33,13 @@ pub struct EvalFlags {
 
 impl EvalFlags {
     /// Everything: the full dynamics residual.
-    pub const ALL: EvalFlags = EvalFlags {
+    pub(super) const ALL: EvalFlags = EvalFlags {
         external: true,
         passive: true,
     };
+    #[cfg(test)]
     /// Inertial terms only (for the mass matrix by unit accelerations).
-    pub const INERTIAL: EvalFlags = EvalFlags {
+    pub(super) const INERTIAL: EvalFlags = EvalFlags {
         external: false,
         passive: false,
     };
@@ -49,7 +50,7 @@ impl EvalFlags {
 /// (RBDA eq. 5.7–5.12 with the composite inertias of eq. 2.62) and returns the force scale
 /// `Σ_j |ID_j| + |tau_passive_j + tau_motor_j|` used by the relative Newton test.
 #[allow(clippy::too_many_arguments)]
-pub fn residual<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>>(
+pub(super) fn residual<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>>(
     model: &Model,
     prep: &Prepared<D>,
     q: &[P],
@@ -160,9 +161,10 @@ fn residual_from_kinematics<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mi
     scale
 }
 
+#[cfg(test)]
 /// Computes the kinetic energy `½ Σ_g V_g^T I_g V_g` of the state `(q, qd)` (composite spatial
 /// inertias, RBDA eq. 2.62).
-pub fn kinetic_energy(model: &Model, prep: &Prepared<f64>, q: &[f64], qd: &[f64]) -> f64 {
+pub(super) fn kinetic_energy(model: &Model, prep: &Prepared<f64>, q: &[f64], qd: &[f64]) -> f64 {
     let mut ws = Workspace::default();
     kinematics(model, prep, q, qd, &mut ws);
     (0..prep.ngroups())
@@ -170,9 +172,10 @@ pub fn kinetic_energy(model: &Model, prep: &Prepared<f64>, q: &[f64], qd: &[f64]
         .sum()
 }
 
+#[cfg(test)]
 /// Computes the gravitational potential energy `-Σ_g g · (m_g p_g + R_g h_g)` of the
 /// configuration `q` (`m_g p_g + R_g h_g`: mass times world centre of mass of group `g`).
-pub fn potential_energy(model: &Model, prep: &Prepared<f64>, q: &[f64]) -> f64 {
+pub(super) fn potential_energy(model: &Model, prep: &Prepared<f64>, q: &[f64]) -> f64 {
     let mut ws = Workspace::default();
     let zero = vec![0.0; q.len()];
     kinematics(model, prep, q, &zero, &mut ws);

@@ -59,13 +59,16 @@ pub enum SimError {
 }
 
 /// Checks that every entry of `values` is finite, naming `what` otherwise.
-pub fn check_finite(what: &str, values: &[f64]) -> Result<(), SimError> {
+pub(super) fn check_finite(what: &str, values: &[f64]) -> Result<(), SimError> {
     check_finite_named(|| what.to_string(), values)
 }
 
 /// Checks that every entry of `values` is finite, naming `what()` otherwise; the name is only
 /// formatted on failure (the per-step checks of a rollout and its backward pass).
-pub fn check_finite_named(what: impl FnOnce() -> String, values: &[f64]) -> Result<(), SimError> {
+pub(super) fn check_finite_named(
+    what: impl FnOnce() -> String,
+    values: &[f64],
+) -> Result<(), SimError> {
     match values.iter().position(|v| !v.is_finite()) {
         Some(index) => Err(SimError::NonFinite {
             what: what(),

@@ -5,7 +5,7 @@
 
 /// One implicit stage: coefficients over earlier points (indices into the point list).
 #[derive(Clone, Debug, PartialEq)]
-pub struct StageTable {
+pub(crate) struct StageTable {
     /// Stage name, for messages.
     pub name: &'static str,
     /// `(point, a_j)`: position terms of `Δ`.
@@ -23,11 +23,11 @@ pub struct StageTable {
 }
 
 /// The SDIRK2 coefficient `α = 1 - 1/√2`.
-pub const SDIRK_ALPHA: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
+pub(super) const SDIRK_ALPHA: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
 
 impl StageTable {
     /// Backward Euler from point `prev`: `Δ = q - q_prev - h qd_prev`, `qd = (q - q_prev)/h`.
-    pub fn bdf1(prev: usize) -> Self {
+    pub(crate) fn bdf1(prev: usize) -> Self {
         Self {
             name: "BDF1",
             a: vec![(prev, 1.0)],
@@ -41,7 +41,7 @@ impl StageTable {
 
     /// A backward-Euler substep of `h_scale · h` from point `prev`: the fallback when a stage's
     /// Newton solve fails (the step is redone as `1/h_scale` such substeps).
-    pub fn bdf1_substep(prev: usize, h_scale: f64) -> Self {
+    pub(crate) fn bdf1_substep(prev: usize, h_scale: f64) -> Self {
         Self {
             name: "BDF1 substep",
             h_scale,
@@ -50,7 +50,7 @@ impl StageTable {
     }
 
     /// SDIRK2 stage a from point `p0`: backward Euler with step `α h`.
-    pub fn sdirk_a(p0: usize) -> Self {
+    pub(crate) fn sdirk_a(p0: usize) -> Self {
         let al = SDIRK_ALPHA;
         Self {
             name: "SDIRK2 stage a",
@@ -65,7 +65,7 @@ impl StageTable {
 
     /// SDIRK2 final stage from `p0` and stage point `pa`:
     /// `Δ = q - q0 - (2α-1) h qd0 - 2(1-α) h qd_a`, `qd = (q + (1/α - 2) q0 - (1-α)/α q_a)/(α h)`.
-    pub fn sdirk_1(p0: usize, pa: usize) -> Self {
+    pub(crate) fn sdirk_1(p0: usize, pa: usize) -> Self {
         let al = SDIRK_ALPHA;
         Self {
             name: "SDIRK2 stage 1",
@@ -80,7 +80,7 @@ impl StageTable {
 
     /// BDF2 from points `p1` (last) and `p0` (the one before):
     /// `Δ = q - 4/3 q1 + 1/3 q0 - 8/9 h qd1 + 2/9 h qd0`, `qd = 3/(2h) (q - 4/3 q1 + 1/3 q0)`.
-    pub fn bdf2(p1: usize, p0: usize) -> Self {
+    pub(crate) fn bdf2(p1: usize, p0: usize) -> Self {
         Self {
             name: "BDF2",
             a: vec![(p1, 4.0 / 3.0), (p0, -1.0 / 3.0)],
@@ -93,7 +93,7 @@ impl StageTable {
     }
 
     /// Computes `s1 = Σ a_j q_j + h Σ b_j qd_j` and `s2 = Σ γ_j q_j` from the point history.
-    pub fn history(&self, h: f64, q: &[Vec<f64>], qd: &[Vec<f64>]) -> (Vec<f64>, Vec<f64>) {
+    pub(crate) fn history(&self, h: f64, q: &[Vec<f64>], qd: &[Vec<f64>]) -> (Vec<f64>, Vec<f64>) {
         let h = h * self.h_scale;
         let n = q[0].len();
         let mut s1 = vec![0.0; n];
@@ -117,7 +117,7 @@ impl StageTable {
     }
 
     /// The effective step of this stage, `β h` (used for the predictor).
-    pub fn step(&self, h: f64) -> f64 {
+    pub(crate) fn step(&self, h: f64) -> f64 {
         self.beta * h * self.h_scale
     }
 }

@@ -14,7 +14,7 @@ use super::spatial::{Motion, Transform};
 
 /// Computes group poses, group twists and joint subspaces for `(q, qd)` (RBDA eq. 5.14 forward
 /// pass over groups): `X_g = G_p E_{pb,j0} Q_g E_jb`, `V_g = Ad(X_g^-1) V_p + S_g qd_g`.
-pub fn kinematics<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>>(
+pub(super) fn kinematics<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>>(
     model: &Model,
     prep: &Prepared<D>,
     q: &[P],
@@ -73,7 +73,7 @@ pub fn kinematics<D: Real, P: Real + Mixed<D>, T: Real + Mixed<D> + Mixed<P>>(
 
 /// Computes the world pose of link `i`'s body frame from the last kinematics pass,
 /// `W_g G_i` (group pose times the link's constant pose in its group).
-pub fn link_pose<D: Real, P: Real + Mixed<D>, T: Real>(
+pub(super) fn link_pose<D: Real, P: Real + Mixed<D>, T: Real>(
     prep: &Prepared<D>,
     ws: &Workspace<T, P>,
     i: usize,
@@ -87,7 +87,7 @@ pub fn link_pose<D: Real, P: Real + Mixed<D>, T: Real>(
 }
 
 /// Computes the world poses of every link's body frame (values) from the last kinematics pass.
-pub fn link_poses(prep: &Prepared<f64>, ws: &Workspace<f64>) -> Vec<Transform<f64>> {
+pub(super) fn link_poses(prep: &Prepared<f64>, ws: &Workspace<f64>) -> Vec<Transform<f64>> {
     (0..prep.link_group.len())
         .map(|i| link_pose(prep, ws, i))
         .collect()
@@ -95,7 +95,7 @@ pub fn link_poses(prep: &Prepared<f64>, ws: &Workspace<f64>) -> Vec<Transform<f6
 
 /// Computes the world positions of all variables from the group poses of the last evaluation
 /// (`W_g x`, with `x` pre-transformed into the group frame).
-pub fn variables<D: Real, P: Real + Mixed<D>, T: Real>(
+pub(super) fn variables<D: Real, P: Real + Mixed<D>, T: Real>(
     model: &Model,
     prep: &Prepared<D>,
     ws: &Workspace<T, P>,

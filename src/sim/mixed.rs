@@ -15,25 +15,25 @@ use super::spatial::{Force, Motion, Transform, add3, sub3};
 
 /// Computes `t d` for a state value `t` and a design value `d`.
 #[inline(always)]
-pub fn mul_d<D, T: Mixed<D>>(t: T, d: D) -> T {
+pub(super) fn mul_d<D, T: Mixed<D>>(t: T, d: D) -> T {
     <T as Mixed<D>>::mul_d(t, d)
 }
 
 /// The design value `d` as a state value.
 #[inline(always)]
-pub fn lift<D, T: Mixed<D>>(d: D) -> T {
+pub(super) fn lift<D, T: Mixed<D>>(d: D) -> T {
     <T as Mixed<D>>::lift(d)
 }
 
 /// The design vector `v` as a state vector.
 #[inline(always)]
-pub fn lift3<D: Real, T: Real + Mixed<D>>(v: &Vector3<D>) -> Vector3<T> {
+pub(super) fn lift3<D: Real, T: Real + Mixed<D>>(v: &Vector3<D>) -> Vector3<T> {
     Vector3::new(lift(v[0]), lift(v[1]), lift(v[2]))
 }
 
 /// The design transform `x` as a state transform.
 #[inline]
-pub fn lift_transform<D: Real, T: Real + Mixed<D>>(x: &Transform<D>) -> Transform<T> {
+pub(super) fn lift_transform<D: Real, T: Real + Mixed<D>>(x: &Transform<D>) -> Transform<T> {
     Transform {
         rot: Matrix3::from_fn(|i, j| lift(x.rot[(i, j)])),
         pos: lift3(&x.pos),
@@ -42,7 +42,7 @@ pub fn lift_transform<D: Real, T: Real + Mixed<D>>(x: &Transform<D>) -> Transfor
 
 /// Computes `m v` for a design matrix and a state vector.
 #[inline(always)]
-pub fn mv_dt<D: Real, T: Real + Mixed<D>>(m: &Matrix3<D>, v: &Vector3<T>) -> Vector3<T> {
+pub(super) fn mv_dt<D: Real, T: Real + Mixed<D>>(m: &Matrix3<D>, v: &Vector3<T>) -> Vector3<T> {
     Vector3::new(
         mul_d(v[0], m[(0, 0)]) + mul_d(v[1], m[(0, 1)]) + mul_d(v[2], m[(0, 2)]),
         mul_d(v[0], m[(1, 0)]) + mul_d(v[1], m[(1, 1)]) + mul_d(v[2], m[(1, 2)]),
@@ -52,7 +52,7 @@ pub fn mv_dt<D: Real, T: Real + Mixed<D>>(m: &Matrix3<D>, v: &Vector3<T>) -> Vec
 
 /// Computes `m^T v` for a design matrix and a state vector.
 #[inline(always)]
-pub fn mtv_dt<D: Real, T: Real + Mixed<D>>(m: &Matrix3<D>, v: &Vector3<T>) -> Vector3<T> {
+pub(super) fn mtv_dt<D: Real, T: Real + Mixed<D>>(m: &Matrix3<D>, v: &Vector3<T>) -> Vector3<T> {
     Vector3::new(
         mul_d(v[0], m[(0, 0)]) + mul_d(v[1], m[(1, 0)]) + mul_d(v[2], m[(2, 0)]),
         mul_d(v[0], m[(0, 1)]) + mul_d(v[1], m[(1, 1)]) + mul_d(v[2], m[(2, 1)]),
@@ -62,7 +62,7 @@ pub fn mtv_dt<D: Real, T: Real + Mixed<D>>(m: &Matrix3<D>, v: &Vector3<T>) -> Ve
 
 /// Computes `m v` for a state matrix and a design vector.
 #[inline(always)]
-pub fn mv_td<D: Real, T: Real + Mixed<D>>(m: &Matrix3<T>, v: &Vector3<D>) -> Vector3<T> {
+pub(super) fn mv_td<D: Real, T: Real + Mixed<D>>(m: &Matrix3<T>, v: &Vector3<D>) -> Vector3<T> {
     Vector3::new(
         mul_d(m[(0, 0)], v[0]) + mul_d(m[(0, 1)], v[1]) + mul_d(m[(0, 2)], v[2]),
         mul_d(m[(1, 0)], v[0]) + mul_d(m[(1, 1)], v[1]) + mul_d(m[(1, 2)], v[2]),
@@ -72,21 +72,21 @@ pub fn mv_td<D: Real, T: Real + Mixed<D>>(m: &Matrix3<T>, v: &Vector3<D>) -> Vec
 
 /// Computes `a b` for a design matrix `a` and a state matrix `b`.
 #[inline(always)]
-pub fn mm_dt<D: Real, T: Real + Mixed<D>>(a: &Matrix3<D>, b: &Matrix3<T>) -> Matrix3<T> {
+pub(super) fn mm_dt<D: Real, T: Real + Mixed<D>>(a: &Matrix3<D>, b: &Matrix3<T>) -> Matrix3<T> {
     let col = |j: usize| mv_dt(a, &Vector3::new(b[(0, j)], b[(1, j)], b[(2, j)]));
     Matrix3::from_columns(&[col(0), col(1), col(2)])
 }
 
 /// Computes `a b` for a state matrix `a` and a design matrix `b`.
 #[inline(always)]
-pub fn mm_td<D: Real, T: Real + Mixed<D>>(a: &Matrix3<T>, b: &Matrix3<D>) -> Matrix3<T> {
+pub(super) fn mm_td<D: Real, T: Real + Mixed<D>>(a: &Matrix3<T>, b: &Matrix3<D>) -> Matrix3<T> {
     let col = |j: usize| mv_td(a, &Vector3::new(b[(0, j)], b[(1, j)], b[(2, j)]));
     Matrix3::from_columns(&[col(0), col(1), col(2)])
 }
 
 /// Computes `a × b` for a design vector `a` and a state vector `b`.
 #[inline(always)]
-pub fn cross_dt<D: Real, T: Real + Mixed<D>>(a: &Vector3<D>, b: &Vector3<T>) -> Vector3<T> {
+pub(super) fn cross_dt<D: Real, T: Real + Mixed<D>>(a: &Vector3<D>, b: &Vector3<T>) -> Vector3<T> {
     Vector3::new(
         mul_d(b[2], a[1]) - mul_d(b[1], a[2]),
         mul_d(b[0], a[2]) - mul_d(b[2], a[0]),
@@ -96,19 +96,22 @@ pub fn cross_dt<D: Real, T: Real + Mixed<D>>(a: &Vector3<D>, b: &Vector3<T>) -> 
 
 /// Computes `a × b` for a state vector `a` and a design vector `b`.
 #[inline(always)]
-pub fn cross_td<D: Real, T: Real + Mixed<D>>(a: &Vector3<T>, b: &Vector3<D>) -> Vector3<T> {
+pub(super) fn cross_td<D: Real, T: Real + Mixed<D>>(a: &Vector3<T>, b: &Vector3<D>) -> Vector3<T> {
     -cross_dt(b, a)
 }
 
 /// Computes `a s` for a state vector and a design scalar.
 #[inline(always)]
-pub fn scale3_td<D: Real, T: Real + Mixed<D>>(a: &Vector3<T>, s: D) -> Vector3<T> {
+pub(super) fn scale3_td<D: Real, T: Real + Mixed<D>>(a: &Vector3<T>, s: D) -> Vector3<T> {
     Vector3::new(mul_d(a[0], s), mul_d(a[1], s), mul_d(a[2], s))
 }
 
 /// Computes `a b` (`a_from_c = a_from_b b_from_c`) for a design `a` and a state `b`.
 #[inline]
-pub fn compose_dt<D: Real, T: Real + Mixed<D>>(a: &Transform<D>, b: &Transform<T>) -> Transform<T> {
+pub(super) fn compose_dt<D: Real, T: Real + Mixed<D>>(
+    a: &Transform<D>,
+    b: &Transform<T>,
+) -> Transform<T> {
     Transform {
         rot: mm_dt(&a.rot, &b.rot),
         pos: add3(&mv_dt(&a.rot, &b.pos), &lift3(&a.pos)),
@@ -117,7 +120,10 @@ pub fn compose_dt<D: Real, T: Real + Mixed<D>>(a: &Transform<D>, b: &Transform<T
 
 /// Computes `a b` (`a_from_c = a_from_b b_from_c`) for a state `a` and a design `b`.
 #[inline]
-pub fn compose_td<D: Real, T: Real + Mixed<D>>(a: &Transform<T>, b: &Transform<D>) -> Transform<T> {
+pub(super) fn compose_td<D: Real, T: Real + Mixed<D>>(
+    a: &Transform<T>,
+    b: &Transform<D>,
+) -> Transform<T> {
     Transform {
         rot: mm_td(&a.rot, &b.rot),
         pos: add3(&mv_td(&a.rot, &b.pos), &a.pos),
@@ -126,19 +132,28 @@ pub fn compose_td<D: Real, T: Real + Mixed<D>>(a: &Transform<T>, b: &Transform<D
 
 /// Maps the design point `x` from child to parent coordinates of the state transform `a`.
 #[inline]
-pub fn apply_td<D: Real, T: Real + Mixed<D>>(a: &Transform<T>, x: &Vector3<D>) -> Vector3<T> {
+pub(super) fn apply_td<D: Real, T: Real + Mixed<D>>(
+    a: &Transform<T>,
+    x: &Vector3<D>,
+) -> Vector3<T> {
     add3(&mv_td(&a.rot, x), &a.pos)
 }
 
 /// Maps the state point `x` from child to parent coordinates of the design transform `a`.
 #[inline]
-pub fn apply_dt<D: Real, T: Real + Mixed<D>>(a: &Transform<D>, x: &Vector3<T>) -> Vector3<T> {
+pub(super) fn apply_dt<D: Real, T: Real + Mixed<D>>(
+    a: &Transform<D>,
+    x: &Vector3<T>,
+) -> Vector3<T> {
     add3(&mv_dt(&a.rot, x), &lift3(&a.pos))
 }
 
 /// Computes `Ad(X^-1) m` (see [`Motion::to_child`]) for a design transform `x`.
 #[inline]
-pub fn to_child_dt<D: Real, T: Real + Mixed<D>>(m: &Motion<T>, x: &Transform<D>) -> Motion<T> {
+pub(super) fn to_child_dt<D: Real, T: Real + Mixed<D>>(
+    m: &Motion<T>,
+    x: &Transform<D>,
+) -> Motion<T> {
     Motion {
         w: mtv_dt(&x.rot, &m.w),
         v: mtv_dt(&x.rot, &sub3(&m.v, &cross_dt(&x.pos, &m.w))),
@@ -147,13 +162,19 @@ pub fn to_child_dt<D: Real, T: Real + Mixed<D>>(m: &Motion<T>, x: &Transform<D>)
 
 /// Computes the velocity `v + w × x` of the design point `x` moving with the state twist `m`.
 #[inline]
-pub fn point_velocity_td<D: Real, T: Real + Mixed<D>>(m: &Motion<T>, x: &Vector3<D>) -> Vector3<T> {
+pub(super) fn point_velocity_td<D: Real, T: Real + Mixed<D>>(
+    m: &Motion<T>,
+    x: &Vector3<D>,
+) -> Vector3<T> {
     add3(&m.v, &cross_td(&m.w, x))
 }
 
 /// The wrench about the frame origin of a state force `f` applied at the design point `x`.
 #[inline]
-pub fn force_at_point_dt<D: Real, T: Real + Mixed<D>>(x: &Vector3<D>, f: &Vector3<T>) -> Force<T> {
+pub(super) fn force_at_point_dt<D: Real, T: Real + Mixed<D>>(
+    x: &Vector3<D>,
+    f: &Vector3<T>,
+) -> Force<T> {
     Force {
         n: cross_dt(x, f),
         f: *f,
@@ -162,19 +183,19 @@ pub fn force_at_point_dt<D: Real, T: Real + Mixed<D>>(x: &Vector3<D>, f: &Vector
 
 /// Computes `a · b` for a design vector `a` and a state vector `b`.
 #[inline(always)]
-pub fn dot_dt<D: Real, T: Real + Mixed<D>>(a: &Vector3<D>, b: &Vector3<T>) -> T {
+pub(super) fn dot_dt<D: Real, T: Real + Mixed<D>>(a: &Vector3<D>, b: &Vector3<T>) -> T {
     mul_d(b[0], a[0]) + mul_d(b[1], a[1]) + mul_d(b[2], a[2])
 }
 
 /// Computes `a s` for a design vector and a state scalar.
 #[inline(always)]
-pub fn scale3_dt<D: Real, T: Real + Mixed<D>>(a: &Vector3<D>, s: T) -> Vector3<T> {
+pub(super) fn scale3_dt<D: Real, T: Real + Mixed<D>>(a: &Vector3<D>, s: T) -> Vector3<T> {
     Vector3::new(mul_d(s, a[0]), mul_d(s, a[1]), mul_d(s, a[2]))
 }
 
 /// Computes `m s` for a design twist and a state scalar.
 #[inline(always)]
-pub fn scale_motion_dt<D: Real, T: Real + Mixed<D>>(m: &Motion<D>, s: T) -> Motion<T> {
+pub(super) fn scale_motion_dt<D: Real, T: Real + Mixed<D>>(m: &Motion<D>, s: T) -> Motion<T> {
     Motion {
         w: scale3_dt(&m.w, s),
         v: scale3_dt(&m.v, s),
@@ -183,13 +204,16 @@ pub fn scale_motion_dt<D: Real, T: Real + Mixed<D>>(m: &Motion<D>, s: T) -> Moti
 
 /// Computes the power `m · f` of a state wrench on a design twist (`S^T f`).
 #[inline(always)]
-pub fn dot_force_dt<D: Real, T: Real + Mixed<D>>(m: &Motion<D>, f: &Force<T>) -> T {
+pub(super) fn dot_force_dt<D: Real, T: Real + Mixed<D>>(m: &Motion<D>, f: &Force<T>) -> T {
     dot_dt(&m.w, &f.n) + dot_dt(&m.v, &f.f)
 }
 
 /// Computes `Ad(X^-1)^T f` (see [`Force::to_parent`]) for a state wrench and a design `x`.
 #[inline]
-pub fn force_to_parent_dt<D: Real, T: Real + Mixed<D>>(f: &Force<T>, x: &Transform<D>) -> Force<T> {
+pub(super) fn force_to_parent_dt<D: Real, T: Real + Mixed<D>>(
+    f: &Force<T>,
+    x: &Transform<D>,
+) -> Force<T> {
     let fp = mv_dt(&x.rot, &f.f);
     Force {
         n: add3(&mv_dt(&x.rot, &f.n), &cross_dt(&x.pos, &fp)),

@@ -14,7 +14,7 @@ use super::partials::{Derivatives, PartialsWorkspace, values_into, velocity_part
 use super::scalar::{Dual, Mixed, Real, seeded, tangent};
 
 /// The stage being solved: history sums and coefficients.
-pub struct StageProblem<'a> {
+pub(super) struct StageProblem<'a> {
     /// `Σ a_j q_j + h Σ b_j qd_j`.
     pub s1: &'a [f64],
     /// `Σ γ_j q_j`.
@@ -32,7 +32,7 @@ pub struct StageProblem<'a> {
 }
 
 /// A converged stage.
-pub struct Solved {
+pub(super) struct Solved {
     /// Positions.
     pub q: Vec<f64>,
     /// Velocities.
@@ -44,7 +44,7 @@ pub struct Solved {
 }
 
 /// The exact derivatives of a stage residual at a root, for the adjoint tape.
-pub struct StageJacobian {
+pub(super) struct StageJacobian {
     /// Total derivative `H = dr/dq` (velocities and accelerations follow `q`).
     pub h_mat: DMatrix<f64>,
     /// Partial derivative `∂r/∂qd`.
@@ -53,7 +53,7 @@ pub struct StageJacobian {
 
 /// The inverse of a Newton matrix kept between stages (the chord matrix, refined by Broyden
 /// updates), with the stage coefficients it was built for.
-pub struct NewtonMatrix {
+pub(super) struct NewtonMatrix {
     inv: DMatrix<f64>,
     /// Scratch of the Broyden update: `B⁻¹y`.
     biy: DVector<f64>,
@@ -65,7 +65,7 @@ pub struct NewtonMatrix {
 impl NewtonMatrix {
     /// Inverts `h_mat`, the Newton matrix of a stage with coefficients `beta_h`, `ch2`; `None`
     /// if it is singular.
-    pub fn new(h_mat: DMatrix<f64>, beta_h: f64, ch2: f64) -> Option<Self> {
+    pub(super) fn new(h_mat: DMatrix<f64>, beta_h: f64, ch2: f64) -> Option<Self> {
         let n = h_mat.nrows();
         let inv = h_mat.lu().try_inverse()?;
         inv.iter().all(|v| v.is_finite()).then_some(Self {
@@ -185,7 +185,7 @@ impl StageProblem<'_> {
     }
 
     /// Computes the residual at `x` in `f64`; returns `(r, scale)`.
-    pub fn eval_f64(
+    pub(super) fn eval_f64(
         &self,
         model: &Model,
         prep: &Prepared<f64>,
@@ -200,7 +200,7 @@ impl StageProblem<'_> {
 
     /// Computes the residual at `x` and its total derivative `H = dr/dq` (positions seeded,
     /// velocities and accelerations follow from them); returns `(r, H, scale)`.
-    pub fn eval_dual<const N: usize>(
+    pub(super) fn eval_dual<const N: usize>(
         &self,
         model: &Model,
         prep: &Prepared<f64>,
@@ -305,7 +305,7 @@ const CHORD_CONTRACTION: f64 = 0.5;
 /// tests, the Newton direction `dx = B⁻¹ r`, then a chord step (kept if it contracts) or an
 /// exact step with a line search.
 #[allow(clippy::too_many_arguments)]
-pub fn solve<const N: usize>(
+pub(super) fn solve<const N: usize>(
     model: &Model,
     prob: &StageProblem,
     prep_f: &Prepared<f64>,

@@ -35,7 +35,7 @@ pub(super) struct PairValues {
 
 impl PairValues {
     /// The pair of point link `a` and object link `b` at the group poses `world_from_group_re`.
-    pub fn new<D: Real>(
+    pub(super) fn new<D: Real>(
         prep: &Prepared<D>,
         world_from_group_re: &[Transform<f64>],
         a: usize,
@@ -60,14 +60,14 @@ impl PairValues {
     }
 
     /// The centre of the point link's bounding sphere in the object's body frame (values).
-    pub fn bound_centre_in_object<D: Real>(&self, prep: &Prepared<D>) -> Vector3<f64> {
+    pub(super) fn bound_centre_in_object<D: Real>(&self, prep: &Prepared<D>) -> Vector3<f64> {
         let (c, _) = prep.bounds[self.a];
         (self.world_from_object_re).apply_inverse(&self.world_from_a_re.apply(&c))
     }
 
     /// Object-from-point-group transform in values: a point's position in the object frame, for
     /// the per-point culls.
-    pub fn object_from_a_re(&self) -> Transform<f64> {
+    pub(super) fn object_from_a_re(&self) -> Transform<f64> {
         self.world_from_object_re
             .inverse()
             .compose(&self.world_from_a_re)
@@ -95,7 +95,7 @@ pub(super) struct PairFrames<'w, P: Real, T: Real> {
 
 impl<'w, P: Real, T: Real> PairFrames<'w, P, T> {
     /// The frames of `pair` from the group poses and twists, and its contact stiffnesses.
-    pub fn new<D: Real>(
+    pub(super) fn new<D: Real>(
         prep: &Prepared<D>,
         pair: &PairValues,
         world_from_group: &'w [Transform<P>],
@@ -130,7 +130,7 @@ impl<'w, P: Real, T: Real> PairFrames<'w, P, T> {
     /// `n`. An active force adds its wrench to both groups in `external` (equal and opposite) and
     /// is reported.
     #[allow(clippy::too_many_arguments)]
-    pub fn apply_point<D: Real>(
+    pub(super) fn apply_point<D: Real>(
         &self,
         prep: &Prepared<D>,
         pair: &PairValues,

@@ -153,7 +153,7 @@ impl<const N: usize> Real for Dual<N> {
 
 /// A dual number with value `re` whose derivative is the unit vector of direction `index`.
 #[inline]
-pub fn seeded<const N: usize>(re: f64, index: usize) -> Dual<N> {
+pub(super) fn seeded<const N: usize>(re: f64, index: usize) -> Dual<N> {
     let mut eps = [0.0; N];
     eps[index] = 1.0;
     Dual::new(re, eps)
@@ -161,13 +161,13 @@ pub fn seeded<const N: usize>(re: f64, index: usize) -> Dual<N> {
 
 /// A dual number with value `re` and derivative vector `eps`.
 #[inline]
-pub fn with_tangent<const N: usize>(re: f64, eps: &[f64; N]) -> Dual<N> {
+pub(super) fn with_tangent<const N: usize>(re: f64, eps: &[f64; N]) -> Dual<N> {
     Dual::new(re, *eps)
 }
 
 /// The derivative vector of a dual number.
 #[inline]
-pub fn tangent<const N: usize>(x: &Dual<N>) -> [f64; N] {
+pub(super) fn tangent<const N: usize>(x: &Dual<N>) -> [f64; N] {
     x.eps
 }
 

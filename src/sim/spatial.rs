@@ -221,7 +221,7 @@ impl<T: Real> Force<T> {
 
 /// Computes `m v` (hand-unrolled: nalgebra's generic product is slow on dual scalars).
 #[inline(always)]
-pub fn mv<T: Real>(m: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
+pub(super) fn mv<T: Real>(m: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
     Vector3::new(
         m[(0, 0)] * v[0] + m[(0, 1)] * v[1] + m[(0, 2)] * v[2],
         m[(1, 0)] * v[0] + m[(1, 1)] * v[1] + m[(1, 2)] * v[2],
@@ -231,7 +231,7 @@ pub fn mv<T: Real>(m: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
 
 /// Computes `m^T v`.
 #[inline(always)]
-pub fn mtv<T: Real>(m: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
+pub(super) fn mtv<T: Real>(m: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
     Vector3::new(
         m[(0, 0)] * v[0] + m[(1, 0)] * v[1] + m[(2, 0)] * v[2],
         m[(0, 1)] * v[0] + m[(1, 1)] * v[1] + m[(2, 1)] * v[2],
@@ -241,7 +241,7 @@ pub fn mtv<T: Real>(m: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
 
 /// Computes `a b` for 3×3 matrices.
 #[inline(always)]
-pub fn mm<T: Real>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
+pub(super) fn mm<T: Real>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
     let c0 = mv(a, &Vector3::new(b[(0, 0)], b[(1, 0)], b[(2, 0)]));
     let c1 = mv(a, &Vector3::new(b[(0, 1)], b[(1, 1)], b[(2, 1)]));
     let c2 = mv(a, &Vector3::new(b[(0, 2)], b[(1, 2)], b[(2, 2)]));
@@ -250,7 +250,7 @@ pub fn mm<T: Real>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
 
 /// Computes the cross product `a × b`.
 #[inline(always)]
-pub fn cross<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
+pub(super) fn cross<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
     Vector3::new(
         a[1] * b[2] - a[2] * b[1],
         a[2] * b[0] - a[0] * b[2],
@@ -260,38 +260,38 @@ pub fn cross<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
 
 /// Computes the dot product `a · b`.
 #[inline(always)]
-pub fn dot<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> T {
+pub(super) fn dot<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> T {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 /// Computes `a + b`.
 #[inline(always)]
-pub fn add3<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
+pub(super) fn add3<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
     Vector3::new(a[0] + b[0], a[1] + b[1], a[2] + b[2])
 }
 
 /// Computes `a - b`.
 #[inline(always)]
-pub fn sub3<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
+pub(super) fn sub3<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
     Vector3::new(a[0] - b[0], a[1] - b[1], a[2] - b[2])
 }
 
 /// Computes `a s`.
 #[inline(always)]
-pub fn scale3<T: Real>(a: &Vector3<T>, s: T) -> Vector3<T> {
+pub(super) fn scale3<T: Real>(a: &Vector3<T>, s: T) -> Vector3<T> {
     Vector3::new(a[0] * s, a[1] * s, a[2] * s)
 }
 
 /// Computes the skew matrix `a^` with `a^ b = a × b`.
 #[inline]
-pub fn skew<T: Real>(a: &Vector3<T>) -> Matrix3<T> {
+pub(super) fn skew<T: Real>(a: &Vector3<T>) -> Matrix3<T> {
     let z = T::zero();
     Matrix3::new(z, -a.z, a.y, a.z, z, -a.x, -a.y, a.x, z)
 }
 
 /// Computes the rotation `exp(r^)` by Rodrigues' formula `I + A r^ + B r^2`, with
 /// `A = sin θ / θ`, `B = (1 - cos θ) / θ²` and Taylor series below θ² = 1e-6 (smooth in duals).
-pub fn exp_so3<T: Real>(r: &Vector3<T>) -> Matrix3<T> {
+pub(super) fn exp_so3<T: Real>(r: &Vector3<T>) -> Matrix3<T> {
     let th2 = r.dot(r);
     let (a, b) = if th2.re() < 1e-6 {
         let c = T::cst;
@@ -315,16 +315,17 @@ pub fn exp_so3<T: Real>(r: &Vector3<T>) -> Matrix3<T> {
     out
 }
 
+#[cfg(test)]
 /// Computes the right Jacobian of SO(3), `Jr(r) = I - a r^ + b r^2` with
 /// `a = (1 - cos θ)/θ²`, `b = (θ - sin θ)/θ³`, so that `R^T dR/dt = (Jr(r) dr/dt)^` for `R = exp(r^)`.
-pub fn right_jacobian_so3<T: Real>(r: &Vector3<T>) -> Matrix3<T> {
+pub(super) fn right_jacobian_so3<T: Real>(r: &Vector3<T>) -> Matrix3<T> {
     let (a, b, _, _) = right_jacobian_coeffs(r.dot(r));
     let k = skew(r);
     Matrix3::identity() - k * a + k * k * b
 }
 
 /// Computes `(a, b, da/d(θ²), db/d(θ²))` of the right Jacobian coefficients (series near 0).
-pub fn right_jacobian_coeffs<T: Real>(th2: T) -> (T, T, T, T) {
+pub(super) fn right_jacobian_coeffs<T: Real>(th2: T) -> (T, T, T, T) {
     let c = T::cst;
     if th2.re() < 1e-4 {
         (

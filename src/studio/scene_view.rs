@@ -16,8 +16,8 @@ use super::geometry::{cross, f32x3, normalize, rotate, sub};
 use crate::morph::FingerGeometry;
 use crate::morph::cage::NUM_HANDLES;
 use crate::record::{ContactSample, Pose};
+use crate::sim::ConvexHull;
 use crate::sim::Model;
-use crate::sim::convex::ConvexHull;
 
 /// Colour of object boxes (linear 0..1).
 const OBJECT_COLOUR: [f32; 3] = [0.35, 0.55, 0.86];
@@ -129,7 +129,7 @@ impl StageObject {
     // a link's drawn object: its hull (with its bounding box) or its cuboid, if it has either.
     /// The drawn object of a model link: its convex hull (boxed by the hull's bounding box, or by
     /// the object's box when the body frame is the box's) or its cuboid; `None` for neither.
-    pub fn of_link(link: &crate::sim::model::Link) -> Option<Self> {
+    pub fn of_link(link: &crate::sim::Link) -> Option<Self> {
         let fixed = link.joint.ndof() == 0;
         match (&link.convex, link.cuboid) {
             (Some(hull), cuboid) => {

@@ -23,7 +23,7 @@ use super::instance::Task;
 use super::link_shapes::{LinkShapes, parry_pose};
 use crate::morph::{FingerGeometry, NUM_PARAMS, finger_geometry};
 use crate::sim::Model;
-use crate::sim::kinematics::world_link_poses;
+use crate::sim::world_link_poses;
 
 /// Something about a design that is probably not what its designer meant.
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -6,7 +6,7 @@ use super::Task;
 use super::controls::check_controls;
 use super::error::TaskError;
 use crate::morph::{NUM_PARAMS, sim_params_with_jacobian};
-use crate::sim::scalar::Dual;
+use crate::sim::Dual;
 use crate::sim::{
     DesignDerivatives, LossPartials, RecordOptions, Rollout, RolloutStats, SimParams, simulate,
     simulate_with_params,
@@ -88,7 +88,7 @@ impl Task {
                 let fsp = sim_params_with_jacobian(p, self.lib, &self.bounds)?;
                 let base: SimParams<Dual<NUM_PARAMS>> =
                     self.model.params.map(|&x| Dual::<NUM_PARAMS>::from(x));
-                let fsp = fsp.map(crate::sim::scalar::from_num_dual);
+                let fsp = fsp.map(crate::sim::from_num_dual);
                 let design = self.sim_params_from_finger(&base, &fsp);
                 let r = simulate_with_params::<NUM_PARAMS>(
                     &self.model,

@@ -11,7 +11,7 @@ use crate::morph::design::NUM_BODIES;
 use crate::morph::{
     ComponentLibrary, DesignBounds, FingerSimParams, NUM_PARAMS, finger_sim_params,
 };
-use crate::sim::scalar::Real;
+use crate::sim::Real;
 use crate::sim::{Model, SimParams, StepState};
 
 /// A scenario with its task features applied: the scene, the simulation model at P = 1 and the

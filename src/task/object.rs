@@ -12,7 +12,7 @@ use serde::Deserialize;
 use super::error::TaskError;
 use crate::morph::TriMesh;
 use crate::morph::obj_io::load_obj_str;
-use crate::sim::convex::ConvexHull;
+use crate::sim::ConvexHull;
 
 /// What fills an object's box.
 #[derive(Clone, Debug, Default, Deserialize, PartialEq)]

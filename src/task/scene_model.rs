@@ -15,11 +15,11 @@ use crate::morph::design::{BODIES, FingerJoint, NUM_BODIES};
 use crate::morph::{
     ComponentLibrary, DesignBounds, FingerSimParams, NUM_PARAMS, finger_sim_params,
 };
-use crate::sim::convex::{ConvexHull, rotation_vector};
 use crate::sim::{
     BodySpec, ContactParams, Integrator, JointKind, LinkSpec, Model, ModelBuilder, NewtonOptions,
     SimOptions,
 };
+use crate::sim::{ConvexHull, rotation_vector};
 
 // a scene triple as an array.
 fn v3(t: (f64, f64, f64)) -> [f64; 3] {

@@ -250,27 +250,6 @@ pub fn check_all_gradients(
     worst
 }
 
-/// Asserts that the one prismatic dof of `m` (a body of `mass` on four contact points of
-/// stiffness `kn`, released at rest) sinks to the static depth `m g / (4 kn)` within 1% after
-/// 600 steps.
-pub fn assert_rests_on_four_points(m: &Model, mass: f64, kn: f64) {
-    let r = simulate(
-        m,
-        &[0.0],
-        &[0.0],
-        &vec![vec![]; 600],
-        RecordOptions::default(),
-    )
-    .unwrap();
-    let sink = -r.states.last().unwrap().q[0];
-    let expected = mass * 980.0 / (4.0 * kn);
-    eprintln!("resting depth {sink:.6e}, m g / (N kn) = {expected:.6e}");
-    assert!(
-        ((sink - expected) / expected).abs() < 0.01,
-        "sink {sink} vs {expected}"
-    );
-}
-
 /// The `task2morph` binary built for these tests.
 pub fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_task2morph"))

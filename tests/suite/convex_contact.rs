@@ -5,8 +5,8 @@
 use std::sync::Arc;
 
 use crate::common::{check_all_gradients, random_controls};
-use task2morph::sim::convex::ConvexHull;
-use task2morph::sim::model::ConvexContact;
+use task2morph::sim::ConvexContact;
+use task2morph::sim::ConvexHull;
 use task2morph::sim::testbeds::flip_box;
 use task2morph::sim::{
     BodySpec, ContactParams, Integrator, JointKind, LinkSpec, Model, ModelBuilder, RecordOptions,
@@ -199,5 +199,5 @@ fn a_box_resting_on_a_hull_sinks_mg_over_n_kn() {
         },
     );
     let m = b.build().unwrap();
-    crate::common::assert_rests_on_four_points(&m, mass, kn);
+    task2morph::sim::testbeds::assert_rests_on_four_points(&m, mass, kn);
 }

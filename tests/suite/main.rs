@@ -29,8 +29,6 @@ mod run_files;
 mod scene_values;
 mod sim_errors;
 mod sim_gradients;
-mod sim_partials;
-mod sim_physics;
 #[cfg(feature = "studio")]
 mod studio_demo;
 #[cfg(feature = "studio")]

@@ -19,7 +19,7 @@ fn harness() -> Harness<'static, StudioApp> {
 fn rest_point(app: &StudioApp, link: usize, p: [f64; 3]) -> [f32; 3] {
     let model = app.design_state().model();
     let q = vec![0.0; model.ndof];
-    let poses = task2morph::sim::kinematics::world_link_poses(model, [&q[..]]);
+    let poses = task2morph::sim::world_link_poses(model, [&q[..]]);
     let t = &poses[0][link];
     let w = t.rot * nalgebra::Vector3::from(p) + t.pos;
     [w.x as f32, w.y as f32, w.z as f32]

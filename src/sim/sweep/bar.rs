@@ -22,7 +22,7 @@ pub(crate) struct TransformBar {
 
 impl TransformBar {
     /// The zero adjoint.
-    pub fn zero() -> Self {
+    pub(crate) fn zero() -> Self {
         Self {
             rot: Matrix3::zeros(),
             pos: Vector3::zeros(),
@@ -30,7 +30,7 @@ impl TransformBar {
     }
 
     /// Adds `other` to `self`.
-    pub fn add(&mut self, other: &Self) {
+    pub(crate) fn add(&mut self, other: &Self) {
         self.rot += other.rot;
         self.pos += other.pos;
     }

@@ -109,7 +109,7 @@ pub(crate) struct RolloutSweep<'a> {
 
 impl<'a> RolloutSweep<'a> {
     /// A zero adjoint for `model` at the prepared design `prep`.
-    pub fn new(model: &'a Model, prep: &'a Prepared<f64>) -> Self {
+    pub(super) fn new(model: &'a Model, prep: &'a Prepared<f64>) -> Self {
         Self {
             model,
             prep,
@@ -121,7 +121,7 @@ impl<'a> RolloutSweep<'a> {
 
     /// Adds a stage's `−λᵀ ∂r/∂Prep` (`P̄ −= (∂r/∂P)ᵀ λ`) and, for a stage ending a step with
     /// loss partials `var_seed` of its variables, `var_seedᵀ ∂var/∂Prep`.
-    pub fn stage(&mut self, root: &StageRoot, lam: &[f64], var_seed: Option<&[[f64; 3]]>) {
+    pub(super) fn stage(&mut self, root: &StageRoot, lam: &[f64], var_seed: Option<&[[f64; 3]]>) {
         self.neg.clear();
         self.neg.extend(lam.iter().map(|l| -l));
         let Self {
@@ -135,7 +135,7 @@ impl<'a> RolloutSweep<'a> {
     }
 
     /// Adds `var_seedᵀ ∂var/∂Prep` of the variables at the initial positions `q0`.
-    pub fn initial(&mut self, q0: &[f64], var_seed: &[[f64; 3]]) {
+    pub(super) fn initial(&mut self, q0: &[f64], var_seed: &[[f64; 3]]) {
         let root = StageRoot {
             q: q0.to_vec(),
             qd: vec![0.0; q0.len()],
@@ -152,7 +152,7 @@ impl<'a> RolloutSweep<'a> {
     }
 
     /// The design gradient `Σ_fields P̄rep · dPrep/dP` along the tangents of `prep_k`.
-    pub fn finish<const K: usize>(&self, prep_k: &Prepared<Dual<K>>) -> [f64; K] {
+    pub(super) fn finish<const K: usize>(&self, prep_k: &Prepared<Dual<K>>) -> [f64; K] {
         self.adj.contract(prep_k)
     }
 }

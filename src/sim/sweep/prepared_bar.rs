@@ -36,7 +36,7 @@ pub(crate) struct PreparedBar {
 
 impl PreparedBar {
     /// The zero adjoint shaped like `prep`.
-    pub fn zeros(prep: &Prepared<f64>) -> Self {
+    pub(crate) fn zeros(prep: &Prepared<f64>) -> Self {
         let nl = prep.link_group.len();
         let ng = prep.ngroups();
         Self {
@@ -59,7 +59,7 @@ impl PreparedBar {
 
     /// Computes `Σ_fields adjoint · tangent_k` for each of the `K` design directions of `pk`
     /// (the chain rule through `Prepared::new`, once per rollout).
-    pub fn contract<const K: usize>(&self, pk: &Prepared<Dual<K>>) -> [f64; K] {
+    pub(crate) fn contract<const K: usize>(&self, pk: &Prepared<Dual<K>>) -> [f64; K] {
         let mut out = [0.0; K];
         let o = &mut out;
         add_transforms(o, &self.joint_from_body, &pk.joint_from_body);

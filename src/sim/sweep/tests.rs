@@ -18,7 +18,8 @@ use crate::sim::kinematics::{kinematics, variables};
 use crate::sim::model::{ConvexContact, Model};
 use crate::sim::rollout::{RecordOptions, simulate};
 use crate::sim::scalar::Dual;
-use crate::sim::testbeds::{EveryJointChain, every_joint_chain_with, flip_box};
+use crate::sim::testbeds::flip_box;
+use crate::sim::tests::models::{EveryJointChain, every_joint_chain_with};
 
 const K: usize = 3;
 

@@ -38,7 +38,7 @@ pub(crate) struct WorkspaceBar {
 
 impl WorkspaceBar {
     /// Sets every adjoint of `ng` groups and `n` dofs to zero.
-    pub fn reset(&mut self, ng: usize, n: usize) {
+    pub(super) fn reset(&mut self, ng: usize, n: usize) {
         reset(&mut self.qd, n, 0.0);
         reset(&mut self.acc, n, 0.0);
         let zt = TransformBar::zero();

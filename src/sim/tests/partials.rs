@@ -3,15 +3,15 @@
 //! finite differences and against the all-dual evaluation, on a chain with every joint kind and
 //! ground contact (damping and friction make the contact forces velocity dependent).
 
-use task2morph::sim::Model;
-use task2morph::sim::data::{Prepared, Workspace};
-use task2morph::sim::dynamics::{EvalFlags, residual};
-use task2morph::sim::scalar::{Dual, seeded};
+use crate::sim::Model;
+use crate::sim::data::{Prepared, Workspace};
+use crate::sim::dynamics::{EvalFlags, residual};
+use crate::sim::scalar::{Dual, seeded};
 
 /// Spherical-exp root, then planar, prismatic, revolute and free2d links, each with contact
 /// points against a ground plane that cuts through the chain (`sim::testbeds`).
 fn every_joint_chain() -> Model {
-    task2morph::sim::testbeds::every_joint_chain().expect("every-joint chain")
+    super::models::every_joint_chain().expect("every-joint chain")
 }
 
 #[test]
