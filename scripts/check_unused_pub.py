@@ -2,10 +2,10 @@
 """No `pub` item that nothing outside its module uses (CODE_STYLE.md, "`pub` only where another
 module needs it"; issue 34 §1).
 
-Two halves. The compiler's half: each covered module carries `#![deny(unreachable_pub)]`, so every
-`pub` item in it is reachable from outside the crate's module (re-exported by the module's
-`mod.rs`, as `src/optim/mod.rs` does) and everything else is `pub(crate)`, `pub(super)` or private.
-This script's half: every name the module makes public (its top-level `pub fn`, `struct`, `enum`,
+Two halves. The compiler's half: the covered modules keep their files private and re-export
+their API from `mod.rs` (as `src/optim/mod.rs` does), and `src/sim/` carries
+`#![deny(unreachable_pub)]`, so there every `pub` item is re-exported and everything else is
+`pub(crate)`, `pub(super)` or private. This script's half: every name the module makes public (its top-level `pub fn`, `struct`, `enum`,
 `trait`, `type`, `const`, `static`, `mod` items and its `pub use` re-exports, in its library files)
 occurs in code outside the module: another module of `src/`, `src/main.rs`, `tests/`,
 `benches/`, `examples/` or the Python module `python/src/`. Comments and string literals do not
@@ -24,11 +24,10 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from check_fn_length import code_only  # noqa: E402
 from check_layers import TEST_ATTR, test_only_files  # noqa: E402
 
-# The modules whose `pub` items are checked (and carry `#![deny(unreachable_pub)]` when they have
-# files of their own). Not yet covered: `studio` (its panels and `app/queries.rs`, a later pass),
-# `task`, `morph`, `net`, `train`, `experiment`, `record`, `cli`.
-COVERED = ["sim", "optim", "report", "fs", "one_line"]
-NOT_YET = ["studio", "task", "morph", "net", "train", "experiment", "record", "cli"]
+# The modules whose `pub` items are checked. Not yet covered: `studio` (its panels and `app/queries.rs`, a later pass),
+# `task`, `morph`, `train`, `experiment`, `record`, `cli`.
+COVERED = ["sim", "optim", "net", "report", "fs", "one_line"]
+NOT_YET = ["studio", "task", "morph", "train", "experiment", "record", "cli"]
 
 # Names no other code names but that are part of a module's surface all the same: the types of
 # public fields and of public methods' arguments and results (a user reaches them through those).
@@ -46,6 +45,16 @@ SIGNATURE_TYPES = {
         "Mixed": "the bound of `JointKind::motion`'s velocity scalar",
         "Motion": "`Transform`'s twist methods, `JointMotion`",
         "Force": "`Transform`'s wrench methods",
+        "BenchEpisode": "`benchmarks::flip_episode`'s result",
+    },
+    "net": {
+        "Layer": "`Mlp::layers`",
+        "Activations": "`Mlp::forward`",
+        "Prediction": "`MorphNet::forward`",
+        "Provenance": "`MorphNet::provenance`",
+        "FeatureRecord": "`ModelFile::features`",
+        "LayerRecord": "`ModelFile::layers`",
+        "MODEL_FORMAT": "`ModelFile::format`'s value",
     },
     "report": {
         "SeriesStyle": "`Series::style`",
@@ -55,6 +64,7 @@ SIGNATURE_TYPES = {
 
 ITEM = re.compile(r"^pub\s+(?:unsafe\s+)?(?:const\s+fn|fn|struct|enum|trait|type|const|static|mod)\s+"
                   r"([A-Za-z_][A-Za-z0-9_]*)")
+ROOT = pathlib.Path(__file__).resolve().parent.parent
 PUB_USE = re.compile(r"^pub\s+use\s+([^;]*);", re.S | re.M)
 
 
@@ -104,11 +114,11 @@ def public_names(files: list[pathlib.Path]) -> dict[str, str]:
         for k, line in enumerate(text.splitlines(), 1):
             m = ITEM.match(line)
             if m:
-                names.setdefault(m.group(1), f"{p}:{k}")
+                names.setdefault(m.group(1), f"{p.relative_to(ROOT)}:{k}")
         for m in PUB_USE.finditer(text):
             line = text[: m.start()].count("\n") + 1
             for name in use_names(m.group(1)):
-                names.setdefault(name, f"{p}:{line}")
+                names.setdefault(name, f"{p.relative_to(ROOT)}:{line}")
     return names
 
 

@@ -13,12 +13,12 @@
 //! assert!(p.iter().all(|v| (0.5..=3.0).contains(v)));
 //! ```
 
-pub mod bundled;
-pub mod error;
-pub mod fit;
-pub mod mlp;
-pub mod model_file;
-pub mod morph_net;
+mod bundled;
+mod error;
+mod fit;
+mod mlp;
+mod model_file;
+mod morph_net;
 
 pub use bundled::{bundled_model, model_for};
 pub use error::NetError;

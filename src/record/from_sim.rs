@@ -49,6 +49,35 @@ pub fn fingertip_variable(model: &Model) -> Option<usize> {
         })
 }
 
+/// The active contacts of every step of `rollout` as drawn: point and force (world frame).
+pub fn contact_samples<const K: usize>(rollout: &Rollout<K>) -> Vec<Vec<ContactSample>> {
+    rollout
+        .contacts
+        .iter()
+        .map(|step| {
+            step.iter()
+                .map(|c| ContactSample {
+                    point: c.point,
+                    force: c.force,
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The fingertip's world position at every state of `rollout` (empty without a fingertip
+/// variable, [`fingertip_variable`]).
+pub fn fingertip_trail<const K: usize>(model: &Model, rollout: &Rollout<K>) -> Vec<[f64; 3]> {
+    match fingertip_variable(model) {
+        Some(v) => rollout
+            .states
+            .iter()
+            .filter_map(|s| s.variables.get(v).copied())
+            .collect(),
+        None => Vec::new(),
+    }
+}
+
 /// Converts a rollout into a [`RolloutRecord`]: links that are the cuboid of a cuboid contact
 /// become [`ObjectBox`]es, all other links are drawn by their cuboid (if any) and contact points;
 /// contacts come from `rollout.contacts` (record with `RecordOptions { contacts: true }`), the
@@ -99,26 +128,8 @@ pub fn rollout_record_from_sim<const K: usize>(
         .iter()
         .map(|p| link_index.iter().map(|&i| p[i]).collect())
         .collect();
-    let contacts: Vec<Vec<ContactSample>> = rollout
-        .contacts
-        .iter()
-        .map(|step| {
-            step.iter()
-                .map(|c| ContactSample {
-                    point: c.point,
-                    force: c.force,
-                })
-                .collect()
-        })
-        .collect();
-    let fingertip = match fingertip_variable(model) {
-        Some(v) => rollout
-            .states
-            .iter()
-            .filter_map(|s| s.variables.get(v).copied())
-            .collect(),
-        None => Vec::new(),
-    };
+    let contacts = contact_samples(rollout);
+    let fingertip = fingertip_trail(model, rollout);
     let force_scale = RolloutRecord::auto_force_scale(&contacts, DEFAULT_MAX_ARROW);
     let ground = model.ground.as_ref().map(|g| {
         (

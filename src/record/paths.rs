@@ -48,8 +48,6 @@ pub const LOSS_TERMS: &str = "loss/terms";
 /// Parent of the morphology parameter series, one child per parameter named by its key
 /// (`morph/p/joint_1_width`, [`crate::morph::PARAM_KEYS`]).
 pub const MORPH_PARAMS: &str = "morph/p";
-/// The episode whose rollout is currently shown (logged when the best rollout changes).
-pub const BEST_EPISODE: &str = "loss/best_episode";
 
 /// Parent of a studio session's task features, one child per scenario (`task/flip-box`, the
 /// registry's name) holding one series per feature, in the scenario's feature order.

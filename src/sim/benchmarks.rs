@@ -18,7 +18,7 @@ use super::rollout::{RecordOptions, Rollout, simulate, simulate_with_params};
 use super::scalar::Dual;
 
 /// A benchmark episode: model, controls and 9 design tangent directions.
-pub(crate) struct BenchEpisode {
+pub struct BenchEpisode {
     /// The model.
     pub model: Model,
     /// Per-step inputs.
@@ -57,7 +57,7 @@ fn held_controls(
 }
 
 /// The Flip Box benchmark episode: box 5×5×5 hinged at (15, 0), 30 knots × 5 steps.
-pub(crate) fn flip_episode() -> Result<BenchEpisode, SimError> {
+pub fn flip_episode() -> Result<BenchEpisode, SimError> {
     let mut model = flip_box(15.0, 0.0, [5.0, 5.0, 5.0], 1.0)?;
     model.set_contact_onset(0.01);
     let controls = held_controls(30, 5, model.nu, -0.3, 0.3, 7);
@@ -70,7 +70,7 @@ pub(crate) fn flip_episode() -> Result<BenchEpisode, SimError> {
 }
 
 /// The reach benchmark episode: 30 knots × 20 steps = 600 steps, 4 inputs.
-pub(crate) fn reach_episode() -> Result<BenchEpisode, SimError> {
+pub fn reach_episode() -> Result<BenchEpisode, SimError> {
     let model = finger_reach()?;
     let controls = held_controls(30, 20, model.nu, -0.5, 0.5, 9);
     let design = random_tangents(&model.params, 10);
@@ -122,7 +122,7 @@ pub(crate) fn episode_loss<const K: usize>(
 }
 
 /// Runs the episode's forward pass only (no tape); returns the loss.
-pub(crate) fn forward(e: &BenchEpisode) -> Result<f64, SimError> {
+pub fn forward(e: &BenchEpisode) -> Result<f64, SimError> {
     let n = e.model.ndof;
     let r = simulate(
         &e.model,
@@ -135,7 +135,7 @@ pub(crate) fn forward(e: &BenchEpisode) -> Result<f64, SimError> {
 }
 
 /// Runs forward with the tape and the adjoint pass; returns the loss and the gradients.
-pub(crate) fn forward_backward(e: &BenchEpisode) -> Result<(f64, Gradients<9>), SimError> {
+pub fn forward_backward(e: &BenchEpisode) -> Result<(f64, Gradients<9>), SimError> {
     let n = e.model.ndof;
     let tape = RecordOptions {
         tape: true,
@@ -161,7 +161,7 @@ const WARM_UP_SECS: f64 = 0.2;
 /// Times `f` `reps` times after a warm-up (at least 3 calls and 0.2 s) and returns the median
 /// in milliseconds. Every call must succeed: the first error is returned instead of a time, so a
 /// failing episode is never timed as a fast one.
-pub(crate) fn median_ms<T, E>(reps: usize, mut f: impl FnMut() -> Result<T, E>) -> Result<f64, E> {
+pub fn median_ms<T, E>(reps: usize, mut f: impl FnMut() -> Result<T, E>) -> Result<f64, E> {
     let warm = Instant::now();
     let mut calls = 0;
     while calls < WARM_UP_CALLS || warm.elapsed().as_secs_f64() < WARM_UP_SECS {

@@ -3,6 +3,9 @@
 //! hinged about one edge) and the Finger Reach finger, built in code (the scenarios build theirs
 //! from scene files, `task::scene_model`).
 
+// `flip_box` and `finger_reach` are public through `testbeds`; without it, crate-private.
+#![cfg_attr(not(any(test, feature = "testbeds")), allow(unreachable_pub))]
+
 use std::f64::consts::PI;
 
 use super::builder::{BodySpec, LinkSpec, ModelBuilder};
@@ -53,7 +56,7 @@ const FINGER_POINT_COUNTS: [usize; 13] = [4, 6, 8, 8, 32, 57, 8, 32, 57, 8, 32, 
 /// docs/scenarios.md §2.2), `points_scale` × the reference contact point counts sampled on the link
 /// boxes, the ground at z = -10 and a box `(a, b, c)` hinged about its near bottom edge at
 /// `(x, y, -10)`. Inputs: 7 (root 3, four joints).
-pub(super) fn flip_box(
+pub fn flip_box(
     box_x: f64,
     box_y: f64,
     size: [f64; 3],
@@ -103,7 +106,7 @@ pub(super) fn flip_box(
 
 /// The Finger Reach finger at P = 1: a fixed root, four actuated joints (±6e5), no gravity,
 /// no contact; the fingertip is the variable.
-pub(super) fn finger_reach() -> Result<Model, SimError> {
+pub fn finger_reach() -> Result<Model, SimError> {
     let mut b = ModelBuilder::new();
     b.options(SimOptions {
         h: 5e-3,

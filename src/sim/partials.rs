@@ -277,7 +277,8 @@ mod tests {
     use crate::sim::convex::ConvexHull;
     use crate::sim::model::ConvexContact;
     use crate::sim::newton::{StageJacobian, StageProblem, StateWorkspaces};
-    use crate::sim::testbeds::{every_joint_chain, finger_chain, flip_box};
+    use crate::sim::testbeds::{finger_chain, flip_box};
+    use crate::sim::tests::models::every_joint_chain;
     use crate::sim::{Integrator, RecordOptions, simulate};
 
     /// The largest entry difference of `a` and `b` relative to `b`'s largest entry.

@@ -8,7 +8,7 @@ pub use super::dual::Dual;
 /// A scalar that combines with values of the scalar `D`: a state scalar (`f64`, or a dual
 /// number over state directions) with a design scalar (`f64` when the design is constant, or the
 /// same dual type). Products with a constant `f64` design cost `N` multiplications on a
-/// `Dual<N>` instead of `2N + 1` (see [`super::mixed`]).
+/// `Dual<N>` instead of `2N + 1` (see `sim::mixed`).
 pub trait Mixed<D>: Copy {
     /// `d` as a value of this scalar.
     fn lift(d: D) -> Self;

@@ -10,6 +10,7 @@ use super::joint::JointKind;
 use super::model::{ContactParams, Integrator, Model, SimOptions};
 use super::rollout::{RecordOptions, simulate};
 
+use super::finger_models::box_surface_points;
 pub use super::finger_models::{finger_reach, flip_box};
 
 /// A revolute pendulum about world y: a point mass `m` at distance `l` along x, gravity `-g z`.

@@ -2,7 +2,7 @@
 //! the active contacts with their forces, and the fingertip path; the player's clock; and what
 //! the viewport shows of it ([`PlaybackState`]).
 
-use crate::record::from_sim::{DEFAULT_MAX_ARROW, fingertip_variable, link_poses};
+use crate::record::from_sim::{DEFAULT_MAX_ARROW, contact_samples, fingertip_trail, link_poses};
 use crate::record::{ContactSample, Pose, RolloutRecord};
 use crate::task::{Task, TaskError};
 
@@ -40,26 +40,8 @@ impl Playback {
         let rollout = task.rollout(a, p)?;
         let model = task.model.with_params(task.sim_params(p)?)?;
         let poses = link_poses(&model, &rollout);
-        let contacts: Vec<Vec<ContactSample>> = rollout
-            .contacts
-            .iter()
-            .map(|step| {
-                step.iter()
-                    .map(|c| ContactSample {
-                        point: c.point,
-                        force: c.force,
-                    })
-                    .collect()
-            })
-            .collect();
-        let tip = match fingertip_variable(&model) {
-            Some(v) => rollout
-                .states
-                .iter()
-                .filter_map(|s| s.variables.get(v).copied())
-                .collect(),
-            None => Vec::new(),
-        };
+        let contacts = contact_samples(&rollout);
+        let tip = fingertip_trail(&model, &rollout);
         let force_scale = RolloutRecord::auto_force_scale(&contacts, DEFAULT_MAX_ARROW);
         Ok(Self {
             episode,

@@ -2,12 +2,11 @@
 //! single equivalent bodies (positions, variables, residuals, their dual derivatives), and the
 //! CRBA mass matrix over those groups against inverse dynamics by unit accelerations.
 
-use super::models::double_pendulum;
 use crate::sim::crba::mass_matrix;
 use crate::sim::data::{Prepared, Workspace};
 use crate::sim::dynamics::{EvalFlags, kinetic_energy, potential_energy, residual};
 use crate::sim::finger_models::box_surface_points;
-use crate::sim::testbeds::{flip_box, pendulum};
+use crate::sim::testbeds::flip_box;
 use crate::sim::{
     BodySpec, ContactParams, Integrator, JointKind, LinkSpec, ModelBuilder, RecordOptions,
     SimOptions, simulate,

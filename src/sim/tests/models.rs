@@ -3,6 +3,7 @@
 
 use crate::sim::builder::{BodySpec, LinkSpec, ModelBuilder};
 use crate::sim::error::SimError;
+use crate::sim::finger_models::box_surface_points;
 use crate::sim::joint::JointKind;
 use crate::sim::model::{ContactParams, Integrator, Model, SimOptions};
 

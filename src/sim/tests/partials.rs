@@ -9,7 +9,7 @@ use crate::sim::dynamics::{EvalFlags, residual};
 use crate::sim::scalar::{Dual, seeded};
 
 /// Spherical-exp root, then planar, prismatic, revolute and free2d links, each with contact
-/// points against a ground plane that cuts through the chain (`sim::testbeds`).
+/// points against a ground plane that cuts through the chain (`models`).
 fn every_joint_chain() -> Model {
     super::models::every_joint_chain().expect("every-joint chain")
 }
