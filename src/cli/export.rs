@@ -23,9 +23,15 @@ pub struct ExportArgs {
         value_parser = super::inputs::number
     )]
     pub morph: Vec<f64>,
-    /// The scenario whose morphology bounds P must lie in (`task2morph scenarios` lists each
-    /// scenario's); default: [--lower, --upper].
-    #[arg(long, conflicts_with_all = ["lower", "upper"])]
+    /// The scenario whose morphology bounds P must lie in (the help lists the registry's names:
+    /// `registry_help`).
+    #[arg(
+        long,
+        conflicts_with_all = ["lower", "upper"],
+        help = super::registry_help::scenario(
+            "the bounds P must lie in, `task2morph scenarios` lists each scenario's; default: [--lower, --upper]"
+        )
+    )]
     pub scenario: Option<String>,
     /// A result file of `design --out`: exports its best_morph within its scenario's bounds.
     #[arg(long, value_name = "RESULT", conflicts_with_all = ["morph", "scenario", "lower", "upper"])]
