@@ -310,8 +310,8 @@ fn render_panels_svg_shared(
     })
 }
 
-/// Renders `panels` (see [`render_panels`]) and writes them as `png` and/or the SVG beside it
-/// (`formats`), atomically; returns the files written.
+/// Renders `panels` (laid out as `render_panels` draws them) and writes them as `png` and/or the
+/// SVG beside it (`formats`), atomically; returns the files written.
 pub fn write_panels(
     png: &Path,
     formats: Formats,
