@@ -11,11 +11,11 @@ use rand_chacha::ChaCha8Rng;
 
 use super::adjoint::{Gradients, LossPartials};
 use super::error::SimError;
+use super::finger_models::{finger_reach, flip_box};
 use super::model::Model;
 use super::params::SimParams;
 use super::rollout::{RecordOptions, Rollout, simulate, simulate_with_params};
 use super::scalar::Dual;
-use super::testbeds::{finger_reach, flip_box};
 
 /// A benchmark episode: model, controls and 9 design tangent directions.
 pub struct BenchEpisode {
@@ -83,7 +83,10 @@ pub fn reach_episode() -> Result<BenchEpisode, SimError> {
 
 /// Computes a task-like loss and its partials: fingertip-to-variable-1 (or to a fixed target)
 /// distance squared plus, with an object, `50 (θ_obj - π/2)²`, plus `5 |u|²`.
-pub fn episode_loss<const K: usize>(r: &Rollout<K>, controls: &[Vec<f64>]) -> (f64, LossPartials) {
+pub(crate) fn episode_loss<const K: usize>(
+    r: &Rollout<K>,
+    controls: &[Vec<f64>],
+) -> (f64, LossPartials) {
     let mut l = 0.0;
     let mut p = LossPartials::default();
     let n = r.states[0].q.len();
