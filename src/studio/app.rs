@@ -33,6 +33,7 @@ pub use super::mapping_view::MAPPING_POINTS;
 pub use super::memory::{RightView, StudioMemory};
 pub use super::panels::playback_bar::{PAUSE, PLAY, SHOW_PLAYBACK, SIM_TIME};
 pub use super::run_slot::RESTART_DELAY;
+pub use runs::EXIT_WAIT;
 pub use undo::DesignSnapshot;
 
 /// Width of the side panel in points.
@@ -72,6 +73,8 @@ pub struct StudioApp {
     // toggle records to.
     session: Option<session::Session>,
     session_path: String,
+    // every worker thread the studio spawns, joined once let go of (never detached).
+    workers: super::workers::Workers,
 }
 
 impl StudioApp {
@@ -85,6 +88,7 @@ impl StudioApp {
     /// defaults).
     pub fn with_memory(memory: &StudioMemory) -> Result<Self, StudioError> {
         let scenario = Scenario::from_name(&memory.scenario).unwrap_or(Scenario::FlipBox);
+        let workers = super::workers::Workers::default();
         let mut app = Self {
             design: DesignState::new(scenario, &memory.tasks)?,
             staging: Staging::default(),
@@ -97,7 +101,7 @@ impl StudioApp {
             repaint: None,
             notice: None,
             right_view: memory.right_view,
-            mapping: MappingView::new(memory.mapping_feature),
+            mapping: MappingView::new(memory.mapping_feature, &workers),
             compare: None,
             object_path: String::new(),
             selected_link: None,
@@ -108,6 +112,7 @@ impl StudioApp {
             demo: None,
             session: None,
             session_path: "session.rrd".into(),
+            workers,
         };
         // remembered objects, in scenario order; a file that no longer loads leaves the
         // scenario's own object and says so.
@@ -306,6 +311,7 @@ impl StudioApp {
         if self.repaint.is_none() {
             self.repaint = Some(ui.ctx().clone());
         }
+        self.workers.reap();
         self.poll_worker();
         self.poll_video_export();
         self.tick_demo(ui);
@@ -392,7 +398,3 @@ impl eframe::App for StudioApp {
         self.shut_down();
     }
 }
-
-/// How long closing the studio waits at most for a cancelled fine-tune to end its current
-/// episode and close its recording (an episode takes well under a second on an idle machine).
-pub const EXIT_WAIT: std::time::Duration = std::time::Duration::from_secs(60);

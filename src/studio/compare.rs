@@ -5,6 +5,7 @@
 use super::run_progress::RunStatus;
 use super::run_slot::RunSlot;
 use super::worker::{FineTuneRequest, StartFrom};
+use super::workers::Workers;
 use crate::record::{SessionRecording, paths};
 use crate::task::{Method, Scenario};
 
@@ -26,7 +27,8 @@ impl Compare {
     /// Starts both arms on `features` of `scenario` (with the OBJ file `object` in place of its
     /// movable object, if any), task2morph from `predicted`, with at most `max_iter` L-BFGS-B
     /// iterations each; `repaint` is woken on their events; with a `session` recorded, each arm
-    /// is recorded into it under `compare/<method>`.
+    /// is recorded into it under `compare/<method>`; both run on threads of `workers`.
+    #[allow(clippy::too_many_arguments)]
     pub fn start(
         scenario: Scenario,
         features: &[f64],
@@ -35,6 +37,7 @@ impl Compare {
         max_iter: usize,
         repaint: Option<egui::Context>,
         session: Option<&SessionRecording>,
+        workers: &Workers,
     ) -> Self {
         let arm = |start, method: Method| {
             let request = FineTuneRequest {
@@ -48,7 +51,7 @@ impl Compare {
                 prediction_spread: None,
             };
             let mut slot = RunSlot::new(scenario);
-            slot.start(request, repaint.clone());
+            slot.start(request, repaint.clone(), workers);
             slot
         };
         Self {

@@ -5,6 +5,7 @@
 use super::design_state::DesignState;
 use super::panels::{TruthState, TruthView, mapping_panel_ui};
 use super::truth::{MappingTruth, TruthEntry, TruthKey};
+use super::workers::Workers;
 use crate::experiment::MappingSweep;
 use crate::task::Task;
 
@@ -21,12 +22,13 @@ pub struct MappingView {
 }
 
 impl MappingView {
-    /// The view sweeping feature `feature`, nothing computed yet.
-    pub fn new(feature: usize) -> Self {
+    /// The view sweeping feature `feature`, nothing computed yet; its ground truth runs on
+    /// threads of `workers`.
+    pub fn new(feature: usize, workers: &Workers) -> Self {
         Self {
             feature,
             sweep: None,
-            truth: MappingTruth::new(),
+            truth: MappingTruth::new().with_workers(workers),
         }
     }
 

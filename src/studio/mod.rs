@@ -15,9 +15,9 @@
 //! [`task_handles`] picks what is under the mouse with parry3d ray casts (the finger's links, the
 //! box, stake, plank or convex object, the targets; face handles on screen) and turns a drag into
 //! new task features, a click on a finger link into the design parameters highlighted;
-//! [`worker`] runs co-design on its own thread and [`run_progress`] folds its events into what
-//! the plots show; [`compare`] runs task2morph and diffhand side by side; [`demo`] schedules
-//! the demo tour; [`truth`] computes the mapping view's ground truth (the best frozen P) in the
+//! [`worker`] runs co-design on its own thread ([`workers`] counts and joins every worker
+//! thread) and [`run_progress`] folds its events into what the plots show; [`compare`] runs
+//! task2morph and diffhand side by side; [`demo`] schedules the demo tour; [`truth`] computes the mapping view's ground truth (the best frozen P) in the
 //! background; [`playback`] replays the best rollout; [`video`] writes it as an animated GIF
 //! (drawn by [`raster`]); [`history`] keeps the undo steps; [`result_file`] writes a result and reads
 //! one back to reopen it. [`run_native`] opens the studio window (its state persisted by eframe).
@@ -47,6 +47,7 @@ pub mod truth;
 pub mod video;
 pub mod viewport;
 pub mod worker;
+pub mod workers;
 
 pub use app::StudioApp;
 pub use camera::OrbitCamera;

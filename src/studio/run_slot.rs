@@ -4,6 +4,7 @@
 
 use super::run_progress::{RunProgress, RunStatus};
 use super::worker::{FineTune, FineTuneRequest, WorkerEvent};
+use super::workers::Workers;
 use crate::task::{CodesignResult, Scenario};
 
 /// Seconds after the last task change before a cancelled fine-tune restarts.
@@ -47,15 +48,20 @@ impl RunSlot {
         }
     }
 
-    /// Starts `request` on a worker thread (stopping the one running); `repaint` is woken on its
-    /// events.
-    pub fn start(&mut self, request: FineTuneRequest, repaint: Option<egui::Context>) {
+    /// Starts `request` on a worker thread of `workers` (stopping the one running); `repaint` is
+    /// woken on its events.
+    pub fn start(
+        &mut self,
+        request: FineTuneRequest,
+        repaint: Option<egui::Context>,
+        workers: &Workers,
+    ) {
         self.stop();
         self.restart = Restart::Off;
         self.progress = RunProgress::new(request.scenario);
         self.progress.status = RunStatus::Running;
         self.result = None;
-        self.worker = Some(FineTune::start(request, repaint));
+        self.worker = Some(FineTune::start(request, repaint, workers));
     }
 
     /// Cancels the run and its restart (what "Cancel" does); its last events still arrive.
@@ -69,7 +75,8 @@ impl RunSlot {
         }
     }
 
-    /// Cancels and forgets the worker (its thread ends after the current episode).
+    /// Cancels and forgets the worker (its thread ends after the current episode and is joined by
+    /// the registry it runs on).
     pub fn stop(&mut self) {
         if let Some(worker) = self.worker.take() {
             worker.cancel();

@@ -11,8 +11,8 @@ use std::collections::{HashMap, VecDeque};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, channel};
-use std::thread::JoinHandle;
 
+use super::workers::{Worker, Workers};
 use crate::experiment::frozen_search::FrozenSearch;
 use crate::experiment::mapping::{TruthPoint, truth_point, truth_search, truth_values};
 use crate::net::MorphNet;
@@ -122,11 +122,12 @@ struct TruthRun {
     key: TruthKey,
     events: Receiver<TruthEvent>,
     cancel: CancelFlag,
-    handle: Option<JoinHandle<()>>,
+    worker: Option<Worker>,
 }
 
 impl Drop for TruthRun {
-    // a dropped run is cancelled; its thread ends after its current episode.
+    // a dropped run is cancelled; its thread ends after its current episode and is joined by
+    // the registry (`Worker`'s drop).
     fn drop(&mut self) {
         self.cancel.cancel();
     }
@@ -140,6 +141,7 @@ pub struct MappingTruth {
     // the key waiting to start and when (NaN: at the next frame's time + delay).
     pending: Option<(TruthKey, f64)>,
     job: TruthJob,
+    workers: Workers,
     /// P starts of each point's search (P = 1 and the prediction by default: [`truth_search`]).
     pub starts: usize,
     /// Trial steps of each start's descent ([`truth_search`]'s by default).
@@ -182,6 +184,7 @@ impl MappingTruth {
             run: None,
             pending: None,
             job: default_job(),
+            workers: Workers::default(),
             starts: studio.starts,
             steps: studio.steps,
             max_iter: None,
@@ -198,6 +201,12 @@ impl MappingTruth {
             steps: self.steps,
             max_iter: self.max_iter.unwrap_or(scenario.max_iter()),
         }
+    }
+
+    /// Runs its worker on a thread of `workers` (the studio's registry) instead of its own.
+    pub fn with_workers(mut self, workers: &Workers) -> Self {
+        self.workers = workers.clone();
+        self
     }
 
     /// Computes each point with `job` instead of the search (tests).
@@ -270,9 +279,9 @@ impl MappingTruth {
         }
         if done
             && let Some(mut run) = self.run.take()
-            && let Some(h) = run.handle.take()
+            && let Some(w) = &mut run.worker
         {
-            let _ = h.join();
+            w.join();
         }
     }
 
@@ -370,9 +379,7 @@ impl MappingTruth {
                 ctx.request_repaint();
             }
         };
-        let handle = std::thread::Builder::new()
-            .name("mapping-truth".into())
-            .spawn(move || {
+        let handle = self.workers.spawn("mapping-truth", move || {
                 for (index, value) in todo {
                     if flag.is_cancelled() {
                         break;
@@ -402,7 +409,7 @@ impl MappingTruth {
                     key,
                     events: rx,
                     cancel,
-                    handle: Some(h),
+                    worker: Some(h),
                 });
             }
             Err(e) => {
@@ -414,8 +421,8 @@ impl MappingTruth {
 
     /// Waits for the running worker to end (tests; the UI never blocks on it).
     pub fn join(&mut self) {
-        if let Some(h) = self.run.as_mut().and_then(|r| r.handle.take()) {
-            let _ = h.join();
+        if let Some(w) = self.run.as_mut().and_then(|r| r.worker.as_mut()) {
+            w.join();
         }
         self.poll();
     }

@@ -5,10 +5,10 @@
 use std::ops::ControlFlow;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::mpsc::{Receiver, Sender, channel};
-use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use super::playback::Playback;
+use super::workers::{Worker, Workers};
 use crate::record::{Recorder, RunRecorder, SessionRun, Sink};
 use crate::task::{
     CancelFlag, CodesignOptions, CodesignResult, ControlInit, EpisodeObserver, EpisodeRecord,
@@ -98,32 +98,39 @@ pub struct FineTune {
     pub request: FineTuneRequest,
     events: Receiver<WorkerEvent>,
     cancel: CancelFlag,
-    handle: Option<JoinHandle<()>>,
+    worker: Option<Worker>,
 }
 
 impl FineTune {
     // spawn the co-design run of `request` on a worker thread.
-    /// Starts `request` on a worker thread; `repaint` (the UI's context) is woken on every event.
-    pub fn start(request: FineTuneRequest, repaint: Option<egui::Context>) -> Self {
+    /// Starts `request` on a worker thread of `workers`; `repaint` (the UI's context) is woken
+    /// on every event.
+    pub fn start(
+        request: FineTuneRequest,
+        repaint: Option<egui::Context>,
+        workers: &Workers,
+    ) -> Self {
         let req = request.clone();
-        Self::spawn(request, repaint, move |tx, cancel| run(&req, tx, cancel))
+        Self::spawn(request, repaint, workers, move |tx, cancel| {
+            run(&req, tx, cancel)
+        })
     }
 
     // spawn `job` on a worker thread; its result (or panic) ends the event stream.
-    /// Runs `job` on a worker thread as the run of `request` (the seam the tests use to inject
-    /// failures): its events and its result reach [`FineTune::events`], a panic becomes a
-    /// `Finished(Err)` naming it.
+    /// Runs `job` on a worker thread of `workers` as the run of `request` (the seam the tests use
+    /// to inject failures): its events and its result reach [`FineTune::events`], a panic becomes
+    /// a `Finished(Err)` naming it.
     pub fn spawn(
         request: FineTuneRequest,
         repaint: Option<egui::Context>,
+        workers: &Workers,
         job: impl FnOnce(&Events, &CancelFlag) -> Result<CodesignResult, String> + Send + 'static,
     ) -> Self {
         let (tx, rx) = channel();
         let cancel = CancelFlag::new();
         let flag = cancel.clone();
-        let handle = std::thread::Builder::new()
-            .name("fine-tune".into())
-            .spawn(move || {
+        let worker = workers
+            .spawn("fine-tune", move || {
                 let events = Events { tx, repaint };
                 let outcome = catch_unwind(AssertUnwindSafe(|| job(&events, &flag)));
                 let result = match outcome {
@@ -140,9 +147,9 @@ impl FineTune {
             request,
             events: rx,
             cancel,
-            handle,
+            worker,
         };
-        if this.handle.is_none() {
+        if this.worker.is_none() {
             // no thread: report it through the channel like any other failure.
             let (tx, rx) = channel();
             let _ = tx.send(WorkerEvent::Finished(Err(
@@ -170,8 +177,8 @@ impl FineTune {
 
     /// Waits for the worker thread to end (tests; the UI never blocks on it).
     pub fn join(&mut self) {
-        if let Some(h) = self.handle.take() {
-            let _ = h.join();
+        if let Some(w) = &mut self.worker {
+            w.join();
         }
     }
 
@@ -179,7 +186,7 @@ impl FineTune {
     /// run ends after its current episode and closes its recording); whether it ended.
     pub fn wait(&mut self, timeout: Duration) -> bool {
         let deadline = Instant::now() + timeout;
-        while self.handle.as_ref().is_some_and(|h| !h.is_finished()) {
+        while self.worker.as_ref().is_some_and(|w| !w.is_finished()) {
             if Instant::now() >= deadline {
                 return false;
             }
@@ -191,7 +198,8 @@ impl FineTune {
 }
 
 impl Drop for FineTune {
-    // a dropped run is cancelled; its thread ends on its own after the current episode.
+    // a dropped run is cancelled; its thread ends after the current episode and is joined by
+    // the registry (`Worker`'s drop).
     fn drop(&mut self) {
         self.cancel.cancel();
     }
@@ -420,7 +428,7 @@ mod tests {
 
     #[test]
     fn a_short_run_reports_episodes_bests_a_playback_and_its_result() {
-        let mut ft = FineTune::start(request(), None);
+        let mut ft = FineTune::start(request(), None, &Workers::default());
         let events = drain(&mut ft);
         let episodes = events
             .iter()
@@ -445,7 +453,7 @@ mod tests {
         req.start = StartFrom::Current(p0);
         req.max_iter = 3;
         req.prediction_spread = Some([0.1; 9]);
-        let mut ft = FineTune::start(req, None);
+        let mut ft = FineTune::start(req, None, &Workers::default());
         let events = drain(&mut ft);
         let notes: Vec<&str> = events
             .iter()
@@ -479,7 +487,7 @@ mod tests {
 
     #[test]
     fn a_panic_in_the_run_arrives_as_a_message() {
-        let mut ft = FineTune::spawn(request(), None, |_, _| panic!("simulated fault"));
+        let mut ft = FineTune::spawn(request(), None, &Workers::default(), |_, _| panic!("simulated fault"));
         match drain(&mut ft).last() {
             Some(WorkerEvent::Finished(Err(m))) => {
                 assert!(
@@ -495,7 +503,7 @@ mod tests {
     fn cancel_stops_a_long_run_early() {
         let mut req = request();
         req.max_iter = 10_000;
-        let mut ft = FineTune::start(req, None);
+        let mut ft = FineTune::start(req, None, &Workers::default());
         // cancel as soon as the first episode is in.
         let t0 = Instant::now();
         while !ft
@@ -519,7 +527,7 @@ mod tests {
     fn an_unwritable_recording_fails_the_run_with_its_path() {
         let mut req = request();
         req.sink = Some(Sink::Save("/nonexistent-dir/run.rrd".into()));
-        let mut ft = FineTune::start(req, None);
+        let mut ft = FineTune::start(req, None, &Workers::default());
         match drain(&mut ft).last() {
             Some(WorkerEvent::Finished(Err(m))) => {
                 assert!(m.contains("/nonexistent-dir/run.rrd"), "{m}");

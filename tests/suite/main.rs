@@ -32,6 +32,8 @@ mod sim_gradients;
 mod sim_partials;
 mod sim_physics;
 #[cfg(feature = "studio")]
+mod soak_driver;
+#[cfg(feature = "studio")]
 mod studio_demo;
 #[cfg(feature = "studio")]
 mod studio_habits;
@@ -39,6 +41,8 @@ mod studio_habits;
 mod studio_objects;
 #[cfg(feature = "studio")]
 mod studio_record;
+#[cfg(feature = "studio")]
+mod studio_soak;
 #[cfg(feature = "studio")]
 mod studio_start;
 #[cfg(feature = "studio")]

@@ -175,7 +175,8 @@ impl StudioApp {
         let (tx, rx) = std::sync::mpsc::channel();
         let repaint = self.repaint.clone();
         let target = path.clone();
-        std::thread::spawn(move || {
+        // the worker is let go of at once: the registry joins it once the file is written.
+        let video = move || {
             let said = match write_rollout_video(&target, &task, &controls, &morph, size) {
                 Ok(v) => format!(
                     "wrote the video {} ({} frames, {:.2} s, {})",
@@ -190,7 +191,9 @@ impl StudioApp {
             if let Some(ctx) = repaint {
                 ctx.request_repaint();
             }
-        });
+        };
+        (self.workers.spawn("video-export", video))
+            .map_err(|e| format!("could not start the video thread: {e}"))?;
         self.video_export = Some(rx);
         Ok(path)
     }

@@ -3,7 +3,11 @@
 
 use super::super::compare::Compare;
 use super::super::worker::{FineTuneRequest, StartFrom, WorkerEvent};
-use super::{EXIT_WAIT, StudioApp};
+use super::StudioApp;
+
+/// How long closing the studio waits at most for its cancelled workers to end their current
+/// episode and close their recordings (an episode takes well under a second on an idle machine).
+pub const EXIT_WAIT: std::time::Duration = std::time::Duration::from_secs(60);
 
 impl StudioApp {
     // both arms on the current task: from the predicted P and from P = 1.
@@ -18,7 +22,14 @@ impl StudioApp {
         let object = self.design.object_file();
         let session = self.session.as_ref().map(|s| &s.file);
         self.compare = Some(Compare::start(
-            scenario, features, object, predicted, max_iter, repaint, session,
+            scenario,
+            features,
+            object,
+            predicted,
+            max_iter,
+            repaint,
+            session,
+            &self.workers,
         ));
     }
 
@@ -49,19 +60,26 @@ impl StudioApp {
             prediction_spread: (self.design.spread().copied())
                 .filter(|_| p == *self.design.predicted()),
         };
-        self.fine_tune.start(request, self.repaint.clone());
+        self.fine_tune.start(request, self.repaint.clone(), &self.workers);
     }
 
     /// Closing the studio: cancels every worker (fine-tune, comparison, ground truth) and waits
-    /// at most [`EXIT_WAIT`] for the fine-tune to end its episode and close its Rerun recording,
-    /// then ends a session being recorded (its file closed validly); whether the fine-tune
-    /// ended.
+    /// at most [`EXIT_WAIT`] for the fine-tune to end its episode and close its Rerun recording
+    /// and for the other workers to end (each joined), then ends a session being recorded (its
+    /// file closed validly); whether the fine-tune ended.
     pub fn shut_down(&mut self) -> bool {
         self.cancel_compare();
         self.mapping.forget();
         let ended = self.fine_tune.shut_down(EXIT_WAIT);
+        self.compare = None;
+        self.workers.wait_idle(EXIT_WAIT);
         self.stop_recording();
         ended
+    }
+
+    /// The studio's worker threads: how many it spawned, runs and joined (the soak's count).
+    pub fn worker_stats(&self) -> super::super::workers::WorkerStats {
+        self.workers.stats()
     }
 
     /// Cancels the running fine-tune (what "Cancel" does); its last events still arrive.
