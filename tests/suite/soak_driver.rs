@@ -17,10 +17,16 @@
 //! - the frame time while a fine-tune and a ground-truth sweep both run: median at most
 //!   [`FRAME_MEDIAN_MS`], 99th percentile at most [`FRAME_P99_MS`]. A frame is the harness's
 //!   `step()` (the studio's `ui`, egui's layout, AccessKit) and the tessellation of what it
-//!   painted: egui's CPU frame, not a GPU upload or present (kittest has none).
+//!   painted: egui's CPU frame, not a GPU upload or present (kittest has none). Each frame is
+//!   timed twice: its wall time (what a person waits: the bench's bar) and the UI thread's CPU
+//!   time (`CLOCK_THREAD_CPUTIME_ID`: what the frame costs, whatever else shares the cores: the
+//!   test's bar, since CI and this machine run other builds beside it; [`FrameClock`]).
 //!
 //! The process's memory and threads are the soak's only when it has the process to itself:
 //! the test runs it in a child process (`studio_soak`), the bench is its own binary.
+
+// shared by the test and the bench (`#[path]`), each of which uses a part of it.
+#![allow(dead_code)]
 
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
@@ -43,6 +49,15 @@ pub const MEMORY_RATIO: f64 = 1.5;
 pub const FRAME_MEDIAN_MS: f64 = 16.0;
 /// 99th percentile frame while a fine-tune and a ground-truth sweep run, at most (ms).
 pub const FRAME_P99_MS: f64 = 50.0;
+
+/// Which clock the frame bars hold on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FrameClock {
+    /// Wall time of the frame call.
+    Wall,
+    /// The UI thread's CPU time during it.
+    Cpu,
+}
 
 /// How long and how hard to soak.
 #[derive(Clone, Debug)]
@@ -93,6 +108,10 @@ pub struct SoakReport {
     pub frame_ms: Vec<f64>,
     /// The frames' time while a fine-tune and a ground-truth sweep both ran (ms).
     pub busy_ms: Vec<f64>,
+    /// Every frame's UI-thread CPU time (ms).
+    pub frame_cpu_ms: Vec<f64>,
+    /// The UI-thread CPU time of the frames while both ran (ms).
+    pub busy_cpu_ms: Vec<f64>,
     /// Resident memory after the warm-up and at the end, idle (kB).
     pub rss_kb: (u64, u64),
     /// The process's threads after the warm-up and at the end, idle.
@@ -378,17 +397,19 @@ impl Soak {
     fn frame(&mut self) {
         let app = self.h.state();
         let busy = app.progress().is_running() && app.mapping_truth().is_running();
-        let t0 = Instant::now();
+        let (t0, c0) = (Instant::now(), thread_cpu_ms());
         self.h.step();
         let shapes = self.h.output().shapes.clone();
         let ppp = self.h.output().pixels_per_point;
         std::hint::black_box(self.h.ctx.tessellate(shapes, ppp));
-        let dt = t0.elapsed();
+        let (dt, cpu) = (t0.elapsed(), thread_cpu_ms() - c0);
         let ms = dt.as_secs_f64() * 1e3;
         self.report.frames += 1;
         self.report.frame_ms.push(ms);
+        self.report.frame_cpu_ms.push(cpu);
         if busy {
             self.report.busy_ms.push(ms);
+            self.report.busy_cpu_ms.push(cpu);
         }
         let app = self.h.state();
         let failed = match &app.progress().status {
@@ -452,6 +473,20 @@ impl Soak {
     }
 }
 
+// the calling thread's CPU time (ms).
+fn thread_cpu_ms() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid timespec the call writes; the clock id is a constant.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    if rc != 0 {
+        return f64::NAN;
+    }
+    ts.tv_sec as f64 * 1e3 + ts.tv_nsec as f64 * 1e-6
+}
+
 // resident memory (kB) and threads of this process (/proc/self/status).
 fn process_status() -> (u64, usize) {
     let text = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
@@ -477,8 +512,8 @@ fn quantile(ms: &[f64], q: f64) -> f64 {
 }
 
 impl SoakReport {
-    /// The bars missed, one line each (empty: every bar held).
-    pub fn missed(&self) -> Vec<String> {
+    /// The bars missed, one line each (empty: every bar held), the frame bars on `clock`.
+    pub fn missed(&self, clock: FrameClock) -> Vec<String> {
         let mut out = Vec::new();
         let (base, end) = self.rss_kb;
         if base == 0 {
@@ -498,15 +533,21 @@ impl SoakReport {
         if !self.panics.is_empty() {
             out.push(format!("worker panics: {:?}", self.panics));
         }
-        let (median, p99) = (quantile(&self.busy_ms, 0.5), quantile(&self.busy_ms, 0.99));
-        if self.busy_ms.len() < 20 {
+        let busy = match clock {
+            FrameClock::Wall => &self.busy_ms,
+            FrameClock::Cpu => &self.busy_cpu_ms,
+        };
+        let (median, p99) = (quantile(busy, 0.5), quantile(busy, 0.99));
+        if busy.iter().any(|t| t.is_nan()) {
+            out.push("the frame clock could not be read".into());
+        } else if self.busy_ms.len() < 20 {
             out.push(format!(
                 "{} frames with a fine-tune and a ground-truth sweep running",
                 self.busy_ms.len()
             ));
         } else if median > FRAME_MEDIAN_MS || p99 > FRAME_P99_MS {
             out.push(format!(
-                "frames while busy: median {median:.1} ms, p99 {p99:.1} ms"
+                "frames while busy ({clock:?} time): median {median:.1} ms, p99 {p99:.1} ms"
             ));
         }
         out
@@ -524,8 +565,10 @@ impl SoakReport {
              | studio workers spawned / joined / running | {} / {} / {} | all joined, none running |\n\
              | runs cancelled by the soak | {} | > 0 |\n\
              | frames while fine-tune + ground truth run | {} | |\n\
-             | their median / p99 / slowest | {:.1} / {:.1} / {:.1} ms | <= {FRAME_MEDIAN_MS} / {FRAME_P99_MS} ms |\n\
-             | every frame: median / p99 / slowest | {:.1} / {:.1} / {:.1} ms | |\n\
+             | their wall time: median / p99 / slowest | {:.1} / {:.1} / {:.1} ms | <= {FRAME_MEDIAN_MS} / {FRAME_P99_MS} ms |\n\
+             | their UI-thread CPU time: median / p99 / slowest | {:.1} / {:.1} / {:.1} ms | <= {FRAME_MEDIAN_MS} / {FRAME_P99_MS} ms |\n\
+             | every frame, wall: median / p99 / slowest | {:.1} / {:.1} / {:.1} ms | |\n\
+             | every frame, CPU: median / p99 / slowest | {:.1} / {:.1} / {:.1} ms | |\n\
              | worker panics | {} | none |\n",
             self.seconds,
             self.frames,
@@ -542,9 +585,15 @@ impl SoakReport {
             ms(&self.busy_ms, 0.5),
             ms(&self.busy_ms, 0.99),
             ms(&self.busy_ms, 1.0),
+            ms(&self.busy_cpu_ms, 0.5),
+            ms(&self.busy_cpu_ms, 0.99),
+            ms(&self.busy_cpu_ms, 1.0),
             ms(&self.frame_ms, 0.5),
             ms(&self.frame_ms, 0.99),
             ms(&self.frame_ms, 1.0),
+            ms(&self.frame_cpu_ms, 0.5),
+            ms(&self.frame_cpu_ms, 0.99),
+            ms(&self.frame_cpu_ms, 1.0),
             self.panics.len(),
         );
         let actions: Vec<String> = (self.actions.iter())
