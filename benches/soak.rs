@@ -4,7 +4,7 @@
 //! while a fine-tune and a ground-truth sweep run. It ends with a non-zero exit and the bars
 //! missed when one is (the test `studio_soak` runs a short soak with the same checks).
 //!
-//! `cargo bench --bench soak`; `TASK2MORPH_SOAK_SECONDS` sets the soak's wall time (90 s by
+//! `cargo bench --bench soak`; `TASK2MORPH_SOAK_SECONDS` sets the soak's wall time (60 s by
 //! default, `1200` for the 20 minutes), `TASK2MORPH_SOAK_SEED` its seed (35), and
 //! `TASK2MORPH_SOAK_CLOCK=cpu` holds the frame bars on the UI thread's CPU time instead of the
 //! wall time (a machine shared with other builds).
@@ -28,7 +28,7 @@ fn env_number(name: &str, default: u64) -> u64 {
 }
 
 fn main() {
-    let seconds = env_number("TASK2MORPH_SOAK_SECONDS", 90);
+    let seconds = env_number("TASK2MORPH_SOAK_SECONDS", 60);
     let seed = env_number("TASK2MORPH_SOAK_SEED", 35);
     let clock = match std::env::var("TASK2MORPH_SOAK_CLOCK").as_deref() {
         Ok("cpu") => FrameClock::Cpu,

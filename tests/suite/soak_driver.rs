@@ -124,6 +124,12 @@ pub struct SoakReport {
     pub panics: Vec<String>,
     /// Wall time of the soak (s).
     pub seconds: f64,
+    /// Resident memory (kB) along the way, studio busy or not: (wall s, kB), one sample per
+    /// tenth of the soak.
+    pub rss_trace: Vec<(f64, u64)>,
+    /// The slowest frames by UI-thread CPU time: (ms, the interaction before it, whether a
+    /// fine-tune and a ground-truth sweep ran), slowest first.
+    pub slowest: Vec<(f64, &'static str, bool)>,
 }
 
 // the kinds of interaction and their weights.
@@ -178,6 +184,8 @@ struct Soak {
     report: SoakReport,
     t0: Instant,
     object: String,
+    // the interaction under way or last done.
+    last: &'static str,
 }
 
 impl Soak {
@@ -199,6 +207,7 @@ impl Soak {
             report: SoakReport::default(),
             t0: Instant::now(),
             object: object.into(),
+            last: "opening",
         }
     }
 
@@ -218,11 +227,17 @@ impl Soak {
             self.act(kind);
             let n = self.rng.random_range(1..=self.config.frames_per_action);
             self.frames(n);
+            let t = self.t0.elapsed().as_secs_f64();
+            let every = self.config.duration.as_secs_f64() / 10.0;
+            if (self.report.rss_trace.last()).is_none_or(|(at, _)| t >= at + every) {
+                self.report.rss_trace.push((t, process_status().0));
+            }
         }
     }
 
     // one interaction through the UI; counted when it found what it acts on.
     fn act(&mut self, kind: &'static str) {
+        self.last = kind;
         let done = match kind {
             "task slider" => self.task_slider(),
             "handle drag" => self.handle_drag(),
@@ -411,6 +426,12 @@ impl Soak {
             self.report.busy_ms.push(ms);
             self.report.busy_cpu_ms.push(cpu);
         }
+        let slowest = &mut self.report.slowest;
+        if slowest.len() < 8 || slowest.last().is_some_and(|s| s.0 < cpu) {
+            slowest.push((cpu, self.last, busy));
+            slowest.sort_by(|a, b| b.0.total_cmp(&a.0));
+            slowest.truncate(8);
+        }
         let app = self.h.state();
         let failed = match &app.progress().status {
             RunStatus::Failed(e) => Some(e.as_str()),
@@ -429,8 +450,6 @@ impl Soak {
 
     // a fine-tune and a ground-truth sweep at once, for the config's `busy` (the frame bars).
     fn busy(&mut self) {
-        let period = self.config.frame_period.as_secs_f64();
-        let budget = (self.config.busy.as_secs_f64() / period) as usize;
         self.h.state_mut().settings_mut().max_iter = 1000;
         self.h.state_mut().mapping_truth_mut().max_iter = Some(50);
         self.act("plots view");
@@ -441,9 +460,14 @@ impl Soak {
         });
         self.act("mapping view");
         self.act("fine-tune");
-        self.frames_while(budget, |a| {
-            a.progress().is_running() || a.mapping_truth().is_running()
-        });
+        let t0 = Instant::now();
+        while t0.elapsed() < self.config.busy {
+            let app = self.h.state();
+            if !(app.progress().is_running() || app.mapping_truth().is_running()) {
+                break;
+            }
+            self.frame();
+        }
         self.h.state_mut().settings_mut().max_iter = self.config.max_iter;
         (self.h.state_mut().mapping_truth_mut()).max_iter = Some(self.config.truth_max_iter);
     }
@@ -600,6 +624,23 @@ impl SoakReport {
             .map(|(k, n)| format!("{k} {n}"))
             .collect();
         t.push_str(&format!("| interactions | {} | |\n", actions.join(", ")));
+        let slow: Vec<String> = (self.slowest.iter())
+            .map(|(ms, after, busy)| {
+                let busy = if *busy { ", busy" } else { "" };
+                format!("{ms:.0} ms ({after}{busy})")
+            })
+            .collect();
+        t.push_str(&format!(
+            "| slowest frames, CPU (after) | {} | |\n",
+            slow.join(", ")
+        ));
+        let trace: Vec<String> = (self.rss_trace.iter())
+            .map(|(at, kb)| format!("{at:.0} s {:.0} MB", *kb as f64 / 1024.0))
+            .collect();
+        t.push_str(&format!(
+            "| resident memory along the way | {} | |\n",
+            trace.join(", ")
+        ));
         t
     }
 }
