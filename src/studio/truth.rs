@@ -380,28 +380,28 @@ impl MappingTruth {
             }
         };
         let handle = self.workers.spawn("mapping-truth", move || {
-                for (index, value) in todo {
-                    if flag.is_cancelled() {
-                        break;
-                    }
-                    let r = catch_unwind(AssertUnwindSafe(|| {
-                        job(&net, &features, feature, value, &search, &flag)
-                    }));
-                    // a cancelled point stopped early: it is no optimum.
-                    if flag.is_cancelled() {
-                        break;
-                    }
-                    send(match r {
-                        Ok(Ok(point)) => TruthEvent::Point { index, point },
-                        Ok(Err(error)) => TruthEvent::Failed { index, error },
-                        Err(_) => TruthEvent::Failed {
-                            index,
-                            error: "the ground-truth worker panicked".into(),
-                        },
-                    });
+            for (index, value) in todo {
+                if flag.is_cancelled() {
+                    break;
                 }
-                send(TruthEvent::Done);
-            });
+                let r = catch_unwind(AssertUnwindSafe(|| {
+                    job(&net, &features, feature, value, &search, &flag)
+                }));
+                // a cancelled point stopped early: it is no optimum.
+                if flag.is_cancelled() {
+                    break;
+                }
+                send(match r {
+                    Ok(Ok(point)) => TruthEvent::Point { index, point },
+                    Ok(Err(error)) => TruthEvent::Failed { index, error },
+                    Err(_) => TruthEvent::Failed {
+                        index,
+                        error: "the ground-truth worker panicked".into(),
+                    },
+                });
+            }
+            send(TruthEvent::Done);
+        });
         match handle {
             Ok(h) => {
                 self.runs_started += 1;

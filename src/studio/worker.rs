@@ -487,7 +487,9 @@ mod tests {
 
     #[test]
     fn a_panic_in_the_run_arrives_as_a_message() {
-        let mut ft = FineTune::spawn(request(), None, &Workers::default(), |_, _| panic!("simulated fault"));
+        let mut ft = FineTune::spawn(request(), None, &Workers::default(), |_, _| {
+            panic!("simulated fault")
+        });
         match drain(&mut ft).last() {
             Some(WorkerEvent::Finished(Err(m))) => {
                 assert!(

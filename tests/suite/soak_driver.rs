@@ -317,7 +317,10 @@ impl Soak {
         if !self.click_label("Mapping") {
             return false;
         }
-        let Some(combo) = self.h.query_by_role_and_label(Role::ComboBox, "mapping feature") else {
+        let Some(combo) = self
+            .h
+            .query_by_role_and_label(Role::ComboBox, "mapping feature")
+        else {
             return false;
         };
         combo.click();

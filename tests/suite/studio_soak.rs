@@ -19,7 +19,13 @@ const CHILD: &str = "studio_soak::soak_in_a_process_of_its_own";
 fn a_short_seeded_soak_keeps_memory_threads_workers_and_frames_within_budget() {
     let exe = std::env::current_exe().expect("the test binary");
     let out = Command::new(exe)
-        .args([CHILD, "--exact", "--ignored", "--nocapture", "--test-threads=1"])
+        .args([
+            CHILD,
+            "--exact",
+            "--ignored",
+            "--nocapture",
+            "--test-threads=1",
+        ])
         .output()
         .expect("the soak's process runs");
     let (stdout, stderr) = (

@@ -60,7 +60,8 @@ impl StudioApp {
             prediction_spread: (self.design.spread().copied())
                 .filter(|_| p == *self.design.predicted()),
         };
-        self.fine_tune.start(request, self.repaint.clone(), &self.workers);
+        self.fine_tune
+            .start(request, self.repaint.clone(), &self.workers);
     }
 
     /// Closing the studio: cancels every worker (fine-tune, comparison, ground truth) and waits
