@@ -79,6 +79,9 @@ pub struct SoakConfig {
     /// Wall time of the closing phase with a fine-tune and a ground-truth sweep running at once
     /// (the frame bars; such frames met on the way count too).
     pub busy: Duration,
+    /// Interactions of the warm-up and of the whole soak, instead of wall times (the test: the
+    /// same interactions however fast the machine).
+    pub actions: Option<(usize, usize)>,
 }
 
 impl SoakConfig {
@@ -93,6 +96,17 @@ impl SoakConfig {
             frames_per_action: 12,
             frame_period: Duration::from_millis(16),
             busy: Duration::from_secs(5).min(duration / 4),
+            actions: None,
+        }
+    }
+
+    /// A soak of `total` seeded interactions, the first `warm_up` of them the warm-up, then
+    /// `busy` of a fine-tune and a ground-truth sweep at once.
+    pub fn with_actions(warm_up: usize, total: usize, busy: Duration, seed: u64) -> Self {
+        Self {
+            actions: Some((warm_up, total)),
+            busy,
+            ..Self::new(Duration::from_secs(60), seed)
         }
     }
 }
@@ -161,10 +175,17 @@ pub fn soak(config: &SoakConfig) -> SoakReport {
     s.frames(40);
     s.act("compare");
     s.frames(20);
-    s.until(config.warm_up);
+    let (warm_up, total) = match config.actions {
+        Some((w, t)) => (Until::Actions(w), Until::Actions(t)),
+        None => (
+            Until::Wall(config.warm_up),
+            Until::Wall(config.duration.saturating_sub(config.busy)),
+        ),
+    };
+    s.until(warm_up);
     s.quiesce();
     let base = process_status();
-    s.until(config.duration.saturating_sub(config.busy));
+    s.until(total);
     s.busy();
     s.quiesce();
     let end = process_status();
@@ -174,6 +195,15 @@ pub fn soak(config: &SoakConfig) -> SoakReport {
     r.workers = s.h.state().worker_stats();
     r.seconds = s.t0.elapsed().as_secs_f64();
     r
+}
+
+// when a stretch of random interactions ends.
+#[derive(Clone, Copy)]
+enum Until {
+    // this wall time since the start.
+    Wall(Duration),
+    // this many random interactions since the start.
+    Actions(usize),
 }
 
 // the soak in progress.
@@ -186,6 +216,8 @@ struct Soak {
     object: String,
     // the interaction under way or last done.
     last: &'static str,
+    // random interactions drawn so far.
+    drawn: usize,
 }
 
 impl Soak {
@@ -208,13 +240,22 @@ impl Soak {
             t0: Instant::now(),
             object: object.into(),
             last: "opening",
+            drawn: 0,
         }
     }
 
-    // random interactions until `at` of wall time since the start.
-    fn until(&mut self, at: Duration) {
+    // random interactions until `end`.
+    fn until(&mut self, end: Until) {
         let total: u32 = ACTIONS.iter().map(|(_, w)| w).sum();
-        while self.t0.elapsed() < at {
+        loop {
+            let more = match end {
+                Until::Wall(at) => self.t0.elapsed() < at,
+                Until::Actions(n) => self.drawn < n,
+            };
+            if !more {
+                break;
+            }
+            self.drawn += 1;
             let mut pick = self.rng.random_range(0..total);
             let kind = ACTIONS
                 .iter()

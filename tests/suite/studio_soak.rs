@@ -1,5 +1,5 @@
 //! A short studio soak (issue 35 §4; the long one is `cargo bench --bench soak`): seeded random
-//! interactions through the UI for about half a minute (`soak_driver`), then no panic, memory
+//! interactions through the UI (70 of them, under a minute; `soak_driver`), then no panic, memory
 //! within 1.5x of its size after the warm-up, the threads back to their idle count, every worker
 //! joined, and the frame time while a fine-tune and a ground-truth sweep run within its budget
 //! (the UI thread's CPU time of a frame here: `soak_driver`, `FrameClock`).
@@ -45,9 +45,20 @@ fn a_short_seeded_soak_keeps_memory_threads_workers_and_frames_within_budget() {
 #[test]
 #[ignore = "run by the soak test in a process of its own (it measures the process)"]
 fn soak_in_a_process_of_its_own() {
-    let report = soak(&SoakConfig::new(Duration::from_secs(30), 35));
+    // 120 interactions (about half a minute here), the first 40 the warm-up.
+    let report = soak(&SoakConfig::with_actions(
+        40,
+        120,
+        Duration::from_secs(5),
+        35,
+    ));
     eprintln!("{}", report.table());
-    assert!(report.frames > 500, "{} frames", report.frames);
+    let done: usize = report.actions.values().sum();
+    assert!(
+        done >= 100,
+        "{done} interactions done: {:?}",
+        report.actions
+    );
     assert!(report.actions.len() >= 10, "{:?}", report.actions);
     // the frame bars on the UI thread's CPU time: CI runs other tests and builds beside this
     // one, and their share of the cores is no cost of the studio's frame (the bench holds the
