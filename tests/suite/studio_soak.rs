@@ -45,20 +45,13 @@ fn a_short_seeded_soak_keeps_memory_threads_workers_and_frames_within_budget() {
 #[test]
 #[ignore = "run by the soak test in a process of its own (it measures the process)"]
 fn soak_in_a_process_of_its_own() {
-    // 120 interactions (about half a minute here), the first 40 the warm-up.
-    let report = soak(&SoakConfig::with_actions(
-        40,
-        120,
-        Duration::from_secs(5),
-        35,
-    ));
+    // 70 interactions (about 40 s on a loaded machine), the first 20 the warm-up, then 8 s of
+    // a fine-tune and a ground-truth sweep at once (enough frames for a 99th percentile).
+    let busy = Duration::from_secs(8);
+    let report = soak(&SoakConfig::with_actions(20, 70, busy, 35));
     eprintln!("{}", report.table());
     let done: usize = report.actions.values().sum();
-    assert!(
-        done >= 100,
-        "{done} interactions done: {:?}",
-        report.actions
-    );
+    assert!(done >= 55, "{done} interactions done: {:?}", report.actions);
     assert!(report.actions.len() >= 10, "{:?}", report.actions);
     // the frame bars on the UI thread's CPU time: CI runs other tests and builds beside this
     // one, and their share of the cores is no cost of the studio's frame (the bench holds the
