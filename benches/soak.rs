@@ -11,10 +11,13 @@
 
 #[path = "../tests/suite/soak_driver.rs"]
 mod soak_driver;
+#[path = "../tests/suite/soak_report.rs"]
+mod soak_report;
 
 use std::time::Duration;
 
-use soak_driver::{FrameClock, SoakConfig, soak};
+use soak_driver::{SoakConfig, soak};
+use soak_report::FrameClock;
 
 // an environment variable's number, or `default` (a bad value is one line and exit 2).
 fn env_number(name: &str, default: u64) -> u64 {

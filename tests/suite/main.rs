@@ -34,6 +34,8 @@ mod sim_physics;
 #[cfg(feature = "studio")]
 mod soak_driver;
 #[cfg(feature = "studio")]
+mod soak_report;
+#[cfg(feature = "studio")]
 mod studio_demo;
 #[cfg(feature = "studio")]
 mod studio_habits;

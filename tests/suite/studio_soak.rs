@@ -10,7 +10,8 @@
 use std::process::Command;
 use std::time::Duration;
 
-use crate::soak_driver::{FrameClock, SoakConfig, soak};
+use crate::soak_driver::{SoakConfig, soak};
+use crate::soak_report::FrameClock;
 
 /// The child's test, by its path in this binary.
 const CHILD: &str = "studio_soak::soak_in_a_process_of_its_own";
