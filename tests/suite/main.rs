@@ -30,6 +30,10 @@ mod scene_values;
 mod sim_errors;
 mod sim_gradients;
 #[cfg(feature = "studio")]
+mod soak_driver;
+#[cfg(feature = "studio")]
+mod soak_report;
+#[cfg(feature = "studio")]
 mod studio_demo;
 #[cfg(feature = "studio")]
 mod studio_habits;
@@ -37,6 +41,8 @@ mod studio_habits;
 mod studio_objects;
 #[cfg(feature = "studio")]
 mod studio_record;
+#[cfg(feature = "studio")]
+mod studio_soak;
 #[cfg(feature = "studio")]
 mod studio_start;
 #[cfg(feature = "studio")]
