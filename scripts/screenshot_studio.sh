@@ -41,7 +41,7 @@ click 222 36
 shot studio_rotate_plank
 click 137 36
 shot studio
-click 42 695 0.7
+click 42 718 0.7
 shot studio_fine_tune
 sleep 4             # let the run end
 click 1063 12 2     # Mapping tab

@@ -26,8 +26,12 @@ const MAX_TRAIL_UPDATES: usize = 30;
 /// A mesh update is sent only when some display vertex moved by more than this (scene units,
 /// cm) since the mesh was last sent.
 pub const MESH_TOLERANCE: f32 = 0.02;
-/// Half side length of the drawn ground square.
-const GROUND_HALF: f64 = 40.0;
+/// Smallest half side of the drawn ground square (cm).
+const GROUND_MIN_HALF: f64 = 5.0;
+/// The ground square's half side as a multiple of the task's half extent: a little more than the
+/// task, so that Rerun's 3D view, which frames the bounds of what it shows, frames the finger and
+/// the object rather than a ground grid several times their size (issue 35 §5).
+const GROUND_MARGIN: f64 = 1.3;
 
 /// Per mesh path: its decimated display mesh (the triangles are sent once; later updates send
 /// only vertex positions and normals while the full mesh's triangles stay the same) and the
@@ -414,7 +418,7 @@ impl Recorder {
         if let Some((origin, normal)) = rollout.ground {
             rec.log(
                 self.at(paths::GROUND),
-                &rerun::LineStrips3D::new([ground_square(origin, normal)])
+                &rerun::LineStrips3D::new([ground_square(origin, normal, &task_points(rollout))])
                     .with_colors([rerun::Color::from_rgb(150, 150, 150)]),
             )?;
         }
@@ -473,8 +477,21 @@ fn transform(p: &Pose) -> rerun::Transform3D {
     rerun::Transform3D::from_translation_mat3x3(f32x3(p.translation), rotation_columns(&p.rotation))
 }
 
-/// A closed square of half side [`GROUND_HALF`] in the plane through `origin` with `normal`.
-fn ground_square(origin: [f64; 3], normal: [f64; 3]) -> Vec<[f32; 3]> {
+/// Every link origin and object centre at every state, and the targets: the points the ground
+/// square is sized to.
+fn task_points(rollout: &RolloutRecord) -> Vec<[f64; 3]> {
+    let poses = rollout.link_poses.iter().flatten().map(|p| p.translation);
+    let objects = (rollout.objects.iter()).flat_map(|o| o.poses.iter().map(|p| p.translation));
+    poses
+        .chain(objects)
+        .chain(rollout.targets.iter().copied())
+        .collect()
+}
+
+/// A closed square in the plane through `origin` with `normal`, centred under `points` (their
+/// bounding box's centre projected onto the plane) with a half side of [`GROUND_MARGIN`] times
+/// their largest half extent in the plane (at least [`GROUND_MIN_HALF`]).
+fn ground_square(origin: [f64; 3], normal: [f64; 3], points: &[[f64; 3]]) -> Vec<[f32; 3]> {
     let n = normal;
     let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt().max(1e-12);
     let n = n.map(|x| x / len);
@@ -490,12 +507,54 @@ fn ground_square(origin: [f64; 3], normal: [f64; 3]) -> Vec<[f32; 3]> {
             u[0] * v[1] - u[1] * v[0],
         ]
     };
+    let dot = |u: [f64; 3], v: [f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
     let u = cross(n, a);
-    let ul = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
+    let ul = dot(u, u).sqrt();
     let u = u.map(|x| x / ul);
     let v = cross(n, u);
+    // the points' extent along u and v, relative to the origin.
+    let rel = |p: &[f64; 3]| [0, 1, 2].map(|k| p[k] - origin[k]);
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in points.iter().map(rel).filter(|d| d.iter().all(|x| x.is_finite())) {
+        let c = [dot(p, u), dot(p, v)];
+        for k in 0..2 {
+            lo[k] = lo[k].min(c[k]);
+            hi[k] = hi[k].max(c[k]);
+        }
+    }
+    let (mid, half) = if lo[0] <= hi[0] {
+        let half = 0.5 * (hi[0] - lo[0]).max(hi[1] - lo[1]);
+        ([0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])], half)
+    } else {
+        ([0.0, 0.0], 0.0)
+    };
+    let half = (GROUND_MARGIN * half).max(GROUND_MIN_HALF);
     [(-1., -1.), (1., -1.), (1., 1.), (-1., 1.), (-1., -1.)]
         .iter()
-        .map(|(s, r)| f32x3([0, 1, 2].map(|k| origin[k] + GROUND_HALF * (s * u[k] + r * v[k]))))
+        .map(|(s, r)| {
+            let (s, r) = (mid[0] + half * s, mid[1] + half * r);
+            f32x3([0, 1, 2].map(|k| origin[k] + s * u[k] + r * v[k]))
+        })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ground_square;
+
+    #[test]
+    fn the_ground_square_is_sized_to_the_task_not_a_fixed_grid() {
+        // a task 20 cm long in x around x = 10, on the plane z = -3.
+        let points = [[0.0, -2.0, 1.0], [20.0, 2.0, 4.0], [10.0, 0.0, 0.0]];
+        let square = ground_square([0.0, 0.0, -3.0], [0.0, 0.0, 1.0], &points);
+        assert_eq!(square.len(), 5);
+        assert_eq!(square[0], square[4], "a closed square");
+        let xs: Vec<f32> = square.iter().map(|p| p[0]).collect();
+        let (lo, hi) = xs.iter().fold((f32::MAX, f32::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+        assert!((lo - (10.0 - 13.0)).abs() < 1e-4 && (hi - (10.0 + 13.0)).abs() < 1e-4, "{xs:?}");
+        assert!(square.iter().all(|p| (p[2] + 3.0).abs() < 1e-5), "on the plane: {square:?}");
+        // no points: the smallest square around the origin.
+        let empty = ground_square([0.0; 3], [0.0, 0.0, 1.0], &[]);
+        assert!(empty.iter().all(|p| p[0].abs() <= 5.0 + 1e-5 && p[1].abs() <= 5.0 + 1e-5));
+    }
 }

@@ -20,6 +20,7 @@ use super::viewport::{Viewport, ViewportOutput};
 use crate::morph::NUM_PARAMS;
 use crate::task::Scenario;
 
+mod compare_view;
 mod demo_tour;
 mod files;
 mod queries;
@@ -58,6 +59,7 @@ pub struct StudioApp {
     right_view: RightView,
     mapping: MappingView,
     compare: Option<Compare>,
+    compare_scene: super::compare_scene::CompareScene,
     object_path: String,
     selected_link: Option<usize>,
     history: History<DesignSnapshot>,
@@ -99,6 +101,7 @@ impl StudioApp {
             right_view: memory.right_view,
             mapping: MappingView::new(memory.mapping_feature),
             compare: None,
+            compare_scene: Default::default(),
             object_path: String::new(),
             selected_link: None,
             history: History::default(),
@@ -357,11 +360,7 @@ impl StudioApp {
         } else if history.redo {
             self.redo();
         }
-        let (view, revision) = (&self.staging.view, self.staging.revision);
-        let (handles, pick) = (&self.staging.handles, &self.staging.pick);
-        let out = egui::CentralPanel::no_frame()
-            .show(ui, |ui| self.viewport.ui(ui, view, revision, handles, pick))
-            .inner;
+        let out = (egui::CentralPanel::no_frame().show(ui, |ui| self.viewport_ui(ui))).inner;
         self.apply_viewport(out);
         if let Some(path) = &self.pending_replace
             && let Some(replace) = replace_dialog_ui(ui.ctx(), path)

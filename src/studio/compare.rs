@@ -2,9 +2,10 @@
 //! diffhand (from P = 1) on the same task and the same control start, on two worker threads
 //! side by side, and which design ends lower.
 
+use super::playback::Playback;
 use super::run_progress::RunStatus;
 use super::run_slot::RunSlot;
-use super::worker::{FineTuneRequest, StartFrom};
+use super::worker::{FineTuneRequest, StartFrom, WorkerEvent};
 use crate::record::{SessionRecording, paths};
 use crate::task::{Method, Scenario};
 
@@ -17,8 +18,12 @@ pub struct Compare {
     pub scenario: Scenario,
     /// Its features.
     pub features: Vec<f64>,
+    /// The OBJ file in place of the scenario's movable object, if any.
+    pub object: Option<std::path::PathBuf>,
     /// Per arm ([`ARMS`] order): its run slot (worker while it runs, and progress).
     pub runs: [RunSlot; 2],
+    /// Per arm: its best rollout so far (what the viewport shows side by side).
+    pub best: [Option<Playback>; 2],
 }
 
 impl Compare {
@@ -54,6 +59,8 @@ impl Compare {
         Self {
             scenario,
             features: features.to_vec(),
+            object: object.map(std::path::Path::to_path_buf),
+            best: [None, None],
             runs: [
                 arm(StartFrom::Current(predicted), Method::Task2Morph),
                 arm(StartFrom::One, Method::DiffHand),
@@ -61,10 +68,15 @@ impl Compare {
         }
     }
 
-    /// Applies what both workers sent since the last call.
+    /// Applies what both workers sent since the last call; a new best rollout of an arm
+    /// replaces its last.
     pub fn poll(&mut self) {
-        for slot in &mut self.runs {
-            slot.poll();
+        for (slot, best) in self.runs.iter_mut().zip(&mut self.best) {
+            for e in slot.poll() {
+                if let WorkerEvent::Playback(pb) = e {
+                    *best = Some(*pb);
+                }
+            }
         }
     }
 

@@ -15,6 +15,8 @@ pub const MAPPING_POINTS: usize = 61;
 pub struct MappingView {
     /// The feature swept (an index into the scenario's features; see [`MappingView::feature`]).
     pub feature: usize,
+    /// The parameter drawn in full (its band and ground truth; the others dimmed).
+    pub param: usize,
     sweep: Option<(TruthKey, MappingSweep)>,
     /// The ground truth: its cache and worker.
     pub truth: MappingTruth,
@@ -25,6 +27,7 @@ impl MappingView {
     pub fn new(feature: usize) -> Self {
         Self {
             feature,
+            param: 0,
             sweep: None,
             truth: MappingTruth::new(),
         }
@@ -123,7 +126,7 @@ impl MappingView {
             ui,
             task.scenario,
             &task.features,
-            &mut feature,
+            (&mut feature, &mut self.param),
             sweep,
             &truth,
             &message,

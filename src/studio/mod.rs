@@ -25,6 +25,7 @@
 pub mod app;
 pub mod camera;
 pub mod compare;
+pub mod compare_scene;
 pub mod demo;
 pub mod design_state;
 pub mod error;
@@ -63,8 +64,12 @@ pub const WINDOW_TITLE: &str = "task2morph studio";
 /// Opens the studio in a native window (glow renderer; works on Mesa llvmpipe) and blocks until
 /// the window is closed. The studio comes back as it was left (scenario, task features, view,
 /// fine-tune settings and the window: eframe persistence); stored values that no longer make
-/// sense fall back to the defaults.
+/// sense fall back to the defaults. It says on stderr what it is doing until the studio is ready
+/// (opening the window, then loading the model and staging the first scene, with the seconds
+/// each took), since a first start on a cold machine can take a while before the window shows.
 pub fn run_native(start: StudioStart) -> Result<(), StudioError> {
+    let t0 = std::time::Instant::now();
+    eprintln!("task2morph studio: opening the window (OpenGL through eframe/glow) ...");
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title(WINDOW_TITLE)
@@ -76,7 +81,17 @@ pub fn run_native(start: StudioStart) -> Result<(), StudioError> {
         WINDOW_TITLE,
         options,
         Box::new(move |cc| {
+            let window = t0.elapsed().as_secs_f64();
+            eprintln!(
+                "task2morph studio: window open after {window:.1} s; loading the model and \
+                 staging the first scene ..."
+            );
             let mut app = start.open(StudioMemory::from_storage(cc.storage))?;
+            eprintln!(
+                "task2morph studio: ready after {:.1} s (model and scene {:.1} s)",
+                t0.elapsed().as_secs_f64(),
+                t0.elapsed().as_secs_f64() - window
+            );
             app.set_repaint_context(cc.egui_ctx.clone());
             if let Some(stop) = start.stop.clone() {
                 start::close_on(stop, cc.egui_ctx.clone());

@@ -128,8 +128,8 @@ pub fn write_rollout_video(
     })
 }
 
-// the studio's staged scene of design `p` on `task`.
-fn stage(task: &Task, p: &[f64; NUM_PARAMS]) -> Result<Staging, StudioError> {
+/// The studio's staged scene of design `p` on `task` (also what Compare shows of each arm).
+pub(crate) fn stage(task: &Task, p: &[f64; NUM_PARAMS]) -> Result<Staging, StudioError> {
     let lib = ComponentLibrary::default_library()?;
     let geometry = finger_geometry(p, lib, &task.bounds)?;
     let design = design_model(task, p)?;

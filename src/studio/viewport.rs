@@ -143,6 +143,14 @@ impl Viewport {
         self.home = home;
     }
 
+    /// Makes `home` the home camera; the current camera follows when it was at home.
+    pub fn set_home(&mut self, home: OrbitCamera) {
+        if self.camera == self.home {
+            self.camera = home;
+        }
+        self.home = home;
+    }
+
     /// Whether the scene is no longer inside the home camera's framing sphere (a grown finger).
     pub fn needs_framing(&self, view: &SceneView) -> bool {
         let (lo, hi) = view.bounds;

@@ -36,6 +36,8 @@ mod studio_demo;
 #[cfg(feature = "studio")]
 mod studio_habits;
 #[cfg(feature = "studio")]
+mod studio_look;
+#[cfg(feature = "studio")]
 mod studio_objects;
 #[cfg(feature = "studio")]
 mod studio_record;

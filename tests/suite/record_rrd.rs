@@ -298,3 +298,47 @@ fn a_design_recording_holds_display_meshes_and_stays_small() {
     assert!(bytes <= 3_000_000, "{bytes} bytes for {episodes} episodes");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+// The morphology series of a recording are named by the registry's parameter labels (what
+// Rerun's time series view shows in its legend), one per parameter key.
+#[test]
+fn the_morphology_series_are_named_by_the_registrys_parameters() {
+    use rerun::external::arrow::array::StringArray;
+    use task2morph::morph::{NUM_PARAMS, PARAM_KEYS, param_label};
+    let dir = std::env::temp_dir().join(format!("task2morph_series_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("run.rrd");
+    {
+        let mut rec = Recorder::save(&path).unwrap();
+        let terms = vec![("distance".to_string(), 1.0)];
+        let entry = EpisodeEntry {
+            loss: 1.0,
+            terms: &terms,
+            morph: &[1.0; 9],
+            geometry: None,
+        };
+        rec.log_episode(0, &entry).unwrap();
+    }
+    let file = std::fs::File::open(&path).unwrap();
+    let mut names: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    for msg in re_log_encoding::DecoderApp::decode_lazy(BufReader::new(file)) {
+        if let LogMsg::ArrowMsg(_, arrow) = &msg.expect("decode message") {
+            let chunk = Chunk::from_arrow_msg(arrow).expect("chunk from arrow");
+            let entity = chunk.entity_path().to_string();
+            for column in chunk.components().0.values() {
+                let values = column.list_array.values();
+                if let Some(s) = values.as_any().downcast_ref::<StringArray>()
+                    && column.descriptor.component.as_str().contains("names")
+                {
+                    let e = names.entry(entity.trim_start_matches('/').into()).or_default();
+                    e.extend(s.iter().flatten().map(str::to_string));
+                }
+            }
+        }
+    }
+    for k in 0..NUM_PARAMS {
+        let entity = format!("{}/{}", paths::MORPH_PARAMS, PARAM_KEYS[k]);
+        assert_eq!(names.get(&entity), Some(&vec![param_label(k)]), "{entity}: {names:?}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

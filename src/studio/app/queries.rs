@@ -182,6 +182,11 @@ impl StudioApp {
         self.mapping.feature(self.design.task())
     }
 
+    /// The parameter the mapping view draws in full (the others dimmed).
+    pub fn mapping_param(&self) -> usize {
+        self.mapping.param
+    }
+
     /// Each predicted P as the mapping feature sweeps its range
     /// ([`super::MAPPING_POINTS`] values) with the other features held at the current task, and
     /// its ensemble spread; `None` without a trained model. Cached until the held task or the

@@ -2,9 +2,19 @@
 //! current start and phase (and which start task2morph kept), both loss curves in one plot (log
 //! scale), and which design ends lower.
 
-use egui_plot::{Legend, Line, Plot, PlotPoints};
+use egui_plot::{Line, Plot, PlotPoints};
 
 use super::super::compare::{ARMS, Compare};
+use super::plot_style::{LegendEntry, Mark, legend_ui, nice_ticks};
+
+/// The short name of each arm in the plot's legend ([`ARMS`] order; the viewport's labels say
+/// where each started).
+pub const ARM_NAMES: [&str; 2] = ["task2morph", "diffhand"];
+/// The colour of each arm's curves ([`ARMS`] order): task2morph orange, diffhand blue.
+pub const ARM_COLORS: [egui::Color32; 2] = [
+    egui::Color32::from_rgb(255, 160, 50),
+    egui::Color32::from_rgb(110, 170, 240),
+];
 
 /// Label of the button that starts a comparison.
 pub const START_COMPARE: &str = "Start compare";
@@ -59,29 +69,45 @@ pub fn compare_panel_ui(
         }
     }
     ui.label(COMPARE_PLOT);
+    // per arm: its best loss (thick) and each episode's loss (thin, fainter), same colour.
+    let entries: Vec<[LegendEntry; 2]> = (ARM_NAMES.iter().zip(ARM_COLORS))
+        .map(|(name, colour)| {
+            [
+                LegendEntry::new(format!("{name} best loss"), colour, Mark::Line),
+                LegendEntry::new(
+                    format!("{name} loss"),
+                    colour.gamma_multiply(0.55),
+                    Mark::ThinLine,
+                ),
+            ]
+        })
+        .collect();
+    legend_ui(ui, entries.as_flattened());
     let log = |v: f64| if v > 0.0 { v.log10() } else { f64::NAN };
     Plot::new("compare_plot")
         .height((ui.available_height() - 10.0).max(120.0))
-        .legend(Legend::default())
         .y_axis_label("log10 loss")
         .x_axis_label("episode")
+        .x_grid_spacer(nice_ticks(4))
         .show(ui, |plot| {
-            for (slot, name) in c.runs.iter().zip(ARMS) {
+            for (slot, [best_e, loss_e]) in c.runs.iter().zip(&entries) {
                 let progress = &slot.progress;
-                let best = PlotPoints::from_iter(
-                    progress
-                        .points
-                        .iter()
-                        .map(|p| [p.index as f64, log(p.best_loss)]),
-                );
-                plot.line(Line::new(format!("{name}: best loss"), best).width(2.0));
                 let loss = PlotPoints::from_iter(
                     progress
                         .points
                         .iter()
                         .map(|p| [p.index as f64, log(p.loss)]),
                 );
-                plot.line(Line::new(format!("{name}: loss"), loss).width(0.7));
+                let thin = Line::new(loss_e.name.as_str(), loss).color(loss_e.colour);
+                plot.line(thin.width(0.8));
+                let best = PlotPoints::from_iter(
+                    progress
+                        .points
+                        .iter()
+                        .map(|p| [p.index as f64, log(p.best_loss)]),
+                );
+                let thick = Line::new(best_e.name.as_str(), best).color(best_e.colour);
+                plot.line(thick.width(2.0));
             }
         });
     out

@@ -7,6 +7,10 @@ use crate::record::Sink;
 
 /// Label of the button that starts a fine-tune.
 pub const FINE_TUNE: &str = "Fine-tune";
+/// Label of the choice to start from the design on screen.
+pub const FROM_DESIGN: &str = "from this design (task2morph)";
+/// Label of the choice to start from P = 1.
+pub const FROM_ONE: &str = "from P = 1 (diffhand)";
 /// Label of the button that stops it.
 pub const CANCEL: &str = "Cancel";
 /// Label of the toggle that streams runs to Rerun.
@@ -117,14 +121,10 @@ pub fn fine_tune_panel_ui(
 ) -> FineTunePanelOutput {
     let mut out = FineTunePanelOutput::default();
     ui.heading("Fine-tune");
-    ui.horizontal(|ui| {
-        ui.radio_value(
-            &mut settings.from_current,
-            true,
-            "from this design (task2morph)",
-        );
-        ui.radio_value(&mut settings.from_current, false, "from P = 1 (diffhand)");
-    });
+    // one above the other: side by side they are wider than the panel, which cut the second
+    // and widened every wrapped line under it past the panel's edge (issue 35 §5).
+    ui.radio_value(&mut settings.from_current, true, FROM_DESIGN);
+    ui.radio_value(&mut settings.from_current, false, FROM_ONE);
     ui.horizontal(|ui| {
         let label = ui.label("max iterations");
         ui.add(egui::DragValue::new(&mut settings.max_iter).range(1..=1000))
@@ -153,7 +153,7 @@ pub fn fine_tune_panel_ui(
     ui.add_enabled_ui(!running, |ui| {
         ui.checkbox(&mut settings.stream, STREAM);
         if settings.stream {
-            ui.horizontal(|ui| {
+            ui.horizontal_wrapped(|ui| {
                 ui.radio_value(&mut settings.sink_kind, SinkKind::Save, "save .rrd");
                 ui.radio_value(&mut settings.sink_kind, SinkKind::Spawn, "spawn viewer");
                 ui.radio_value(&mut settings.sink_kind, SinkKind::Connect, "connect");

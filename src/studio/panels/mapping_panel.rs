@@ -6,7 +6,7 @@
 //! worker finishes them, with a small plot under it of the three controls-only losses per value:
 //! the best frozen P's, the predicted P's and P = 1's.
 
-use egui_plot::{FilledArea, Legend, Line, MarkerShape, Plot, PlotPoints, Points, VLine};
+use egui_plot::{FilledArea, Line, MarkerShape, Plot, PlotPoints, Points, VLine};
 
 use super::super::truth::TruthEntry;
 use crate::experiment::MappingSweep;
@@ -14,11 +14,18 @@ use crate::experiment::frozen_search::FrozenSearch;
 use crate::experiment::mapping::{LOSS_LEGEND, TRUTH_NAME, search_words};
 use crate::morph::DesignBounds;
 use crate::morph::{NUM_PARAMS, param_label};
-use crate::report::PARAM_COLORS;
 use crate::task::Scenario;
+
+use super::plot_style::{LegendEntry, Mark, legend_ui, nice_ticks, param_colour};
 
 /// Accessible label of the feature picker.
 pub const MAPPING_FEATURE: &str = "mapping feature";
+/// Accessible label of the parameter picker (the parameter drawn in full, the others dimmed).
+pub const MAPPING_PARAM: &str = "parameter shown";
+/// The legend's name of the dimmed curves.
+pub const OTHER_PARAMS: &str = "the other parameters";
+/// The colour of the current value's line and its legend entry.
+const CURRENT_COLOUR: egui::Color32 = egui::Color32::from_rgb(230, 80, 70);
 /// How the ground-truth status line begins.
 pub const TRUTH_STATUS: &str = "ground truth:";
 /// The heading of the ground truth's loss plot (also its accessible label).
@@ -110,20 +117,23 @@ impl TruthView<'_> {
 // a loss within this fraction of the best frozen P's counts as near its ceiling.
 const NEAR: f64 = 0.05;
 
-// the feature picker, the heading, the status and the nine P lines with their bands and dots.
-/// Draws the mapping view of `scenario` at task `features`: the picker (editing `feature`) and
-/// the plot of `sweep` (with the design bounds: a band of mean ± spread, kept inside them, when
-/// its ensemble disagrees) with the ground truth of `truth` as dots, or `message` when there is
-/// no sweep (no trained model).
+// the pickers, the heading, the status and the nine P lines, the chosen one with its band and
+// dots.
+/// Draws the mapping view of `scenario` at task `features`: the pickers (editing `pick`: the
+/// feature swept and the parameter shown) and the plot of `sweep` (with the design bounds): the
+/// parameter shown as a line, a band of mean ± spread (kept inside the bounds) when the ensemble
+/// disagrees, and the ground truth of `truth` as dots, all in its colour, the other eight as thin
+/// dimmed lines; or `message` when there is no sweep (no trained model).
 pub fn mapping_panel_ui(
     ui: &mut egui::Ui,
     scenario: Scenario,
     features: &[f64],
-    feature: &mut usize,
+    pick: (&mut usize, &mut usize),
     sweep: Option<(&MappingSweep, &DesignBounds)>,
     truth: &TruthView<'_>,
     message: &str,
 ) {
+    let (feature, param) = pick;
     let feats = scenario.features();
     *feature = (*feature).min(feats.len().saturating_sub(1));
     ui.horizontal(|ui| {
@@ -133,6 +143,19 @@ pub fn mapping_panel_ui(
             .show_ui(ui, |ui| {
                 for (k, f) in feats.iter().enumerate() {
                     ui.selectable_value(feature, k, f.description);
+                }
+            })
+            .response
+            .labelled_by(label.id);
+    });
+    *param = (*param).min(NUM_PARAMS - 1);
+    ui.horizontal(|ui| {
+        let label = ui.label(MAPPING_PARAM);
+        egui::ComboBox::from_id_salt(MAPPING_PARAM)
+            .selected_text(param_label(*param))
+            .show_ui(ui, |ui| {
+                for k in 0..NUM_PARAMS {
+                    ui.selectable_value(param, k, param_label(k));
                 }
             })
             .response
@@ -149,70 +172,88 @@ pub fn mapping_panel_ui(
         ui.weak(message);
         return;
     };
-    if sweep.has_spread() {
-        ui.weak("bands: the ensemble's spread (mean ± one standard deviation)");
-    }
     if let Some(status) = truth.status() {
         // no spinner: its endless repaints would keep idle frames coming for minutes.
         ui.weak(status);
     }
-    let spread = sweep.has_spread();
+    let entries = mapping_entries(*param, sweep.has_spread(), truth.entry.is_some());
+    legend_ui(ui, &entries);
     let losses = truth.entry.filter(|e| e.count() > 0);
     let room = (ui.available_height() - 10.0).max(120.0);
-    let height = if losses.is_some() {
-        (room * 0.62).max(120.0)
-    } else {
+    // the loss plot's room is kept from the start, so the P plot does not shrink when it comes.
+    let height = if truth.state == TruthState::Off && losses.is_none() {
         room
+    } else {
+        (room * 0.62).max(120.0)
     };
     Plot::new("mapping_plot")
         .height(height)
-        .legend(Legend::default())
         .x_axis_label(format!("{} [{}]", f.description, f.unit))
         .y_axis_label("P")
+        .x_grid_spacer(nice_ticks(4))
+        .y_grid_spacer(nice_ticks(5))
         .show(ui, |plot| {
-            for k in 0..NUM_PARAMS {
-                let name = param_label(k);
-                let (r, g, b) = PARAM_COLORS[k];
-                let colour = egui::Color32::from_rgb(r, g, b);
-                // the band, the line and the dots share the name: one legend entry each.
-                if spread {
-                    let (lo, hi) = (bounds.lower[k], bounds.upper[k]);
-                    let (mins, maxs): (Vec<f64>, Vec<f64>) = sweep
-                        .morphs
-                        .iter()
-                        .zip(&sweep.spreads)
-                        .map(|(m, s)| ((m[k] - s[k]).max(lo), (m[k] + s[k]).min(hi)))
-                        .unzip();
-                    plot.add(
-                        FilledArea::new(name.as_str(), &sweep.values, &mins, &maxs)
-                            .fill_color(colour.gamma_multiply(0.18))
-                            .allow_hover(false),
-                    );
-                }
-                let pts = PlotPoints::from_iter(
-                    sweep
-                        .values
-                        .iter()
-                        .zip(&sweep.morphs)
-                        .map(|(v, m)| [*v, m[k]]),
-                );
-                plot.line(Line::new(name.as_str(), pts).color(colour));
-                if let Some(entry) = truth.entry {
-                    let dots = PlotPoints::from_iter(entry.done().map(|t| [t.value, t.morph[k]]));
-                    plot.points(
-                        Points::new(name.as_str(), dots)
-                            .color(colour)
-                            .shape(MarkerShape::Circle)
-                            .filled(true)
-                            .radius(3.5),
-                    );
-                }
+            // the dimmed ones first, under the one shown.
+            for k in (0..NUM_PARAMS).filter(|k| k != param) {
+                let dim = param_colour(k).gamma_multiply(0.3);
+                plot.line(Line::new(OTHER_PARAMS, sweep_line(sweep, k)).color(dim).width(1.0));
             }
-            plot.vline(VLine::new("current value", current));
+            let k = *param;
+            let colour = param_colour(k);
+            if sweep.has_spread() {
+                let (lo, hi) = (bounds.lower[k], bounds.upper[k]);
+                let (mins, maxs): (Vec<f64>, Vec<f64>) = sweep
+                    .morphs
+                    .iter()
+                    .zip(&sweep.spreads)
+                    .map(|(m, s)| ((m[k] - s[k]).max(lo), (m[k] + s[k]).min(hi)))
+                    .unzip();
+                plot.add(
+                    FilledArea::new(entries[1].name.as_str(), &sweep.values, &mins, &maxs)
+                        .fill_color(colour.gamma_multiply(0.25))
+                        .allow_hover(false),
+                );
+            }
+            plot.line(Line::new(param_label(k), sweep_line(sweep, k)).color(colour).width(2.5));
+            if let Some(entry) = truth.entry {
+                let dots = PlotPoints::from_iter(entry.done().map(|t| [t.value, t.morph[k]]));
+                plot.points(
+                    Points::new(TRUTH_NAME, dots)
+                        .color(colour)
+                        .shape(MarkerShape::Circle)
+                        .filled(true)
+                        .radius(4.0),
+                );
+            }
+            plot.vline(VLine::new("current value", current).color(CURRENT_COLOUR));
         });
     if let Some(entry) = losses {
         truth_loss_plot(ui, entry, f.description, f.unit);
     }
+}
+
+// the legend of the mapping plot: the parameter shown, its band and dots, the others, the
+// current value.
+fn mapping_entries(param: usize, spread: bool, truth: bool) -> Vec<LegendEntry> {
+    let colour = param_colour(param);
+    let mut entries = vec![LegendEntry::new(param_label(param), colour, Mark::Line)];
+    if spread {
+        let band = colour.gamma_multiply(0.5);
+        entries.push(LegendEntry::new("ensemble mean ± spread", band, Mark::Band));
+    }
+    if truth {
+        let name = format!("ground truth ({TRUTH_NAME})");
+        entries.push(LegendEntry::new(name, colour, Mark::Dot));
+    }
+    let dim = egui::Color32::from_gray(110);
+    entries.push(LegendEntry::new(OTHER_PARAMS, dim, Mark::ThinLine));
+    entries.push(LegendEntry::new("current value", CURRENT_COLOUR, Mark::ThinLine));
+    entries
+}
+
+// the sweep's predicted P component k along the feature.
+fn sweep_line(sweep: &MappingSweep, k: usize) -> PlotPoints<'static> {
+    PlotPoints::from_iter(sweep.values.iter().zip(&sweep.morphs).map(|(v, m)| [*v, m[k]]))
 }
 
 // the three controls-only losses of each computed point: the best frozen P's as dots, the
@@ -220,14 +261,18 @@ pub fn mapping_panel_ui(
 fn truth_loss_plot(ui: &mut egui::Ui, entry: &TruthEntry, description: &str, unit: &str) {
     ui.label(TRUTH_LOSS_HEADING);
     let colours = [
-        egui::Color32::from_rgb(200, 40, 40),
-        egui::Color32::from_rgb(31, 119, 180),
-        egui::Color32::from_rgb(90, 90, 90),
+        egui::Color32::from_rgb(230, 80, 70),
+        egui::Color32::from_rgb(110, 170, 240),
+        egui::Color32::from_gray(170),
     ];
+    let entries: Vec<LegendEntry> = (LOSS_LEGEND.iter().zip(colours).enumerate())
+        .map(|(k, (name, c))| LegendEntry::new(*name, c, if k == 0 { Mark::Dot } else { Mark::Line }))
+        .collect();
+    legend_ui(ui, &entries);
     Plot::new("mapping_truth_losses")
         .height((ui.available_height() - 10.0).max(80.0))
-        .legend(Legend::default())
         .x_axis_label(format!("{description} [{unit}]"))
+        .x_grid_spacer(nice_ticks(4))
         .y_axis_label("final loss")
         .show(ui, |plot| {
             // the best drawn last: on top where it equals another loss.

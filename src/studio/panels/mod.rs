@@ -7,6 +7,7 @@ pub mod history_bar;
 pub mod mapping_panel;
 pub mod object_panel;
 pub mod playback_bar;
+pub mod plot_style;
 pub mod plots_panel;
 pub mod replace_dialog;
 pub mod task_panel;

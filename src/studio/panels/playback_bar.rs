@@ -23,7 +23,7 @@ pub fn playback_bar_ui(ui: &mut egui::Ui, state: &mut PlaybackState) -> bool {
     };
     let duration = pb.duration();
     let label = format!(
-        "best rollout: episode {} · loss {:.4}",
+        "best rollout: episode {} · loss {:.1}",
         pb.episode + 1,
         pb.loss
     );
