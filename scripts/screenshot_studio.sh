@@ -41,10 +41,10 @@ click 222 36
 shot studio_rotate_plank
 click 137 36
 shot studio
-click 42 718 0.7
+click 42 695 0.7
 shot studio_fine_tune
 sleep 4             # let the run end
-click 1063 12 2     # Mapping tab
+click 1063 12 "${MAPPING_WAIT:-2}"     # Mapping tab (wait longer for ground-truth dots)
 shot studio_mapping
 click 1133 12 1     # Compare tab
 click 1040 50 "${COMPARE_WAIT:-12}"    # Start compare

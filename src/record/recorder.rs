@@ -515,7 +515,11 @@ fn ground_square(origin: [f64; 3], normal: [f64; 3], points: &[[f64; 3]]) -> Vec
     // the points' extent along u and v, relative to the origin.
     let rel = |p: &[f64; 3]| [0, 1, 2].map(|k| p[k] - origin[k]);
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in points.iter().map(rel).filter(|d| d.iter().all(|x| x.is_finite())) {
+    for p in points
+        .iter()
+        .map(rel)
+        .filter(|d| d.iter().all(|x| x.is_finite()))
+    {
         let c = [dot(p, u), dot(p, v)];
         for k in 0..2 {
             lo[k] = lo[k].min(c[k]);
@@ -550,11 +554,23 @@ mod tests {
         assert_eq!(square.len(), 5);
         assert_eq!(square[0], square[4], "a closed square");
         let xs: Vec<f32> = square.iter().map(|p| p[0]).collect();
-        let (lo, hi) = xs.iter().fold((f32::MAX, f32::MIN), |(a, b), &x| (a.min(x), b.max(x)));
-        assert!((lo - (10.0 - 13.0)).abs() < 1e-4 && (hi - (10.0 + 13.0)).abs() < 1e-4, "{xs:?}");
-        assert!(square.iter().all(|p| (p[2] + 3.0).abs() < 1e-5), "on the plane: {square:?}");
+        let (lo, hi) = xs
+            .iter()
+            .fold((f32::MAX, f32::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+        assert!(
+            (lo - (10.0 - 13.0)).abs() < 1e-4 && (hi - (10.0 + 13.0)).abs() < 1e-4,
+            "{xs:?}"
+        );
+        assert!(
+            square.iter().all(|p| (p[2] + 3.0).abs() < 1e-5),
+            "on the plane: {square:?}"
+        );
         // no points: the smallest square around the origin.
         let empty = ground_square([0.0; 3], [0.0, 0.0, 1.0], &[]);
-        assert!(empty.iter().all(|p| p[0].abs() <= 5.0 + 1e-5 && p[1].abs() <= 5.0 + 1e-5));
+        assert!(
+            empty
+                .iter()
+                .all(|p| p[0].abs() <= 5.0 + 1e-5 && p[1].abs() <= 5.0 + 1e-5)
+        );
     }
 }

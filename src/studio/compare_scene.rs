@@ -97,7 +97,10 @@ impl CompareScene {
         let mut restaged = false;
         for (arm, best) in self.arms.iter_mut().zip(&compare.best) {
             let Some(pb) = best else { continue };
-            if arm.as_ref().is_some_and(|a| (a.playback.episode, a.playback.morph) == (pb.episode, pb.morph)) {
+            if arm
+                .as_ref()
+                .is_some_and(|a| (a.playback.episode, a.playback.morph) == (pb.episode, pb.morph))
+            {
                 continue;
             }
             if let Ok(staging) = super::video::stage(task, &pb.morph) {
@@ -251,14 +254,14 @@ fn append(view: &mut SceneView, other: &SceneView, offset: [f32; 3], first: bool
         view.ground.extend(other.ground.iter().map(line));
     }
     view.lines.extend(other.lines.iter().map(line));
-    view.dots.extend(other.dots.iter().map(|d| super::scene_view::Dot3 {
-        at: mv(&d.at),
-        ..*d
-    }));
+    view.dots
+        .extend(other.dots.iter().map(|d| super::scene_view::Dot3 {
+            at: mv(&d.at),
+            ..*d
+        }));
     view.targets.extend(other.targets.iter().map(mv));
-    view.object_triangles.extend(
-        (other.object_triangles.iter()).map(|r| (r.start + tri0)..(r.end + tri0)),
-    );
+    view.object_triangles
+        .extend((other.object_triangles.iter()).map(|r| (r.start + tri0)..(r.end + tri0)));
     if first {
         view.finger_triangles = other.finger_triangles;
         view.finger_centroid = mv(&other.finger_centroid);
@@ -295,7 +298,10 @@ mod tests {
 
     #[test]
     fn the_labels_name_both_methods() {
-        assert_eq!(arm_label(0), "task2morph: best rollout (from the prediction)");
+        assert_eq!(
+            arm_label(0),
+            "task2morph: best rollout (from the prediction)"
+        );
         assert_eq!(arm_label(1), "diffhand: best rollout (from P = 1)");
     }
 }

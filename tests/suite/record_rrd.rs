@@ -330,7 +330,9 @@ fn the_morphology_series_are_named_by_the_registrys_parameters() {
                 if let Some(s) = values.as_any().downcast_ref::<StringArray>()
                     && column.descriptor.component.as_str().contains("names")
                 {
-                    let e = names.entry(entity.trim_start_matches('/').into()).or_default();
+                    let e = names
+                        .entry(entity.trim_start_matches('/').into())
+                        .or_default();
                     e.extend(s.iter().flatten().map(str::to_string));
                 }
             }
@@ -338,7 +340,11 @@ fn the_morphology_series_are_named_by_the_registrys_parameters() {
     }
     for k in 0..NUM_PARAMS {
         let entity = format!("{}/{}", paths::MORPH_PARAMS, PARAM_KEYS[k]);
-        assert_eq!(names.get(&entity), Some(&vec![param_label(k)]), "{entity}: {names:?}");
+        assert_eq!(
+            names.get(&entity),
+            Some(&vec![param_label(k)]),
+            "{entity}: {names:?}"
+        );
     }
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -45,10 +45,20 @@ fn rect_of(r: [f32; 4]) -> egui::Rect {
 fn the_side_panel_labels_end_inside_it_and_the_status_line_is_whole() {
     let mut h = harness();
     let side_right = h.state().last_frame_stats().rect[0];
-    for label in [FROM_DESIGN, FROM_ONE] {
+    for label in [FROM_DESIGN, FROM_ONE, "max iterations", "Cancel"] {
         let r = h.get_by_label(label).rect();
-        assert!(r.max.x <= side_right, "{label} ends at {} > {side_right}", r.max.x);
+        assert!(
+            r.max.x <= side_right,
+            "{label} ends at {} > {side_right}",
+            r.max.x
+        );
     }
+    // Fine-tune stays where a click reaches it on the scenario with the most task sliders (its
+    // centre inside the window, as before the start choices took a row each).
+    h.get_by_label("Finger Reach").click();
+    h.run();
+    let r = h.get_by_role_and_label(Role::Button, "Fine-tune").rect();
+    assert!(r.center().y < 800.0, "Fine-tune at {r:?}");
     h.state_mut().settings_mut().max_iter = 2;
     h.get_by_role_and_label(Role::Button, "Fine-tune").click();
     step_until(&mut h, "the fine-tune", |a| !a.progress().is_running());
@@ -57,7 +67,11 @@ fn the_side_panel_labels_end_inside_it_and_the_status_line_is_whole() {
     assert!(summary.contains("best loss"), "{summary}");
     // the whole line is one label, and it wraps inside the panel.
     let r = h.get_by_label(&summary).rect();
-    assert!(r.max.x <= side_right, "the status line ends at {} > {side_right}", r.max.x);
+    assert!(
+        r.max.x <= side_right,
+        "the status line ends at {} > {side_right}",
+        r.max.x
+    );
     // the plots' legends: above their plots, inside the right panel.
     let right_left = h.state().last_frame_stats().rect[2];
     for name in ["loss", "best loss"] {
@@ -71,7 +85,11 @@ fn the_side_panel_labels_end_inside_it_and_the_status_line_is_whole() {
             .filter(|n| n.rect().min.x >= right_left)
             .map(|n| n.rect())
             .collect::<Vec<_>>();
-        assert_eq!(legend.len(), 1, "{label}: one legend entry in the right panel");
+        assert_eq!(
+            legend.len(),
+            1,
+            "{label}: one legend entry in the right panel"
+        );
         assert!(legend[0].max.x <= WIDTH, "{label}: {:?}", legend[0]);
     }
 }
@@ -118,7 +136,10 @@ fn compare_shows_both_best_rollouts_side_by_side_framed_in_the_viewport() {
     });
     h.run_steps(4);
     let c = h.state().compare().unwrap();
-    assert!(c.best.iter().all(Option::is_some), "both arms have a best rollout");
+    assert!(
+        c.best.iter().all(Option::is_some),
+        "both arms have a best rollout"
+    );
     let scene = h.state().compare_scene();
     let viewport = h.state().compare_viewport();
     let rect = rect_of(viewport.stats().rect);
@@ -126,21 +147,36 @@ fn compare_shows_both_best_rollouts_side_by_side_framed_in_the_viewport() {
     let mut screen = Vec::new();
     for (k, b) in scene.rollout_bounds.iter().enumerate() {
         let (lo, hi) = b.unwrap_or_else(|| panic!("arm {k} has no scene"));
-        let (mut min, mut max) = (egui::pos2(f32::MAX, f32::MAX), egui::pos2(f32::MIN, f32::MIN));
+        let (mut min, mut max) = (
+            egui::pos2(f32::MAX, f32::MAX),
+            egui::pos2(f32::MIN, f32::MIN),
+        );
         for i in 0..8 {
             let p = [0, 1, 2].map(|a| if i >> a & 1 == 0 { lo[a] } else { hi[a] });
             let q = cam.project(p, rect).expect("in front of the eye").pos;
-            assert!(rect.expand(1.0).contains(q), "arm {k}: corner {p:?} at {q:?} outside {rect:?}");
+            assert!(
+                rect.expand(1.0).contains(q),
+                "arm {k}: corner {p:?} at {q:?} outside {rect:?}"
+            );
             (min, max) = (min.min(q), max.max(q));
         }
         // framed: each arm's rollout spans a fair part of the viewport, not a speck of it.
         let w = max.x - min.x;
-        assert!(w > 0.25 * rect.width(), "arm {k} spans {w} of {}", rect.width());
+        assert!(
+            w > 0.25 * rect.width(),
+            "arm {k} spans {w} of {}",
+            rect.width()
+        );
         screen.push(egui::Rect::from_min_max(min, max));
     }
     // side by side: the two scenes' centres apart on screen.
     let d = screen[0].center() - screen[1].center();
-    assert!(d.length() > 0.1 * rect.height(), "centres {:?} and {:?}", screen[0], screen[1]);
+    assert!(
+        d.length() > 0.1 * rect.height(),
+        "centres {:?} and {:?}",
+        screen[0],
+        screen[1]
+    );
     // the shown frame holds both arms' triangles (about twice one arm's).
     let st = viewport.stats();
     assert!(st.triangles_total > 0 && scene.arm_bounds.iter().all(Option::is_some));

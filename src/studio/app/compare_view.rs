@@ -10,7 +10,10 @@ impl StudioApp {
     // the compare scene when the Compare view shows one, else the studio's scene.
     pub(super) fn viewport_ui(&mut self, ui: &mut egui::Ui) -> ViewportOutput {
         let dt = f64::from(ui.input(|i| i.stable_dt)).min(0.1);
-        let compare = self.compare.as_ref().filter(|_| self.right_view == RightView::Compare);
+        let compare = self
+            .compare
+            .as_ref()
+            .filter(|_| self.right_view == RightView::Compare);
         if let Some(c) = compare
             && self.compare_scene.update(c, dt)
         {
@@ -50,7 +53,10 @@ fn paint_arm_labels(ui: &egui::Ui, scene: &CompareScene) {
         let galley = painter.layout_no_wrap(arm_label(k), font.clone(), egui::Color32::WHITE);
         let size = galley.size();
         let min = egui::pos2(
-            at.x.clamp(rect.left() + 4.0, (rect.right() - size.x - 4.0).max(rect.left())),
+            at.x.clamp(
+                rect.left() + 4.0,
+                (rect.right() - size.x - 4.0).max(rect.left()),
+            ),
             (at.y - size.y - 6.0).clamp(rect.top() + 36.0, rect.bottom() - size.y - 4.0),
         );
         let bg = egui::Rect::from_min_size(min, size).expand(3.0);

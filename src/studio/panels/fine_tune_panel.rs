@@ -125,20 +125,18 @@ pub fn fine_tune_panel_ui(
     // and widened every wrapped line under it past the panel's edge (issue 35 §5).
     ui.radio_value(&mut settings.from_current, true, FROM_DESIGN);
     ui.radio_value(&mut settings.from_current, false, FROM_ONE);
-    ui.horizontal(|ui| {
-        let label = ui.label("max iterations");
-        ui.add(egui::DragValue::new(&mut settings.max_iter).range(1..=1000))
-            .labelled_by(label.id);
-    });
     let running = progress.is_running();
+    // the buttons and the iteration limit on one row, so that the row the start choices took
+    // does not push Fine-tune further down (below the window on Finger Reach's many sliders);
+    // the status line under it says whether a run is running.
     ui.horizontal(|ui| {
         out.start = ui
             .add_enabled(!running, egui::Button::new(FINE_TUNE))
             .clicked();
         out.cancel = ui.add_enabled(running, egui::Button::new(CANCEL)).clicked();
-        if running {
-            ui.spinner();
-        }
+        let label = ui.label("max iterations");
+        ui.add(egui::DragValue::new(&mut settings.max_iter).range(1..=1000))
+            .labelled_by(label.id);
     });
     ui.label(progress.summary());
     if let Some(line) = progress.phase_line() {

@@ -196,7 +196,11 @@ pub fn mapping_panel_ui(
             // the dimmed ones first, under the one shown.
             for k in (0..NUM_PARAMS).filter(|k| k != param) {
                 let dim = param_colour(k).gamma_multiply(0.3);
-                plot.line(Line::new(OTHER_PARAMS, sweep_line(sweep, k)).color(dim).width(1.0));
+                plot.line(
+                    Line::new(OTHER_PARAMS, sweep_line(sweep, k))
+                        .color(dim)
+                        .width(1.0),
+                );
             }
             let k = *param;
             let colour = param_colour(k);
@@ -214,7 +218,11 @@ pub fn mapping_panel_ui(
                         .allow_hover(false),
                 );
             }
-            plot.line(Line::new(param_label(k), sweep_line(sweep, k)).color(colour).width(2.5));
+            plot.line(
+                Line::new(param_label(k), sweep_line(sweep, k))
+                    .color(colour)
+                    .width(2.5),
+            );
             if let Some(entry) = truth.entry {
                 let dots = PlotPoints::from_iter(entry.done().map(|t| [t.value, t.morph[k]]));
                 plot.points(
@@ -247,13 +255,23 @@ fn mapping_entries(param: usize, spread: bool, truth: bool) -> Vec<LegendEntry> 
     }
     let dim = egui::Color32::from_gray(110);
     entries.push(LegendEntry::new(OTHER_PARAMS, dim, Mark::ThinLine));
-    entries.push(LegendEntry::new("current value", CURRENT_COLOUR, Mark::ThinLine));
+    entries.push(LegendEntry::new(
+        "current value",
+        CURRENT_COLOUR,
+        Mark::ThinLine,
+    ));
     entries
 }
 
 // the sweep's predicted P component k along the feature.
 fn sweep_line(sweep: &MappingSweep, k: usize) -> PlotPoints<'static> {
-    PlotPoints::from_iter(sweep.values.iter().zip(&sweep.morphs).map(|(v, m)| [*v, m[k]]))
+    PlotPoints::from_iter(
+        sweep
+            .values
+            .iter()
+            .zip(&sweep.morphs)
+            .map(|(v, m)| [*v, m[k]]),
+    )
 }
 
 // the three controls-only losses of each computed point: the best frozen P's as dots, the
@@ -266,7 +284,9 @@ fn truth_loss_plot(ui: &mut egui::Ui, entry: &TruthEntry, description: &str, uni
         egui::Color32::from_gray(170),
     ];
     let entries: Vec<LegendEntry> = (LOSS_LEGEND.iter().zip(colours).enumerate())
-        .map(|(k, (name, c))| LegendEntry::new(*name, c, if k == 0 { Mark::Dot } else { Mark::Line }))
+        .map(|(k, (name, c))| {
+            LegendEntry::new(*name, c, if k == 0 { Mark::Dot } else { Mark::Line })
+        })
         .collect();
     legend_ui(ui, &entries);
     Plot::new("mapping_truth_losses")

@@ -81,7 +81,9 @@ pub fn legend_ui(ui: &mut egui::Ui, entries: &[LegendEntry]) {
     let font = egui::TextStyle::Small.resolve(ui.style());
     let widths: Vec<f32> = (entries.iter())
         .map(|e| {
-            let galley = ui.painter().layout_no_wrap(e.name.clone(), font.clone(), e.colour);
+            let galley = ui
+                .painter()
+                .layout_no_wrap(e.name.clone(), font.clone(), e.colour);
             MARK_WIDTH + MARK_GAP + galley.size().x
         })
         .collect();

@@ -35,8 +35,10 @@ pub fn plots_panel_ui(ui: &mut egui::Ui, progress: &RunProgress) {
     let h = (ui.available_height() - TEXT_ROOM).max(160.0);
     ui.label(LOSS_PLOT);
     let log = |v: f64| if v > 0.0 { v.log10() } else { f64::NAN };
-    // a reopened result keeps no terms per episode: no empty series in the legend.
-    let has_terms = progress.points.iter().any(|p| !p.weighted_terms.is_empty());
+    // a reopened result keeps no terms per episode: no empty series in the legend; before the
+    // first episode the terms are listed, so the legend does not grow a row under way.
+    let has_terms = progress.points.is_empty()
+        || (progress.points.iter()).any(|p| !p.weighted_terms.is_empty());
     let entries = loss_entries(progress, has_terms);
     legend_ui(ui, &entries);
     let series = |f: &dyn Fn(&EpisodePoint) -> f64| {
