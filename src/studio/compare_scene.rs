@@ -145,8 +145,9 @@ impl CompareScene {
             let long = (hi0[0] - lo0[0]).max(hi1[0] - lo1[0]);
             self.offsets[1] = [0.0, hi0[1] - lo1[1] + GAP * long, 0.0];
         }
-        for k in 0..2 {
-            self.rollout_bounds[k] = own[k].map(|(lo, hi)| shifted(lo, hi, self.offsets[k]));
+        let offsets = self.offsets;
+        for ((out, b), offset) in self.rollout_bounds.iter_mut().zip(own).zip(offsets) {
+            *out = b.map(|(lo, hi)| shifted(lo, hi, offset));
         }
         let all = (self.rollout_bounds.iter().flatten()).fold(None, |u, b| Some(union(u, *b)));
         if let Some((lo, hi)) = all
@@ -279,13 +280,15 @@ mod tests {
 
     #[test]
     fn appending_moves_the_second_part_and_reindexes_its_triangles() {
-        let mut a = SceneView::default();
-        a.positions = vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
-        a.normals = vec![[0.0, 0.0, 1.0]; 3];
-        a.colours = vec![[1.0; 3]; 3];
-        a.triangles = vec![[0, 1, 2]];
-        a.finger_triangles = 1;
-        a.bounds = ([0.0; 3], [1.0, 1.0, 0.0]);
+        let a = SceneView {
+            positions: vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+            normals: vec![[0.0, 0.0, 1.0]; 3],
+            colours: vec![[1.0; 3]; 3],
+            triangles: vec![[0, 1, 2]],
+            finger_triangles: 1,
+            bounds: ([0.0; 3], [1.0, 1.0, 0.0]),
+            ..Default::default()
+        };
         let mut view = SceneView::default();
         append(&mut view, &a, [0.0; 3], true);
         append(&mut view, &a, [0.0, 5.0, 0.0], false);

@@ -338,8 +338,9 @@ fn the_morphology_series_are_named_by_the_registrys_parameters() {
             }
         }
     }
-    for k in 0..NUM_PARAMS {
-        let entity = format!("{}/{}", paths::MORPH_PARAMS, PARAM_KEYS[k]);
+    assert_eq!(PARAM_KEYS.len(), NUM_PARAMS);
+    for (k, key) in PARAM_KEYS.iter().enumerate() {
+        let entity = format!("{}/{key}", paths::MORPH_PARAMS);
         assert_eq!(
             names.get(&entity),
             Some(&vec![param_label(k)]),

@@ -236,7 +236,7 @@ pub fn mapping_panel_ui(
             plot.vline(VLine::new("current value", current).color(CURRENT_COLOUR));
         });
     if let Some(entry) = losses {
-        truth_loss_plot(ui, entry, f.description, f.unit);
+        truth_loss_plot(ui, entry, f);
     }
 }
 
@@ -276,7 +276,8 @@ fn sweep_line(sweep: &MappingSweep, k: usize) -> PlotPoints<'static> {
 
 // the three controls-only losses of each computed point: the best frozen P's as dots, the
 // predicted P's and P = 1's as lines with dots.
-fn truth_loss_plot(ui: &mut egui::Ui, entry: &TruthEntry, description: &str, unit: &str) {
+fn truth_loss_plot(ui: &mut egui::Ui, entry: &TruthEntry, f: &crate::task::Feature) {
+    let (description, unit) = (f.description, f.unit);
     ui.label(TRUTH_LOSS_HEADING);
     let colours = [
         egui::Color32::from_rgb(230, 80, 70),
@@ -292,7 +293,11 @@ fn truth_loss_plot(ui: &mut egui::Ui, entry: &TruthEntry, description: &str, uni
     Plot::new("mapping_truth_losses")
         .height((ui.available_height() - 10.0).max(80.0))
         .x_axis_label(format!("{description} [{unit}]"))
+        // the feature's whole range from the first point on, as the P plot above shows it.
+        .include_x(f.range.0)
+        .include_x(f.range.1)
         .x_grid_spacer(nice_ticks(4))
+        .y_grid_spacer(nice_ticks(3))
         .y_axis_label("final loss")
         .show(ui, |plot| {
             // the best drawn last: on top where it equals another loss.
