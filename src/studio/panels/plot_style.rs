@@ -187,7 +187,8 @@ mod tests {
 
     #[test]
     fn a_range_gets_about_n_labelled_ticks() {
-        let ticks = nice_ticks(4)(GridInput {
+        // 24 / 5 = 4.8: a step of 5.
+        let ticks = nice_ticks(5)(GridInput {
             bounds: (-3.0, 21.0),
             base_step_size: 0.01,
         });
