@@ -20,6 +20,7 @@ use super::viewport::{Viewport, ViewportOutput};
 use crate::morph::NUM_PARAMS;
 use crate::task::Scenario;
 
+mod compare_view;
 mod demo_tour;
 mod files;
 mod queries;
@@ -59,6 +60,7 @@ pub struct StudioApp {
     right_view: RightView,
     mapping: MappingView,
     compare: Option<Compare>,
+    compare_scene: super::compare_scene::CompareScene,
     object_path: String,
     selected_link: Option<usize>,
     history: History<DesignSnapshot>,
@@ -103,6 +105,7 @@ impl StudioApp {
             right_view: memory.right_view,
             mapping: MappingView::new(memory.mapping_feature, &workers),
             compare: None,
+            compare_scene: Default::default(),
             object_path: String::new(),
             selected_link: None,
             history: History::default(),
@@ -363,11 +366,7 @@ impl StudioApp {
         } else if history.redo {
             self.redo();
         }
-        let (view, revision) = (&self.staging.view, self.staging.revision);
-        let (handles, pick) = (&self.staging.handles, &self.staging.pick);
-        let out = egui::CentralPanel::no_frame()
-            .show(ui, |ui| self.viewport.ui(ui, view, revision, handles, pick))
-            .inner;
+        let out = (egui::CentralPanel::no_frame().show(ui, |ui| self.viewport_ui(ui))).inner;
         self.apply_viewport(out);
         if let Some(path) = &self.pending_replace
             && let Some(replace) = replace_dialog_ui(ui.ctx(), path)
