@@ -14,7 +14,7 @@ use crate::experiment::frozen_search::FrozenSearch;
 use crate::experiment::mapping::{LOSS_LEGEND, TRUTH_NAME, search_words};
 use crate::morph::DesignBounds;
 use crate::morph::{NUM_PARAMS, param_label};
-use crate::task::Scenario;
+use crate::task::{Feature, Scenario};
 
 use super::plot_style::{LegendEntry, Mark, legend_ui, nice_ticks, param_colour};
 
@@ -114,6 +114,9 @@ impl TruthView<'_> {
     }
 }
 
+// the legend name of the ensemble's band around the parameter shown.
+const BAND_NAME: &str = "ensemble mean ± spread";
+
 // a loss within this fraction of the best frozen P's counts as near its ceiling.
 const NEAR: f64 = 0.05;
 
@@ -135,32 +138,7 @@ pub fn mapping_panel_ui(
 ) {
     let (feature, param) = pick;
     let feats = scenario.features();
-    *feature = (*feature).min(feats.len().saturating_sub(1));
-    ui.horizontal(|ui| {
-        let label = ui.label(MAPPING_FEATURE);
-        egui::ComboBox::from_id_salt(MAPPING_FEATURE)
-            .selected_text(feats[*feature].description)
-            .show_ui(ui, |ui| {
-                for (k, f) in feats.iter().enumerate() {
-                    ui.selectable_value(feature, k, f.description);
-                }
-            })
-            .response
-            .labelled_by(label.id);
-    });
-    *param = (*param).min(NUM_PARAMS - 1);
-    ui.horizontal(|ui| {
-        let label = ui.label(MAPPING_PARAM);
-        egui::ComboBox::from_id_salt(MAPPING_PARAM)
-            .selected_text(param_label(*param))
-            .show_ui(ui, |ui| {
-                for k in 0..NUM_PARAMS {
-                    ui.selectable_value(param, k, param_label(k));
-                }
-            })
-            .response
-            .labelled_by(label.id);
-    });
+    pickers_ui(ui, feats, feature, param);
     let f = &feats[*feature];
     ui.label(mapping_heading(f.description));
     let current = features.get(*feature).copied().unwrap_or(f64::NAN);
@@ -193,51 +171,94 @@ pub fn mapping_panel_ui(
         .x_grid_spacer(nice_ticks(4))
         .y_grid_spacer(nice_ticks(5))
         .show(ui, |plot| {
-            // the dimmed ones first, under the one shown.
-            for k in (0..NUM_PARAMS).filter(|k| k != param) {
-                let dim = param_colour(k).gamma_multiply(0.3);
-                plot.line(
-                    Line::new(OTHER_PARAMS, sweep_line(sweep, k))
-                        .color(dim)
-                        .width(1.0),
-                );
-            }
-            let k = *param;
-            let colour = param_colour(k);
-            if sweep.has_spread() {
-                let (lo, hi) = (bounds.lower[k], bounds.upper[k]);
-                let (mins, maxs): (Vec<f64>, Vec<f64>) = sweep
-                    .morphs
-                    .iter()
-                    .zip(&sweep.spreads)
-                    .map(|(m, s)| ((m[k] - s[k]).max(lo), (m[k] + s[k]).min(hi)))
-                    .unzip();
-                plot.add(
-                    FilledArea::new(entries[1].name.as_str(), &sweep.values, &mins, &maxs)
-                        .fill_color(colour.gamma_multiply(0.25))
-                        .allow_hover(false),
-                );
-            }
-            plot.line(
-                Line::new(param_label(k), sweep_line(sweep, k))
-                    .color(colour)
-                    .width(2.5),
-            );
-            if let Some(entry) = truth.entry {
-                let dots = PlotPoints::from_iter(entry.done().map(|t| [t.value, t.morph[k]]));
-                plot.points(
-                    Points::new(TRUTH_NAME, dots)
-                        .color(colour)
-                        .shape(MarkerShape::Circle)
-                        .filled(true)
-                        .radius(4.0),
-                );
-            }
-            plot.vline(VLine::new("current value", current).color(CURRENT_COLOUR));
+            sweep_lines(plot, sweep, bounds, *param, truth, current)
         });
     if let Some(entry) = losses {
         truth_loss_plot(ui, entry, f);
     }
+}
+
+// the feature and parameter pickers (each index clamped to its range first).
+fn pickers_ui(ui: &mut egui::Ui, feats: &[Feature], feature: &mut usize, param: &mut usize) {
+    *feature = (*feature).min(feats.len().saturating_sub(1));
+    ui.horizontal(|ui| {
+        let label = ui.label(MAPPING_FEATURE);
+        egui::ComboBox::from_id_salt(MAPPING_FEATURE)
+            .selected_text(feats[*feature].description)
+            .show_ui(ui, |ui| {
+                for (k, f) in feats.iter().enumerate() {
+                    ui.selectable_value(feature, k, f.description);
+                }
+            })
+            .response
+            .labelled_by(label.id);
+    });
+    *param = (*param).min(NUM_PARAMS - 1);
+    ui.horizontal(|ui| {
+        let label = ui.label(MAPPING_PARAM);
+        egui::ComboBox::from_id_salt(MAPPING_PARAM)
+            .selected_text(param_label(*param))
+            .show_ui(ui, |ui| {
+                for k in 0..NUM_PARAMS {
+                    ui.selectable_value(param, k, param_label(k));
+                }
+            })
+            .response
+            .labelled_by(label.id);
+    });
+}
+
+// the sweep's lines in the plot: the eight parameters not shown dimmed, then parameter `param`
+// with its band (inside the bounds) and the truth's dots, and the current value's marker.
+fn sweep_lines(
+    plot: &mut egui_plot::PlotUi<'_>,
+    sweep: &MappingSweep,
+    bounds: &DesignBounds,
+    param: usize,
+    truth: &TruthView<'_>,
+    current: f64,
+) {
+    // the dimmed ones first, under the one shown.
+    for k in (0..NUM_PARAMS).filter(|&k| k != param) {
+        let dim = param_colour(k).gamma_multiply(0.3);
+        plot.line(
+            Line::new(OTHER_PARAMS, sweep_line(sweep, k))
+                .color(dim)
+                .width(1.0),
+        );
+    }
+    let k = param;
+    let colour = param_colour(k);
+    if sweep.has_spread() {
+        let (lo, hi) = (bounds.lower[k], bounds.upper[k]);
+        let (mins, maxs): (Vec<f64>, Vec<f64>) = sweep
+            .morphs
+            .iter()
+            .zip(&sweep.spreads)
+            .map(|(m, s)| ((m[k] - s[k]).max(lo), (m[k] + s[k]).min(hi)))
+            .unzip();
+        plot.add(
+            FilledArea::new(BAND_NAME, &sweep.values, &mins, &maxs)
+                .fill_color(colour.gamma_multiply(0.25))
+                .allow_hover(false),
+        );
+    }
+    plot.line(
+        Line::new(param_label(k), sweep_line(sweep, k))
+            .color(colour)
+            .width(2.5),
+    );
+    if let Some(entry) = truth.entry {
+        let dots = PlotPoints::from_iter(entry.done().map(|t| [t.value, t.morph[k]]));
+        plot.points(
+            Points::new(TRUTH_NAME, dots)
+                .color(colour)
+                .shape(MarkerShape::Circle)
+                .filled(true)
+                .radius(4.0),
+        );
+    }
+    plot.vline(VLine::new("current value", current).color(CURRENT_COLOUR));
 }
 
 // the legend of the mapping plot: the parameter shown, its band and dots, the others, the
@@ -247,7 +268,7 @@ fn mapping_entries(param: usize, spread: bool, truth: bool) -> Vec<LegendEntry> 
     let mut entries = vec![LegendEntry::new(param_label(param), colour, Mark::Line)];
     if spread {
         let band = colour.gamma_multiply(0.5);
-        entries.push(LegendEntry::new("ensemble mean ± spread", band, Mark::Band));
+        entries.push(LegendEntry::new(BAND_NAME, band, Mark::Band));
     }
     if truth {
         let name = format!("ground truth ({TRUTH_NAME})");
