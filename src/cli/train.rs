@@ -49,6 +49,10 @@ pub struct TrainArgs {
     /// controls-only runs, the envelope gradient averaged over them (default: 1).
     #[arg(long, value_name = "K")]
     pub judge_starts: Option<usize>,
+    /// The objective recipe's passes over the training tasks: each later pass judges every task
+    /// again from the refitted network and keeps the task's best target (default: 1).
+    #[arg(long, value_name = "N")]
+    pub passes: Option<usize>,
     /// Co-design starts per training task (scale recipe; default: 2).
     #[arg(long)]
     pub starts: Option<usize>,
@@ -175,6 +179,7 @@ impl TrainArgs {
             ob.round = self.round.unwrap_or(ob.round);
             ob.trust = self.trust.unwrap_or(ob.trust);
             ob.judge_starts = self.judge_starts.unwrap_or(ob.judge_starts);
+            ob.passes = self.passes.unwrap_or(ob.passes);
             anyhow::ensure!(self.starts.is_none(), "--starts belongs to --recipe scale");
             // every task's target is kept: the buffer grows with the tasks.
             if fresh || self.tasks.is_some() {
@@ -183,8 +188,10 @@ impl TrainArgs {
         } else if self.members.is_some() || self.round.is_some() || self.starts.is_some() {
             anyhow::bail!("--members, --round and --starts belong to --recipe scale");
         }
-        if o.objective.is_none() && (self.trust.is_some() || self.judge_starts.is_some()) {
-            anyhow::bail!("--trust and --judge-starts belong to --recipe objective");
+        if o.objective.is_none()
+            && (self.trust.is_some() || self.judge_starts.is_some() || self.passes.is_some())
+        {
+            anyhow::bail!("--trust, --judge-starts and --passes belong to --recipe objective");
         }
         o.seed = self.seed.unwrap_or(o.seed);
         if let Some(u) = &self.update {
@@ -278,7 +285,7 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
     let bar = if args.quiet {
         ProgressBar::hidden()
     } else {
-        ProgressBar::new(options.tasks as u64)
+        ProgressBar::new(options.judged_tasks() as u64)
     };
     bar.set_style(
         ProgressStyle::with_template("{elapsed_precise} [{bar:30}] task {pos}/{len} {msg}")
@@ -409,7 +416,7 @@ fn interrupted(
             "stopped after task {} of {}; wrote {} (`task2morph train --resume {}` continues), \
              {}{}",
             trainer.next_task,
-            trainer.options.tasks,
+            trainer.options.judged_tasks(),
             crate::train::checkpoint_path(dir).display(),
             dir.display(),
             csv.display(),

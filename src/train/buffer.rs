@@ -53,6 +53,17 @@ impl ExperienceBuffer {
         self.rows.push_back(e);
     }
 
+    /// Replaces the `k`-th experience (oldest first); `false` if there is none.
+    pub(crate) fn replace(&mut self, k: usize, e: Experience) -> bool {
+        match self.rows.get_mut(k) {
+            Some(slot) => {
+                *slot = e;
+                true
+            }
+            None => false,
+        }
+    }
+
     /// Number of experiences held.
     pub fn len(&self) -> usize {
         self.rows.len()

@@ -85,6 +85,19 @@ pub fn save_run_checkpoint(
 
 // the settings that differ, each as "`name` X given, Y in the checkpoint" (nested settings as
 // `start.morph_scale`).
+// whether `want` is the checkpoint's objective run `saved` with only more passes, as many as it
+// has judged tasks for (`next_task`) at least.
+fn more_passes(want: &TrainOptions, saved: &TrainOptions, next_task: usize) -> bool {
+    let (Some(w), Some(s)) = (&want.objective, &saved.objective) else {
+        return false;
+    };
+    let mut same = want.clone();
+    if let Some(ob) = &mut same.objective {
+        ob.passes = s.passes;
+    }
+    w.passes > s.passes && same == *saved && want.judged_tasks() >= next_task
+}
+
 fn differing_settings(given: &TrainOptions, saved: &TrainOptions) -> String {
     fn walk(prefix: &str, a: &serde_json::Value, b: &serde_json::Value, out: &mut Vec<String>) {
         use serde_json::Value;
@@ -154,13 +167,20 @@ pub fn parse_checkpoint(
         file: file.clone(),
         reason,
     };
-    let ck: Checkpoint =
+    let mut ck: Checkpoint =
         serde_json::from_str(text).map_err(|e| bad(crate::one_line::json_error_reason(&e)))?;
     if ck.format != CHECKPOINT_FORMAT || ck.version != CHECKPOINT_VERSION {
         return Err(bad(format!(
             "format {:?} version {} is not a {CHECKPOINT_FORMAT:?} version {CHECKPOINT_VERSION}",
             ck.format, ck.version
         )));
+    }
+    if let Some(want) = expected
+        && more_passes(want, &ck.options, ck.next_task)
+    {
+        // a finished or running objective run goes on for more passes (docs/mapping.md,
+        // "Several passes"): its passes so far are those of a run with fewer passes.
+        ck.options = want.clone();
     }
     if let Some(want) = expected
         && *want != ck.options
@@ -172,12 +192,12 @@ pub fn parse_checkpoint(
         )));
     }
     ck.options.check()?;
-    if ck.next_task != ck.log.len() || ck.next_task > ck.options.tasks {
+    if ck.next_task != ck.log.len() || ck.next_task > ck.options.judged_tasks() {
         return Err(bad(format!(
             "next task {} does not fit a log of {} tasks out of {}",
             ck.next_task,
             ck.log.len(),
-            ck.options.tasks
+            ck.options.judged_tasks()
         )));
     }
     let scenario = ck.options.scenario()?;

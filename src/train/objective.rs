@@ -81,11 +81,32 @@ impl Judged {
     }
 }
 
-// the judged candidates of one training task.
+// a training task's target: its morphology, its loss (the mean over the judging starts) and the
+// unweighted task term of its run from start 0.
+#[derive(Clone, Copy)]
+struct Target {
+    morph: [f64; NUM_PARAMS],
+    loss: f64,
+    task_term: f64,
+}
+
+impl Target {
+    // the target a judged candidate gives.
+    fn of(judged: &Judged, scenario: crate::task::Scenario) -> Self {
+        Self {
+            morph: judged.morph,
+            loss: judged.loss,
+            task_term: task_term(scenario, judged.first()),
+        }
+    }
+}
+
+// the judged outcome of one training task: the prediction (its morphology and loss), the target
+// and the episodes the judging took.
 struct TaskOutcome {
     task: Task,
-    predicted: Judged,
-    target: Judged,
+    predicted: ([f64; NUM_PARAMS], f64),
+    target: Target,
     episodes: usize,
 }
 
@@ -152,13 +173,15 @@ impl Trainer {
     }
 
     // training task `i` judged at the prediction, at the trust step against its envelope
-    // gradient and (optionally) at P = 1, each from the task's judging control starts; the
-    // lowest mean final loss is the target.
+    // gradient and (optionally, in the first pass) at P = 1, each from the task's judging control
+    // starts; the lowest mean final loss, or the task's `previous` target if that is lower still,
+    // is the target. A later pass needs no run at P = 1: the previous target is at most its loss.
     fn objective_task(
         &self,
         ob: &ObjectiveOptions,
         i: usize,
         predicted: [f64; NUM_PARAMS],
+        previous: Option<Target>,
     ) -> Result<TaskOutcome, TrainError> {
         let scenario = self.options.scenario()?;
         let features = sample_task(scenario, self.options.seed, TaskStream::Train, i);
@@ -172,29 +195,39 @@ impl Trainer {
         if stepped != predicted {
             candidates.push(stepped);
         }
-        if ob.with_p1 && predicted != [1.0; NUM_PARAMS] {
+        if ob.with_p1 && previous.is_none() && predicted != [1.0; NUM_PARAMS] {
             candidates.push([1.0; NUM_PARAMS]);
         }
-        let mut target: Option<Judged> = None;
+        let mut target = Target::of(&at_prediction, scenario);
         for morph in candidates {
             let judged = self.judge(&task, morph, &controls)?;
             episodes += judged.episodes();
-            let best = target.as_ref().map_or(at_prediction.loss, |t| t.loss);
-            if judged.loss < best {
-                target = Some(judged);
+            if judged.loss < target.loss {
+                target = Target::of(&judged, scenario);
             }
         }
-        let target = target.unwrap_or_else(|| Judged {
-            morph: at_prediction.morph,
-            runs: at_prediction.runs.clone(),
-            loss: at_prediction.loss,
-        });
+        if let Some(previous) = previous.filter(|p| p.loss < target.loss) {
+            target = previous;
+        }
         Ok(TaskOutcome {
             task,
-            predicted: at_prediction,
+            predicted: (predicted, at_prediction.loss),
             target,
             episodes,
         })
+    }
+
+    // the lowest target training task `i` has had in the passes so far (the first of equals).
+    fn best_target(&self, i: usize) -> Option<Target> {
+        self.log
+            .iter()
+            .filter(|row| row.task == i)
+            .map(|row| Target {
+                morph: row.morph,
+                loss: row.final_loss,
+                task_term: row.task_term,
+            })
+            .reduce(|best, t| if t.loss < best.loss { t } else { best })
     }
 
     /// The next round of the objective recipe: its tasks judged in parallel from the current
@@ -207,69 +240,78 @@ impl Trainer {
             .objective
             .ok_or_else(|| TrainError::Invalid("not an objective-recipe run".into()))?;
         let scenario = self.options.scenario()?;
-        let (first, end) = (
-            self.next_task,
-            (self.next_task + ob.round).min(self.options.tasks),
-        );
+        let tasks = self.options.tasks;
+        // a round never spans two passes.
+        let first = self.next_task;
+        let end = (first + ob.round).min((first / tasks + 1) * tasks);
         let predicted = (first..end)
-            .map(|i| {
-                let features = sample_task(scenario, self.options.seed, TaskStream::Train, i);
-                self.net.predict(&features)
+            .map(|k| {
+                let features =
+                    sample_task(scenario, self.options.seed, TaskStream::Train, k % tasks);
+                Ok((self.net.predict(&features)?, self.best_target(k % tasks)))
             })
-            .collect::<Result<Vec<_>, _>>()?;
+            .collect::<Result<Vec<_>, TrainError>>()?;
         let this = &*self;
         let outcomes = (first..end)
             .into_par_iter()
             .zip(predicted.par_iter())
-            .map(|(i, p)| this.objective_task(&ob, i, *p).map(|r| (i, r)))
+            .map(|(k, (p, previous))| {
+                this.objective_task(&ob, k % tasks, *p, *previous)
+                    .map(|r| (k, r))
+            })
             .collect::<Result<Vec<_>, TrainError>>()?;
-        for (i, outcome) in outcomes {
-            self.log_objective_task(i, outcome);
+        for (k, outcome) in outcomes {
+            self.log_objective_task(k, outcome);
         }
         self.next_task = end;
-        let last = self.is_done();
-        self.objective_refit(&ob, last)?;
+        let end_of_pass = end.is_multiple_of(tasks);
+        self.objective_refit(&ob, end_of_pass)?;
         Ok(self.log.last().expect("a round has at least one task"))
     }
 
-    // the task's log row (P0: the prediction and its loss; P: the target and its loss) and its
-    // target in the buffer.
-    fn log_objective_task(&mut self, i: usize, outcome: TaskOutcome) {
+    // the log row of judged task `k` (task `k % tasks`; P0: the prediction and its loss; P: the
+    // target and its loss) and its target in the buffer: appended in the first pass, in place of
+    // the task's earlier target in a later one.
+    fn log_objective_task(&mut self, k: usize, outcome: TaskOutcome) {
         let TaskOutcome {
             task,
-            predicted,
+            predicted: (p0, first_loss),
             target,
             episodes,
         } = outcome;
-        let scenario = task.scenario;
-        self.buffer.push(Experience {
+        let i = k % self.options.tasks;
+        let experience = Experience {
             features: task.features.clone(),
             morph: target.morph,
-        });
+        };
+        if k < self.options.tasks || !self.buffer.replace(i, experience.clone()) {
+            self.buffer.push(experience);
+        }
         self.log.push(TrainRow {
             task: i,
             features: task.features,
-            p0: predicted.morph,
+            p0,
             morph: target.morph,
-            first_loss: predicted.loss,
+            first_loss,
             final_loss: target.loss,
-            task_term: task_term(scenario, target.first()),
+            task_term: target.task_term,
             admitted: true,
-            net_mse: morph_mse(&predicted.morph, &target.morph),
+            net_mse: morph_mse(&p0, &target.morph),
             buffer_len: self.buffer.len(),
             episodes,
         });
     }
 
     // the ensemble refitted warm on every target (at most `round_epochs` epochs after a round,
-    // the full fit settings after the last).
+    // the full fit settings after a pass's last, so a run of N passes is a run of N − 1 passes
+    // and one more).
     fn objective_refit(
         &mut self,
         ob: &ObjectiveOptions,
-        last: bool,
+        end_of_pass: bool,
     ) -> Result<Vec<MemberFit>, TrainError> {
         let mut fit = ob.fit;
-        if !last {
+        if !end_of_pass {
             fit.max_epochs = ob.round_epochs;
         }
         let seed = derive_seed(

@@ -55,7 +55,8 @@ pub struct Trainer {
     pub net: MorphNet,
     /// The experience buffer.
     pub buffer: ExperienceBuffer,
-    /// Index of the next task.
+    /// Index of the next task (counting on through the objective recipe's later passes: task
+    /// `next_task % tasks` of pass `next_task / tasks`).
     pub next_task: usize,
     /// The tasks done so far.
     pub log: Vec<TrainRow>,
@@ -208,9 +209,9 @@ impl Trainer {
         })
     }
 
-    /// Whether every task is done.
+    /// Whether every task is done (in every pass of the objective recipe).
     pub fn is_done(&self) -> bool {
-        self.next_task >= self.options.tasks
+        self.next_task >= self.options.judged_tasks()
     }
 
     /// Trains on the next task (the scale recipe: the next round of tasks) and returns the last
@@ -365,7 +366,7 @@ impl Trainer {
         let mut net = self.net.clone();
         net.provenance.command = command.to_string();
         net.provenance.seed = self.options.seed;
-        net.provenance.tasks = self.next_task;
+        net.provenance.tasks = self.next_task.min(self.options.tasks);
         net.provenance.update = match self.options.recipe_name() {
             "paper" => self.options.update.name().to_string(),
             recipe => recipe.to_string(),

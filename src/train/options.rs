@@ -222,14 +222,21 @@ pub struct ObjectiveOptions {
     /// alone; docs/mapping.md, "Targets judged over several control starts").
     #[serde(default = "one_start", skip_serializing_if = "is_one_start")]
     pub judge_starts: usize,
+    /// Passes over the training tasks: each pass after the first judges every task again from
+    /// the refitted network, and a task's target is the best it has had in any pass (a descent
+    /// on the objective; docs/mapping.md, "Several passes"). 1: each task judged once.
+    #[serde(default = "one_start", skip_serializing_if = "is_one_start")]
+    pub passes: usize,
 }
 
-// the default of `judge_starts` (files written before it was a setting judged from one start).
+// the default of `judge_starts` and `passes` (files written before they were settings judged
+// each task once, from one start).
 fn one_start() -> usize {
     1
 }
 
-// whether `judge_starts` is the default (then not written, so older readers read the file).
+// whether `judge_starts` or `passes` is the default (then not written, so older readers read the
+// file).
 fn is_one_start(k: &usize) -> bool {
     *k == 1
 }
@@ -245,6 +252,7 @@ impl Default for ObjectiveOptions {
             round_epochs: 60,
             fit: crate::net::FitOptions::default(),
             judge_starts: 1,
+            passes: 1,
         }
     }
 }
@@ -305,6 +313,12 @@ impl TrainOptions {
     /// measurement; docs/mapping.md).
     pub fn new(scenario: Scenario) -> Self {
         Self::paper(scenario)
+    }
+
+    /// The tasks a run judges in all: `tasks` times the objective recipe's passes (`tasks` for
+    /// the other recipes).
+    pub fn judged_tasks(&self) -> usize {
+        self.tasks * self.objective.map_or(1, |ob| ob.passes)
     }
 
     /// A recipe by name: `paper`, `scale` or `objective`.
@@ -455,8 +469,17 @@ impl TrainOptions {
             sc.fit.check()?;
         }
         if let Some(ob) = &self.objective {
-            if ob.members == 0 || ob.round == 0 || ob.judge_starts == 0 {
-                return bad("--members, --round and --judge-starts must be at least 1".into());
+            if ob.members == 0 || ob.round == 0 || ob.judge_starts == 0 || ob.passes == 0 {
+                return bad(
+                    "--members, --round, --judge-starts and --passes must be at least 1".into(),
+                );
+            }
+            if ob.passes > 1 && self.capacity < self.tasks {
+                return bad(format!(
+                    "--passes {} keeps every task's best target: the buffer's capacity {} must \
+                     hold all {} tasks",
+                    ob.passes, self.capacity, self.tasks
+                ));
             }
             if !(ob.trust.is_finite() && ob.trust >= 0.0) {
                 return bad(format!(

@@ -163,3 +163,70 @@ fn judged_over_several_starts_a_candidate_is_the_mean_of_its_runs() {
             .contains("--judge-starts")
     );
 }
+
+// docs/mapping.md, "Several passes": a later pass judges every task again from the refitted
+// network and keeps the task's best target, so a task's target never rises from pass to pass.
+#[test]
+fn a_later_pass_rejudges_every_task_and_keeps_its_best_target() {
+    let one = short_objective();
+    let mut o = one.clone();
+    o.objective.as_mut().unwrap().passes = 2;
+    assert_eq!(o.judged_tasks(), 8);
+    let a = run(&o);
+    assert_eq!(a.log.len(), 8);
+    assert_eq!(
+        a.fits.len(),
+        4,
+        "one refit per round, rounds never span passes"
+    );
+    // the first pass is the one-pass run's, row for row, and its model after the pass.
+    let first_pass = run(&one);
+    assert_eq!(a.log[..4], first_pass.log[..]);
+    assert_eq!(a.fits[..2], first_pass.fits[..]);
+    for (k, row) in a.log.iter().enumerate().skip(4) {
+        let before = &a.log[k - 4];
+        assert_eq!(row.task, before.task, "pass 2 visits the tasks in order");
+        assert!(row.final_loss <= before.final_loss, "task {}", row.task);
+        assert!(row.final_loss <= row.first_loss, "task {}", row.task);
+    }
+    // the buffer holds each task once, at its best target.
+    let rows: Vec<_> = a.buffer.rows().collect();
+    assert_eq!(rows.len(), 4);
+    for (i, e) in rows.iter().enumerate() {
+        assert_eq!(e.morph, a.log[i + 4].morph, "task {i}");
+    }
+    // stopped inside the second pass, it resumes to the same model.
+    let dir = crate::common::scratch_dir("train_objective_passes_resume");
+    let mut t = Trainer::new(o.clone()).unwrap();
+    for _ in 0..3 {
+        t.step().unwrap();
+    }
+    assert_eq!(t.next_task, 6);
+    save_checkpoint(&dir, &t).unwrap();
+    let mut back = load_checkpoint(&dir, Some(&o)).unwrap();
+    while !back.is_done() {
+        back.step().unwrap();
+    }
+    assert_eq!(back.net.to_json(), a.net.to_json());
+    assert_eq!(back.log, a.log);
+    // a finished one-pass run goes on for a second pass, to the same model.
+    let dir = crate::common::scratch_dir("train_objective_more_passes");
+    save_checkpoint(&dir, &run(&one)).unwrap();
+    let mut more = load_checkpoint(&dir, Some(&o)).unwrap();
+    assert_eq!(more.options, o);
+    while !more.is_done() {
+        more.step().unwrap();
+    }
+    assert_eq!(more.net.to_json(), a.net.to_json());
+    // but not with other settings changed beside it.
+    let mut other = o.clone();
+    other.objective.as_mut().unwrap().trust = 0.25;
+    let err = load_checkpoint(&dir, Some(&other)).unwrap_err().to_string();
+    assert!(err.contains("another run"), "{err}");
+    // several passes need a buffer holding every task; no pass is refused.
+    let mut small = o.clone();
+    small.capacity = 3;
+    assert!(small.check().unwrap_err().to_string().contains("--passes"));
+    o.objective.as_mut().unwrap().passes = 0;
+    assert!(o.check().unwrap_err().to_string().contains("--passes"));
+}
