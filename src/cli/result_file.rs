@@ -223,15 +223,7 @@ pub fn recorded_control_spec(c: &ControlInit) -> anyhow::Result<String> {
     })
 }
 
-/// A content hash of `bytes` (64-bit FNV-1a), as `fnv1a64:<16 hex digits>`.
-pub fn content_hash(bytes: &[u8]) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    format!("fnv1a64:{h:016x}")
-}
+pub use crate::fs::content_hash;
 
 /// The scene of a run of `scenario` with `--scene file` (or the embedded scene); the file's
 /// path is recorded absolute.

@@ -53,6 +53,10 @@ pub struct TrainArgs {
     /// again from the refitted network and keeps the task's best target (default: 1).
     #[arg(long, value_name = "N")]
     pub passes: Option<usize>,
+    /// The objective recipe's warm start: a model file of the scenario (default: its bundled
+    /// model).
+    #[arg(long, value_name = "FILE")]
+    pub warm_start: Option<PathBuf>,
     /// Co-design starts per training task (scale recipe; default: 2).
     #[arg(long)]
     pub starts: Option<usize>,
@@ -180,6 +184,12 @@ impl TrainArgs {
             ob.trust = self.trust.unwrap_or(ob.trust);
             ob.judge_starts = self.judge_starts.unwrap_or(ob.judge_starts);
             ob.passes = self.passes.unwrap_or(ob.passes);
+            if let Some(file) = &self.warm_start {
+                o.warm_start = Some(
+                    std::path::absolute(file)
+                        .with_context(|| format!("--warm-start {}", file.display()))?,
+                );
+            }
             anyhow::ensure!(self.starts.is_none(), "--starts belongs to --recipe scale");
             // every task's target is kept: the buffer grows with the tasks.
             if fresh || self.tasks.is_some() {
@@ -189,9 +199,14 @@ impl TrainArgs {
             anyhow::bail!("--members, --round and --starts belong to --recipe scale");
         }
         if o.objective.is_none()
-            && (self.trust.is_some() || self.judge_starts.is_some() || self.passes.is_some())
+            && (self.trust.is_some()
+                || self.judge_starts.is_some()
+                || self.passes.is_some()
+                || self.warm_start.is_some())
         {
-            anyhow::bail!("--trust, --judge-starts and --passes belong to --recipe objective");
+            anyhow::bail!(
+                "--trust, --judge-starts, --passes and --warm-start belong to --recipe objective"
+            );
         }
         o.seed = self.seed.unwrap_or(o.seed);
         if let Some(u) = &self.update {

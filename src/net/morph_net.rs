@@ -31,6 +31,11 @@ pub struct Provenance {
     /// content hash, as `PATH (fnv1a64:…)`; empty for a model `train` wrote.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub logs: Vec<String>,
+    /// The model an objective-recipe training started from (`train --warm-start`): its file (or
+    /// `bundled:NAME`) and the content hash of its model text, as `NAME (fnv1a64:…)`; absent
+    /// for the other recipes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub warm_start: Option<String>,
 }
 
 /// The network's prediction with what its gradient needs.

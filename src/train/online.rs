@@ -130,21 +130,17 @@ pub(crate) fn morph_mse(a: &[f64; NUM_PARAMS], b: &[f64; NUM_PARAMS]) -> f64 {
 }
 
 // the objective recipe's warm start: the scenario's bundled ensemble, within its scene's bounds.
-fn warm_start(scenario: Scenario) -> Result<MorphNet, TrainError> {
-    let net = crate::net::bundled_model(scenario)
-        .ok_or_else(|| {
-            TrainError::Invalid(format!(
-                "--recipe objective starts from the bundled model, and {} has none",
-                scenario.name()
-            ))
-        })?
-        .map_err(TrainError::from)?;
+fn warm_start(scenario: Scenario, file: Option<&std::path::Path>) -> Result<MorphNet, TrainError> {
+    let (mut net, name) = crate::net::model_for(scenario, file)?;
     if net.bounds != scenario_bounds(scenario)? {
         return Err(TrainError::Invalid(format!(
-            "the bundled {} model's design bounds differ from its scene's",
+            "the warm start {name}: its design bounds differ from the {} scene's",
             scenario.name()
         )));
     }
+    let hash = crate::fs::content_hash(net.to_json().as_bytes());
+    net.provenance.logs.clear();
+    net.provenance.warm_start = Some(format!("{name} ({hash})"));
     Ok(net)
 }
 
@@ -185,12 +181,13 @@ pub(crate) fn task_term(scenario: Scenario, result: &CodesignResult) -> f64 {
 
 impl Trainer {
     /// A new run and an empty buffer: a fresh network (weights from the seed), or for the
-    /// objective recipe the scenario's bundled ensemble (its warm start).
+    /// objective recipe its warm start (the `warm_start` model file, else the scenario's bundled
+    /// ensemble).
     pub fn new(options: TrainOptions) -> Result<Trainer, TrainError> {
         options.check()?;
         let scenario = options.scenario()?;
         let net = if options.objective.is_some() {
-            warm_start(scenario)?
+            warm_start(scenario, options.warm_start.as_deref())?
         } else {
             MorphNet::new(
                 scenario,

@@ -306,6 +306,9 @@ pub struct TrainOptions {
     /// before the recipe existed).
     #[serde(default)]
     pub objective: Option<ObjectiveOptions>,
+    /// The objective recipe's warm start, a model file (`None`: the scenario's bundled model).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub warm_start: Option<std::path::PathBuf>,
 }
 
 impl TrainOptions {
@@ -392,6 +395,7 @@ impl TrainOptions {
             consolidate_epochs: 0,
             scale: None,
             objective: None,
+            warm_start: None,
         }
     }
 
@@ -491,6 +495,9 @@ impl TrainOptions {
                 return bad("the scale and objective recipes exclude each other".into());
             }
             ob.fit.check()?;
+        }
+        if self.warm_start.is_some() && self.objective.is_none() {
+            return bad("--warm-start belongs to --recipe objective".into());
         }
         if self.start.morph_scale <= 0.0 {
             return bad("morph scale must be positive".into());

@@ -230,3 +230,53 @@ fn a_later_pass_rejudges_every_task_and_keeps_its_best_target() {
     o.objective.as_mut().unwrap().passes = 0;
     assert!(o.check().unwrap_err().to_string().contains("--passes"));
 }
+
+// `train --warm-start FILE`: the objective recipe starts from a model file instead of the
+// bundled model, and the trained model names the file it started from.
+#[test]
+fn the_objective_recipe_starts_from_the_model_file_it_is_given() {
+    let mut o = short_objective();
+    o.tasks = 2;
+    o.capacity = 2;
+    let bundled = run(&o);
+    let warm = bundled
+        .net
+        .provenance
+        .warm_start
+        .clone()
+        .expect("the warm start is named");
+    assert!(
+        warm.starts_with("bundled:flip_box.json (fnv1a64:"),
+        "{warm}"
+    );
+    // a model file (here: the run's own result) is a different start, so a different model.
+    let dir = crate::common::scratch_dir("train_objective_warm_start");
+    let file = dir.join("start.json");
+    bundled.net.save(&file).unwrap();
+    o.warm_start = Some(file.clone());
+    let from_file = run(&o);
+    let f0 = sample_task(Scenario::FlipBox, o.seed, TaskStream::Train, 0);
+    assert_eq!(from_file.log[0].p0, bundled.net.predict(&f0).unwrap());
+    let named = from_file.net.provenance.warm_start.clone().unwrap();
+    assert!(named.starts_with(&file.display().to_string()), "{named}");
+    assert!(from_file.net.provenance.logs.is_empty());
+    // a missing file or another scenario's model is one clear error.
+    o.warm_start = Some(dir.join("missing.json"));
+    let err = Trainer::new(o.clone()).unwrap_err().to_string();
+    assert!(err.contains("missing.json"), "{err}");
+    let mut wrong = o.clone();
+    wrong.scenario = Scenario::TurnWheel.name().to_string();
+    wrong.warm_start = Some(file.clone());
+    let err = Trainer::new(wrong).unwrap_err().to_string();
+    assert!(err.contains("start.json"), "{err}");
+    // the other recipes have no warm start.
+    let mut paper = TrainOptions::paper(Scenario::FlipBox);
+    paper.warm_start = Some(file);
+    assert!(
+        paper
+            .check()
+            .unwrap_err()
+            .to_string()
+            .contains("--warm-start")
+    );
+}
