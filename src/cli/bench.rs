@@ -327,9 +327,58 @@ fn training_commands(args: &BenchArgs, path: &dyn Fn(&str) -> String) -> Vec<Tim
             "--out",
             &model,
         ]);
-        commands.push((vec![train, refit], 600.0, Some((s, model))));
+        match s.bundled_model().and_then(|m| m.objective) {
+            None => commands.push((vec![train, refit], 600.0, Some((s, model)))),
+            Some(ob) => {
+                let (objective, out) = objective_command(args, s, &ob, &model, path);
+                commands.push((vec![train, refit, objective], 1500.0, Some((s, out))));
+            }
+        }
     }
     commands
+}
+
+// `train --recipe objective` from the regression ensemble at `warm_start`, as the bundled
+// model of `s` was made (its registry entry; assets/models/README.md); returns the command and
+// the model file it writes. Its bar is issue 31's 15 minutes, on top of the regression's 10.
+fn objective_command(
+    args: &BenchArgs,
+    s: Scenario,
+    ob: &crate::task::ObjectiveRefinement,
+    warm_start: &str,
+    path: &dyn Fn(&str) -> String,
+) -> (Vec<String>, String) {
+    let out = path(&format!("{}_objective.json", s.name()));
+    let checkpoint = path(&format!("{}_objective_ck", s.name()));
+    let tasks = args.task2morph_tasks.unwrap_or(ob.tasks).to_string();
+    let (judge_starts, passes) = (ob.judge_starts.to_string(), ob.passes.to_string());
+    let mut words = vec![
+        "train",
+        "--scenario",
+        s.name(),
+        "--recipe",
+        "objective",
+        "--warm-start",
+        warm_start,
+        "--tasks",
+        &tasks,
+        "--judge-starts",
+        &judge_starts,
+        "--passes",
+        &passes,
+        "--seed",
+        "1",
+        "--out",
+        &out,
+        "--checkpoint",
+        &checkpoint,
+        "--quiet",
+    ];
+    let cap = args.max_iter.map(|m| m.to_string());
+    if let Some(cap) = &cap {
+        words.extend_from_slice(&["--max-iter", cap]);
+    }
+    (argv(&words), out)
 }
 
 // `experiment curves` on 20 and `experiment scatter` on 100 Flip Box tasks (README).

@@ -40,7 +40,8 @@ pub use multistart::{
 };
 pub use observer::{CancelFlag, EpisodeObserver, EpisodeRecord, FanOut, NoObserver};
 pub use scenarios::{
-    Admission, BundledModel, Feature, LossEval, LossTerm, Scenario, ScenarioDef, StudioHandle,
+    Admission, BundledModel, Feature, LossEval, LossTerm, ObjectiveRefinement, Scenario,
+    ScenarioDef, StudioHandle,
 };
 pub use scene::Scene;
 pub use start_episodes::{StartEpisode, StartEpisodes};

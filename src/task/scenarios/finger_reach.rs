@@ -31,6 +31,7 @@ pub(super) const DEF: ScenarioDef = ScenarioDef {
     model: Some(BundledModel {
         file: "finger_reach.json",
         text: include_str!("../../../assets/models/finger_reach.json"),
+        objective: None,
     }),
     targets: &TARGETS,
     goal_angle: None,

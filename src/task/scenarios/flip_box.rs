@@ -28,6 +28,7 @@ pub(super) const DEF: ScenarioDef = ScenarioDef {
     model: Some(BundledModel {
         file: "flip_box.json",
         text: include_str!("../../../assets/models/flip_box.json"),
+        objective: None,
     }),
     targets: &[],
     goal_angle: Some(FRAC_PI_2),

@@ -163,6 +163,23 @@ pub struct BundledModel {
     pub file: &'static str,
     /// The embedded file text.
     pub text: &'static str,
+    /// How it was trained on top of the regression ensemble (`None`: it is the regression
+    /// ensemble, the paper recipe's online training and the refit on its log).
+    pub objective: Option<ObjectiveRefinement>,
+}
+
+/// A bundled model trained by the objective recipe (docs/mapping.md, "The objective recipe")
+/// from the scenario's regression ensemble: what `bench --task2morph` reruns to check it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ObjectiveRefinement {
+    /// The regression ensemble it started from, a file under `assets/models/` (not embedded).
+    pub warm_start: &'static str,
+    /// `train --tasks`.
+    pub tasks: usize,
+    /// `train --judge-starts`.
+    pub judge_starts: usize,
+    /// `train --passes`.
+    pub passes: usize,
 }
 
 /// A thing of the task the studio lets the user drag in the viewport, with the features it

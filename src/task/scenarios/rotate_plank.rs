@@ -28,6 +28,7 @@ pub(super) const DEF: ScenarioDef = ScenarioDef {
     model: Some(BundledModel {
         file: "rotate_plank.json",
         text: include_str!("../../../assets/models/rotate_plank.json"),
+        objective: None,
     }),
     targets: &[],
     goal_angle: Some(-FRAC_PI_2),

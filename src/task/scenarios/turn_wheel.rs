@@ -35,6 +35,7 @@ pub(super) const DEF: ScenarioDef = ScenarioDef {
     model: Some(BundledModel {
         file: "turn_wheel.json",
         text: include_str!("../../../assets/models/turn_wheel.json"),
+        objective: None,
     }),
     targets: &[],
     goal_angle: Some(FRAC_PI_2),
