@@ -95,8 +95,7 @@ pub fn run(args: &RefitArgs) -> anyhow::Result<()> {
         .iter()
         .map(|f| logged_source(f))
         .collect::<anyhow::Result<_>>()?;
-    let me: Vec<String> = std::env::args().skip(1).collect();
-    commands.push(format!("task2morph {}", me.join(" ")));
+    commands.push(super::result_file::command_line());
     net.provenance.command = commands.join(" && ");
     net.save(&args.out)?;
     let held: Vec<String> = fits

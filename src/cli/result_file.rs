@@ -244,10 +244,15 @@ pub fn scene_spec(scenario: Scenario, file: Option<&Path>) -> anyhow::Result<Sce
     })
 }
 
-/// The command line of this process, arguments with spaces quoted.
+/// The command line of this process as a person types it: `task2morph` (whatever the path or
+/// name of the binary that ran) and the arguments, those with spaces quoted.
 pub fn command_line() -> String {
-    std::env::args()
-        .map(|a| if a.contains(' ') { format!("{a:?}") } else { a })
+    std::iter::once("task2morph".to_string())
+        .chain(
+            std::env::args()
+                .skip(1)
+                .map(|a| if a.contains(' ') { format!("{a:?}") } else { a }),
+        )
         .collect::<Vec<_>>()
         .join(" ")
 }

@@ -289,10 +289,7 @@ fn start(args: &TrainArgs) -> anyhow::Result<(TrainOptions, PathBuf, Trainer)> {
 pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
     let (options, out, mut trainer) = start(args)?;
     let scenario = options.scenario()?;
-    let command = std::env::args()
-        .map(|a| if a.contains(' ') { format!("{a:?}") } else { a })
-        .collect::<Vec<_>>()
-        .join(" ");
+    let command = super::result_file::command_line();
     let interrupt_dir = interrupt_checkpoint_dir(&out);
     check_outputs(args, &out, &interrupt_dir)?;
     let dir = args.checkpoint.clone().or_else(|| args.resume.clone());

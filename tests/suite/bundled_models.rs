@@ -27,9 +27,16 @@ fn every_scenario_ships_a_model_with_its_provenance() {
             "{}",
             p.command
         );
-        assert_eq!(p.tasks, 150, "{s}");
-        // the bundled recipe: the online training, then the ensemble refit on its log.
-        assert!(p.command.contains("&& task2morph refit"), "{}", p.command);
+        match s.bundled_model().and_then(|m| m.objective) {
+            // the regression recipe: the online training, then the ensemble refit on its log.
+            None => {
+                assert_eq!(p.tasks, 150, "{s}");
+                assert!(p.command.contains("&& task2morph refit"), "{}", p.command);
+                assert!(p.warm_start.is_none(), "{s}");
+            }
+            // the objective recipe from the regression ensemble its registry entry names.
+            Some(ob) => objective_model_says_how_it_was_made(s, &net, &ob),
+        }
         assert_eq!(net.num_members(), 5, "{s}");
         let mid: Vec<f64> = s
             .features()
@@ -70,4 +77,44 @@ fn every_scenario_ships_a_model_with_its_provenance() {
             .unwrap();
         assert_ne!(a, b, "{s}");
     }
+}
+
+// a bundled objective-recipe model: its command and provenance are its registry entry's, and its
+// warm start, the regression ensemble, is in assets/models/ and was made as the others are.
+fn objective_model_says_how_it_was_made(
+    s: Scenario,
+    net: &task2morph::net::MorphNet,
+    ob: &task2morph::task::ObjectiveRefinement,
+) {
+    let p = &net.provenance;
+    assert_eq!(p.update, "objective", "{s}");
+    assert_eq!(p.tasks, ob.tasks, "{s}");
+    for flag in [
+        "--recipe objective".to_string(),
+        format!("--judge-starts {}", ob.judge_starts),
+        format!("--warm-start assets/models/{}", ob.warm_start),
+    ] {
+        assert!(p.command.contains(&flag), "{s}: {flag} in {}", p.command);
+    }
+    if ob.passes > 1 {
+        assert!(
+            p.command.contains(&format!("--passes {}", ob.passes)),
+            "{}",
+            p.command
+        );
+    }
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/models")
+        .join(ob.warm_start);
+    let warm = task2morph::net::MorphNet::load(&file, Some(s)).unwrap();
+    let named = p.warm_start.as_deref().expect("the warm start is named");
+    assert!(named.contains(ob.warm_start), "{s}: {named}");
+    let hash = task2morph::fs::content_hash(warm.to_json().as_bytes());
+    assert!(
+        named.ends_with(&format!("({hash})")),
+        "{s}: {named} is not {hash}"
+    );
+    assert_eq!(warm.provenance.tasks, 150, "{s}");
+    assert!(warm.provenance.command.contains("&& task2morph refit"));
+    assert_eq!(warm.num_members(), net.num_members(), "{s}");
 }

@@ -9,7 +9,8 @@ use std::f64::consts::FRAC_PI_2;
 
 use super::term_index;
 use super::{
-    Admission, BundledModel, Feature, LossEval, LossTerm, ScenarioDef, StudioHandle, effort, feat,
+    Admission, BundledModel, Feature, LossEval, LossTerm, ObjectiveRefinement, ScenarioDef,
+    StudioHandle, effort, feat,
 };
 use super::{norm3, sub3};
 use crate::sim::StepState;
@@ -35,7 +36,14 @@ pub(super) const DEF: ScenarioDef = ScenarioDef {
     model: Some(BundledModel {
         file: "turn_wheel.json",
         text: include_str!("../../../assets/models/turn_wheel.json"),
-        objective: None,
+        // chosen on validation seeds 1 and 2 (docs/mapping.md, "Two passes, and the judged
+        // targets in a cold refit"; assets/models/README.md).
+        objective: Some(ObjectiveRefinement {
+            warm_start: "turn_wheel.regression.json",
+            tasks: 100,
+            judge_starts: 4,
+            passes: 1,
+        }),
     }),
     targets: &[],
     goal_angle: Some(FRAC_PI_2),
