@@ -25,13 +25,20 @@ from check_fn_length import code_only  # noqa: E402
 from check_layers import TEST_ATTR, test_only_files  # noqa: E402
 
 # The modules whose `pub` items are checked. Not yet covered: `studio` (its panels and `app/queries.rs`, a later pass),
-# `task`, `morph`, `train`, `experiment`, `record`, `cli`.
-COVERED = ["sim", "optim", "net", "report", "fs", "one_line"]
-NOT_YET = ["studio", "task", "morph", "train", "experiment", "record", "cli"]
+# `task`, `train`, `experiment`, `record`, `cli`.
+COVERED = ["sim", "optim", "net", "report", "fs", "one_line", "morph"]
+NOT_YET = ["studio", "task", "train", "experiment", "record", "cli"]
 
 # Names no other code names but that are part of a module's surface all the same: the types of
 # public fields and of public methods' arguments and results (a user reaches them through those).
 SIGNATURE_TYPES = {
+    "morph": {
+        "BodyGeometry": "`FingerGeometry::bodies`",
+        "FingerBody": "`BodyGeometry::spec`",
+        "BodyRole": "`FingerBody::role`",
+        "CageWeights": "`Component::weights`",
+        "Scalar": "the bound of `finger_sim_params`'s scalar",
+    },
     "sim": {
         "ContactForce": "`Rollout::contacts`",
         "Derivatives": "`RecordOptions::derivatives`",

@@ -5,8 +5,8 @@
 use std::path::Path;
 
 use libfuzzer_sys::fuzz_target;
-use task2morph::morph::library::parse_contacts;
-use task2morph::morph::obj_io::load_obj_str;
+use task2morph::morph::parse_contacts;
+use task2morph::morph::load_obj_str;
 use task2morph::morph::{Cage, Component, ComponentLibrary};
 use task2morph::task::object::ObjectMesh;
 

@@ -384,7 +384,7 @@ fn export(
             None => task2morph::morph::DesignBounds::uniform(lower, upper),
         };
         let lib = task2morph::morph::ComponentLibrary::default_library()?;
-        let urdf = task2morph::morph::export::export_finger(&p, lib, &bounds, Path::new(&out))
+        let urdf = task2morph::morph::export_finger(&p, lib, &bounds, Path::new(&out))
             .with_context(|| format!("exporting to {}", out.display()))?;
         Ok(urdf.display().to_string())
     })

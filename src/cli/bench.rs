@@ -432,7 +432,7 @@ fn time_box_hull_episode(
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     // A 4-sided prism has its faces on the box's axes: the cube.
     let mesh = crate::task::object::prism_mesh(4)?;
-    crate::morph::obj_io::write_obj(&cube, &mesh, "a cube: the 4-sided prism")?;
+    crate::morph::write_obj(&cube, &mesh, "a cube: the 4-sided prism")?;
     let s = Scenario::FlipBox;
     let scene = s.scene()?.with_object_mesh(&cube)?;
     let task = Task::with_scene(s, scene, &s.default_task())?;

@@ -7,7 +7,7 @@ use clap::Args;
 
 use super::inputs::parse_morph;
 use super::result_file::ResultFile;
-use crate::morph::{ComponentLibrary, DesignBounds, export::export_finger};
+use crate::morph::{ComponentLibrary, DesignBounds, export_finger};
 use crate::task::Scenario;
 use crate::train::scenario_bounds;
 
@@ -147,7 +147,7 @@ mod tests {
         // centre (still inside its cage); the exported tip then differs from the embedded
         // library's and equals the export of the library loaded from that folder.
         let tip_obj = assets.join("meshes/tip.obj");
-        let tip = crate::morph::obj_io::load_obj(&tip_obj).unwrap();
+        let tip = crate::morph::load_obj(&tip_obj).unwrap();
         let (lo, hi) = tip.bounds();
         let centre: [f64; 3] = std::array::from_fn(|k| 0.5 * (lo[k] + hi[k]));
         let shrunk = crate::morph::TriMesh::new(
@@ -159,9 +159,9 @@ mod tests {
             tip.triangles.clone(),
         )
         .unwrap();
-        crate::morph::obj_io::write_obj(&tip_obj, &shrunk, "shrunk tip").unwrap();
+        crate::morph::write_obj(&tip_obj, &shrunk, "shrunk tip").unwrap();
         let embedded = dir.join("embedded");
-        crate::morph::export::export_finger(
+        crate::morph::export_finger(
             &[1.0; 9],
             crate::morph::ComponentLibrary::default_library().unwrap(),
             &crate::morph::DesignBounds::default(),
@@ -174,7 +174,7 @@ mod tests {
         assert_ne!(cli_tip, embedded_tip, "--assets was ignored");
         let lib = crate::morph::ComponentLibrary::load(&assets).unwrap();
         let expected = dir.join("expected");
-        crate::morph::export::export_finger(
+        crate::morph::export_finger(
             &[1.0; 9],
             &lib,
             &crate::morph::DesignBounds::default(),

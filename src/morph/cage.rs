@@ -46,7 +46,7 @@ pub const CAGE_FACES: [([u32; 4], u32); 6] = [
 ];
 
 /// The 24 outward-oriented cage triangles: each face of [`CAGE_FACES`] as a fan around its centre.
-pub const CAGE_TRIANGLES: [[u32; 3]; 24] = cage_triangles();
+pub(crate) const CAGE_TRIANGLES: [[u32; 3]; 24] = cage_triangles();
 
 // expand each quad face into 4 fan triangles around its centre handle.
 const fn cage_triangles() -> [[u32; 3]; 24] {
@@ -151,7 +151,8 @@ impl CageDims<f64> {
     }
 }
 
-/// A cage: 14 handle positions (documented order) with the fixed triangulation [`CAGE_TRIANGLES`].
+/// A cage: 14 handle positions (documented order) with a fixed triangulation (24 triangles, 4 per
+/// face).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Cage {
     /// Handle positions.

@@ -11,16 +11,16 @@ use super::cage::{Cage, CageDims};
 use super::mesh::{TriMesh, norm, sub};
 
 /// Fraction by which every mesh is inset from its cage (vertices stay strictly inside).
-pub const INSET: f64 = 0.04;
+pub(crate) const INSET: f64 = 0.04;
 
 /// Knuckle hinge origin along x in the knuckle cage (docs/scenarios.md §4.1).
-pub const KNUCKLE_HINGE: f64 = 1.15;
+pub(crate) const KNUCKLE_HINGE: f64 = 1.15;
 
 /// Joint hinge origin along x in the joint cage (docs/scenarios.md §4.1).
-pub const JOINT_HINGE: f64 = 1.08;
+pub(crate) const JOINT_HINGE: f64 = 1.08;
 
 /// Names of the 7 components, in library order.
-pub const COMPONENT_NAMES: [&str; 7] = [
+pub(crate) const COMPONENT_NAMES: [&str; 7] = [
     "palm",
     "knuckle_parent",
     "knuckle_child",
@@ -31,7 +31,7 @@ pub const COMPONENT_NAMES: [&str; 7] = [
 ];
 
 /// Rest cage dimensions of a component (docs/scenarios.md §4.1). `None` for an unknown name.
-pub fn rest_dims(name: &str) -> Option<CageDims<f64>> {
+pub(crate) fn rest_dims(name: &str) -> Option<CageDims<f64>> {
     Some(match name {
         "palm" => CageDims {
             x0: -0.35,
@@ -46,7 +46,7 @@ pub fn rest_dims(name: &str) -> Option<CageDims<f64>> {
 }
 
 /// Number of contact points of a component (docs/scenarios.md §2.3). `None` for an unknown name.
-pub fn contact_count(name: &str) -> Option<usize> {
+pub(crate) fn contact_count(name: &str) -> Option<usize> {
     Some(match name {
         "palm" => 4,
         "knuckle_parent" => 6,
@@ -61,7 +61,7 @@ pub fn contact_count(name: &str) -> Option<usize> {
 
 /// A Gaussian bump of the radial profile: `amp · exp(−((x − centre)/sigma)²)`.
 #[derive(Clone, Copy, Debug)]
-pub struct Bulge {
+pub(crate) struct Bulge {
     /// Centre along x.
     pub centre: f64,
     /// Amplitude (fraction of the cage half-size).
@@ -72,7 +72,7 @@ pub struct Bulge {
 
 /// Shape of one tube-like component inside its cage.
 #[derive(Clone, Debug)]
-pub struct TubeSpec {
+pub(crate) struct TubeSpec {
     /// Axial extent `[x_start, x_end]`.
     pub x_range: [f64; 2],
     /// Superellipse exponent of the axial profile at the start and end (2: elliptic dome, larger:
@@ -98,7 +98,7 @@ fn spow(v: f64, e: f64) -> f64 {
 }
 
 /// Generates the closed, outward-oriented tube mesh of `spec` inside the cage `dims`.
-pub fn tube_mesh(spec: &TubeSpec, dims: &CageDims<f64>) -> TriMesh {
+pub(crate) fn tube_mesh(spec: &TubeSpec, dims: &CageDims<f64>) -> TriMesh {
     let [xs, xe] = spec.x_range;
     let (n, m) = (spec.rings.max(2), spec.segments.max(3));
     let mut positions = Vec::with_capacity(n * m + 2);
@@ -161,7 +161,7 @@ pub fn tube_mesh(spec: &TubeSpec, dims: &CageDims<f64>) -> TriMesh {
 }
 
 /// The procedural shape of a component. `None` for an unknown name.
-pub fn tube_spec(name: &str) -> Option<TubeSpec> {
+pub(crate) fn tube_spec(name: &str) -> Option<TubeSpec> {
     let gap = 0.03;
     let knuckle_bulge = |c: f64| Bulge {
         centre: c,
@@ -243,7 +243,7 @@ pub fn tube_spec(name: &str) -> Option<TubeSpec> {
 
 /// Picks `k` well-spread vertices by farthest-point sampling (deterministic: the first is the
 /// vertex farthest from the centroid, ties to the lower index).
-pub fn farthest_point_sample(points: &[[f64; 3]], k: usize) -> Vec<u32> {
+pub(crate) fn farthest_point_sample(points: &[[f64; 3]], k: usize) -> Vec<u32> {
     if points.is_empty() || k == 0 {
         return vec![];
     }
@@ -273,7 +273,7 @@ pub fn farthest_point_sample(points: &[[f64; 3]], k: usize) -> Vec<u32> {
 
 /// A generated component: canonical rest mesh, rest cage and contact vertex indices.
 #[derive(Clone, Debug)]
-pub struct GeneratedComponent {
+pub(crate) struct GeneratedComponent {
     /// Component name (one of [`COMPONENT_NAMES`]).
     pub name: &'static str,
     /// Rest mesh in cage coordinates, vertices in canonical (tobj load) order.
@@ -285,7 +285,7 @@ pub struct GeneratedComponent {
 }
 
 /// Generates all 7 components of the finger library.
-pub fn generate_all() -> Vec<GeneratedComponent> {
+pub(crate) fn generate_all() -> Vec<GeneratedComponent> {
     COMPONENT_NAMES
         .iter()
         .filter_map(|&name| {

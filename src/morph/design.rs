@@ -118,7 +118,7 @@ pub const BODIES: [FingerBody; NUM_BODIES] = {
 };
 
 /// Cage dimensions of the 9 structures (palm, k, j0, p0, j1, p1, j2, p2, tip) for design `p`.
-pub fn structure_dims<T: Scalar>(p: &[T; NUM_PARAMS]) -> [CageDims<T>; 9] {
+pub(crate) fn structure_dims<T: Scalar>(p: &[T; NUM_PARAMS]) -> [CageDims<T>; 9] {
     let rest = |n: &str| rest_dims(n).unwrap_or(CageDims::new(1.0, 1.0, 1.0, 1.0, 1.0));
     let palm = rest("palm").lift::<T>();
     let knuckle = rest("knuckle_parent").lift::<T>();

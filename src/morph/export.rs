@@ -25,16 +25,16 @@ use super::params::DesignBounds;
 use super::{ComponentLibrary, MorphError, fs::write_atomic};
 
 /// Name of the URDF file written by [`export_finger`].
-pub const URDF_NAME: &str = "finger.urdf";
+pub(crate) const URDF_NAME: &str = "finger.urdf";
 
 /// Metres per centimetre (the simulator's length unit).
-pub const M_PER_CM: f64 = 0.01;
+pub(crate) const M_PER_CM: f64 = 0.01;
 /// Kilograms per gram (the simulator's mass unit).
-pub const KG_PER_G: f64 = 1e-3;
+pub(crate) const KG_PER_G: f64 = 1e-3;
 /// kg m² per g cm² (the simulator's inertia unit).
-pub const KG_M2_PER_G_CM2: f64 = KG_PER_G * M_PER_CM * M_PER_CM;
+pub(crate) const KG_M2_PER_G_CM2: f64 = KG_PER_G * M_PER_CM * M_PER_CM;
 /// N m per g cm²/s² (the simulator's torque unit).
-pub const NM_PER_G_CM2_S2: f64 = KG_M2_PER_G_CM2;
+pub(crate) const NM_PER_G_CM2_S2: f64 = KG_M2_PER_G_CM2;
 
 // a length in cm as metres.
 fn m(cm: f64) -> f64 {
@@ -55,7 +55,7 @@ fn origin_m(t: [f64; 3]) -> String {
 pub const END_EFFECTOR_MASS_G: f64 = 1e-4;
 
 /// Relative path of body `i`'s mesh in the export directory.
-pub fn mesh_file(i: usize) -> String {
+pub(crate) fn mesh_file(i: usize) -> String {
     format!("meshes/body{i}_{}.obj", BODIES[i].component)
 }
 

@@ -6,6 +6,6 @@ use super::MorphError;
 
 /// Writes `bytes` to `path` atomically (see [`crate::fs::write_atomic`]); missing parent
 /// directories are created.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), MorphError> {
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), MorphError> {
     crate::fs::write_atomic(path, bytes).map_err(|e| MorphError::io(path, e))
 }

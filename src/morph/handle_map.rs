@@ -13,7 +13,7 @@ const PROBE_STEP: f64 = 0.25;
 /// The design parameters (indices into P) that move the handles of cage `structure` (0..8:
 /// palm, knuckle, j0, p0, j1, p1, j2, p2, tip) at design `p`, in increasing order; empty for a
 /// cage no parameter changes (the palm) or an unknown index.
-pub fn params_moving_cage(structure: usize, p: &[f64; NUM_PARAMS]) -> Vec<usize> {
+pub(crate) fn params_moving_cage(structure: usize, p: &[f64; NUM_PARAMS]) -> Vec<usize> {
     let Some(base) = structure_dims(p).get(structure).map(|d| d.handles()) else {
         return Vec::new();
     };
@@ -27,7 +27,7 @@ pub fn params_moving_cage(structure: usize, p: &[f64; NUM_PARAMS]) -> Vec<usize>
 }
 
 /// The design parameters that move the cage of finger body `body` (0..12, [`BODIES`] order) at
-/// design `p` ([`params_moving_cage`] of its structure); empty for an unknown body.
+/// design `p` (those that move the cage of its structure); empty for an unknown body.
 pub fn params_moving_body(body: usize, p: &[f64; NUM_PARAMS]) -> Vec<usize> {
     BODIES
         .get(body)

@@ -26,7 +26,8 @@ use super::{CageWeights, MorphError, TriMesh, fs::write_atomic};
 /// once at load time so that a new design never recomputes them.
 #[derive(Clone, Debug)]
 pub struct Component {
-    /// Component name (one of [`COMPONENT_NAMES`]).
+    /// Component name: palm, knuckle_parent, knuckle_child, joint_parent, joint_child, phalanx
+    /// or tip.
     pub name: String,
     /// Rest mesh in cage coordinates.
     pub mesh: TriMesh,
@@ -345,7 +346,8 @@ impl ComponentLibrary {
             .ok_or_else(|| MorphError::MissingComponent(name.into()))
     }
 
-    /// All components, in the order of [`COMPONENT_NAMES`].
+    /// All components, in library order: palm, knuckle_parent, knuckle_child, joint_parent,
+    /// joint_child, phalanx, tip.
     pub fn components(&self) -> &[Component] {
         &self.components
     }

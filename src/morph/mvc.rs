@@ -26,7 +26,7 @@ const EPS: f64 = 1e-10;
 /// m = Σ λⱼ uⱼ solved by Cramer's rule), which stays accurate for points close to a face.
 ///
 /// The coordinates reproduce linear functions: Σ wᵢ pᵢ = x.
-pub fn mean_value_coordinates(
+pub(crate) fn mean_value_coordinates(
     vertices: &[[f64; 3]],
     triangles: &[[u32; 3]],
     x: [f64; 3],

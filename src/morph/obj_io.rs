@@ -77,7 +77,7 @@ pub fn load_obj_str(name: &str, text: &str) -> Result<TriMesh, MorphError> {
 /// Checks every `v` line (three finite coordinates) and `f` line (at least three vertices, each
 /// position index inside the file's vertex list) of OBJ text; `path` names the file in errors.
 /// An empty file, or one without faces, is an error too.
-pub fn check_obj_lines(path: &Path, text: &str) -> Result<(), MorphError> {
+pub(crate) fn check_obj_lines(path: &Path, text: &str) -> Result<(), MorphError> {
     let err = |line: usize, reason: String| MorphError::Parse {
         path: path.to_owned(),
         line,

@@ -10,6 +10,6 @@ impl<T: DualNum<Primitive = f64> + Copy> Scalar for T {}
 
 /// Lifts an `f64` constant into `T`.
 #[inline]
-pub fn c<T: Scalar>(x: f64) -> T {
+pub(crate) fn c<T: Scalar>(x: f64) -> T {
     T::from(x)
 }

@@ -65,7 +65,7 @@ pub fn mesh3d(mesh: &TriMesh, rgb: [u8; 3]) -> rerun::Mesh3D {
 /// Wireframe strips of a 14-handle box cage: the 6 face loops and the spokes to the face centres.
 pub fn cage_strips(handles: &[[f64; 3]; crate::morph::NUM_HANDLES]) -> Vec<Vec<[f32; 3]>> {
     let mut strips = Vec::new();
-    for (corners, centre) in crate::morph::cage::CAGE_FACES {
+    for (corners, centre) in crate::morph::CAGE_FACES {
         let mut loop_ = corners.map(|k| f32x3(handles[k as usize])).to_vec();
         loop_.push(loop_[0]);
         strips.push(loop_);

@@ -39,7 +39,7 @@ impl Pose {
 pub struct LinkVisual {
     /// Link name (becomes part of the entity path).
     pub name: String,
-    /// A mesh in the body frame (e.g. [`crate::morph::geometry::BodyGeometry::mesh_in_body_frame`]).
+    /// A mesh in the body frame (e.g. [`crate::morph::BodyGeometry::mesh_in_body_frame`]).
     pub mesh: Option<TriMesh>,
     /// A box of these side lengths centred at the body origin, drawn when there is no mesh.
     pub box_size: Option<[f64; 3]>,

@@ -14,7 +14,7 @@ use egui::Color32;
 
 use super::geometry::{cross, f32x3, normalize, rotate, sub};
 use crate::morph::FingerGeometry;
-use crate::morph::cage::NUM_HANDLES;
+use crate::morph::NUM_HANDLES;
 use crate::record::{ContactSample, Pose};
 use crate::sim::ConvexHull;
 use crate::sim::Model;

@@ -16,7 +16,7 @@ use super::geometry::{Ray, dot, normalize, sub};
 use super::raster::Canvas;
 use super::scene_view::{Line3, SceneView};
 use super::task_handles::{HandleShape, PickScene, Picked, TaskHandle, pick};
-use crate::morph::cage::{CAGE_FACES, NUM_HANDLES};
+use crate::morph::{CAGE_FACES, NUM_HANDLES};
 
 /// Label of the button that restores the initial camera.
 pub const RESET_VIEW: &str = "Reset view";

@@ -7,7 +7,7 @@ use super::error::TaskError;
 use super::scenarios::{LossEval, Scenario};
 use super::scene::{EndEffector, Scene};
 use super::scene_model::build_model;
-use crate::morph::design::NUM_BODIES;
+use crate::morph::NUM_BODIES;
 use crate::morph::{
     ComponentLibrary, DesignBounds, FingerSimParams, NUM_PARAMS, finger_sim_params,
 };

@@ -11,7 +11,7 @@ use serde::Deserialize;
 
 use super::error::TaskError;
 use crate::morph::TriMesh;
-use crate::morph::obj_io::load_obj_str;
+use crate::morph::load_obj_str;
 use crate::sim::ConvexHull;
 
 /// What fills an object's box.

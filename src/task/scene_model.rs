@@ -11,7 +11,7 @@ use super::scenarios::Scenario;
 use super::scene::{
     ContactSpec, EndEffector, IntegratorSpec, JointSpec, PointSide, Scene, Surface, eval3,
 };
-use crate::morph::design::{BODIES, FingerJoint, NUM_BODIES};
+use crate::morph::{BODIES, FingerJoint, NUM_BODIES};
 use crate::morph::{
     ComponentLibrary, DesignBounds, FingerSimParams, NUM_PARAMS, finger_sim_params,
 };

@@ -8,9 +8,9 @@ use std::path::Path;
 
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
-use task2morph::morph::library::parse_contacts;
-use task2morph::morph::obj_io::{load_obj_str, obj_string};
+use task2morph::morph::parse_contacts;
 use task2morph::morph::{Cage, CageDims, TriMesh};
+use task2morph::morph::{load_obj_str, obj_string};
 use task2morph::task::controls::parse_controls;
 use task2morph::task::{ControlInit, Scenario, Scene, Task};
 

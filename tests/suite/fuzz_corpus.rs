@@ -6,8 +6,8 @@ use std::path::Path;
 
 use task2morph::cli::result_file::ResultFile;
 use task2morph::experiment::ExperimentResults;
-use task2morph::morph::library::parse_contacts;
-use task2morph::morph::obj_io::load_obj_str;
+use task2morph::morph::load_obj_str;
+use task2morph::morph::parse_contacts;
 use task2morph::morph::{Cage, Component, ComponentLibrary};
 use task2morph::net::MorphNet;
 use task2morph::task::controls::parse_controls;

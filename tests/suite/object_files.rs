@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::common::words;
-use task2morph::morph::obj_io::obj_string;
+use task2morph::morph::obj_string;
 use task2morph::task::object::{ObjectMesh, prism_mesh};
 
 fn tmp(name: &str) -> PathBuf {

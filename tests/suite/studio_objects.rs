@@ -172,7 +172,7 @@ fn click(h: &mut Harness<'static, StudioApp>, at: egui::Pos2) {
 
 #[test]
 fn clicking_a_finger_link_highlights_the_parameters_that_move_it() {
-    use task2morph::morph::handle_map::params_moving_body;
+    use task2morph::morph::params_moving_body;
     let mut h = harness();
     assert!(h.state().highlighted_params().is_empty());
     // the tip (link 12) and phalanx 2 (link 11): click on their body-frame origins (inside them).

@@ -10,7 +10,7 @@ use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use task2morph::morph::DesignBounds;
-use task2morph::morph::cage::NUM_HANDLES;
+use task2morph::morph::NUM_HANDLES;
 use task2morph::morph::{NUM_PARAMS, param_label};
 use task2morph::studio::StudioApp;
 use task2morph::studio::prediction::Predictor;

@@ -5,7 +5,7 @@
 use std::collections::HashMap;
 
 use task2morph::morph::{
-    ComponentLibrary, DesignBounds, finger_geometry, finger_sim_params, obj_io::load_obj,
+    ComponentLibrary, DesignBounds, finger_geometry, finger_sim_params, load_obj,
 };
 
 #[test]
@@ -24,7 +24,7 @@ fn urdf_of_p1_has_the_design_mass_in_kg_and_extent_in_metres() {
 
     // Mass: grams in the simulator, kilograms in the URDF.
     let total: f64 = robot.links.iter().map(|l| l.inertial.mass.value).sum();
-    let design_kg = (s.total_mass() + task2morph::morph::export::END_EFFECTOR_MASS_G) / 1000.0;
+    let design_kg = (s.total_mass() + task2morph::morph::END_EFFECTOR_MASS_G) / 1000.0;
     eprintln!("URDF total mass {total} kg, design {design_kg} kg");
     approx::assert_relative_eq!(total, design_kg, max_relative = 1e-12);
     assert!((0.05..1.0).contains(&total), "total mass {total} kg");

@@ -124,12 +124,10 @@ impl StudioApp {
             self.design.lib(),
             self.design.bounds(),
         );
-        self.notice = Some(
-            match crate::morph::export::export_finger(p, lib, bounds, &dir) {
-                Ok(_) => format!("exported the design to {}", dir.display()),
-                Err(e) => format!("could not export to {}: {e}", dir.display()),
-            },
-        );
+        self.notice = Some(match crate::morph::export_finger(p, lib, bounds, &dir) {
+            Ok(_) => format!("exported the design to {}", dir.display()),
+            Err(e) => format!("could not export to {}: {e}", dir.display()),
+        });
     }
 
     /// Writes the last result's best rollout as a looping GIF to the video file (on its own

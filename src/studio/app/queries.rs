@@ -14,7 +14,7 @@ use super::super::viewport::{FrameStats, Viewport};
 use super::{RightView, StudioApp};
 use crate::experiment::MappingSweep;
 use crate::morph::NUM_PARAMS;
-use crate::morph::handle_map::params_moving_body;
+use crate::morph::params_moving_body;
 use crate::morph::{DesignBounds, FingerGeometry};
 use crate::task::design_check::DesignWarning;
 use crate::task::{CodesignResult, Scenario, Task};
