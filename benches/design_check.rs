@@ -6,7 +6,7 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use task2morph::morph::{ComponentLibrary, finger_geometry};
-use task2morph::task::design_check::check_design;
+use task2morph::task::check_design;
 use task2morph::task::{Scenario, Task};
 
 /// Designs cycled through (P0 .. P8 scaled inside the default bounds).

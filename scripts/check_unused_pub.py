@@ -25,9 +25,9 @@ from check_fn_length import code_only  # noqa: E402
 from check_layers import TEST_ATTR, test_only_files  # noqa: E402
 
 # The modules whose `pub` items are checked. Not yet covered: `studio` (its panels and `app/queries.rs`, a later pass),
-# `task`, `train`, `experiment`, `record`, `cli`.
-COVERED = ["sim", "optim", "net", "report", "fs", "one_line", "morph"]
-NOT_YET = ["studio", "task", "train", "experiment", "record", "cli"]
+# `train`, `experiment`, `record`, `cli`.
+COVERED = ["sim", "optim", "net", "report", "fs", "one_line", "morph", "task"]
+NOT_YET = ["studio", "train", "experiment", "record", "cli"]
 
 # Names no other code names but that are part of a module's surface all the same: the types of
 # public fields and of public methods' arguments and results (a user reaches them through those).
@@ -53,6 +53,29 @@ SIGNATURE_TYPES = {
         "Motion": "`Transform`'s twist methods, `JointMotion`",
         "Force": "`Transform`'s wrench methods",
         "BenchEpisode": "`benchmarks::flip_episode`'s result",
+    },
+    "task": {
+        "ScenarioDef": "`Scenario::def`",
+        "Admission": "`ScenarioDef::admission`",
+        "BundledModel": "`Scenario::bundled_model`",
+        "LossTerm": "`Scenario::loss_terms`",
+        "TaskLossFn": "`ScenarioDef::task_loss`",
+        "LossEval": "`TaskLossFn`'s argument",
+        "IntegratorSpec": "`Scene::integrator`",
+        "GroundScene": "`Scene::ground`",
+        "FingerScene": "`Scene::finger`",
+        "EndEffector": "`FingerScene::end_effector`",
+        "ObjectScene": "`Scene::objects`",
+        "CuboidSpec": "`ObjectScene::cuboid`",
+        "ShapeSpec": "`CuboidSpec::shape`",
+        "ContactPair": "`Scene::contacts`",
+        "PointSide": "`ContactPair::points`",
+        "Surface": "`ContactPair::with`",
+        "ContactSpec": "`ContactPair::params`",
+        "VariableScene": "`Scene::variables`",
+        "Expr3": "`ObjectScene::translation`",
+        "Expr": "`Expr3`'s entries",
+        "LinExpr": "`Expr::Linear`",
     },
     "net": {
         "Layer": "`Mlp::layers`",

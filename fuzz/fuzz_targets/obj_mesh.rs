@@ -8,7 +8,7 @@ use libfuzzer_sys::fuzz_target;
 use task2morph::morph::parse_contacts;
 use task2morph::morph::load_obj_str;
 use task2morph::morph::{Cage, Component, ComponentLibrary};
-use task2morph::task::object::ObjectMesh;
+use task2morph::task::ObjectMesh;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else {

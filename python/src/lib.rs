@@ -29,7 +29,7 @@ use serde_json::json;
 
 use task2morph::cli::{Cli, Commands, error_chain, usage_error_line};
 use task2morph::morph::NUM_PARAMS;
-use task2morph::task::design_check::check_task_design;
+use task2morph::task::check_task_design;
 use task2morph::task::{ControlInit, EpisodeObserver, EpisodeRecord, GradientMode, Scenario, Task};
 
 // `task2morph.Task2MorphError`, a ValueError, made when the module is imported.

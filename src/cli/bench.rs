@@ -431,7 +431,7 @@ fn time_box_hull_episode(
     let cube = dir.join("cube.obj");
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     // A 4-sided prism has its faces on the box's axes: the cube.
-    let mesh = crate::task::object::prism_mesh(4)?;
+    let mesh = crate::task::prism_mesh(4)?;
     crate::morph::write_obj(&cube, &mesh, "a cube: the 4-sided prism")?;
     let s = Scenario::FlipBox;
     let scene = s.scene()?.with_object_mesh(&cube)?;

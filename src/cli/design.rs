@@ -14,7 +14,7 @@ use super::result_file::{
 };
 use crate::morph::NUM_PARAMS;
 use crate::report::{EpisodeLog, Formats, write_loss_plot};
-use crate::task::design_check::check_task_design;
+use crate::task::check_task_design;
 use crate::task::{
     CancelFlag, CodesignOptions, CodesignResult, ControlInit, EpisodeObserver, EpisodeRecord,
     FanOut, Method, Task, codesign_run,

@@ -9,7 +9,7 @@ use serde_json::json;
 use super::inputs::{load_task, parse_morph};
 use super::result_file::ResultFile;
 use crate::morph::NUM_PARAMS;
-use crate::task::design_check::check_task_design;
+use crate::task::check_task_design;
 use crate::task::{ControlInit, GradientMode, Scenario};
 
 /// Arguments of `eval`.

@@ -226,7 +226,7 @@ impl DesignState {
             .scene
             .objects
             .iter()
-            .any(|o| !matches!(o.joint, crate::task::scene::JointSpec::Fixed))
+            .any(|o| !matches!(o.joint, crate::task::JointSpec::Fixed))
     }
 
     /// Predicts with `predictor` from now on and re-predicts the current task.

@@ -14,8 +14,8 @@ use crate::morph::FingerGeometry;
 use crate::record::Pose;
 use crate::record::from_sim::poses_at;
 use crate::sim::Model;
-use crate::task::design_check::{DesignWarning, check_shapes};
-use crate::task::link_shapes::LinkShapes;
+use crate::task::LinkShapes;
+use crate::task::{DesignWarning, check_shapes};
 use crate::task::{Scenario, Task};
 
 /// The staged scene of the current task and design.

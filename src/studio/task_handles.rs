@@ -21,7 +21,7 @@ use super::camera::Projector;
 use super::geometry::{Ray, dot, normalize, sub};
 use super::scene_view::SceneView;
 use crate::record::Pose;
-use crate::task::link_shapes::{LinkShapes, parry_pose};
+use crate::task::{LinkShapes, parry_pose};
 use crate::task::{Scenario, StudioHandle};
 
 /// Screen radius (points) within which a point handle is picked.

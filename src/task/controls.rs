@@ -57,7 +57,7 @@ impl ControlInit {
 }
 
 /// Reads a JSON array of `n` finite numbers in [−1, 1] (or a result file's `best_controls`).
-pub fn read_controls(path: &Path, n: usize) -> Result<Vec<f64>, TaskError> {
+pub(crate) fn read_controls(path: &Path, n: usize) -> Result<Vec<f64>, TaskError> {
     let text = std::fs::read_to_string(path).map_err(|source| {
         if source.kind() == std::io::ErrorKind::NotFound {
             TaskError::Controls(format!(
@@ -105,7 +105,7 @@ pub fn parse_controls(path: &Path, text: &str, n: usize) -> Result<Vec<f64>, Tas
 }
 
 /// Checks length, finiteness and the [−1, 1] bounds.
-pub fn check_controls(a: &[f64], n: usize) -> Result<(), String> {
+pub(crate) fn check_controls(a: &[f64], n: usize) -> Result<(), String> {
     if a.len() != n {
         return Err(format!("expected {n} control values, got {}", a.len()));
     }

@@ -15,7 +15,7 @@ use crate::sim::Real;
 use crate::sim::{Model, SimParams, StepState};
 
 /// A scenario with its task features applied: the scene, the simulation model at P = 1 and the
-/// loss. Build episodes with [`Task::episode`](super::episode).
+/// loss. Build episodes with [`Task::episode`].
 #[derive(Clone, Debug)]
 pub struct Task {
     /// The scenario.

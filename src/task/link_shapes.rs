@@ -76,7 +76,7 @@ impl std::fmt::Debug for LinkShapes {
 }
 
 /// A nalgebra point as parry's.
-pub fn pvec(v: &Vector3<f64>) -> PVec {
+pub(crate) fn pvec(v: &Vector3<f64>) -> PVec {
     PVec::new(v.x, v.y, v.z)
 }
 

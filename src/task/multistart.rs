@@ -63,7 +63,10 @@ pub fn controls_only_method(method: Method) -> Method {
 
 /// The settings of the controls-only start beside a joint run of `options` from `p0` (already
 /// inside the bounds): the same controls and budget, P held at `p0`.
-pub fn controls_only_options(options: &CodesignOptions, p0: [f64; NUM_PARAMS]) -> CodesignOptions {
+pub(crate) fn controls_only_options(
+    options: &CodesignOptions,
+    p0: [f64; NUM_PARAMS],
+) -> CodesignOptions {
     let mut c = CodesignOptions::new(controls_only_method(options.method));
     c.init_morph = Some(p0);
     c.controls = options.controls.clone();

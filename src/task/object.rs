@@ -100,7 +100,7 @@ impl ObjectMesh {
 
 /// The points whose hull is `shape` fitted into the box of `size` centred at `centre`; `None` for
 /// the box itself. `object` names the object in errors.
-pub fn shape_points(
+pub(crate) fn shape_points(
     shape: &ShapeSpec,
     size: [f64; 3],
     centre: [f64; 3],

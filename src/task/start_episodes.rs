@@ -12,14 +12,14 @@ use super::observer::{CONTINUE, EpisodeObserver, EpisodeRecord};
 use crate::morph::NUM_PARAMS;
 
 /// The name of the joint start (controls and P from P0).
-pub const JOINT: &str = "joint";
+pub(crate) const JOINT: &str = "joint";
 /// The name of the controls-only start (P held at P0).
-pub const CONTROLS_ONLY: &str = "controls-only";
+pub(crate) const CONTROLS_ONLY: &str = "controls-only";
 
 /// One episode of one start.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StartEpisode {
-    /// The start that ran it ([`JOINT`] or [`CONTROLS_ONLY`]).
+    /// The start that ran it (`"joint"` or `"controls-only"`).
     pub start: &'static str,
     /// Its loss.
     pub loss: f64,
@@ -40,7 +40,7 @@ pub struct StartEpisodes {
 }
 
 /// `a` and `b` interleaved: a0, b0, a1, b1, … (the episodes of two starts run side by side).
-pub fn interleave<T: Clone>(a: &[T], b: &[T]) -> Vec<T> {
+pub(crate) fn interleave<T: Clone>(a: &[T], b: &[T]) -> Vec<T> {
     let mut out = Vec::with_capacity(a.len() + b.len());
     for i in 0..a.len().max(b.len()) {
         out.extend(a.get(i).cloned());
@@ -63,7 +63,7 @@ pub(super) struct StartObserver<'a, 'o> {
 impl<'a, 'o> StartObserver<'a, 'o> {
     /// The observer of `start`, passing events to `caller` (the start the caller watches) or,
     /// without one, stopping when `stop` is raised.
-    pub fn new(
+    pub(crate) fn new(
         start: &'static str,
         caller: Option<&'a mut (dyn EpisodeObserver + 'o)>,
         stop: &'a AtomicBool,

@@ -153,10 +153,10 @@ impl Default for StartProtection {
     // the defaults of a task2morph co-design run.
     fn default() -> Self {
         Self {
-            control_phase_iters: crate::task::codesign::TASK2MORPH_CONTROL_PHASE,
-            morph_scale: crate::task::codesign::TASK2MORPH_MORPH_SCALE,
-            protected_iters: crate::task::codesign::TASK2MORPH_PROTECTED_ITERS,
-            two_starts: crate::task::codesign::TASK2MORPH_TWO_STARTS,
+            control_phase_iters: crate::task::TASK2MORPH_CONTROL_PHASE,
+            morph_scale: crate::task::TASK2MORPH_MORPH_SCALE,
+            protected_iters: crate::task::TASK2MORPH_PROTECTED_ITERS,
+            two_starts: crate::task::TASK2MORPH_TWO_STARTS,
         }
     }
 }

@@ -11,7 +11,7 @@ use proptest::test_runner::RngSeed;
 use task2morph::morph::parse_contacts;
 use task2morph::morph::{Cage, CageDims, TriMesh};
 use task2morph::morph::{load_obj_str, obj_string};
-use task2morph::task::controls::parse_controls;
+use task2morph::task::parse_controls;
 use task2morph::task::{ControlInit, Scenario, Scene, Task};
 
 /// The file name that every error must carry.

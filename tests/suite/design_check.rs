@@ -3,10 +3,8 @@
 //! in `eval` (human and `--json`) and in `design`.
 
 use task2morph::morph::{ComponentLibrary, finger_geometry};
-use task2morph::task::design_check::{
-    DesignWarning, check_design, check_shapes_at, check_task_design,
-};
-use task2morph::task::link_shapes::LinkShapes;
+use task2morph::task::LinkShapes;
+use task2morph::task::{DesignWarning, check_design, check_shapes_at, check_task_design};
 use task2morph::task::{Scenario, Task};
 
 use crate::common::bin;

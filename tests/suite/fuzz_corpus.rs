@@ -10,8 +10,8 @@ use task2morph::morph::load_obj_str;
 use task2morph::morph::parse_contacts;
 use task2morph::morph::{Cage, Component, ComponentLibrary};
 use task2morph::net::MorphNet;
-use task2morph::task::controls::parse_controls;
-use task2morph::task::object::ObjectMesh;
+use task2morph::task::ObjectMesh;
+use task2morph::task::parse_controls;
 use task2morph::task::{Scenario, Task};
 use task2morph::train::{parse_checkpoint, parse_training_log};
 

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use crate::common::words;
 use task2morph::morph::obj_string;
-use task2morph::task::object::{ObjectMesh, prism_mesh};
+use task2morph::task::{ObjectMesh, prism_mesh};
 
 fn tmp(name: &str) -> PathBuf {
     crate::common::scratch_file("objects", name)
@@ -46,7 +46,8 @@ fn the_bundled_hex_prism_is_the_generated_one() {
 }
 
 /// The comment line of the bundled prism (assets/objects/README.md).
-const HEADER: &str = "task2morph: a regular hexagonal prism along y, circumradius 1, length 2 (task::object::prism_mesh(6))";
+const HEADER: &str =
+    "task2morph: a regular hexagonal prism along y, circumradius 1, length 2 (task::prism_mesh(6))";
 
 #[test]
 fn bad_object_meshes_are_refused_naming_the_file_and_line() {

@@ -5,7 +5,7 @@
 
 use std::ops::ControlFlow;
 
-use task2morph::task::observer::CONTINUE;
+use task2morph::task::CONTINUE;
 use task2morph::task::{
     CodesignOptions, CodesignResult, EpisodeObserver, EpisodeRecord, Method, Scenario, Task,
     codesign,

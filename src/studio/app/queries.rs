@@ -16,7 +16,7 @@ use crate::experiment::MappingSweep;
 use crate::morph::NUM_PARAMS;
 use crate::morph::params_moving_body;
 use crate::morph::{DesignBounds, FingerGeometry};
-use crate::task::design_check::DesignWarning;
+use crate::task::DesignWarning;
 use crate::task::{CodesignResult, Scenario, Task};
 
 impl StudioApp {

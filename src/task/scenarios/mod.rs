@@ -74,7 +74,12 @@ pub struct Feature {
 }
 
 /// A feature in centimetres with its range `[lo, hi]`.
-pub const fn feat(name: &'static str, description: &'static str, lo: f64, hi: f64) -> Feature {
+pub(crate) const fn feat(
+    name: &'static str,
+    description: &'static str,
+    lo: f64,
+    hi: f64,
+) -> Feature {
     Feature {
         name,
         unit: "cm",
@@ -95,7 +100,7 @@ pub struct LossTerm {
 }
 
 /// The effort term `f_u` every scenario has first, with its weight.
-pub const fn effort(weight: f64) -> LossTerm {
+pub(crate) const fn effort(weight: f64) -> LossTerm {
     LossTerm {
         name: "f_u",
         weight,
@@ -207,7 +212,7 @@ pub struct ScenarioDef {
     pub aliases: &'static [&'static str],
     /// The task features.
     pub features: &'static [Feature],
-    /// The loss terms in reporting order; the first is the effort term [`effort`].
+    /// The loss terms in reporting order; the first is the effort term `f_u`.
     pub loss_terms: &'static [LossTerm],
     /// The scene file name under `assets/scenes/`.
     pub scene_file: &'static str,

@@ -178,7 +178,7 @@ impl Expr {
 }
 
 /// Evaluates a 3-vector of expressions.
-pub fn eval3(e: &Expr3, names: &[&str], values: &[f64]) -> Result<[f64; 3], TaskError> {
+pub(crate) fn eval3(e: &Expr3, names: &[&str], values: &[f64]) -> Result<[f64; 3], TaskError> {
     Ok([
         e.0.eval(names, values)?,
         e.1.eval(names, values)?,

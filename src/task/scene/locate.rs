@@ -14,7 +14,7 @@ pub(super) struct Locator<'a> {
 impl Locator<'_> {
     /// An error about the field `path` (e.g. `objects[0].damping`), at the `nth` (0-based)
     /// occurrence of its last field name written as a RON field (`damping:`).
-    pub fn at_field(&self, path: &str, nth: usize, reason: String) -> TaskError {
+    pub(crate) fn at_field(&self, path: &str, nth: usize, reason: String) -> TaskError {
         let field = path.rsplit('.').next().unwrap_or(path);
         let field = field.split('[').next().unwrap_or(field);
         let at = find(self.text, field, nth, |rest| {
@@ -25,7 +25,7 @@ impl Locator<'_> {
 
     /// An error at the first occurrence of `needle` (a quoted name, an expression, a keyword)
     /// as a whole token.
-    pub fn at_text(&self, needle: &str, reason: String) -> TaskError {
+    pub(crate) fn at_text(&self, needle: &str, reason: String) -> TaskError {
         self.error(find(self.text, needle, 0, |_| true), reason)
     }
 

@@ -13,18 +13,19 @@
 //! error names the file, line and column (one locator, `locate`).
 
 mod checks;
-pub mod expr;
+mod expr;
 mod locate;
-pub mod types;
+mod types;
 mod values;
 
 use std::path::Path;
 
-pub use expr::{Expr, Expr3, LinExpr, eval3};
+pub(crate) use expr::eval3;
+pub use expr::{Expr, Expr3, LinExpr};
 pub use types::*;
-pub use values::MAX_HORIZON;
 
 use super::error::TaskError;
+use super::object::ShapeSpec;
 use locate::Locator;
 
 impl Scene {

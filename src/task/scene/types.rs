@@ -5,7 +5,7 @@
 use serde::Deserialize;
 
 use super::expr::Expr3;
-pub use crate::task::object::ShapeSpec;
+use crate::task::object::ShapeSpec;
 
 /// Integrator of a scene.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]

@@ -7,7 +7,7 @@ use super::types::{JointSpec, Scene};
 use crate::task::error::TaskError;
 
 /// Longest horizon a scene may ask for (simulation steps).
-pub const MAX_HORIZON: usize = 100_000;
+pub(crate) const MAX_HORIZON: usize = 100_000;
 
 /// What a number must be.
 #[derive(Clone, Copy)]
