@@ -25,9 +25,9 @@ from check_fn_length import code_only  # noqa: E402
 from check_layers import TEST_ATTR, test_only_files  # noqa: E402
 
 # The modules whose `pub` items are checked. Not yet covered: `studio` (its panels and `app/queries.rs`, a later pass),
-# `train`, `experiment`, `record`, `cli`.
-COVERED = ["sim", "optim", "net", "report", "fs", "one_line", "morph", "task"]
-NOT_YET = ["studio", "train", "experiment", "record", "cli"]
+# `experiment`, `record`, `cli`.
+COVERED = ["sim", "optim", "net", "report", "fs", "one_line", "morph", "task", "train"]
+NOT_YET = ["studio", "experiment", "record", "cli"]
 
 # Names no other code names but that are part of a module's surface all the same: the types of
 # public fields and of public methods' arguments and results (a user reaches them through those).
@@ -76,6 +76,16 @@ SIGNATURE_TYPES = {
         "Expr3": "`ObjectScene::translation`",
         "Expr": "`Expr3`'s entries",
         "LinExpr": "`Expr::Linear`",
+    },
+    "train": {
+        "ExperienceBuffer": "`Trainer::buffer`",
+        "Experience": "`ExperienceBuffer::rows`, `Checkpoint::buffer`",
+        "Checkpoint": "`load_checkpoint`'s result",
+        "ScaleOptions": "`TrainOptions::scale`",
+        "ObjectiveOptions": "`TrainOptions::objective`",
+        "LoggedResult": "`read_training_log`'s result",
+        "CHECKPOINT_FORMAT": "`Checkpoint::format`'s value",
+        "CHECKPOINT_VERSION": "`Checkpoint::version`'s value",
     },
     "net": {
         "Layer": "`Mlp::layers`",

@@ -25,7 +25,7 @@ pub fn log_paths(model: &Path) -> (PathBuf, PathBuf) {
 /// feature names, the start morphology `start_<key>` and the final one `<key>` of each parameter
 /// ([`PARAM_KEYS`]), `first_loss`, `final_loss`, `task_term`, `admitted`, `net_mse`,
 /// `buffer_len`, `episodes`.
-pub fn log_csv(scenario: Scenario, rows: &[TrainRow]) -> String {
+pub(crate) fn log_csv(scenario: Scenario, rows: &[TrainRow]) -> String {
     let mut s = String::from("scenario,task");
     for f in scenario.features() {
         let _ = write!(s, ",{}", f.name);
@@ -71,7 +71,7 @@ fn running_mean(v: &[f64]) -> Vec<f64> {
 
 /// Size of the training figure in logical pixels (1/96 in): one column of a two-column paper,
 /// 3.4 × 4.8 in (docs/figures.md).
-pub const TRAINING_FIGURE_SIZE: (u32, u32) = (326, 461);
+pub(crate) const TRAINING_FIGURE_SIZE: (u32, u32) = (326, 461);
 
 /// Writes the training CSV and the figure (`formats`: the PNG and/or the SVG beside it) beside
 /// `model` (see [`log_paths`]); `stopped`: the run was interrupted, and the figure's title says
@@ -102,7 +102,7 @@ pub fn write_training_log(
 
 /// The panels of the training figure: the final loss of each task with its running mean (log
 /// axis), and the network's MSE with its running mean, against the task (1-based).
-pub fn training_panels(rows: &[TrainRow]) -> Vec<Panel> {
+pub(crate) fn training_panels(rows: &[TrainRow]) -> Vec<Panel> {
     let losses: Vec<f64> = rows.iter().map(|r| r.final_loss).collect();
     let x = |i: usize| rows[i].task as f64 + 1.0;
     let pts =

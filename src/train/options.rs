@@ -53,7 +53,7 @@ impl std::str::FromStr for UpdateMode {
 /// training run only makes regression targets; on 50 Finger Reach validation tasks a mapping
 /// trained at 500 iterations beat DiffHand-F on 62–64% against 80% at 100 (docs/decisions.md,
 /// "Training").
-pub const TRAIN_MAX_ITER: usize = 100;
+pub(crate) const TRAIN_MAX_ITER: usize = 100;
 
 /// Which training results enter the experience buffer (docs/scenarios.md §6, §9).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]

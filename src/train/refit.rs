@@ -28,7 +28,7 @@ pub struct LoggedResult {
     pub task_term: f64,
 }
 
-/// Reads a training log CSV of `scenario` (the columns `train` writes, [`super::log_csv`]:
+/// Reads a training log CSV of `scenario` (the columns `train` writes, [`write_training_log`](super::write_training_log):
 /// `scenario`, `task`, the feature names, `start_<key>`, `<key>` of each parameter, `first_loss`,
 /// `final_loss`, `task_term`, …; an older log has no `scenario` column and its final morphology in
 /// `p_0..p_8`); a log of another scenario is refused; errors name the file, the line and the

@@ -43,7 +43,7 @@ pub fn derive_seed(seed: u64, stream: TaskStream, what: u64, index: u64) -> u64 
 
 /// The seeds of an ensemble's `members` networks fitted under `seed` (`net::fit_ensemble`): one
 /// derived seed per member, so member k is the same whatever the member count.
-pub fn member_seeds(seed: u64, members: usize) -> Vec<u64> {
+pub(crate) fn member_seeds(seed: u64, members: usize) -> Vec<u64> {
     (0..members as u64)
         .map(|k| derive_seed(seed, TaskStream::Train, 0xF17, k))
         .collect()
@@ -91,7 +91,7 @@ pub fn nth_control_start(
 }
 
 /// A generator for draw `k` (e.g. an L-BFGS-B iteration's minibatch) of task `index`.
-pub fn draw_rng(seed: u64, index: usize, k: u64) -> ChaCha8Rng {
+pub(crate) fn draw_rng(seed: u64, index: usize, k: u64) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(derive_seed(
         seed,
         TaskStream::Train,
