@@ -25,9 +25,9 @@ from check_fn_length import code_only  # noqa: E402
 from check_layers import TEST_ATTR, test_only_files  # noqa: E402
 
 # The modules whose `pub` items are checked. Not yet covered: `studio` (its panels and `app/queries.rs`, a later pass),
-# `experiment`, `record`, `cli`.
-COVERED = ["sim", "optim", "net", "report", "fs", "one_line", "morph", "task", "train"]
-NOT_YET = ["studio", "experiment", "record", "cli"]
+# `record`, `cli`.
+COVERED = ["sim", "optim", "net", "report", "fs", "one_line", "morph", "task", "train", "experiment"]
+NOT_YET = ["studio", "record", "cli"]
 
 # Names no other code names but that are part of a module's surface all the same: the types of
 # public fields and of public methods' arguments and results (a user reaches them through those).
@@ -86,6 +86,16 @@ SIGNATURE_TYPES = {
         "LoggedResult": "`read_training_log`'s result",
         "CHECKPOINT_FORMAT": "`Checkpoint::format`'s value",
         "CHECKPOINT_VERSION": "`Checkpoint::version`'s value",
+    },
+    "experiment": {
+        "CEILING_FORMAT": "`CeilingResults::format`'s value",
+        "CeilingRow": "`CeilingResults::rows`",
+        "StartSpread": "`CeilingSummary::spread_at_best`",
+        "ControlStartsRun": "`MethodRun::control_starts`",
+        "RESULTS_FORMAT": "`ExperimentResults::format`'s value",
+        "MethodSummary": "`Summary::methods`",
+        "PairSummary": "`Summary::pairs`",
+        "Interval": "`PairSummary::mean_difference`",
     },
     "net": {
         "Layer": "`Mlp::layers`",

@@ -8,8 +8,8 @@ use anyhow::Context as _;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::experiment::ceiling::{CeilingResults, CeilingSpec, ROWS_FILE, rows_path, run_ceiling};
-use crate::experiment::ceiling_outputs::{CeilingSummary, Comparison, write_ceiling};
+use crate::experiment::{CeilingResults, CeilingSpec, ROWS_FILE, rows_path, run_ceiling};
+use crate::experiment::{CeilingSummary, Comparison, write_ceiling};
 use crate::task::Scenario;
 
 /// Arguments of `ceiling`.

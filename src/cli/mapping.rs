@@ -7,8 +7,8 @@ use std::path::PathBuf;
 use anyhow::Context as _;
 use clap::Args;
 
-use crate::experiment::frozen_search::FrozenSearch;
-use crate::experiment::mapping::{
+use crate::experiment::FrozenSearch;
+use crate::experiment::{
     TRUTH_NAME, TruthSweep, check_truth_search, search_words, truth_points_in, truth_search,
 };
 use crate::net::MorphNet;
@@ -164,7 +164,7 @@ pub fn run(a: &MappingArgs, format: Formats) -> anyhow::Result<()> {
         crate::experiment::write_mapping(&a.out, &net, &task, &sweep, truth.as_ref(), format)?;
     let mut files = vec![csv];
     if let Some(t) = &truth {
-        files.push(crate::experiment::mapping::write_truth_csv(
+        files.push(crate::experiment::write_truth_csv(
             &a.out, &net, feature, &t.points,
         )?);
     }

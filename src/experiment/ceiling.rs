@@ -96,11 +96,11 @@ mod scenario_name {
     use crate::task::Scenario;
     use serde::{Deserialize, Deserializer, Serializer};
 
-    pub fn serialize<S: Serializer>(s: &Scenario, out: S) -> Result<S::Ok, S::Error> {
+    pub(crate) fn serialize<S: Serializer>(s: &Scenario, out: S) -> Result<S::Ok, S::Error> {
         out.serialize_str(s.name())
     }
 
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Scenario, D::Error> {
+    pub(crate) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Scenario, D::Error> {
         let name = String::deserialize(d)?;
         Scenario::from_name(&name).map_err(serde::de::Error::custom)
     }
@@ -228,7 +228,7 @@ impl TaskContext<'_> {
 /// Runs the ceiling search of task `index` (the prediction start from `net`; the search is
 /// [`best_frozen_p`] from the task's Fig. 5 control start); a raised `cancel` stops it at the
 /// next episode with an error.
-pub fn ceiling_task(
+pub(crate) fn ceiling_task(
     spec: &CeilingSpec,
     net: &MorphNet,
     index: usize,

@@ -101,7 +101,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 /// Compares `(candidate, p1)` loss pairs over tasks.
-pub fn compare(pairs: &[(f64, f64)]) -> Comparison {
+pub(crate) fn compare(pairs: &[(f64, f64)]) -> Comparison {
     let wins = pairs.iter().filter(|(a, b)| a < b).count();
     let diffs: Vec<f64> = pairs.iter().map(|(a, b)| a - b).collect();
     let gains: Vec<f64> = pairs.iter().map(|(a, b)| 1.0 - a / b).collect();
@@ -151,7 +151,7 @@ fn mean_pairs(rows: &[CeilingRow], from: usize) -> Option<Vec<(f64, f64)>> {
 }
 
 /// The summary of the finished rows of a ceiling run.
-pub fn summarize_ceiling(r: &CeilingResults) -> CeilingSummary {
+pub(crate) fn summarize_ceiling(r: &CeilingResults) -> CeilingSummary {
     let rows = &r.rows;
     let per_task = |f: fn(&CeilingRow) -> f64| mean(&rows.iter().map(f).collect::<Vec<_>>());
     let best: Vec<(f64, f64)> = rows.iter().map(|x| (x.best_loss, x.loss_p1)).collect();
@@ -185,7 +185,7 @@ pub fn summarize_ceiling(r: &CeilingResults) -> CeilingSummary {
 }
 
 /// The header of `ceiling.csv` for a scenario with these feature names.
-pub fn csv_header(features: &[&str]) -> String {
+pub(crate) fn csv_header(features: &[&str]) -> String {
     let mut h = String::from("task");
     for f in features {
         let _ = write!(h, ",{f}");

@@ -16,13 +16,13 @@ const EXTRA_CONTROLS: u64 = 0xCE12_0000;
 /// Control start `k` of test task `index` of the stream of `seed`: 0 is Fig. 5's (the one every
 /// single-start experiment uses), the others drawn from their own stream, the same for every
 /// method and for `experiment ceiling`'s further starts.
-pub fn test_control_start(seed: u64, index: usize, k: usize) -> ControlInit {
+pub(crate) fn test_control_start(seed: u64, index: usize, k: usize) -> ControlInit {
     nth_control_start(seed, TaskStream::Test, EXTRA_CONTROLS, index, k)
 }
 
 /// The iteration cap of each of `starts` runs: the whole `max_iter` each, or with `split` the
 /// budget shared, `max_iter / starts` (rounded down) each.
-pub fn per_start_iters(max_iter: usize, starts: usize, split: bool) -> usize {
+pub(crate) fn per_start_iters(max_iter: usize, starts: usize, split: bool) -> usize {
     if split {
         max_iter / starts.max(1)
     } else {
@@ -48,7 +48,7 @@ pub struct ControlStartsRun {
 /// start's (lowest final loss, the first of equal ones) morphology, controls and final loss, with
 /// the episodes of all runs one after the other (their losses concatenated in start order, their
 /// counts, iterations and wall times summed), and what each start did. `None` for no runs.
-pub fn keep_lowest(
+pub(crate) fn keep_lowest(
     runs: Vec<CodesignResult>,
     max_iter: usize,
 ) -> Option<(CodesignResult, ControlStartsRun)> {

@@ -9,10 +9,10 @@ use crate::report::{Panel, Series};
 
 /// Size of the curves figure in logical pixels (1/96 in): one column of a two-column paper,
 /// 3.4 × 3.6 in.
-pub const CURVES_SIZE: (u32, u32) = (326, 346);
+pub(crate) const CURVES_SIZE: (u32, u32) = (326, 346);
 
 /// Size of the scatter figure in logical pixels: one column, 3.4 × 3.7 in.
-pub const SCATTER_SIZE: (u32, u32) = (326, 355);
+pub(crate) const SCATTER_SIZE: (u32, u32) = (326, 355);
 
 // mean and the half width of its 95% normal interval (1.96 s/√n) of the best-so-far curves of
 // method k, each held at its final value to the longest run's length.
@@ -35,7 +35,7 @@ fn mean_ci_curve(r: &ExperimentResults, k: usize) -> Vec<(f64, f64, f64)> {
 
 /// The curves panel of `r`: each method's best loss so far, mean over tasks, with the band of
 /// the 95% interval of the mean (held above 5% of the mean on the log axis).
-pub fn curves_panel(r: &ExperimentResults) -> Panel {
+pub(crate) fn curves_panel(r: &ExperimentResults) -> Panel {
     let series = r
         .method_names()
         .iter()
@@ -66,7 +66,7 @@ pub fn curves_panel(r: &ExperimentResults) -> Panel {
 /// The scatter panel of `r` (summarised in `summary`): per task, the final loss from P = 1
 /// (x) against the one from the predicted P (y), both controls only, on equal log axes with the
 /// diagonal.
-pub fn scatter_panel(r: &ExperimentResults, summary: &Summary) -> Panel {
+pub(crate) fn scatter_panel(r: &ExperimentResults, summary: &Summary) -> Panel {
     let (mut better, mut worse) = (Vec::new(), Vec::new());
     for o in &r.outcomes {
         let (lp, l1) = (o.runs[0].final_loss, o.runs[1].final_loss);

@@ -16,16 +16,16 @@ use crate::train::{TrainError, run_options};
 
 /// The first step of every descent, in the box-normalised space (each component of P scaled to
 /// [0, 1] over its bounds; the step is the Euclidean length of the move there).
-pub const INITIAL_STEP: f64 = 0.3;
+pub(crate) const INITIAL_STEP: f64 = 0.3;
 
 /// The longest step a descent takes (an accepted step grows the next by half).
-pub const MAX_STEP: f64 = 0.6;
+pub(crate) const MAX_STEP: f64 = 0.6;
 
 /// Where the best frozen P came from: the descent from P = 1.
-pub const FROM_P1: &str = "p1";
+pub(crate) const FROM_P1: &str = "p1";
 /// Where the best frozen P came from: the descent from the network's prediction (random starts
 /// are `random1`, `random2`, ...).
-pub const FROM_PREDICTED: &str = "predicted";
+pub(crate) const FROM_PREDICTED: &str = "predicted";
 
 /// How hard the search looks.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -40,7 +40,7 @@ pub struct FrozenSearch {
 
 /// What a search found.
 #[derive(Clone, Debug, PartialEq)]
-pub struct FrozenOptimum {
+pub(crate) struct FrozenOptimum {
     /// The best frozen P found.
     pub p: [f64; NUM_PARAMS],
     /// Its controls-only final loss (at most `loss_p1`, and at most `loss_predicted`).
@@ -205,7 +205,7 @@ fn other_starts(
 /// `random_seed(k)`), each descending `search.steps` trials. The best loss is never above the
 /// loss at any start (a trial is kept only when it is lower). A raised `cancel` stops it at the
 /// next episode with an error.
-pub fn best_frozen_p(
+pub(crate) fn best_frozen_p(
     task: &Task,
     predicted: [f64; NUM_PARAMS],
     search: &FrozenSearch,

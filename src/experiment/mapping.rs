@@ -7,12 +7,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::mapping_truth::truth_loss_panel;
-pub use super::mapping_truth::{
-    LOSS_LEGEND, TRUTH_COLUMNS, TRUTH_CONTROL_SEED, TRUTH_HOW, TRUTH_NAME, TruthPoint, TruthSweep,
-    check_truth_search, search_words, truth_point, truth_point_in, truth_points, truth_points_in,
-    truth_search, truth_values, write_truth_csv,
-};
+use super::mapping_truth::{TRUTH_HOW, TRUTH_NAME, TruthPoint, TruthSweep, truth_loss_panel};
 use crate::morph::{NUM_PARAMS, PARAM_KEYS, param_label};
 use crate::net::MorphNet;
 use crate::report::{Formats, PARAM_COLORS, Panel, Series, write_panels, write_panels_shared};
@@ -109,10 +104,10 @@ pub fn sweep_feature(
 /// Size of the mapping figure in logical pixels (1/96 in): the width of both columns of a
 /// two-column paper, 7 × 3.6 in (6.7 in with ground truth: its legend needs the room, and the
 /// loss panel takes the bottom 2/7).
-pub const MAPPING_SIZE: (u32, u32) = (672, 346);
+pub(crate) const MAPPING_SIZE: (u32, u32) = (672, 346);
 
 /// Height of the mapping figure with ground truth, in logical pixels.
-pub const MAPPING_TRUTH_HEIGHT: u32 = 640;
+pub(crate) const MAPPING_TRUTH_HEIGHT: u32 = 640;
 
 /// Writes `mapping.csv` and the figure `mapping.png` and/or `mapping.svg` (`formats`) of a sweep
 /// into `dir` (the held task value marked; the ensemble's band mean ± spread around each
@@ -272,6 +267,9 @@ fn mapping_panel(
 
 #[cfg(test)]
 mod tests {
+    use super::super::mapping_truth::{
+        LOSS_LEGEND, TRUTH_CONTROL_SEED, truth_point, truth_search, write_truth_csv,
+    };
     use super::*;
     use crate::morph::DesignBounds;
     use crate::task::Scenario;

@@ -27,10 +27,10 @@ use crate::train::{TaskStream, TrainError, derive_seed};
 pub const TRUTH_NAME: &str = "best frozen P";
 
 /// How the ground truth is found, in words (the CLI, the figure's caption and the studio).
-pub const TRUTH_HOW: &str = "controls-only search";
+pub(crate) const TRUTH_HOW: &str = "controls-only search";
 
 /// The seed of every ground-truth run's control start (`uniform:1`, `design`'s default).
-pub const TRUTH_CONTROL_SEED: u64 = 1;
+pub(crate) const TRUTH_CONTROL_SEED: u64 = 1;
 
 // stream word of the ground truth's random P starts.
 const TRUTH_RANDOM_P: u64 = 0x7A17_0000;
@@ -65,7 +65,7 @@ pub struct TruthPoint {
     /// The controls-only final loss at P = 1 (`diffhand-f`).
     pub loss_p1: f64,
     /// The descent that found the best: `p1`, `predicted` or `randomK`
-    /// ([`super::frozen_search::FROM_P1`], [`super::frozen_search::FROM_PREDICTED`]).
+    /// (the descent from P = 1, from the predicted P, or from the K-th random start).
     pub from: String,
     /// Episodes the search took (controls-only runs and gradient episodes).
     pub episodes: usize,
@@ -128,7 +128,7 @@ pub fn check_truth_search(search: &FrozenSearch) -> Result<(), TrainError> {
 }
 
 /// The ground truth at `value` of feature `feature`, the other features held at `task`, in the
-/// scenario's scene: [`truth_point_in`].
+/// scenario's scene (its ground truth in another scene: [`truth_points_in`]).
 pub fn truth_point(
     net: &MorphNet,
     task: &[f64],
@@ -148,7 +148,7 @@ pub fn truth_point(
 /// `experiment mapping --object`): [`best_frozen_p`] of that task from the network's prediction
 /// with `search`, every run from the control start `uniform:1` ([`TRUTH_CONTROL_SEED`]). A
 /// raised `cancel` stops it with an error (a stopped point is no optimum).
-pub fn truth_point_in(
+pub(crate) fn truth_point_in(
     net: &MorphNet,
     scene: &Scene,
     task: &[f64],
@@ -191,7 +191,7 @@ pub fn truth_points(
     truth_points_in(net, &net.scenario.scene()?, task, feature, n, search)
 }
 
-/// [`truth_points`] in `scene` (as [`truth_point_in`]).
+/// [`truth_points`] in `scene`.
 pub fn truth_points_in(
     net: &MorphNet,
     scene: &Scene,

@@ -328,7 +328,7 @@ pub fn summary_markdown(s: &Summary) -> String {
 }
 
 /// Colours of the four methods in figures.
-pub fn method_color(name: &str) -> (u8, u8, u8) {
+pub(crate) fn method_color(name: &str) -> (u8, u8, u8) {
     match name {
         "task2morph" => (200, 40, 40),
         "task2morph-f" => (240, 140, 40),

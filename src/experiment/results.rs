@@ -41,7 +41,7 @@ pub struct MethodRun {
     /// For a frozen method run from several control starts (`scatter --control-starts K`,
     /// K > 1): each start's final loss and episodes and the start kept; absent for one start.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub control_starts: Option<super::control_starts::ControlStartsRun>,
+    pub control_starts: Option<super::ControlStartsRun>,
 }
 
 impl MethodRun {

@@ -207,7 +207,7 @@ pub fn run_task(
 
 /// The scene of every task of `spec`: the scenario's, with the `--object` mesh in place of its
 /// movable object ([`crate::task::Scene::with_object_mesh`], what `design --object` uses).
-pub fn task_scene(spec: &ExperimentSpec) -> Result<crate::task::Scene, TrainError> {
+pub(crate) fn task_scene(spec: &ExperimentSpec) -> Result<crate::task::Scene, TrainError> {
     let scene = spec.scenario.scene()?;
     Ok(match &spec.object {
         Some(path) => scene.with_object_mesh(path)?,

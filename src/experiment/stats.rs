@@ -7,10 +7,10 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 /// Bootstrap resamples of every paired-difference interval.
-pub const BOOTSTRAP_RESAMPLES: usize = 10_000;
+pub(crate) const BOOTSTRAP_RESAMPLES: usize = 10_000;
 
 /// The seed of every bootstrap (fixed, so a summary is reproducible).
-pub const BOOTSTRAP_SEED: u64 = 0x5EED_B007;
+pub(crate) const BOOTSTRAP_SEED: u64 = 0x5EED_B007;
 
 // z of a two-sided 95% normal interval.
 const Z95: f64 = 1.959_963_984_540_054;
@@ -46,7 +46,7 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
 
 /// The mean of `diffs` with its 95% percentile-bootstrap interval (`resamples` resamples of the
 /// tasks with replacement, generator seeded with `seed`); NaN for an empty list.
-pub fn bootstrap_mean(diffs: &[f64], resamples: usize, seed: u64) -> Interval {
+pub(crate) fn bootstrap_mean(diffs: &[f64], resamples: usize, seed: u64) -> Interval {
     let n = diffs.len();
     if n == 0 {
         return Interval {
@@ -70,7 +70,7 @@ pub fn bootstrap_mean(diffs: &[f64], resamples: usize, seed: u64) -> Interval {
 
 // p̂ ± z √(p̂(1−p̂)/n + z²/4n²), centred at (p̂ + z²/2n), all over (1 + z²/n) (Wilson 1927).
 /// The share `wins / n` with its 95% Wilson score interval; NaN for `n = 0`.
-pub fn wilson(wins: usize, n: usize) -> Interval {
+pub(crate) fn wilson(wins: usize, n: usize) -> Interval {
     if n == 0 {
         return Interval {
             value: f64::NAN,

@@ -1,7 +1,7 @@
 //! Ground truth for the mapping view: the best frozen P (the ceiling's controls-only search, with
 //! the predicted P's and P = 1's controls-only losses beside it) at [`TRUTH_POINTS`] evenly
 //! spaced values of the swept feature, the other features held at the current task
-//! ([`crate::experiment::mapping::truth_point`]), computed on a worker thread one point at a time
+//! ([`crate::experiment::truth_point`]), computed on a worker thread one point at a time
 //! and sent over a channel as each finishes (style rule 11: never inside `ui()`). Points are
 //! cached per (scenario, held task, feature), so coming back to a task shows them at once and
 //! only the missing ones run; a change of task or feature cancels the run (its finished points
@@ -13,8 +13,8 @@ use std::sync::Arc;
 use std::sync::mpsc::{Receiver, channel};
 
 use super::workers::{Worker, Workers};
-use crate::experiment::frozen_search::FrozenSearch;
-use crate::experiment::mapping::{TruthPoint, truth_point, truth_search, truth_values};
+use crate::experiment::FrozenSearch;
+use crate::experiment::{TruthPoint, truth_point, truth_search, truth_values};
 use crate::net::MorphNet;
 use crate::task::{CancelFlag, Scenario};
 

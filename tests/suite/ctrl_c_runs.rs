@@ -159,10 +159,7 @@ fn ctrl_c_during_an_experiment_keeps_the_finished_tasks_and_a_partial_summary() 
     let err = interrupted_line(&o, &[&partial, &sjson, &smd]);
     assert!(err.contains("--resume"), "{err}");
     assert!(!out.join("results.json").exists());
-    assert!(
-        !out.join(task2morph::experiment::out_dir::LOCK_FILE)
-            .exists()
-    );
+    assert!(!out.join(task2morph::experiment::LOCK_FILE).exists());
     // Every file opens: the finished tasks, their summary marked partial.
     let done = final_losses(&partial);
     assert!(!done.is_empty() && done.len() < 16, "{}", done.len());

@@ -353,8 +353,8 @@ fn experiment_object_runs_every_task_on_the_hull_and_records_it() {
 
 #[test]
 fn mapping_object_puts_the_ground_truth_on_the_hull() {
-    use task2morph::experiment::frozen_search::FrozenSearch;
-    use task2morph::experiment::mapping::{TRUTH_COLUMNS, truth_points, truth_points_in};
+    use task2morph::experiment::FrozenSearch;
+    use task2morph::experiment::{TRUTH_COLUMNS, truth_points, truth_points_in};
     let root = env!("CARGO_MANIFEST_DIR");
     let dir = tmp("mapping_object");
     let run = |extra: &[&str], dir: &std::path::Path| {

@@ -6,11 +6,11 @@ use std::collections::BTreeMap;
 
 use crate::common::{bin, words};
 
-use task2morph::experiment::mapping::{LOSS_LEGEND, TruthPoint, TruthSweep, truth_search};
 use task2morph::experiment::{
     ExperimentKind, ExperimentSpec, MethodRun, TaskOutcome, results_header, sweep_feature,
     write_mapping, write_outputs,
 };
+use task2morph::experiment::{LOSS_LEGEND, TruthPoint, TruthSweep, truth_search};
 use task2morph::morph::DesignBounds;
 use task2morph::net::MorphNet;
 use task2morph::report::{EpisodeLog, Formats, render_loss_plot_svg};

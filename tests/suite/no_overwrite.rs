@@ -146,7 +146,7 @@ fn two_shards_given_one_out_are_refused() {
     assert!(e.contains("seed"), "{e}");
     assert_eq!(std::fs::read(&results).unwrap(), before);
     // the same shard while another run writes there (its lock, held by a live process: this one).
-    let lock = out.join(task2morph::experiment::out_dir::LOCK_FILE);
+    let lock = out.join(task2morph::experiment::LOCK_FILE);
     std::fs::write(&lock, std::process::id().to_string()).unwrap();
     let e = refused(
         &mut curves(&out, &["--shard", "0/2", "--resume"]),

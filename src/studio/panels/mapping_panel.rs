@@ -9,9 +9,9 @@
 use egui_plot::{FilledArea, Line, MarkerShape, Plot, PlotPoints, Points, VLine};
 
 use super::super::truth::TruthEntry;
+use crate::experiment::FrozenSearch;
 use crate::experiment::MappingSweep;
-use crate::experiment::frozen_search::FrozenSearch;
-use crate::experiment::mapping::{LOSS_LEGEND, TRUTH_NAME, search_words};
+use crate::experiment::{LOSS_LEGEND, TRUTH_NAME, search_words};
 use crate::morph::DesignBounds;
 use crate::morph::{NUM_PARAMS, param_label};
 use crate::task::{Feature, Scenario};
@@ -323,7 +323,7 @@ fn truth_loss_plot(ui: &mut egui::Ui, entry: &TruthEntry, f: &crate::task::Featu
         .show(ui, |plot| {
             // the best drawn last: on top where it equals another loss.
             for (k, (name, colour)) in LOSS_LEGEND.iter().zip(colours).enumerate().rev() {
-                let at = |t: &crate::experiment::mapping::TruthPoint| {
+                let at = |t: &crate::experiment::TruthPoint| {
                     [t.value, [t.loss, t.loss_predicted, t.loss_p1][k]]
                 };
                 if k > 0 {
