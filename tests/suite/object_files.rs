@@ -46,8 +46,7 @@ fn the_bundled_hex_prism_is_the_generated_one() {
 }
 
 /// The comment line of the bundled prism (assets/objects/README.md).
-const HEADER: &str =
-    "task2morph: a regular hexagonal prism along y, circumradius 1, length 2 (task::prism_mesh(6))";
+const HEADER: &str = "task2morph: a regular hexagonal prism along y, circumradius 1, length 2 (task::object::prism_mesh(6))";
 
 #[test]
 fn bad_object_meshes_are_refused_naming_the_file_and_line() {
