@@ -25,9 +25,12 @@ from check_fn_length import code_only  # noqa: E402
 from check_layers import TEST_ATTR, test_only_files  # noqa: E402
 
 # The modules whose `pub` items are checked. Not yet covered: `studio` (its panels and `app/queries.rs`, a later pass),
-# `record`, `cli`.
-COVERED = ["sim", "optim", "net", "report", "fs", "one_line", "morph", "task", "train", "experiment"]
-NOT_YET = ["studio", "record", "cli"]
+# `cli`.
+COVERED = [
+    "sim", "optim", "net", "report", "fs", "one_line", "morph", "task", "train", "experiment",
+    "record",
+]
+NOT_YET = ["studio", "cli"]
 
 # Names no other code names but that are part of a module's surface all the same: the types of
 # public fields and of public methods' arguments and results (a user reaches them through those).
@@ -96,6 +99,10 @@ SIGNATURE_TYPES = {
         "MethodSummary": "`Summary::methods`",
         "PairSummary": "`Summary::pairs`",
         "Interval": "`PairSummary::mean_difference`",
+    },
+    "record": {
+        "LinkVisual": "`RolloutRecord::links`",
+        "ObjectBox": "`RolloutRecord::objects`",
     },
     "net": {
         "Layer": "`Mlp::layers`",

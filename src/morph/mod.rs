@@ -22,6 +22,7 @@ mod mesh;
 mod mvc;
 mod obj_io;
 mod params;
+mod pose;
 mod scalar;
 
 pub use cage::{CAGE_FACES, Cage, CageDims, NUM_HANDLES};
@@ -38,4 +39,5 @@ pub use mesh::TriMesh;
 pub use mvc::CageWeights;
 pub use obj_io::{load_obj, load_obj_str, obj_string, write_obj};
 pub use params::{DesignBounds, NUM_PARAMS, PARAM_KEYS, PARAM_NAMES, param_label, param_table};
+pub use pose::Pose;
 pub use scalar::Scalar;

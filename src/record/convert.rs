@@ -3,17 +3,17 @@
 use crate::morph::TriMesh;
 
 /// Converts an f64 point to f32.
-pub fn f32x3(p: [f64; 3]) -> [f32; 3] {
+pub(crate) fn f32x3(p: [f64; 3]) -> [f32; 3] {
     [p[0] as f32, p[1] as f32, p[2] as f32]
 }
 
 /// Converts a slice of f64 points to f32.
-pub fn points_f32(points: &[[f64; 3]]) -> Vec<[f32; 3]> {
+pub(crate) fn points_f32(points: &[[f64; 3]]) -> Vec<[f32; 3]> {
     points.iter().map(|p| f32x3(*p)).collect()
 }
 
 /// Converts a row-major rotation `r[i][j] = R_ij` to Rerun's column-major 3x3 matrix columns.
-pub fn rotation_columns(r: &[[f64; 3]; 3]) -> [[f32; 3]; 3] {
+pub(crate) fn rotation_columns(r: &[[f64; 3]; 3]) -> [[f32; 3]; 3] {
     let mut cols = [[0.0f32; 3]; 3];
     for (j, col) in cols.iter_mut().enumerate() {
         for (i, c) in col.iter_mut().enumerate() {
@@ -24,7 +24,7 @@ pub fn rotation_columns(r: &[[f64; 3]; 3]) -> [[f32; 3]; 3] {
 }
 
 /// Area-weighted vertex normals of a triangle mesh (zero for isolated vertices).
-pub fn vertex_normals(mesh: &TriMesh) -> Vec<[f32; 3]> {
+pub(crate) fn vertex_normals(mesh: &TriMesh) -> Vec<[f32; 3]> {
     let mut n = vec![[0.0f64; 3]; mesh.positions.len()];
     for t in &mesh.triangles {
         let [a, b, c] = t.map(|k| mesh.positions[k as usize]);
@@ -55,7 +55,7 @@ pub fn vertex_normals(mesh: &TriMesh) -> Vec<[f32; 3]> {
 }
 
 /// Builds a Rerun mesh with vertex normals and a flat albedo colour.
-pub fn mesh3d(mesh: &TriMesh, rgb: [u8; 3]) -> rerun::Mesh3D {
+pub(crate) fn mesh3d(mesh: &TriMesh, rgb: [u8; 3]) -> rerun::Mesh3D {
     rerun::Mesh3D::new(points_f32(&mesh.positions))
         .with_triangle_indices(mesh.triangles.iter().copied())
         .with_vertex_normals(vertex_normals(mesh))
@@ -63,7 +63,7 @@ pub fn mesh3d(mesh: &TriMesh, rgb: [u8; 3]) -> rerun::Mesh3D {
 }
 
 /// Wireframe strips of a 14-handle box cage: the 6 face loops and the spokes to the face centres.
-pub fn cage_strips(handles: &[[f64; 3]; crate::morph::NUM_HANDLES]) -> Vec<Vec<[f32; 3]>> {
+pub(crate) fn cage_strips(handles: &[[f64; 3]; crate::morph::NUM_HANDLES]) -> Vec<Vec<[f32; 3]>> {
     let mut strips = Vec::new();
     for (corners, centre) in crate::morph::CAGE_FACES {
         let mut loop_ = corners.map(|k| f32x3(handles[k as usize])).to_vec();
@@ -80,7 +80,7 @@ pub fn cage_strips(handles: &[[f64; 3]; crate::morph::NUM_HANDLES]) -> Vec<Vec<[
 }
 
 /// The 12 edges of a box of side lengths `size` centred at the origin, as strips.
-pub fn box_strips(size: [f64; 3]) -> Vec<Vec<[f32; 3]>> {
+pub(crate) fn box_strips(size: [f64; 3]) -> Vec<Vec<[f32; 3]>> {
     let h = size.map(|s| 0.5 * s);
     let c = |x: f64, y: f64, z: f64| f32x3([x * h[0], y * h[1], z * h[2]]);
     vec![

@@ -9,11 +9,11 @@ use std::collections::{HashMap, HashSet};
 use crate::morph::TriMesh;
 
 /// Fraction of the vertices a display mesh keeps (about).
-pub const DISPLAY_VERTEX_FRACTION: f64 = 0.25;
+pub(crate) const DISPLAY_VERTEX_FRACTION: f64 = 0.25;
 
 /// Which vertices of a mesh to keep and the triangles over them.
 #[derive(Clone, Debug, PartialEq)]
-pub struct DisplayMesh {
+pub(crate) struct DisplayMesh {
     /// Indices of the kept vertices in the full mesh.
     pub keep: Vec<u32>,
     /// Triangles indexing `keep` (winding as in the full mesh).
@@ -25,7 +25,7 @@ pub struct DisplayMesh {
 impl DisplayMesh {
     // vertex clustering with the cell size found by bisection for `fraction` of the vertices.
     /// Decimates `mesh` to about `fraction` of its vertices (all of them for small meshes).
-    pub fn new(mesh: &TriMesh, fraction: f64) -> Self {
+    pub(crate) fn new(mesh: &TriMesh, fraction: f64) -> Self {
         let n = mesh.positions.len();
         let target = (fraction.clamp(0.0, 1.0) * n as f64).round() as usize;
         let identity = || Self {
@@ -105,7 +105,7 @@ impl DisplayMesh {
     }
 
     /// The decimated version of `mesh` (a deformation of the mesh this selection was made for).
-    pub fn apply(&self, mesh: &TriMesh) -> TriMesh {
+    pub(crate) fn apply(&self, mesh: &TriMesh) -> TriMesh {
         TriMesh {
             positions: self
                 .keep

@@ -1,17 +1,17 @@
 //! Builds a [`RolloutRecord`] from a simulator [`Model`] and [`Rollout`].
 
-use crate::morph::FingerGeometry;
+use crate::morph::{FingerGeometry, Pose};
 use crate::sim::Transform;
 use crate::sim::world_link_poses;
 use crate::sim::{Model, Rollout};
 
-use super::{ContactSample, LinkVisual, ObjectBox, Pose, RecordError, RolloutRecord};
+use super::{ContactSample, LinkVisual, ObjectBox, RecordError, RolloutRecord};
 
 /// Length (scene units) of the arrow drawn for the largest contact force of a rollout.
 pub const DEFAULT_MAX_ARROW: f64 = 5.0;
 
 /// Converts a simulator transform to a [`Pose`].
-pub fn pose_of(t: &Transform<f64>) -> Pose {
+pub(crate) fn pose_of(t: &Transform<f64>) -> Pose {
     let r = &t.rot;
     Pose::new(
         [t.pos.x, t.pos.y, t.pos.z],
@@ -37,7 +37,7 @@ pub fn poses_at(model: &Model, q: &[f64]) -> Vec<Pose> {
 }
 
 /// Index of the fingertip variable: the one named `fingertip` or `tip`, else the first.
-pub fn fingertip_variable(model: &Model) -> Option<usize> {
+pub(crate) fn fingertip_variable(model: &Model) -> Option<usize> {
     model
         .variables
         .iter()
@@ -66,7 +66,7 @@ pub fn contact_samples<const K: usize>(rollout: &Rollout<K>) -> Vec<Vec<ContactS
 }
 
 /// The fingertip's world position at every state of `rollout` (empty without a fingertip
-/// variable, [`fingertip_variable`]).
+/// variable: the one named `fingertip` or `tip`, else the first).
 pub fn fingertip_trail<const K: usize>(model: &Model, rollout: &Rollout<K>) -> Vec<[f64; 3]> {
     match fingertip_variable(model) {
         Some(v) => rollout

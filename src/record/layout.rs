@@ -14,7 +14,7 @@ use super::{APP_ID, RecordError, paths};
 
 /// The task2morph layout: a column with the simulated scene above the finger design, a column
 /// with the total loss and the loss terms, and a column with the morphology parameters.
-pub fn default_blueprint() -> Blueprint {
+pub(crate) fn default_blueprint() -> Blueprint {
     Blueprint::new(run_layout())
 }
 
@@ -50,7 +50,7 @@ fn run_layout() -> Horizontal {
 /// The layout of a recorded studio session (`studio --record`): a tab with the run views of
 /// [`default_blueprint`] (the fine-tune), a tab with the task, the prediction and its spread, the
 /// Mapping view and the session's events, and a tab with the compare arms.
-pub fn session_blueprint() -> Blueprint {
+pub(crate) fn session_blueprint() -> Blueprint {
     let arm = |method: &str| {
         let root = paths::compare_arm(method);
         Vertical::new([
@@ -96,7 +96,7 @@ pub fn session_blueprint() -> Blueprint {
 }
 
 /// Activation used when a recording carries the layout: active now and the app default.
-pub fn activation() -> BlueprintActivation {
+pub(crate) fn activation() -> BlueprintActivation {
     BlueprintActivation {
         make_active: true,
         make_default: true,
@@ -104,7 +104,7 @@ pub fn activation() -> BlueprintActivation {
 }
 
 /// Encodes the messages of `blueprint` (application [`APP_ID`]) as a blueprint file (`.rbl`).
-pub fn blueprint_bytes(blueprint: &Blueprint) -> Result<Vec<u8>, RecordError> {
+pub(crate) fn blueprint_bytes(blueprint: &Blueprint) -> Result<Vec<u8>, RecordError> {
     let enc_err = |e: &dyn std::fmt::Display| RecordError::Encode {
         path: "<blueprint>".into(),
         message: e.to_string(),
@@ -133,7 +133,7 @@ pub fn blueprint_bytes(blueprint: &Blueprint) -> Result<Vec<u8>, RecordError> {
     encoder.into_inner().map_err(|e| enc_err(&e))
 }
 
-/// Writes [`default_blueprint`] to `path` (conventionally `layouts/task2morph.rbl`).
+/// Writes the default viewer layout (the design run's blueprint) to `path` (conventionally `layouts/task2morph.rbl`).
 pub fn write_layout(path: &Path) -> Result<(), RecordError> {
     let bytes = blueprint_bytes(&default_blueprint()).map_err(|e| match e {
         RecordError::Encode { message, .. } => RecordError::Encode {

@@ -1,7 +1,7 @@
 //! Entity paths and timeline names of task2morph recordings.
 //!
-//! Everything 3D lives under [`WORLD`]: the design view of the finger (in the finger frame) under
-//! [`FINGER`] and the simulated scene under [`SCENE`]. Time series live under [`LOSS`],
+//! Everything 3D lives under `world`: the design view of the finger (in the finger frame) under
+//! `world/finger` and the simulated scene under [`SCENE`]. Time series live under [`LOSS`],
 //! [`LOSS_TERMS`] and [`MORPH_PARAMS`].
 
 /// Timeline counting co-design episodes (one forward + backward simulation each).
@@ -11,10 +11,8 @@ pub const SIM_TIME_TIMELINE: &str = "sim_time";
 /// Timeline of a recorded studio session: seconds of wall time since the recording began.
 pub const STUDIO_TIMELINE: &str = "studio";
 
-/// Root of all 3D content.
-pub const WORLD: &str = "world";
 /// The finger design view (finger frame), updated every episode.
-pub const FINGER: &str = "world/finger";
+pub(crate) const FINGER: &str = "world/finger";
 /// Deformed component meshes, one child entity per body.
 pub const FINGER_MESHES: &str = "world/finger/mesh";
 /// Deformed cage wireframes, one child entity per body.
@@ -25,7 +23,7 @@ pub const CAGE_HANDLES: &str = "world/finger/cage_handles";
 /// The simulated scene of the best rollout so far (world frame).
 pub const SCENE: &str = "world/scene";
 /// Posed finger links, one child entity per link (a `Transform3D` per step).
-pub const LINKS: &str = "world/scene/links";
+pub(crate) const LINKS: &str = "world/scene/links";
 /// Objects (box, plank), one child entity per object (a `Transform3D` per step).
 pub const OBJECTS: &str = "world/scene/objects";
 /// Active contact points of a step.
@@ -51,23 +49,23 @@ pub const MORPH_PARAMS: &str = "morph/p";
 
 /// Parent of a studio session's task features, one child per scenario (`task/flip-box`, the
 /// registry's name) holding one series per feature, in the scenario's feature order.
-pub const TASK: &str = "task";
+pub(crate) const TASK: &str = "task";
 /// The predicted P of a studio session's task: one series per parameter, in P's order.
 pub const PREDICTION_P: &str = "prediction/p";
 /// The ensemble's spread (standard deviation) of the predicted P, one series per parameter.
 pub const PREDICTION_SPREAD: &str = "prediction/spread";
 /// Parent of the Mapping view's sweeps: per parameter key, the predicted P (y) along the swept
 /// feature normalised to its range (x, 0..1) as a 2D line.
-pub const MAPPING_SWEEP: &str = "mapping/sweep";
+pub(crate) const MAPPING_SWEEP: &str = "mapping/sweep";
 /// Parent of the sweeps' ensemble bands: per parameter key, the lines of mean ± spread.
-pub const MAPPING_BAND: &str = "mapping/band";
+pub(crate) const MAPPING_BAND: &str = "mapping/band";
 /// Parent of the Mapping view's ground truth: per parameter key, the best frozen P as 2D points.
-pub const MAPPING_TRUTH: &str = "mapping/truth";
+pub(crate) const MAPPING_TRUTH: &str = "mapping/truth";
 /// The studio session's events (task changes, runs started and ended) as text.
 pub const STUDIO_EVENTS: &str = "studio/events";
 /// Parent of a compare's arms in a studio session: each arm's run under
 /// `compare/<method>/` with the paths of a design run (`compare/diffhand/loss/total`).
-pub const COMPARE: &str = "compare";
+pub(crate) const COMPARE: &str = "compare";
 
 /// Build a child entity path `parent/child`.
 pub fn child(parent: &str, child: &str) -> String {
@@ -75,7 +73,7 @@ pub fn child(parent: &str, child: &str) -> String {
 }
 
 /// Make a name safe as one entity path part (letters, digits, `_`, `-`).
-pub fn sanitize(name: &str) -> String {
+pub(crate) fn sanitize(name: &str) -> String {
     let s: String = name
         .chars()
         .map(|c| {
@@ -120,7 +118,7 @@ pub fn morph_param(k: usize) -> String {
 }
 
 /// Entity path `parent/<key of parameter k>` (`prediction/p/joint_1_width`).
-pub fn param_child(parent: &str, k: usize) -> String {
+pub(crate) fn param_child(parent: &str, k: usize) -> String {
     let key = crate::morph::PARAM_KEYS
         .get(k)
         .copied()
@@ -129,7 +127,7 @@ pub fn param_child(parent: &str, k: usize) -> String {
 }
 
 /// Entity path of a scenario's task features: `task/flip-box`.
-pub fn task_of(scenario: &str) -> String {
+pub(crate) fn task_of(scenario: &str) -> String {
     child(TASK, scenario)
 }
 

@@ -14,7 +14,8 @@ use super::convert::{
 use super::display_mesh::{DISPLAY_VERTEX_FRACTION, DisplayMesh};
 use super::paths::{self, EPISODE_TIMELINE, SIM_TIME_TIMELINE};
 use super::session_clock::SessionClock;
-use super::{APP_ID, EpisodeEntry, Pose, RecordError, RolloutRecord, Sink, layout};
+use super::{APP_ID, EpisodeEntry, RecordError, RolloutRecord, Sink, layout};
+use crate::morph::Pose;
 
 /// Colour of the finger meshes.
 const FINGER_RGB: [u8; 3] = [200, 160, 110];
@@ -25,7 +26,7 @@ const OBJECT_RGB: [u8; 3] = [90, 140, 220];
 const MAX_TRAIL_UPDATES: usize = 30;
 /// A mesh update is sent only when some display vertex moved by more than this (scene units,
 /// cm) since the mesh was last sent.
-pub const MESH_TOLERANCE: f32 = 0.02;
+pub(crate) const MESH_TOLERANCE: f32 = 0.02;
 /// Smallest half side of the drawn ground square (cm).
 const GROUND_MIN_HALF: f64 = 5.0;
 /// The ground square's half side as a multiple of the task's half extent: a little more than the
@@ -142,12 +143,9 @@ impl Recorder {
         self.mesh_messages
     }
 
-    // send the display mesh of `mesh` at `path`: the triangles the first time, then vertex
-    // updates when some vertex moved by more than MESH_TOLERANCE.
-    /// Logs `mesh` at `path` as its decimated display mesh ([`DisplayMesh`]): with its
-    /// triangles the first time (or when its topology changed), then only the moved vertex
-    /// positions and normals, and nothing when no display vertex moved by more than
-    /// [`MESH_TOLERANCE`].
+    /// Logs `mesh` at `path` as its decimated display mesh: with its triangles the first time (or
+    /// when its topology changed), then only the moved vertex positions and normals, and nothing
+    /// when no display vertex moved by more than 0.02 cm (`MESH_TOLERANCE`).
     pub fn log_mesh(&mut self, path: &str, mesh: &TriMesh) -> Result<(), RecordError> {
         let path = self.at(path);
         let mut sent = self
@@ -430,7 +428,7 @@ impl Recorder {
 /// Checks that something listens at the viewer address `addr` (either form of
 /// [`Recorder::connect`]): resolves its `host:port` and opens a TCP connection with a two-second
 /// timeout.
-pub fn probe_viewer(addr: &str) -> Result<(), RecordError> {
+pub(crate) fn probe_viewer(addr: &str) -> Result<(), RecordError> {
     use std::net::{TcpStream, ToSocketAddrs};
     let url = grpc_url(addr);
     let after_scheme = url.split_once("://").map_or(url.as_str(), |(_, rest)| rest);
@@ -464,7 +462,7 @@ pub fn probe_viewer(addr: &str) -> Result<(), RecordError> {
 }
 
 /// Normalises a viewer address to a gRPC proxy URL.
-pub fn grpc_url(addr: &str) -> String {
+pub(crate) fn grpc_url(addr: &str) -> String {
     if addr.contains("://") {
         addr.to_string()
     } else {

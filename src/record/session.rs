@@ -113,7 +113,7 @@ fn note(clock: &SessionClock, text: &str) -> Result<(), RecordError> {
 impl SessionRecording {
     /// Starts recording a session to `path`: refuses an existing file unless `force`, writes to
     /// the hidden sibling `.NAME.part` until [`SessionRecording::finish`], and sends the session
-    /// layout ([`layout::session_blueprint`]) first.
+    /// session layout first.
     pub fn create(path: &Path, force: bool) -> Result<Self, RecordError> {
         if path.is_dir() {
             return Err(RecordError::Invalid(format!(

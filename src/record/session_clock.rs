@@ -9,14 +9,14 @@ use super::paths::STUDIO_TIMELINE;
 
 /// The stream of a studio session and the instant it began.
 #[derive(Clone)]
-pub struct SessionClock {
+pub(crate) struct SessionClock {
     rec: RecordingStream,
     start: Instant,
 }
 
 impl SessionClock {
     /// The clock of `rec`, starting now.
-    pub fn new(rec: RecordingStream) -> Self {
+    pub(crate) fn new(rec: RecordingStream) -> Self {
         Self {
             rec,
             start: Instant::now(),
@@ -24,13 +24,13 @@ impl SessionClock {
     }
 
     /// Sets the `studio` time of this thread's logs to the seconds since the session began.
-    pub fn stamp(&self) {
+    pub(crate) fn stamp(&self) {
         let secs = self.start.elapsed().as_secs_f64();
         self.rec.set_duration_secs(STUDIO_TIMELINE, secs);
     }
 
     /// The session's stream.
-    pub fn stream(&self) -> &RecordingStream {
+    pub(crate) fn stream(&self) -> &RecordingStream {
         &self.rec
     }
 }

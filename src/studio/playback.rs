@@ -2,8 +2,9 @@
 //! the active contacts with their forces, and the fingertip path; the player's clock; and what
 //! the viewport shows of it ([`PlaybackState`]).
 
-use crate::record::from_sim::{DEFAULT_MAX_ARROW, contact_samples, fingertip_trail, link_poses};
-use crate::record::{ContactSample, Pose, RolloutRecord};
+use crate::morph::Pose;
+use crate::record::{ContactSample, RolloutRecord};
+use crate::record::{DEFAULT_MAX_ARROW, contact_samples, fingertip_trail, link_poses};
 use crate::task::{Task, TaskError};
 
 /// A replayable rollout of one episode (controls a, morphology P).

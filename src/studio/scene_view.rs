@@ -15,7 +15,8 @@ use egui::Color32;
 use super::geometry::{cross, f32x3, normalize, rotate, sub};
 use crate::morph::FingerGeometry;
 use crate::morph::NUM_HANDLES;
-use crate::record::{ContactSample, Pose};
+use crate::morph::Pose;
+use crate::record::ContactSample;
 use crate::sim::ConvexHull;
 use crate::sim::Model;
 

@@ -20,7 +20,7 @@ use parry3d_f64::shape::Ball;
 use super::camera::Projector;
 use super::geometry::{Ray, dot, normalize, sub};
 use super::scene_view::SceneView;
-use crate::record::Pose;
+use crate::morph::Pose;
 use crate::task::{LinkShapes, parry_pose};
 use crate::task::{Scenario, StudioHandle};
 

@@ -9,7 +9,7 @@ use rerun::StoreKind;
 use rerun::external::arrow::array::Array as _;
 use rerun::log::{Chunk, LogMsg};
 use task2morph::morph::{ComponentLibrary, DesignBounds, finger_geometry};
-use task2morph::record::from_sim::attach_finger_meshes;
+use task2morph::record::attach_finger_meshes;
 use task2morph::record::{EpisodeEntry, Recorder, paths, rollout_record_from_sim};
 use task2morph::sim::{RecordOptions, simulate, testbeds::flip_box};
 
