@@ -25,12 +25,12 @@ from check_fn_length import code_only  # noqa: E402
 from check_layers import TEST_ATTR, test_only_files  # noqa: E402
 
 # The modules whose `pub` items are checked. Not yet covered: `studio` (its panels and `app/queries.rs`, a later pass),
-# `cli`.
+# (the studio's helper is on it).
 COVERED = [
     "sim", "optim", "net", "report", "fs", "one_line", "morph", "task", "train", "experiment",
-    "record",
+    "record", "cli",
 ]
-NOT_YET = ["studio", "cli"]
+NOT_YET = ["studio"]
 
 # Names no other code names but that are part of a module's surface all the same: the types of
 # public fields and of public methods' arguments and results (a user reaches them through those).
@@ -103,6 +103,28 @@ SIGNATURE_TYPES = {
     "record": {
         "LinkVisual": "`RolloutRecord::links`",
         "ObjectBox": "`RolloutRecord::objects`",
+    },
+    "cli": {
+        "BenchArgs": "`Commands::Bench`",
+        "CeilingArgs": "`Which::Ceiling`",
+        "DesignArgs": "`Commands::Design`",
+        "EvalArgs": "`Commands::Eval`",
+        "ExperimentArgs": "`Commands::Experiment`",
+        "CurvesArgs": "`Which::Curves`",
+        "ScatterArgs": "`Which::Scatter`",
+        "PaperArgs": "`Which::Paper`",
+        "MergeArgs": "`Which::Merge`",
+        "MappingArgs": "`Which::Mapping`",
+        "ExportArgs": "`Commands::Export`",
+        "GenAssetsArgs": "`Commands::GenAssets`",
+        "RefitArgs": "`Commands::Refit`",
+        "StudioArgs": "`Commands::Studio`",
+        "TrainArgs": "`Commands::Train`",
+        "RunArgs": "`CurvesArgs::run`",
+        "ScheduleArgs": "`CurvesArgs::schedule`",
+        "RunSpec": "`Prepared::run`",
+        "SceneSpec": "`RunSpec::scene`",
+        "RecordedFiles": "`ResultFile::recorded_files`'s result",
     },
     "net": {
         "Layer": "`Mlp::layers`",

@@ -22,9 +22,9 @@ fn main() -> ExitCode {
     match task2morph::cli::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         // Stopped by Ctrl-C after writing the best so far: one line saying what was written.
-        Err(e) if e.is::<task2morph::cli::interrupt::Interrupted>() => {
+        Err(e) if e.is::<task2morph::cli::Interrupted>() => {
             eprintln!("{e}");
-            ExitCode::from(task2morph::cli::interrupt::EXIT_INTERRUPTED)
+            ExitCode::from(task2morph::cli::EXIT_INTERRUPTED)
         }
         Err(e) => {
             eprintln!("error: {}", task2morph::cli::error_chain(&e));

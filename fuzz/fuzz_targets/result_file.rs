@@ -3,7 +3,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use task2morph::cli::result_file::ResultFile;
+use task2morph::cli::ResultFile;
 use task2morph::experiment::ExperimentResults;
 
 fuzz_target!(|data: &[u8]| {

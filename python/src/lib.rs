@@ -108,7 +108,7 @@ fn scenarios_json(py: Python<'_>) -> PyResult<String> {
         // (its test-only scenario is checked there: `cli::scenarios` tests).
         let all = Scenario::ALL
             .into_iter()
-            .map(task2morph::cli::scenarios::scenario_json)
+            .map(task2morph::cli::scenario_json)
             .collect::<anyhow::Result<Vec<_>>>()?;
         Ok(serde_json::to_string(&all)?)
     })
@@ -123,7 +123,7 @@ fn load_task(
     scene: Option<PathBuf>,
     object: Option<PathBuf>,
 ) -> anyhow::Result<(Task, Vec<String>)> {
-    task2morph::cli::inputs::load_task_quiet(scenario, &task, &scene, &object)
+    task2morph::cli::load_task_quiet(scenario, &task, &scene, &object)
 }
 
 /// Controls: a list of numbers, or a spelling of `eval --controls` (`zeros`, `uniform:SEED`,
@@ -162,7 +162,7 @@ fn episode(
 ) -> PyResult<EpisodeOut> {
     detached(py, move || {
         let (task, extrapolated) = load_task(&scenario, task, scene, object)?;
-        let p = task2morph::cli::inputs::parse_morph("morph", &morph)?;
+        let p = task2morph::cli::parse_morph("morph", &morph)?;
         let a = match controls {
             Controls::Values(a) => a,
             Controls::Spec(s) => s
@@ -273,7 +273,7 @@ fn design_json(
         error: None,
     };
     let text = detached(py, || {
-        let mut prepared = task2morph::cli::design::prepare(&args)?;
+        let mut prepared = task2morph::cli::prepare_design(&args)?;
         prepared.run.command = command_line("design", &argv);
         let result = prepared.run(&mut observer)?;
         prepared.result_json(&result)
@@ -322,11 +322,11 @@ fn experiment_check(py: Python<'_>, argv: Vec<String>) -> PyResult<String> {
         return Err(error("not an experiment command line"));
     };
     detached(py, move || {
-        let spec = task2morph::cli::experiment::spec_of(&args.which)?
+        let spec = task2morph::cli::experiment_spec(&args.which)?
             .context("only curves and scatter experiments can be checked")?;
         let run = match &args.which {
-            task2morph::cli::experiment::Which::Curves(c) => &c.run,
-            task2morph::cli::experiment::Which::Scatter(s) => &s.run,
+            task2morph::cli::Which::Curves(c) => &c.run,
+            task2morph::cli::Which::Scatter(s) => &s.run,
             _ => anyhow::bail!("only curves and scatter experiments can be checked"),
         };
         let (net, _) = task2morph::net::model_for(spec.scenario, run.model.as_deref())?;
@@ -377,8 +377,8 @@ fn export(
     force: bool,
 ) -> PyResult<String> {
     detached(py, move || {
-        let p: [f64; NUM_PARAMS] = task2morph::cli::inputs::parse_morph("morph", &morph)?;
-        task2morph::cli::overwrite::check_output_dir("out", &out, &["finger.urdf"], force)?;
+        let p: [f64; NUM_PARAMS] = task2morph::cli::parse_morph("morph", &morph)?;
+        task2morph::cli::check_output_dir("out", &out, &["finger.urdf"], force)?;
         let bounds = match &scenario {
             Some(name) => task2morph::train::scenario_bounds(Scenario::from_name(name)?)?,
             None => task2morph::morph::DesignBounds::uniform(lower, upper),

@@ -23,7 +23,7 @@ use crate::sim::benchmarks::{flip_episode, forward, forward_backward, median_ms,
 use crate::task::{ControlInit, GradientMode, Scenario, Task};
 
 /// The timed co-design: the README's example, without the progress bar and the report files.
-pub const DESIGN_COMMAND: [&str; 10] = [
+pub(crate) const DESIGN_COMMAND: [&str; 10] = [
     "design",
     "--scenario",
     "flip-box",
@@ -76,7 +76,7 @@ pub struct BenchArgs {
 }
 
 /// Runs the benchmarks and prints the figures: one phase per group of figures, then the report.
-pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
+pub(crate) fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let reps = args.reps.max(1);
     check_instruction_counting(args)?;
     let bar = progress_bar(args);

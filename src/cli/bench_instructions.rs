@@ -11,11 +11,11 @@ use anyhow::Context as _;
 use crate::task::Scenario;
 
 /// The two iteration budgets whose difference is counted.
-pub const MAX_ITERS: [usize; 2] = [5, 25];
+pub(crate) const MAX_ITERS: [usize; 2] = [5, 25];
 
 /// The instruction set this executable was compiled for, as `bench` reports it beside the counts
 /// (docs/simulator.md §5): `x86-64-v4` (AVX-512), `x86-64-v3` (AVX2 and FMA), or the baseline.
-pub fn build_instruction_set() -> &'static str {
+pub(crate) fn build_instruction_set() -> &'static str {
     if cfg!(target_feature = "avx512f") {
         "x86-64-v4 (AVX-512)"
     } else if cfg!(all(target_feature = "avx2", target_feature = "fma")) {
@@ -28,7 +28,7 @@ pub fn build_instruction_set() -> &'static str {
 /// Why this build cannot be counted, if it cannot: a build for a CPU with AVX-512 (what
 /// `.cargo/config.toml`'s `target-cpu=native` makes on such a machine) holds EVEX instructions
 /// that valgrind (3.24 included) cannot decode, so the counts are taken on an `x86-64-v3` build.
-pub fn uncountable_build_reason() -> Option<String> {
+pub(crate) fn uncountable_build_reason() -> Option<String> {
     cfg!(target_feature = "avx512f").then(|| {
         format!(
             "this build targets a CPU with AVX-512 ({}), whose EVEX instructions valgrind cannot \
@@ -41,7 +41,7 @@ pub fn uncountable_build_reason() -> Option<String> {
 }
 
 /// Whether `valgrind` can be run (it is on `PATH` and answers `--version`).
-pub fn valgrind_available() -> bool {
+pub(crate) fn valgrind_available() -> bool {
     Command::new("valgrind")
         .arg("--version")
         .output()
@@ -56,12 +56,12 @@ fn valgrind_version() -> Option<String> {
 
 /// Whether valgrind stopped on an instruction it cannot decode (its `unhandled instruction
 /// bytes` report), as an older valgrind does on a build for a newer vector unit.
-pub fn cannot_decode(stderr: &str) -> bool {
+pub(crate) fn cannot_decode(stderr: &str) -> bool {
     stderr.contains("unhandled instruction bytes") || stderr.contains("Unrecognised instruction")
 }
 
 /// Reads the total instruction count from callgrind's summary line (`==pid== Collected : N`).
-pub fn parse_collected(stderr: &str) -> Option<u64> {
+pub(crate) fn parse_collected(stderr: &str) -> Option<u64> {
     stderr.lines().find_map(|line| {
         let (_, rest) = line.split_once("Collected :")?;
         rest.trim().parse().ok()
@@ -126,7 +126,7 @@ fn count_design(scenario: Scenario, max_iter: usize, dir: &Path) -> anyhow::Resu
 
 /// Instructions per `diffhand` co-design episode of `scenario` (loss, dL/da and dL/dP), from the
 /// runs at [`MAX_ITERS`]; an error if a run fails or both runs have the same episode count.
-pub fn instructions_per_episode(scenario: Scenario) -> anyhow::Result<f64> {
+pub(crate) fn instructions_per_episode(scenario: Scenario) -> anyhow::Result<f64> {
     let dir = std::env::temp_dir().join(format!(
         "task2morph_bench_callgrind_{}_{}",
         scenario.name(),

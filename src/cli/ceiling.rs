@@ -115,7 +115,7 @@ fn report(s: &CeilingSummary, files: &[PathBuf]) {
 }
 
 /// Runs `experiment ceiling`.
-pub fn run(a: &CeilingArgs) -> anyhow::Result<()> {
+pub(crate) fn run(a: &CeilingArgs) -> anyhow::Result<()> {
     let spec = spec_of(a)?;
     let (net, name) = crate::net::model_for(spec.scenario, a.model.as_deref())?;
     crate::fs::check_dir_writable(&a.out)

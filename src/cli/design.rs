@@ -21,7 +21,7 @@ use crate::task::{
 };
 
 /// The default `--seed`: the seeded uniform start `uniform:1` (see `--seed`).
-pub const DEFAULT_SEED: u64 = 1;
+pub(crate) const DEFAULT_SEED: u64 = 1;
 
 /// Arguments of `design`.
 #[derive(Clone, Debug, Args)]
@@ -137,7 +137,7 @@ impl EpisodeObserver for Progress {
 
 /// What a `design` run produced.
 #[derive(Debug)]
-pub struct DesignOutcome {
+pub(crate) struct DesignOutcome {
     /// The co-design result (also written to `--out`).
     pub result: CodesignResult,
     /// The files written, as a readable list.
@@ -147,7 +147,7 @@ pub struct DesignOutcome {
 }
 
 /// Runs `design` and prints its one-line summary.
-pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
+pub(crate) fn run(args: &DesignArgs) -> anyhow::Result<()> {
     let DesignOutcome {
         result,
         written,
@@ -178,7 +178,7 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
 
 /// A `design` run set up from its arguments and checked, before it runs: the task, the
 /// co-design options, the network's prediction (task2morph methods) and the run description of
-/// the result file. [`execute`] adds the progress bar, the report files, the Rerun recorder and
+/// the result file. The `design` command adds the progress bar, the report files, the Rerun recorder and
 /// Ctrl-C; a language binding adds its own observer ([`Prepared::run`]).
 #[derive(Debug)]
 pub struct Prepared {
@@ -195,7 +195,7 @@ pub struct Prepared {
 }
 
 /// Sets up the run of `args` (resolving `--from`), checking every input; writes nothing.
-pub fn prepare(args: &DesignArgs) -> anyhow::Result<Prepared> {
+pub fn prepare_design(args: &DesignArgs) -> anyhow::Result<Prepared> {
     let resolved;
     let args = match &args.from {
         Some(path) => {
@@ -309,8 +309,8 @@ impl Prepared {
 
 /// Runs `design` without printing: the co-design run, its JSON file and (unless
 /// `--no-report`) the per-episode table and loss plot. `task2morph bench` times this.
-pub fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
-    let prepared = prepare(args)?;
+pub(crate) fn execute(args: &DesignArgs) -> anyhow::Result<DesignOutcome> {
+    let prepared = prepare_design(args)?;
     if let Some((p, spread, members)) = &prepared.prediction {
         eprintln!("{}", prediction_line(p, spread, *members));
     }
@@ -483,7 +483,7 @@ fn plot_title(r: &CodesignResult) -> String {
 
 /// The prediction as one line: each component with the ensemble's spread ("P0 = 1.234 ±
 /// 0.056, …"), or without it for a single network.
-pub fn prediction_line(p: &[f64; 9], spread: &[f64; 9], members: usize) -> String {
+pub(crate) fn prediction_line(p: &[f64; 9], spread: &[f64; 9], members: usize) -> String {
     let parts: Vec<String> = p
         .iter()
         .zip(spread)
@@ -541,7 +541,7 @@ fn output_files(args: &DesignArgs) -> Vec<(&'static str, PathBuf)> {
 
 /// The per-episode CSV and the loss plot beside a result file: `run.json` gives
 /// `run.episodes.csv` and `run.loss.png`.
-pub fn report_paths(out: &Path) -> (PathBuf, PathBuf) {
+pub(crate) fn report_paths(out: &Path) -> (PathBuf, PathBuf) {
     (
         out.with_extension("episodes.csv"),
         out.with_extension("loss.png"),

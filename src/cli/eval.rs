@@ -160,7 +160,7 @@ fn inputs(args: &EvalArgs) -> anyhow::Result<Inputs> {
 }
 
 /// Runs `eval`.
-pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
+pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     let Inputs {
         task,
         p,

@@ -308,10 +308,10 @@ fn run_one(
 }
 
 /// The partial summary (JSON) of an experiment stopped by Ctrl-C, beside `results.partial.json`.
-pub const PARTIAL_SUMMARY_JSON: &str = "summary.partial.json";
+pub(crate) const PARTIAL_SUMMARY_JSON: &str = "summary.partial.json";
 
 /// The partial summary (Markdown) of an experiment stopped by Ctrl-C.
-pub const PARTIAL_SUMMARY_MD: &str = "summary.partial.md";
+pub(crate) const PARTIAL_SUMMARY_MD: &str = "summary.partial.md";
 
 // what an experiment stopped by Ctrl-C writes besides results.partial.json (already written
 // after every task): a summary of the finished tasks marked partial; the message says how to go on.
@@ -401,7 +401,7 @@ fn report(s: &Summary, files: &[PathBuf]) {
 
 /// The experiment a `curves` or `scatter` command line asks for, checked (scenario, task count,
 /// shard, schedule, methods); `None` for the other experiments. Runs nothing.
-pub fn spec_of(which: &Which) -> anyhow::Result<Option<ExperimentSpec>> {
+pub fn experiment_spec(which: &Which) -> anyhow::Result<Option<ExperimentSpec>> {
     let (kind, tasks, schedule, methods, a) = match which {
         Which::Curves(c) => (
             ExperimentKind::Curves,
@@ -445,10 +445,10 @@ pub fn spec_of(which: &Which) -> anyhow::Result<Option<ExperimentSpec>> {
 }
 
 /// Runs `experiment`.
-pub fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
+pub(crate) fn run(args: &ExperimentArgs) -> anyhow::Result<()> {
     match &args.which {
         Which::Curves(CurvesArgs { run: a, .. }) | Which::Scatter(ScatterArgs { run: a, .. }) => {
-            let spec = spec_of(&args.which)?.context("curves and scatter have a spec")?;
+            let spec = experiment_spec(&args.which)?.context("curves and scatter have a spec")?;
             run_one(
                 &spec,
                 &a.out,

@@ -54,7 +54,7 @@ pub struct ExportArgs {
 }
 
 /// Exports the design `args.morph` (or the best design of `args.from`) into `args.out`.
-pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
+pub(crate) fn run(args: &ExportArgs) -> anyhow::Result<()> {
     let (p, bounds) = match &args.from {
         Some(path) => {
             let r = ResultFile::read(path)?;

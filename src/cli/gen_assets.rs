@@ -16,7 +16,7 @@ pub struct GenAssetsArgs {
 }
 
 /// Generates the component library, validates it and writes it into `args.out`.
-pub fn run(args: &GenAssetsArgs) -> anyhow::Result<()> {
+pub(crate) fn run(args: &GenAssetsArgs) -> anyhow::Result<()> {
     let lib = ComponentLibrary::generated().context("generating the component library")?;
     lib.write(&args.out)
         .with_context(|| format!("writing the component library to {}", args.out.display()))?;

@@ -8,12 +8,12 @@ use crate::task::{Scenario, Task};
 
 /// Parses one number of a comma-separated list (`--task "15, 0, 5, 5, 5"`): spaces around it
 /// are ignored.
-pub fn number(s: &str) -> Result<f64, String> {
+pub(crate) fn number(s: &str) -> Result<f64, String> {
     s.trim().parse::<f64>().map_err(|e| e.to_string())
 }
 
 /// `n` followed by `noun`, plural unless `n` is 1: "1 task", "2 tasks".
-pub fn count(n: usize, noun: &str) -> String {
+pub(crate) fn count(n: usize, noun: &str) -> String {
     if n == 1 {
         format!("1 {noun}")
     } else {
@@ -31,7 +31,7 @@ pub fn parse_morph(flag: &str, v: &[f64]) -> anyhow::Result<[f64; NUM_PARAMS]> {
 /// Builds the task of `--scenario`, `--task`, `--scene` and `--object` (a convex OBJ mesh in
 /// place of the scene's movable object). Features outside their ranges are allowed with a
 /// warning on stderr (extrapolation), printed once the task is built.
-pub fn load_task(
+pub(crate) fn load_task(
     scenario: &str,
     task: &Option<Vec<f64>>,
     scene: &Option<PathBuf>,
@@ -44,7 +44,8 @@ pub fn load_task(
     Ok(task)
 }
 
-/// [`load_task`] without printing: the task and one sentence per feature outside its range.
+/// The task of the CLI's `--scenario`, `--task`, `--scene`, `--object`, without printing: the
+/// task and one sentence per feature outside its range.
 /// A task that cannot be built at such a feature (a box of negative size) names the feature
 /// first.
 pub fn load_task_quiet(

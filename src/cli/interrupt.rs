@@ -13,7 +13,7 @@ static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
 
 /// Installs the handlers (once per process) and returns the flag the first signal raises. A
 /// second signal, with the flag already raised, exits the process with [`EXIT_INTERRUPTED`].
-pub fn install() -> anyhow::Result<Arc<AtomicBool>> {
+pub(crate) fn install() -> anyhow::Result<Arc<AtomicBool>> {
     if let Some(f) = FLAG.get() {
         return Ok(f.clone());
     }
@@ -32,7 +32,7 @@ pub fn install() -> anyhow::Result<Arc<AtomicBool>> {
 }
 
 /// Whether a signal has asked the command to stop.
-pub fn requested() -> bool {
+pub(crate) fn requested() -> bool {
     FLAG.get().is_some_and(|f| f.load(Ordering::Relaxed))
 }
 

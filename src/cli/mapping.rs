@@ -110,7 +110,7 @@ fn truth_sweep(
 }
 
 /// Runs `experiment mapping` (figures in `format`).
-pub fn run(a: &MappingArgs, format: Formats) -> anyhow::Result<()> {
+pub(crate) fn run(a: &MappingArgs, format: Formats) -> anyhow::Result<()> {
     let scenario = Scenario::from_name(&a.scenario)?;
     let feature = scenario
         .features()

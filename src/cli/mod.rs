@@ -1,27 +1,53 @@
 //! The `task2morph` command line: one subcommand per file.
 
+// Every `pub` item is re-exported below or marked `pub(crate)` (scripts/check_unused_pub.py).
+#![deny(unreachable_pub)]
+
 use clap::{Parser, Subcommand};
 
-pub mod bench;
-pub mod bench_instructions;
+mod bench;
+mod bench_instructions;
 mod bench_report;
-pub mod ceiling;
-pub mod design;
-pub mod eval;
-pub mod experiment;
-pub mod export;
-pub mod gen_assets;
-pub mod inputs;
-pub mod interrupt;
-pub mod mapping;
-pub mod overwrite;
-pub mod refit;
-pub mod registry_help;
-pub mod result_file;
-pub mod scenarios;
+mod ceiling;
+mod design;
+mod eval;
+mod experiment;
+mod export;
+mod gen_assets;
+mod inputs;
+mod interrupt;
+mod mapping;
+mod overwrite;
+mod refit;
+mod registry_help;
+mod result_file;
+// The test-only scenario's tests (`task::scenarios::probe`) render `task2morph scenarios`.
+pub(crate) mod scenarios;
 #[cfg(feature = "studio")]
-pub mod studio;
-pub mod train;
+mod studio;
+mod train;
+
+pub use bench::BenchArgs;
+pub use ceiling::CeilingArgs;
+pub use design::{DesignArgs, Prepared, prepare_design};
+pub use eval::EvalArgs;
+pub use experiment::{
+    CurvesArgs, ExperimentArgs, MergeArgs, PaperArgs, RunArgs, ScatterArgs, ScheduleArgs, Which,
+    experiment_spec,
+};
+pub use export::ExportArgs;
+pub use gen_assets::GenAssetsArgs;
+pub use inputs::{load_task_quiet, parse_morph};
+pub use interrupt::{EXIT_INTERRUPTED, Interrupted};
+pub use mapping::MappingArgs;
+pub use overwrite::check_output_dir;
+pub use refit::RefitArgs;
+pub use registry_help::scenario_commands;
+pub use result_file::{RecordedFiles, ResultFile, RunSpec, SceneSpec};
+pub use scenarios::{ScenariosArgs, scenario_json};
+#[cfg(feature = "studio")]
+pub use studio::StudioArgs;
+pub use train::TrainArgs;
 
 /// Task-inspired robot morphology: simulator, finger morphology and co-design.
 #[derive(Debug, Parser)]
@@ -102,7 +128,6 @@ pub fn error_chain(e: &anyhow::Error) -> String {
     msg
 }
 
-// clap's message without its usage and help hints, joined into one line.
 /// A command-line usage error as one line: clap's message (`error: invalid value 'x' for
 /// '--task <TASK>': invalid float literal`) with its multi-line parts joined by spaces and the
 /// usage and `--help` hints left out, followed by `(see --help)`.

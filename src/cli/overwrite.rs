@@ -11,7 +11,7 @@ use std::path::Path;
 /// even with `force`; two outputs that are the same file; an existing file, unless `force`
 /// ([`refuse_existing`]); a file that cannot be written ([`crate::fs::check_writable`]). Creates
 /// nothing: the missing folders are made when the files are written.
-pub fn check_outputs(outputs: &[(&str, &Path)], force: bool) -> anyhow::Result<()> {
+pub(crate) fn check_outputs(outputs: &[(&str, &Path)], force: bool) -> anyhow::Result<()> {
     for (name, path) in outputs {
         let separator = path
             .as_os_str()
@@ -44,7 +44,7 @@ pub fn check_outputs(outputs: &[(&str, &Path)], force: bool) -> anyhow::Result<(
 
 /// Checks an output directory (`export --out`) before the work: a file in its place is
 /// refused, even with `force`; a directory holding one of `names` (a previous run's files) is
-/// refused unless `force` ([`refuse_previous_run`]).
+/// refused unless `force`.
 pub fn check_output_dir(name: &str, dir: &Path, names: &[&str], force: bool) -> anyhow::Result<()> {
     if dir.exists() && !dir.is_dir() {
         anyhow::bail!("{name} {} is a file, not a directory", dir.display());
@@ -63,7 +63,7 @@ fn same_file(path: &Path) -> std::path::PathBuf {
 
 /// Refuses, unless `force`, when one of `paths` already exists: the one-line error names the
 /// first existing path and `--force`.
-pub fn refuse_existing(paths: &[&Path], force: bool) -> anyhow::Result<()> {
+pub(crate) fn refuse_existing(paths: &[&Path], force: bool) -> anyhow::Result<()> {
     if force {
         return Ok(());
     }
@@ -78,7 +78,7 @@ pub fn refuse_existing(paths: &[&Path], force: bool) -> anyhow::Result<()> {
 
 /// Refuses, unless `force`, when the output directory `dir` holds one of `names` (a previous
 /// run's files); `resume_hint` adds how to continue that run instead.
-pub fn refuse_previous_run(
+pub(crate) fn refuse_previous_run(
     dir: &Path,
     names: &[&str],
     force: bool,

@@ -53,7 +53,7 @@ pub struct RefitArgs {
 }
 
 /// Runs `refit`.
-pub fn run(args: &RefitArgs) -> anyhow::Result<()> {
+pub(crate) fn run(args: &RefitArgs) -> anyhow::Result<()> {
     let scenario = Scenario::from_name(&args.scenario)?;
     let rule: AdmissionRule = args.admission.parse()?;
     super::overwrite::check_outputs(&[("--out", &args.out)], args.force)?;

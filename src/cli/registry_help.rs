@@ -5,7 +5,7 @@
 use crate::task::Scenario;
 
 /// The scenario names as a phrase: `finger-reach, flip-box, rotate-plank or turn-wheel`.
-pub fn scenario_names() -> String {
+pub(crate) fn scenario_names() -> String {
     let names: Vec<&str> = Scenario::ALL.iter().map(|s| s.name()).collect();
     match names.split_last() {
         Some((last, [])) => (*last).to_string(),
@@ -15,13 +15,13 @@ pub fn scenario_names() -> String {
 }
 
 /// The help of a `--scenario` option: `Scenario: NAMES (NOTE)`.
-pub fn scenario(note: &str) -> String {
+pub(crate) fn scenario(note: &str) -> String {
     format!("Scenario: {} ({note})", scenario_names())
 }
 
 /// The default iteration budgets as a phrase: `500 for finger-reach, 40 for turn-wheel, 100
 /// otherwise` (the most common budget is "otherwise"; docs/scenarios.md §7).
-pub fn budgets() -> String {
+pub(crate) fn budgets() -> String {
     let mut counts: Vec<(usize, usize)> = Vec::new();
     for s in Scenario::ALL {
         match counts.iter_mut().find(|(b, _)| *b == s.max_iter()) {
@@ -77,7 +77,7 @@ pub fn scenario_commands() -> Vec<Vec<String>> {
 
 /// The help of a `--max-iter` option whose default is the scenario's budget: `LEAD (default: the
 /// scenario's design budget: BUDGETS)`.
-pub fn max_iter(lead: &str) -> String {
+pub(crate) fn max_iter(lead: &str) -> String {
     format!(
         "{lead} (default: the scenario's design budget: {})",
         budgets()

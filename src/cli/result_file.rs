@@ -59,7 +59,7 @@ pub struct SceneSpec {
     /// The `--scene` file (absolute; older result files hold the path as given); `None` for the
     /// embedded scene.
     pub file: Option<PathBuf>,
-    /// [`content_hash`] of the scene text.
+    /// The content hash of the scene text (64-bit FNV-1a, `fnv1a64:<16 hex digits>`).
     pub hash: String,
 }
 
@@ -87,13 +87,14 @@ pub struct RunSpec {
     /// The `--object` mesh, if given (absolute; older result files hold the path as given).
     #[serde(default)]
     pub object_file: Option<PathBuf>,
-    /// [`content_hash`] of the `--object` mesh (absent in older result files).
+    /// The content hash of the `--object` mesh (absent in older result files).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub object_hash: Option<String>,
 }
 
-/// The files a result file's run used, found again: each recorded path resolved
-/// ([`recorded_path`]) and the scene and object checked against their recorded hashes.
+/// The files a result file's run used, found again: each recorded path resolved (an absolute one
+/// as it is, a relative one against the result file's directory, else the working directory)
+/// and the scene and object checked against their recorded hashes.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RecordedFiles {
     /// The `--scene` file (`None`: the embedded scene).
@@ -178,7 +179,7 @@ impl RunSpec {
 /// A path recorded in the result file `result`, to open: an absolute one as it is; a relative
 /// one (older result files recorded paths as given) relative to the result file's directory,
 /// or, when nothing is there, to the working directory (where the older run was made).
-pub fn recorded_path(result: &Path, recorded: &Path) -> PathBuf {
+pub(crate) fn recorded_path(result: &Path, recorded: &Path) -> PathBuf {
     if recorded.is_absolute() {
         return recorded.to_path_buf();
     }
@@ -195,18 +196,18 @@ pub fn recorded_path(result: &Path, recorded: &Path) -> PathBuf {
 
 /// `path` made absolute (against the working directory) for a result file to record, so that
 /// it is found again from elsewhere.
-pub fn absolute(path: &Path) -> anyhow::Result<PathBuf> {
+pub(crate) fn absolute(path: &Path) -> anyhow::Result<PathBuf> {
     std::path::absolute(path).with_context(|| format!("the path {}", path.display()))
 }
 
 /// [`content_hash`] of the file at `path`.
-pub fn file_hash(path: &Path) -> anyhow::Result<String> {
+pub(crate) fn file_hash(path: &Path) -> anyhow::Result<String> {
     let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
     Ok(content_hash(&bytes))
 }
 
 /// A control start as its command-line spelling.
-pub fn control_spec(c: &ControlInit) -> String {
+pub(crate) fn control_spec(c: &ControlInit) -> String {
     match c {
         ControlInit::Zeros => "zeros".to_string(),
         ControlInit::Uniform(seed) => format!("uniform:{seed}"),
@@ -216,7 +217,7 @@ pub fn control_spec(c: &ControlInit) -> String {
 
 /// A control start as a result file records it: [`control_spec`] with a controls file's path
 /// made absolute.
-pub fn recorded_control_spec(c: &ControlInit) -> anyhow::Result<String> {
+pub(crate) fn recorded_control_spec(c: &ControlInit) -> anyhow::Result<String> {
     Ok(match c {
         ControlInit::File(p) => absolute(p)?.display().to_string(),
         other => control_spec(other),
@@ -224,7 +225,7 @@ pub fn recorded_control_spec(c: &ControlInit) -> anyhow::Result<String> {
 }
 
 /// A content hash of `bytes` (64-bit FNV-1a), as `fnv1a64:<16 hex digits>`.
-pub fn content_hash(bytes: &[u8]) -> String {
+pub(crate) fn content_hash(bytes: &[u8]) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for &b in bytes {
         h ^= u64::from(b);
@@ -235,7 +236,7 @@ pub fn content_hash(bytes: &[u8]) -> String {
 
 /// The scene of a run of `scenario` with `--scene file` (or the embedded scene); the file's
 /// path is recorded absolute.
-pub fn scene_spec(scenario: Scenario, file: Option<&Path>) -> anyhow::Result<SceneSpec> {
+pub(crate) fn scene_spec(scenario: Scenario, file: Option<&Path>) -> anyhow::Result<SceneSpec> {
     let text = match file {
         Some(p) => std::fs::read_to_string(p)
             .with_context(|| format!("reading the scene file {}", p.display()))?,
@@ -253,7 +254,7 @@ pub fn scene_spec(scenario: Scenario, file: Option<&Path>) -> anyhow::Result<Sce
 }
 
 /// The command line of this process, arguments with spaces quoted.
-pub fn command_line() -> String {
+pub(crate) fn command_line() -> String {
     std::env::args()
         .map(|a| if a.contains(' ') { format!("{a:?}") } else { a })
         .collect::<Vec<_>>()

@@ -14,7 +14,7 @@ pub struct ScenariosArgs {
 }
 
 /// Runs `scenarios`: prints [`render`].
-pub fn run(args: &ScenariosArgs) -> anyhow::Result<()> {
+pub(crate) fn run(args: &ScenariosArgs) -> anyhow::Result<()> {
     print!("{}", render(args)?);
     Ok(())
 }
@@ -45,7 +45,7 @@ pub fn scenario_json(s: Scenario) -> anyhow::Result<serde_json::Value> {
 }
 
 /// The scenario table as `scenarios` prints it: a text table, or JSON with `--json`.
-pub fn render(args: &ScenariosArgs) -> anyhow::Result<String> {
+pub(crate) fn render(args: &ScenariosArgs) -> anyhow::Result<String> {
     use std::fmt::Write as _;
     let mut text = String::new();
     let mut all = Vec::new();

@@ -43,7 +43,7 @@ pub struct StudioArgs {
 
 /// Checks the start options (an unknown scenario, features out of range, a bad OBJ, a missing
 /// or bad result file: one line, before a window opens) and the studio start they describe.
-pub fn start_of(args: &StudioArgs) -> anyhow::Result<StudioStart> {
+pub(crate) fn start_of(args: &StudioArgs) -> anyhow::Result<StudioStart> {
     let scenario = args
         .scenario
         .as_deref()
@@ -77,7 +77,7 @@ pub fn start_of(args: &StudioArgs) -> anyhow::Result<StudioStart> {
 /// Opens the studio window and blocks until it is closed.
 /// Ctrl-C (or SIGTERM) closes the window as its close button does (a session recorded is
 /// closed validly) and ends with the interrupted exit code; a second one ends at once.
-pub fn run(args: &StudioArgs) -> anyhow::Result<()> {
+pub(crate) fn run(args: &StudioArgs) -> anyhow::Result<()> {
     let mut start = start_of(args)?;
     check_display()?;
     start.stop = Some(super::interrupt::install()?);

@@ -221,7 +221,7 @@ impl TrainArgs {
 
 /// Where a run without `--checkpoint` writes its checkpoint when Ctrl-C stops it:
 /// `OUT.checkpoint` beside the model file.
-pub fn interrupt_checkpoint_dir(out: &Path) -> PathBuf {
+pub(crate) fn interrupt_checkpoint_dir(out: &Path) -> PathBuf {
     out.with_extension("checkpoint")
 }
 
@@ -264,7 +264,7 @@ fn start(args: &TrainArgs) -> anyhow::Result<(TrainOptions, PathBuf, Trainer)> {
 }
 
 /// Runs `train`.
-pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
+pub(crate) fn run(args: &TrainArgs) -> anyhow::Result<()> {
     let (options, out, mut trainer) = start(args)?;
     let scenario = options.scenario()?;
     let command = std::env::args()

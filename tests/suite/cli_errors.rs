@@ -261,7 +261,7 @@ fn experiment_start_protection_and_method_filter_errors_name_the_flag() {
 #[test]
 fn every_scenario_flag_names_every_registered_scenario() {
     // The `--scenario` help is a doc comment; a scenario added to the registry must be named there.
-    let commands = task2morph::cli::registry_help::scenario_commands();
+    let commands = task2morph::cli::scenario_commands();
     assert!(commands.iter().any(|c| c == &["design"]), "{commands:?}");
     for cmd in &commands {
         let mut args: Vec<&str> = cmd.iter().map(String::as_str).collect();

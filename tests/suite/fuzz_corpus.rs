@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use task2morph::cli::result_file::ResultFile;
+use task2morph::cli::ResultFile;
 use task2morph::experiment::ExperimentResults;
 use task2morph::morph::load_obj_str;
 use task2morph::morph::parse_contacts;
