@@ -9,7 +9,6 @@ use super::params::NUM_PARAMS;
 /// Relative step of each parameter when probing which handles it moves.
 const PROBE_STEP: f64 = 0.25;
 
-// the parameters whose change alone moves a handle of cage `structure` at design `p`.
 /// The design parameters (indices into P) that move the handles of cage `structure` (0..8:
 /// palm, knuckle, j0, p0, j1, p1, j2, p2, tip) at design `p`, in increasing order; empty for a
 /// cage no parameter changes (the palm) or an unknown index.

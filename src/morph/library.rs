@@ -44,8 +44,6 @@ pub struct Component {
 }
 
 impl Component {
-    // validate a component (known name, cage = rest cage, vertices strictly inside, contacts in
-    // range) and cache its cage weights.
     /// Builds a component: checks that the name is known, that the cage is the rest cage of
     /// §4.1, that the mesh is closed and consistently outward oriented (every edge shared by two
     /// triangles traversing it in opposite directions, positive volume), that every vertex lies

@@ -56,10 +56,9 @@ impl TriMesh {
         self.positions.len()
     }
 
-    // check that every undirected edge is used by exactly two triangles, once in each direction
-    // (closed, manifold, consistently oriented) and that no triangle repeats a vertex.
-    /// Checks that the mesh is closed and consistently oriented: every edge is shared by exactly two
-    /// triangles that traverse it in opposite directions. `name` is used in the error.
+    /// Checks that the mesh is closed and consistently oriented: every edge is shared by exactly
+    /// two triangles that traverse it in opposite directions, and no triangle repeats a vertex.
+    /// `name` is used in the error.
     pub fn check_closed_oriented(&self, name: &str) -> Result<(), MorphError> {
         let bad = |reason: String| MorphError::InvalidMesh {
             name: name.to_owned(),

@@ -73,7 +73,6 @@ pub fn load_obj_str(name: &str, text: &str) -> Result<TriMesh, MorphError> {
     from_models(name, models)
 }
 
-// check the v and f lines of OBJ text (coordinates finite, face indices in range).
 /// Checks every `v` line (three finite coordinates) and `f` line (at least three vertices, each
 /// position index inside the file's vertex list) of OBJ text; `path` names the file in errors.
 /// An empty file, or one without faces, is an error too.

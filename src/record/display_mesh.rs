@@ -23,8 +23,8 @@ pub(crate) struct DisplayMesh {
 }
 
 impl DisplayMesh {
-    // vertex clustering with the cell size found by bisection for `fraction` of the vertices.
-    /// Decimates `mesh` to about `fraction` of its vertices (all of them for small meshes).
+    /// Decimates `mesh` to about `fraction` of its vertices (all of them for small meshes), by
+    /// vertex clustering with the cell size found by bisection.
     pub(crate) fn new(mesh: &TriMesh, fraction: f64) -> Self {
         let n = mesh.positions.len();
         let target = (fraction.clamp(0.0, 1.0) * n as f64).round() as usize;

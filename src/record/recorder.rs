@@ -424,7 +424,6 @@ impl Recorder {
     }
 }
 
-// resolve the host:port of a viewer URL and open (then drop) a TCP connection to it.
 /// Checks that something listens at the viewer address `addr` (either form of
 /// [`Recorder::connect`]): resolves its `host:port` and opens a TCP connection with a two-second
 /// timeout.

@@ -68,7 +68,6 @@ pub fn check_shapes(model: &Model, shapes: &LinkShapes) -> Vec<DesignWarning> {
     check_shapes_at(model, shapes, &vec![0.0; model.ndof])
 }
 
-// pairs of finger links (not joined) and finger/object pairs that intersect at positions q.
 /// The warnings about the design of `shapes` (built for `model` at that design) with the joints
 /// at `q`: finger links that intersect (the pair joined at each joint excepted) and finger links
 /// inside an object, in link order.
@@ -138,7 +137,6 @@ pub fn check_design(
     Ok(check_shapes(model, &shapes))
 }
 
-// the task's model and deformed finger at `p`, then the check.
 /// The warnings about design `p` on `task` (its model and deformed finger at `p`, then
 /// [`check_design`]); what `design` and `eval` print.
 pub fn check_task_design(

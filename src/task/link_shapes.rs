@@ -88,7 +88,6 @@ pub fn parry_pose(rot: &Matrix3<f64>, pos: &Vector3<f64>) -> Pose {
 }
 
 impl LinkShapes {
-    // finger bodies: the deformed meshes minus their cage centres; objects: cuboid or hull.
     /// The shapes of `model`'s links at the design whose deformed finger is `geometry`: the
     /// first `geometry.bodies.len()` links are the finger bodies (their meshes in the body frame,
     /// the cage centre), the other links with a cuboid or a convex hull are the objects.
@@ -141,9 +140,9 @@ impl LinkShapes {
         })
     }
 
-    // the shape of a link, building a finger link's mesh on first use.
-    /// The shape of link `link` (body frame), if it has one: an error when a finger link's
-    /// mesh is no valid parry triangle mesh (it names the link).
+    /// The shape of link `link` (body frame), if it has one (a finger link's mesh is built on
+    /// first use): an error when a finger link's mesh is no valid parry triangle mesh (it names
+    /// the link).
     pub fn shape(&self, link: usize) -> Result<Option<&SharedShape>, TaskError> {
         match self.shapes.get(link).and_then(Option::as_ref) {
             None => Ok(None),
@@ -214,7 +213,6 @@ impl LinkShapes {
         self.finger
     }
 
-    // the nearest hit of the ray over every shaped link posed by `poses`, boxes first.
     /// The nearest link the ray from `origin` along the unit `dir` enters, with links posed by
     /// `poses` (one per link, world from body): `(link, distance)`; `None` when it hits none.
     /// `only` filters the links tried. A link whose box the ray misses is not tried further.
