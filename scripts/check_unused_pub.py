@@ -25,13 +25,23 @@ from check_fn_length import code_only  # noqa: E402
 from check_layers import TEST_ATTR, test_only_files  # noqa: E402
 
 # The modules whose `pub` items are checked. Not yet covered: `studio` (its panels and `app/queries.rs`, a later pass),
-# `task`, `morph`, `train`, `experiment`, `record`, `cli`.
-COVERED = ["sim", "optim", "net", "report", "fs", "one_line"]
-NOT_YET = ["studio", "task", "morph", "train", "experiment", "record", "cli"]
+# (the studio's helper is on it).
+COVERED = [
+    "sim", "optim", "net", "report", "fs", "one_line", "morph", "task", "train", "experiment",
+    "record", "cli",
+]
+NOT_YET = ["studio"]
 
 # Names no other code names but that are part of a module's surface all the same: the types of
 # public fields and of public methods' arguments and results (a user reaches them through those).
 SIGNATURE_TYPES = {
+    "morph": {
+        "BodyGeometry": "`FingerGeometry::bodies`",
+        "FingerBody": "`BodyGeometry::spec`",
+        "BodyRole": "`FingerBody::role`",
+        "CageWeights": "`Component::weights`",
+        "Scalar": "the bound of `finger_sim_params`'s scalar",
+    },
     "sim": {
         "ContactForce": "`Rollout::contacts`",
         "Derivatives": "`RecordOptions::derivatives`",
@@ -46,6 +56,75 @@ SIGNATURE_TYPES = {
         "Motion": "`Transform`'s twist methods, `JointMotion`",
         "Force": "`Transform`'s wrench methods",
         "BenchEpisode": "`benchmarks::flip_episode`'s result",
+    },
+    "task": {
+        "ScenarioDef": "`Scenario::def`",
+        "Admission": "`ScenarioDef::admission`",
+        "BundledModel": "`Scenario::bundled_model`",
+        "LossTerm": "`Scenario::loss_terms`",
+        "TaskLossFn": "`ScenarioDef::task_loss`",
+        "LossEval": "`TaskLossFn`'s argument",
+        "IntegratorSpec": "`Scene::integrator`",
+        "GroundScene": "`Scene::ground`",
+        "FingerScene": "`Scene::finger`",
+        "EndEffector": "`FingerScene::end_effector`",
+        "ObjectScene": "`Scene::objects`",
+        "CuboidSpec": "`ObjectScene::cuboid`",
+        "ShapeSpec": "`CuboidSpec::shape`",
+        "ContactPair": "`Scene::contacts`",
+        "PointSide": "`ContactPair::points`",
+        "Surface": "`ContactPair::with`",
+        "ContactSpec": "`ContactPair::params`",
+        "VariableScene": "`Scene::variables`",
+        "Expr3": "`ObjectScene::translation`",
+        "Expr": "`Expr3`'s entries",
+        "LinExpr": "`Expr::Linear`",
+    },
+    "train": {
+        "ExperienceBuffer": "`Trainer::buffer`",
+        "Experience": "`ExperienceBuffer::rows`, `Checkpoint::buffer`",
+        "Checkpoint": "`load_checkpoint`'s result",
+        "ScaleOptions": "`TrainOptions::scale`",
+        "ObjectiveOptions": "`TrainOptions::objective`",
+        "LoggedResult": "`read_training_log`'s result",
+        "CHECKPOINT_FORMAT": "`Checkpoint::format`'s value",
+        "CHECKPOINT_VERSION": "`Checkpoint::version`'s value",
+    },
+    "experiment": {
+        "CEILING_FORMAT": "`CeilingResults::format`'s value",
+        "CeilingRow": "`CeilingResults::rows`",
+        "StartSpread": "`CeilingSummary::spread_at_best`",
+        "ControlStartsRun": "`MethodRun::control_starts`",
+        "RESULTS_FORMAT": "`ExperimentResults::format`'s value",
+        "MethodSummary": "`Summary::methods`",
+        "PairSummary": "`Summary::pairs`",
+        "Interval": "`PairSummary::mean_difference`",
+    },
+    "record": {
+        "LinkVisual": "`RolloutRecord::links`",
+        "ObjectBox": "`RolloutRecord::objects`",
+    },
+    "cli": {
+        "BenchArgs": "`Commands::Bench`",
+        "CeilingArgs": "`Which::Ceiling`",
+        "DesignArgs": "`Commands::Design`",
+        "EvalArgs": "`Commands::Eval`",
+        "ExperimentArgs": "`Commands::Experiment`",
+        "CurvesArgs": "`Which::Curves`",
+        "ScatterArgs": "`Which::Scatter`",
+        "PaperArgs": "`Which::Paper`",
+        "MergeArgs": "`Which::Merge`",
+        "MappingArgs": "`Which::Mapping`",
+        "ExportArgs": "`Commands::Export`",
+        "GenAssetsArgs": "`Commands::GenAssets`",
+        "RefitArgs": "`Commands::Refit`",
+        "StudioArgs": "`Commands::Studio`",
+        "TrainArgs": "`Commands::Train`",
+        "RunArgs": "`CurvesArgs::run`",
+        "ScheduleArgs": "`CurvesArgs::schedule`",
+        "RunSpec": "`Prepared::run`",
+        "SceneSpec": "`RunSpec::scene`",
+        "RecordedFiles": "`ResultFile::recorded_files`'s result",
     },
     "net": {
         "Layer": "`Mlp::layers`",

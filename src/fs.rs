@@ -90,6 +90,17 @@ pub fn check_dir_writable(dir: &Path) -> std::io::Result<()> {
     std::fs::remove_file(&tmp)
 }
 
+/// A content hash of `bytes` (64-bit FNV-1a), as `fnv1a64:<16 hex digits>`: how result and model
+/// files name the inputs they were made from.
+pub fn content_hash(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("fnv1a64:{h:016x}")
+}
+
 #[cfg(test)]
 mod tests {
     use super::{check_writable, write_atomic};
@@ -137,15 +148,4 @@ mod tests {
         assert!(write_atomic(std::path::Path::new("/"), b"x").is_err());
         let _ = std::fs::remove_dir_all(&dir);
     }
-}
-
-/// A content hash of `bytes` (64-bit FNV-1a), as `fnv1a64:<16 hex digits>`: how result and model
-/// files name the inputs they were made from.
-pub fn content_hash(bytes: &[u8]) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    format!("fnv1a64:{h:016x}")
 }

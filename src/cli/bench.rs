@@ -23,7 +23,7 @@ use crate::sim::benchmarks::{flip_episode, forward, forward_backward, median_ms,
 use crate::task::{ControlInit, GradientMode, Scenario, Task};
 
 /// The timed co-design: the README's example, without the progress bar and the report files.
-pub const DESIGN_COMMAND: [&str; 10] = [
+pub(crate) const DESIGN_COMMAND: [&str; 10] = [
     "design",
     "--scenario",
     "flip-box",
@@ -76,7 +76,7 @@ pub struct BenchArgs {
 }
 
 /// Runs the benchmarks and prints the figures: one phase per group of figures, then the report.
-pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
+pub(crate) fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let reps = args.reps.max(1);
     check_instruction_counting(args)?;
     let bar = progress_bar(args);
@@ -480,8 +480,8 @@ fn time_box_hull_episode(
     let cube = dir.join("cube.obj");
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     // A 4-sided prism has its faces on the box's axes: the cube.
-    let mesh = crate::task::object::prism_mesh(4)?;
-    crate::morph::obj_io::write_obj(&cube, &mesh, "a cube: the 4-sided prism")?;
+    let mesh = crate::task::prism_mesh(4)?;
+    crate::morph::write_obj(&cube, &mesh, "a cube: the 4-sided prism")?;
     let s = Scenario::FlipBox;
     let scene = s.scene()?.with_object_mesh(&cube)?;
     let task = Task::with_scene(s, scene, &s.default_task())?;

@@ -8,8 +8,8 @@ use anyhow::Context as _;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::experiment::ceiling::{CeilingResults, CeilingSpec, ROWS_FILE, rows_path, run_ceiling};
-use crate::experiment::ceiling_outputs::{CeilingSummary, Comparison, write_ceiling};
+use crate::experiment::{CeilingResults, CeilingSpec, ROWS_FILE, rows_path, run_ceiling};
+use crate::experiment::{CeilingSummary, Comparison, write_ceiling};
 use crate::task::Scenario;
 
 /// Arguments of `ceiling`.
@@ -115,7 +115,7 @@ fn report(s: &CeilingSummary, files: &[PathBuf]) {
 }
 
 /// Runs `experiment ceiling`.
-pub fn run(a: &CeilingArgs) -> anyhow::Result<()> {
+pub(crate) fn run(a: &CeilingArgs) -> anyhow::Result<()> {
     let spec = spec_of(a)?;
     let (net, name) = crate::net::model_for(spec.scenario, a.model.as_deref())?;
     crate::fs::check_dir_writable(&a.out)

@@ -7,7 +7,7 @@ use super::error::TaskError;
 use super::scenarios::{LossEval, Scenario};
 use super::scene::{EndEffector, Scene};
 use super::scene_model::build_model;
-use crate::morph::design::NUM_BODIES;
+use crate::morph::NUM_BODIES;
 use crate::morph::{
     ComponentLibrary, DesignBounds, FingerSimParams, NUM_PARAMS, finger_sim_params,
 };
@@ -15,7 +15,7 @@ use crate::sim::Real;
 use crate::sim::{Model, SimParams, StepState};
 
 /// A scenario with its task features applied: the scene, the simulation model at P = 1 and the
-/// loss. Build episodes with [`Task::episode`](super::episode).
+/// loss. Build episodes with [`Task::episode`].
 #[derive(Clone, Debug)]
 pub struct Task {
     /// The scenario.

@@ -11,7 +11,7 @@ use serde::Deserialize;
 
 use super::error::TaskError;
 use crate::morph::TriMesh;
-use crate::morph::obj_io::load_obj_str;
+use crate::morph::load_obj_str;
 use crate::sim::ConvexHull;
 
 /// What fills an object's box.
@@ -100,7 +100,7 @@ impl ObjectMesh {
 
 /// The points whose hull is `shape` fitted into the box of `size` centred at `centre`; `None` for
 /// the box itself. `object` names the object in errors.
-pub fn shape_points(
+pub(crate) fn shape_points(
     shape: &ShapeSpec,
     size: [f64; 3],
     centre: [f64; 3],

@@ -53,7 +53,7 @@ impl std::str::FromStr for UpdateMode {
 /// training run only makes regression targets; on 50 Finger Reach validation tasks a mapping
 /// trained at 500 iterations beat DiffHand-F on 62–64% against 80% at 100 (docs/decisions.md,
 /// "Training").
-pub const TRAIN_MAX_ITER: usize = 100;
+pub(crate) const TRAIN_MAX_ITER: usize = 100;
 
 /// Which training results enter the experience buffer (docs/scenarios.md §6, §9).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -153,10 +153,10 @@ impl Default for StartProtection {
     // the defaults of a task2morph co-design run.
     fn default() -> Self {
         Self {
-            control_phase_iters: crate::task::codesign::TASK2MORPH_CONTROL_PHASE,
-            morph_scale: crate::task::codesign::TASK2MORPH_MORPH_SCALE,
-            protected_iters: crate::task::codesign::TASK2MORPH_PROTECTED_ITERS,
-            two_starts: crate::task::codesign::TASK2MORPH_TWO_STARTS,
+            control_phase_iters: crate::task::TASK2MORPH_CONTROL_PHASE,
+            morph_scale: crate::task::TASK2MORPH_MORPH_SCALE,
+            protected_iters: crate::task::TASK2MORPH_PROTECTED_ITERS,
+            two_starts: crate::task::TASK2MORPH_TWO_STARTS,
         }
     }
 }
