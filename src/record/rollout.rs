@@ -133,6 +133,40 @@ impl RolloutRecord {
         Ok(())
     }
 
+    /// The rollout at every `k`-th state from the first, `k` the smallest stride that leaves at
+    /// most `max_states` states (`0`: all of them), its time step `k` times as long: what a
+    /// viewer needs to play it (a studio session's runs: docs/studio.md, "Recording a session").
+    pub fn decimated(&self, max_states: usize) -> RolloutRecord {
+        let n = self.num_states();
+        if max_states == 0 || n <= max_states {
+            return self.clone();
+        }
+        // states 0, k, 2k, ... <= n - 1: (n - 1) / k + 1 <= max_states of them.
+        let k = (n - 1).div_ceil(max_states.saturating_sub(1).max(1));
+        let every = |len: usize| (0..len).step_by(k);
+        RolloutRecord {
+            h: self.h * k as f64,
+            links: self.links.clone(),
+            link_poses: every(n).map(|t| self.link_poses[t].clone()).collect(),
+            objects: (self.objects.iter())
+                .map(|o| ObjectBox {
+                    name: o.name.clone(),
+                    size: o.size,
+                    poses: every(o.poses.len()).map(|t| o.poses[t]).collect(),
+                })
+                .collect(),
+            contacts: every(self.contacts.len())
+                .map(|t| self.contacts[t].clone())
+                .collect(),
+            fingertip: every(self.fingertip.len())
+                .map(|t| self.fingertip[t])
+                .collect(),
+            targets: self.targets.clone(),
+            force_scale: self.force_scale,
+            ground: self.ground,
+        }
+    }
+
     /// A force scale that draws the largest contact force `length` long (1 if there is none).
     pub fn auto_force_scale(contacts: &[Vec<ContactSample>], length: f64) -> f64 {
         let max = contacts
@@ -141,5 +175,39 @@ impl RolloutRecord {
             .map(|c| c.force.iter().map(|f| f * f).sum::<f64>().sqrt())
             .fold(0.0f64, f64::max);
         if max > 0.0 { length / max } else { 1.0 }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_decimated_rollout_keeps_every_kth_state_at_most_the_states_asked_for() {
+        let n = 601;
+        let pose = |t: usize| Pose::new([t as f64, 0.0, 0.0], Pose::IDENTITY.rotation);
+        let r = RolloutRecord {
+            h: 0.005,
+            links: vec![LinkVisual::default()],
+            link_poses: (0..n).map(|t| vec![pose(t)]).collect(),
+            objects: vec![ObjectBox {
+                name: "box".into(),
+                size: [1.0; 3],
+                poses: (0..n).map(pose).collect(),
+            }],
+            fingertip: (0..n).map(|t| [t as f64, 0.0, 0.0]).collect(),
+            ..RolloutRecord::default()
+        };
+        let d = r.decimated(100);
+        assert!(d.validate().is_ok());
+        // a stride of 6 would leave 101 states: 7 leaves states 0, 7, ..., 595.
+        assert_eq!(d.num_states(), 86);
+        assert!((d.h - 7.0 * 0.005).abs() < 1e-15);
+        // state t of the decimated rollout is state 7t of the whole, at the same time t * h.
+        assert_eq!(d.link_poses[6][0].translation[0], 42.0);
+        assert_eq!(d.objects[0].poses[6].translation[0], 42.0);
+        assert_eq!(d.fingertip[6][0], 42.0);
+        assert_eq!(r.decimated(0), r);
+        assert_eq!(r.decimated(n), r);
     }
 }

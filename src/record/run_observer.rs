@@ -1,6 +1,8 @@
 //! Records a co-design run as it happens: an [`EpisodeObserver`] that logs every episode (loss,
 //! terms, P, cages), the deformed finger meshes when a new best has moved the design by at least
-//! [`RunRecorder::mesh_step`], and, when the loss improves, the best rollout so far.
+//! [`RunRecorder::mesh_step`], and, when the loss improves, the best rollout so far (or, in a
+//! studio session, the shapes and the best rollout once at the run's end:
+//! [`RunRecorder::shapes_at_end`]).
 
 use std::ops::ControlFlow;
 
@@ -26,6 +28,14 @@ pub struct RunRecorder {
     /// every episode; the meshes are what makes a recording large (~0.2 MB per decimated
     /// finger).
     pub mesh_step: f64,
+    /// Log the cages, the finger meshes and the best rollout once, when the run ends (its best
+    /// episode's), instead of along the way: a run recorded into a studio session, which logs
+    /// the design on screen itself (docs/studio.md, "Recording a session": "Size"). The loss,
+    /// its terms and P are logged every episode either way.
+    pub shapes_at_end: bool,
+    /// Log at most this many states of a best rollout (every k-th one:
+    /// [`super::RolloutRecord::decimated`]; 0 = all of them).
+    pub max_rollout_states: usize,
     last_best: Option<usize>,
     pending_best: Option<(usize, Vec<f64>, [f64; 9])>,
     last_mesh: Option<[f64; 9]>,
@@ -43,6 +53,8 @@ impl RunRecorder {
             best_interval: 10,
             flush_interval: 5,
             mesh_step: 0.05,
+            shapes_at_end: false,
+            max_rollout_states: 0,
             last_best: None,
             pending_best: None,
             last_mesh: None,
@@ -75,6 +87,7 @@ impl RunRecorder {
         let mut record = rollout_record_from_sim(&model, &rollout, &targets)?;
         let geometry = finger_geometry(p, task.lib, &task.bounds).map_err(|e| invalid(&e))?;
         attach_finger_meshes(&mut record, &geometry);
+        let record = record.decimated(self.max_rollout_states);
         self.recorder.log_best_rollout(index as u64, &record)
     }
 
@@ -87,7 +100,10 @@ impl RunRecorder {
             _ => finger_geometry(p, task.lib, &task.bounds)
                 .map_err(|e| RecordError::Invalid(e.to_string()))?,
         };
-        let r = self.recorder.log_finger_meshes(index as u64, &geometry);
+        let mut r = self.recorder.log_finger_meshes(index as u64, &geometry);
+        if self.shapes_at_end && r.is_ok() {
+            r = self.recorder.log_cages(index as u64, &geometry);
+        }
         self.last_geometry = Some((index, geometry));
         r
     }
@@ -113,7 +129,9 @@ impl RunRecorder {
 
 impl EpisodeObserver for RunRecorder {
     fn on_episode(&mut self, task: &Task, ep: &EpisodeRecord<'_>) -> ControlFlow<()> {
-        let geometry = finger_geometry(ep.morph, task.lib, &task.bounds).ok();
+        let geometry = (!self.shapes_at_end)
+            .then(|| finger_geometry(ep.morph, task.lib, &task.bounds).ok())
+            .flatten();
         let terms: Vec<(String, f64)> = ep.terms.iter().map(|(k, v)| (k.to_string(), *v)).collect();
         let record = EpisodeEntry {
             loss: ep.loss,
@@ -136,6 +154,11 @@ impl EpisodeObserver for RunRecorder {
     }
 
     fn on_best(&mut self, task: &Task, ep: &EpisodeRecord<'_>) -> ControlFlow<()> {
+        if self.shapes_at_end {
+            self.pending_mesh = Some((ep.index, *ep.morph));
+            self.pending_best = Some((ep.index, ep.controls.to_vec(), *ep.morph));
+            return ControlFlow::Continue(());
+        }
         let moved = self.last_mesh.is_none_or(|last| {
             last.iter()
                 .zip(ep.morph)

@@ -36,8 +36,6 @@ pub struct TaskShown<'a> {
     pub spread: Option<&'a [f64; NUM_PARAMS]>,
     /// The design on screen (the prediction unless edited or fine-tuned).
     pub design: &'a [f64; NUM_PARAMS],
-    /// The deformed finger of the design.
-    pub geometry: &'a FingerGeometry,
 }
 
 /// The Mapping view's sweep: the predicted P along one feature, the others held.
@@ -131,10 +129,12 @@ impl SessionRecording {
             .ok_or_else(|| RecordError::Invalid(format!("{} names no file", path.display())))?;
         let part = path.with_file_name(format!(".{}.part", name.to_string_lossy()));
         // Fewer, larger chunks than the default 0.2 s tick: a chunk's schema costs about 2 KB,
-        // and a session logs some 60 entities per task change (measured on a demo tour's
-        // session with `rerun rrd stats`: docs/studio.md, "Recording a session").
+        // and a session logs some 60 entities per task change; at a 2 s tick the schemas were
+        // 7 of a demo tour's 17.5 MB in 3 minutes (`rerun rrd stats`: docs/studio.md,
+        // "Recording a session", "Size"). What is logged reaches the file when the session ends
+        // (`finalize_deferred_sinks`), whatever the tick.
         let batching = rerun::log::ChunkBatcherConfig {
-            flush_tick: std::time::Duration::from_secs(2),
+            flush_tick: std::time::Duration::from_secs(10),
             ..rerun::log::ChunkBatcherConfig::DEFAULT
         };
         let rec = rerun::RecordingStreamBuilder::new(APP_ID)
@@ -195,8 +195,8 @@ impl SessionRecording {
 
     /// Logs the task and design shown now: the task features (`task/<scenario>`, one series per
     /// feature), the predicted P and its spread (`prediction/p`, `prediction/spread`, one series
-    /// per parameter), the design's P (`morph/p/<key>`, as a run), cages and meshes (the paths
-    /// of `design --save`'s finger view; a mesh only when it moved).
+    /// per parameter) and the design's P (`morph/p/<key>`, as a run); its finger is
+    /// [`SessionRecording::log_finger`], at a lower rate.
     pub fn log_task(&mut self, shown: &TaskShown<'_>) -> Result<(), RecordError> {
         self.clock.stamp();
         let rec = self.clock.stream();
@@ -216,8 +216,19 @@ impl SessionRecording {
             let path = paths::param_child(MORPH_PARAMS, k);
             self.series(&path, &labels[k..=k], &shown.design[k..=k])?;
         }
-        self.recorder.log_cages_now(shown.geometry)?;
-        self.recorder.log_finger_meshes_now(shown.geometry)
+        Ok(())
+    }
+
+    /// Logs the deformed finger of the design shown now: its cages (`world/finger/cage/..`) and
+    /// meshes (`world/finger/mesh/..`, the paths of `design --save`'s finger view; a mesh only
+    /// when some vertex moved by more than `MESH_TOLERANCE`, 0.02 cm).
+    pub fn log_finger(&mut self, geometry: &FingerGeometry) -> Result<(), RecordError> {
+        self.clock.stamp();
+        let rec = self.clock.stream();
+        rec.disable_timeline(EPISODE_TIMELINE);
+        rec.disable_timeline(SIM_TIME_TIMELINE);
+        self.recorder.log_cages_now(geometry)?;
+        self.recorder.log_finger_meshes_now(geometry)
     }
 
     /// Logs the Mapping view's sweep: per parameter, the predicted P along the feature

@@ -15,6 +15,9 @@ use crate::task::{
     FanOut, Method, Scenario, Task, codesign_run,
 };
 
+/// States of a run's best rollout recorded into a studio session at most (every k-th state:
+/// Finger Reach's 601 states become 86, 35 ms apart).
+const SESSION_ROLLOUT_STATES: usize = 100;
 /// Shortest wall time between two playback rollouts sent for new bests (each is a simulation).
 const PLAYBACK_INTERVAL: Duration = Duration::from_millis(300);
 
@@ -310,7 +313,14 @@ fn session_recorder(session: &SessionRun, req: &FineTuneRequest) -> RunRecorder 
         "{arm}: {from} on {} {:?}, {} iterations at most",
         req.scenario, req.features, req.max_iter
     ));
-    RunRecorder::new(session.recorder())
+    // one best rollout (at most 100 states) and finger per run, no per-episode cages, no flush
+    // per five episodes (the session's batcher writes every 2 s): what bounds a session's size
+    // (docs/studio.md, "Recording a session": "Size").
+    let mut recorder = RunRecorder::new(session.recorder());
+    recorder.shapes_at_end = true;
+    recorder.max_rollout_states = SESSION_ROLLOUT_STATES;
+    recorder.flush_interval = 0;
+    recorder
 }
 
 // the run's last best logged into the session, and a note of how it ended.

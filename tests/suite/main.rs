@@ -44,6 +44,8 @@ mod studio_objects;
 #[cfg(feature = "studio")]
 mod studio_record;
 #[cfg(feature = "studio")]
+mod studio_record_size;
+#[cfg(feature = "studio")]
 mod studio_soak;
 #[cfg(feature = "studio")]
 mod studio_start;

@@ -2,7 +2,7 @@
 //! comparison, a mapping sweep with ground truth) recorded into one `.rrd` and read back with
 //! Rerun's own decoder: the entities are there on the `studio` timeline, the layout is in the
 //! file, and a mesh is sent only when it moved (never once per frame); an existing file is
-//! refused.
+//! refused. The size of a longer session: `studio_record_size`.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::io::BufReader;
@@ -87,8 +87,12 @@ fn a_recorded_session_holds_tasks_runs_compare_and_mapping_on_the_studio_timelin
             .set_value_accesskit(x);
         h.step();
     }
+    // the drag's last finger once it has stood still (the finger is logged at most every 3 s
+    // of UI time while the design changes: 16 frames of 0.25 s), then frames that change
+    // nothing send nothing.
+    h.run_steps(16);
     let meshes = h.state().session_mesh_messages().unwrap();
-    // frames that change nothing send nothing.
+    assert!(meshes > 0, "the finger's meshes are in the session");
     for _ in 0..10 {
         h.step();
     }

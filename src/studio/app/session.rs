@@ -17,6 +17,14 @@ use crate::task::Scenario;
 /// Seconds of UI time between two task changes logged into a session: a drag logs five states
 /// a second, not one per frame (its last state once the interval has passed).
 const TASK_INTERVAL: f64 = 0.2;
+/// Seconds of UI time between two fingers (cages and meshes) of a changing design logged into a
+/// session, at least. The meshes were most of what a session grew by (docs/studio.md,
+/// "Recording a session": "Size").
+const FINGER_INTERVAL: f64 = 3.0;
+/// While the design keeps changing (a drag, the demo tour's walk, a fine-tune's new bests), its
+/// finger is logged again only once some parameter of P moved by this much since the finger
+/// last logged; the last design is logged once it has stood still for [`TASK_INTERVAL`].
+const FINGER_STEP: f64 = 0.05;
 
 /// A session being recorded and what of the studio it holds already.
 pub(super) struct Session {
@@ -25,6 +33,9 @@ pub(super) struct Session {
     // the task and design last logged, and the UI time they were.
     task: Option<(Scenario, Vec<f64>, [f64; NUM_PARAMS])>,
     task_time: f64,
+    // the design whose finger was last logged, and the UI time it was.
+    finger: Option<(Scenario, [f64; NUM_PARAMS])>,
+    finger_time: f64,
     // the sweep last logged.
     sweep: Option<TruthKey>,
     // the ground truth last logged: its key and how many points.
@@ -41,6 +52,8 @@ impl StudioApp {
             file,
             task: None,
             task_time: f64::NEG_INFINITY,
+            finger: None,
+            finger_time: f64::NEG_INFINITY,
             sweep: None,
             truth: None,
         });
@@ -81,7 +94,8 @@ impl StudioApp {
     }
 
     // log what changed since the last frame at UI time `time`: task and design (at most every
-    // TASK_INTERVAL, the last state of a drag once it has passed), sweep, ground truth.
+    // TASK_INTERVAL, the last state of a drag once it has passed), the finger (at most every
+    // FINGER_INTERVAL, when it moved by FINGER_STEP or stood still), sweep, ground truth.
     pub(super) fn record_frame(&mut self, time: f64) {
         let Some(session) = &mut self.session else {
             return;
@@ -91,10 +105,9 @@ impl StudioApp {
         let mut result = Ok(());
         let changed = session.task.as_ref() != Some(&now);
         let due = time - session.task_time >= TASK_INTERVAL || time < session.task_time;
+        let mut wait = None;
         if changed && !due {
-            if let Some(ctx) = &self.repaint {
-                ctx.request_repaint_after(std::time::Duration::from_secs_f64(TASK_INTERVAL));
-            }
+            wait = Some(TASK_INTERVAL);
         } else if changed {
             session.task_time = time;
             let shown = TaskShown {
@@ -103,10 +116,28 @@ impl StudioApp {
                 predicted: self.design.predicted(),
                 spread: self.design.spread(),
                 design: &now.2,
-                geometry: self.design.geometry(),
             };
             result = session.file.log_task(&shown);
-            session.task = Some(now);
+            session.task = Some(now.clone());
+        }
+        let finger = (now.0, now.2);
+        if session.finger != Some(finger) && result.is_ok() {
+            let still = !changed && time - session.task_time >= TASK_INTERVAL;
+            let moved = session.finger.is_none_or(|(scenario, last)| {
+                scenario != finger.0
+                    || (last.iter().zip(&finger.1)).any(|(a, b)| (a - b).abs() >= FINGER_STEP)
+            });
+            let finger_due = time - session.finger_time >= FINGER_INTERVAL;
+            if (finger_due && (still || moved)) || time < session.finger_time {
+                session.finger_time = time;
+                session.finger = Some(finger);
+                result = session.file.log_finger(self.design.geometry());
+            } else {
+                wait = Some(TASK_INTERVAL);
+            }
+        }
+        if let (Some(wait), Some(ctx)) = (wait, &self.repaint) {
+            ctx.request_repaint_after(std::time::Duration::from_secs_f64(wait));
         }
         if self.right_view == RightView::Mapping && result.is_ok() {
             result = self.record_mapping();
