@@ -23,6 +23,7 @@ use crate::task::Scenario;
 mod compare_view;
 mod demo_tour;
 mod files;
+mod framing;
 mod queries;
 mod runs;
 mod session;
@@ -261,9 +262,8 @@ impl StudioApp {
         let t0 = std::time::Instant::now();
         self.staging.restage(&self.design);
         self.assemble();
-        if self.viewport.needs_framing(&self.staging.view) {
-            self.viewport.frame(&self.staging.view);
-        }
+        let (lo, hi) = self.staging.view.bounds;
+        self.viewport.frame_bounds(lo, hi, false);
         self.design.set_scene_ms(t0.elapsed().as_secs_f64() * 1e3);
     }
 

@@ -11,6 +11,7 @@
 
 use super::camera::OrbitCamera;
 use super::compare::{ARMS, Compare};
+use super::geometry::union_bounds as union;
 use super::playback::{Playback, Player};
 use super::scene_view::SceneView;
 use super::staging::Staging;
@@ -216,15 +217,6 @@ fn compare_task((scenario, features, object): &TaskKey) -> Option<Task> {
         scene = scene.with_object_mesh(path).ok()?;
     }
     Task::with_scene(*scenario, scene, features).ok()
-}
-
-// the union of two boxes (the first may be none).
-fn union(a: Option<([f32; 3], [f32; 3])>, b: ([f32; 3], [f32; 3])) -> ([f32; 3], [f32; 3]) {
-    let Some((lo, hi)) = a else { return b };
-    (
-        [0, 1, 2].map(|k| lo[k].min(b.0[k])),
-        [0, 1, 2].map(|k| hi[k].max(b.1[k])),
-    )
 }
 
 // a box moved by `offset`.

@@ -24,6 +24,18 @@ pub(crate) fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
+/// The union of two boxes `(lo, hi)` (the first may be none).
+pub(crate) fn union_bounds(
+    a: Option<([f32; 3], [f32; 3])>,
+    b: ([f32; 3], [f32; 3]),
+) -> ([f32; 3], [f32; 3]) {
+    let Some((lo, hi)) = a else { return b };
+    (
+        [0, 1, 2].map(|k| lo[k].min(b.0[k])),
+        [0, 1, 2].map(|k| hi[k].max(b.1[k])),
+    )
+}
+
 /// The unit vector along `a` (zero stays zero).
 #[inline]
 pub(crate) fn normalize(a: [f32; 3]) -> [f32; 3] {

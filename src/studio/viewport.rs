@@ -151,9 +151,30 @@ impl Viewport {
         self.home = home;
     }
 
-    /// Whether the scene is no longer inside the home camera's framing sphere (a grown finger).
-    pub fn needs_framing(&self, view: &SceneView) -> bool {
-        let (lo, hi) = view.bounds;
+    /// Frames the box `lo..hi` (a scene's bounds, or a rollout's over its states): a new home
+    /// camera when the box left the home camera's framing sphere or shrank well inside it. The
+    /// current camera follows when it was at home; when the designer moved it, it follows a new
+    /// home (or any home, with `always`: a fine-tune's result) by its target and distance only,
+    /// keeping the designer's yaw and pitch. So a grown finger and its object never end out of
+    /// view, nor the camera zoomed onto a part of them.
+    pub fn frame_bounds(&mut self, lo: [f32; 3], hi: [f32; 3], always: bool) {
+        let at_home = self.camera == self.home;
+        let rehome = self.box_needs_framing(lo, hi);
+        if rehome {
+            self.home = framing_bounds(lo, hi);
+        }
+        if at_home {
+            self.camera = self.home;
+        } else if rehome || always {
+            self.camera.target = self.home.target;
+            self.camera.distance = self.home.distance;
+            self.camera.home_distance = self.home.home_distance;
+            self.camera.fov_y = self.home.fov_y;
+        }
+    }
+
+    // whether lo..hi is no longer inside the home camera's framing sphere, or shrank well in it.
+    fn box_needs_framing(&self, lo: [f32; 3], hi: [f32; 3]) -> bool {
         let t = self.home.target;
         let r = self.home.distance * (0.5 * self.home.fov_y).sin() / 1.15;
         [lo, hi].iter().any(|p| {

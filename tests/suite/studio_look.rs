@@ -181,3 +181,68 @@ fn compare_shows_both_best_rollouts_side_by_side_framed_in_the_viewport() {
     let st = viewport.stats();
     assert!(st.triangles_total > 0 && scene.arm_bounds.iter().all(Option::is_some));
 }
+
+// the corners of the box lo..hi.
+fn corners(lo: [f32; 3], hi: [f32; 3]) -> Vec<[f32; 3]> {
+    (0..8)
+        .map(|i| [0, 1, 2].map(|a| if i >> a & 1 == 0 { lo[a] } else { hi[a] }))
+        .collect()
+}
+
+#[test]
+fn after_a_fine_tune_the_camera_frames_the_finger_and_the_object_over_the_best_rollout() {
+    let mut h = harness();
+    // the designer zoomed onto a part of the finger before the run (the camera left its home).
+    h.state_mut().viewport_mut().camera_mut().distance *= 0.3;
+    h.run();
+    h.state_mut().settings_mut().max_iter = 2;
+    h.get_by_role_and_label(Role::Button, "Fine-tune").click();
+    step_until(&mut h, "the fine-tune", |a| {
+        a.result().is_some() && a.playback().is_some() && !a.progress().is_running()
+    });
+    let mut steps = std::collections::BTreeSet::new();
+    // a loop of the best rollout and more (0.125 s of sim time a frame).
+    for _ in 0..16 {
+        h.step();
+        let app = h.state();
+        steps.insert(app.playback_step());
+        let rect = rect_of(app.last_frame_stats().rect);
+        let cam = app.viewport().camera();
+        let view = app.scene_view();
+        let (lo, hi) = view.finger_bounds;
+        let mut bodies = vec![("finger", corners(lo, hi))];
+        for b in view.boxes.iter().filter(|b| !b.fixed) {
+            let local = corners(b.half.map(|x| -x), b.half);
+            let world = (local.iter())
+                .map(|p| {
+                    [0, 1, 2]
+                        .map(|i| b.centre[i] + (0..3).map(|j| b.rotation[i][j] * p[j]).sum::<f32>())
+                })
+                .collect();
+            bodies.push(("object", world));
+        }
+        assert!(bodies.len() >= 2, "the finger and the box: {bodies:?}");
+        let (mut min, mut max) = (
+            egui::pos2(f32::MAX, f32::MAX),
+            egui::pos2(f32::MIN, f32::MIN),
+        );
+        for (what, points) in &bodies {
+            for p in points {
+                let q = cam.project(*p, rect).expect("in front of the eye").pos;
+                assert!(
+                    rect.expand(1.0).contains(q),
+                    "{what}: corner {p:?} at {q:?} outside {rect:?} (step {:?})",
+                    app.playback_step()
+                );
+                (min, max) = (min.min(q), max.max(q));
+            }
+        }
+        // framed, not a speck: together they span a fair part of the viewport.
+        let span = (max.x - min.x).max(max.y - min.y);
+        assert!(
+            span > 0.3 * rect.width().min(rect.height()),
+            "they span {span} of {rect:?}"
+        );
+    }
+    assert!(steps.len() >= 3, "the rollout played: steps {steps:?}");
+}

@@ -97,16 +97,25 @@ impl StudioApp {
                 && r.features == task.features
                 && r.object.as_deref() == self.design.object_file()
         });
-        let mut best = None;
+        let (mut best, mut rollout, mut finished) = (None, false, false);
         for e in self.fine_tune.poll() {
             match e {
                 WorkerEvent::Best { morph, .. } => best = Some(morph),
-                WorkerEvent::Playback(pb) if same_task => self.playback.offer(*pb),
+                WorkerEvent::Playback(pb) if same_task => {
+                    self.playback.offer(*pb);
+                    rollout = true;
+                }
+                WorkerEvent::Finished(_) => finished = true,
                 _ => {}
             }
         }
         if let Some(p) = best.filter(|_| same_task) {
             self.report(|app| app.set_design(p));
+        }
+        // the finger and the object framed over the best rollout; once the run ended, framed
+        // even when the designer moved the camera (issue 35 §5).
+        if same_task && (rollout || finished) {
+            self.frame_rollout(finished);
         }
     }
 }
