@@ -19,7 +19,7 @@ use super::task_handles::{HandleShape, PickScene, Picked, TaskHandle, pick};
 use crate::morph::cage::{CAGE_FACES, NUM_HANDLES};
 
 /// Label of the button that restores the initial camera.
-pub const RESET_VIEW: &str = "Reset view";
+pub(crate) const RESET_VIEW: &str = "Reset view";
 
 /// Ambient light level.
 const AMBIENT: f32 = 0.22;
@@ -153,10 +153,10 @@ impl Viewport {
 
     /// Frames the box `lo..hi` (a scene's bounds, or a rollout's over its states): a new home
     /// camera when the box left the home camera's framing sphere or shrank well inside it. The
-    /// current camera follows when it was at home; when the designer moved it, it follows a new
-    /// home (or any home, with `always`: a fine-tune's result) by its target and distance only,
-    /// keeping the designer's yaw and pitch. So a grown finger and its object never end out of
-    /// view, nor the camera zoomed onto a part of them.
+    /// current camera follows when it was at home; when the designer moved it, it stays (their
+    /// view of a design edit), unless `always` (a fine-tune's result): then it takes the home's
+    /// target and distance, keeping the designer's yaw and pitch. So a fine-tune's grown finger
+    /// and its object never end out of view, nor the camera zoomed onto a part of them.
     pub fn frame_bounds(&mut self, lo: [f32; 3], hi: [f32; 3], always: bool) {
         let at_home = self.camera == self.home;
         let rehome = self.box_needs_framing(lo, hi);
@@ -165,7 +165,7 @@ impl Viewport {
         }
         if at_home {
             self.camera = self.home;
-        } else if rehome || always {
+        } else if always {
             self.camera.target = self.home.target;
             self.camera.distance = self.home.distance;
             self.camera.home_distance = self.home.home_distance;

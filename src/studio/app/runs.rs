@@ -7,7 +7,7 @@ use super::StudioApp;
 
 /// How long closing the studio waits at most for its cancelled workers to end their current
 /// episode and close their recordings (an episode takes well under a second on an idle machine).
-pub const EXIT_WAIT: std::time::Duration = std::time::Duration::from_secs(60);
+pub(crate) const EXIT_WAIT: std::time::Duration = std::time::Duration::from_secs(60);
 
 impl StudioApp {
     // both arms on the current task: from the predicted P and from P = 1.
@@ -97,14 +97,11 @@ impl StudioApp {
                 && r.features == task.features
                 && r.object.as_deref() == self.design.object_file()
         });
-        let (mut best, mut rollout, mut finished) = (None, false, false);
+        let (mut best, mut finished) = (None, false);
         for e in self.fine_tune.poll() {
             match e {
                 WorkerEvent::Best { morph, .. } => best = Some(morph),
-                WorkerEvent::Playback(pb) if same_task => {
-                    self.playback.offer(*pb);
-                    rollout = true;
-                }
+                WorkerEvent::Playback(pb) if same_task => self.playback.offer(*pb),
                 WorkerEvent::Finished(_) => finished = true,
                 _ => {}
             }
@@ -112,10 +109,11 @@ impl StudioApp {
         if let Some(p) = best.filter(|_| same_task) {
             self.report(|app| app.set_design(p));
         }
-        // the finger and the object framed over the best rollout; once the run ended, framed
-        // even when the designer moved the camera (issue 35 §5).
-        if same_task && (rollout || finished) {
-            self.frame_rollout(finished);
+        // once the run ended, the finger and the object framed over its best rollout, even
+        // when the designer moved the camera (issue 35 §5; while it runs, each new best's
+        // design re-frames a camera at home, as any design change).
+        if same_task && finished {
+            self.frame_rollout(true);
         }
     }
 }
