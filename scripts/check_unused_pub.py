@@ -24,10 +24,10 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from check_fn_length import code_only  # noqa: E402
 from check_layers import TEST_ATTR, test_only_files  # noqa: E402
 
-# The modules whose `pub` items are checked. Not yet covered: `studio` (its panels and `app/queries.rs`, a later pass),
-# `task`, `morph`, `train`, `experiment`, `record`, `cli`.
-COVERED = ["sim", "optim", "net", "report", "fs", "one_line"]
-NOT_YET = ["studio", "task", "morph", "train", "experiment", "record", "cli"]
+# The modules whose `pub` items are checked. Not yet covered: `task`, `morph`, `train`,
+# `experiment`, `record`, `cli`.
+COVERED = ["sim", "optim", "net", "report", "fs", "one_line", "studio"]
+NOT_YET = ["task", "morph", "train", "experiment", "record", "cli"]
 
 # Names no other code names but that are part of a module's surface all the same: the types of
 # public fields and of public methods' arguments and results (a user reaches them through those).
@@ -59,6 +59,39 @@ SIGNATURE_TYPES = {
     "report": {
         "SeriesStyle": "`Series::style`",
         "EpisodeRow": "`EpisodeLog::rows`",
+    },
+    # the studio's: the types its tests and benches reach through `StudioApp`'s accessors
+    # (`src/studio/app/queries.rs`) and the methods and fields of what those return.
+    "studio": {
+        "StudioError": "`StudioApp::new`'s and the setters' error",
+        "Viewport": "`StudioApp::viewport`",
+        "ViewportOutput": "`Viewport::ui`",
+        "PickScene": "`Viewport::ui`",
+        "FrameStats": "`StudioApp::last_frame_stats`",
+        "OrbitCamera": "`Viewport::camera`",
+        "Projected": "`OrbitCamera::project`",
+        "Projector": "`OrbitCamera::projector`",
+        "DesignSnapshot": "`StudioApp::snapshot`",
+        "Compare": "`StudioApp::compare`",
+        "CompareScene": "`StudioApp::compare_scene`",
+        "RunSlot": "`Compare::runs`",
+        "DemoTour": "`StudioApp::demo`",
+        "UpdateTiming": "`StudioApp::timing`",
+        "DesignState": "`StudioApp::design_state`",
+        "FineTuneSettings": "`StudioApp::settings`, `StudioMemory::fine_tune`",
+        "Playback": "`StudioApp::playback`",
+        "PredictionSource": "`StudioApp::prediction_source`",
+        "ResultOrigin": "`SavedResult::origin`",
+        "RunProgress": "`StudioApp::progress`",
+        "EpisodePoint": "`RunProgress::points`",
+        "SceneView": "`StudioApp::scene_view`",
+        "PosedBox": "`SceneView::boxes`",
+        "TaskHandle": "`StudioApp::task_handles`",
+        "MappingTruth": "`StudioApp::mapping_truth`",
+        "TruthKey": "`StudioApp::mapping_key`",
+        "TruthEntry": "`StudioApp::mapping_truth_entry`",
+        "TruthJob": "`MappingTruth::with_job`",
+        "VideoSummary": "`write_rollout_video`'s result",
     },
 }
 

@@ -30,13 +30,9 @@ mod session;
 mod side_panels;
 mod undo;
 
-pub use super::design_state::UpdateTiming;
 pub use super::mapping_view::MAPPING_POINTS;
 pub use super::memory::{RightView, StudioMemory};
-pub use super::panels::playback_bar::{PAUSE, PLAY, SHOW_PLAYBACK, SIM_TIME};
-pub use super::run_slot::RESTART_DELAY;
-pub use runs::EXIT_WAIT;
-pub use undo::DesignSnapshot;
+pub(crate) use undo::DesignSnapshot;
 
 /// Width of the side panel in points.
 const PANEL_WIDTH: f32 = 320.0;

@@ -11,7 +11,7 @@ use crate::record::{SessionRecording, paths};
 use crate::task::{Method, Scenario};
 
 /// The two arms of a comparison, in plot order.
-pub const ARMS: [&str; 2] = ["task2morph (from the prediction)", "diffhand (from P = 1)"];
+pub(crate) const ARMS: [&str; 2] = ["task2morph (from the prediction)", "diffhand (from P = 1)"];
 
 /// A comparison of task2morph and diffhand on one task.
 pub struct Compare {
@@ -34,7 +34,7 @@ impl Compare {
     /// iterations each; `repaint` is woken on their events; with a `session` recorded, each arm
     /// is recorded into it under `compare/<method>`; both run on threads of `workers`.
     #[allow(clippy::too_many_arguments)]
-    pub fn start(
+    pub(crate) fn start(
         scenario: Scenario,
         features: &[f64],
         object: Option<&std::path::Path>,

@@ -19,7 +19,7 @@ use super::viewport::{Viewport, framing_bounds};
 use crate::task::{Scenario, Task};
 
 /// Every how many states of a rollout the framing looks at.
-pub const FRAMING_STRIDE: usize = 10;
+pub(crate) const FRAMING_STRIDE: usize = 10;
 /// Gap between the two arms' scenes along +y, as a fraction of their larger extent in x.
 const GAP: f32 = 0.35;
 /// Elevation of the compare camera (radians): steeper than the studio's 0.45, so that the arm
@@ -27,7 +27,7 @@ const GAP: f32 = 0.35;
 const PITCH: f32 = 0.8;
 
 /// Short names of the arms for the labels in the viewport, in [`ARMS`] order.
-pub const ARM_LABELS: [&str; 2] = ["task2morph", "diffhand"];
+pub(crate) const ARM_LABELS: [&str; 2] = ["task2morph", "diffhand"];
 
 // one arm: its staged design and the rollout it plays.
 struct ArmStage {
@@ -204,7 +204,7 @@ impl CompareScene {
 }
 
 /// The names of the arms as the viewport labels them, with their full names ([`ARMS`]).
-pub fn arm_label(k: usize) -> String {
+pub(crate) fn arm_label(k: usize) -> String {
     let full = ARMS[k];
     let how = full.split_once(' ').map_or("", |(_, rest)| rest);
     format!("{}: best rollout {how}", ARM_LABELS[k])

@@ -12,18 +12,18 @@
 use crate::task::Scenario;
 
 /// Seconds without input after which the tour takes over again.
-pub const IDLE_RESUME: f64 = 60.0;
+pub(crate) const IDLE_RESUME: f64 = 60.0;
 /// Seconds the task features walk their path at each stop.
-pub const SWEEP_SECONDS: f64 = 12.0;
+pub(crate) const SWEEP_SECONDS: f64 = 12.0;
 /// Seconds the best rollout plays after a fine-tune.
-pub const PLAY_SECONDS: f64 = 6.0;
+pub(crate) const PLAY_SECONDS: f64 = 6.0;
 /// Longest wait for a fine-tune or a comparison (then the tour goes on).
-pub const RUN_TIMEOUT: f64 = 90.0;
+pub(crate) const RUN_TIMEOUT: f64 = 90.0;
 /// Seconds after the tour starts in which input does not stop it (the click that started it,
 /// the hand leaving the mouse).
-pub const START_GRACE: f64 = 3.0;
+pub(crate) const START_GRACE: f64 = 3.0;
 /// L-BFGS-B iterations of the tour's fine-tunes and comparisons (a short, watchable run).
-pub const DEMO_MAX_ITER: usize = 40;
+pub(crate) const DEMO_MAX_ITER: usize = 40;
 // the walk's period (s): the path is closed, so a stop ends where the next one's starts.
 const PATH_PERIOD: f64 = SWEEP_SECONDS;
 // the share of each feature's half range the walk spans.
@@ -44,7 +44,7 @@ pub enum DemoPhase {
 
 /// What the studio does next for the tour.
 #[derive(Clone, Debug, PartialEq)]
-pub enum DemoAction {
+pub(crate) enum DemoAction {
     /// Show this scenario.
     SetScenario(Scenario),
     /// Make these the task features (of the scenario shown).
@@ -57,7 +57,7 @@ pub enum DemoAction {
 
 /// What the studio is doing, as the tour needs to know it.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StudioActivity {
+pub(crate) struct StudioActivity {
     /// The scenario shown.
     pub scenario: Scenario,
     /// A fine-tune runs.
@@ -138,7 +138,12 @@ impl DemoTour {
 
     /// The tour's next actions at time `now` (seconds): `input` says whether the presenter
     /// touched mouse or keys this frame, `activity` what the studio is doing.
-    pub fn tick(&mut self, now: f64, input: bool, activity: StudioActivity) -> Vec<DemoAction> {
+    pub(crate) fn tick(
+        &mut self,
+        now: f64,
+        input: bool,
+        activity: StudioActivity,
+    ) -> Vec<DemoAction> {
         let started = *self.started.get_or_insert(now);
         if input && now - started >= START_GRACE {
             self.presenter_since = Some(now);

@@ -5,7 +5,7 @@
 use std::collections::VecDeque;
 
 /// How many steps the studio can undo.
-pub const UNDO_STEPS: usize = 100;
+pub(crate) const UNDO_STEPS: usize = 100;
 
 /// Snapshots before (undo) and after (redo) the current state.
 #[derive(Clone, Debug)]

@@ -13,7 +13,7 @@ use crate::task::Task;
 pub const MAPPING_POINTS: usize = 61;
 
 /// The mapping view: its feature, cached sweep and ground truth.
-pub struct MappingView {
+pub(crate) struct MappingView {
     /// The feature swept (an index into the scenario's features; see [`MappingView::feature`]).
     pub feature: usize,
     /// The parameter drawn in full (its band and ground truth; the others dimmed).

@@ -31,35 +31,34 @@ pub mod design_state;
 pub mod error;
 pub mod geometry;
 pub mod history;
-pub mod mapping_view;
+pub(crate) mod mapping_view;
 pub mod memory;
 pub mod panels;
 pub mod playback;
 pub mod prediction;
-pub mod raster;
+pub(crate) mod raster;
 pub mod result_file;
 pub mod run_progress;
-pub mod run_slot;
+pub(crate) mod run_slot;
 pub mod scene_view;
-pub mod staging;
+pub(crate) mod staging;
 pub mod start;
 pub mod task_handles;
 pub mod truth;
 pub mod video;
 pub mod viewport;
-pub mod worker;
+pub(crate) mod worker;
 pub mod workers;
 
 pub use app::StudioApp;
 pub use camera::OrbitCamera;
 pub use error::StudioError;
 pub use memory::{RightView, StudioMemory};
-pub use prediction::{PredictionSource, Predictor};
+pub use prediction::Predictor;
 pub use start::StudioStart;
-pub use viewport::{FrameStats, Viewport};
 
 /// Title of the studio window.
-pub const WINDOW_TITLE: &str = "task2morph studio";
+pub(crate) const WINDOW_TITLE: &str = "task2morph studio";
 
 // open the studio in a native window and block until it is closed.
 /// Opens the studio in a native window (glow renderer; works on Mesa llvmpipe) and blocks until

@@ -84,7 +84,7 @@ impl Playback {
 
 /// The playback clock: sim time, playing or paused, looping at the end.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Player {
+pub(crate) struct Player {
     /// Playing (else paused).
     pub playing: bool,
     /// Current sim time in seconds.
@@ -119,7 +119,7 @@ impl Player {
 
 /// The best rollout so far, whether the viewport shows it (else the rest pose), and the clock.
 #[derive(Clone, Debug, Default)]
-pub struct PlaybackState {
+pub(crate) struct PlaybackState {
     /// The best rollout so far.
     pub best: Option<Playback>,
     /// Show it instead of the rest pose.

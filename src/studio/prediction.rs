@@ -29,7 +29,7 @@ impl PredictionSource {
 }
 
 /// The reason shown when a scenario has no bundled model.
-pub const NO_MODEL: &str = "no trained model for this scenario";
+pub(crate) const NO_MODEL: &str = "no trained model for this scenario";
 
 /// Predicts designs for tasks (one network per scenario, loaded on first use).
 #[derive(Debug, Default)]

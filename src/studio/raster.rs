@@ -7,7 +7,7 @@
 use egui::{Color32, Pos2};
 
 /// An RGB image being drawn at `scale` times its output size.
-pub struct Canvas {
+pub(crate) struct Canvas {
     width: usize,
     height: usize,
     scale: usize,

@@ -12,7 +12,7 @@ use crate::morph::NUM_PARAMS;
 use crate::task::{CodesignResult, Scenario, Task};
 
 /// The version of this studio, as result files record it.
-pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+pub(crate) const VERSION: &str = env!("CARGO_PKG_VERSION");
 
 /// Where a result came from: the version that wrote it and the object file of its run.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]

@@ -6,7 +6,7 @@ use super::worker::WorkerEvent;
 use crate::task::{Scenario, StartOutcome};
 
 /// How the line naming the kept start begins (the fine-tune panel and the compare view).
-pub const KEPT_START: &str = "kept start";
+pub(crate) const KEPT_START: &str = "kept start";
 
 /// One plotted episode.
 #[derive(Clone, Debug, PartialEq)]
@@ -106,7 +106,7 @@ impl RunProgress {
 
     // fold one worker event into the progress.
     /// Applies a worker event (Playback events are the app's, not the progress's).
-    pub fn apply(&mut self, event: &WorkerEvent) {
+    pub(crate) fn apply(&mut self, event: &WorkerEvent) {
         match event {
             WorkerEvent::Episode {
                 index,
@@ -230,11 +230,7 @@ mod tests {
         assert_eq!(p.points[0].weighted_terms, [5.0, 2.0, 5.0]);
         assert_eq!(p.summary(), "not started");
         p.status = RunStatus::Running;
-        p.apply(&WorkerEvent::Iteration {
-            iteration: 2,
-            loss: 2.0,
-            episodes: 3,
-        });
+        p.apply(&WorkerEvent::Iteration { iteration: 2 });
         assert!(
             p.summary().starts_with("iteration 2 · 3 episodes"),
             "{}",

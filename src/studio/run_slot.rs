@@ -8,7 +8,7 @@ use super::workers::Workers;
 use crate::task::{CodesignResult, Scenario};
 
 /// Seconds after the last task change before a cancelled fine-tune restarts.
-pub const RESTART_DELAY: f64 = 0.4;
+pub(crate) const RESTART_DELAY: f64 = 0.4;
 
 /// When a run that a task change cancelled starts again.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -25,7 +25,7 @@ pub enum Restart {
 /// A run slot: its worker, what it reported, its result and its restart timer.
 pub struct RunSlot {
     /// The worker while it runs.
-    pub worker: Option<FineTune>,
+    pub(crate) worker: Option<FineTune>,
     /// What the current or last run reported.
     pub progress: RunProgress,
     /// The result of the last run that finished.
@@ -33,7 +33,7 @@ pub struct RunSlot {
     /// The OBJ file that run used in place of the movable object, if any.
     pub result_object: Option<std::path::PathBuf>,
     /// When the run starts again after a task change.
-    pub restart: Restart,
+    pub(crate) restart: Restart,
 }
 
 impl RunSlot {
@@ -50,7 +50,7 @@ impl RunSlot {
 
     /// Starts `request` on a worker thread of `workers` (stopping the one running); `repaint` is
     /// woken on its events.
-    pub fn start(
+    pub(crate) fn start(
         &mut self,
         request: FineTuneRequest,
         repaint: Option<egui::Context>,
@@ -131,14 +131,14 @@ impl RunSlot {
     }
 
     /// What the running worker runs.
-    pub fn request(&self) -> Option<&FineTuneRequest> {
+    pub(crate) fn request(&self) -> Option<&FineTuneRequest> {
         self.worker.as_ref().map(|w| &w.request)
     }
 
     // drain the worker: progress, result, and the worker dropped once it finished.
     /// Applies what the worker sent since the last call to the progress and returns it; a
     /// finished run's result is kept and its worker forgotten.
-    pub fn poll(&mut self) -> Vec<WorkerEvent> {
+    pub(crate) fn poll(&mut self) -> Vec<WorkerEvent> {
         let Some(worker) = &self.worker else {
             return Vec::new();
         };

@@ -24,17 +24,17 @@ const OBJECT_COLOUR: [f32; 3] = [0.35, 0.55, 0.86];
 /// Colour of a fixed object (the stake).
 const FIXED_COLOUR: [f32; 3] = [0.55, 0.45, 0.36];
 /// Colour of the target-pose ghost.
-pub const GHOST: Color32 = Color32::from_rgba_premultiplied(120, 230, 140, 200);
+pub(crate) const GHOST: Color32 = Color32::from_rgba_premultiplied(120, 230, 140, 200);
 /// Colour of the ground grid.
 pub const GROUND: Color32 = Color32::from_rgba_premultiplied(90, 96, 110, 255);
 /// Colour of the reach targets.
-pub const TARGET: Color32 = Color32::from_rgb(230, 60, 210);
+pub(crate) const TARGET: Color32 = Color32::from_rgb(230, 60, 210);
 /// Colour of contact points.
-pub const CONTACT: Color32 = Color32::from_rgb(255, 200, 0);
+pub(crate) const CONTACT: Color32 = Color32::from_rgb(255, 200, 0);
 /// Colour of contact force arrows.
-pub const FORCE: Color32 = Color32::from_rgb(255, 110, 20);
+pub(crate) const FORCE: Color32 = Color32::from_rgb(255, 110, 20);
 /// Colour of the fingertip trail.
-pub const TRAIL: Color32 = Color32::from_rgb(60, 210, 90);
+pub(crate) const TRAIL: Color32 = Color32::from_rgb(60, 210, 90);
 /// Half side of the drawn ground grid (scene units, cm).
 const GROUND_HALF: f32 = 30.0;
 /// Ground grid lines per side.
@@ -53,7 +53,7 @@ struct BodyPart {
 
 /// The deformed finger bodies in their body frames, with vertex normals: rebuilt per design.
 #[derive(Clone, Debug, Default)]
-pub struct FingerParts {
+pub(crate) struct FingerParts {
     bodies: Vec<BodyPart>,
 }
 
@@ -99,22 +99,12 @@ impl FingerParts {
             .collect();
         Self { bodies }
     }
-
-    /// The number of bodies.
-    pub fn len(&self) -> usize {
-        self.bodies.len()
-    }
-
-    /// Whether there are no bodies.
-    pub fn is_empty(&self) -> bool {
-        self.bodies.is_empty()
-    }
 }
 
 /// How an object link is drawn: its box (body frame, centred at `centre`) and, for a convex
 /// object, the hull drawn in its place.
 #[derive(Clone, Debug)]
-pub struct StageObject {
+pub(crate) struct StageObject {
     /// Side lengths of the object's box (a hull's: its body-frame bounding box).
     pub size: [f64; 3],
     /// Centre of that box in the body frame (zero for a cuboid).
@@ -161,7 +151,7 @@ impl StageObject {
 
 /// The fixed parts of a scenario's scene: link objects, ground, targets, the target pose.
 #[derive(Clone, Debug, Default)]
-pub struct Stage {
+pub(crate) struct Stage {
     /// Per model link: how it is drawn if it is an object (a box or a convex hull).
     pub boxes: Vec<Option<StageObject>>,
     /// The ground plane `(origin, normal)`.
@@ -194,7 +184,7 @@ impl Stage {
 
 /// A line segment in world coordinates with its colour and width (points).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Line3 {
+pub(crate) struct Line3 {
     /// Start and end.
     pub ends: [[f32; 3]; 2],
     /// Colour.
@@ -205,7 +195,7 @@ pub struct Line3 {
 
 /// A dot in world coordinates with its colour and radius (points).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Dot3 {
+pub(crate) struct Dot3 {
     /// Centre.
     pub at: [f32; 3],
     /// Colour.
@@ -216,7 +206,7 @@ pub struct Dot3 {
 
 /// What one frame shows during playback: contacts with their forces and the fingertip trail.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct Overlay<'a> {
+pub(crate) struct Overlay<'a> {
     /// Active contacts.
     pub contacts: &'a [ContactSample],
     /// Arrow length per unit force.
@@ -259,11 +249,11 @@ pub struct SceneView {
     /// Cage handles, 14 per finger structure.
     pub handles: Vec<[f32; 3]>,
     /// The ground grid, drawn under the shaded meshes.
-    pub ground: Vec<Line3>,
+    pub(crate) ground: Vec<Line3>,
     /// Lines drawn over the shaded meshes (ghost, force arrows, trail).
-    pub lines: Vec<Line3>,
+    pub(crate) lines: Vec<Line3>,
     /// Dots drawn over the shaded meshes (targets, contacts).
-    pub dots: Vec<Dot3>,
+    pub(crate) dots: Vec<Dot3>,
     /// The object boxes drawn, as posed.
     pub boxes: Vec<PosedBox>,
     /// Per drawn object (in [`SceneView::boxes`] order), the range of its triangles.
@@ -282,7 +272,7 @@ impl SceneView {
     /// Assembles a frame: finger body `i` is posed by `poses[i]`, link `k`'s box by `poses[k]`
     /// (one pose per model link, finger bodies first), then the ghost, targets, contacts and
     /// trail of the overlay, and the ground.
-    pub fn assemble(
+    pub(crate) fn assemble(
         &mut self,
         finger: &FingerParts,
         stage: &Stage,

@@ -20,7 +20,7 @@ use crate::task::{Scenario, Task};
 
 /// The staged scene of the current task and design.
 #[derive(Default)]
-pub struct Staging {
+pub(crate) struct Staging {
     parts: FingerParts,
     stage: Stage,
     rest_poses: Vec<Pose>,

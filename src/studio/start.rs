@@ -66,7 +66,7 @@ impl StudioStart {
 
 /// Closes the window of `ctx` (as its close button: the studio's `on_exit` runs) once `stop` is
 /// raised; a thread that looks ten times a second, since a signal handler cannot wake egui.
-pub fn close_on(stop: std::sync::Arc<std::sync::atomic::AtomicBool>, ctx: egui::Context) {
+pub(crate) fn close_on(stop: std::sync::Arc<std::sync::atomic::AtomicBool>, ctx: egui::Context) {
     let watch = move || {
         while !stop.load(std::sync::atomic::Ordering::Relaxed) {
             std::thread::sleep(std::time::Duration::from_millis(100));

@@ -25,9 +25,9 @@ use crate::task::link_shapes::{LinkShapes, parry_pose};
 use crate::task::{Scenario, StudioHandle};
 
 /// Screen radius (points) within which a point handle is picked.
-pub const POINT_PICK_RADIUS: f32 = 10.0;
+pub(crate) const POINT_PICK_RADIUS: f32 = 10.0;
 /// Radius (scene units, cm) of the ball a reach target is picked by.
-pub const TARGET_PICK_RADIUS: f64 = 0.8;
+pub(crate) const TARGET_PICK_RADIUS: f64 = 0.8;
 
 /// What dragging a handle changes.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -79,7 +79,7 @@ pub struct TaskHandle {
 /// the feature names resolved: Flip Box's box (move: hinge x, y) and its face handles (+x: size
 /// along x, ±y: size along y, top: height); Rotate Plank's stake and plank (move the stake);
 /// Finger Reach's four targets (move in the horizontal plane).
-pub fn task_handles(scenario: Scenario, view: &SceneView) -> Vec<TaskHandle> {
+pub(crate) fn task_handles(scenario: Scenario, view: &SceneView) -> Vec<TaskHandle> {
     let index = |name: &str| scenario.feature_index(name);
     let mut out = Vec::new();
     for def in scenario.studio_handles() {
@@ -168,7 +168,7 @@ impl PickScene {
 
 /// What is under the mouse.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Picked {
+pub(crate) enum Picked {
     /// A task handle (index into the handles) and the world point grabbed.
     Handle(usize, [f32; 3]),
     /// A finger link (model link index).
@@ -196,7 +196,7 @@ fn cast_target(ray: &Ray, at: [f32; 3]) -> Option<f32> {
 /// (nearest first; drawn over the meshes), else the nearest reach target ball the ray hits (drawn
 /// over the meshes too), else the nearest of the objects carrying a handle and the finger links
 /// the ray enters (parry3d ray casts on `scene`).
-pub fn pick(
+pub(crate) fn pick(
     handles: &[TaskHandle],
     view: &SceneView,
     scene: &PickScene,
@@ -249,7 +249,7 @@ pub fn pick(
 
 /// A drag in progress: the handle, the plane the mouse moves on and the task when it started.
 #[derive(Clone, Debug, PartialEq)]
-pub struct TaskDrag {
+pub(crate) struct TaskDrag {
     /// The handle dragged.
     pub handle: TaskHandle,
     /// The grabbed point (world).

@@ -21,9 +21,9 @@ use crate::task::{CancelFlag, Scenario};
 /// Feature values the mapping view computes the ground truth at.
 pub const TRUTH_POINTS: usize = 8;
 /// Seconds after the last change of task or feature before the ground truth starts.
-pub const TRUTH_DELAY: f64 = 0.4;
+pub(crate) const TRUTH_DELAY: f64 = 0.4;
 /// Cached sweeps at most (the oldest is forgotten first).
-pub const TRUTH_CACHE: usize = 64;
+pub(crate) const TRUTH_CACHE: usize = 64;
 
 /// What a sweep's ground truth depends on: the scenario, the swept feature and the other
 /// features (the swept one's own value does not matter, so dragging it keeps the points).
@@ -98,7 +98,7 @@ fn default_job() -> TruthJob {
 
 /// What the truth worker tells the UI.
 #[derive(Clone, Debug)]
-pub enum TruthEvent {
+pub(crate) enum TruthEvent {
     /// The point at value index `index` is computed.
     Point {
         /// Index into [`TruthEntry::values`].
@@ -204,7 +204,7 @@ impl MappingTruth {
     }
 
     /// Runs its worker on a thread of `workers` (the studio's registry) instead of its own.
-    pub fn with_workers(mut self, workers: &Workers) -> Self {
+    pub(crate) fn with_workers(mut self, workers: &Workers) -> Self {
         self.workers = workers.clone();
         self
     }

@@ -23,14 +23,14 @@ use crate::morph::{ComponentLibrary, NUM_PARAMS, finger_geometry};
 use crate::task::Task;
 
 /// Frames per second of simulated time (the GIF plays them at this rate).
-pub const VIDEO_FPS: u32 = 25;
+pub(crate) const VIDEO_FPS: u32 = 25;
 /// The size a video is made at unless another is asked for (pixels; 16:10, a slide's width).
 pub const DEFAULT_VIDEO_SIZE: VideoSize = VideoSize {
     width: 640,
     height: 400,
 };
 /// Smallest and largest width or height accepted (pixels; GIF's own limit is 65535).
-pub const VIDEO_SIDE_RANGE: (u32, u32) = (16, 4096);
+pub(crate) const VIDEO_SIDE_RANGE: (u32, u32) = (16, 4096);
 // samples per output pixel along each axis (2: four samples averaged).
 const SUPERSAMPLE: usize = 2;
 // the gif crate's quantiser speed (1 best .. 30 fastest; 10 is its own default).

@@ -23,7 +23,7 @@ const PLAYBACK_INTERVAL: Duration = Duration::from_millis(300);
 
 /// Where a fine-tune starts.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum StartFrom {
+pub(crate) enum StartFrom {
     /// From the design on screen (the network's prediction: task2morph).
     Current([f64; 9]),
     /// From P = 1 (diffhand).
@@ -32,7 +32,7 @@ pub enum StartFrom {
 
 /// What to fine-tune.
 #[derive(Clone, Debug, PartialEq)]
-pub struct FineTuneRequest {
+pub(crate) struct FineTuneRequest {
     /// The scenario.
     pub scenario: Scenario,
     /// Its task features.
@@ -54,7 +54,7 @@ pub struct FineTuneRequest {
 
 /// What the worker tells the UI.
 #[derive(Clone, Debug)]
-pub enum WorkerEvent {
+pub(crate) enum WorkerEvent {
     /// An episode finished.
     Episode {
         /// Episode index.
@@ -70,15 +70,9 @@ pub enum WorkerEvent {
     Iteration {
         /// Iterations so far.
         iteration: usize,
-        /// Loss at the iterate.
-        loss: f64,
-        /// Episodes so far.
-        episodes: usize,
     },
     /// A new best episode.
     Best {
-        /// Episode index.
-        index: usize,
         /// Its loss.
         loss: f64,
         /// Its morphology.
@@ -96,7 +90,7 @@ pub enum WorkerEvent {
 }
 
 /// A running (or finished) fine-tune on a worker thread.
-pub struct FineTune {
+pub(crate) struct FineTune {
     /// What is being fine-tuned.
     pub request: FineTuneRequest,
     events: Receiver<WorkerEvent>,
@@ -168,11 +162,6 @@ impl FineTune {
         self.cancel.cancel();
     }
 
-    /// Whether Cancel was pressed.
-    pub fn is_cancelled(&self) -> bool {
-        self.cancel.is_cancelled()
-    }
-
     /// Everything the worker sent since the last call (never blocks).
     pub fn events(&self) -> Vec<WorkerEvent> {
         self.events.try_iter().collect()
@@ -209,7 +198,7 @@ impl Drop for FineTune {
 }
 
 /// The worker's end of the channel: sends an event and wakes the UI.
-pub struct Events {
+pub(crate) struct Events {
     tx: Sender<WorkerEvent>,
     repaint: Option<egui::Context>,
 }
@@ -382,7 +371,6 @@ impl EpisodeObserver for Reporter<'_> {
 
     fn on_best(&mut self, task: &Task, ep: &EpisodeRecord<'_>) -> ControlFlow<()> {
         self.events.send(WorkerEvent::Best {
-            index: ep.index,
             loss: ep.loss,
             morph: *ep.morph,
         });
@@ -398,12 +386,8 @@ impl EpisodeObserver for Reporter<'_> {
         ControlFlow::Continue(())
     }
 
-    fn on_iteration(&mut self, iteration: usize, loss: f64, episodes: usize) -> ControlFlow<()> {
-        self.events.send(WorkerEvent::Iteration {
-            iteration,
-            loss,
-            episodes,
-        });
+    fn on_iteration(&mut self, iteration: usize, _loss: f64, _episodes: usize) -> ControlFlow<()> {
+        self.events.send(WorkerEvent::Iteration { iteration });
         ControlFlow::Continue(())
     }
 

@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 
 /// The registry of one studio's worker threads (cheap to clone: the clones share it).
 #[derive(Clone, Debug, Default)]
-pub struct Workers {
+pub(crate) struct Workers {
     inner: Arc<Inner>,
 }
 
@@ -138,7 +138,7 @@ impl Workers {
 /// One worker thread: joined by [`Worker::join`], or, once dropped, by its registry when it has
 /// ended (never detached).
 #[derive(Debug)]
-pub struct Worker {
+pub(crate) struct Worker {
     handle: Option<JoinHandle<()>>,
     workers: Workers,
 }

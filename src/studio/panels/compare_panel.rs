@@ -9,23 +9,23 @@ use super::plot_style::{LegendEntry, Mark, legend_ui, nice_ticks};
 
 /// The short name of each arm in the plot's legend ([`ARMS`] order; the viewport's labels say
 /// where each started).
-pub const ARM_NAMES: [&str; 2] = ["task2morph", "diffhand"];
+pub(crate) const ARM_NAMES: [&str; 2] = ["task2morph", "diffhand"];
 /// The colour of each arm's curves ([`ARMS`] order): task2morph orange, diffhand blue.
-pub const ARM_COLORS: [egui::Color32; 2] = [
+pub(crate) const ARM_COLORS: [egui::Color32; 2] = [
     egui::Color32::from_rgb(255, 160, 50),
     egui::Color32::from_rgb(110, 170, 240),
 ];
 
 /// Label of the button that starts a comparison.
-pub const START_COMPARE: &str = "Start compare";
+pub(crate) const START_COMPARE: &str = "Start compare";
 /// Label of the button that cancels a comparison.
-pub const CANCEL_COMPARE: &str = "Cancel compare";
+pub(crate) const CANCEL_COMPARE: &str = "Cancel compare";
 /// Accessible heading of the comparison plot.
-pub const COMPARE_PLOT: &str = "Best loss per episode: task2morph vs diffhand";
+pub(crate) const COMPARE_PLOT: &str = "Best loss per episode: task2morph vs diffhand";
 
 /// What the user did in the compare view this frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct ComparePanelOutput {
+pub(crate) struct ComparePanelOutput {
     /// "Start compare" was clicked.
     pub start: bool,
     /// "Cancel compare" was clicked.
@@ -35,7 +35,7 @@ pub struct ComparePanelOutput {
 // the buttons, the verdict and the loss and best-loss curves of both arms.
 /// Draws the compare view of `compare` (none started yet when `None`); `max_iter` is the
 /// iteration cap each arm will get.
-pub fn compare_panel_ui(
+pub(crate) fn compare_panel_ui(
     ui: &mut egui::Ui,
     compare: Option<&Compare>,
     max_iter: usize,

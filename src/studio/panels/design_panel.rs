@@ -8,9 +8,9 @@ use crate::morph::DesignBounds;
 use crate::morph::{NUM_PARAMS, param_label};
 
 /// Label of the button that restores the predicted design.
-pub const RESET_DESIGN: &str = "Reset design";
+pub(crate) const RESET_DESIGN: &str = "Reset design";
 /// Label of the toggle that keeps a manual design when the task changes.
-pub const KEEP_MANUAL: &str = "Keep manual design";
+pub(crate) const KEEP_MANUAL: &str = "Keep manual design";
 
 /// Colour of a delta that increases a parameter.
 const UP: egui::Color32 = egui::Color32::from_rgb(110, 200, 120);
@@ -47,7 +47,7 @@ pub fn selection_text(link: &str, params: &[usize]) -> String {
 
 /// What the user did in the design panel this frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct DesignPanelOutput {
+pub(crate) struct DesignPanelOutput {
     /// A slider moved (P was changed in place).
     pub changed: bool,
     /// "Reset design" was clicked.
@@ -107,7 +107,7 @@ fn band_shape(
 /// toggle (`manual`) and a "Reset design" button (the caller performs the reset). The sliders
 /// of `highlight` (parameter indices) are highlighted for the clicked link `selected` (its name).
 #[allow(clippy::too_many_arguments)]
-pub fn design_panel_ui(
+pub(crate) fn design_panel_ui(
     ui: &mut egui::Ui,
     p: &mut [f64; NUM_PARAMS],
     reference: &[f64; NUM_PARAMS],

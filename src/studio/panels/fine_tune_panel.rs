@@ -6,27 +6,27 @@ use super::super::run_progress::{RunProgress, RunStatus};
 use crate::record::Sink;
 
 /// Label of the button that starts a fine-tune.
-pub const FINE_TUNE: &str = "Fine-tune";
+pub(crate) const FINE_TUNE: &str = "Fine-tune";
 /// Label of the choice to start from the design on screen.
 pub const FROM_DESIGN: &str = "from this design (task2morph)";
 /// Label of the choice to start from P = 1.
 pub const FROM_ONE: &str = "from P = 1 (diffhand)";
 /// Label of the button that stops it.
-pub const CANCEL: &str = "Cancel";
+pub(crate) const CANCEL: &str = "Cancel";
 /// Label of the toggle that streams runs to Rerun.
-pub const STREAM: &str = "Stream to Rerun";
+pub(crate) const STREAM: &str = "Stream to Rerun";
 /// Label of the button that saves the last result as JSON.
-pub const SAVE_RESULT: &str = "Save result JSON";
+pub(crate) const SAVE_RESULT: &str = "Save result JSON";
 /// Label of the button that reopens the result file named in the result file field.
-pub const REOPEN_RESULT: &str = "Reopen result";
+pub(crate) const REOPEN_RESULT: &str = "Reopen result";
 /// Label of the button that exports the design as OBJ + URDF.
-pub const EXPORT: &str = "Export OBJ + URDF";
+pub(crate) const EXPORT: &str = "Export OBJ + URDF";
 /// Label of the button that writes the last result's best rollout as an animated GIF.
-pub const EXPORT_VIDEO: &str = "Export video (GIF)";
+pub(crate) const EXPORT_VIDEO: &str = "Export video (GIF)";
 
 /// How a Rerun stream is opened.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub enum SinkKind {
+pub(crate) enum SinkKind {
     /// Save an `.rrd` file.
     #[default]
     Save,
@@ -47,7 +47,7 @@ pub struct FineTuneSettings {
     /// Stream runs to Rerun.
     pub stream: bool,
     /// How.
-    pub sink_kind: SinkKind,
+    pub(crate) sink_kind: SinkKind,
     /// The `.rrd` file for [`SinkKind::Save`].
     pub rrd_path: String,
     /// The viewer address for [`SinkKind::Connect`].
@@ -95,7 +95,7 @@ impl FineTuneSettings {
 
 /// What the user did in the fine-tune panel this frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct FineTunePanelOutput {
+pub(crate) struct FineTunePanelOutput {
     /// "Fine-tune" was clicked.
     pub start: bool,
     /// "Cancel" was clicked.
@@ -113,7 +113,7 @@ pub struct FineTunePanelOutput {
 // draw the fine-tune controls and the progress line.
 /// Draws the fine-tune panel: settings, buttons and the progress of `progress`; `has_result`
 /// enables "Save result JSON".
-pub fn fine_tune_panel_ui(
+pub(crate) fn fine_tune_panel_ui(
     ui: &mut egui::Ui,
     settings: &mut FineTuneSettings,
     progress: &RunProgress,

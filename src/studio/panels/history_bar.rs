@@ -3,19 +3,19 @@
 //! toggle and the `.rrd` file it records to.
 
 /// Label of the button that goes back one step.
-pub const UNDO: &str = "Undo";
+pub(crate) const UNDO: &str = "Undo";
 /// Label of the button that goes forward one undone step.
-pub const REDO: &str = "Redo";
+pub(crate) const REDO: &str = "Redo";
 /// Label of the toggle that starts and stops the demo tour.
-pub const DEMO_TOUR: &str = "Demo tour";
+pub(crate) const DEMO_TOUR: &str = "Demo tour";
 /// Label of the toggle that starts and stops recording the session.
-pub const RECORD_SESSION: &str = "Record session";
+pub(crate) const RECORD_SESSION: &str = "Record session";
 /// Label of the session file's text field.
-pub const SESSION_FILE: &str = "session file";
+pub(crate) const SESSION_FILE: &str = "session file";
 
 /// What the user did in the history bar this frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct HistoryBarOutput {
+pub(crate) struct HistoryBarOutput {
     /// "Undo" was clicked.
     pub undo: bool,
     /// "Redo" was clicked.
@@ -31,7 +31,7 @@ pub struct HistoryBarOutput {
 /// "Redo" (when `can_redo`), then the "Demo tour" toggle, selected while `demo` (the tour's
 /// status line, shown beside it) is `Some`, then the "Record session" toggle (selected while
 /// `recording`) and the file it records to (`session_path`, fixed while recording).
-pub fn history_bar_ui(
+pub(crate) fn history_bar_ui(
     ui: &mut egui::Ui,
     (can_undo, can_redo, demo, recording): (bool, bool, Option<&str>, bool),
     session_path: &mut String,

@@ -19,7 +19,7 @@ use crate::task::{Feature, Scenario};
 use super::plot_style::{LegendEntry, Mark, legend_ui, nice_ticks, param_colour};
 
 /// Accessible label of the feature picker.
-pub const MAPPING_FEATURE: &str = "mapping feature";
+pub(crate) const MAPPING_FEATURE: &str = "mapping feature";
 /// Accessible label of the parameter picker (the parameter drawn in full, the others dimmed).
 pub const MAPPING_PARAM: &str = "parameter shown";
 /// The legend's name of the dimmed curves.
@@ -27,18 +27,18 @@ pub const OTHER_PARAMS: &str = "the other parameters";
 /// The colour of the current value's line and its legend entry.
 const CURRENT_COLOUR: egui::Color32 = egui::Color32::from_rgb(230, 80, 70);
 /// How the ground-truth status line begins.
-pub const TRUTH_STATUS: &str = "ground truth:";
+pub(crate) const TRUTH_STATUS: &str = "ground truth:";
 /// The heading of the ground truth's loss plot (also its accessible label).
-pub const TRUTH_LOSS_HEADING: &str = "controls-only loss per value";
+pub(crate) const TRUTH_LOSS_HEADING: &str = "controls-only loss per value";
 
 /// The plot's heading for a feature (also its accessible label).
-pub fn mapping_heading(description: &str) -> String {
+pub(crate) fn mapping_heading(description: &str) -> String {
     format!("Predicted P along {description}")
 }
 
 /// What the ground-truth worker is doing for the sweep shown.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum TruthState {
+pub(crate) enum TruthState {
     /// Not computed, and not about to be (no model).
     #[default]
     Off,
@@ -52,7 +52,7 @@ pub enum TruthState {
 
 /// The ground truth the mapping view shows.
 #[derive(Clone, Copy, Debug)]
-pub struct TruthView<'a> {
+pub(crate) struct TruthView<'a> {
     /// The points computed so far, if any.
     pub entry: Option<&'a TruthEntry>,
     /// What the worker does.
@@ -127,7 +127,7 @@ const NEAR: f64 = 0.05;
 /// parameter shown as a line, a band of mean ± spread (kept inside the bounds) when the ensemble
 /// disagrees, and the ground truth of `truth` as dots, all in its colour, the other eight as thin
 /// dimmed lines; or `message` when there is no sweep (no trained model).
-pub fn mapping_panel_ui(
+pub(crate) fn mapping_panel_ui(
     ui: &mut egui::Ui,
     scenario: Scenario,
     features: &[f64],

@@ -12,7 +12,7 @@ pub const OBJECT_PATH: &str = "object file (OBJ)";
 
 /// What the user did in the object panel this frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct ObjectPanelOutput {
+pub(crate) struct ObjectPanelOutput {
     /// "Load object..." was clicked (or Enter pressed in the path field).
     pub load: bool,
     /// "Scene's object" was clicked: the loaded hull gives way to the scene's own object.
@@ -22,7 +22,7 @@ pub struct ObjectPanelOutput {
 // the path field, the load button and which object is in use.
 /// Draws the OBJ path field (editing `path`), the "Load object..." button and the object in use
 /// (`current`: the loaded file, `None` for the scene's own object).
-pub fn object_panel_ui(
+pub(crate) fn object_panel_ui(
     ui: &mut egui::Ui,
     path: &mut String,
     current: Option<&std::path::Path>,

@@ -4,18 +4,18 @@
 use super::super::playback::PlaybackState;
 
 /// Label of the toggle that shows the best rollout instead of the rest pose.
-pub const SHOW_PLAYBACK: &str = "Show best rollout";
+pub(crate) const SHOW_PLAYBACK: &str = "Show best rollout";
 /// Label of the play/pause button while paused.
-pub const PLAY: &str = "Play";
+pub(crate) const PLAY: &str = "Play";
 /// Label of the play/pause button while playing.
-pub const PAUSE: &str = "Pause";
+pub(crate) const PAUSE: &str = "Pause";
 /// Accessible label of the sim time slider.
-pub const SIM_TIME: &str = "sim time";
+pub(crate) const SIM_TIME: &str = "sim time";
 
 // the toggle, play/pause, the slider and the rollout's line; the clock advances while shown.
 /// Draws the playback bar of `state` and advances its clock by the frame time while shown (not
 /// while the slider is dragged); returns whether [`SHOW_PLAYBACK`] was toggled.
-pub fn playback_bar_ui(ui: &mut egui::Ui, state: &mut PlaybackState) -> bool {
+pub(crate) fn playback_bar_ui(ui: &mut egui::Ui, state: &mut PlaybackState) -> bool {
     let dt = f64::from(ui.input(|i| i.stable_dt)).min(0.1);
     let Some(pb) = &state.best else {
         ui.weak("Playback: fine-tune to see the best rollout with its contacts.");

@@ -10,7 +10,7 @@ use egui_plot::{GridInput, GridMark};
 
 /// How a legend entry is drawn beside its name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Mark {
+pub(crate) enum Mark {
     /// A line (a curve).
     Line,
     /// A thin line (a secondary curve: each episode's loss, a dimmed parameter).
@@ -23,7 +23,7 @@ pub enum Mark {
 
 /// One legend entry: its name, its colour and its mark.
 #[derive(Clone, Debug, PartialEq)]
-pub struct LegendEntry {
+pub(crate) struct LegendEntry {
     /// The name shown (also its accessible label).
     pub name: String,
     /// The colour of its curve, band or dots.
@@ -45,7 +45,7 @@ impl LegendEntry {
 
 /// Colours of a run's loss curves: the loss, the best loss, then the weighted terms in order
 /// (matplotlib's tab10 after its blue and red).
-pub const LOSS_COLORS: [Color32; 8] = [
+pub(crate) const LOSS_COLORS: [Color32; 8] = [
     Color32::from_rgb(120, 160, 220),
     Color32::from_rgb(230, 80, 70),
     Color32::from_rgb(80, 190, 80),
@@ -57,13 +57,13 @@ pub const LOSS_COLORS: [Color32; 8] = [
 ];
 
 /// The colour of entry `k` of [`LOSS_COLORS`] (repeating past its end).
-pub fn loss_colour(k: usize) -> Color32 {
+pub(crate) fn loss_colour(k: usize) -> Color32 {
     LOSS_COLORS[k % LOSS_COLORS.len()]
 }
 
 /// The colour of morphology parameter `k` (the report's plots use the same,
 /// [`crate::report::PARAM_COLORS`]).
-pub fn param_colour(k: usize) -> Color32 {
+pub(crate) fn param_colour(k: usize) -> Color32 {
     let (r, g, b) = crate::report::PARAM_COLORS[k % crate::report::PARAM_COLORS.len()];
     Color32::from_rgb(r, g, b)
 }
@@ -76,7 +76,7 @@ const ENTRY_GAP: f32 = 10.0;
 // rows of entries that fit in the panel's width, each whole, measured before drawing.
 /// Draws `entries` as a legend: each its mark and its name (small text, never broken), as many
 /// to a row as fit in the width of `ui`, the same rows every frame for the same entries.
-pub fn legend_ui(ui: &mut egui::Ui, entries: &[LegendEntry]) {
+pub(crate) fn legend_ui(ui: &mut egui::Ui, entries: &[LegendEntry]) {
     let width = ui.available_width();
     let font = egui::TextStyle::Small.resolve(ui.style());
     let widths: Vec<f32> = (entries.iter())
@@ -147,7 +147,7 @@ fn nice_step(x: f64) -> f64 {
 
 /// A grid spacer with about `n` labelled ticks across the visible range, at a "nice" step, and
 /// fainter lines at a fifth of it; the step never goes below egui_plot's smallest readable one.
-pub fn nice_ticks(n: usize) -> impl Fn(GridInput) -> Vec<GridMark> {
+pub(crate) fn nice_ticks(n: usize) -> impl Fn(GridInput) -> Vec<GridMark> {
     move |input: GridInput| {
         let (lo, hi) = input.bounds;
         let range = hi - lo;

@@ -9,9 +9,9 @@ use super::plot_style::{LegendEntry, Mark, legend_ui, loss_colour, nice_ticks, p
 use crate::morph::{NUM_PARAMS, param_label};
 
 /// Accessible heading of the loss plot.
-pub const LOSS_PLOT: &str = "Loss per episode";
+pub(crate) const LOSS_PLOT: &str = "Loss per episode";
 /// Accessible heading of the morphology plot.
-pub const MORPH_PLOT: &str = "Morphology P per episode";
+pub(crate) const MORPH_PLOT: &str = "Morphology P per episode";
 // points kept for the two headings and the two legends (at most two and four rows).
 const TEXT_ROOM: f32 = 170.0;
 
@@ -31,7 +31,7 @@ fn loss_entries(progress: &RunProgress, has_terms: bool) -> Vec<LegendEntry> {
 
 // draw the loss plot (log10) and the P plot, splitting the height between them.
 /// Draws the loss plot and the morphology plot of `progress` into `ui`.
-pub fn plots_panel_ui(ui: &mut egui::Ui, progress: &RunProgress) {
+pub(crate) fn plots_panel_ui(ui: &mut egui::Ui, progress: &RunProgress) {
     let h = (ui.available_height() - TEXT_ROOM).max(160.0);
     ui.label(LOSS_PLOT);
     let log = |v: f64| if v > 0.0 { v.log10() } else { f64::NAN };

@@ -2,14 +2,14 @@
 //! nothing.
 
 /// Label of the button that replaces the existing file.
-pub const REPLACE: &str = "Replace";
+pub(crate) const REPLACE: &str = "Replace";
 /// Label of the button that keeps it.
-pub const KEEP_FILE: &str = "Keep the file";
+pub(crate) const KEEP_FILE: &str = "Keep the file";
 
 // a modal asking whether to replace `path`; the answer, once given.
 /// Shows the modal question "`path` exists: replace it?"; `Some(true)` once "Replace" is
 /// clicked, `Some(false)` for "Keep the file" (or Escape, or a click beside the dialog).
-pub fn replace_dialog_ui(ctx: &egui::Context, path: &std::path::Path) -> Option<bool> {
+pub(crate) fn replace_dialog_ui(ctx: &egui::Context, path: &std::path::Path) -> Option<bool> {
     let modal = egui::Modal::new(egui::Id::unique("replace_result_dialog")).show(ctx, |ui| {
         ui.label(format!(
             "{} exists. Replace it with this result?",

@@ -6,7 +6,7 @@ use crate::task::Scenario;
 
 /// What the user did in the task panel this frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct TaskPanelOutput {
+pub(crate) struct TaskPanelOutput {
     /// Another scenario was picked.
     pub scenario_changed: bool,
     /// A feature slider moved (the features were changed in place).
@@ -16,12 +16,12 @@ pub struct TaskPanelOutput {
 }
 
 /// Label of the button that restores the scenario's default task.
-pub const DEFAULT_TASK: &str = "Default task";
+pub(crate) const DEFAULT_TASK: &str = "Default task";
 
 // draw the scenario picker and the feature sliders of `scenario`.
 /// Draws the scenario picker (editing `scenario`) and the task feature sliders (editing
 /// `features`, which must have the scenario's feature count).
-pub fn task_panel_ui(
+pub(crate) fn task_panel_ui(
     ui: &mut egui::Ui,
     scenario: &mut Scenario,
     features: &mut [f64],
