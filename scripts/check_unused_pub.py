@@ -24,13 +24,12 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from check_fn_length import code_only  # noqa: E402
 from check_layers import TEST_ATTR, test_only_files  # noqa: E402
 
-# The modules whose `pub` items are checked. Not yet covered: `studio` (its panels and `app/queries.rs`, a later pass),
-# (the studio's helper is on it).
+# The modules whose `pub` items are checked: every module of the crate.
 COVERED = [
     "sim", "optim", "net", "report", "fs", "one_line", "morph", "task", "train", "experiment",
-    "record", "cli",
+    "record", "cli", "studio",
 ]
-NOT_YET = ["studio"]
+NOT_YET: list = []
 
 # Names no other code names but that are part of a module's surface all the same: the types of
 # public fields and of public methods' arguments and results (a user reaches them through those).
@@ -139,6 +138,39 @@ SIGNATURE_TYPES = {
         "SeriesStyle": "`Series::style`",
         "EpisodeRow": "`EpisodeLog::rows`",
     },
+    # the studio's: the types its tests and benches reach through `StudioApp`'s accessors
+    # (`src/studio/app/queries.rs`) and the methods and fields of what those return.
+    "studio": {
+        "StudioError": "`StudioApp::new`'s and the setters' error",
+        "Viewport": "`StudioApp::viewport`",
+        "ViewportOutput": "`Viewport::ui`",
+        "PickScene": "`Viewport::ui`",
+        "FrameStats": "`StudioApp::last_frame_stats`",
+        "OrbitCamera": "`Viewport::camera`",
+        "Projected": "`OrbitCamera::project`",
+        "Projector": "`OrbitCamera::projector`",
+        "DesignSnapshot": "`StudioApp::snapshot`",
+        "Compare": "`StudioApp::compare`",
+        "CompareScene": "`StudioApp::compare_scene`",
+        "RunSlot": "`Compare::runs`",
+        "DemoTour": "`StudioApp::demo`",
+        "UpdateTiming": "`StudioApp::timing`",
+        "DesignState": "`StudioApp::design_state`",
+        "FineTuneSettings": "`StudioApp::settings`, `StudioMemory::fine_tune`",
+        "Playback": "`StudioApp::playback`",
+        "PredictionSource": "`StudioApp::prediction_source`",
+        "ResultOrigin": "`SavedResult::origin`",
+        "RunProgress": "`StudioApp::progress`",
+        "EpisodePoint": "`RunProgress::points`",
+        "SceneView": "`StudioApp::scene_view`",
+        "PosedBox": "`SceneView::boxes`",
+        "TaskHandle": "`StudioApp::task_handles`",
+        "MappingTruth": "`StudioApp::mapping_truth`",
+        "TruthKey": "`StudioApp::mapping_key`",
+        "TruthEntry": "`StudioApp::mapping_truth_entry`",
+        "TruthJob": "`MappingTruth::with_job`",
+        "VideoSummary": "`write_rollout_video`'s result",
+    },
 }
 
 ITEM = re.compile(r"^pub\s+(?:unsafe\s+)?(?:const\s+fn|fn|struct|enum|trait|type|const|static|mod)\s+"
@@ -244,8 +276,9 @@ def main() -> int:
         print(f"check_unused_pub: {len(bad)} pub name(s) used nowhere outside their module",
               file=sys.stderr)
         return 1
+    left = [n for n in NOT_YET if n not in modules]
     print(f"check_unused_pub: every pub name of {', '.join(modules)} is used outside its module"
-          f" (not yet covered: {', '.join(n for n in NOT_YET if n not in modules)})")
+          + (f" (not yet covered: {', '.join(left)})" if left else ""))
     return 0
 
 

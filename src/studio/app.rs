@@ -23,19 +23,16 @@ use crate::task::Scenario;
 mod compare_view;
 mod demo_tour;
 mod files;
+mod framing;
 mod queries;
 mod runs;
 mod session;
 mod side_panels;
 mod undo;
 
-pub use super::design_state::UpdateTiming;
 pub use super::mapping_view::MAPPING_POINTS;
 pub use super::memory::{RightView, StudioMemory};
-pub use super::panels::playback_bar::{PAUSE, PLAY, SHOW_PLAYBACK, SIM_TIME};
-pub use super::run_slot::RESTART_DELAY;
-pub use runs::EXIT_WAIT;
-pub use undo::DesignSnapshot;
+pub(crate) use undo::DesignSnapshot;
 
 /// Width of the side panel in points.
 const PANEL_WIDTH: f32 = 320.0;
@@ -261,9 +258,8 @@ impl StudioApp {
         let t0 = std::time::Instant::now();
         self.staging.restage(&self.design);
         self.assemble();
-        if self.viewport.needs_framing(&self.staging.view) {
-            self.viewport.frame(&self.staging.view);
-        }
+        let (lo, hi) = self.staging.view.bounds;
+        self.viewport.frame_bounds(lo, hi, false);
         self.design.set_scene_ms(t0.elapsed().as_secs_f64() * 1e3);
     }
 

@@ -11,6 +11,7 @@
 
 use super::camera::OrbitCamera;
 use super::compare::{ARMS, Compare};
+use super::geometry::union_bounds as union;
 use super::playback::{Playback, Player};
 use super::scene_view::SceneView;
 use super::staging::Staging;
@@ -18,7 +19,7 @@ use super::viewport::{Viewport, framing_bounds};
 use crate::task::{Scenario, Task};
 
 /// Every how many states of a rollout the framing looks at.
-pub const FRAMING_STRIDE: usize = 10;
+pub(crate) const FRAMING_STRIDE: usize = 10;
 /// Gap between the two arms' scenes along +y, as a fraction of their larger extent in x.
 const GAP: f32 = 0.35;
 /// Elevation of the compare camera (radians): steeper than the studio's 0.45, so that the arm
@@ -26,7 +27,7 @@ const GAP: f32 = 0.35;
 const PITCH: f32 = 0.8;
 
 /// Short names of the arms for the labels in the viewport, in [`ARMS`] order.
-pub const ARM_LABELS: [&str; 2] = ["task2morph", "diffhand"];
+pub(crate) const ARM_LABELS: [&str; 2] = ["task2morph", "diffhand"];
 
 // one arm: its staged design and the rollout it plays.
 struct ArmStage {
@@ -203,7 +204,7 @@ impl CompareScene {
 }
 
 /// The names of the arms as the viewport labels them, with their full names ([`ARMS`]).
-pub fn arm_label(k: usize) -> String {
+pub(crate) fn arm_label(k: usize) -> String {
     let full = ARMS[k];
     let how = full.split_once(' ').map_or("", |(_, rest)| rest);
     format!("{}: best rollout {how}", ARM_LABELS[k])
@@ -216,15 +217,6 @@ fn compare_task((scenario, features, object): &TaskKey) -> Option<Task> {
         scene = scene.with_object_mesh(path).ok()?;
     }
     Task::with_scene(*scenario, scene, features).ok()
-}
-
-// the union of two boxes (the first may be none).
-fn union(a: Option<([f32; 3], [f32; 3])>, b: ([f32; 3], [f32; 3])) -> ([f32; 3], [f32; 3]) {
-    let Some((lo, hi)) = a else { return b };
-    (
-        [0, 1, 2].map(|k| lo[k].min(b.0[k])),
-        [0, 1, 2].map(|k| hi[k].max(b.1[k])),
-    )
 }
 
 // a box moved by `offset`.

@@ -15,12 +15,15 @@ use crate::task::{
     FanOut, Method, Scenario, Task, codesign_run,
 };
 
+/// States of a run's best rollout recorded into a studio session at most (every k-th state:
+/// Finger Reach's 601 states become 86, 35 ms apart).
+const SESSION_ROLLOUT_STATES: usize = 100;
 /// Shortest wall time between two playback rollouts sent for new bests (each is a simulation).
 const PLAYBACK_INTERVAL: Duration = Duration::from_millis(300);
 
 /// Where a fine-tune starts.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum StartFrom {
+pub(crate) enum StartFrom {
     /// From the design on screen (the network's prediction: task2morph).
     Current([f64; 9]),
     /// From P = 1 (diffhand).
@@ -29,7 +32,7 @@ pub enum StartFrom {
 
 /// What to fine-tune.
 #[derive(Clone, Debug, PartialEq)]
-pub struct FineTuneRequest {
+pub(crate) struct FineTuneRequest {
     /// The scenario.
     pub scenario: Scenario,
     /// Its task features.
@@ -51,7 +54,7 @@ pub struct FineTuneRequest {
 
 /// What the worker tells the UI.
 #[derive(Clone, Debug)]
-pub enum WorkerEvent {
+pub(crate) enum WorkerEvent {
     /// An episode finished.
     Episode {
         /// Episode index.
@@ -67,15 +70,9 @@ pub enum WorkerEvent {
     Iteration {
         /// Iterations so far.
         iteration: usize,
-        /// Loss at the iterate.
-        loss: f64,
-        /// Episodes so far.
-        episodes: usize,
     },
     /// A new best episode.
     Best {
-        /// Episode index.
-        index: usize,
         /// Its loss.
         loss: f64,
         /// Its morphology.
@@ -93,7 +90,7 @@ pub enum WorkerEvent {
 }
 
 /// A running (or finished) fine-tune on a worker thread.
-pub struct FineTune {
+pub(crate) struct FineTune {
     /// What is being fine-tuned.
     pub request: FineTuneRequest,
     events: Receiver<WorkerEvent>,
@@ -165,11 +162,6 @@ impl FineTune {
         self.cancel.cancel();
     }
 
-    /// Whether Cancel was pressed.
-    pub fn is_cancelled(&self) -> bool {
-        self.cancel.is_cancelled()
-    }
-
     /// Everything the worker sent since the last call (never blocks).
     pub fn events(&self) -> Vec<WorkerEvent> {
         self.events.try_iter().collect()
@@ -206,7 +198,7 @@ impl Drop for FineTune {
 }
 
 /// The worker's end of the channel: sends an event and wakes the UI.
-pub struct Events {
+pub(crate) struct Events {
     tx: Sender<WorkerEvent>,
     repaint: Option<egui::Context>,
 }
@@ -310,7 +302,14 @@ fn session_recorder(session: &SessionRun, req: &FineTuneRequest) -> RunRecorder 
         "{arm}: {from} on {} {:?}, {} iterations at most",
         req.scenario, req.features, req.max_iter
     ));
-    RunRecorder::new(session.recorder())
+    // one best rollout (at most 100 states) and finger per run, no per-episode cages, no flush
+    // per five episodes (the session's batcher writes every 2 s): what bounds a session's size
+    // (docs/studio.md, "Recording a session": "Size").
+    let mut recorder = RunRecorder::new(session.recorder());
+    recorder.shapes_at_end = true;
+    recorder.max_rollout_states = SESSION_ROLLOUT_STATES;
+    recorder.flush_interval = 0;
+    recorder
 }
 
 // the run's last best logged into the session, and a note of how it ended.
@@ -372,7 +371,6 @@ impl EpisodeObserver for Reporter<'_> {
 
     fn on_best(&mut self, task: &Task, ep: &EpisodeRecord<'_>) -> ControlFlow<()> {
         self.events.send(WorkerEvent::Best {
-            index: ep.index,
             loss: ep.loss,
             morph: *ep.morph,
         });
@@ -388,12 +386,8 @@ impl EpisodeObserver for Reporter<'_> {
         ControlFlow::Continue(())
     }
 
-    fn on_iteration(&mut self, iteration: usize, loss: f64, episodes: usize) -> ControlFlow<()> {
-        self.events.send(WorkerEvent::Iteration {
-            iteration,
-            loss,
-            episodes,
-        });
+    fn on_iteration(&mut self, iteration: usize, _loss: f64, _episodes: usize) -> ControlFlow<()> {
+        self.events.send(WorkerEvent::Iteration { iteration });
         ControlFlow::Continue(())
     }
 
