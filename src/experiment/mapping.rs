@@ -34,19 +34,6 @@ impl MappingSweep {
     }
 }
 
-/// The prediction for `features` and its spread over the ensemble's members: exactly
-/// [`MorphNet::predict`] and zeros for a single network, [`MorphNet::predict_spread`] otherwise.
-pub fn predict_with_spread(
-    net: &MorphNet,
-    features: &[f64],
-) -> Result<([f64; NUM_PARAMS], [f64; NUM_PARAMS]), TrainError> {
-    if net.num_members() == 1 {
-        Ok((net.predict(features)?, [0.0; NUM_PARAMS]))
-    } else {
-        Ok(net.predict_spread(features)?)
-    }
-}
-
 // the feature's range, after checking the index and the task's length.
 pub(super) fn checked_range(
     net: &MorphNet,
@@ -88,7 +75,7 @@ pub fn sweep_feature(
     for k in 0..n {
         let v = lo + (hi - lo) * k as f64 / (n - 1) as f64;
         f[feature] = v;
-        let (m, s) = predict_with_spread(net, &f)?;
+        let (m, s) = net.predict_with_spread(&f)?;
         morphs.push(m);
         spreads.push(s);
         values.push(v);

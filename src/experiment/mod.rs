@@ -27,7 +27,7 @@ pub use ceiling::{
 pub use ceiling_outputs::{CeilingSummary, Comparison, StartSpread, write_ceiling};
 pub use control_starts::ControlStartsRun;
 pub use frozen_search::FrozenSearch;
-pub use mapping::{MappingSweep, predict_with_spread, sweep_feature, write_mapping};
+pub use mapping::{MappingSweep, sweep_feature, write_mapping};
 pub use mapping_truth::{
     LOSS_LEGEND, TRUTH_COLUMNS, TRUTH_NAME, TruthPoint, TruthSweep, check_truth_search,
     search_words, truth_point, truth_points, truth_points_in, truth_search, truth_values,

@@ -216,6 +216,20 @@ impl MorphNet {
         Ok((mean, spread))
     }
 
+    /// The prediction for `features` and its spread over the ensemble's members: exactly
+    /// [`MorphNet::predict`] and zeros for a single network, [`MorphNet::predict_spread`]
+    /// otherwise.
+    pub fn predict_with_spread(
+        &self,
+        features: &[f64],
+    ) -> Result<([f64; NUM_PARAMS], [f64; NUM_PARAMS]), NetError> {
+        if self.num_members() == 1 {
+            Ok((self.predict(features)?, [0.0; NUM_PARAMS]))
+        } else {
+            self.predict_spread(features)
+        }
+    }
+
     /// The predicted morphology P for `features` (the ensemble's mean), always inside
     /// [`MorphNet::bounds`].
     pub fn predict(&self, features: &[f64]) -> Result<[f64; NUM_PARAMS], NetError> {

@@ -14,7 +14,7 @@ use crate::morph::NUM_PARAMS;
 use crate::morph::{ComponentLibrary, DesignBounds, FingerGeometry, finger_geometry};
 use crate::net::MorphNet;
 use crate::sim::Model;
-use crate::task::{Scenario, Scene, Task};
+use crate::task::{Scenario, Scene, Task, TaskError};
 
 /// Time taken by the last task or design update (prediction, deformation, posing), in ms.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -65,7 +65,7 @@ impl DesignState {
         let mut scenes = HashMap::new();
         let mut features = HashMap::new();
         for s in Scenario::ALL {
-            scenes.insert(s, s.scene().map_err(task_error)?);
+            scenes.insert(s, s.scene()?);
             let f = tasks
                 .get(s.name())
                 .filter(|f| s.check_features(f).is_ok())
@@ -73,8 +73,7 @@ impl DesignState {
                 .unwrap_or_else(|| s.default_task());
             features.insert(s, f);
         }
-        let task = Task::with_scene(scenario, scenes[&scenario].clone(), &features[&scenario])
-            .map_err(task_error)?;
+        let task = Task::with_scene(scenario, scenes[&scenario].clone(), &features[&scenario])?;
         let bounds = task.bounds;
         let mut predictor = Predictor::new();
         let (p, source, spread) = predictor.predict_with_spread(scenario, &task.features, &bounds);
@@ -104,8 +103,7 @@ impl DesignState {
     /// predicts for it; unless the design is manual, the design becomes the prediction.
     pub fn set_task(&mut self, scenario: Scenario, features: Vec<f64>) -> Result<(), StudioError> {
         let t0 = Instant::now();
-        let task = Task::with_scene(scenario, self.scenes[&scenario].clone(), &features)
-            .map_err(task_error)?;
+        let task = Task::with_scene(scenario, self.scenes[&scenario].clone(), &features)?;
         let t1 = Instant::now();
         let (predicted, source, spread) =
             self.predictor
@@ -172,9 +170,7 @@ impl DesignState {
     /// its scenario, the others take the hull when they are chosen. A bad file is an error and
     /// changes nothing.
     pub fn load_object_into(&mut self, scenario: Scenario, path: &Path) -> Result<(), StudioError> {
-        let scene = (self.scenes[&scenario].clone())
-            .with_object_mesh(path)
-            .map_err(task_error)?;
+        let scene = (self.scenes[&scenario].clone()).with_object_mesh(path)?;
         self.replace_scene(scenario, scene)?;
         self.objects.insert(scenario, path.to_owned());
         Ok(())
@@ -204,7 +200,7 @@ impl DesignState {
     /// Puts the own movable object of `scenario` (current or not) back, like
     /// [`Self::unload_object`]; on error nothing changes.
     pub fn unload_object_of(&mut self, scenario: Scenario) -> Result<(), StudioError> {
-        let scene = scenario.scene().map_err(task_error)?;
+        let scene = scenario.scene()?;
         self.replace_scene(scenario, scene)?;
         self.objects.remove(&scenario);
         Ok(())
@@ -311,13 +307,8 @@ impl DesignState {
 
 // the simulator model of `task` at design `p`.
 pub(super) fn design_model(task: &Task, p: &[f64; NUM_PARAMS]) -> Result<Model, StudioError> {
-    let design = task.sim_params(p).map_err(task_error)?;
-    task.model.with_params(design).map_err(task_error)
-}
-
-// a task error as the studio's.
-fn task_error(e: impl std::fmt::Display) -> StudioError {
-    StudioError::Task(e.to_string())
+    let design = task.sim_params(p)?;
+    Ok(task.model.with_params(design).map_err(TaskError::from)?)
 }
 
 // milliseconds of a duration.

@@ -12,7 +12,7 @@ pub enum StudioError {
     Morph(#[from] MorphError),
     /// A task could not be built (bad features, scene).
     #[error("task: {0}")]
-    Task(String),
+    Task(#[from] crate::task::TaskError),
     /// A session recording could not be started or written (`studio --record`, "Record
     /// session").
     #[error("session recording: {0}")]

@@ -92,7 +92,7 @@ impl Predictor {
         Option<[f64; NUM_PARAMS]>,
     ) {
         match self.net(scenario) {
-            Ok(net) => match crate::experiment::predict_with_spread(net, features) {
+            Ok(net) => match net.predict_with_spread(features) {
                 Ok((p, spread)) => (
                     clamp(p, bounds),
                     PredictionSource::Network,
