@@ -154,8 +154,10 @@ pub struct CeilingResults {
 impl CeilingResults {
     /// Saves the file atomically (JSON).
     pub fn save(&self, path: &Path) -> Result<(), TrainError> {
-        let text = serde_json::to_string_pretty(self)
-            .map_err(|e| TrainError::Invalid(format!("serialising ceiling rows: {e}")))?;
+        let text = serde_json::to_string_pretty(self).map_err(|source| TrainError::Serialise {
+            what: "ceiling rows",
+            source,
+        })?;
         crate::fs::write_atomic(path, text.as_bytes()).map_err(|e| TrainError::io(path, e))
     }
 

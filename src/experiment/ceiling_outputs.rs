@@ -303,8 +303,10 @@ pub fn write_ceiling(
         dir.join("ceiling.png"),
     );
     crate::fs::write_atomic(&csv_path, csv.as_bytes()).map_err(|e| TrainError::io(&csv_path, e))?;
-    let text =
-        serde_json::to_string_pretty(&summary).map_err(|e| TrainError::Invalid(e.to_string()))?;
+    let text = serde_json::to_string_pretty(&summary).map_err(|source| TrainError::Serialise {
+        what: "the ceiling summary",
+        source,
+    })?;
     crate::fs::write_atomic(&json_path, text.as_bytes())
         .map_err(|e| TrainError::io(&json_path, e))?;
     let title = format!(

@@ -465,8 +465,10 @@ pub fn write_outputs(
     crate::fs::write_atomic(&csv_path, csv.as_bytes()).map_err(|e| TrainError::io(&csv_path, e))?;
     written.push(csv_path);
     let sp = dir.join("summary.json");
-    let text =
-        serde_json::to_string_pretty(&summary).map_err(|e| TrainError::Invalid(e.to_string()))?;
+    let text = serde_json::to_string_pretty(&summary).map_err(|source| TrainError::Serialise {
+        what: "the summary",
+        source,
+    })?;
     crate::fs::write_atomic(&sp, text.as_bytes()).map_err(|e| TrainError::io(&sp, e))?;
     written.push(sp);
     let md = dir.join("summary.md");

@@ -168,8 +168,10 @@ impl ExperimentResults {
 
     /// Saves the file atomically (JSON).
     pub fn save(&self, path: &Path) -> Result<(), TrainError> {
-        let text = serde_json::to_string(self)
-            .map_err(|e| TrainError::Invalid(format!("serialising results: {e}")))?;
+        let text = serde_json::to_string(self).map_err(|source| TrainError::Serialise {
+            what: "results",
+            source,
+        })?;
         crate::fs::write_atomic(path, text.as_bytes()).map_err(|e| TrainError::io(path, e))
     }
 

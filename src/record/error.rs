@@ -41,6 +41,12 @@ pub enum RecordError {
         /// The file.
         path: String,
     },
+    /// The task's rollout or design could not be rebuilt for the record.
+    #[error("invalid record: {0}")]
+    Task(#[from] crate::task::TaskError),
+    /// The finger's meshes could not be built for the record.
+    #[error("invalid record: {0}")]
+    Morph(#[from] crate::morph::MorphError),
     /// The data handed to the recorder is inconsistent.
     #[error("invalid record: {0}")]
     Invalid(String),

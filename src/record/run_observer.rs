@@ -79,13 +79,12 @@ impl RunRecorder {
         a: &[f64],
         p: &[f64; NUM_PARAMS],
     ) -> Result<(), RecordError> {
-        let invalid = |e: &dyn std::fmt::Display| RecordError::Invalid(e.to_string());
-        let rollout = task.rollout(a, p).map_err(|e| invalid(&e))?;
-        let design = task.sim_params(p).map_err(|e| invalid(&e))?;
-        let model = task.model.with_params(design).map_err(|e| invalid(&e))?;
+        let rollout = task.rollout(a, p)?;
+        let design = task.sim_params(p)?;
+        let model = (task.model.with_params(design)).map_err(crate::task::TaskError::from)?;
         let targets = task.scenario.targets(&task.features);
         let mut record = rollout_record_from_sim(&model, &rollout, &targets)?;
-        let geometry = finger_geometry(p, task.lib, &task.bounds).map_err(|e| invalid(&e))?;
+        let geometry = finger_geometry(p, task.lib, &task.bounds)?;
         attach_finger_meshes(&mut record, &geometry);
         let record = record.decimated(self.max_rollout_states);
         self.recorder.log_best_rollout(index as u64, &record)
@@ -97,8 +96,7 @@ impl RunRecorder {
         self.pending_mesh = None;
         let geometry = match self.last_geometry.take() {
             Some((i, g)) if i == index => g,
-            _ => finger_geometry(p, task.lib, &task.bounds)
-                .map_err(|e| RecordError::Invalid(e.to_string()))?,
+            _ => finger_geometry(p, task.lib, &task.bounds)?,
         };
         let mut r = self.recorder.log_finger_meshes(index as u64, &geometry);
         if self.shapes_at_end && r.is_ok() {

@@ -69,6 +69,15 @@ pub enum TaskError {
     /// An invalid option or argument.
     #[error("invalid argument: {0}")]
     Invalid(String),
+    /// A scene object's convex hull could not be built.
+    #[error("invalid argument: object {object:?}: {source}")]
+    ObjectHull {
+        /// The object's name in the scene.
+        object: String,
+        /// Why the hull failed.
+        #[source]
+        source: SimError,
+    },
     /// The morphology pipeline failed (invalid P, ...).
     #[error(transparent)]
     Morph(#[from] MorphError),

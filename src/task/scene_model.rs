@@ -204,8 +204,13 @@ fn add_objects(
         let (body, hull) = match shape_points(&o.cuboid.shape, size, at, &o.name)? {
             None => (BodySpec::cuboid(size, o.cuboid.density).at(at), None),
             Some(points) => {
-                let (body, hull) = convex_body(&points, size, o.cuboid.density)
-                    .map_err(|e| TaskError::Invalid(format!("object {:?}: {e}", o.name)))?;
+                let (body, hull) =
+                    convex_body(&points, size, o.cuboid.density).map_err(|source| {
+                        TaskError::ObjectHull {
+                            object: o.name.clone(),
+                            source,
+                        }
+                    })?;
                 (body, Some(hull))
             }
         };

@@ -78,8 +78,10 @@ pub fn save_run_checkpoint(
         out,
     };
     let path = checkpoint_path(dir);
-    let text = serde_json::to_string(&ck)
-        .map_err(|e| TrainError::Invalid(format!("serialising the checkpoint: {e}")))?;
+    let text = serde_json::to_string(&ck).map_err(|source| TrainError::Serialise {
+        what: "the checkpoint",
+        source,
+    })?;
     crate::fs::write_atomic(&path, text.as_bytes()).map_err(|e| TrainError::io(&path, e))
 }
 

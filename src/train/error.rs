@@ -35,6 +35,15 @@ pub enum TrainError {
         /// What is wrong.
         reason: String,
     },
+    /// A result, summary or checkpoint could not be serialised.
+    #[error("serialising {what}: {source}")]
+    Serialise {
+        /// What was being written.
+        what: &'static str,
+        /// The serialiser's error.
+        #[source]
+        source: serde_json::Error,
+    },
     /// An invalid setting (the same prefix as [`TaskError::Invalid`]).
     #[error("invalid argument: {0}")]
     Invalid(String),
