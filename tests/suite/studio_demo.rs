@@ -9,8 +9,12 @@ use task2morph::studio::demo::DemoPhase;
 use task2morph::studio::{StudioApp, StudioMemory, StudioStart};
 use task2morph::task::Scenario;
 
-// step frames (0.25 s of UI time each) until `done`, at most `limit` real seconds.
-fn step_until(h: &mut Harness<'static, StudioApp>, what: &str, done: impl Fn(&StudioApp) -> bool) {
+// step frames until `done`, at most three minutes of wall time (also the recording-size test's).
+pub(crate) fn step_until(
+    h: &mut Harness<'static, StudioApp>,
+    what: &str,
+    done: impl Fn(&StudioApp) -> bool,
+) {
     let t0 = std::time::Instant::now();
     while !done(h.state()) {
         assert!(

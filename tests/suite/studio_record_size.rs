@@ -10,10 +10,11 @@ use std::collections::BTreeMap;
 use std::io::BufReader;
 use std::path::{Path, PathBuf};
 
+use crate::studio_demo::step_until;
 use egui_kittest::Harness;
 use rerun::log::{Chunk, LogMsg};
 use task2morph::studio::demo::DemoPhase;
-use task2morph::studio::{StudioApp, StudioMemory, StudioStart};
+use task2morph::studio::{StudioMemory, StudioStart};
 use task2morph::task::Scenario;
 
 /// Frames of the second scenario's walk recorded (a third of its 12 s walk).
@@ -88,20 +89,6 @@ fn rerun_verify(path: &Path) -> Option<String> {
         String::from_utf8_lossy(&out.stderr)
     );
     Some(tool.display().to_string())
-}
-
-// step frames until `done`, at most three minutes of wall time.
-fn step_until(h: &mut Harness<'static, StudioApp>, what: &str, done: impl Fn(&StudioApp) -> bool) {
-    let t0 = std::time::Instant::now();
-    while !done(h.state()) {
-        assert!(
-            t0.elapsed() < std::time::Duration::from_secs(180),
-            "timed out waiting for {what}: {:?}",
-            h.state().demo().map(|d| d.status())
-        );
-        std::thread::sleep(std::time::Duration::from_millis(2));
-        h.step();
-    }
 }
 
 #[test]

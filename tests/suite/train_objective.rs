@@ -27,11 +27,22 @@ fn short_objective() -> TrainOptions {
 }
 
 fn run(o: &TrainOptions) -> Trainer {
-    let mut t = Trainer::new(o.clone()).unwrap();
+    finish(Trainer::new(o.clone()).unwrap())
+}
+
+fn finish(mut t: Trainer) -> Trainer {
     while !t.is_done() {
         t.step().unwrap();
     }
     t
+}
+
+// `t` checkpointed into scratch directory `name`, loaded back with the settings `o` and run to
+// its end.
+fn resumed(name: &str, t: &Trainer, o: &TrainOptions) -> Trainer {
+    let dir = crate::common::scratch_dir(name);
+    save_checkpoint(&dir, t).unwrap();
+    finish(load_checkpoint(&dir, Some(o)).unwrap())
 }
 
 // the controls-only outcome at P = 1 of training task `i` (what `diffhand-f` reaches there).
@@ -81,15 +92,10 @@ fn objective_targets_never_lose_to_the_prediction_or_p1_and_the_run_reproduces()
         .install(|| run(&o));
     assert_eq!(a.net.to_json(), b.net.to_json(), "same seed, same model");
     // checkpointed after its first round, it resumes to the same model.
-    let dir = crate::common::scratch_dir("train_objective_resume");
     let mut t = Trainer::new(o.clone()).unwrap();
     t.step().unwrap();
     assert_eq!(t.next_task, 2);
-    save_checkpoint(&dir, &t).unwrap();
-    let mut back = load_checkpoint(&dir, Some(&o)).unwrap();
-    while !back.is_done() {
-        back.step().unwrap();
-    }
+    let back = resumed("train_objective_resume", &t, &o);
     assert_eq!(back.net.to_json(), a.net.to_json());
     assert_eq!(back.log, a.log);
 }
@@ -196,27 +202,20 @@ fn a_later_pass_rejudges_every_task_and_keeps_its_best_target() {
         assert_eq!(e.morph, a.log[i + 4].morph, "task {i}");
     }
     // stopped inside the second pass, it resumes to the same model.
-    let dir = crate::common::scratch_dir("train_objective_passes_resume");
     let mut t = Trainer::new(o.clone()).unwrap();
     for _ in 0..3 {
         t.step().unwrap();
     }
     assert_eq!(t.next_task, 6);
-    save_checkpoint(&dir, &t).unwrap();
-    let mut back = load_checkpoint(&dir, Some(&o)).unwrap();
-    while !back.is_done() {
-        back.step().unwrap();
-    }
+    let back = resumed("train_objective_passes_resume", &t, &o);
     assert_eq!(back.net.to_json(), a.net.to_json());
     assert_eq!(back.log, a.log);
     // a finished one-pass run goes on for a second pass, to the same model.
     let dir = crate::common::scratch_dir("train_objective_more_passes");
     save_checkpoint(&dir, &run(&one)).unwrap();
-    let mut more = load_checkpoint(&dir, Some(&o)).unwrap();
+    let more = load_checkpoint(&dir, Some(&o)).unwrap();
     assert_eq!(more.options, o);
-    while !more.is_done() {
-        more.step().unwrap();
-    }
+    let more = finish(more);
     assert_eq!(more.net.to_json(), a.net.to_json());
     // but not with other settings changed beside it.
     let mut other = o.clone();
