@@ -1,5 +1,6 @@
 //! `task2morph refit`: an ensemble fitted offline on the results of training logs, with a
-//! held-out split and early stopping per member (docs/mapping.md).
+//! held-out split and early stopping per member, from fresh weights or warm from a model
+//! (docs/mapping.md).
 
 use std::path::{Path, PathBuf};
 
@@ -8,7 +9,7 @@ use clap::Args;
 
 use crate::net::FitOptions;
 use crate::task::Scenario;
-use crate::train::{AdmissionRule, read_training_log, refit};
+use crate::train::{AdmissionRule, read_training_log, refit, refit_warm};
 
 /// Arguments of `refit`.
 #[derive(Debug, Args)]
@@ -29,6 +30,11 @@ pub struct RefitArgs {
     /// Hidden layer sizes, comma separated.
     #[arg(long, value_delimiter = ',', default_value = "32,32")]
     pub hidden: Vec<usize>,
+    /// Start each member from this model's member (a model file of the scenario; its members
+    /// and hidden sizes are the ensemble's) instead of fresh weights: a warm refit
+    /// (docs/mapping.md, "Warm refits").
+    #[arg(long, value_name = "MODEL.json", conflicts_with_all = ["members", "hidden"])]
+    pub warm_start: Option<PathBuf>,
     /// Seed of the weights, the held-out splits and the minibatch orders.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -68,15 +74,18 @@ pub(crate) fn run(args: &RefitArgs) -> anyhow::Result<()> {
         holdout: args.holdout,
         ..FitOptions::default()
     };
-    let (mut net, fits, kept) = refit(
-        scenario,
-        &results,
-        rule,
-        &args.hidden,
-        args.members,
-        &options,
-        args.seed,
-    )?;
+    let (mut net, fits, kept) = match &args.warm_start {
+        Some(file) => refit_warm(scenario, &results, rule, file, &options, args.seed)?,
+        None => refit(
+            scenario,
+            &results,
+            rule,
+            &args.hidden,
+            args.members,
+            &options,
+            args.seed,
+        )?,
+    };
     // The provenance: the training commands of the logs (from the model file beside each log,
     // when there is one), then this command.
     let mut commands = Vec::new();

@@ -30,5 +30,5 @@ pub use online::{TrainRow, Trainer, run_options, scenario_bounds};
 pub use options::{
     AdmissionRule, ObjectiveOptions, ScaleOptions, StartProtection, TrainOptions, UpdateMode,
 };
-pub use refit::{LoggedResult, admitted, parse_training_log, read_training_log, refit};
+pub use refit::{LoggedResult, admitted, parse_training_log, read_training_log, refit, refit_warm};
 pub use sampling::{TaskStream, control_start, derive_seed, nth_control_start, sample_task};

@@ -129,8 +129,12 @@ pub(crate) fn morph_mse(a: &[f64; NUM_PARAMS], b: &[f64; NUM_PARAMS]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y) / n).sum()
 }
 
-// the objective recipe's warm start: the scenario's bundled ensemble, within its scene's bounds.
-fn warm_start(scenario: Scenario, file: Option<&std::path::Path>) -> Result<MorphNet, TrainError> {
+// the objective recipe's and the warm refit's start: the model in `file` (else the scenario's
+// bundled ensemble), within its scene's bounds, its logs cleared and its name and hash recorded.
+pub(super) fn warm_start(
+    scenario: Scenario,
+    file: Option<&std::path::Path>,
+) -> Result<MorphNet, TrainError> {
     let (mut net, name) = crate::net::model_for(scenario, file)?;
     if net.bounds != scenario_bounds(scenario)? {
         return Err(TrainError::Invalid(format!(

@@ -176,7 +176,8 @@ pub fn admitted(rule: AdmissionRule, scenario: Scenario, r: &LoggedResult) -> bo
 }
 
 /// An ensemble of `members` networks (hidden sizes `hidden`) fitted from scratch on the admitted
-/// results (`seed` draws the weights, splits and orders); returns it with one report per member.
+/// results (`seed` draws the weights, splits and orders); returns it with one report per member
+/// and the number of results admitted.
 pub fn refit(
     scenario: Scenario,
     results: &[LoggedResult],
@@ -186,6 +187,53 @@ pub fn refit(
     options: &FitOptions,
     seed: u64,
 ) -> Result<(MorphNet, Vec<MemberFit>, usize), TrainError> {
+    let kept = admitted_results(scenario, results, rule)?;
+    let base = MorphNet::new(scenario, scenario_bounds(scenario)?, hidden, seed)?;
+    let (mut net, fits) = fit_ensemble(
+        &base,
+        &fit_pairs(&kept),
+        &member_seeds(seed, members),
+        false,
+        options,
+    )?;
+    net.provenance.tasks = results.len();
+    net.provenance.update = "refit".into();
+    Ok((net, fits, kept.len()))
+}
+
+/// The same fit started warm (docs/mapping.md, "Warm refits"): member k starts from member k of
+/// the model in `warm_start` (a model file of `scenario` within its scene's bounds, as `train
+/// --warm-start` takes it), so the ensemble has the warm start's size and shape; `seed` draws
+/// the splits and orders. The provenance names the warm start and its content hash.
+pub fn refit_warm(
+    scenario: Scenario,
+    results: &[LoggedResult],
+    rule: AdmissionRule,
+    warm_start: &Path,
+    options: &FitOptions,
+    seed: u64,
+) -> Result<(MorphNet, Vec<MemberFit>, usize), TrainError> {
+    let kept = admitted_results(scenario, results, rule)?;
+    let base = super::online::warm_start(scenario, Some(warm_start))?;
+    let members = base.members().count();
+    let (mut net, fits) = fit_ensemble(
+        &base,
+        &fit_pairs(&kept),
+        &member_seeds(seed, members),
+        true,
+        options,
+    )?;
+    net.provenance.tasks = results.len();
+    net.provenance.update = "refit (warm)".into();
+    Ok((net, fits, kept.len()))
+}
+
+// the results the admission rule keeps; none kept is an error.
+fn admitted_results(
+    scenario: Scenario,
+    results: &[LoggedResult],
+    rule: AdmissionRule,
+) -> Result<Vec<&LoggedResult>, TrainError> {
     let kept: Vec<&LoggedResult> = results
         .iter()
         .filter(|r| admitted(rule, scenario, r))
@@ -196,19 +244,17 @@ pub fn refit(
             results.len()
         )));
     }
-    let pairs: Vec<FitPair<'_>> = kept
-        .iter()
+    Ok(kept)
+}
+
+// the fit's (features, morphology) pairs of the kept results.
+fn fit_pairs<'a>(kept: &[&'a LoggedResult]) -> Vec<FitPair<'a>> {
+    kept.iter()
         .map(|r| FitPair {
             features: &r.features,
             morph: &r.morph,
         })
-        .collect();
-    let base = MorphNet::new(scenario, scenario_bounds(scenario)?, hidden, seed)?;
-    let (mut net, fits) =
-        fit_ensemble(&base, &pairs, &member_seeds(seed, members), false, options)?;
-    net.provenance.tasks = results.len();
-    net.provenance.update = "refit".into();
-    Ok((net, fits, kept.len()))
+        .collect()
 }
 
 #[cfg(test)]

@@ -21,6 +21,7 @@ mod object_files;
 mod readme_design;
 #[cfg(feature = "rerun")]
 mod record_rrd;
+mod refit_warm;
 mod reliability;
 mod report;
 #[cfg(feature = "studio")]
