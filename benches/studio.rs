@@ -9,6 +9,7 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use egui_kittest::Harness;
 use task2morph::studio::StudioApp;
+use task2morph::studio::StudioQueries;
 use task2morph::studio::app::RightView;
 
 // one frame: run the app, then tessellate what it painted (what a renderer would get).

@@ -196,7 +196,9 @@ impl TrainArgs {
                 o.capacity = o.tasks;
             }
         } else if self.members.is_some() || self.round.is_some() || self.starts.is_some() {
-            anyhow::bail!("--members, --round and --starts belong to --recipe scale");
+            anyhow::bail!(
+                "--members and --round belong to --recipe scale or objective, --starts to --recipe scale"
+            );
         }
         if o.objective.is_none()
             && (self.trust.is_some()

@@ -32,6 +32,8 @@ mod undo;
 
 pub use super::mapping_view::MAPPING_POINTS;
 pub use super::memory::{RightView, StudioMemory};
+#[cfg(any(test, feature = "testbeds"))]
+pub use queries::StudioQueries;
 pub(crate) use undo::DesignSnapshot;
 
 /// Width of the side panel in points.

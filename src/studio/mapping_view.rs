@@ -90,7 +90,9 @@ impl MappingView {
         self.truth.update(want, now, repaint);
     }
 
-    /// The ground truth computed so far for the current key.
+    /// The ground truth computed so far for the current key (the tests' accessor,
+    /// `StudioQueries::mapping_truth_entry`).
+    #[cfg(any(test, feature = "testbeds"))]
     pub fn truth_entry(&self, task: &Task) -> Option<&TruthEntry> {
         self.truth.entry(&self.key(task))
     }

@@ -51,6 +51,8 @@ pub(crate) mod worker;
 pub mod workers;
 
 pub use app::StudioApp;
+#[cfg(any(test, feature = "testbeds"))]
+pub use app::StudioQueries;
 pub use camera::OrbitCamera;
 pub use error::StudioError;
 pub use memory::{RightView, StudioMemory};

@@ -517,3 +517,45 @@ fn help_texts_agree() {
     assert!(help_of("train").contains("relative:F"));
     assert!(!help_of("experiment").contains("all three"));
 }
+
+#[test]
+fn a_recipes_own_flags_are_refused_beside_another_recipe_in_one_line() {
+    let out = tmp("recipe_flags");
+    let out = out.to_str().unwrap();
+    for (flag, recipe) in [
+        ("--trust 0.1", "paper"),
+        ("--judge-starts 2", "scale"),
+        ("--passes 2", "paper"),
+        ("--warm-start assets/models/flip_box.json", "paper"),
+    ] {
+        let line = error_of(&format!(
+            "train --scenario flip-box --recipe {recipe} --tasks 1 {flag} --out {out}"
+        ));
+        assert!(
+            line.contains("belong to --recipe objective"),
+            "{flag}: {line}"
+        );
+        assert!(
+            line.contains(flag.split(' ').next().unwrap()),
+            "{flag}: {line}"
+        );
+    }
+    let line = error_of(&format!(
+        "train --scenario flip-box --recipe paper --tasks 1 --members 2 --out {out}"
+    ));
+    assert!(
+        line.contains("--members and --round belong to --recipe scale or objective"),
+        "{line}"
+    );
+    let line = error_of(&format!(
+        "train --scenario flip-box --recipe objective --tasks 1 --starts 2 --out {out}"
+    ));
+    assert!(
+        line.contains("--starts belongs to --recipe scale"),
+        "{line}"
+    );
+    assert!(
+        !std::path::Path::new(out).exists(),
+        "a refused run wrote {out}"
+    );
+}

@@ -38,6 +38,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use task2morph::morph::{NUM_PARAMS, param_label};
 use task2morph::studio::StudioApp;
+use task2morph::studio::StudioQueries;
 use task2morph::studio::panels::object_panel::{LOAD_OBJECT, SCENE_OBJECT};
 use task2morph::studio::run_progress::RunStatus;
 use task2morph::task::Scenario;

@@ -5,6 +5,7 @@
 
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
+use task2morph::studio::StudioQueries;
 use task2morph::studio::demo::DemoPhase;
 use task2morph::studio::{StudioApp, StudioMemory, StudioStart};
 use task2morph::task::Scenario;

@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
+use task2morph::studio::StudioQueries;
 use task2morph::studio::{RightView, StudioApp, StudioMemory, StudioStart};
 use task2morph::task::Scenario;
 

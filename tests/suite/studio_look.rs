@@ -9,6 +9,7 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use task2morph::morph::{NUM_PARAMS, param_label};
 use task2morph::studio::StudioApp;
+use task2morph::studio::StudioQueries;
 use task2morph::studio::panels::fine_tune_panel::{FROM_DESIGN, FROM_ONE};
 use task2morph::studio::panels::mapping_panel::{MAPPING_PARAM, OTHER_PARAMS};
 

@@ -4,6 +4,7 @@
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use task2morph::studio::StudioApp;
+use task2morph::studio::StudioQueries;
 use task2morph::task::Scenario;
 
 // a 1200 x 800 studio after its first frames.

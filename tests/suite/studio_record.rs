@@ -15,6 +15,7 @@ use rerun::external::arrow::array::Array as _;
 use rerun::log::{Chunk, LogMsg};
 use task2morph::record::paths;
 use task2morph::studio::StudioApp;
+use task2morph::studio::StudioQueries;
 
 /// What the file holds per entity path.
 #[derive(Default, Debug)]

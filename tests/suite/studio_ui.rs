@@ -13,6 +13,7 @@ use task2morph::morph::DesignBounds;
 use task2morph::morph::NUM_HANDLES;
 use task2morph::morph::{NUM_PARAMS, param_label};
 use task2morph::studio::StudioApp;
+use task2morph::studio::StudioQueries;
 use task2morph::studio::prediction::Predictor;
 use task2morph::studio::run_progress::RunStatus;
 use task2morph::task::Scenario;

@@ -174,8 +174,8 @@ mod tests {
     #[cfg(feature = "studio")]
     #[test]
     fn the_studio_shows_the_probe_scenario_with_its_handles() {
-        use crate::studio::StudioApp;
         use crate::studio::task_handles::{HandleAction, HandleShape};
+        use crate::studio::{StudioApp, StudioQueries};
         use egui::accesskit::Role;
         use egui_kittest::Harness;
         use egui_kittest::kittest::Queryable as _;
