@@ -197,7 +197,7 @@ impl StudioApp {
     // new features for the current scenario: rebuild the task, re-predict, redraw.
     /// Sets the task features (checked against the scenario's ranges). Unless the design is
     /// manual, the design becomes the prediction for the new task. A running fine-tune is
-    /// cancelled and restarts [`RESTART_DELAY`] seconds after the last change.
+    /// cancelled and restarts `RESTART_DELAY` seconds after the last change.
     pub fn set_features(&mut self, features: &[f64]) -> Result<(), StudioError> {
         let was_running = self.fine_tune.is_active();
         self.design.set_task(self.scenario(), features.to_vec())?;

@@ -21,7 +21,7 @@ pub struct Compare {
     pub features: Vec<f64>,
     /// The OBJ file in place of the scenario's movable object, if any.
     pub object: Option<std::path::PathBuf>,
-    /// Per arm ([`ARMS`] order): its run slot (worker while it runs, and progress).
+    /// Per arm (`ARMS` order): its run slot (worker while it runs, and progress).
     pub runs: [RunSlot; 2],
     /// Per arm: its best rollout so far (what the viewport shows side by side).
     pub best: [Option<Playback>; 2],

@@ -1,11 +1,11 @@
 //! What the viewport shows while the Compare view is open (issue 35 §5): task2morph's and
 //! diffhand's best rollouts so far side by side, each arm's finger, object, contacts and trail
-//! staged as the studio stages its own scene ([`Staging`]), diffhand's set beside task2morph's
+//! staged as the studio stages its own scene (`Staging`), diffhand's set beside task2morph's
 //! (behind it along +y, so the two stand one above the other from the studio's camera), both
 //! played on one clock, and one camera framing both over their whole rollouts.
 //!
 //! The camera and the offset are computed when a new best rollout arrives, from every
-//! [`FRAMING_STRIDE`]-th state of both rollouts (as the video frames a rollout), so the picture
+//! `FRAMING_STRIDE`-th state of both rollouts (as the video frames a rollout), so the picture
 //! does not jump while they play; the camera re-homes only when the rollouts left its framing
 //! sphere or shrank well inside it, and not at all once the designer orbited or zoomed.
 
@@ -45,7 +45,7 @@ pub struct CompareScene {
     pub view: SceneView,
     /// Counts assemblies (the viewport rebuilds its frame when it changes).
     pub revision: u64,
-    /// Per arm (in [`ARMS`] order), the bounds of its scene in the frame shown (offset included;
+    /// Per arm (in `ARMS` order), the bounds of its scene in the frame shown (offset included;
     /// `None` until its first best rollout).
     pub arm_bounds: [Option<([f32; 3], [f32; 3])>; 2],
     /// Per arm, the bounds of its scene over its whole rollout (offset included).
@@ -192,7 +192,7 @@ impl CompareScene {
     }
 
     /// Where to write each arm's label on screen (above its rollout's bounds, left), in
-    /// [`ARMS`] order, for the viewport's rectangle `rect`.
+    /// `ARMS` order, for the viewport's rectangle `rect`.
     pub fn label_anchors(&self, rect: egui::Rect) -> [Option<egui::Pos2>; 2] {
         let proj = self.viewport.camera().projector(rect);
         self.rollout_bounds.map(|b| {

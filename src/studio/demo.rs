@@ -3,10 +3,10 @@
 //! smooth closed path through their ranges (the prediction and the finger follow at once), then a
 //! fine-tune from the prediction, its best rollout played, a comparison of task2morph and
 //! diffhand, and on to the next scenario, forever. Any mouse or key input hands control to the
-//! presenter; after [`IDLE_RESUME`] seconds without input the tour resumes where it was.
+//! presenter; after `IDLE_RESUME` seconds without input the tour resumes where it was.
 //!
 //! [`DemoTour`] is only the schedule: given the time, whether the presenter touched anything and
-//! what the studio is doing, it says what to do next ([`DemoAction`]); the studio carries it out
+//! what the studio is doing, it says what to do next (`DemoAction`); the studio carries it out
 //! (`StudioApp::tick_demo`). So the tour is tested with a clock of its own, not by waiting.
 
 use crate::task::Scenario;

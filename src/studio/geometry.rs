@@ -1,6 +1,6 @@
 //! The studio's 3D vector helpers on `[f32; 3]` (what the viewport, the camera, the scene and
 //! the task handles compute with) and the mouse ray they pick with ([`Ray`]; the ray casts
-//! themselves are parry3d's, [`super::task_handles::pick`]).
+//! themselves are parry3d's, `super::task_handles::pick`).
 
 /// `a · b`.
 #[inline]

@@ -3,11 +3,11 @@
 //! and plays back the best rollout; undo and redo, and a saved result reopened.
 //!
 //! [`StudioApp`] (in [`app`]) composes the parts and lays them out: [`design_state`] holds the
-//! task, the prediction and the design (no egui), [`staging`] the scene built from them,
-//! [`run_slot`] one worker run (the fine-tune, each compare arm), [`memory`] what is remembered
-//! between launches, [`mapping_view`] the mapping view's sweep and ground truth; each panel
+//! task, the prediction and the design (no egui), `staging` the scene built from them,
+//! `run_slot` one worker run (the fine-tune, each compare arm), [`memory`] what is remembered
+//! between launches, `mapping_view` the mapping view's sweep and ground truth; each panel
 //! lives in its own file under [`panels`] (the object panel loads an OBJ hull in place of the
-//! movable object); [`staging`] also holds the links' parry3d shapes and the design check's
+//! movable object); `staging` also holds the links' parry3d shapes and the design check's
 //! warnings; [`prediction`] proposes a design for a task;
 //! [`geometry`] holds the vector helpers and the picking ray; [`scene_view`] poses
 //! the deformed finger and the objects in world coordinates; [`viewport`] projects, culls, lights
@@ -15,11 +15,11 @@
 //! [`task_handles`] picks what is under the mouse with parry3d ray casts (the finger's links, the
 //! box, stake, plank or convex object, the targets; face handles on screen) and turns a drag into
 //! new task features, a click on a finger link into the design parameters highlighted;
-//! [`worker`] runs co-design on its own thread ([`workers`] counts and joins every worker
+//! `worker` runs co-design on its own thread ([`workers`] counts and joins every worker
 //! thread) and [`run_progress`] folds its events into what the plots show; [`compare`] runs
 //! task2morph and diffhand side by side; [`demo`] schedules the demo tour; [`truth`] computes the mapping view's ground truth (the best frozen P) in the
 //! background; [`playback`] replays the best rollout; [`video`] writes it as an animated GIF
-//! (drawn by [`raster`]); [`history`] keeps the undo steps; [`result_file`] writes a result and reads
+//! (drawn by `raster`); [`history`] keeps the undo steps; [`result_file`] writes a result and reads
 //! one back to reopen it. [`run_native`] opens the studio window (its state persisted by eframe).
 
 pub mod app;

@@ -1,6 +1,6 @@
 //! The best rollout so far, ready to play back in the viewport: every link's pose at every step,
 //! the active contacts with their forces, and the fingertip path; the player's clock; and what
-//! the viewport shows of it ([`PlaybackState`]).
+//! the viewport shows of it (`PlaybackState`).
 
 use crate::morph::Pose;
 use crate::record::{ContactSample, RolloutRecord};

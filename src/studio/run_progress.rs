@@ -164,7 +164,7 @@ impl RunProgress {
 
     // "kept start 2 of 2 (controls-only): loss 12.3 · start 1 (joint) ended at 14.0".
     /// The phase line: while the run goes, its current start and phase; once it has ended with
-    /// several starts, which one was kept ([`KEPT_START`] …) and where the others ended.
+    /// several starts, which one was kept (`KEPT_START` …) and where the others ended.
     pub fn phase_line(&self) -> Option<String> {
         let n = self.starts.len();
         if let Some(k) = self.starts.iter().position(|s| s.kept) {

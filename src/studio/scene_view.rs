@@ -4,8 +4,8 @@
 //! uses), the ground as a grid, the reach targets, the object's target pose as a wireframe ghost,
 //! and during playback the contact points with force arrows and the fingertip trail.
 //!
-//! [`FingerParts`] caches the deformed meshes in their body frames (rebuilt when the design
-//! changes); [`SceneView::assemble`] poses them for one set of link poses (rest pose or one step
+//! `FingerParts` caches the deformed meshes in their body frames (rebuilt when the design
+//! changes); `SceneView::assemble` poses them for one set of link poses (rest pose or one step
 //! of a rollout), so a playback frame only transforms vertices.
 
 use std::sync::Arc;

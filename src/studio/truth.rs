@@ -5,7 +5,7 @@
 //! and sent over a channel as each finishes (style rule 11: never inside `ui()`). Points are
 //! cached per (scenario, held task, feature), so coming back to a task shows them at once and
 //! only the missing ones run; a change of task or feature cancels the run (its finished points
-//! stay cached) and the new one starts [`TRUTH_DELAY`] seconds after the last change.
+//! stay cached) and the new one starts `TRUTH_DELAY` seconds after the last change.
 
 use std::collections::{HashMap, VecDeque};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -150,7 +150,7 @@ pub struct MappingTruth {
     pub max_iter: Option<usize>,
     /// Feature values per sweep ([`TRUTH_POINTS`] by default).
     pub points: usize,
-    /// Seconds after the last change before a run starts ([`TRUTH_DELAY`] by default).
+    /// Seconds after the last change before a run starts (`TRUTH_DELAY` by default).
     pub delay: f64,
     /// Runs started so far (tests and benches).
     pub runs_started: usize,

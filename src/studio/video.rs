@@ -1,13 +1,13 @@
 //! A run's best rollout as an animated GIF for slides and talks (issue 35 §3): `design --video
 //! FILE` and the studio's "Export video" write the same file.
 //!
-//! The scene is staged exactly as the studio's viewport stages it ([`Staging`]: the deformed
+//! The scene is staged exactly as the studio's viewport stages it (`Staging`: the deformed
 //! finger, the objects, targets and goal ghost, contact points with force arrows and the
 //! fingertip trail), seen by one camera that frames every frame of the rollout (so nothing leaves
 //! the picture and the view does not jump), drawn by the viewport's projection and lighting into
-//! a software canvas ([`super::raster`]) at twice the size and averaged down, and encoded by the
+//! a software canvas (`super::raster`) at twice the size and averaged down, and encoded by the
 //! `gif` crate (each frame quantised to its own 256-colour palette), looping forever. Frames are
-//! [`VIDEO_FPS`] per second of simulated time and play at that rate: real time.
+//! `VIDEO_FPS` per second of simulated time and play at that rate: real time.
 
 use std::path::{Path, PathBuf};
 use std::str::FromStr;

@@ -79,7 +79,7 @@ pub struct FrameStats {
     /// The viewport rectangle.
     pub rect: [f32; 4],
     /// Screen positions of the task handles (a box's centre, a point handle), in the order
-    /// of [`super::task_handles::task_handles`]; `[NaN, NaN]` behind the eye.
+    /// of `super::task_handles::task_handles`; `[NaN, NaN]` behind the eye.
     pub task_handles: Vec<[f32; 2]>,
     /// Times the shaded mesh has been rebuilt (not counting frames served from the cache).
     pub rebuilds: u64,

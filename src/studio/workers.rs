@@ -1,8 +1,8 @@
 //! The studio's worker threads (the fine-tune, each compare arm, the mapping view's ground truth,
-//! the video export), counted and never detached: [`Workers::spawn`] counts a thread while it
-//! runs, and a [`Worker`] the studio lets go of (a cancelled run, a run replaced by the next, a
+//! the video export), counted and never detached: `Workers::spawn` counts a thread while it
+//! runs, and a `Worker` the studio lets go of (a cancelled run, a run replaced by the next, a
 //! run that finished) hands its thread to the registry, which joins it once it has ended
-//! ([`Workers::reap`], every frame; [`Workers::wait_idle`] when the studio closes). What the soak
+//! (`Workers::reap`, every frame; `Workers::wait_idle` when the studio closes). What the soak
 //! counts: every thread spawned is joined, none runs once the studio is idle (issue 35 §4,
 //! docs/studio.md "Budgets").
 

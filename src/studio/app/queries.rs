@@ -91,7 +91,7 @@ pub trait StudioQueries {
     fn scene_view(&self) -> &SceneView;
 
     /// The task handles the viewport offers for dragging (see
-    /// [`super::super::task_handles::task_handles`]).
+    /// `super::super::task_handles::task_handles`).
     fn task_handles(&self) -> &[TaskHandle];
 
     /// How long the last task or design update took.

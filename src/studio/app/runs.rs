@@ -65,7 +65,7 @@ impl StudioApp {
     }
 
     /// Closing the studio: cancels every worker (fine-tune, comparison, ground truth) and waits
-    /// at most [`EXIT_WAIT`] for the fine-tune to end its episode and close its Rerun recording
+    /// at most `EXIT_WAIT` for the fine-tune to end its episode and close its Rerun recording
     /// and for the other workers to end (each joined), then ends a session being recorded (its
     /// file closed validly); whether the fine-tune ended.
     pub fn shut_down(&mut self) -> bool {

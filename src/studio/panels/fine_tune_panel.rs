@@ -48,9 +48,9 @@ pub struct FineTuneSettings {
     pub stream: bool,
     /// How.
     pub(crate) sink_kind: SinkKind,
-    /// The `.rrd` file for [`SinkKind::Save`].
+    /// The `.rrd` file for `SinkKind::Save`.
     pub rrd_path: String,
-    /// The viewer address for [`SinkKind::Connect`].
+    /// The viewer address for `SinkKind::Connect`.
     pub address: String,
     /// Where "Save result JSON" writes.
     pub result_path: String,
