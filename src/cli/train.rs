@@ -197,7 +197,7 @@ impl TrainArgs {
             }
         } else if self.members.is_some() || self.round.is_some() || self.starts.is_some() {
             anyhow::bail!(
-                "--members and --round belong to --recipe scale or objective, --starts to --recipe scale"
+                "--members and --round belong to --recipe scale or objective, --starts to scale"
             );
         }
         if o.objective.is_none()
