@@ -211,7 +211,7 @@ pub fn prepare_design(args: &DesignArgs) -> anyhow::Result<Prepared> {
     let task = load_task(scenario, &args.task, &args.scene, &args.object)?;
     let scene = scene_spec(task.scenario, args.scene.as_deref())?;
     let method: Method = args.method.parse()?;
-    let mut options = CodesignOptions::new(method);
+    let mut options = CodesignOptions::for_scenario(method, task.scenario);
     options.init_morph = args
         .init_morph
         .as_deref()

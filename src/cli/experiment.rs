@@ -86,10 +86,13 @@ pub struct ScatterArgs {
 #[derive(Debug, Args)]
 pub struct ScheduleArgs {
     /// The schedule of task2morph and schedule-p1 runs: two-starts (the protected joint start
-    /// and a controls-only start side by side, the lower kept), protected (the joint start
-    /// alone) or plain (the paper's: the joint run from P_pred, unprotected).
-    #[arg(long, default_value = "two-starts")]
-    pub schedule: String,
+    /// and a controls-only start side by side, the lower kept), cross (the controls-only start at
+    /// P_pred and the protected joint start from P = 1, the lower kept), protected (the joint
+    /// start alone) or plain (the paper's: the joint run from P_pred, unprotected). Default: the
+    /// scenario's (cross for finger-reach and flip-box, two-starts otherwise; `task2morph
+    /// scenarios` lists it).
+    #[arg(long)]
+    pub schedule: Option<String>,
     /// Controls-only iterations before the joint phase of task2morph runs.
     #[arg(long)]
     pub control_phase: Option<usize>,
@@ -425,7 +428,9 @@ pub fn experiment_spec(which: &Which) -> anyhow::Result<Option<ExperimentSpec>> 
         crate::experiment::check_control_starts(&spec)?;
     }
     if let Some(sc) = schedule {
-        spec.start = crate::train::StartProtection::from_schedule(&sc.schedule)?;
+        if let Some(name) = &sc.schedule {
+            spec.start = crate::train::StartProtection::from_schedule(name)?;
+        }
         spec.start.control_phase_iters = sc.control_phase.unwrap_or(spec.start.control_phase_iters);
         spec.start.morph_scale = sc.morph_scale.unwrap_or(spec.start.morph_scale);
         if let Some(k) = &sc.protect_iters {

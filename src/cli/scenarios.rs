@@ -21,7 +21,8 @@ pub(crate) fn run(args: &ScenariosArgs) -> anyhow::Result<()> {
 
 /// One scenario as `scenarios --json` lists it (and Python's `scenarios()`): its name, scene file,
 /// task features with units and ranges, loss terms, default task, horizon, sub-steps, morphology
-/// bounds and parameters, and `control_dim`, the length of a control vector at its default task.
+/// bounds and parameters, `control_dim` (the length of a control vector at its default task), its
+/// design budget `max_iter` and the `schedule` of its task2morph runs.
 pub fn scenario_json(s: Scenario) -> anyhow::Result<serde_json::Value> {
     let scene = s.scene()?;
     let task = crate::task::Task::new(s, &s.default_task())?;
@@ -41,7 +42,18 @@ pub fn scenario_json(s: Scenario) -> anyhow::Result<serde_json::Value> {
         "morph_bounds": [scene.morph_bounds.0, scene.morph_bounds.1],
         "morph_params": crate::morph::param_table(),
         "control_dim": task.control_dim(),
+        "max_iter": s.max_iter(),
+        "schedule": schedule_name(s),
     }))
+}
+
+// the name (`experiment curves --schedule`'s) of the schedule of `s`'s task2morph runs.
+fn schedule_name(s: Scenario) -> &'static str {
+    if s.cross_schedule() {
+        "cross"
+    } else {
+        "two-starts"
+    }
 }
 
 /// The scenario table as `scenarios` prints it: a text table, or JSON with `--json`.
@@ -80,6 +92,12 @@ pub(crate) fn render(args: &ScenariosArgs) -> anyhow::Result<String> {
         writeln!(text, "  loss = {}", terms.join(" + "))?;
         let task: Vec<String> = s.default_task().iter().map(f64::to_string).collect();
         writeln!(text, "  default task: --task {}", task.join(","))?;
+        writeln!(
+            text,
+            "  design budget: {} iterations; task2morph schedule: {}",
+            s.max_iter(),
+            schedule_name(s)
+        )?;
     }
     if args.json {
         writeln!(text, "{}", serde_json::to_string_pretty(&all)?)?;

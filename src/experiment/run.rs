@@ -15,7 +15,7 @@ use crate::morph::NUM_PARAMS;
 use crate::net::MorphNet;
 use crate::task::{
     CancelFlag, CodesignResult, ControlInit, Method, NoObserver, Scenario, Task, codesign,
-    combine_starts, controls_only_method, default_max_iter,
+    combine_cross_starts, combine_starts, controls_only_method, default_max_iter,
 };
 use crate::train::{
     StartProtection, TaskStream, TrainError, control_start, run_options, sample_task,
@@ -62,7 +62,7 @@ impl ExperimentSpec {
             seed,
             shard: None,
             max_iter: default_max_iter(scenario),
-            start: StartProtection::default(),
+            start: StartProtection::for_scenario(scenario),
             methods: None,
             object: None,
             control_starts: 1,
@@ -165,7 +165,9 @@ fn method_run(method: Method, r: CodesignResult) -> MethodRun {
 /// Runs one test task with every method of the experiment. A method with two starts
 /// (`task2morph`, `schedule-p1` under [`StartProtection::two_starts`]) is its joint run combined
 /// with the controls-only run at the same P_start ([`combine_starts`]); that controls-only run is the
-/// very run of `task2morph-f` (or `diffhand-f`), computed once per task.
+/// very run of `task2morph-f` (or `diffhand-f`), computed once per task. Under the `cross`
+/// schedule the joint run of both is schedule-p1's joint run from P = 1, computed once
+/// ([`combine_cross_starts`]).
 pub fn run_task(
     spec: &ExperimentSpec,
     net: &MorphNet,
@@ -186,7 +188,13 @@ pub fn run_task(
     };
     let mut runs = Vec::new();
     for m in spec.method_list() {
-        let (r, starts) = if m.uses_schedule() && spec.start.two_starts {
+        let (r, starts) = if m.uses_schedule() && spec.start.two_starts && spec.start.joint_from_one
+        {
+            // schedule-p1's joint start is the cross schedule's joint start from P = 1.
+            let (joint, _) = single(Method::ScheduleP1)?;
+            let (controls_only, _) = single(controls_only_method(m))?;
+            (combine_cross_starts(joint, controls_only), None)
+        } else if m.uses_schedule() && spec.start.two_starts {
             let (joint, _) = single(m)?;
             let (controls_only, _) = single(controls_only_method(m))?;
             (combine_starts(joint, controls_only), None)

@@ -140,6 +140,10 @@ pub struct CodesignOptions {
     /// thread; the lower final loss is kept ([`crate::task::codesign_run`]). Ignored by
     /// [`codesign`] itself, which runs one start.
     pub two_starts: bool,
+    /// With [`Self::two_starts`], the joint start begins from P = 1 instead of P_start (the
+    /// controls-only start stays at P_start): the `cross` schedule (docs/mapping.md, "The cross
+    /// schedule"); [`Self::for_scenario`] sets it from the registry.
+    pub joint_from_one: bool,
 }
 
 impl CodesignOptions {
@@ -162,7 +166,16 @@ impl CodesignOptions {
                 None
             },
             two_starts: t2m && TASK2MORPH_TWO_STARTS,
+            joint_from_one: false,
         }
+    }
+
+    /// [`Self::new`] with the schedule `scenario`'s registry line names for a `task2morph` run
+    /// (the joint start from P = 1 under its `cross` schedule, [`super::Scenario::cross_schedule`]).
+    pub fn for_scenario(method: Method, scenario: super::Scenario) -> Self {
+        let mut o = Self::new(method);
+        o.joint_from_one = o.two_starts && scenario.cross_schedule();
+        o
     }
 }
 

@@ -44,7 +44,9 @@ pub use episode::{Episode, GradientMode};
 pub use error::TaskError;
 pub use instance::Task;
 pub use link_shapes::{LinkShapes, parry_pose};
-pub use multistart::{StartOutcome, codesign_run, combine_starts, controls_only_method};
+pub use multistart::{
+    StartOutcome, codesign_run, combine_cross_starts, combine_starts, controls_only_method,
+};
 pub use object::{ObjectMesh, ShapeSpec, prism_mesh};
 pub use observer::{CONTINUE, CancelFlag, EpisodeObserver, EpisodeRecord, FanOut, NoObserver};
 pub use scenarios::{

@@ -1,7 +1,8 @@
 //! Co-design runs with two starts (docs/evidence.md, "A fine-tune that never ends worse than its
-//! start"): the joint run from the start morphology P_start on the calling thread, seen by the caller's observer, and a
-//! controls-only run at the same P_start, controls and budget on a second thread. The lower final loss
-//! is kept, so the result is never above what optimising the controls of P_start alone gives.
+//! start"): the joint run from the start morphology P_start (from P = 1 in the `cross` schedule,
+//! docs/mapping.md) on the calling thread, seen by the caller's observer, and a controls-only run
+//! at P_start with the same controls and budget on a second thread. The lower final loss is kept,
+//! so the result is never above what optimising the controls of P_start alone gives.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -12,7 +13,9 @@ use super::codesign::{CodesignOptions, CodesignResult, Method, codesign};
 use super::episode::GradientMode;
 use super::error::TaskError;
 use super::observer::{EpisodeObserver, EpisodeRecord};
-use super::start_episodes::{CONTROLS_ONLY, JOINT, StartEpisodes, StartObserver, interleave};
+use super::start_episodes::{
+    CONTROLS_ONLY, JOINT, JOINT_FROM_ONE, StartEpisodes, StartObserver, interleave,
+};
 use crate::morph::NUM_PARAMS;
 
 /// One start of a run with several, as its result file records it.
@@ -80,9 +83,29 @@ pub(crate) fn controls_only_options(
 /// parallel: a0, b0, a1, b1, …; each start's own in `starts`), their iterations and failures summed, and the wall time of the longer one (what
 /// the two take side by side on idle cores; [`codesign_run`] records the measured wall time).
 pub fn combine_starts(joint: CodesignResult, controls_only: CodesignResult) -> CodesignResult {
+    combine_named(JOINT, joint, controls_only)
+}
+
+/// The run of the `cross` schedule's two starts side by side: as [`combine_starts`], the joint
+/// start (`joint_from_one`, from P = 1) named `joint-from-p1`, and the run's P_start
+/// (`init_morph`) the controls-only start's (docs/mapping.md, "The cross schedule").
+pub fn combine_cross_starts(
+    joint_from_one: CodesignResult,
+    controls_only: CodesignResult,
+) -> CodesignResult {
+    combine_named(JOINT_FROM_ONE, joint_from_one, controls_only)
+}
+
+// [`combine_starts`] with the joint start named `joint_name`; the run's P_start is the
+// controls-only start's (the joint start's too, except in the cross schedule).
+fn combine_named(
+    joint_name: &'static str,
+    joint: CodesignResult,
+    controls_only: CodesignResult,
+) -> CodesignResult {
     let keep_second = controls_only.loss < joint.loss;
     let starts = vec![
-        StartOutcome::of(JOINT, &joint, !keep_second),
+        StartOutcome::of(joint_name, &joint, !keep_second),
         StartOutcome::of(CONTROLS_ONLY, &controls_only, keep_second),
     ];
     let losses = interleave(&joint.episode_losses, &controls_only.episode_losses);
@@ -109,14 +132,18 @@ pub fn combine_starts(joint: CodesignResult, controls_only: CodesignResult) -> C
     let wall = joint.wall_time_s.max(controls_only.wall_time_s);
     let (method, init_morph, initial_loss, model) = (
         joint.method.clone(),
-        joint.init_morph,
+        controls_only.init_morph,
         joint.initial_loss,
-        joint.model.clone(),
+        joint.model.clone().or_else(|| controls_only.model.clone()),
     );
     let mut r = if keep_second { controls_only } else { joint };
     r.stop_message = format!(
         "{} start kept: {}",
-        if keep_second { CONTROLS_ONLY } else { JOINT },
+        if keep_second {
+            CONTROLS_ONLY
+        } else {
+            joint_name
+        },
         r.stop_message
     );
     CodesignResult {
@@ -139,8 +166,9 @@ pub fn combine_starts(joint: CodesignResult, controls_only: CodesignResult) -> C
 }
 
 /// A co-design run as the CLI and the studio run it: [`codesign`], or, with
-/// [`CodesignOptions::two_starts`] on an unfrozen method, the joint run (seen by `observer`) and a
-/// controls-only start at the same P_start on a second thread, combined by [`combine_starts`]. When the
+/// [`CodesignOptions::two_starts`] on an unfrozen method, the joint run (seen by `observer`; from
+/// P = 1 with [`CodesignOptions::joint_from_one`]) and a controls-only start at P_start on a
+/// second thread, combined by [`combine_starts`] (or [`combine_cross_starts`]). When the
 /// controls-only start wins, the observer sees its final point as one more episode and best (so
 /// a recording or the studio ends on the kept design). Last, the observer gets every episode of
 /// both starts ([`EpisodeObserver::on_starts`]; an episode log holds them instead of what it saw).
@@ -162,6 +190,13 @@ pub fn codesign_run(
         *v = v.clamp(task.bounds.lower[i], task.bounds.upper[i]);
     }
     let second = controls_only_options(options, p0);
+    let mut first = options.clone();
+    let joint_name = if options.joint_from_one {
+        first.init_morph = None;
+        JOINT_FROM_ONE
+    } else {
+        JOINT
+    };
     let started = std::time::Instant::now();
     let stop = AtomicBool::new(false);
     let (joint, controls_only) = std::thread::scope(|s| {
@@ -169,11 +204,13 @@ pub fn codesign_run(
             let mut watch = StartObserver::new(CONTROLS_ONLY, None, &stop);
             codesign(task, &second, &mut watch).map(|r| (r, watch.episodes))
         });
-        observer.on_note(
-            "start 1 of 2: joint from P_start (start 2 of 2, controls only at P_start, runs beside it)",
-        );
-        let mut watch = StartObserver::new(JOINT, Some(&mut *observer), &stop);
-        let joint = codesign(task, options, &mut watch).map(|r| (r, watch.episodes));
+        observer.on_note(if options.joint_from_one {
+            "start 1 of 2: joint from P = 1 (start 2 of 2, controls only at P_start, runs beside it)"
+        } else {
+            "start 1 of 2: joint from P_start (start 2 of 2, controls only at P_start, runs beside it)"
+        });
+        let mut watch = StartObserver::new(joint_name, Some(&mut *observer), &stop);
+        let joint = codesign(task, &first, &mut watch).map(|r| (r, watch.episodes));
         if joint.is_err() {
             stop.store(true, Ordering::Relaxed);
         }
@@ -186,7 +223,7 @@ pub fn codesign_run(
     });
     let ((joint, joint_log), (controls_only, controls_log)) = (joint?, controls_only?);
     let joint_episodes = joint.episodes;
-    let mut r = combine_starts(joint, controls_only);
+    let mut r = combine_named(joint_name, joint, controls_only);
     r.wall_time_s = started.elapsed().as_secs_f64();
     let controls_kept = r.starts.get(1).is_some_and(|s| s.kept);
     if controls_kept {
@@ -207,7 +244,11 @@ pub fn codesign_run(
     }
     observer.on_starts(&StartEpisodes {
         episodes: interleave(&joint_log, &controls_log),
-        kept: if controls_kept { CONTROLS_ONLY } else { JOINT },
+        kept: if controls_kept {
+            CONTROLS_ONLY
+        } else {
+            joint_name
+        },
     });
     Ok(r)
 }

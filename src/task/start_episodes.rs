@@ -13,13 +13,16 @@ use crate::morph::NUM_PARAMS;
 
 /// The name of the joint start (controls and P from P0).
 pub(crate) const JOINT: &str = "joint";
+/// The name of the joint start of the `cross` schedule (controls and P from P = 1, beside the
+/// controls-only start at P0; docs/mapping.md, "The cross schedule").
+pub(crate) const JOINT_FROM_ONE: &str = "joint-from-p1";
 /// The name of the controls-only start (P held at P0).
 pub(crate) const CONTROLS_ONLY: &str = "controls-only";
 
 /// One episode of one start.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StartEpisode {
-    /// The start that ran it (`"joint"` or `"controls-only"`).
+    /// The start that ran it (`"joint"`, `"joint-from-p1"` or `"controls-only"`).
     pub start: &'static str,
     /// Its loss.
     pub loss: f64,

@@ -173,6 +173,7 @@ pub fn run_options(
         c.morph_scale = options.start.morph_scale;
         c.protected_iters = options.start.protected_iters;
         c.two_starts = options.start.two_starts;
+        c.joint_from_one = options.start.joint_from_one;
     }
     c
 }

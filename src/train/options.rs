@@ -117,9 +117,22 @@ pub struct StartProtection {
     /// loss is kept (false in files written before the option existed).
     #[serde(default)]
     pub two_starts: bool,
+    /// With `two_starts`, the joint start begins from P = 1 instead of P_start, the controls-only
+    /// start staying at P_start: the `cross` schedule (false in files written before it existed).
+    #[serde(default)]
+    pub joint_from_one: bool,
 }
 
 impl StartProtection {
+    /// The defaults of a `task2morph` run in `scenario`: `two-starts`, or `cross` where its
+    /// registry line says so ([`crate::task::Scenario::cross_schedule`]).
+    pub fn for_scenario(scenario: crate::task::Scenario) -> Self {
+        Self {
+            joint_from_one: scenario.cross_schedule(),
+            ..Self::default()
+        }
+    }
+
     /// No protection: P moves freely from the first iteration (training runs, which must
     /// explore the morphology to find regression targets).
     pub fn none() -> Self {
@@ -128,22 +141,31 @@ impl StartProtection {
             morph_scale: 1.0,
             protected_iters: None,
             two_starts: false,
+            joint_from_one: false,
         }
     }
 
     /// A schedule by name: `plain` (the paper's: the joint run from P_pred, unprotected),
-    /// `protected` (one joint start with the default protection) or `two-starts` (the default:
-    /// the protected joint start and a controls-only start, the lower kept).
+    /// `protected` (one joint start with the default protection), `two-starts` (the protected
+    /// joint start and a controls-only start at P_pred, the lower kept) or `cross` (the
+    /// controls-only start at P_pred and the protected joint start from P = 1, the lower kept).
     pub fn from_schedule(name: &str) -> Result<Self, TrainError> {
+        let two_starts = |joint_from_one| Self {
+            two_starts: true,
+            joint_from_one,
+            ..Self::default()
+        };
         match name.trim().to_ascii_lowercase().as_str() {
             "plain" => Ok(Self::none()),
             "protected" => Ok(Self {
                 two_starts: false,
+                joint_from_one: false,
                 ..Self::default()
             }),
-            "two-starts" => Ok(Self::default()),
+            "two-starts" => Ok(two_starts(false)),
+            "cross" => Ok(two_starts(true)),
             _ => Err(TrainError::Invalid(format!(
-                "--schedule {name:?}: want plain, protected or two-starts"
+                "--schedule {name:?}: want plain, protected, two-starts or cross"
             ))),
         }
     }
@@ -157,6 +179,7 @@ impl Default for StartProtection {
             morph_scale: crate::task::TASK2MORPH_MORPH_SCALE,
             protected_iters: crate::task::TASK2MORPH_PROTECTED_ITERS,
             two_starts: crate::task::TASK2MORPH_TWO_STARTS,
+            joint_from_one: false,
         }
     }
 }

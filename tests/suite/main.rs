@@ -10,6 +10,7 @@ mod bundled_models;
 mod ceiling;
 mod cli_errors;
 mod convex_contact;
+mod cross_schedule;
 mod ctrl_c_runs;
 mod design_check;
 mod experiment;

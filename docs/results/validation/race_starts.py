@@ -71,6 +71,34 @@ def race(joint, controls_only, e):
     return head + (joint[e:] if keep_joint else controls_only[e:]), keep_joint
 
 
+def merged_runs(paths):
+    """Each task's runs by method, the files of one scenario and seed joined by task index (a
+    run of some methods and a run of the others on the same tasks), other files pooled."""
+    by_task = {}
+    for path in paths:
+        d = json.load(open(path))
+        for o in d["outcomes"]:
+            key = (d["scenario"], d["seed"], o["index"])
+            runs = by_task.setdefault(key, {})
+            for r in o["runs"]:
+                if r["method"] in runs and runs[r["method"]] != r["losses"]:
+                    raise SystemExit(f"{path}: task {o['index']}'s {r['method']} differs between files")
+                runs[r["method"]] = r["losses"]
+    return [by_task[k] for k in sorted(by_task)]
+
+
+def cross(controls_only_pred, joint_p1):
+    """The cross schedule's episode losses: the controls-only start at P_pred and the joint start
+    from P = 1 side by side (interleaved, as a two-start run records them)."""
+    out = []
+    for j in range(max(len(controls_only_pred), len(joint_p1))):
+        if j < len(joint_p1):
+            out.append(joint_p1[j])
+        if j < len(controls_only_pred):
+            out.append(controls_only_pred[j])
+    return out
+
+
 def best(losses, upto=None):
     return min(losses[: len(losses) if upto is None else upto])
 
@@ -81,20 +109,18 @@ def main():
     ap.add_argument("--episodes", default="4,8,12,16,24")
     a = ap.parse_args()
     tasks = []
-    for path in a.results:
-        for o in json.load(open(path))["outcomes"]:
-            runs = {r["method"]: r["losses"] for r in o["runs"]}
-            tasks.append(
-                {
-                    "t2m": split_starts(runs["task2morph"], runs["task2morph-f"]),
-                    "t2m_f": runs["task2morph-f"],
-                    "sp1": split_starts(runs["schedule-p1"], runs["diffhand-f"]),
-                    "dh_f": runs["diffhand-f"],
-                    "dh": runs["diffhand"],
-                    "t2m_two": runs["task2morph"],
-                    "sp1_two": runs["schedule-p1"],
-                }
-            )
+    for runs in merged_runs(a.results):
+        tasks.append(
+            {
+                "t2m": split_starts(runs["task2morph"], runs["task2morph-f"]),
+                "t2m_f": runs["task2morph-f"],
+                "sp1": split_starts(runs["schedule-p1"], runs["diffhand-f"]),
+                "dh_f": runs["diffhand-f"],
+                "dh": runs["diffhand"],
+                "t2m_two": runs["task2morph"],
+                "sp1_two": runs["schedule-p1"],
+            }
+        )
     n = len(tasks)
     print(f"{n} tasks; diffhand's mean episodes {sum(len(t['dh']) for t in tasks) / n:.0f}")
     print(
@@ -121,6 +147,21 @@ def main():
     row("two starts (today)", [t["t2m_two"] for t in tasks], [t["sp1_two"] for t in tasks], "—")
     row("joint start alone", [t["t2m"] for t in tasks], [t["sp1"] for t in tasks], "100%")
     row("controls only alone", [t["t2m_f"] for t in tasks], [t["dh_f"] for t in tasks], "0%")
+    crossed = [cross(t["t2m_f"], t["sp1"]) for t in tasks]
+    kept = sum(best(t["sp1"]) <= best(t["t2m_f"]) for t in tasks)
+    row(
+        "cross: controls only at P_pred, joint from P = 1",
+        crossed,
+        [t["sp1_two"] for t in tasks],
+        f"{100 * kept / n:.0f}%",
+    )
+    kept = sum(best(t["dh"]) <= best(t["t2m_f"]) for t in tasks)
+    row(
+        "cross, the joint start unprotected (diffhand's run)",
+        [cross(t["t2m_f"], t["dh"]) for t in tasks],
+        [cross(t["dh_f"], t["dh"]) for t in tasks],
+        f"{100 * kept / n:.0f}%",
+    )
     for e in [int(x) for x in a.episodes.split(",")]:
         t2m, sp1, kept = [], [], 0
         for t in tasks:

@@ -28,6 +28,7 @@ pub(super) const DEF: ScenarioDef = ScenarioDef {
         threshold: 50.0,
     },
     max_iter: 500,
+    cross_schedule: true,
     model: Some(BundledModel {
         file: "finger_reach.json",
         text: include_str!("../../../assets/models/finger_reach.json"),

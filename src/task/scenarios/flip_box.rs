@@ -25,6 +25,7 @@ pub(super) const DEF: ScenarioDef = ScenarioDef {
         threshold: 30.0,
     },
     max_iter: 100,
+    cross_schedule: true,
     model: Some(BundledModel {
         file: "flip_box.json",
         text: include_str!("../../../assets/models/flip_box.json"),

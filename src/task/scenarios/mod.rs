@@ -30,6 +30,7 @@
 //!     default_task: &[10.0, 0.0],
 //!     admission: Admission { term: "f_push", threshold: 1.0 },
 //!     max_iter: 100,
+//!     cross_schedule: false,
 //!     model: None,
 //!     targets: &[],
 //!     goal_angle: None,
@@ -241,6 +242,10 @@ pub struct ScenarioDef {
     pub admission: Admission,
     /// The L-BFGS-B iteration cap of its co-design runs (docs/scenarios.md §7).
     pub max_iter: usize,
+    /// Whether its `task2morph` runs follow the `cross` schedule (the joint start from P = 1
+    /// beside the controls-only start at the prediction) instead of `two-starts` (both at the
+    /// prediction): chosen per scenario on validation (docs/mapping.md, "The cross schedule").
+    pub cross_schedule: bool,
     /// The trained model shipped for it, if any.
     pub model: Option<BundledModel>,
     /// Target points the task places, each as the names of its x, y and z features (drawn by
@@ -330,6 +335,11 @@ impl Scenario {
     /// The L-BFGS-B iteration cap of its co-design runs (docs/scenarios.md §7).
     pub fn max_iter(self) -> usize {
         self.def().max_iter
+    }
+
+    /// Whether its `task2morph` runs follow the `cross` schedule ([`ScenarioDef::cross_schedule`]).
+    pub fn cross_schedule(self) -> bool {
+        self.def().cross_schedule
     }
 
     /// The trained model shipped for it, if any.

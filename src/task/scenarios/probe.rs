@@ -24,6 +24,7 @@ pub(super) const DEF: ScenarioDef = ScenarioDef {
         threshold: 50.0,
     },
     max_iter: 20,
+    cross_schedule: false,
     model: None,
     targets: &[["px", "py", "pz"]],
     goal_angle: None,

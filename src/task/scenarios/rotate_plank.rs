@@ -25,6 +25,7 @@ pub(super) const DEF: ScenarioDef = ScenarioDef {
         threshold: 2.0,
     },
     max_iter: 100,
+    cross_schedule: false,
     model: Some(BundledModel {
         file: "rotate_plank.json",
         text: include_str!("../../../assets/models/rotate_plank.json"),

@@ -33,6 +33,7 @@ pub(super) const DEF: ScenarioDef = ScenarioDef {
         threshold: 10.0,
     },
     max_iter: 40,
+    cross_schedule: false,
     model: Some(BundledModel {
         file: "turn_wheel.json",
         text: include_str!("../../../assets/models/turn_wheel.json"),
