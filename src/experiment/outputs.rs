@@ -80,6 +80,10 @@ pub struct Summary {
     pub control_starts: usize,
     /// Whether those runs shared the iteration budget (`max_iter / control_starts` each).
     pub split_budget: bool,
+    /// The schedule of its task2morph and schedule-p1 runs, when any ran
+    /// ([`crate::train::StartProtection::describe`]: `cross`, `two-starts`, …).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub schedule: Option<String>,
     /// Figures per method.
     pub methods: BTreeMap<String, MethodSummary>,
     /// Every pair of methods (a before b in the experiment's order), task by task.
@@ -233,6 +237,10 @@ pub fn summarize(r: &ExperimentResults) -> Summary {
         object: r.object.clone(),
         control_starts: r.control_starts,
         split_budget: r.split_budget,
+        schedule: names
+            .iter()
+            .any(|n| *n == "task2morph" || *n == "schedule-p1")
+            .then(|| r.start.describe()),
         methods,
         pairs,
         task2morph_wins: t2m.zip(dh).map(|(a, b)| wins(r, a, b)),
@@ -275,6 +283,12 @@ pub fn summary_markdown(s: &Summary) -> String {
             object,
             "Each frozen method ran from {} control starts, the lowest final loss kept{split}.\n\n",
             s.control_starts
+        );
+    }
+    if let Some(schedule) = &s.schedule {
+        let _ = write!(
+            object,
+            "task2morph and schedule-p1 ran the schedule `{schedule}` (docs/mapping.md).\n\n"
         );
     }
     let mut md = format!(

@@ -133,6 +133,34 @@ impl StartProtection {
         }
     }
 
+    /// The schedule's name as `--schedule` spells it (`cross`, `two-starts`, `protected`,
+    /// `plain`), with the protection's settings where they are not that name's defaults.
+    pub fn describe(&self) -> String {
+        let name = match (self.two_starts, self.joint_from_one) {
+            (true, true) => "cross",
+            (true, false) => "two-starts",
+            (false, _) if *self == Self::none() => return "plain".into(),
+            (false, _) => "protected",
+        };
+        let d = Self::default();
+        let mut out = name.to_string();
+        if (
+            self.control_phase_iters,
+            self.morph_scale,
+            self.protected_iters,
+        ) != (d.control_phase_iters, d.morph_scale, d.protected_iters)
+        {
+            let iters = self
+                .protected_iters
+                .map_or("none".to_string(), |k| k.to_string());
+            out += &format!(
+                " (control phase {}, morph scale {}, protected iterations {iters})",
+                self.control_phase_iters, self.morph_scale
+            );
+        }
+        out
+    }
+
     /// No protection: P moves freely from the first iteration (training runs, which must
     /// explore the morphology to find regression targets).
     pub fn none() -> Self {

@@ -7,7 +7,9 @@
 
 use std::ops::ControlFlow;
 
-use task2morph::experiment::{ExperimentKind, ExperimentSpec, run_experiment};
+use task2morph::experiment::{
+    ExperimentKind, ExperimentSpec, run_experiment, summarize, summary_markdown,
+};
 use task2morph::morph::DesignBounds;
 use task2morph::net::MorphNet;
 use task2morph::task::{
@@ -83,6 +85,30 @@ fn a_cross_run_is_schedule_p1s_joint_start_beside_task2morph_f_episode_for_episo
         assert_eq!(t2m.p0, n.predict(&o.features).unwrap());
         assert_eq!(joint.p0, [1.0; 9]);
     }
+    // its summary says which schedule ran.
+    let s = summarize(&cross);
+    assert_eq!(s.schedule.as_deref(), Some("cross"));
+    assert!(
+        summary_markdown(&s).contains("ran the schedule `cross`"),
+        "{}",
+        summary_markdown(&s)
+    );
+}
+
+#[test]
+fn every_schedule_describes_itself_by_its_name_and_other_settings_beside_it() {
+    for name in ["plain", "protected", "two-starts", "cross"] {
+        assert_eq!(
+            StartProtection::from_schedule(name).unwrap().describe(),
+            name
+        );
+    }
+    let mut unscaled = StartProtection::from_schedule("cross").unwrap();
+    unscaled.morph_scale = 1.0;
+    assert_eq!(
+        unscaled.describe(),
+        "cross (control phase 0, morph scale 1, protected iterations 50)"
+    );
 }
 
 // every episode of both starts, as the run reports them at its end.
