@@ -197,8 +197,9 @@ def scenarios() -> List[Dict[str, Any]]:
     list of dict
         Per scenario its ``name``, ``features`` (name, unit, description, range),
         ``loss_terms`` (name, weight, description), ``default_task``, ``horizon``,
-        ``sub_steps``, ``morph_bounds`` (the P bounds) and ``control_dim`` (the length of a
-        control vector).
+        ``sub_steps``, ``morph_bounds`` (the P bounds), ``morph_params``, ``control_dim`` (the
+        length of a control vector), ``max_iter`` (the design budget) and ``schedule`` (of its
+        task2morph runs: ``"two-starts"`` or ``"cross"``).
     """
     return json.loads(_core.scenarios_json())
 

@@ -19,7 +19,7 @@ class ExtrapolationWarning(UserWarning):
 
 def scenarios() -> List[Dict[str, Any]]:
     """Per scenario: name, features (name, unit, description, range), loss_terms, default_task,
-    horizon, sub_steps, morph_bounds, control_dim."""
+    horizon, sub_steps, morph_bounds, morph_params, control_dim, max_iter, schedule."""
 
 def episode(
     scenario: str,

@@ -27,6 +27,8 @@ def test_scenarios_table(run_cli):
     assert all("unit" in x and len(x["range"]) == 2 for x in f["features"])
     assert f["morph_bounds"][0] < 1.0 < f["morph_bounds"][1]
     assert f["control_dim"] > 0 and f["loss_terms"][0]["name"] == "f_u"
+    schedules = {x["name"]: x["schedule"] for x in s.values()}
+    assert schedules["finger-reach"] == "cross" and schedules["turn-wheel"] == "two-starts"
 
 
 def test_episode_gradients_match_central_differences():

@@ -238,13 +238,15 @@ fn run(
     // The same runs as `design --method task2morph|diffhand` with its default control start
     // (`--seed 1`): from the design on screen with task2morph's start protection and its two
     // starts (the joint run and a controls-only run at that design, the lower kept: it never ends
-    // above optimising the controls of the design on screen; under the scenario's `cross`
-    // schedule the joint run starts from P = 1, docs/mapping.md), or from P = 1.
+    // above optimising the controls of the design on screen), or from P = 1. The studio's
+    // task2morph run always moves P from the design on screen, also where the scenario's
+    // experiments run the `cross` schedule (its joint start from P = 1, docs/mapping.md): what
+    // the designer watches move is the design they started.
     let (method, init_morph) = match req.start {
         StartFrom::Current(p) => (Method::Task2Morph, Some(p)),
         StartFrom::One => (Method::DiffHand, None),
     };
-    let mut options = CodesignOptions::for_scenario(method, req.scenario);
+    let mut options = CodesignOptions::new(method);
     options.lbfgsb.max_iter = req.max_iter;
     options.init_morph = init_morph;
     options.controls = ControlInit::Uniform(1);
