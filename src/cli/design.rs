@@ -46,6 +46,11 @@ pub struct DesignArgs {
     /// schedule-p1 (task2morph's schedule from P = 1).
     #[arg(long, default_value = "diffhand")]
     pub method: String,
+    /// The schedule of a task2morph or schedule-p1 run: two-starts (both starts at the
+    /// prediction) or cross (the joint start from P = 1, the controls-only start at the
+    /// prediction). Default: the scenario's (`task2morph scenarios` lists it).
+    #[arg(long)]
+    pub schedule: Option<String>,
     /// The task-to-morphology model of the task2morph methods (default: the bundled one).
     #[arg(long)]
     pub model: Option<PathBuf>,
@@ -212,6 +217,9 @@ pub fn prepare_design(args: &DesignArgs) -> anyhow::Result<Prepared> {
     let scene = scene_spec(task.scenario, args.scene.as_deref())?;
     let method: Method = args.method.parse()?;
     let mut options = CodesignOptions::for_scenario(method, task.scenario);
+    if let Some(name) = &args.schedule {
+        options.joint_from_one = design_schedule(name, method)?;
+    }
     options.init_morph = args
         .init_morph
         .as_deref()
@@ -267,6 +275,14 @@ pub fn prepare_design(args: &DesignArgs) -> anyhow::Result<Prepared> {
         model_file: args.model.as_deref().map(absolute).transpose()?,
         object_file: args.object.as_deref().map(absolute).transpose()?,
         object_hash: args.object.as_deref().map(file_hash).transpose()?,
+        schedule: options.two_starts.then(|| {
+            if options.joint_from_one {
+                "cross"
+            } else {
+                "two-starts"
+            }
+            .to_string()
+        }),
     };
     Ok(Prepared {
         task,
@@ -441,8 +457,23 @@ struct ResultOut<'a> {
 }
 
 // the arguments of the run recorded in the result file `path`, writing to `args`' outputs.
+// `--schedule NAME` for `method`: whether its joint start begins from P = 1 (`cross`).
+fn design_schedule(name: &str, method: Method) -> anyhow::Result<bool> {
+    anyhow::ensure!(
+        method.uses_schedule(),
+        "--schedule applies to --method task2morph or schedule-p1, not {}",
+        method.name()
+    );
+    match name.trim().to_ascii_lowercase().as_str() {
+        "two-starts" => Ok(false),
+        "cross" => Ok(true),
+        _ => anyhow::bail!("--schedule {name:?}: want two-starts or cross"),
+    }
+}
+
 fn from_result(args: &DesignArgs, path: &Path) -> anyhow::Result<DesignArgs> {
     let r = ResultFile::read(path)?;
+    let recorded_schedule = r.recorded_schedule();
     let run = r.run.with_context(|| {
         format!(
             "{} records no run settings (written by an older version); re-run it with its flags",
@@ -452,6 +483,7 @@ fn from_result(args: &DesignArgs, path: &Path) -> anyhow::Result<DesignArgs> {
     let scenario = crate::task::Scenario::from_name(&r.scenario)
         .with_context(|| format!("result file {}", path.display()))?;
     let files = run.recorded_files(scenario, path)?;
+    let schedule = run.schedule.clone().or(recorded_schedule);
     Ok(DesignArgs {
         scenario: Some(r.scenario),
         task: Some(r.task),
@@ -463,6 +495,7 @@ fn from_result(args: &DesignArgs, path: &Path) -> anyhow::Result<DesignArgs> {
         controls: Some(files.controls),
         scene: files.scene,
         object: files.object,
+        schedule,
         from: None,
         ..args.clone()
     })

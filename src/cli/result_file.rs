@@ -27,9 +27,30 @@ pub struct ResultFile {
     /// How the run was made (absent in older result files).
     #[serde(default)]
     pub run: Option<RunSpec>,
+    /// The names of its starts, for a run of two (`joint` or `joint-from-p1`, then
+    /// `controls-only`).
+    #[serde(default)]
+    pub starts: Vec<StartName>,
+}
+
+/// The name of one start of a result file's run.
+#[derive(Clone, Debug, Deserialize)]
+pub struct StartName {
+    /// `joint`, `joint-from-p1` or `controls-only`.
+    pub name: String,
 }
 
 impl ResultFile {
+    /// The schedule its starts show (`two-starts` or `cross`) for a file written before
+    /// [`RunSpec::schedule`] existed; `None` for a run of one start.
+    pub fn recorded_schedule(&self) -> Option<String> {
+        self.starts.iter().find_map(|s| match s.name.as_str() {
+            "joint" => Some("two-starts".to_string()),
+            "joint-from-p1" => Some("cross".to_string()),
+            _ => None,
+        })
+    }
+
     /// Reads a result file; the error names the file (and the line and column of a JSON error).
     pub fn read(path: &Path) -> anyhow::Result<ResultFile> {
         let text = std::fs::read_to_string(path)
@@ -90,6 +111,10 @@ pub struct RunSpec {
     /// The content hash of the `--object` mesh (absent in older result files).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub object_hash: Option<String>,
+    /// The schedule of a run of two starts (`two-starts` or `cross`; absent for one start and
+    /// in older result files, whose starts' names tell it: [`ResultFile::recorded_schedule`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub schedule: Option<String>,
 }
 
 /// The files a result file's run used, found again: each recorded path resolved (an absolute one

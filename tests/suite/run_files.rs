@@ -218,3 +218,59 @@ fn a_result_with_an_object_finds_it_from_elsewhere_and_refuses_a_changed_one() {
     );
     assert!(!elsewhere.join("third.json").exists());
 }
+
+#[test]
+fn a_task2morph_design_records_its_schedule_and_design_from_reruns_it() {
+    let dir = scratch_dir("run_files_schedule");
+    let design = |args: &str| {
+        let o = bin()
+            .current_dir(&dir)
+            .args(words(args))
+            .args(words("--quiet --no-report"))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    let starts = |r: &serde_json::Value| -> Vec<String> {
+        r["starts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s["name"].as_str().unwrap().into())
+            .collect()
+    };
+    // Flip Box's own schedule is cross; --schedule two-starts overrides it.
+    design("design --scenario flip-box --method task2morph --max-iter 2 --out cross.json");
+    design(
+        "design --scenario flip-box --method task2morph --max-iter 2 --schedule two-starts --out two.json",
+    );
+    let (cross, two) = (json(&dir.join("cross.json")), json(&dir.join("two.json")));
+    assert_eq!(cross["run"]["schedule"], "cross");
+    assert_eq!(starts(&cross), ["joint-from-p1", "controls-only"]);
+    assert_eq!(two["run"]["schedule"], "two-starts");
+    assert_eq!(starts(&two), ["joint", "controls-only"]);
+    // `design --from` reruns each with its own schedule, also a file written before the schedule
+    // was recorded (its starts' names tell it).
+    let mut old = two.clone();
+    old["run"].as_object_mut().unwrap().remove("schedule");
+    std::fs::write(dir.join("old.json"), old.to_string()).unwrap();
+    for (from, again) in [("cross.json", "cross2.json"), ("old.json", "old2.json")] {
+        design(&format!("design --from {from} --out {again}"));
+        let (a, b) = (json(&dir.join(from)), json(&dir.join(again)));
+        assert_eq!(a["episode_losses"], b["episode_losses"], "{from}");
+        assert_eq!(starts(&a), starts(&b), "{from}");
+    }
+    // a schedule for a method without one is refused in one line.
+    let o = bin()
+        .current_dir(&dir)
+        .args(words(
+            "design --scenario flip-box --method diffhand --schedule cross --out d.json",
+        ))
+        .output()
+        .unwrap();
+    let e = refused(&o);
+    assert!(
+        e.contains("--schedule applies to --method task2morph or schedule-p1"),
+        "{e}"
+    );
+}
