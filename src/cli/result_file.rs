@@ -30,12 +30,12 @@ pub struct ResultFile {
     /// The names of its starts, for a run of two (`joint` or `joint-from-p1`, then
     /// `controls-only`).
     #[serde(default)]
-    pub starts: Vec<StartName>,
+    pub(crate) starts: Vec<StartName>,
 }
 
 /// The name of one start of a result file's run.
 #[derive(Clone, Debug, Deserialize)]
-pub struct StartName {
+pub(crate) struct StartName {
     /// `joint`, `joint-from-p1` or `controls-only`.
     pub name: String,
 }
