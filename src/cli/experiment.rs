@@ -229,7 +229,7 @@ fn check_out_dir(
         let differ = crate::experiment::differing_identity(&there, ours);
         anyhow::ensure!(
             differ.is_empty(),
-            "{} holds {}, not {} (its {} differ): give each shard and each experiment its own \
+            "{} holds {}, not {} (they differ in: {}): give each shard and each experiment its own \
              --out, or --force overwrites it",
             path.display(),
             crate::experiment::describe(&there),

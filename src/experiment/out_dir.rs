@@ -12,8 +12,8 @@ use crate::train::TrainError;
 pub const LOCK_FILE: &str = ".experiment.lock";
 
 /// The names of the settings in which two results files differ as experiments (kind, scenario,
-/// seed, tasks, shard, model, iteration cap, start protection, methods, control starts); empty when they are
-/// the same experiment and shard.
+/// seed, tasks, shard, model, iteration cap, schedule where a method follows it, methods, control
+/// starts); empty when they are the same experiment and shard.
 pub fn differing_identity(a: &ExperimentResults, b: &ExperimentResults) -> Vec<&'static str> {
     let mut out = Vec::new();
     let mut check = |name, same: bool| {
@@ -28,7 +28,16 @@ pub fn differing_identity(a: &ExperimentResults, b: &ExperimentResults) -> Vec<&
     check("shard", a.shard == b.shard);
     check("model", a.model == b.model);
     check("iteration cap", a.max_iter == b.max_iter);
-    check("start protection", a.start == b.start);
+    // the schedule only matters to runs that follow it (a scatter's frozen methods do not).
+    let scheduled = |r: &ExperimentResults| {
+        r.method_names()
+            .iter()
+            .any(|m| *m == "task2morph" || *m == "schedule-p1")
+    };
+    check(
+        "schedule",
+        a.start == b.start || !(scheduled(a) || scheduled(b)),
+    );
     check("methods", a.method_names() == b.method_names());
     check(
         "control starts",

@@ -382,7 +382,7 @@ pub fn run_experiment_until(
         ) {
             return Err(TrainError::File {
                 file: partial.display().to_string(),
-                reason: "it belongs to another experiment (kind, scenario, seed, tasks, shard, model, iteration cap, start protection, methods, object or control starts differ)".into(),
+                reason: "it belongs to another experiment (kind, scenario, seed, tasks, shard, model, iteration cap, schedule, methods, object or control starts differ)".into(),
             });
         }
         results.outcomes = done.outcomes;

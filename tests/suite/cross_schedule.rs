@@ -8,7 +8,7 @@
 use std::ops::ControlFlow;
 
 use task2morph::experiment::{
-    ExperimentKind, ExperimentSpec, run_experiment, summarize, summary_markdown,
+    ExperimentKind, ExperimentSpec, differing_identity, run_experiment, summarize, summary_markdown,
 };
 use task2morph::morph::DesignBounds;
 use task2morph::net::MorphNet;
@@ -85,6 +85,15 @@ fn a_cross_run_is_schedule_p1s_joint_start_beside_task2morph_f_episode_for_episo
         assert_eq!(t2m.p0, n.predict(&o.features).unwrap());
         assert_eq!(joint.p0, [1.0; 9]);
     }
+    // an output directory of another schedule is another experiment; for frozen methods alone,
+    // which follow no schedule, it is the same one.
+    let mut other = cross.clone();
+    other.start = StartProtection::from_schedule("two-starts").unwrap();
+    assert_eq!(differing_identity(&other, &cross), ["schedule"]);
+    let frozen = run(&spec("cross", &[Method::Task2MorphF]), "frozen");
+    let mut other = frozen.clone();
+    other.start = StartProtection::from_schedule("two-starts").unwrap();
+    assert!(differing_identity(&other, &frozen).is_empty());
     // its summary says which schedule ran.
     let s = summarize(&cross);
     assert_eq!(s.schedule.as_deref(), Some("cross"));
