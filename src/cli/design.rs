@@ -275,14 +275,9 @@ pub fn prepare_design(args: &DesignArgs) -> anyhow::Result<Prepared> {
         model_file: args.model.as_deref().map(absolute).transpose()?,
         object_file: args.object.as_deref().map(absolute).transpose()?,
         object_hash: args.object.as_deref().map(file_hash).transpose()?,
-        schedule: options.two_starts.then(|| {
-            if options.joint_from_one {
-                "cross"
-            } else {
-                "two-starts"
-            }
-            .to_string()
-        }),
+        schedule: options
+            .two_starts
+            .then(|| crate::train::two_start_schedule(options.joint_from_one).to_string()),
     };
     Ok(Prepared {
         task,
@@ -456,21 +451,22 @@ struct ResultOut<'a> {
     run: &'a RunSpec,
 }
 
-// the arguments of the run recorded in the result file `path`, writing to `args`' outputs.
 // `--schedule NAME` for `method`: whether its joint start begins from P = 1 (`cross`).
 fn design_schedule(name: &str, method: Method) -> anyhow::Result<bool> {
+    use crate::train::{CROSS, TWO_STARTS};
     anyhow::ensure!(
         method.uses_schedule(),
         "--schedule applies to --method task2morph or schedule-p1, not {}",
         method.name()
     );
     match name.trim().to_ascii_lowercase().as_str() {
-        "two-starts" => Ok(false),
-        "cross" => Ok(true),
-        _ => anyhow::bail!("--schedule {name:?}: want two-starts or cross"),
+        TWO_STARTS => Ok(false),
+        CROSS => Ok(true),
+        _ => anyhow::bail!("--schedule {name:?}: want {TWO_STARTS} or {CROSS}"),
     }
 }
 
+// the arguments of the run recorded in the result file `path`, writing to `args`' outputs.
 fn from_result(args: &DesignArgs, path: &Path) -> anyhow::Result<DesignArgs> {
     let r = ResultFile::read(path)?;
     let recorded_schedule = r.recorded_schedule();

@@ -45,8 +45,8 @@ impl ResultFile {
     /// [`RunSpec::schedule`] existed; `None` for a run of one start.
     pub fn recorded_schedule(&self) -> Option<String> {
         self.starts.iter().find_map(|s| match s.name.as_str() {
-            "joint" => Some("two-starts".to_string()),
-            "joint-from-p1" => Some("cross".to_string()),
+            "joint" => Some(crate::train::TWO_STARTS.to_string()),
+            "joint-from-p1" => Some(crate::train::CROSS.to_string()),
             _ => None,
         })
     }

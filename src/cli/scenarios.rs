@@ -47,13 +47,9 @@ pub fn scenario_json(s: Scenario) -> anyhow::Result<serde_json::Value> {
     }))
 }
 
-// the name (`experiment curves --schedule`'s) of the schedule of `s`'s task2morph runs.
+// the name (`--schedule`'s) of the schedule of `s`'s task2morph runs.
 fn schedule_name(s: Scenario) -> &'static str {
-    if s.cross_schedule() {
-        "cross"
-    } else {
-        "two-starts"
-    }
+    crate::train::two_start_schedule(s.cross_schedule())
 }
 
 /// The scenario table as `scenarios` prints it: a text table, or JSON with `--json`.

@@ -29,14 +29,9 @@ pub fn differing_identity(a: &ExperimentResults, b: &ExperimentResults) -> Vec<&
     check("model", a.model == b.model);
     check("iteration cap", a.max_iter == b.max_iter);
     // the schedule only matters to runs that follow it (a scatter's frozen methods do not).
-    let scheduled = |r: &ExperimentResults| {
-        r.method_names()
-            .iter()
-            .any(|m| *m == "task2morph" || *m == "schedule-p1")
-    };
     check(
         "schedule",
-        a.start == b.start || !(scheduled(a) || scheduled(b)),
+        a.start == b.start || !(a.follows_schedule() || b.follows_schedule()),
     );
     check("methods", a.method_names() == b.method_names());
     check(

@@ -237,10 +237,7 @@ pub fn summarize(r: &ExperimentResults) -> Summary {
         object: r.object.clone(),
         control_starts: r.control_starts,
         split_budget: r.split_budget,
-        schedule: names
-            .iter()
-            .any(|n| *n == "task2morph" || *n == "schedule-p1")
-            .then(|| r.start.describe()),
+        schedule: r.follows_schedule().then(|| r.start.describe()),
         methods,
         pairs,
         task2morph_wins: t2m.zip(dh).map(|(a, b)| wins(r, a, b)),

@@ -158,6 +158,15 @@ fn is_one(k: &usize) -> bool {
 }
 
 impl ExperimentResults {
+    /// Whether any of its methods follows the schedule ([`Self::start`]): task2morph or
+    /// schedule-p1 ([`crate::task::Method::uses_schedule`]).
+    pub fn follows_schedule(&self) -> bool {
+        self.method_names().iter().any(|n| {
+            n.parse::<crate::task::Method>()
+                .is_ok_and(crate::task::Method::uses_schedule)
+        })
+    }
+
     /// The methods of every task's runs, in order.
     pub fn method_names(&self) -> Vec<&str> {
         match &self.methods {

@@ -188,16 +188,16 @@ pub fn run_task(
     };
     let mut runs = Vec::new();
     for m in spec.method_list() {
-        let (r, starts) = if m.uses_schedule() && spec.start.two_starts && spec.start.joint_from_one
-        {
-            // schedule-p1's joint start is the cross schedule's joint start from P = 1.
-            let (joint, _) = single(Method::ScheduleP1)?;
+        let (r, starts) = if m.uses_schedule() && spec.start.two_starts {
+            // the cross schedule's joint start from P = 1 is schedule-p1's joint start.
+            let (joint_method, combine): (_, fn(_, _) -> _) = if spec.start.joint_from_one {
+                (Method::ScheduleP1, combine_cross_starts)
+            } else {
+                (m, combine_starts)
+            };
+            let (joint, _) = single(joint_method)?;
             let (controls_only, _) = single(controls_only_method(m))?;
-            (combine_cross_starts(joint, controls_only), None)
-        } else if m.uses_schedule() && spec.start.two_starts {
-            let (joint, _) = single(m)?;
-            let (controls_only, _) = single(controls_only_method(m))?;
-            (combine_starts(joint, controls_only), None)
+            (combine(joint, controls_only), None)
         } else {
             single(m)?
         };

@@ -28,7 +28,8 @@ pub use log::{log_paths, write_training_log};
 pub use objective::judging_starts;
 pub use online::{TrainRow, Trainer, run_options, scenario_bounds};
 pub use options::{
-    AdmissionRule, ObjectiveOptions, ScaleOptions, StartProtection, TrainOptions, UpdateMode,
+    AdmissionRule, CROSS, ObjectiveOptions, ScaleOptions, StartProtection, TWO_STARTS,
+    TrainOptions, UpdateMode, two_start_schedule,
 };
 pub use refit::{LoggedResult, admitted, parse_training_log, read_training_log, refit, refit_warm};
 pub use sampling::{TaskStream, control_start, derive_seed, nth_control_start, sample_task};

@@ -100,6 +100,18 @@ impl std::str::FromStr for AdmissionRule {
     }
 }
 
+/// The `--schedule` name of two starts both at P_start.
+pub const TWO_STARTS: &str = "two-starts";
+/// The `--schedule` name of two starts with the joint one from P = 1 (docs/mapping.md, "The cross
+/// schedule").
+pub const CROSS: &str = "cross";
+
+/// The `--schedule` name of a run of two starts: [`CROSS`] when its joint start begins from
+/// P = 1, else [`TWO_STARTS`].
+pub fn two_start_schedule(joint_from_one: bool) -> &'static str {
+    if joint_from_one { CROSS } else { TWO_STARTS }
+}
+
 /// How a co-design run from a prediction P_pred protects its head start (measured choice: see
 /// docs/decisions.md, "The start protection").
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -136,11 +148,10 @@ impl StartProtection {
     /// The schedule's name as `--schedule` spells it (`cross`, `two-starts`, `protected`,
     /// `plain`), with the protection's settings where they are not that name's defaults.
     pub fn describe(&self) -> String {
-        let name = match (self.two_starts, self.joint_from_one) {
-            (true, true) => "cross",
-            (true, false) => "two-starts",
-            (false, _) if *self == Self::none() => return "plain".into(),
-            (false, _) => "protected",
+        let name = match self.two_starts {
+            true => two_start_schedule(self.joint_from_one),
+            false if *self == Self::none() => return "plain".into(),
+            false => "protected",
         };
         let d = Self::default();
         let mut out = name.to_string();
@@ -190,8 +201,8 @@ impl StartProtection {
                 joint_from_one: false,
                 ..Self::default()
             }),
-            "two-starts" => Ok(two_starts(false)),
-            "cross" => Ok(two_starts(true)),
+            TWO_STARTS => Ok(two_starts(false)),
+            CROSS => Ok(two_starts(true)),
             _ => Err(TrainError::Invalid(format!(
                 "--schedule {name:?}: want plain, protected, two-starts or cross"
             ))),

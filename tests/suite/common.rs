@@ -296,3 +296,21 @@ pub fn scratch_file(area: &str, file: &str) -> PathBuf {
     std::fs::create_dir_all(&dir).unwrap();
     dir.join(file)
 }
+
+/// A small Rotate Plank network whose predictions differ from P = 1 (its last layer's biases
+/// spread), for experiments on a few short tasks.
+pub fn rotate_plank_net() -> task2morph::net::MorphNet {
+    let mut n = task2morph::net::MorphNet::new(
+        task2morph::task::Scenario::RotatePlank,
+        task2morph::morph::DesignBounds::uniform(0.5, 4.0),
+        &[8],
+        4,
+    )
+    .unwrap();
+    let last = n.mlp.layers.last_mut().unwrap();
+    last.bias
+        .iter_mut()
+        .enumerate()
+        .for_each(|(i, b)| *b += 0.3 * (i as f64 - 4.0));
+    n
+}

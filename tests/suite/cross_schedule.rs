@@ -10,7 +10,6 @@ use std::ops::ControlFlow;
 use task2morph::experiment::{
     ExperimentKind, ExperimentSpec, differing_identity, run_experiment, summarize, summary_markdown,
 };
-use task2morph::morph::DesignBounds;
 use task2morph::net::MorphNet;
 use task2morph::task::{
     CONTINUE, CodesignOptions, ControlInit, EpisodeObserver, EpisodeRecord, Method, Scenario,
@@ -20,19 +19,7 @@ use task2morph::train::StartProtection;
 
 // a rotate-plank network whose predictions differ from P = 1.
 fn net() -> MorphNet {
-    let mut n = MorphNet::new(
-        Scenario::RotatePlank,
-        DesignBounds::uniform(0.5, 4.0),
-        &[8],
-        4,
-    )
-    .unwrap();
-    let last = n.mlp.layers.last_mut().unwrap();
-    last.bias
-        .iter_mut()
-        .enumerate()
-        .for_each(|(i, b)| *b += 0.3 * (i as f64 - 4.0));
-    n
+    crate::common::rotate_plank_net()
 }
 
 fn spec(schedule: &str, methods: &[Method]) -> ExperimentSpec {

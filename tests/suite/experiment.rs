@@ -9,7 +9,6 @@ use task2morph::experiment::{
     ExperimentKind, ExperimentResults, ExperimentSpec, merge, run_experiment, summarize,
     write_outputs,
 };
-use task2morph::morph::DesignBounds;
 use task2morph::net::MorphNet;
 use task2morph::report::Formats;
 use task2morph::task::{Method, Scenario};
@@ -20,19 +19,7 @@ fn tmp(name: &str) -> PathBuf {
 
 // a rotate-plank network whose predictions differ from P = 1.
 fn net() -> MorphNet {
-    let mut n = MorphNet::new(
-        Scenario::RotatePlank,
-        DesignBounds::uniform(0.5, 4.0),
-        &[8],
-        4,
-    )
-    .unwrap();
-    let last = n.mlp.layers.last_mut().unwrap();
-    last.bias
-        .iter_mut()
-        .enumerate()
-        .for_each(|(i, b)| *b += 0.3 * (i as f64 - 4.0));
-    n
+    crate::common::rotate_plank_net()
 }
 
 fn spec(kind: ExperimentKind, shard: Option<(usize, usize)>) -> ExperimentSpec {
