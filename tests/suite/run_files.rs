@@ -269,6 +269,18 @@ fn a_task2morph_design_records_its_schedule_and_design_from_reruns_it() {
         .output()
         .unwrap();
     let e = refused(&o);
+    let unknown = bin()
+        .current_dir(&dir)
+        .args(words(
+            "design --scenario flip-box --method task2morph --schedule nope --out n.json",
+        ))
+        .output()
+        .unwrap();
+    let u = refused(&unknown);
+    assert!(
+        u.contains("--schedule \"nope\": want two-starts or cross"),
+        "{u}"
+    );
     assert!(
         e.contains("--schedule applies to --method task2morph or schedule-p1"),
         "{e}"
